@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.22)
+project(ddmr VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Energy model of a differential-drive mobile robot driven by DC motors")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(DDMR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DDMR_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(DDMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DDMR_WERROR "Treat warnings as errors" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(ddmr_warnings INTERFACE)
+target_compile_options(ddmr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${DDMR_WERROR}>:-Werror>)
+if(DDMR_SANITIZE)
+  target_compile_options(ddmr_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(ddmr_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+configure_file(include/ddmr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/ddmr/version.hpp @ONLY)
+
+# Dependency order (kept): core (models, signals, integrators) <- scenario (TOML I/O)
+# <- output (CSV, JSON) <- reproduce (the paper's tests) <- the ddmr CLI.
+add_library(ddmr_core
+  src/error.cpp src/params.cpp src/signal.cpp src/model.cpp src/simulate.cpp)
+add_library(ddmr::core ALIAS ddmr_core)
+target_include_directories(ddmr_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+target_link_libraries(ddmr_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ddmr_warnings)
+
+add_library(ddmr_scenario src/scenario.cpp)
+add_library(ddmr::scenario ALIAS ddmr_scenario)
+target_link_libraries(ddmr_scenario PUBLIC ddmr::core PRIVATE tomlplusplus::tomlplusplus ddmr_warnings)
+
+add_library(ddmr_output src/output.cpp)
+add_library(ddmr::output ALIAS ddmr_output)
+target_link_libraries(ddmr_output PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_warnings)
+
+add_library(ddmr_reproduce src/reproduce.cpp)
+add_library(ddmr::reproduce ALIAS ddmr_reproduce)
+target_link_libraries(ddmr_reproduce PUBLIC ddmr::output PRIVATE ddmr_warnings)
+
+add_executable(ddmr apps/ddmr/main.cpp)
+target_link_libraries(ddmr PRIVATE ddmr::reproduce CLI11::CLI11 ddmr_warnings)
+set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
+
+if(DDMR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DDMR_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,84 @@
+// A scenario: the robot, its two voltage inputs, the initial pose and the solver settings, and how
+// it is read from a TOML file plus --set overrides.
+//
+// Keys (the public contract; SI units): see docs/scenario.md. A scenario starts from a preset
+// (`preset = "p3dx"` at the top of the file, or --preset) and overrides any of its values; a key that
+// is absent takes the preset's value, and the preset's default run is the paper's trapezoid.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ddmr/params.hpp"
+#include "ddmr/signal.hpp"
+
+namespace ddmr {
+
+/// Which integrator advances the state (docs/design.md, "Integrator").
+enum class IntegratorMethod {
+  automatic,   ///< rosenbrock4 when L > 0 (stiff), dopri5 otherwise
+  dopri5,      ///< explicit Dormand-Prince 5(4), Boost.Odeint
+  rosenbrock4  ///< linearly implicit Rosenbrock 4(3), Boost.Odeint; copes with stiffness
+};
+
+/// Solver and output settings.
+struct SimulationSettings {
+  double duration = 10.0;          ///< s; domain (0, inf)
+  double output_interval = 1e-3;   ///< s between output rows; domain (0, inf), <= 1e8 rows
+  double rtol = 1e-8;              ///< relative tolerance; domain (0, 0.1)
+  double atol = 1e-9;              ///< absolute tolerance, in each state's SI unit; domain (0, inf)
+  IntegratorMethod method = IntegratorMethod::automatic;
+};
+
+/// Initial pose of the axle midpoint; the robot starts at rest.
+struct InitialPose {
+  double x = 0.0;        ///< m
+  double y = 0.0;        ///< m
+  double heading = 0.0;  ///< rad, counter-clockwise from the x axis
+};
+
+/// Everything one run needs.
+struct Scenario {
+  std::string preset = "p3dx";  ///< the preset the robot started from
+  RobotParams robot;
+  SimulationSettings simulation;
+  InitialPose initial;
+  Signal input_right;  ///< right motor voltage, V
+  Signal input_left;   ///< left motor voltage, V
+  std::string source;  ///< the scenario file as given, or empty
+};
+
+/// The paper trapezoid on both motors: 12 V amplitude, 3 s rising, 4 s width, 3 s falling.
+Signal paper_trapezoid_signal();
+
+/// The preset's default run: its robot, the default settings, the paper trapezoid, 10 s from rest.
+Scenario default_scenario(const Preset& preset);
+
+/// Reads a scenario: the preset (`preset_override`, else the file's `preset` key, else p3dx), then
+/// the file (if any), then each "KEY=VALUE" of `sets` in order. A table signal's `file` is read
+/// relative to the scenario file's folder (the working folder when there is no file).
+/// Throws InputError on any problem, with the position of the offending value.
+Scenario load_scenario(const std::optional<std::filesystem::path>& file,
+                       const std::optional<std::string>& preset_override,
+                       const std::vector<std::string>& sets);
+
+/// The full resolved scenario as TOML that load_scenario reads back to the same values.
+std::string scenario_to_toml(const Scenario& s);
+
+/// Every scenario key that holds a number, a string or a signal table, in documentation order.
+const std::vector<std::string>& scenario_keys();
+
+/// Reads a two-column CSV table (time_s, value), '#' comments and one optional header line.
+/// Throws InputError naming the file, line and column of a bad value.
+std::vector<TablePoint> read_table_csv(const std::filesystem::path& path,
+                                       const std::string& display_name);
+
+/// The name used in scenarios for a dynamics model: "planar" or "per_wheel".
+std::string_view dynamics_model_name(DynamicsModel m);
+/// The name used in scenarios for an integrator: "auto", "dopri5" or "rosenbrock4".
+std::string_view integrator_method_name(IntegratorMethod m);
+
+}  // namespace ddmr
