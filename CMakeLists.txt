@@ -37,6 +37,12 @@ configure_file(include/ddmr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated
 add_library(ddmr_core
   src/error.cpp src/params.cpp src/signal.cpp src/model.cpp src/simulate.cpp)
 add_library(ddmr::core ALIAS ddmr_core)
+# Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/drive_integrators.hpp.
+add_library(ddmr_rosenbrock OBJECT src/drive_rosenbrock4.cpp)
+set_target_properties(ddmr_rosenbrock PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
+target_include_directories(ddmr_rosenbrock PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ddmr_rosenbrock PRIVATE Boost::headers ddmr_warnings)
+target_sources(ddmr_core PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
 target_include_directories(ddmr_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)

@@ -1,1 +1,1 @@
-// placeholder, replaced by the real implementation
+#include "ddmr/model.hpp"

@@ -1,1 +1,185 @@
-// placeholder, replaced by the real implementation
+#include "ddmr/simulate.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "ddmr/integrator.hpp"
+#include "ddmr/model.hpp"
+#include "drive_integrators.hpp"
+
+namespace ddmr {
+namespace {
+
+/// Turns integrator states into output rows and tracks the run's extremes.
+class RunObserver final : public internal::DriveObserver {
+ public:
+  RunObserver(const DriveSystem& sys, SampleSink* sink) : sys_(sys), sink_(sink) {}
+
+  void sample(double t, const StateArray& x) override {
+    ++samples_;
+    const Sample s = make_sample(t, x);
+    track(s);
+    if (sink_ != nullptr) sink_->on_sample(s);
+  }
+
+  void step(double t, const StateArray& x) override { track(make_sample(t, x)); }
+
+  const Peaks& peaks() const { return peaks_; }
+  std::uint64_t samples() const { return samples_; }
+
+  Sample make_sample(double t, const StateArray& x) const {
+    Sample s;
+    const Electrical e = sys_.electrical(x, t);
+    const double wR = x[slot::omega_right], wL = x[slot::omega_left];
+    s.time_s = t;
+    s.x_m = x[slot::x];
+    s.y_m = x[slot::y];
+    s.heading_rad = x[slot::heading];
+    s.speed_mps = sys_.speed(wR, wL);
+    s.yaw_rate_radps = sys_.yaw_rate(wR, wL);
+    s.wheel_speed_right_radps = wR;
+    s.wheel_speed_left_radps = wL;
+    s.voltage_right_V = e.voltage_right;
+    s.voltage_left_V = e.voltage_left;
+    s.current_right_A = e.current_right;
+    s.current_left_A = e.current_left;
+    s.power_right_W = e.power_right();
+    s.power_left_W = e.power_left();
+    s.power_W = s.power_right_W + s.power_left_W;
+    s.energy_J = x[slot::energy_right] + x[slot::energy_left];
+    return s;
+  }
+
+ private:
+  void track(const Sample& s) {
+    peaks_.current_right_A = std::max(peaks_.current_right_A, std::abs(s.current_right_A));
+    peaks_.current_left_A = std::max(peaks_.current_left_A, std::abs(s.current_left_A));
+    peaks_.current_A = std::max(peaks_.current_right_A, peaks_.current_left_A);
+    peaks_.power_W = std::max(peaks_.power_W, s.power_W);
+    peaks_.regen_power_W = std::max(peaks_.regen_power_W, -s.power_W);
+    peaks_.speed_mps = std::max(peaks_.speed_mps, std::abs(s.speed_mps));
+  }
+
+  const DriveSystem& sys_;
+  SampleSink* sink_;
+  Peaks peaks_;
+  std::uint64_t samples_ = 0;
+};
+
+std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
+  switch (status) {
+    case IntegrationStatus::step_underflow:
+    case IntegrationStatus::step_budget_exceeded:
+      if (c.L > 0.0) {
+        return fmt::format(
+            "inductance {} H makes the electrical time constant L/R = {:.3g} s; use "
+            "simulation.method = \"rosenbrock4\", or motor.inductance = 0 to neglect it",
+            c.L, c.L / c.R);
+      }
+      return "the tolerances may be too tight for the run's length; loosen simulation.rtol or "
+             "simulation.atol";
+    case IntegrationStatus::non_finite_state:
+      return "typically an indication that a parameter makes the system unstable (a negative or "
+             "near-zero inertia or mass, or extreme voltages)";
+    case IntegrationStatus::ok:
+      break;
+  }
+  return {};
+}
+
+}  // namespace
+
+IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot) {
+  if (requested != IntegratorMethod::automatic) return requested;
+  return robot.motor.inductance > 0.0 ? IntegratorMethod::rosenbrock4 : IntegratorMethod::dopri5;
+}
+
+std::vector<double> segment_bounds(const Scenario& scenario) {
+  const double t_end = scenario.simulation.duration;
+  std::vector<double> bps;
+  append_breakpoints(scenario.input_right, t_end, bps);
+  append_breakpoints(scenario.input_left, t_end, bps);
+  std::sort(bps.begin(), bps.end());
+  // Corners closer than this are one corner: a sliver interval would only cost steps.
+  const double merge = 1e-12 * std::max(1.0, t_end);
+  std::vector<double> bounds{0.0};
+  for (double t : bps) {
+    if (t - bounds.back() > merge && t_end - t > merge) bounds.push_back(t);
+  }
+  bounds.push_back(t_end);
+  return bounds;
+}
+
+SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
+  const DriveConstants c = make_drive_constants(scenario.robot);
+  DriveSystem sys(c, scenario.input_right, scenario.input_left);
+  RunObserver obs(sys, sink);
+
+  StateArray x{};
+  x[slot::x] = scenario.initial.x;
+  x[slot::y] = scenario.initial.y;
+  x[slot::heading] = scenario.initial.heading;
+
+  IntegratorSettings set;
+  set.rtol = scenario.simulation.rtol;
+  set.atol = scenario.simulation.atol;
+  set.initial_step = std::min(1e-5, scenario.simulation.duration * 1e-3);
+
+  const std::vector<double> bounds = segment_bounds(scenario);
+  SimulationResult r;
+  r.solver.method = resolve_method(scenario.simulation.method, scenario.robot);
+  r.solver.rtol = set.rtol;
+  r.solver.atol = set.atol;
+  const IntegrationOutcome out =
+      r.solver.method == IntegratorMethod::rosenbrock4
+          ? internal::integrate_drive_rosenbrock4(sys, x, bounds, scenario.simulation.output_interval, set, obs)
+          : integrate_dopri5(sys, x, bounds, scenario.simulation.output_interval, set, obs);
+  r.solver.stats = out.stats;
+  r.solver.samples = obs.samples();
+  r.status = out.status;
+  r.peak = obs.peaks();
+  if (!r.ok()) {
+    r.failure_time_s = out.time;
+    r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(out.status), out.time);
+    r.failure_hint = failure_hint(out.status, c);
+    return r;
+  }
+
+  // The state at the end; currents and voltages from the last interval's inputs (left limit).
+  const Sample last = obs.make_sample(out.time, x);
+  r.final.time_s = out.time;
+  r.final.x_m = last.x_m;
+  r.final.y_m = last.y_m;
+  r.final.heading_rad = last.heading_rad;
+  r.final.speed_mps = last.speed_mps;
+  r.final.yaw_rate_radps = last.yaw_rate_radps;
+  r.final.wheel_speed_right_radps = last.wheel_speed_right_radps;
+  r.final.wheel_speed_left_radps = last.wheel_speed_left_radps;
+  r.final.current_right_A = last.current_right_A;
+  r.final.current_left_A = last.current_left_A;
+
+  EnergySummary& e = r.energy;
+  e.right_J = x[slot::energy_right];
+  e.left_J = x[slot::energy_left];
+  e.net_J = e.right_J + e.left_J;
+  e.drawn_J = x[slot::drawn_bus];
+  e.returned_J = e.drawn_J - e.net_J;  // int max(-P,0) = int max(P,0) - int P
+  e.drawn_right_J = x[slot::drawn_right];
+  e.drawn_left_J = x[slot::drawn_left];
+  e.returned_right_J = e.drawn_right_J - e.right_J;
+  e.returned_left_J = e.drawn_left_J - e.left_J;
+  e.copper_loss_J = x[slot::copper_loss];
+  e.friction_loss_J = x[slot::friction_loss];
+  e.conversion_mismatch_J = x[slot::conversion_mismatch];
+  e.kinetic_initial_J = 0.0;
+  e.kinetic_final_J = sys.kinetic_energy(x);
+  e.magnetic_final_J = sys.magnetic_energy(x);
+  // E = E_copper + E_friction + E_mismatch + dE_kinetic + dE_magnetic
+  e.balance_residual_J = e.net_J - (e.copper_loss_J + e.friction_loss_J + e.conversion_mismatch_J +
+                                    e.kinetic_final_J - e.kinetic_initial_J + e.magnetic_final_J);
+  return r;
+}
+
+}  // namespace ddmr

@@ -2,9 +2,16 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per module, mirroring src/ (tests/test_X.cpp tests src/X.cpp).
+# Tests of the core modules link the core only, so they build without the I/O layers.
+set(core_tests test_error test_params test_signal test_model test_integrator test_simulate)
 function(ddmr_add_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE ddmr::reproduce GTest::gtest GTest::gtest_main ddmr_warnings)
+  if(name IN_LIST core_tests)
+    target_link_libraries(${name} PRIVATE ddmr::core)
+  else()
+    target_link_libraries(${name} PRIVATE ddmr::reproduce)
+  endif()
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ddmr_warnings)
   target_compile_definitions(${name} PRIVATE
     DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     DDMR_EXE="$<TARGET_FILE:ddmr>")

@@ -1,0 +1,112 @@
+// One forward simulation of a scenario: the robot's motion from its motor voltages, the motors'
+// currents and power, and the energy accounting (docs/models.md sections 2 to 5).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "ddmr/integrator_types.hpp"
+#include "ddmr/scenario.hpp"
+
+namespace ddmr {
+
+/// One output row; the member names are the CSV columns of timeseries.csv.
+struct Sample {
+  double time_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+  double speed_mps = 0.0;
+  double yaw_rate_radps = 0.0;
+  double wheel_speed_right_radps = 0.0;
+  double wheel_speed_left_radps = 0.0;
+  double voltage_right_V = 0.0;
+  double voltage_left_V = 0.0;
+  double current_right_A = 0.0;
+  double current_left_A = 0.0;
+  double power_right_W = 0.0;
+  double power_left_W = 0.0;
+  double power_W = 0.0;
+  double energy_J = 0.0;
+};
+
+/// Receives the output rows of a run, in time order.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual void on_sample(const Sample& s) = 0;
+};
+
+/// The energy accounting of a run, in J (docs/models.md section 5).
+struct EnergySummary {
+  double net_J = 0.0;             ///< int (P_R + P_L) dt, regeneration credited
+  double drawn_J = 0.0;           ///< int max(P, 0) dt on the bus
+  double returned_J = 0.0;        ///< int max(-P, 0) dt on the bus
+  double right_J = 0.0;           ///< int P_R dt
+  double left_J = 0.0;            ///< int P_L dt
+  double drawn_right_J = 0.0;     ///< int max(P_R, 0) dt
+  double drawn_left_J = 0.0;      ///< int max(P_L, 0) dt
+  double returned_right_J = 0.0;  ///< int max(-P_R, 0) dt
+  double returned_left_J = 0.0;   ///< int max(-P_L, 0) dt
+  double copper_loss_J = 0.0;     ///< int R (i_R^2 + i_L^2) dt
+  double friction_loss_J = 0.0;   ///< int B_m' (w_R^2 + w_L^2) dt
+  double kinetic_initial_J = 0.0; ///< kinetic energy at t = 0 (0: the robot starts at rest)
+  double kinetic_final_J = 0.0;   ///< kinetic energy at the end
+  double magnetic_final_J = 0.0;  ///< 1/2 L (i_R^2 + i_L^2) at the end
+  double conversion_mismatch_J = 0.0;  ///< int (K_e' - K_t') i w dt; 0 when K_t = K_e
+  /// net - (copper + friction + mismatch + kinetic change + magnetic change): an integration check
+  double balance_residual_J = 0.0;
+};
+
+/// The state at the end of a run.
+struct FinalState {
+  double time_s = 0.0;
+  double x_m = 0.0, y_m = 0.0, heading_rad = 0.0;
+  double speed_mps = 0.0, yaw_rate_radps = 0.0;
+  double wheel_speed_right_radps = 0.0, wheel_speed_left_radps = 0.0;
+  double current_right_A = 0.0, current_left_A = 0.0;
+};
+
+/// Extremes over the run, taken at every accepted step and every output sample.
+struct Peaks {
+  double current_A = 0.0;         ///< max |i_j| over both motors
+  double current_right_A = 0.0;   ///< max |i_R|
+  double current_left_A = 0.0;    ///< max |i_L|
+  double power_W = 0.0;           ///< max of the bus power P (drawn)
+  double regen_power_W = 0.0;     ///< max of -P, the largest power returned (>= 0)
+  double speed_mps = 0.0;         ///< max |v|
+};
+
+/// The solver's settings and work.
+struct SolverReport {
+  IntegratorMethod method = IntegratorMethod::dopri5;  ///< the method actually used
+  double rtol = 0.0, atol = 0.0;
+  IntegratorStats stats;
+  std::uint64_t samples = 0;  ///< output rows
+};
+
+/// Outcome of a run: ok, or the integration failure with time, cause and hint.
+struct SimulationResult {
+  IntegrationStatus status = IntegrationStatus::ok;
+  double failure_time_s = 0.0;
+  std::string failure_cause;  ///< empty when ok
+  std::string failure_hint;   ///< empty when ok
+  EnergySummary energy;
+  FinalState final;
+  Peaks peak;
+  SolverReport solver;
+  bool ok() const { return status == IntegrationStatus::ok; }
+};
+
+/// Simulates the scenario; each output row goes to `sink` (if any) as it is produced.
+/// The scenario must be valid (as load_scenario returns it). Never throws for numerical trouble:
+/// a failure is reported in the result, and no row with a non-finite value reaches the sink.
+SimulationResult simulate(const Scenario& scenario, SampleSink* sink = nullptr);
+
+/// The method `automatic` resolves to for this robot: rosenbrock4 when L > 0, dopri5 otherwise.
+IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot);
+
+/// The sorted, de-duplicated breakpoints of both inputs, bracketed by 0 and the duration.
+std::vector<double> segment_bounds(const Scenario& scenario);
+
+}  // namespace ddmr

@@ -1,0 +1,15 @@
+// Compiled as C++17: see drive_integrators.hpp.
+#include "drive_integrators.hpp"
+
+#include "ddmr/integrator.hpp"
+
+namespace ddmr::internal {
+
+IntegrationOutcome integrate_drive_rosenbrock4(DriveSystem& sys, StateArray& x,
+                                               const std::vector<double>& bounds,
+                                               double output_interval,
+                                               const IntegratorSettings& set, DriveObserver& obs) {
+  return integrate_rosenbrock4(sys, x, bounds, output_interval, set, obs);
+}
+
+}  // namespace ddmr::internal
