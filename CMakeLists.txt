@@ -54,7 +54,8 @@ target_link_libraries(ddmr_scenario PUBLIC ddmr::core PRIVATE tomlplusplus::toml
 
 add_library(ddmr_output src/output.cpp)
 add_library(ddmr::output ALIAS ddmr_output)
-target_link_libraries(ddmr_output PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_warnings)
+target_link_libraries(ddmr_output PUBLIC ddmr::scenario nlohmann_json::nlohmann_json
+                      PRIVATE tomlplusplus::tomlplusplus ddmr_warnings)
 
 add_library(ddmr_reproduce src/reproduce.cpp)
 add_library(ddmr::reproduce ALIAS ddmr_reproduce)

@@ -1,1 +1,252 @@
-// placeholder, replaced by the real implementation
+#include "ddmr/output.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <iterator>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <toml++/toml.h>
+
+#include "ddmr/error.hpp"
+#include "ddmr/model.hpp"
+#include "ddmr/version.hpp"
+
+namespace ddmr {
+namespace fs = std::filesystem;
+
+namespace {
+
+InputError output_error(const fs::path& path, const std::string& problem, int err) {
+  return InputError(SourcePos{path.string(), 0, 0}, "", problem,
+                    "", err != 0 ? std::string(std::strerror(err)) : std::string());
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
+  temp_ = target_.parent_path() /
+          fmt::format(".{}.tmp-{}", target_.filename().string(), static_cast<long>(::getpid()));
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (file_ == nullptr) throw output_error(target_, "cannot create output file", errno);
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_ != nullptr) std::fclose(file_);
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(temp_, ec);
+  }
+}
+
+void AtomicFile::fail(const std::string& what) {
+  const int err = errno;
+  if (file_ != nullptr) std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ec;
+  fs::remove(temp_, ec);
+  throw output_error(target_, what, err);
+}
+
+void AtomicFile::write(const char* data, std::size_t size) {
+  if (size > 0 && std::fwrite(data, 1, size, file_) != size) fail("cannot write output file");
+}
+
+void AtomicFile::commit() {
+  if (std::fflush(file_) != 0) fail("cannot write output file");
+  if (::fsync(::fileno(file_)) != 0 && errno != EINVAL) fail("cannot write output file");
+  const int rc = std::fclose(file_);
+  file_ = nullptr;
+  if (rc != 0) fail("cannot write output file");
+  if (std::rename(temp_.c_str(), target_.c_str()) != 0) fail("cannot rename output file");
+  committed_ = true;
+}
+
+void write_file_atomic(const fs::path& path, const std::string& content) {
+  AtomicFile f(path);
+  f.write(content);
+  f.commit();
+}
+
+void prepare_output_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw InputError(SourcePos{dir.string(), 0, 0}, "", "cannot create output folder", "",
+                     ec ? ec.message() : "exists and is not a folder");
+  }
+  // A probe file: permissions alone do not say (root, read-only mounts).
+  const fs::path probe = dir / fmt::format(".ddmr-write-probe-{}", static_cast<long>(::getpid()));
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (f == nullptr) {
+    throw InputError(SourcePos{dir.string(), 0, 0}, "", "output folder is not writable", "",
+                     std::strerror(errno));
+  }
+  std::fclose(f);
+  fs::remove(probe, ec);
+}
+
+std::string timeseries_header() {
+  return "time_s,x_m,y_m,heading_rad,speed_mps,yaw_rate_radps,wheel_speed_right_radps,"
+         "wheel_speed_left_radps,voltage_right_V,voltage_left_V,current_right_A,current_left_A,"
+         "power_right_W,power_left_W,power_W,energy_J\n";
+}
+
+CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path) : file_(path) {
+  buffer_.reserve(1 << 20);
+  buffer_ += timeseries_header();
+}
+
+void CsvTimeseriesWriter::on_sample(const Sample& s) {
+  // Shortest representation that reads back to the same double.
+  fmt::format_to(std::back_inserter(buffer_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                 s.time_s, s.x_m, s.y_m, s.heading_rad, s.speed_mps, s.yaw_rate_radps,
+                 s.wheel_speed_right_radps, s.wheel_speed_left_radps, s.voltage_right_V,
+                 s.voltage_left_V, s.current_right_A, s.current_left_A, s.power_right_W,
+                 s.power_left_W, s.power_W, s.energy_J);
+  if (buffer_.size() > (1u << 20)) flush_buffer();
+}
+
+void CsvTimeseriesWriter::flush_buffer() {
+  file_.write(buffer_);
+  buffer_.clear();
+}
+
+void CsvTimeseriesWriter::commit() {
+  flush_buffer();
+  file_.commit();
+}
+
+nlohmann::json scenario_json(const Scenario& scenario) {
+  // The TOML writer is the one definition of the resolved keys; convert its document.
+  const toml::table doc = toml::parse(scenario_to_toml(scenario));
+  std::ostringstream os;
+  os << toml::json_formatter{doc};
+  return nlohmann::json::parse(os.str());
+}
+
+nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r) {
+  using nlohmann::json;
+  const DriveConstants c = make_drive_constants(scenario.robot);
+  json j;
+  j["ddmr_version"] = kVersion;
+  j["status"] = r.ok() ? "ok" : "failed";
+  if (!r.ok()) {
+    j["failure"] = {{"time_s", r.failure_time_s}, {"cause", r.failure_cause}, {"hint", r.failure_hint}};
+  }
+  const EnergySummary& e = r.energy;
+  j["energy"] = {{"net_J", e.net_J},
+                 {"drawn_J", e.drawn_J},
+                 {"returned_J", e.returned_J},
+                 {"right_J", e.right_J},
+                 {"left_J", e.left_J},
+                 {"drawn_right_J", e.drawn_right_J},
+                 {"drawn_left_J", e.drawn_left_J},
+                 {"returned_right_J", e.returned_right_J},
+                 {"returned_left_J", e.returned_left_J},
+                 {"copper_loss_J", e.copper_loss_J},
+                 {"friction_loss_J", e.friction_loss_J},
+                 {"conversion_mismatch_J", e.conversion_mismatch_J},
+                 {"kinetic_initial_J", e.kinetic_initial_J},
+                 {"kinetic_final_J", e.kinetic_final_J},
+                 {"magnetic_final_J", e.magnetic_final_J},
+                 {"balance_residual_J", e.balance_residual_J}};
+  const FinalState& f = r.final;
+  j["final"] = {{"time_s", f.time_s},
+                {"x_m", f.x_m},
+                {"y_m", f.y_m},
+                {"heading_rad", f.heading_rad},
+                {"speed_mps", f.speed_mps},
+                {"yaw_rate_radps", f.yaw_rate_radps},
+                {"wheel_speed_right_radps", f.wheel_speed_right_radps},
+                {"wheel_speed_left_radps", f.wheel_speed_left_radps},
+                {"current_right_A", f.current_right_A},
+                {"current_left_A", f.current_left_A}};
+  j["peak"] = {{"current_A", r.peak.current_A},
+               {"current_right_A", r.peak.current_right_A},
+               {"current_left_A", r.peak.current_left_A},
+               {"power_W", r.peak.power_W},
+               {"regen_power_W", r.peak.regen_power_W},
+               {"speed_mps", r.peak.speed_mps}};
+  const IntegratorStats& st = r.solver.stats;
+  j["solver"] = {{"method", std::string(integrator_method_name(r.solver.method))},
+                 {"rtol", r.solver.rtol},
+                 {"atol", r.solver.atol},
+                 {"steps", st.steps},
+                 {"rejected_steps", st.rejected_steps},
+                 {"rhs_evaluations", st.rhs_evaluations},
+                 {"jacobian_evaluations", st.jacobian_evaluations},
+                 {"segments", st.segments},
+                 {"samples", r.solver.samples}};
+  j["derived"] = {{"total_mass_kg", c.m},
+                  {"yaw_inertia_kgm2", c.I},
+                  {"drive_inertia_kgm2", c.Jd},
+                  {"torque_constant_wheel_NmpA", c.Kt},
+                  {"back_emf_constant_wheel_Vspr", c.Ke},
+                  {"electrical_time_constant_s", c.L / c.R}};
+  j["source"] = scenario.source;
+  j["parameters"] = scenario_json(scenario);
+  return j;
+}
+
+std::string human_summary(const SimulationResult& r) {
+  if (!r.ok()) return fmt::format("integration failed: {}\n  hint: {}\n", r.failure_cause, r.failure_hint);
+  const EnergySummary& e = r.energy;
+  const IntegratorStats& st = r.solver.stats;
+  std::string s;
+  s += fmt::format("energy  net {:.6g} J   drawn {:.6g} J   returned {:.6g} J   (right {:.6g} J, left {:.6g} J)\n",
+                   e.net_J, e.drawn_J, e.returned_J, e.right_J, e.left_J);
+  s += fmt::format("losses  copper {:.6g} J   friction {:.6g} J   kinetic left {:.6g} J   balance residual {:.3g} J\n",
+                   e.copper_loss_J, e.friction_loss_J, e.kinetic_final_J, e.balance_residual_J);
+  s += fmt::format("final   t {:.6g} s   x {:.6g} m   y {:.6g} m   heading {:.6g} rad   speed {:.6g} m/s\n",
+                   r.final.time_s, r.final.x_m, r.final.y_m, r.final.heading_rad, r.final.speed_mps);
+  s += fmt::format("peak    current {:.6g} A   power {:.6g} W   regeneration {:.6g} W\n",
+                   r.peak.current_A, r.peak.power_W, r.peak.regen_power_W);
+  s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
+                   integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
+                   st.rejected_steps, st.rhs_evaluations, r.solver.samples);
+  return s;
+}
+
+namespace {
+
+/// Passes each row to two sinks.
+class TeeSink : public SampleSink {
+ public:
+  TeeSink(SampleSink& a, SampleSink* b) : a_(a), b_(b) {}
+  void on_sample(const Sample& s) override {
+    a_.on_sample(s);
+    if (b_ != nullptr) b_->on_sample(s);
+  }
+
+ private:
+  SampleSink& a_;
+  SampleSink* b_;
+};
+
+}  // namespace
+
+SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, SampleSink* also) {
+  prepare_output_dir(dir);
+  CsvTimeseriesWriter csv(dir / "timeseries.csv");
+  TeeSink tee(csv, also);
+  SimulationResult r = simulate(scenario, &tee);
+  if (!r.ok()) return r;  // the writer's destructor removes its temporary file
+  // Prepare everything before the first rename, so a failure leaves no mixed set behind.
+  const std::string summary = summary_json(scenario, r).dump(2) + "\n";
+  const std::string toml = scenario_to_toml(scenario);
+  AtomicFile summary_file(dir / "summary.json");
+  summary_file.write(summary);
+  AtomicFile scenario_file(dir / "scenario.toml");
+  scenario_file.write(toml);
+  csv.commit();
+  summary_file.commit();
+  scenario_file.commit();
+  return r;
+}
+
+}  // namespace ddmr
