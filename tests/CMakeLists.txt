@@ -23,3 +23,6 @@ foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
   ddmr_add_test(${name})
 endforeach()
+
+# It instantiates Odeint's rosenbrock4, whose uBLAS (Boost 1.74) does not compile as C++20.
+set_target_properties(test_integrator PROPERTIES CXX_STANDARD 17)

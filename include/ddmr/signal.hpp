@@ -76,7 +76,8 @@ double signal_value(const Signal& s, double t);
 /// breakpoint of the signal. The piece is expressed about t0 = t_begin.
 AffinePiece signal_piece(const Signal& s, double t_begin, double t_end);
 
-/// Appends every corner of the signal in the open interval (0, t_end) to `out` (unsorted).
+/// Appends every corner of the signal in the open interval (0, t_end) to `out` (unsorted, and a
+/// corner may appear twice; segment_bounds sorts and merges them).
 void append_breakpoints(const Signal& s, double t_end, std::vector<double>& out);
 
 /// The Modelica name of the signal's type: "constant", "step", "ramp", "trapezoid" or "table".
