@@ -1,0 +1,147 @@
+// The ddmr command end to end: files written, exit codes, messages.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace ddmr {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+/// Runs `ddmr ARGS` in the source folder (so examples/ paths resolve) and captures its output.
+CliRun ddmr(const std::string& args) {
+  const std::string cmd = "cd '" DDMR_SOURCE_DIR "' && '" DDMR_EXE "' " + args + " 2>&1";
+  CliRun r;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+TEST(Cli, VersionHelpAndPresets) {
+  CliRun r = ddmr("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "ddmr 0.")) << r.out;
+  r = ddmr("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "Exit codes")) << r.out;
+  r = ddmr("simulate --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "--set")) << r.out;
+  r = ddmr("presets");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "p3dx")) << r.out;
+}
+
+TEST(Cli, CommandLineErrorsExitTwo) {
+  EXPECT_EQ(ddmr("").code, 2);
+  EXPECT_EQ(ddmr("simulate --bogus").code, 2);
+  EXPECT_EQ(ddmr("frobnicate").code, 2);
+}
+
+TEST(Cli, SimulateDefaultRunWritesTheOutputs) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("simulate --out '" + dir.path().string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "net 78.47")) << r.out;  // the paper trapezoid, see README
+  for (const char* f : {"timeseries.csv", "summary.json", "scenario.toml"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_EQ(j["parameters"]["simulation"]["duration"].get<double>(), 10.0);
+  EXPECT_EQ(j["final"]["time_s"].get<double>(), 10.0);
+}
+
+TEST(Cli, SetOverridesTheFile) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("simulate examples/paper_trapezoid.toml --set motor.inductance=0.00066 "
+                     "--set input.left.type=constant --set input.left.value=0 --quiet --out '" +
+                     dir.path().string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(r.out.empty()) << r.out;  // --quiet
+  const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_EQ(j["parameters"]["motor"]["inductance"].get<double>(), 0.00066);
+  EXPECT_EQ(j["parameters"]["input"]["left"]["type"].get<std::string>(), "constant");
+  EXPECT_EQ(j["solver"]["method"].get<std::string>(), "rosenbrock4");
+  EXPECT_GT(j["final"]["heading_rad"].get<double>(), 0.0);  // only the right motor: turns left
+}
+
+TEST(Cli, BadInputExitsTwoWithOneLocatedLine) {
+  testing::ScratchDir dir;
+  CliRun r = ddmr("simulate --set motor.resistance=-1 --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "--set #1:1:18: motor.resistance: must be > 0; expected > 0, got -1\n");
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  const fs::path bad = dir / "bad.toml";
+  testing::write_text(bad, "[motor]\nresistence = 0.5\n");
+  r = ddmr("simulate '" + bad.string() + "' --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "bad.toml:2:1: motor.resistence: unknown key")) << r.out;
+  EXPECT_TRUE(contains(r.out, "did you mean motor.resistance")) << r.out;
+  r = ddmr("simulate no/such/file.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "no/such/file.toml")) << r.out;
+}
+
+TEST(Cli, UnwritableOutputFolderExitsTwo) {
+  testing::ScratchDir dir;
+  testing::write_text(dir / "file", "x");
+  const CliRun r = ddmr("simulate --out '" + (dir / "file" / "sub").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "cannot create output folder")) << r.out;
+}
+
+TEST(Cli, IntegrationFailureExitsOneAndWritesNothing) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("simulate --set input.right.type=constant --set input.right.value=1e300 "
+                     "--out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_TRUE(contains(r.out, "integration failed")) << r.out;
+  EXPECT_TRUE(contains(r.out, "at t = ")) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "timeseries.csv"));
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+}
+
+TEST(Cli, ParamsPrintsAScenarioThatRunsTheSame) {
+  testing::ScratchDir dir;
+  const CliRun p = ddmr("params --set payload.mass=5");
+  ASSERT_EQ(p.code, 0) << p.out;
+  EXPECT_TRUE(contains(p.out, "resistance = 0.7")) << p.out;
+  testing::write_text(dir / "p.toml", p.out);
+  ASSERT_EQ(ddmr("simulate '" + (dir / "p.toml").string() + "' --quiet --out '" + (dir / "a").string() + "'").code, 0);
+  ASSERT_EQ(ddmr("simulate --set payload.mass=5 --quiet --out '" + (dir / "b").string() + "'").code, 0);
+  const auto a = nlohmann::json::parse(testing::read_file(dir / "a" / "summary.json"));
+  const auto b = nlohmann::json::parse(testing::read_file(dir / "b" / "summary.json"));
+  EXPECT_EQ(a["energy"], b["energy"]);
+}
+
+TEST(Cli, ReproducePassesAndReportsEachCheck) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("reproduce --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "[PASS]")) << r.out;
+  EXPECT_FALSE(contains(r.out, "[FAIL]")) << r.out;
+  EXPECT_TRUE(contains(r.out, "paper:")) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "checks.json"));
+  EXPECT_TRUE(fs::exists(dir / "trapezoid" / "timeseries.csv"));
+}
+
+}  // namespace
+}  // namespace ddmr
