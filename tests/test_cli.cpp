@@ -45,6 +45,9 @@ TEST(Cli, VersionHelpAndPresets) {
   r = ddmr("simulate --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_TRUE(contains(r.out, "--set")) << r.out;
+  r = ddmr("reproduce --version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "ddmr 0.")) << r.out;
   r = ddmr("presets");
   EXPECT_EQ(r.code, 0);
   EXPECT_TRUE(contains(r.out, "p3dx")) << r.out;

@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
 
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer(kExitCodes);
+  for (CLI::App* cmd : {sim, rep, par, pre}) {
+    cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+  }
 
   try {
     app.parse(argc, argv);
