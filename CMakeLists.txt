@@ -23,7 +23,9 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_library(ddmr_warnings INTERFACE)
 target_compile_options(ddmr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                       -Wno-sign-conversion $<$<BOOL:${DDMR_WERROR}>:-Werror>)
+                       -Wno-sign-conversion $<$<BOOL:${DDMR_WERROR}>:-Werror>
+                       # GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329)
+                       $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(DDMR_SANITIZE)
   target_compile_options(ddmr_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)

@@ -91,9 +91,16 @@ std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
 
 }  // namespace
 
-IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot) {
+IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,
+                                double duration) {
   if (requested != IntegratorMethod::automatic) return requested;
-  return robot.motor.inductance > 0.0 ? IntegratorMethod::rosenbrock4 : IntegratorMethod::dopri5;
+  const double L = robot.motor.inductance, R = robot.motor.resistance;
+  if (!(L > 0.0)) return IntegratorMethod::dopri5;
+  // dopri5's step is held at its stability limit, about 3.3 L/R, whatever the tolerance; past
+  // ~5,000 such steps rosenbrock4 (~400 steps, each ~20x dearer) is faster (docs/integrators.md).
+  const double explicit_steps = duration * R / (3.3 * L);
+  return explicit_steps > kStiffStepThreshold ? IntegratorMethod::rosenbrock4
+                                              : IntegratorMethod::dopri5;
 }
 
 std::vector<double> segment_bounds(const Scenario& scenario) {
@@ -129,7 +136,8 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
 
   const std::vector<double> bounds = segment_bounds(scenario);
   SimulationResult r;
-  r.solver.method = resolve_method(scenario.simulation.method, scenario.robot);
+  r.solver.method =
+      resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
   r.solver.rtol = set.rtol;
   r.solver.atol = set.atol;
   const IntegrationOutcome out =

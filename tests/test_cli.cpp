@@ -74,13 +74,13 @@ TEST(Cli, SimulateDefaultRunWritesTheOutputs) {
 
 TEST(Cli, SetOverridesTheFile) {
   testing::ScratchDir dir;
-  const CliRun r = ddmr("simulate examples/paper_trapezoid.toml --set motor.inductance=0.00066 "
+  const CliRun r = ddmr("simulate examples/paper_trapezoid.toml --set motor.inductance=1e-5 "
                      "--set input.left.type=constant --set input.left.value=0 --quiet --out '" +
                      dir.path().string() + "'");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(r.out.empty()) << r.out;  // --quiet
   const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
-  EXPECT_EQ(j["parameters"]["motor"]["inductance"].get<double>(), 0.00066);
+  EXPECT_EQ(j["parameters"]["motor"]["inductance"].get<double>(), 1e-5);
   EXPECT_EQ(j["parameters"]["input"]["left"]["type"].get<std::string>(), "constant");
   EXPECT_EQ(j["solver"]["method"].get<std::string>(), "rosenbrock4");
   EXPECT_GT(j["final"]["heading_rad"].get<double>(), 0.0);  // only the right motor: turns left

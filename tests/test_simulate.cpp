@@ -304,17 +304,32 @@ TEST(SimulateCircle, PerWheelOneMotorDescribesCircleOfRadiusB) {
 }
 
 TEST(SimulateStiff, SmallInductanceDoesNotCrawl) {
-  Scenario s = make_scenario(paper_trapezoid(), paper_trapezoid());
-  Scenario stiff = s;
-  stiff.robot.motor.inductance = 0.66e-3;
-  const SimulationResult r0 = simulate(s), r1 = simulate(stiff);
+  const Scenario s = make_scenario(paper_trapezoid(), paper_trapezoid());
+  const SimulationResult r0 = simulate(s);
   ASSERT_TRUE(r0.ok());
-  ASSERT_TRUE(r1.ok());
-  EXPECT_EQ(r1.solver.method, IntegratorMethod::rosenbrock4);
-  // L/R ~ 1 ms vs tau ~ 0.1 s: a stiff method keeps the step count of the non-stiff run's order.
-  EXPECT_LT(r1.solver.stats.steps, 20 * r0.solver.stats.steps);
-  // and the inductance changes the energy only slightly (the paper's reason to neglect it)
-  EXPECT_NEAR(r1.energy.net_J, r0.energy.net_J, 1e-2 * r0.energy.net_J);
+  for (double L : {0.66e-3, 1e-4, 1e-6, 1e-9}) {
+    Scenario stiff = s;
+    stiff.robot.motor.inductance = L;
+    const SimulationResult r = simulate(stiff);
+    ASSERT_TRUE(r.ok()) << L;
+    // auto: within 25x the steps of L = 0 (an explicit method at L = 1e-9 would need ~1e10)
+    EXPECT_LT(r.solver.stats.steps, 25 * r0.solver.stats.steps) << L;
+    // and the inductance changes the energy only slightly (the paper's reason to neglect it)
+    EXPECT_NEAR(r.energy.net_J, r0.energy.net_J, 1e-2 * r0.energy.net_J) << L;
+    stiff.simulation.method = IntegratorMethod::rosenbrock4;  // the stiff method proper
+    EXPECT_LT(simulate(stiff).solver.stats.steps, 5 * r0.solver.stats.steps) << L;
+  }
+}
+
+TEST(SimulateStiff, AutomaticMethodFollowsTheStiffness) {
+  RobotParams p = testing::p3dx();
+  EXPECT_EQ(resolve_method(IntegratorMethod::automatic, p, 10.0), IntegratorMethod::dopri5);
+  p.motor.inductance = 0.66e-3;  // 10 s R / (3.3 L) = 3,214 explicit steps: dopri5 is cheaper
+  EXPECT_EQ(resolve_method(IntegratorMethod::automatic, p, 10.0), IntegratorMethod::dopri5);
+  EXPECT_EQ(resolve_method(IntegratorMethod::automatic, p, 100.0), IntegratorMethod::rosenbrock4);
+  p.motor.inductance = 1e-6;
+  EXPECT_EQ(resolve_method(IntegratorMethod::automatic, p, 10.0), IntegratorMethod::rosenbrock4);
+  EXPECT_EQ(resolve_method(IntegratorMethod::dopri5, p, 10.0), IntegratorMethod::dopri5);
 }
 
 TEST(SimulateFailure, NonFiniteStateIsReportedNotWritten) {

@@ -19,7 +19,7 @@ namespace ddmr {
 
 /// Which integrator advances the state (docs/design.md, "Integrator").
 enum class IntegratorMethod {
-  automatic,   ///< rosenbrock4 when L > 0 (stiff), dopri5 otherwise
+  automatic,   ///< rosenbrock4 when L/R is short for the run (stiff), dopri5 otherwise
   dopri5,      ///< explicit Dormand-Prince 5(4), Boost.Odeint
   rosenbrock4  ///< linearly implicit Rosenbrock 4(3), Boost.Odeint; copes with stiffness
 };

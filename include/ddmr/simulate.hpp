@@ -103,8 +103,14 @@ struct SimulationResult {
 /// a failure is reported in the result, and no row with a non-finite value reaches the sink.
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink = nullptr);
 
-/// The method `automatic` resolves to for this robot: rosenbrock4 when L > 0, dopri5 otherwise.
-IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot);
+/// Explicit steps (duration R / (3.3 L), dopri5 held at its stability limit) above which
+/// `automatic` takes the stiff method; measured in docs/integrators.md.
+inline constexpr double kStiffStepThreshold = 5000.0;
+
+/// The method `automatic` resolves to: dopri5 when L = 0, or when L > 0 but the run would take
+/// dopri5 at most kStiffStepThreshold stability-limited steps; rosenbrock4 otherwise (stiff).
+IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,
+                                double duration);
 
 /// The sorted, de-duplicated breakpoints of both inputs, bracketed by 0 and the duration.
 std::vector<double> segment_bounds(const Scenario& scenario);

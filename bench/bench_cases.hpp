@@ -1,0 +1,64 @@
+// The scenarios of the benchmarks and of the accuracy table, built in code on the P3-DX preset.
+#pragma once
+
+#include "ddmr/params.hpp"
+#include "ddmr/scenario.hpp"
+#include "ddmr/signal.hpp"
+
+namespace ddmr::bench {
+
+/// The armature inductance the paper's motor would have, H (docs/models.md).
+inline constexpr double kPaperInductance_H = 0.66e-3;
+/// A tiny inductance that makes the electrical time constant L/R about 1.4 us: very stiff.
+inline constexpr double kTinyInductance_H = 1e-6;
+
+/// The scenario name of a method (integrator_method_name lives in ddmr::scenario, not the core).
+inline const char* method_name(IntegratorMethod m) {
+  switch (m) {
+    case IntegratorMethod::automatic: return "auto";
+    case IntegratorMethod::dopri5: return "dopri5";
+    case IntegratorMethod::rosenbrock4: return "rosenbrock4";
+  }
+  return "unknown";
+}
+
+/// The paper trapezoid: 12 V, 3 s rising, 4 s width, 3 s falling, one pulse.
+inline Signal paper_trapezoid() {
+  TrapezoidSignal t;
+  t.amplitude = 12.0;
+  t.rising = 3.0;
+  t.width = 4.0;
+  t.falling = 3.0;
+  t.period = 10.0;
+  t.nperiod = 1;
+  return t;
+}
+
+/// The P3-DX (planar dynamics) with the given armature inductance and default solver settings.
+inline Scenario p3dx_scenario(double inductance_H) {
+  Scenario s;
+  s.robot = find_preset("p3dx")->robot;
+  s.robot.motor.inductance = inductance_H;
+  s.simulation.duration = 10.0;
+  return s;
+}
+
+/// The paper trapezoid on both motors for 10 s.
+inline Scenario trapezoid_scenario(double inductance_H) {
+  Scenario s = p3dx_scenario(inductance_H);
+  s.input_right = paper_trapezoid();
+  s.input_left = paper_trapezoid();
+  return s;
+}
+
+/// 12 V on the right motor, 0 V on the left, 10 s, chassis CoM 5 cm ahead of the axle: the robot
+/// turns, so the Coriolis coupling k phi' w is active (a nonlinear, autonomous system).
+inline Scenario coriolis_scenario(double inductance_H) {
+  Scenario s = p3dx_scenario(inductance_H);
+  s.robot.chassis_com_offset = 0.05;
+  s.input_right = ConstantSignal{12.0};
+  s.input_left = ConstantSignal{0.0};
+  return s;
+}
+
+}  // namespace ddmr::bench
