@@ -8,7 +8,17 @@ namespace ddmr::internal {
 IntegrationOutcome integrate_drive_rosenbrock4(DriveSystem& sys, StateArray& x,
                                                const std::vector<double>& bounds,
                                                double output_interval,
-                                               const IntegratorSettings& set, DriveObserver& obs) {
+                                               const IntegratorSettings& set,
+                                               StateObserver<kStateSize>& obs) {
+  return integrate_rosenbrock4(sys, x, bounds, output_interval, set, obs);
+}
+
+IntegrationOutcome integrate_controlled_rosenbrock4(ControlledDriveSystem& sys,
+                                                    ControlledStateArray& x,
+                                                    const std::vector<double>& bounds,
+                                                    double output_interval,
+                                                    const IntegratorSettings& set,
+                                                    StateObserver<kControlledStateSize>& obs) {
   return integrate_rosenbrock4(sys, x, bounds, output_interval, set, obs);
 }
 

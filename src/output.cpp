@@ -151,6 +151,7 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                  {"copper_loss_J", e.copper_loss_J},
                  {"friction_loss_J", e.friction_loss_J},
                  {"conversion_mismatch_J", e.conversion_mismatch_J},
+                 {"source_J", e.source_J},
                  {"kinetic_initial_J", e.kinetic_initial_J},
                  {"kinetic_final_J", e.kinetic_final_J},
                  {"magnetic_final_J", e.magnetic_final_J},
@@ -188,6 +189,20 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                   {"torque_constant_wheel_NmpA", c.Kt},
                   {"back_emf_constant_wheel_Vspr", c.Ke},
                   {"electrical_time_constant_s", c.L / c.R}};
+  j["supply"] = {{"voltage_V", scenario.supply.voltage},
+                 {"regen_efficiency", scenario.supply.regen_efficiency}};
+  if (r.tracking) {
+    const TrackingReport& t = *r.tracking;
+    j["tracking"] = {{"max_wheel_speed_error_radps", t.max_wheel_speed_error_radps},
+                     {"rms_wheel_speed_error_radps", t.rms_wheel_speed_error_radps},
+                     {"final_position_error_m", t.final_position_error_m},
+                     {"final_heading_error_rad", t.final_heading_error_rad},
+                     {"peak_reference_wheel_speed_radps", t.peak_reference_wheel_speed_radps},
+                     {"saturated_time_s", t.saturated_time_s},
+                     {"saturated", t.saturated()},
+                     {"kp", t.kp},
+                     {"ki", t.ki}};
+  }
   j["source"] = scenario.source;
   j["parameters"] = scenario_json(scenario);
   return j;
@@ -206,6 +221,18 @@ std::string human_summary(const SimulationResult& r) {
                    r.final.time_s, r.final.x_m, r.final.y_m, r.final.heading_rad, r.final.speed_mps);
   s += fmt::format("peak    current {:.6g} A   power {:.6g} W   regeneration {:.6g} W\n",
                    r.peak.current_A, r.peak.power_W, r.peak.regen_power_W);
+  if (r.tracking) {
+    const TrackingReport& t = *r.tracking;
+    s += fmt::format("speed control  max wheel-speed error {:.3g} rad/s (RMS {:.3g}) of a {:.4g} rad/s "
+                     "peak; final position error {:.3g} m; kp {:.4g} V/(rad/s), ki {:.4g} V/rad\n",
+                     t.max_wheel_speed_error_radps, t.rms_wheel_speed_error_radps,
+                     t.peak_reference_wheel_speed_radps, t.final_position_error_m, t.kp, t.ki);
+    if (t.saturated()) {
+      s += fmt::format("warning: the motors sat at the supply voltage ({:g} V) for {:.4g} s: the "
+                       "profile asks more than the supply gives, so the robot does not follow it\n",
+                       t.supply_voltage, t.saturated_time_s);
+    }
+  }
   s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
                    integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
                    st.rejected_steps, st.rhs_evaluations, r.solver.samples);
@@ -243,6 +270,135 @@ SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, 
   summary_file.write(summary);
   AtomicFile scenario_file(dir / "scenario.toml");
   scenario_file.write(toml);
+  csv.commit();
+  summary_file.commit();
+  scenario_file.commit();
+  return r;
+}
+
+}  // namespace ddmr
+
+namespace ddmr {
+
+std::string compare_header() {
+  return "time_s,wheel_speed_right_radps,wheel_speed_left_radps,wheel_speed_full_right_radps,"
+         "wheel_speed_full_left_radps,power_full_W,power_mixed_W,power_motor_W,energy_full_J,"
+         "energy_mixed_J,energy_motor_J,voltage_full_right_V,voltage_full_left_V,"
+         "voltage_mixed_right_V,voltage_mixed_left_V,voltage_motor_right_V,voltage_motor_left_V,"
+         "current_full_right_A,current_full_left_A,current_mixed_right_A,current_mixed_left_A,"
+         "current_motor_right_A,current_motor_left_A\n";
+}
+
+namespace {
+
+/// Streams comparison rows into a CSV file; it appears on commit().
+class CsvCompareWriter : public CompareSink {
+ public:
+  explicit CsvCompareWriter(const fs::path& path) : file_(path) {
+    buffer_.reserve(1 << 20);
+    buffer_ += compare_header();
+  }
+  void on_row(const CompareRow& r) override {
+    auto pw = [](const Electrical& e) { return e.power_right() + e.power_left(); };
+    fmt::format_to(std::back_inserter(buffer_),
+                   "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                   r.time_s, r.wheel_speed_right_radps, r.wheel_speed_left_radps,
+                   r.wheel_speed_full_right_radps, r.wheel_speed_full_left_radps, pw(r.full),
+                   pw(r.mixed), pw(r.motor), r.energy_full_J, r.energy_mixed_J, r.energy_motor_J,
+                   r.full.voltage_right, r.full.voltage_left, r.mixed.voltage_right,
+                   r.mixed.voltage_left, r.motor.voltage_right, r.motor.voltage_left,
+                   r.full.current_right, r.full.current_left, r.mixed.current_right,
+                   r.mixed.current_left, r.motor.current_right, r.motor.current_left);
+    if (buffer_.size() > (1u << 20)) {
+      file_.write(buffer_);
+      buffer_.clear();
+    }
+  }
+  void commit() {
+    file_.write(buffer_);
+    buffer_.clear();
+    file_.commit();
+  }
+
+ private:
+  AtomicFile file_;
+  std::string buffer_;
+};
+
+nlohmann::json model_json(const ModelEnergy& m) {
+  return {{"net_J", m.net_J},           {"drawn_J", m.drawn_J},
+          {"returned_J", m.returned_J}, {"source_J", m.source_J},
+          {"peak_power_W", m.peak_power_W}, {"peak_current_A", m.peak_current_A},
+          {"acceleration_J", m.acceleration_J}};
+}
+
+nlohmann::json difference_json(const ModelEnergy& a, const ModelEnergy& b) {
+  auto pct = [](double x, double ref) { return ref != 0.0 ? 100.0 * x / ref : 0.0; };
+  return {{"net_J", a.net_J - b.net_J},
+          {"net_percent", pct(a.net_J - b.net_J, b.net_J)},
+          {"drawn_J", a.drawn_J - b.drawn_J},
+          {"drawn_percent", pct(a.drawn_J - b.drawn_J, b.drawn_J)},
+          {"returned_J", a.returned_J - b.returned_J},
+          {"source_J", a.source_J - b.source_J},
+          {"source_percent", pct(a.source_J - b.source_J, b.source_J)}};
+}
+
+}  // namespace
+
+nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResult& r) {
+  nlohmann::json j;
+  j["ddmr_version"] = kVersion;
+  j["status"] = r.ok() ? "ok" : "failed";
+  j["protocol"] = compare_protocol_name(r.protocol);
+  j["models"] = {{"full", model_json(r.full_model)},
+                 {"mixed", model_json(r.mixed_model)},
+                 {"motor", model_json(r.motor_model)}};
+  j["differences"] = {{"mixed_minus_full", difference_json(r.mixed_model, r.full_model)},
+                      {"motor_minus_full", difference_json(r.motor_model, r.full_model)},
+                      {"motor_minus_mixed", difference_json(r.motor_model, r.mixed_model)}};
+  j["acceleration_end_s"] = r.acceleration_end_s;
+  j["max_mixed_power_error_relative"] = r.max_mixed_power_error_relative;
+  j["full_quadrature_error_J"] = r.full_quadrature_error_J;
+  j["rows"] = r.rows;
+  j["full_run"] = summary_json(scenario, r.full);
+  return j;
+}
+
+std::string compare_human_summary(const CompareResult& r) {
+  if (!r.ok()) return human_summary(r.full);
+  std::string s = fmt::format("protocol {}; acceleration phase ends at {:.4g} s\n",
+                              compare_protocol_name(r.protocol), r.acceleration_end_s);
+  s += "model   net J       drawn J     returned J  source J    peak W      acceleration J\n";
+  for (const auto& [name, m] : {std::pair{"full", &r.full_model}, std::pair{"mixed", &r.mixed_model},
+                                std::pair{"motor", &r.motor_model}}) {
+    s += fmt::format("{:<7} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.5g} {:.6g}\n", name, m->net_J,
+                     m->drawn_J, m->returned_J, m->source_J, m->peak_power_W, m->acceleration_J);
+  }
+  auto pct = [](double a, double b) { return b != 0.0 ? 100.0 * (a - b) / b : 0.0; };
+  s += fmt::format("mixed - full: {:+.4g} J ({:+.3g} %); motor - full: {:+.4g} J ({:+.3g} %)\n",
+                   r.mixed_model.net_J - r.full_model.net_J, pct(r.mixed_model.net_J, r.full_model.net_J),
+                   r.motor_model.net_J - r.full_model.net_J, pct(r.motor_model.net_J, r.full_model.net_J));
+  if (r.full.tracking) {
+    const TrackingReport& t = *r.full.tracking;
+    s += fmt::format("speed control: max wheel-speed error {:.3g} rad/s, final position error {:.3g} m{}\n",
+                     t.max_wheel_speed_error_radps, t.final_position_error_m,
+                     t.saturated() ? fmt::format("; SATURATED for {:.4g} s: the profile is not reachable "
+                                                 "at {:g} V", t.saturated_time_s, t.supply_voltage)
+                                   : std::string());
+  }
+  return s;
+}
+
+CompareResult compare_to_dir(const Scenario& scenario, const fs::path& dir) {
+  prepare_output_dir(dir);
+  CsvCompareWriter csv(dir / "timeseries.csv");
+  CompareResult r = compare_models(scenario, &csv);
+  if (!r.ok()) return r;
+  const std::string summary = compare_summary_json(scenario, r).dump(2) + "\n";
+  AtomicFile summary_file(dir / "summary.json");
+  summary_file.write(summary);
+  AtomicFile scenario_file(dir / "scenario.toml");
+  scenario_file.write(scenario_to_toml(scenario));
   csv.commit();
   summary_file.commit();
   scenario_file.commit();

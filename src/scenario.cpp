@@ -209,6 +209,8 @@ const std::vector<Section>& sections() {
       {"simulation", {"duration", "output_interval", "rtol", "atol", "method"}},
       {"initial", {"x", "y", "heading"}},
       {"input", {"right", "left"}},
+      {"supply", {"voltage", "regen_efficiency"}},
+      {"control", {"kp", "ki"}},
   };
   return all;
 }
@@ -222,7 +224,22 @@ const Section* find_section(std::string_view name) {
 std::vector<std::string> top_level_keys() {
   std::vector<std::string> k = {"preset"};
   for (const auto& s : sections()) k.push_back(s.name);
+  k.push_back("motion");
   return k;
+}
+
+const std::vector<std::string> kMotionTypes = {"trapezoid", "speed_table", "wheel_table"};
+
+/// The keys a motion table of that type may hold.
+const std::vector<std::string>& motion_keys(std::string_view type) {
+  static const std::map<std::string, std::vector<std::string>, std::less<>> keys = {
+      {"trapezoid",
+       {"type", "distance", "angle", "radius", "duration", "accel_fraction", "max_speed",
+        "max_accel", "start_time"}},
+      {"speed_table", {"type", "points"}},
+      {"wheel_table", {"type", "points"}},
+  };
+  return keys.find(type)->second;
 }
 
 const std::vector<std::string> kSignalTypes = {"constant", "step", "ramp", "trapezoid", "table"};
@@ -306,6 +323,8 @@ Entry make_entry(const toml::key& k, const toml::node& n) {
 struct Collected {
   std::map<std::string, Entry> values;  ///< "section.key" or "preset" -> last entry
   SideState right, left;
+  SideState motion;                ///< the [motion] table's keys, if any
+  std::optional<SourcePos> input_given, motion_given;  ///< where the user wrote each
 
   SideState& side(std::string_view name) { return name == "right" ? right : left; }
 
@@ -318,6 +337,12 @@ struct Collected {
         values[name] = make_entry(*k, *n);
         continue;
       }
+      if (name == "motion") {
+        walk_motion(*n, from_set);
+        motion_given = pos_of(k->source());
+        continue;
+      }
+      if (name == "input") input_given = pos_of(k->source());
       const Section* sec = find_section(name);
       if (!sec) throw_unknown_key(pos_of(k->source()), "", name, top_level_keys());
       const toml::table* t = n->as_table();
@@ -347,6 +372,18 @@ struct Collected {
       if (s.table_pos.line == 0 && type) s.table_pos = pos_of(type->source());
     }
     for (const auto& [k, v] : in_source_order(*t)) s.set(std::string(k->str()), make_entry(*k, *v));
+  }
+
+  void walk_motion(const toml::node& n, bool from_set) {
+    const toml::table* t = n.as_table();
+    if (!t) throw_not_table(n, "motion", "a table such as { type = \"trapezoid\", distance = 2, ... }");
+    const toml::node* type = t->get("type");
+    if (!from_set || t->is_inline() || type) {
+      motion.params.clear();
+      motion.table_pos = pos_of(t->source());
+      if (motion.table_pos.line == 0 && type) motion.table_pos = pos_of(type->source());
+    }
+    for (const auto& [k, v] : in_source_order(*t)) motion.set(std::string(k->str()), make_entry(*k, *v));
   }
 
   const Entry* find(const std::string& key) const {
@@ -443,7 +480,7 @@ std::string param_text(const ParamValue& v) {
 // ------------------------------------------------------------------------------------------------
 // Pass 2: resolve
 
-enum class Domain { any, positive, nonnegative, rtol };
+enum class Domain { any, positive, nonnegative, rtol, unit_interval, accel_fraction, nonzero };
 
 void check_domain(double v, Domain d, const SourcePos& where, const std::string& key) {
   if (!std::isfinite(v))
@@ -460,6 +497,18 @@ void check_domain(double v, Domain d, const SourcePos& where, const std::string&
     case Domain::rtol:
       if (!(v > 0.0 && v < 0.1))
         throw InputError(where, key, "must be in (0, 0.1)", "0 < rtol < 0.1", num_text(v));
+      break;
+    case Domain::unit_interval:
+      if (!(v >= 0.0 && v <= 1.0))
+        throw InputError(where, key, "must be in [0, 1]", "0 <= value <= 1", num_text(v));
+      break;
+    case Domain::accel_fraction:
+      if (!(v > 0.0 && v <= 0.5))
+        throw InputError(where, key, "must be in (0, 0.5]", "0 < accel_fraction <= 0.5",
+                         num_text(v));
+      break;
+    case Domain::nonzero:
+      if (v == 0.0) throw InputError(where, key, "must not be 0", "a non-zero number", num_text(v));
       break;
   }
 }
@@ -868,6 +917,7 @@ const std::vector<std::string>& scenario_keys() {
     std::vector<std::string> k = {"preset"};
     for (const auto& sec : sections())
       for (const auto& name : sec.keys) k.push_back(sec.name + "." + name);
+    k.push_back("motion");
     return k;
   }();
   return keys;
@@ -902,6 +952,97 @@ std::vector<TablePoint> read_table_csv(const fs::path& path, const std::string& 
     throw InputError(SourcePos{display_name}, "", "cannot open table file (" + why + ")",
                      "a readable CSV file", in_quotes(path.string()));
   return parse_csv(*text, display_name);
+}
+
+MotionSpec resolve_motion(const SideState& st, const RobotParams& r) {
+  const std::string mk = "motion";
+  SourcePos tpos = st.table_pos;
+  const Entry* type_e = st.find("type");
+  if (!type_e)
+    throw InputError(tpos, "motion.type", "missing required key",
+                     "one of \"trapezoid\", \"speed_table\", \"wheel_table\"");
+  const std::string type = kMotionTypes[choice_of(*type_e, "motion.type", kMotionTypes)];
+  if (tpos.line == 0) tpos = type_e->value_pos;
+  const auto& allowed = motion_keys(type);
+  for (const auto& [name, e] : st.params) {
+    if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+      throw_unknown_key(e.key_pos, mk, name, allowed);
+  }
+  auto key = [&](std::string_view name) { return mk + "." + std::string(name); };
+  const double nan = std::nan("");
+  auto optional = [&](std::string_view name, Domain d) {
+    const Entry* e = st.find(name);
+    return e ? number_of(*e, key(name), d) : nan;
+  };
+  MotionSpec spec;
+  if (type == "trapezoid") {
+    TrapezoidRequest q;
+    const Entry* dist = st.find("distance");
+    const Entry* ang = st.find("angle");
+    if ((dist != nullptr) == (ang != nullptr))
+      throw InputError(dist ? dist->key_pos : tpos, dist ? key("distance") : mk,
+                       dist ? "give distance or angle, not both" : "missing required key",
+                       "distance (m) for a straight line or an arc, or angle (rad) to rotate in place");
+    if (ang) {
+      q.path = PathKind::rotate;
+      q.target = number_of(*ang, key("angle"), Domain::nonzero);
+      if (const Entry* rad = st.find("radius"))
+        throw InputError(rad->key_pos, key("radius"), "only allowed with distance (an arc)", "no radius with angle");
+    } else {
+      q.target = number_of(*dist, key("distance"), Domain::nonzero);
+      if (const Entry* rad = st.find("radius")) {
+        q.path = PathKind::arc;
+        q.radius = number_of(*rad, key("radius"), Domain::nonzero);
+      }
+    }
+    q.duration = optional("duration", Domain::positive);
+    q.accel_fraction = optional("accel_fraction", Domain::accel_fraction);
+    q.max_speed = optional("max_speed", Domain::positive);
+    q.max_accel = optional("max_accel", Domain::positive);
+    q.start_time = st.find("start_time") ? number_of(*st.find("start_time"), key("start_time"), Domain::nonnegative) : 0.0;
+    try {
+      spec.profile = make_trapezoid_motion(q);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(tpos, mk, e.what(), "", "",
+                       "a trapezoid takes duration and accel_fraction, or max_speed and max_accel");
+    }
+    spec.trapezoid = q;
+    return spec;
+  }
+  // tables: points = [[t, a, b], ...], strictly increasing t, at least 2 rows
+  const Entry* pe = st.find("points");
+  if (!pe) throw InputError(tpos, key("points"), "missing required key", "an array of [time, a, b] rows");
+  const toml::array* a = pe->node->as_array();
+  const std::string cols = type == "speed_table" ? "[time, speed, yaw_rate]" : "[time, wheel_speed_right, wheel_speed_left]";
+  if (!a) throw InputError(pe->value_pos, key("points"), "must be an array of rows", cols + " rows", describe(*pe->node));
+  std::vector<double> t, c1, c2;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::node& el = *a->get(i);
+    const std::string k = fmt::format("{}[{}]", key("points"), i);
+    const toml::array* row = el.as_array();
+    if (!row || row->size() != 3)
+      throw InputError(pos_of(el.source()), k, "must be a row of 3 numbers", cols,
+                       row ? fmt::format("an array of {} elements", row->size()) : describe(el));
+    std::array<double, 3> v{};
+    for (std::size_t j = 0; j < 3; ++j)
+      v[j] = number_at(*row->get(j), pos_of(row->get(j)->source()), fmt::format("{}[{}]", k, j), Domain::any);
+    if (!t.empty() && !(v[0] > t.back()))
+      throw InputError(pos_of(el.source()), k, "time not increasing",
+                       "a time > " + num_text(t.back()) + " (times strictly increasing)", num_text(v[0]));
+    if (v[0] < 0.0) throw InputError(pos_of(row->get(0)->source()), k + "[0]", "must be >= 0", ">= 0", num_text(v[0]));
+    t.push_back(v[0]);
+    c1.push_back(v[1]);
+    c2.push_back(v[2]);
+    spec.points.push_back(v);
+  }
+  if (t.size() < 2) throw InputError(pe->value_pos, key("points"), "needs at least 2 rows", "2 or more rows", fmt::format("{}", t.size()));
+  TableMotion tm;
+  tm.columns = type == "speed_table" ? TableColumns::speed_yaw_rate : TableColumns::wheel_speeds;
+  tm.first = make_cubic_spline(t, c1);
+  tm.second = make_cubic_spline(t, c2);
+  spec.profile = tm;
+  (void)r;
+  return spec;
 }
 
 Scenario load_scenario(const std::optional<fs::path>& file,
@@ -1023,6 +1164,24 @@ Scenario load_scenario(const std::optional<fs::path>& file,
   s.input_right = resolve_signal("input.right", c.right, base);
   s.input_left = resolve_signal("input.left", c.left, base);
 
+  number("supply.voltage", Domain::positive, s.supply.voltage);
+  number("supply.regen_efficiency", Domain::unit_interval, s.supply.regen_efficiency);
+  optional_number("control.kp", Domain::nonnegative, s.control.kp);
+  optional_number("control.ki", Domain::nonnegative, s.control.ki);
+  if (c.motion_given) {
+    if (c.input_given) {
+      throw InputError(*c.motion_given, "motion", "cannot be given together with input",
+                       "either [input] (motor voltages) or [motion] (a velocity profile)", "both",
+                       "a motion scenario drives the motors by speed control");
+    }
+    s.motion = resolve_motion(c.motion, r);
+    if (!c.find("simulation.duration")) s.simulation.duration = motion_end_time(s.motion->profile);
+    if (const double rows = s.simulation.duration / s.simulation.output_interval; !(rows <= 1e8)) {
+      throw InputError(c.motion.table_pos, "motion", "too many output rows for the profile's duration",
+                       "duration / output_interval <= 1e8", num_text(rows) + " rows");
+    }
+  }
+
   // A repeating trapezoid has four corners a period; the integrator stops at each.
   constexpr double kMaxPeriods = 1e6;
   for (const auto& [side, sig, st] : {std::tuple{"input.right", &s.input_right, &c.right},
@@ -1124,6 +1283,50 @@ std::string scenario_to_toml(const Scenario& s) {
   num("x", s.initial.x, "m");
   num("y", s.initial.y, "m");
   num("heading", s.initial.heading, "rad, counter-clockwise from the x axis");
+
+  out += "\n[supply]\n";
+  num("voltage", s.supply.voltage, "V, the speed controller saturates at +-voltage (> 0)");
+  num("regen_efficiency", s.supply.regen_efficiency,
+      "share of the returned energy the source takes back, [0, 1]");
+  if (s.control.kp || s.control.ki) {
+    out += "\n[control]  # PI speed controller (motion scenarios); omitted gains are derived\n";
+    if (s.control.kp) num("kp", *s.control.kp, "V per rad/s (>= 0)");
+    if (s.control.ki) num("ki", *s.control.ki, "V per rad (>= 0)");
+  }
+
+  if (s.motion) {
+    out += "\n[motion]  # velocity profile, driven by speed control (instead of [input])\n";
+    if (const auto& q = s.motion->trapezoid) {
+      line("type", "\"trapezoid\"", {});
+      if (q->path == PathKind::rotate) {
+        num("angle", q->target, "rad, heading change in place");
+      } else {
+        num("distance", q->target, "m, along the path");
+        if (q->path == PathKind::arc) num("radius", q->radius, "m, > 0 turns left");
+      }
+      auto opt = [&](std::string_view k, double v, std::string_view comment) {
+        if (!std::isnan(v)) num(k, v, comment);
+      };
+      opt("duration", q->duration, "s");
+      opt("accel_fraction", q->accel_fraction, "of the duration, (0, 0.5]");
+      opt("max_speed", q->max_speed, "m/s or rad/s");
+      opt("max_accel", q->max_accel, "m/s^2 or rad/s^2");
+      num("start_time", q->start_time, "s");
+    } else {
+      const auto& tab = std::get<TableMotion>(s.motion->profile);
+      const bool speed = tab.columns == TableColumns::speed_yaw_rate;
+      line("type", speed ? "\"speed_table\"" : "\"wheel_table\"",
+           speed ? "rows [t s, speed m/s, yaw rate rad/s]" : "rows [t s, w_R rad/s, w_L rad/s]");
+      std::string pts = "[";
+      for (std::size_t i = 0; i < s.motion->points.size(); ++i) {
+        const auto& row = s.motion->points[i];
+        pts += fmt::format("{}[{}, {}, {}]", i ? ", " : "", toml_float(row[0]), toml_float(row[1]),
+                           toml_float(row[2]));
+      }
+      line("points", pts + "]", {});
+    }
+    return out;
+  }
 
   out += "\n[input]  # motor voltages in V; times in s\n";
   for (const auto& [side, sig] :

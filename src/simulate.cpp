@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "ddmr/control.hpp"
+#include "ddmr/energy_models.hpp"
 #include "ddmr/integrator.hpp"
 #include "ddmr/model.hpp"
 #include "drive_integrators.hpp"
@@ -12,24 +14,44 @@
 namespace ddmr {
 namespace {
 
-/// Turns integrator states into output rows and tracks the run's extremes.
-class RunObserver final : public internal::DriveObserver {
+/// Turns integrator states into output rows and tracks the run's extremes. System is DriveSystem
+/// or ControlledDriveSystem; for the latter it also tracks the speed error.
+template <class System, std::size_t N>
+class RunObserver final : public internal::StateObserver<N> {
  public:
-  RunObserver(const DriveSystem& sys, SampleSink* sink) : sys_(sys), sink_(sink) {}
+  RunObserver(const System& sys, SampleSink* sink) : sys_(sys), sink_(sink) {}
 
-  void sample(double t, const StateArray& x) override {
+  void sample(double t, const std::array<double, N>& x) override {
     ++samples_;
     const Sample s = make_sample(t, x);
     track(s);
-    if (sink_ != nullptr) sink_->on_sample(s);
+    if constexpr (std::is_same_v<System, ControlledDriveSystem>) {
+      const WheelMotion ref = sys_.reference(t);
+      for (double e : {ref.w_right - s.wheel_speed_right_radps, ref.w_left - s.wheel_speed_left_radps}) {
+        max_error_ = std::max(max_error_, std::abs(e));
+        sum_sq_error_ += e * e;
+      }
+    }
+    if (sink_ == nullptr) return;
+    if constexpr (std::is_same_v<System, DriveSystem>) {
+      if (sink_->wants_motion()) {
+        sink_->on_sample_with_motion(s, wheel_motion_of(sys_, x, t));
+        return;
+      }
+    }
+    sink_->on_sample(s);
   }
 
-  void step(double t, const StateArray& x) override { track(make_sample(t, x)); }
+  void step(double t, const std::array<double, N>& x) override { track(make_sample(t, x)); }
 
   const Peaks& peaks() const { return peaks_; }
   std::uint64_t samples() const { return samples_; }
+  double max_error() const { return max_error_; }
+  double rms_error() const {
+    return samples_ > 0 ? std::sqrt(sum_sq_error_ / (2.0 * static_cast<double>(samples_))) : 0.0;
+  }
 
-  Sample make_sample(double t, const StateArray& x) const {
+  Sample make_sample(double t, const std::array<double, N>& x) const {
     Sample s;
     const Electrical e = sys_.electrical(x, t);
     const double wR = x[slot::omega_right], wL = x[slot::omega_left];
@@ -62,10 +84,11 @@ class RunObserver final : public internal::DriveObserver {
     peaks_.speed_mps = std::max(peaks_.speed_mps, std::abs(s.speed_mps));
   }
 
-  const DriveSystem& sys_;
+  const System& sys_;
   SampleSink* sink_;
   Peaks peaks_;
   std::uint64_t samples_ = 0;
+  double max_error_ = 0.0, sum_sq_error_ = 0.0;
 };
 
 std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
@@ -89,75 +112,12 @@ std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
   return {};
 }
 
-}  // namespace
-
-IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,
-                                double duration) {
-  if (requested != IntegratorMethod::automatic) return requested;
-  const double L = robot.motor.inductance, R = robot.motor.resistance;
-  if (!(L > 0.0)) return IntegratorMethod::dopri5;
-  // dopri5's step is held at its stability limit, about 3.3 L/R, whatever the tolerance; past
-  // ~5,000 such steps rosenbrock4 (~400 steps, each ~20x dearer) is faster (docs/integrators.md).
-  const double explicit_steps = duration * R / (3.3 * L);
-  return explicit_steps > kStiffStepThreshold ? IntegratorMethod::rosenbrock4
-                                              : IntegratorMethod::dopri5;
-}
-
-std::vector<double> segment_bounds(const Scenario& scenario) {
-  const double t_end = scenario.simulation.duration;
-  std::vector<double> bps;
-  append_breakpoints(scenario.input_right, t_end, bps);
-  append_breakpoints(scenario.input_left, t_end, bps);
-  std::sort(bps.begin(), bps.end());
-  // Corners closer than this are one corner: a sliver interval would only cost steps.
-  const double merge = 1e-12 * std::max(1.0, t_end);
-  std::vector<double> bounds{0.0};
-  for (double t : bps) {
-    if (t - bounds.back() > merge && t_end - t > merge) bounds.push_back(t);
-  }
-  bounds.push_back(t_end);
-  return bounds;
-}
-
-SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
-  const DriveConstants c = make_drive_constants(scenario.robot);
-  DriveSystem sys(c, scenario.input_right, scenario.input_left);
-  RunObserver obs(sys, sink);
-
-  StateArray x{};
-  x[slot::x] = scenario.initial.x;
-  x[slot::y] = scenario.initial.y;
-  x[slot::heading] = scenario.initial.heading;
-
-  IntegratorSettings set;
-  set.rtol = scenario.simulation.rtol;
-  set.atol = scenario.simulation.atol;
-  set.initial_step = std::min(1e-5, scenario.simulation.duration * 1e-3);
-
-  const std::vector<double> bounds = segment_bounds(scenario);
-  SimulationResult r;
-  r.solver.method =
-      resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
-  r.solver.rtol = set.rtol;
-  r.solver.atol = set.atol;
-  const IntegrationOutcome out =
-      r.solver.method == IntegratorMethod::rosenbrock4
-          ? internal::integrate_drive_rosenbrock4(sys, x, bounds, scenario.simulation.output_interval, set, obs)
-          : integrate_dopri5(sys, x, bounds, scenario.simulation.output_interval, set, obs);
-  r.solver.stats = out.stats;
-  r.solver.samples = obs.samples();
-  r.status = out.status;
-  r.peak = obs.peaks();
-  if (!r.ok()) {
-    r.failure_time_s = out.time;
-    r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(out.status), out.time);
-    r.failure_hint = failure_hint(out.status, c);
-    return r;
-  }
-
-  // The state at the end; currents and voltages from the last interval's inputs (left limit).
-  const Sample last = obs.make_sample(out.time, x);
-  r.final.time_s = out.time;
+/// Fills the result's final state and energy summary from the end state.
+template <class System, std::size_t N, class Observer>
+void summarise(const System& sys, const std::array<double, N>& x, double t_end,
+               const Observer& obs, double regen_efficiency, SimulationResult& r) {
+  const Sample last = obs.make_sample(t_end, x);
+  r.final.time_s = t_end;
   r.final.x_m = last.x_m;
   r.final.y_m = last.y_m;
   r.final.heading_rad = last.heading_rad;
@@ -184,9 +144,139 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
   e.kinetic_initial_J = 0.0;
   e.kinetic_final_J = sys.kinetic_energy(x);
   e.magnetic_final_J = sys.magnetic_energy(x);
+  e.source_J = e.drawn_J - regen_efficiency * e.returned_J;
   // E = E_copper + E_friction + E_mismatch + dE_kinetic + dE_magnetic
   e.balance_residual_J = e.net_J - (e.copper_loss_J + e.friction_loss_J + e.conversion_mismatch_J +
                                     e.kinetic_final_J - e.kinetic_initial_J + e.magnetic_final_J);
+}
+
+IntegratorSettings integrator_settings(const Scenario& scenario) {
+  IntegratorSettings set;
+  set.rtol = scenario.simulation.rtol;
+  set.atol = scenario.simulation.atol;
+  set.initial_step = std::min(1e-5, scenario.simulation.duration * 1e-3);
+  return set;
+}
+
+/// The speed-controlled full model along the scenario's velocity profile.
+SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink) {
+  const DriveConstants c = make_drive_constants(scenario.robot);
+  SpeedControl ctl = default_speed_control(c, scenario.supply.voltage);
+  if (scenario.control.kp) ctl.kp = *scenario.control.kp;
+  if (scenario.control.ki) ctl.ki = *scenario.control.ki;
+  const MotionProfile& profile = scenario.motion->profile;
+  ControlledDriveSystem sys(c, profile, ctl);
+  RunObserver<ControlledDriveSystem, kControlledStateSize> obs(sys, sink);
+
+  ControlledStateArray x{};
+  x[slot::x] = x[cslot::ref_x] = scenario.initial.x;
+  x[slot::y] = x[cslot::ref_y] = scenario.initial.y;
+  x[slot::heading] = x[cslot::ref_heading] = scenario.initial.heading;
+
+  const IntegratorSettings set = integrator_settings(scenario);
+  const std::vector<double> bounds = segment_bounds(scenario);
+  SimulationResult r;
+  r.solver.method = resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
+  r.solver.rtol = set.rtol;
+  r.solver.atol = set.atol;
+  const double dt_out = scenario.simulation.output_interval;
+  const IntegrationOutcome out =
+      r.solver.method == IntegratorMethod::rosenbrock4
+          ? internal::integrate_controlled_rosenbrock4(sys, x, bounds, dt_out, set, obs)
+          : integrate_dopri5(sys, x, bounds, dt_out, set, obs);
+  r.solver.stats = out.stats;
+  r.solver.samples = obs.samples();
+  r.status = out.status;
+  r.peak = obs.peaks();
+  if (!r.ok()) {
+    r.failure_time_s = out.time;
+    r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(out.status), out.time);
+    r.failure_hint = failure_hint(out.status, c);
+    return r;
+  }
+  summarise(sys, x, out.time, obs, scenario.supply.regen_efficiency, r);
+  TrackingReport tr;
+  tr.max_wheel_speed_error_radps = obs.max_error();
+  tr.rms_wheel_speed_error_radps = obs.rms_error();
+  tr.final_position_error_m = std::hypot(x[slot::x] - x[cslot::ref_x], x[slot::y] - x[cslot::ref_y]);
+  tr.final_heading_error_rad = x[slot::heading] - x[cslot::ref_heading];
+  tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile, c.r, c.b);
+  tr.saturated_time_s = x[cslot::saturated_time];
+  tr.kp = ctl.kp;
+  tr.ki = ctl.ki;
+  tr.supply_voltage = ctl.supply_voltage;
+  r.tracking = tr;
+  return r;
+}
+
+}  // namespace
+
+IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,
+                                double duration) {
+  if (requested != IntegratorMethod::automatic) return requested;
+  const double L = robot.motor.inductance, R = robot.motor.resistance;
+  if (!(L > 0.0)) return IntegratorMethod::dopri5;
+  // dopri5's step is held at its stability limit, about 3.3 L/R, whatever the tolerance; past
+  // ~5,000 such steps rosenbrock4 (~400 steps, each ~20x dearer) is faster (docs/integrators.md).
+  const double explicit_steps = duration * R / (3.3 * L);
+  return explicit_steps > kStiffStepThreshold ? IntegratorMethod::rosenbrock4
+                                              : IntegratorMethod::dopri5;
+}
+
+std::vector<double> segment_bounds(const Scenario& scenario) {
+  const double t_end = scenario.simulation.duration;
+  std::vector<double> bps;
+  if (scenario.motion) {
+    append_motion_breakpoints(scenario.motion->profile, t_end, bps);
+  } else {
+    append_breakpoints(scenario.input_right, t_end, bps);
+    append_breakpoints(scenario.input_left, t_end, bps);
+  }
+  std::sort(bps.begin(), bps.end());
+  // Corners closer than this are one corner: a sliver interval would only cost steps.
+  const double merge = 1e-12 * std::max(1.0, t_end);
+  std::vector<double> bounds{0.0};
+  for (double t : bps) {
+    if (t - bounds.back() > merge && t_end - t > merge) bounds.push_back(t);
+  }
+  bounds.push_back(t_end);
+  return bounds;
+}
+
+SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
+  if (scenario.motion) return simulate_controlled(scenario, sink);
+  const DriveConstants c = make_drive_constants(scenario.robot);
+  DriveSystem sys(c, scenario.input_right, scenario.input_left);
+  RunObserver<DriveSystem, kStateSize> obs(sys, sink);
+
+  StateArray x{};
+  x[slot::x] = scenario.initial.x;
+  x[slot::y] = scenario.initial.y;
+  x[slot::heading] = scenario.initial.heading;
+
+  const IntegratorSettings set = integrator_settings(scenario);
+  const std::vector<double> bounds = segment_bounds(scenario);
+  SimulationResult r;
+  r.solver.method =
+      resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
+  r.solver.rtol = set.rtol;
+  r.solver.atol = set.atol;
+  const double dt_out = scenario.simulation.output_interval;
+  const IntegrationOutcome out =
+      r.solver.method == IntegratorMethod::rosenbrock4
+          ? internal::integrate_drive_rosenbrock4(sys, x, bounds, dt_out, set, obs)
+          : integrate_dopri5(sys, x, bounds, dt_out, set, obs);
+  r.solver.stats = out.stats;
+  r.solver.samples = obs.samples();
+  r.status = out.status;
+  r.peak = obs.peaks();
+  if (!r.ok()) {
+    r.failure_time_s = out.time;
+    r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(out.status), out.time);
+    r.failure_hint = failure_hint(out.status, c);
+    return r;
+  }
+  summarise(sys, x, out.time, obs, scenario.supply.regen_efficiency, r);
   return r;
 }
 

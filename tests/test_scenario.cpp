@@ -347,6 +347,11 @@ TEST(ScenarioDefaults, ScenarioKeys) {
       "initial.heading",
       "input.right",
       "input.left",
+      "supply.voltage",
+      "supply.regen_efficiency",
+      "control.kp",
+      "control.ki",
+      "motion",
   };
   EXPECT_EQ(k, expected);
 }

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "ddmr/compare.hpp"
 #include "ddmr/error.hpp"
 #include "ddmr/output.hpp"
 #include "ddmr/reproduce.hpp"
@@ -63,6 +64,23 @@ int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet) {
   return ddmr::kExitOk;
 }
 
+int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet) {
+  const ddmr::Scenario s = load(a);
+  const ddmr::CompareResult r = ddmr::compare_to_dir(s, out);
+  if (!r.ok()) {
+    std::fprintf(stderr, "ddmr: integration failed: %s\n  hint: %s\n", r.full.failure_cause.c_str(),
+                 r.full.failure_hint.c_str());
+    return ddmr::kExitFailed;
+  }
+  if (!quiet) {
+    std::fputs(ddmr::compare_human_summary(r).c_str(), stdout);
+    const std::filesystem::path dir(out);
+    std::printf("wrote %s, %s, %s\n", (dir / "timeseries.csv").c_str(),
+                (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());
+  }
+  return ddmr::kExitOk;
+}
+
 int run_reproduce(const std::string& out) {
   const ddmr::ReproduceReport rep = ddmr::reproduce(out);
   std::fputs(ddmr::format_report(rep).c_str(), stdout);
@@ -89,6 +107,17 @@ int main(int argc, char** argv) {
   sim->add_flag("--quiet", quiet, "print nothing on success");
   sim->footer(kExitCodes);
 
+  ScenarioArgs cmp_args;
+  std::string cmp_out = "out";
+  bool cmp_quiet = false;
+  CLI::App* cmp = app.add_subcommand(
+      "compare", "run the full, mixed and motor energy models on the same motion (the paper's Fig. "
+                 "11, 12); writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml");
+  add_scenario_options(cmp, cmp_args);
+  cmp->add_option("--out", cmp_out, "output folder")->capture_default_str();
+  cmp->add_flag("--quiet", cmp_quiet, "print nothing on success");
+  cmp->footer(kExitCodes);
+
   std::string rep_out = "results";
   CLI::App* rep = app.add_subcommand("reproduce", "run the paper's three tests and check them");
   rep->add_option("--out", rep_out, "output folder")->capture_default_str();
@@ -101,7 +130,7 @@ int main(int argc, char** argv) {
 
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer(kExitCodes);
-  for (CLI::App* cmd : {sim, rep, par, pre}) {
+  for (CLI::App* cmd : {sim, cmp, rep, par, pre}) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
@@ -120,6 +149,7 @@ int main(int argc, char** argv) {
 
   try {
     if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet);
+    if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet);
     if (rep->parsed()) return run_reproduce(rep_out);
     if (par->parsed()) {
       std::fputs(ddmr::scenario_to_toml(load(par_args)).c_str(), stdout);

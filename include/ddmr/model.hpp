@@ -88,16 +88,22 @@ class DriveSystem {
   /// Currents and voltages at time t in the current segment.
   template <class S>
   Electrical electrical(const S& x, double t) const {
+    return electrical_with(x, piece_right_.at(t), piece_left_.at(t));
+  }
+
+  /// Currents for the given motor voltages (V): the current states, or i = (V - K_e' w) / R.
+  template <class S>
+  Electrical electrical_with(const S& x, double VR, double VL) const {
     Electrical e;
-    e.voltage_right = piece_right_.at(t);
-    e.voltage_left = piece_left_.at(t);
+    e.voltage_right = VR;
+    e.voltage_left = VL;
     if (has_inductance()) {
       e.current_right = x[slot::current_right];
       e.current_left = x[slot::current_left];
     } else {
       // i = (V - K_e' w) / R (paper Eq. 2)
-      e.current_right = (e.voltage_right - c_.Ke * x[slot::omega_right]) / c_.R;
-      e.current_left = (e.voltage_left - c_.Ke * x[slot::omega_left]) / c_.R;
+      e.current_right = (VR - c_.Ke * x[slot::omega_right]) / c_.R;
+      e.current_left = (VL - c_.Ke * x[slot::omega_left]) / c_.R;
     }
     return e;
   }
@@ -125,8 +131,15 @@ class DriveSystem {
   /// x' = f(x, t) (Boost.Odeint system signature).
   template <class S, class D>
   void operator()(const S& x, D& dxdt, double t) const {
+    derivatives(x, dxdt, piece_right_.at(t), piece_left_.at(t));
+  }
+
+  /// x' for the drive slots of x with the motor voltages given (V): the motion, the currents and
+  /// the energy quadratures. Used by the speed controller, which sets the voltages itself.
+  template <class S, class D>
+  void derivatives(const S& x, D& dxdt, double VR, double VL) const {
     const double wR = x[slot::omega_right], wL = x[slot::omega_left];
-    const Electrical e = electrical(x, t);
+    const Electrical e = electrical_with(x, VR, VL);
     const double iR = e.current_right, iL = e.current_left;
     double aR = 0.0, aL = 0.0;
     wheel_accelerations(wR, wL, iR, iL, aR, aL);
@@ -140,14 +153,14 @@ class DriveSystem {
     dxdt[slot::heading] = q_ * (wR - wL);
     if (has_inductance()) {
       // L di/dt = V - R i - K_e' w
-      dxdt[slot::current_right] = (e.voltage_right - c_.R * iR - c_.Ke * wR) / c_.L;
-      dxdt[slot::current_left] = (e.voltage_left - c_.R * iL - c_.Ke * wL) / c_.L;
+      dxdt[slot::current_right] = (VR - c_.R * iR - c_.Ke * wR) / c_.L;
+      dxdt[slot::current_left] = (VL - c_.R * iL - c_.Ke * wL) / c_.L;
     } else {
       dxdt[slot::current_right] = 0.0;
       dxdt[slot::current_left] = 0.0;
     }
     // P_j = V_j i_j and the losses
-    const double PR = e.voltage_right * iR, PL = e.voltage_left * iL;
+    const double PR = VR * iR, PL = VL * iL;
     dxdt[slot::energy_right] = PR;
     dxdt[slot::energy_left] = PL;
     dxdt[slot::drawn_bus] = std::max(PR + PL, 0.0);

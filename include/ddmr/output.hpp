@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ddmr/compare.hpp"
 #include "ddmr/scenario.hpp"
 #include "ddmr/simulate.hpp"
 
@@ -74,5 +75,19 @@ std::string human_summary(const SimulationResult& result);
 /// they were) and the failed result is returned.
 SimulationResult simulate_to_dir(const Scenario& scenario, const std::filesystem::path& dir,
                                  SampleSink* also = nullptr);
+
+/// The header line of a comparison's timeseries.csv.
+std::string compare_header();
+
+/// summary.json of a comparison: models.full / mixed / motor, their differences, the protocol,
+/// the full run's summary and the resolved parameters.
+nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResult& result);
+
+/// A few lines for the terminal: each model's energies and the differences.
+std::string compare_human_summary(const CompareResult& result);
+
+/// Runs compare_models and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml,
+/// all or nothing, as simulate_to_dir.
+CompareResult compare_to_dir(const Scenario& scenario, const std::filesystem::path& dir);
 
 }  // namespace ddmr

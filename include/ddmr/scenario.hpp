@@ -12,7 +12,10 @@
 #include <string_view>
 #include <vector>
 
+#include <array>
+
 #include "ddmr/params.hpp"
+#include "ddmr/profile.hpp"
 #include "ddmr/signal.hpp"
 
 namespace ddmr {
@@ -40,6 +43,25 @@ struct InitialPose {
   double heading = 0.0;  ///< rad, counter-clockwise from the x axis
 };
 
+/// The energy source: its voltage, and how much of the returned energy it takes back.
+struct SupplySettings {
+  double voltage = 12.0;          ///< V; the speed controller saturates at +-voltage; (0, inf)
+  double regen_efficiency = 1.0;  ///< share of the returned energy the source recovers; [0, 1]
+};
+
+/// PI gains of the speed controller; unset = derived from the parameters (control.hpp).
+struct ControlSettings {
+  std::optional<double> kp;  ///< V per rad/s; [0, inf)
+  std::optional<double> ki;  ///< V per rad; [0, inf)
+};
+
+/// A velocity profile as the scenario gives it (`[motion]`), with the profile it resolves to.
+struct MotionSpec {
+  MotionProfile profile;
+  std::optional<TrapezoidRequest> trapezoid;  ///< the request, for a trapezoid
+  std::vector<std::array<double, 3>> points;  ///< the table's rows, for a table
+};
+
 /// Everything one run needs.
 struct Scenario {
   std::string preset = "p3dx";  ///< the preset the robot started from
@@ -48,6 +70,9 @@ struct Scenario {
   InitialPose initial;
   Signal input_right;  ///< right motor voltage, V
   Signal input_left;   ///< left motor voltage, V
+  std::optional<MotionSpec> motion;  ///< a velocity profile instead of voltages (speed control)
+  SupplySettings supply;
+  ControlSettings control;
   std::string source;  ///< the scenario file as given, or empty
 };
 

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "ddmr/integrator_types.hpp"
+#include "ddmr/profile.hpp"
 #include "ddmr/scenario.hpp"
 
 namespace ddmr {
@@ -35,6 +37,10 @@ class SampleSink {
  public:
   virtual ~SampleSink() = default;
   virtual void on_sample(const Sample& s) = 0;
+  /// True if the sink wants each row's exact wheel motion too (costs a Jacobian per row).
+  virtual bool wants_motion() const { return false; }
+  /// Called instead of on_sample when wants_motion() (open-loop runs only).
+  virtual void on_sample_with_motion(const Sample& s, const WheelMotion&) { on_sample(s); }
 };
 
 /// The energy accounting of a run, in J (docs/models.md section 5).
@@ -54,6 +60,7 @@ struct EnergySummary {
   double kinetic_final_J = 0.0;   ///< kinetic energy at the end
   double magnetic_final_J = 0.0;  ///< 1/2 L (i_R^2 + i_L^2) at the end
   double conversion_mismatch_J = 0.0;  ///< int (K_e' - K_t') i w dt; 0 when K_t = K_e
+  double source_J = 0.0;          ///< drawn - regen_efficiency * returned: what the source gives
   /// net - (copper + friction + mismatch + kinetic change + magnetic change): an integration check
   double balance_residual_J = 0.0;
 };
@@ -85,6 +92,18 @@ struct SolverReport {
   std::uint64_t samples = 0;  ///< output rows
 };
 
+/// How well the speed-controlled full model followed a velocity profile.
+struct TrackingReport {
+  double max_wheel_speed_error_radps = 0.0;  ///< max |w_ref - w| over the samples, both wheels
+  double rms_wheel_speed_error_radps = 0.0;  ///< RMS of w_ref - w over the samples, both wheels
+  double final_position_error_m = 0.0;       ///< |(x, y) - (x_ref, y_ref)| at the end
+  double final_heading_error_rad = 0.0;      ///< heading - reference heading at the end
+  double peak_reference_wheel_speed_radps = 0.0;  ///< the profile's top wheel speed
+  double saturated_time_s = 0.0;             ///< time either motor sat at the supply voltage
+  double kp = 0.0, ki = 0.0, supply_voltage = 0.0;  ///< the controller used
+  bool saturated() const { return saturated_time_s > 0.0; }
+};
+
 /// Outcome of a run: ok, or the integration failure with time, cause and hint.
 struct SimulationResult {
   IntegrationStatus status = IntegrationStatus::ok;
@@ -95,6 +114,7 @@ struct SimulationResult {
   FinalState final;
   Peaks peak;
   SolverReport solver;
+  std::optional<TrackingReport> tracking;  ///< for a motion scenario (speed control)
   bool ok() const { return status == IntegrationStatus::ok; }
 };
 
