@@ -105,20 +105,29 @@ CubicSpline make_cubic_spline(std::vector<double> t, std::vector<double> y) {
     if (!(t[k] > t[k - 1])) throw std::invalid_argument("spline times must increase");
   }
   const std::size_t n = t.size();
-  std::vector<double> m(n, 0.0), c(n, 0.0), d(n, 0.0);
-  // Natural spline: m_0 = m_{n-1} = 0; tridiagonal system for the interior second derivatives
+  // Clamped spline, s'(t_0) = s'(t_n-1) = 0, for the second derivatives m_k (tridiagonal):
+  //   2 h_0 m_0 + h_0 m_1                              = 6 (slope_0 - 0)
   //   h_{k-1} m_{k-1} + 2 (h_{k-1} + h_k) m_k + h_k m_{k+1} = 6 (slope_k - slope_{k-1})
-  for (std::size_t k = 1; k + 1 < n; ++k) {
-    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
-    const double rhs = 6.0 * ((y[k + 1] - y[k]) / h1 - (y[k] - y[k - 1]) / h0);
-    const double diag = 2.0 * (h0 + h1) - (k > 1 ? h0 * c[k - 1] : 0.0);
-    c[k] = h1 / diag;
-    d[k] = (rhs - (k > 1 ? h0 * d[k - 1] : 0.0)) / diag;
+  //   h_{n-2} m_{n-2} + 2 h_{n-2} m_{n-1}              = 6 (0 - slope_{n-2})
+  // solved by the Thomas algorithm (diagonally dominant, so stable without pivoting).
+  std::vector<double> lower(n, 0.0), diag(n, 0.0), upper(n, 0.0), rhs(n, 0.0);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double h = t[k + 1] - t[k], slope = (y[k + 1] - y[k]) / h;
+    diag[k] += 2.0 * h;
+    upper[k] = h;
+    lower[k + 1] = h;
+    diag[k + 1] += 2.0 * h;
+    rhs[k] += 6.0 * slope;
+    rhs[k + 1] -= 6.0 * slope;
   }
-  for (std::size_t k = n - 2; k >= 1; --k) {
-    m[k] = d[k] - c[k] * m[k + 1];
-    if (k == 1) break;
+  for (std::size_t k = 1; k < n; ++k) {
+    const double w = lower[k] / diag[k - 1];
+    diag[k] -= w * upper[k - 1];
+    rhs[k] -= w * rhs[k - 1];
   }
+  std::vector<double> m(n, 0.0);
+  m[n - 1] = rhs[n - 1] / diag[n - 1];
+  for (std::size_t k = n - 1; k-- > 0;) m[k] = (rhs[k] - upper[k] * m[k + 1]) / diag[k];
   return CubicSpline{std::move(t), std::move(y), std::move(m)};
 }
 

@@ -3,7 +3,8 @@ include(GoogleTest)
 
 # One executable per module, mirroring src/ (tests/test_X.cpp tests src/X.cpp).
 # Tests of the core modules link the core only, so they build without the I/O layers.
-set(core_tests test_error test_params test_signal test_model test_integrator test_simulate)
+set(core_tests test_error test_params test_signal test_model test_integrator test_simulate
+  test_profile test_energy_models test_control test_compare)
 function(ddmr_add_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
   if(name IN_LIST core_tests)

@@ -57,7 +57,8 @@ struct CompareResult {
   CompareProtocol protocol = CompareProtocol::voltage_driven;
   SimulationResult full;          ///< the forward (or speed-controlled) run
   ModelEnergy full_model, mixed_model, motor_model;
-  double acceleration_end_s = 0.0;  ///< the first time the mean wheel speed stops rising
+  double acceleration_end_s = 0.0;  ///< end of the acceleration phase: the first row where the
+                                    ///< mean wheel acceleration falls to 0.1 % of its peak
   double max_mixed_power_error_relative = 0.0;  ///< max |P_mixed - P_full| / max |P_full|
   double full_quadrature_error_J = 0.0;  ///< the full model's energy by the rows' quadrature minus
                                          ///< its integrated value: the quadrature's error

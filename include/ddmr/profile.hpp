@@ -4,8 +4,10 @@
 //
 // A trapezoidal profile moves a path coordinate s (distance along a line or an arc, or the heading
 // for a rotation in place) from 0 to its target with constant acceleration, cruise, constant
-// deceleration. Tables of (t, v, phi') or (t, w_R, w_L) are interpolated by natural cubic splines,
-// so speeds, accelerations and their rates are continuous (C2).
+// deceleration. Tables of (t, v, phi') or (t, w_R, w_L) are interpolated by cubic splines clamped to
+// zero slope at both ends: speeds, accelerations and their rates are continuous inside the table
+// (C2), and speed and acceleration stay continuous where the table meets the values held before
+// and after it (C1), so a motor with inductance can follow a table from rest.
 #pragma once
 
 #include <string>
@@ -41,7 +43,8 @@ struct TrapezoidMotion {
   double start_time = 0.0;  ///< rest before the move, s
 };
 
-/// A natural cubic spline through (t_k, y_k): C2 inside the knots, held at the end values outside.
+/// A cubic spline through (t_k, y_k) with zero slope at the first and last knot: C2 inside the
+/// knots, held at the end values outside (C1 across the ends).
 struct CubicSpline {
   std::vector<double> t, y, m;  ///< knots, values, second derivatives at the knots
   /// Value, first, second and third derivative at time t (held at the end values outside).
@@ -75,7 +78,7 @@ struct TrapezoidRequest {
 /// Builds the profile; the message of a std::invalid_argument says what is impossible.
 TrapezoidMotion make_trapezoid_motion(const TrapezoidRequest& req);
 
-/// Builds a natural cubic spline; at least 2 knots with strictly increasing times.
+/// Builds the clamped (zero end slope) cubic spline; at least 2 knots with increasing times.
 CubicSpline make_cubic_spline(std::vector<double> t, std::vector<double> y);
 
 /// Wheel speeds and derivatives of the profile at time t, for wheel radius r and half track b.
