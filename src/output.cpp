@@ -208,6 +208,16 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
   return j;
 }
 
+std::string saturation_warning(const SimulationResult& r) {
+  if (!r.tracking || !r.tracking->saturated()) return {};
+  const TrackingReport& t = *r.tracking;
+  return fmt::format("warning: the motors sat at the supply voltage ({:g} V) for {:.4g} s: the "
+                     "profile asks more than the supply gives, so the robot does not follow it "
+                     "(max wheel-speed error {:.3g} rad/s, final position error {:.3g} m)\n",
+                     t.supply_voltage, t.saturated_time_s, t.max_wheel_speed_error_radps,
+                     t.final_position_error_m);
+}
+
 std::string human_summary(const SimulationResult& r) {
   if (!r.ok()) return fmt::format("integration failed: {}\n  hint: {}\n", r.failure_cause, r.failure_hint);
   const EnergySummary& e = r.energy;
@@ -227,11 +237,6 @@ std::string human_summary(const SimulationResult& r) {
                      "peak; final position error {:.3g} m; kp {:.4g} V/(rad/s), ki {:.4g} V/rad\n",
                      t.max_wheel_speed_error_radps, t.rms_wheel_speed_error_radps,
                      t.peak_reference_wheel_speed_radps, t.final_position_error_m, t.kp, t.ki);
-    if (t.saturated()) {
-      s += fmt::format("warning: the motors sat at the supply voltage ({:g} V) for {:.4g} s: the "
-                       "profile asks more than the supply gives, so the robot does not follow it\n",
-                       t.supply_voltage, t.saturated_time_s);
-    }
   }
   s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
                    integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
@@ -380,11 +385,8 @@ std::string compare_human_summary(const CompareResult& r) {
                    r.motor_model.net_J - r.full_model.net_J, pct(r.motor_model.net_J, r.full_model.net_J));
   if (r.full.tracking) {
     const TrackingReport& t = *r.full.tracking;
-    s += fmt::format("speed control: max wheel-speed error {:.3g} rad/s, final position error {:.3g} m{}\n",
-                     t.max_wheel_speed_error_radps, t.final_position_error_m,
-                     t.saturated() ? fmt::format("; SATURATED for {:.4g} s: the profile is not reachable "
-                                                 "at {:g} V", t.saturated_time_s, t.supply_voltage)
-                                   : std::string());
+    s += fmt::format("speed control: max wheel-speed error {:.3g} rad/s, final position error {:.3g} m\n",
+                     t.max_wheel_speed_error_radps, t.final_position_error_m);
   }
   return s;
 }

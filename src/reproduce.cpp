@@ -160,6 +160,69 @@ Scenario paper_scenario(const std::string& name, const Preset& preset) {
   return s;
 }
 
+namespace {
+
+/// The paper's Fig. 11 and 12: the full model simulated from the trapezoid voltages, the mixed and
+/// motor models fed its wheel motion (voltage-driven protocol, compare.hpp).
+void add_comparison(const fs::path& dir, const Preset& preset, ReproduceReport& rep) {
+  ReproduceRun run;
+  run.name = "compare";
+  run.title = "Fig. 11/12: full, mixed and motor energy models on the trapezoid (voltage-driven)";
+  run.scenario = paper_scenario("trapezoid", preset);
+  run.scenario.source = "ddmr reproduce (compare)";
+  run.dir = dir;
+  const CompareResult cr = compare_to_dir(run.scenario, dir);
+  run.result = cr.full;
+  run.comparison = cr;
+  const std::string t = run.name;
+  if (!cr.ok()) {
+    rep.checks.push_back(compare(t, "integration completes", 0.0, "greater", 0.0, "",
+                                 cr.full.failure_cause));
+    rep.runs.push_back(std::move(run));
+    return;
+  }
+  rep.checks.push_back(compare(
+      t, "max |P_mixed - P_full| / max |P_full| (mixed model fed the full model's wheel motion)",
+      cr.max_mixed_power_error_relative, "less", 1e-6, "",
+      "same parameters: the mixed model is the full model's physics solved for the voltage",
+      "during the acceleration the power increases faster in the values given by the mixed "
+      "energy model"));
+  rep.checks.push_back(compare(
+      t, fmt::format("motor-model energy minus full-model energy during the acceleration (0 to "
+                     "{:.3g} s)", cr.acceleration_end_s),
+      cr.motor_model.acceleration_J - cr.full_model.acceleration_J, "less", 0.0, "J",
+      "the motor model leaves out the robot's inertia",
+      "our model shows better prediction than the motor model"));
+  rep.checks.push_back(compare(
+      t, "motor-model energy minus mixed-model energy during the acceleration",
+      cr.motor_model.acceleration_J - cr.mixed_model.acceleration_J, "less", 0.0, "J",
+      "the motor model leaves out the robot's inertia"));
+  rep.checks.push_back(compare(t, "full-model bus power at its minimum during the deceleration",
+                               -cr.full.peak.regen_power_W, "less", 0.0, "W",
+                               "regeneration: P = V i < 0 while the voltages fall",
+                               "during the deceleration ... a certain amount of energy is "
+                               "regenerated and can be stored in the batteries"));
+  for (const auto& [name, m] : {std::pair{"full", &cr.full_model}, std::pair{"mixed", &cr.mixed_model},
+                                std::pair{"motor", &cr.motor_model}}) {
+    rep.checks.push_back(compare(t, fmt::format("{} model: energy returned", name), m->returned_J,
+                                 "greater", 0.0, "J", "drawn - net"));
+  }
+  auto pct = [](double a, double ref) { return 100.0 * (a - ref) / ref; };
+  rep.notes.push_back(fmt::format(
+      "compare: net energy full {:.6g} J, mixed {:.6g} J ({:+.2g} %), motor {:.6g} J ({:+.3g} %); "
+      "during the acceleration (to {:.3g} s) full {:.5g} J, mixed {:.5g} J, motor {:.5g} J "
+      "({:+.3g} %). With the same parameters the mixed model reproduces the full model; the paper's "
+      "Fig. 11 shows the mixed model's power rising faster, which must come from different "
+      "parameters or a different solution of the mixed model there (docs/models.md section 6).",
+      cr.full_model.net_J, cr.mixed_model.net_J, pct(cr.mixed_model.net_J, cr.full_model.net_J),
+      cr.motor_model.net_J, pct(cr.motor_model.net_J, cr.full_model.net_J), cr.acceleration_end_s,
+      cr.full_model.acceleration_J, cr.mixed_model.acceleration_J, cr.motor_model.acceleration_J,
+      pct(cr.motor_model.acceleration_J, cr.full_model.acceleration_J)));
+  rep.runs.push_back(std::move(run));
+}
+
+}  // namespace
+
 ReproduceReport reproduce(const fs::path& out_dir) {
   prepare_output_dir(out_dir);
   const Preset& p3dx = *find_preset("p3dx");
@@ -308,6 +371,8 @@ ReproduceReport reproduce(const fs::path& out_dir) {
     }
     rep.runs.push_back(std::move(run));
   }
+
+  add_comparison(out_dir / "compare", p3dx, rep);
 
   nlohmann::json j;
   j["all_passed"] = rep.all_passed();

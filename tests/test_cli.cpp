@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -133,6 +134,78 @@ TEST(Cli, ParamsPrintsAScenarioThatRunsTheSame) {
   const auto a = nlohmann::json::parse(testing::read_file(dir / "a" / "summary.json"));
   const auto b = nlohmann::json::parse(testing::read_file(dir / "b" / "summary.json"));
   EXPECT_EQ(a["energy"], b["energy"]);
+}
+
+TEST(Cli, CompareDefaultRunsThePaperTrapezoidVoltageDriven) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("compare --out '" + dir.path().string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "voltage-driven")) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  for (const char* m : {"full", "mixed", "motor"}) {
+    for (const char* k : {"net_J", "drawn_J", "returned_J", "peak_power_W", "source_J"}) {
+      EXPECT_TRUE(j["models"][m].contains(k)) << m << "." << k;
+    }
+  }
+  const double full = j["models"]["full"]["net_J"].get<double>();
+  EXPECT_NEAR(full, 78.47538, 1e-4);
+  EXPECT_NEAR(j["models"]["mixed"]["net_J"].get<double>(), full, 1e-5 * full);
+  EXPECT_LT(j["models"]["motor"]["net_J"].get<double>(), full);
+  const double motor = j["models"]["motor"]["net_J"].get<double>();
+  EXPECT_NEAR(j["differences"]["motor_minus_full"]["net_J"].get<double>(), motor - full, 1e-12);
+  EXPECT_NEAR(j["differences"]["motor_minus_full"]["net_percent"].get<double>(),
+              100.0 * (motor - full) / full, 1e-9);
+  // the time series: the contract's columns, one row per ms, energies ending at the summary
+  const std::string csv = testing::read_file(dir / "timeseries.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  for (const char* c : {"time_s", "wheel_speed_right_radps", "wheel_speed_left_radps",
+                        "power_full_W", "power_mixed_W", "power_motor_W", "energy_full_J",
+                        "energy_mixed_J", "energy_motor_J"}) {
+    EXPECT_TRUE(contains(header, c)) << c << " in " << header;
+  }
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 10001);
+}
+
+TEST(Cli, CompareAndSimulateAcceptAMotionProfile) {
+  testing::ScratchDir dir;
+  const std::string motion =
+      " --set motion.type=trapezoid --set motion.distance=2 --set motion.duration=4"
+      " --set motion.accel_fraction=0.25";
+  const CliRun r = ddmr("compare" + motion + " --out '" + dir.path().string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "profile-driven")) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_EQ(j["protocol"].get<std::string>(), "profile-driven");
+  EXPECT_LT(j["full_run"]["tracking"]["max_wheel_speed_error_radps"].get<double>(), 1e-4);
+  testing::ScratchDir dir2;
+  const CliRun s = ddmr("simulate" + motion + " --out '" + dir2.path().string() + "'");
+  ASSERT_EQ(s.code, 0) << s.out;
+  const nlohmann::json k = nlohmann::json::parse(testing::read_file(dir2 / "summary.json"));
+  EXPECT_NEAR(k["final"]["x_m"].get<double>(), 2.0, 1e-6);
+  EXPECT_EQ(k["final"]["time_s"].get<double>(), 4.0);  // duration defaults to the profile's end
+  EXPECT_FALSE(k["tracking"]["saturated"].get<bool>());
+}
+
+TEST(Cli, UnreachableProfileIsReportedAsSaturated) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr(
+      "simulate --set motion.type=trapezoid --set motion.distance=20 --set motion.duration=4"
+      " --set motion.accel_fraction=0.25 --quiet --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 0) << r.out;
+  // on stderr, even with --quiet
+  EXPECT_TRUE(contains(r.out, "warning: the motors sat at the supply voltage (12 V)")) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_TRUE(j["tracking"]["saturated"].get<bool>());
+}
+
+TEST(Cli, ImpossibleProfileExitsTwo) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr(
+      "compare --set motion.type=trapezoid --set motion.distance=2 --set motion.duration=4"
+      " --set motion.accel_fraction=0.7 --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(contains(r.out, "accel_fraction")) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
 }
 
 TEST(Cli, ReproducePassesAndReportsEachCheck) {

@@ -20,7 +20,10 @@ TEST(Reproduce, EveryCheckPassesAndEveryRunIsWritten) {
   EXPECT_TRUE(rep.all_passed()) << format_report(rep);
   EXPECT_GE(rep.checks.size(), 20u);
   for (const Check& c : rep.checks) EXPECT_TRUE(c.pass) << c.test << ": " << c.name;
-  ASSERT_EQ(rep.runs.size(), 4u);
+  ASSERT_EQ(rep.runs.size(), 5u);  // the paper's three tests (circle twice) and Fig. 11/12
+  EXPECT_EQ(rep.runs.back().name, "compare");
+  ASSERT_TRUE(rep.runs.back().comparison.has_value());
+  EXPECT_LT(rep.runs.back().comparison->max_mixed_power_error_relative, 1e-6);
   for (const ReproduceRun& run : rep.runs) {
     for (const char* f : {"timeseries.csv", "summary.json", "scenario.toml"}) {
       EXPECT_TRUE(fs::exists(dir / run.name / f)) << run.name << "/" << f;

@@ -55,6 +55,7 @@ int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet) {
                  r.failure_hint.c_str());
     return ddmr::kExitFailed;
   }
+  std::fputs(ddmr::saturation_warning(r).c_str(), stderr);
   if (!quiet) {
     std::fputs(ddmr::human_summary(r).c_str(), stdout);
     const std::filesystem::path dir(out);
@@ -72,6 +73,7 @@ int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet) {
                  r.full.failure_hint.c_str());
     return ddmr::kExitFailed;
   }
+  std::fputs(ddmr::saturation_warning(r.full).c_str(), stderr);
   if (!quiet) {
     std::fputs(ddmr::compare_human_summary(r).c_str(), stdout);
     const std::filesystem::path dir(out);

@@ -67,6 +67,10 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& re
 /// The resolved scenario as JSON (the same keys as the TOML scenario).
 nlohmann::json scenario_json(const Scenario& scenario);
 
+/// The warning for a speed-controlled run whose motors saturated (the profile is not reachable),
+/// or "" when they did not; the CLI prints it on stderr, even with --quiet.
+std::string saturation_warning(const SimulationResult& result);
+
 /// A few lines for the terminal: energies, final pose, peaks, solver work.
 std::string human_summary(const SimulationResult& result);
 

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "ddmr/compare.hpp"
 #include "ddmr/scenario.hpp"
 #include "ddmr/simulate.hpp"
 
@@ -13,7 +15,7 @@ namespace ddmr {
 
 /// One check: a computed value, what it is compared with, and the verdict.
 struct Check {
-  std::string test;       ///< "straight", "circle", "circle_planar" or "trapezoid"
+  std::string test;       ///< "straight", "circle", "circle_planar", "trapezoid" or "compare"
   std::string name;       ///< what is checked
   double computed = 0.0;  ///< the value from the run
   double expected = 0.0;  ///< the reference value
@@ -30,7 +32,8 @@ struct ReproduceRun {
   std::string name;
   std::string title;
   Scenario scenario;
-  SimulationResult result;
+  SimulationResult result;     ///< the forward run (for "compare": the full model's run)
+  std::optional<CompareResult> comparison;  ///< the three models, for the "compare" run
   std::filesystem::path dir;  ///< where its outputs were written
 };
 
@@ -46,7 +49,8 @@ struct ReproduceReport {
 /// trapezoid); examples/paper_*.toml hold the same runs.
 Scenario paper_scenario(const std::string& name, const Preset& preset);
 
-/// Runs the paper's tests on the P3-DX and writes each run's outputs under out_dir/NAME/, and
+/// Runs the paper's tests on the P3-DX, and the comparison of the three energy models on the
+/// trapezoid (the paper's Fig. 11 and 12), and writes each run's outputs under out_dir/NAME/, and
 /// out_dir/checks.json. Throws InputError if out_dir cannot be written.
 ReproduceReport reproduce(const std::filesystem::path& out_dir);
 
