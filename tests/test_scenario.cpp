@@ -1209,6 +1209,118 @@ std::vector<BadCase> bad_cases() {
        "",
        {"preset=p4dx"},
        "--set #1:1:8: preset: unknown preset; expected one of \"p3dx\", got \"p4dx\""},
+      {"motion missing type",
+       "[motion]\ndistance = 2\n",
+       {},
+       "bad.toml:1:1: motion.type: missing required key; expected one of \"trapezoid\", \"speed_table\", \"wheel_table\""},
+      {"motion unknown type",
+       "[motion]\ntype = \"spiral\"\n",
+       {},
+       "bad.toml:2:8: motion.type: unknown value; expected one of \"trapezoid\", \"speed_table\", \"wheel_table\", got \"spiral\""},
+      {"motion not a table",
+       "motion = 3\n",
+       {},
+       "bad.toml:1:10: motion: must be a table; expected a table such as { type = \"trapezoid\", distance = 2, ... }, got 3"},
+      {"motion unknown key",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nduration = 4\naccel_fraction = 0.25\nspeed = 1\n",
+       {},
+       "bad.toml:6:1: motion.speed: unknown key; expected one of type, distance, angle, radius, duration, accel_fraction, max_speed, max_accel, start_time"},
+      {"motion trapezoid without timing",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\n",
+       {},
+       "bad.toml:1:1: motion: give either duration and accel_fraction, or max_speed and max_accel [hint: a trapezoid takes duration and accel_fraction, or max_speed and max_accel]"},
+      {"motion accel_fraction above half",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nduration = 4\naccel_fraction = 0.6\n",
+       {},
+       "bad.toml:5:18: motion.accel_fraction: must be in (0, 0.5]; expected 0 < accel_fraction <= 0.5, got 0.6"},
+      {"motion accel_fraction zero",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nduration = 4\naccel_fraction = 0\n",
+       {},
+       "bad.toml:5:18: motion.accel_fraction: must be in (0, 0.5]; expected 0 < accel_fraction <= 0.5, got 0"},
+      {"motion distance and angle",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nangle = 1\nduration = 4\naccel_fraction = 0.25\n",
+       {},
+       "bad.toml:3:1: motion.distance: give distance or angle, not both; expected distance (m) for a straight line or an arc, or angle (rad) to rotate in place"},
+      {"motion neither distance nor angle",
+       "[motion]\ntype = \"trapezoid\"\nduration = 4\naccel_fraction = 0.25\n",
+       {},
+       "bad.toml:1:1: motion: missing required key; expected distance (m) for a straight line or an arc, or angle (rad) to rotate in place"},
+      {"motion zero radius",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nradius = 0\nduration = 4\naccel_fraction = 0.25\n",
+       {},
+       "bad.toml:4:10: motion.radius: must not be 0; expected a non-zero number, got 0"},
+      {"motion radius with angle",
+       "[motion]\ntype = \"trapezoid\"\nangle = 2\nradius = 1\nduration = 4\naccel_fraction = 0.25\n",
+       {},
+       "bad.toml:4:1: motion.radius: only allowed with distance (an arc); expected no radius with angle"},
+      {"motion not reachable in time",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nduration = 2\naccel_fraction = 0.25\nmax_speed = 1\n",
+       {},
+       "bad.toml:1:1: motion: not reachable: moving 2 in 2 s with accel_fraction 0.25 needs a peak speed of 1.3333333333333333, above max_speed 1 [hint: a trapezoid takes duration and accel_fraction, or max_speed and max_accel]"},
+      {"motion max_speed without max_accel",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nmax_speed = 1\n",
+       {},
+       "bad.toml:1:1: motion: give either duration and accel_fraction, or max_speed and max_accel [hint: a trapezoid takes duration and accel_fraction, or max_speed and max_accel]"},
+      {"motion negative max_accel",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nmax_speed = 1\nmax_accel = -1\n",
+       {},
+       "bad.toml:5:13: motion.max_accel: must be > 0; expected > 0, got -1"},
+      {"motion distance wrong type",
+       "[motion]\ntype = \"trapezoid\"\ndistance = \"far\"\nduration = 4\naccel_fraction = 0.25\n",
+       {},
+       "bad.toml:3:12: motion.distance: must be a number; expected a number, got a string \"far\""},
+      {"motion table without points",
+       "[motion]\ntype = \"speed_table\"\n",
+       {},
+       "bad.toml:1:1: motion.points: missing required key; expected an array of [time, a, b] rows"},
+      {"motion table one point",
+       "[motion]\ntype = \"speed_table\"\npoints = [[0, 0, 0]]\n",
+       {},
+       "bad.toml:3:10: motion.points: needs at least 2 rows; expected 2 or more rows, got 1"},
+      {"motion table short row",
+       "[motion]\ntype = \"wheel_table\"\npoints = [[0, 0], [1, 1]]\n",
+       {},
+       "bad.toml:3:11: motion.points[0]: must be a row of 3 numbers; expected [time, wheel_speed_right, wheel_speed_left], got an array of 2 elements"},
+      {"motion table times not increasing",
+       "[motion]\ntype = \"speed_table\"\npoints = [[0, 0, 0], [1, 1, 0], [1, 0, 0]]\n",
+       {},
+       "bad.toml:3:33: motion.points[2]: time not increasing; expected a time > 1 (times strictly increasing), got 1"},
+      {"motion table non-finite speed",
+       "[motion]\ntype = \"wheel_table\"\npoints = [[0, 0, 0], [1, inf, 0]]\n",
+       {},
+       "bad.toml:3:26: motion.points[1][1]: must be finite; expected a finite number, got inf"},
+      {"motion table trapezoid key",
+       "[motion]\ntype = \"speed_table\"\npoints = [[0, 0, 0], [1, 1, 0]]\ndistance = 3\n",
+       {},
+       "bad.toml:4:1: motion.distance: unknown key; expected one of type, points"},
+      {"motion with input",
+       "[motion]\ntype = \"trapezoid\"\ndistance = 2\nduration = 4\naccel_fraction = 0.25\n[input.right]\ntype = \"constant\"\nvalue = 1\n",
+       {},
+       "bad.toml:1:2: motion: cannot be given together with input; expected either [input] (motor voltages) or [motion] (a velocity profile), got both [hint: a motion scenario drives the motors by speed control]"},
+      {"supply voltage zero",
+       "[supply]\nvoltage = 0\n",
+       {},
+       "bad.toml:2:11: supply.voltage: must be > 0; expected > 0, got 0"},
+      {"supply regen above one",
+       "[supply]\nregen_efficiency = 1.5\n",
+       {},
+       "bad.toml:2:20: supply.regen_efficiency: must be in [0, 1]; expected 0 <= value <= 1, got 1.5"},
+      {"supply unknown key",
+       "[supply]\ncapacity = 3\n",
+       {},
+       "bad.toml:2:1: supply.capacity: unknown key; expected one of voltage, regen_efficiency"},
+      {"control negative ki",
+       "[control]\nki = -1\n",
+       {},
+       "bad.toml:2:6: control.ki: must be >= 0; expected >= 0, got -1"},
+      {"control unknown key",
+       "[control]\nkd = 1\n",
+       {},
+       "bad.toml:2:1: control.kd: unknown key [hint: did you mean control.kp?]"},
+      {"set motion accel_fraction",
+       "",
+       {"motion.type=trapezoid", "motion.distance=2", "motion.duration=4", "motion.accel_fraction=0.7"},
+       "--set #4:1:23: motion.accel_fraction: must be in (0, 0.5]; expected 0 < accel_fraction <= 0.5, got 0.7"},
   };
 }
 
@@ -1414,3 +1526,98 @@ TEST(ScenarioToToml, ExamplesRoundTrip) {
 }
 
 }  // namespace
+
+// ================================================================================================
+// Velocity profiles ([motion]), supply and control
+
+namespace ddmr {
+namespace {
+
+TEST(ScenarioMotion, TrapezoidVariantsResolveToTheirProfiles) {
+  TempDir dir;
+  {
+    const Scenario s = load_text(dir, "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\n"
+                                      "duration = 4.0\naccel_fraction = 0.25\n");
+    ASSERT_TRUE(s.motion.has_value());
+    const auto& m = std::get<TrapezoidMotion>(s.motion->profile);
+    EXPECT_EQ(m.path, PathKind::straight);
+    EXPECT_DOUBLE_EQ(m.peak_rate, 2.0 / 3.0);
+    EXPECT_DOUBLE_EQ(s.simulation.duration, 4.0);  // defaults to the profile's end
+  }
+  {
+    const Scenario s = load_text(dir, "[motion]\ntype = \"trapezoid\"\nangle = -3.0\n"
+                                      "max_speed = 1.5\nmax_accel = 3.0\nstart_time = 0.5\n"
+                                      "[simulation]\nduration = 6.0\n");
+    const auto& m = std::get<TrapezoidMotion>(s.motion->profile);
+    EXPECT_EQ(m.path, PathKind::rotate);
+    EXPECT_DOUBLE_EQ(m.peak_rate, -1.5);
+    EXPECT_DOUBLE_EQ(m.t_total, 3.0 / 1.5 + 1.5 / 3.0);
+    EXPECT_DOUBLE_EQ(m.start_time, 0.5);
+    EXPECT_DOUBLE_EQ(s.simulation.duration, 6.0);  // given: kept
+  }
+  {
+    const Scenario s = load_text(dir, "[motion]\ntype = \"trapezoid\"\ndistance = 1.0\n"
+                                      "radius = -0.5\nduration = 3.0\naccel_fraction = 0.5\n");
+    const auto& m = std::get<TrapezoidMotion>(s.motion->profile);
+    EXPECT_EQ(m.path, PathKind::arc);
+    EXPECT_DOUBLE_EQ(m.radius, -0.5);
+  }
+}
+
+TEST(ScenarioMotion, TablesAndTheirColumns) {
+  TempDir dir;
+  const Scenario s = load_text(dir, "[motion]\ntype = \"speed_table\"\n"
+                                    "points = [[0, 0, 0], [1, 0.5, 0.1], [3, 0, 0]]\n");
+  const auto& tab = std::get<TableMotion>(s.motion->profile);
+  EXPECT_EQ(tab.columns, TableColumns::speed_yaw_rate);
+  EXPECT_EQ(tab.first.y, (std::vector<double>{0.0, 0.5, 0.0}));
+  EXPECT_EQ(tab.second.y, (std::vector<double>{0.0, 0.1, 0.0}));
+  EXPECT_DOUBLE_EQ(s.simulation.duration, 3.0);
+  const Scenario w = load_text(dir, "[motion]\ntype = \"wheel_table\"\n"
+                                    "points = [[0, 0, 0], [2, 5, -5]]\n");
+  EXPECT_EQ(std::get<TableMotion>(w.motion->profile).columns, TableColumns::wheel_speeds);
+}
+
+TEST(ScenarioMotion, SupplyAndControlAreRead) {
+  TempDir dir;
+  const Scenario s = load_text(dir, "[supply]\nvoltage = 24\nregen_efficiency = 0.6\n"
+                                    "[control]\nkp = 3.5\nki = 0\n");
+  EXPECT_DOUBLE_EQ(s.supply.voltage, 24.0);
+  EXPECT_DOUBLE_EQ(s.supply.regen_efficiency, 0.6);
+  ASSERT_TRUE(s.control.kp && s.control.ki);
+  EXPECT_DOUBLE_EQ(*s.control.kp, 3.5);
+  EXPECT_DOUBLE_EQ(*s.control.ki, 0.0);
+  const Scenario d = load_sets({});
+  EXPECT_DOUBLE_EQ(d.supply.voltage, 12.0);
+  EXPECT_DOUBLE_EQ(d.supply.regen_efficiency, 1.0);
+  EXPECT_FALSE(d.control.kp.has_value());
+}
+
+TEST(ScenarioMotion, RoundTripsThroughToml) {
+  TempDir dir;
+  for (const std::string text :
+       {"[motion]\ntype = \"trapezoid\"\ndistance = 2.5\nduration = 4.0\naccel_fraction = 0.2\n"
+        "[supply]\nregen_efficiency = 0.25\n[control]\nkp = 2.0\n",
+        "[motion]\ntype = \"trapezoid\"\nangle = 1.0\nmax_speed = 0.5\nmax_accel = 0.25\n",
+        "[motion]\ntype = \"trapezoid\"\ndistance = 1.0\nradius = 0.7\nmax_speed = 0.3\n"
+        "max_accel = 1.0\nstart_time = 0.1\n",
+        "[motion]\ntype = \"wheel_table\"\npoints = [[0, 0, 0], [0.5, 1.0e-3, 2], [1, 0, 0]]\n"}) {
+    SCOPED_TRACE(text);
+    const Scenario s = load_text(dir, text);
+    const std::string toml = scenario_to_toml(s);
+    const fs::path again = dir / "again.toml";
+    write_file(again, toml);
+    const Scenario back = load_scenario(again, std::nullopt, {});
+    // the same text, but for the comment naming the file it was resolved from
+    auto body = [](std::string t) { return t.substr(t.find("\npreset")); };
+    EXPECT_EQ(body(scenario_to_toml(back)), body(toml));
+    ASSERT_TRUE(back.motion.has_value());
+    EXPECT_EQ(back.motion->profile.index(), s.motion->profile.index());
+    EXPECT_DOUBLE_EQ(motion_end_time(back.motion->profile), motion_end_time(s.motion->profile));
+    EXPECT_DOUBLE_EQ(back.supply.regen_efficiency, s.supply.regen_efficiency);
+    EXPECT_EQ(back.control.kp, s.control.kp);
+  }
+}
+
+}  // namespace
+}  // namespace ddmr
