@@ -80,7 +80,14 @@ TEST(Reproduce, EveryExampleRunsWithBalancedEnergy) {
       ASSERT_TRUE(r.ok()) << entry.path();
       EXPECT_LT(std::abs(r.energy.balance_residual_J), 1e-8 * r.energy.drawn_J)
           << entry.path() << " L = " << L;
+      if (r.tracking) EXPECT_FALSE(r.tracking->saturated()) << entry.path();
     }
+    // and the three models agree where they must: mixed = full for the same motion (the rows'
+    // quadrature of a smooth power at 1 ms: 1e-5 relative covers it)
+    const CompareResult c = compare_models(s);
+    ASSERT_TRUE(c.ok()) << entry.path();
+    EXPECT_NEAR(c.mixed_model.net_J, c.full_model.net_J, 1e-5 * c.full_model.drawn_J) << entry.path();
+    EXPECT_LT(c.motor_model.acceleration_J, c.mixed_model.acceleration_J) << entry.path();
   }
   EXPECT_GE(n, 3u);
 }
