@@ -1045,12 +1045,34 @@ MotionSpec resolve_motion(const SideState& st, const RobotParams& r) {
   return spec;
 }
 
-Scenario load_scenario(const std::optional<fs::path>& file,
-                       const std::optional<std::string>& preset_override,
-                       const std::vector<std::string>& sets) {
-  // Pass 1: parse and collect. The documents own the nodes the entries point at.
+namespace {
+
+/// Pass 1 of loading, kept: the parsed documents (which own the nodes the entries point at) and
+/// what was collected from them.
+struct TemplateData {
   std::deque<toml::table> docs;
-  Collected c;
+  Collected collected;
+  std::optional<fs::path> file;
+  std::optional<std::string> preset_override;
+  std::size_t sets = 0;  ///< --set documents already walked (numbering continues after them)
+};
+
+Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& file,
+                          const std::optional<std::string>& preset_override);
+
+}  // namespace
+
+namespace {
+
+/// Pass 1: reads the file and walks it and the --set flags.
+std::shared_ptr<TemplateData> collect(const std::optional<fs::path>& file,
+                                      const std::optional<std::string>& preset_override,
+                                      const std::vector<std::string>& sets) {
+  auto impl = std::make_shared<TemplateData>();
+  impl->file = file;
+  impl->preset_override = preset_override;
+  std::deque<toml::table>& docs = impl->docs;
+  Collected& c = impl->collected;
   const Scenario base_default = default_scenario(presets().front());
   docs.push_back(signal_table(base_default.input_right));
   c.walk_signal("right", docs.back(), false);
@@ -1073,7 +1095,44 @@ Scenario load_scenario(const std::optional<fs::path>& file,
     docs.push_back(parse_set(sets[i], i + 1));
     c.walk(docs.back(), true);
   }
+  impl->sets = sets.size();
+  return impl;
+}
 
+}  // namespace
+
+ScenarioTemplate::ScenarioTemplate(const std::optional<fs::path>& file,
+                                   const std::optional<std::string>& preset_override,
+                                   const std::vector<std::string>& base_sets) {
+  auto impl = collect(file, preset_override, base_sets);
+  // validate now, so that a bad base is reported once, before any variation
+  (void)resolve_scenario(impl->collected, file, preset_override);
+  impl_ = std::move(impl);
+}
+
+Scenario ScenarioTemplate::resolve(const std::vector<std::string>& sets) const {
+  const auto& d = *std::static_pointer_cast<const TemplateData>(impl_);
+  if (sets.empty()) return resolve_scenario(d.collected, d.file, d.preset_override);
+  Collected c = d.collected;
+  std::deque<toml::table> docs;
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    docs.push_back(parse_set(sets[i], d.sets + i + 1));
+    c.walk(docs.back(), true);
+  }
+  return resolve_scenario(c, d.file, d.preset_override);
+}
+
+Scenario load_scenario(const std::optional<fs::path>& file,
+                       const std::optional<std::string>& preset_override,
+                       const std::vector<std::string>& sets) {
+  const auto data = collect(file, preset_override, sets);
+  return resolve_scenario(data->collected, file, preset_override);
+}
+
+namespace {
+
+Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& file,
+                          const std::optional<std::string>& preset_override) {
   // Pass 2: resolve. The preset first: --preset, else the `preset` key, else the first preset.
   std::vector<std::string> names;
   for (const auto& p : presets()) names.push_back(p.name);
@@ -1212,6 +1271,8 @@ Scenario load_scenario(const std::optional<fs::path>& file,
   }
   return s;
 }
+
+}  // namespace
 
 std::string scenario_to_toml(const Scenario& s) {
   const RobotParams& r = s.robot;

@@ -80,7 +80,9 @@ TEST(Reproduce, EveryExampleRunsWithBalancedEnergy) {
       ASSERT_TRUE(r.ok()) << entry.path();
       EXPECT_LT(std::abs(r.energy.balance_residual_J), 1e-8 * r.energy.drawn_J)
           << entry.path() << " L = " << L;
-      if (r.tracking) EXPECT_FALSE(r.tracking->saturated()) << entry.path();
+      if (r.tracking) {
+        EXPECT_FALSE(r.tracking->saturated()) << entry.path();
+      }
     }
     // and the three models agree where they must: mixed = full for the same motion (the rows'
     // quadrature of a smooth power at 1 ms: 1e-5 relative covers it)

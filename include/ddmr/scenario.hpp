@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -89,6 +90,23 @@ Scenario default_scenario(const Preset& preset);
 Scenario load_scenario(const std::optional<std::filesystem::path>& file,
                        const std::optional<std::string>& preset_override,
                        const std::vector<std::string>& sets);
+
+/// A scenario file (and --set flags) parsed once, to be resolved many times with more --set
+/// flags: what a parameter sweep does. resolve(sets) gives exactly load_scenario(file, preset,
+/// base_sets + sets), with the same validation and messages, without re-reading the file; the
+/// extra flags are numbered after the base ones ("--set #N"). Thread-safe: resolve is const.
+class ScenarioTemplate {
+ public:
+  /// Reads and validates the base; throws InputError as load_scenario does.
+  ScenarioTemplate(const std::optional<std::filesystem::path>& file,
+                   const std::optional<std::string>& preset_override,
+                   const std::vector<std::string>& base_sets = {});
+  /// The base with `sets` applied after it; throws InputError on a bad value or combination.
+  Scenario resolve(const std::vector<std::string>& sets = {}) const;
+
+ private:
+  std::shared_ptr<const void> impl_;  // the parsed documents (scenario.cpp)
+};
 
 /// The full resolved scenario as TOML that load_scenario reads back to the same values.
 std::string scenario_to_toml(const Scenario& s);
