@@ -13,6 +13,7 @@ option(DDMR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DDMR_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(DDMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DDMR_WERROR "Treat warnings as errors" OFF)
+option(DDMR_MPI "Let `ddmr sweep` run under mpirun (needs an MPI, e.g. Debian's libopenmpi-dev)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
@@ -20,6 +21,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_library(ddmr_warnings INTERFACE)
 target_compile_options(ddmr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -38,7 +40,7 @@ configure_file(include/ddmr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated
 # <- output (CSV, JSON) <- reproduce (the paper's tests) <- the ddmr CLI.
 add_library(ddmr_core
   src/error.cpp src/params.cpp src/signal.cpp src/model.cpp src/profile.cpp src/energy_models.cpp
-  src/control.cpp src/simulate.cpp src/compare.cpp)
+  src/control.cpp src/simulate.cpp src/compare.cpp src/batch.cpp)
 add_library(ddmr::core ALIAS ddmr_core)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/drive_rosenbrock4.cpp)
@@ -49,7 +51,8 @@ target_sources(ddmr_core PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
 target_include_directories(ddmr_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
-target_link_libraries(ddmr_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRIVATE ddmr_warnings)
+target_link_libraries(ddmr_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt Threads::Threads
+  PRIVATE ddmr_warnings)
 
 add_library(ddmr_scenario src/scenario.cpp)
 add_library(ddmr::scenario ALIAS ddmr_scenario)
@@ -60,12 +63,26 @@ add_library(ddmr::output ALIAS ddmr_output)
 target_link_libraries(ddmr_output PUBLIC ddmr::scenario nlohmann_json::nlohmann_json
                       PRIVATE tomlplusplus::tomlplusplus ddmr_warnings)
 
+add_library(ddmr_sweep src/sweep.cpp src/sweep_comm.cpp)
+add_library(ddmr::sweep ALIAS ddmr_sweep)
+target_link_libraries(ddmr_sweep PUBLIC ddmr::output PRIVATE tomlplusplus::tomlplusplus ddmr_warnings)
+if(DDMR_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    target_link_libraries(ddmr_sweep PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(ddmr_sweep PRIVATE DDMR_WITH_MPI)
+    message(STATUS "ddmr sweep: MPI enabled (${MPI_CXX_LIBRARY_VERSION_STRING})")
+  else()
+    message(WARNING "DDMR_MPI is ON but no MPI was found: ddmr sweep runs in one process only")
+  endif()
+endif()
+
 add_library(ddmr_reproduce src/reproduce.cpp)
 add_library(ddmr::reproduce ALIAS ddmr_reproduce)
 target_link_libraries(ddmr_reproduce PUBLIC ddmr::output PRIVATE ddmr_warnings)
 
 add_executable(ddmr apps/ddmr/main.cpp)
-target_link_libraries(ddmr PRIVATE ddmr::reproduce CLI11::CLI11 ddmr_warnings)
+target_link_libraries(ddmr PRIVATE ddmr::reproduce ddmr::sweep CLI11::CLI11 ddmr_warnings)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 
 if(DDMR_BUILD_TESTS)

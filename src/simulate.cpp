@@ -159,7 +159,8 @@ IntegratorSettings integrator_settings(const Scenario& scenario) {
 }
 
 /// The speed-controlled full model along the scenario's velocity profile.
-SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink) {
+SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
+                                     const RunOptions& options) {
   const DriveConstants c = make_drive_constants(scenario.robot);
   SpeedControl ctl = default_speed_control(c, scenario.supply.voltage);
   if (scenario.control.kp) ctl.kp = *scenario.control.kp;
@@ -174,12 +175,14 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink)
   x[slot::heading] = x[cslot::ref_heading] = scenario.initial.heading;
 
   const IntegratorSettings set = integrator_settings(scenario);
-  const std::vector<double> bounds = segment_bounds(scenario);
+  thread_local std::vector<double> bounds, scratch;
+  segment_bounds(scenario, bounds, scratch);
   SimulationResult r;
   r.solver.method = resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
   r.solver.rtol = set.rtol;
   r.solver.atol = set.atol;
-  const double dt_out = scenario.simulation.output_interval;
+  const double dt_out =
+      options.output_clock ? scenario.simulation.output_interval : scenario.simulation.duration;
   const IntegrationOutcome out =
       r.solver.method == IntegratorMethod::rosenbrock4
           ? internal::integrate_controlled_rosenbrock4(sys, x, bounds, dt_out, set, obs)
@@ -223,9 +226,10 @@ IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& r
                                               : IntegratorMethod::dopri5;
 }
 
-std::vector<double> segment_bounds(const Scenario& scenario) {
+void segment_bounds(const Scenario& scenario, std::vector<double>& bounds,
+                    std::vector<double>& bps) {
   const double t_end = scenario.simulation.duration;
-  std::vector<double> bps;
+  bps.clear();
   if (scenario.motion) {
     append_motion_breakpoints(scenario.motion->profile, t_end, bps);
   } else {
@@ -235,16 +239,22 @@ std::vector<double> segment_bounds(const Scenario& scenario) {
   std::sort(bps.begin(), bps.end());
   // Corners closer than this are one corner: a sliver interval would only cost steps.
   const double merge = 1e-12 * std::max(1.0, t_end);
-  std::vector<double> bounds{0.0};
+  bounds.clear();
+  bounds.push_back(0.0);
   for (double t : bps) {
     if (t - bounds.back() > merge && t_end - t > merge) bounds.push_back(t);
   }
   bounds.push_back(t_end);
+}
+
+std::vector<double> segment_bounds(const Scenario& scenario) {
+  std::vector<double> bounds, scratch;
+  segment_bounds(scenario, bounds, scratch);
   return bounds;
 }
 
-SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
-  if (scenario.motion) return simulate_controlled(scenario, sink);
+SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunOptions& options) {
+  if (scenario.motion) return simulate_controlled(scenario, sink, options);
   const DriveConstants c = make_drive_constants(scenario.robot);
   DriveSystem sys(c, scenario.input_right, scenario.input_left);
   RunObserver<DriveSystem, kStateSize> obs(sys, sink);
@@ -255,13 +265,16 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
   x[slot::heading] = scenario.initial.heading;
 
   const IntegratorSettings set = integrator_settings(scenario);
-  const std::vector<double> bounds = segment_bounds(scenario);
+  // reused by the thread's next run (parameter sweeps make millions)
+  thread_local std::vector<double> bounds, scratch;
+  segment_bounds(scenario, bounds, scratch);
   SimulationResult r;
   r.solver.method =
       resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
   r.solver.rtol = set.rtol;
   r.solver.atol = set.atol;
-  const double dt_out = scenario.simulation.output_interval;
+  const double dt_out =
+      options.output_clock ? scenario.simulation.output_interval : scenario.simulation.duration;
   const IntegrationOutcome out =
       r.solver.method == IntegratorMethod::rosenbrock4
           ? internal::integrate_drive_rosenbrock4(sys, x, bounds, dt_out, set, obs)

@@ -10,7 +10,7 @@ function(ddmr_add_test name)
   if(name IN_LIST core_tests)
     target_link_libraries(${name} PRIVATE ddmr::core)
   else()
-    target_link_libraries(${name} PRIVATE ddmr::reproduce)
+    target_link_libraries(${name} PRIVATE ddmr::reproduce ddmr::sweep)
   endif()
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ddmr_warnings)
   target_compile_definitions(${name} PRIVATE

@@ -1,5 +1,9 @@
 // ddmr: the command line. A thin layer: parse flags, call the library, map errors to exit codes.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -14,6 +18,7 @@
 #include "ddmr/reproduce.hpp"
 #include "ddmr/scenario.hpp"
 #include "ddmr/simulate.hpp"
+#include "ddmr/sweep.hpp"
 #include "ddmr/version.hpp"
 
 namespace {
@@ -22,8 +27,10 @@ constexpr const char* kExitCodes =
     "Exit codes:\n"
     "  0  success\n"
     "  1  a reproduce check failed, or the integration failed (time, cause and hint on stderr)\n"
-    "  2  bad input: scenario file, --set flag, table file, command line or output folder\n"
-    "     (one line: FILE:LINE:COL: key.path: problem; expected ..., got ...)\n";
+    "  2  bad input: scenario file, --set flag, table file, sweep file, command line or output\n"
+    "     folder (one line: FILE:LINE:COL: key.path: problem; expected ..., got ...)\n"
+    "  130, 143  `ddmr sweep` stopped by SIGINT, SIGTERM: the rows so far are kept in\n"
+    "     DIR/sweep.csv.part, and --resume continues\n";
 
 struct ScenarioArgs {
   std::string file;
@@ -83,6 +90,56 @@ int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet) {
   return ddmr::kExitOk;
 }
 
+struct SweepArgs {
+  std::string file;
+  std::string out = "out";
+  unsigned threads = 0;
+  bool resume = false, force = false, quiet = false;
+};
+
+/// The rank an MPI launcher gave this process (0 without one): only rank 0 talks.
+int launcher_rank() {
+  for (const char* var : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}) {
+    if (const char* v = std::getenv(var)) return std::atoi(v);
+  }
+  return 0;
+}
+
+int run_sweep(const SweepArgs& a) {
+  const bool talk = launcher_rank() == 0;
+  const ddmr::SweepSpec spec = ddmr::load_sweep(a.file);
+  ddmr::SweepOptions opt;
+  opt.threads = a.threads;
+  opt.resume = a.resume;
+  opt.force = a.force;
+  opt.progress = talk && !a.quiet && ::isatty(STDERR_FILENO) != 0;
+  const ddmr::SweepReport rep = ddmr::run_sweep(spec, a.out, opt);
+  if (!talk) return rep.interrupted ? 128 + rep.signal : ddmr::kExitOk;
+  const std::filesystem::path dir(a.out);
+  if (rep.interrupted) {
+    std::fprintf(stderr,
+                 "ddmr: sweep interrupted after %llu of %llu runs; the rows are in %s; "
+                 "`ddmr sweep %s --out %s --resume` continues\n",
+                 static_cast<unsigned long long>(rep.runs),
+                 static_cast<unsigned long long>(spec.runs()), (dir / "sweep.csv.part").c_str(),
+                 a.file.c_str(), a.out.c_str());
+    return 128 + rep.signal;
+  }
+  if (!a.quiet) {
+    const std::uint64_t ran = rep.runs - rep.resumed_from;
+    std::printf("%llu runs (%llu failed) in %.3g s: %.4g runs/s on %d process%s x %u thread%s%s\n",
+                static_cast<unsigned long long>(ran), static_cast<unsigned long long>(rep.failed),
+                rep.seconds, rep.seconds > 0 ? static_cast<double>(ran) / rep.seconds : 0.0,
+                rep.processes, rep.processes == 1 ? "" : "es", rep.threads,
+                rep.threads == 1 ? "" : "s",
+                rep.resumed_from > 0
+                    ? fmt::format(" (resumed after {} rows)", rep.resumed_from).c_str()
+                    : "");
+    std::printf("wrote %s\n", (dir / "sweep.csv").c_str());
+  }
+  return ddmr::kExitOk;
+}
+
 int run_reproduce(const std::string& out) {
   const ddmr::ReproduceReport rep = ddmr::reproduce(out);
   std::fputs(ddmr::format_report(rep).c_str(), stdout);
@@ -130,9 +187,22 @@ int main(int argc, char** argv) {
   add_scenario_options(par, par_args);
   par->footer(kExitCodes);
 
+  SweepArgs swp_args;
+  CLI::App* swp = app.add_subcommand(
+      "sweep", "run a base scenario over axes of parameter values (grid or zip), in parallel; "
+               "writes DIR/sweep.csv, one row per run (docs/sweep.md)");
+  swp->add_option("sweep", swp_args.file, "sweep file (TOML)")->required();
+  swp->add_option("--out", swp_args.out, "output folder")->capture_default_str();
+  swp->add_option("--threads", swp_args.threads, "worker threads per process (0: one per core)")
+      ->capture_default_str();
+  swp->add_flag("--resume", swp_args.resume, "continue an interrupted sweep in the output folder");
+  swp->add_flag("--force", swp_args.force, "overwrite a sweep already in the output folder");
+  swp->add_flag("--quiet", swp_args.quiet, "no progress bar and no summary");
+  swp->footer(kExitCodes);
+
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer(kExitCodes);
-  for (CLI::App* cmd : {sim, cmp, rep, par, pre}) {
+  for (CLI::App* cmd : {sim, cmp, rep, par, swp, pre}) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
@@ -153,6 +223,7 @@ int main(int argc, char** argv) {
     if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet);
     if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet);
     if (rep->parsed()) return run_reproduce(rep_out);
+    if (swp->parsed()) return run_sweep(swp_args);
     if (par->parsed()) {
       std::fputs(ddmr::scenario_to_toml(load(par_args)).c_str(), stdout);
       return ddmr::kExitOk;

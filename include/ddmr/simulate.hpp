@@ -118,10 +118,20 @@ struct SimulationResult {
   bool ok() const { return status == IntegrationStatus::ok; }
 };
 
+/// How a run is carried out, beyond its scenario.
+struct RunOptions {
+  /// false: summary only. No rows on the output clock (samples at t = 0 and at the end only), so
+  /// peaks come from the solver's steps and the inputs' corners. The trajectory, energies and
+  /// final state are the same as with the clock: dense output does not change the steps.
+  bool output_clock = true;
+};
+
 /// Simulates the scenario; each output row goes to `sink` (if any) as it is produced.
 /// The scenario must be valid (as load_scenario returns it). Never throws for numerical trouble:
 /// a failure is reported in the result, and no row with a non-finite value reaches the sink.
-SimulationResult simulate(const Scenario& scenario, SampleSink* sink = nullptr);
+/// After a thread's first run, a run on the explicit method allocates no memory unless it fails.
+SimulationResult simulate(const Scenario& scenario, SampleSink* sink = nullptr,
+                          const RunOptions& options = {});
 
 /// Explicit steps (duration R / (3.3 L), dopri5 held at its stability limit) above which
 /// `automatic` takes the stiff method; measured in docs/integrators.md.
@@ -134,5 +144,10 @@ IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& r
 
 /// The sorted, de-duplicated breakpoints of both inputs, bracketed by 0 and the duration.
 std::vector<double> segment_bounds(const Scenario& scenario);
+
+/// The same into `bounds`, with `scratch` for the raw corners (reused buffers: no allocation once
+/// their capacity suffices).
+void segment_bounds(const Scenario& scenario, std::vector<double>& bounds,
+                    std::vector<double>& scratch);
 
 }  // namespace ddmr
