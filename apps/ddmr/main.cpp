@@ -11,6 +11,8 @@
 #include "ddmr/compare.hpp"
 #include "ddmr/error.hpp"
 #include "ddmr/output.hpp"
+#include "ddmr/plot.hpp"
+#include "ddmr/report.hpp"
 #include "ddmr/reproduce.hpp"
 #include "ddmr/scenario.hpp"
 #include "ddmr/simulate.hpp"
@@ -21,8 +23,10 @@ namespace {
 constexpr const char* kExitCodes =
     "Exit codes:\n"
     "  0  success\n"
-    "  1  a reproduce check failed, or the integration failed (time, cause and hint on stderr)\n"
-    "  2  bad input: scenario file, --set flag, table file, command line or output folder\n"
+    "  1  a reproduce check failed, the integration failed (time, cause and hint on stderr),\n"
+    "     or gnuplot is missing or failed\n"
+    "  2  bad input: scenario file, --set flag, table file, command line, output folder,\n"
+    "     or (ddmr plot) a missing or malformed output folder\n"
     "     (one line: FILE:LINE:COL: key.path: problem; expected ..., got ...)\n";
 
 struct ScenarioArgs {
@@ -47,7 +51,13 @@ ddmr::Scenario load(const ScenarioArgs& a) {
   return ddmr::load_scenario(file, preset, a.sets);
 }
 
-int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet) {
+/// Draws the figures and report.html of an output folder; prints where they are.
+void plot_dir(const std::string& dir, bool quiet) {
+  const std::filesystem::path report = ddmr::write_report(dir);
+  if (!quiet) std::printf("wrote %s and the figures\n", report.c_str());
+}
+
+int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet, bool plot) {
   const ddmr::Scenario s = load(a);
   const ddmr::SimulationResult r = ddmr::simulate_to_dir(s, out);
   if (!r.ok()) {
@@ -61,10 +71,11 @@ int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet) {
     std::printf("wrote %s, %s, %s\n", (dir / "timeseries.csv").c_str(),
                 (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());
   }
+  if (plot) plot_dir(out, quiet);
   return ddmr::kExitOk;
 }
 
-int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet) {
+int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet, bool plot) {
   const ddmr::Scenario s = load(a);
   const ddmr::CompareResult r = ddmr::compare_to_dir(s, out);
   if (!r.ok()) {
@@ -78,13 +89,15 @@ int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet) {
     std::printf("wrote %s, %s, %s\n", (dir / "timeseries.csv").c_str(),
                 (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());
   }
+  if (plot) plot_dir(out, quiet);
   return ddmr::kExitOk;
 }
 
-int run_reproduce(const std::string& out) {
+int run_reproduce(const std::string& out, bool plot) {
   const ddmr::ReproduceReport rep = ddmr::reproduce(out);
   std::fputs(ddmr::format_report(rep).c_str(), stdout);
   std::printf("results in %s/ (checks.json and one folder per run)\n", out.c_str());
+  if (plot) plot_dir(out, false);
   return rep.all_passed() ? ddmr::kExitOk : ddmr::kExitFailed;
 }
 
@@ -105,6 +118,8 @@ int main(int argc, char** argv) {
   add_scenario_options(sim, sim_args);
   sim->add_option("--out", sim_out, "output folder")->capture_default_str();
   sim->add_flag("--quiet", quiet, "print nothing on success");
+  bool sim_plot = false;
+  sim->add_flag("--plot", sim_plot, "also draw the figures (DIR/figures/) and DIR/report.html");
   sim->footer(kExitCodes);
 
   ScenarioArgs cmp_args;
@@ -116,12 +131,26 @@ int main(int argc, char** argv) {
   add_scenario_options(cmp, cmp_args);
   cmp->add_option("--out", cmp_out, "output folder")->capture_default_str();
   cmp->add_flag("--quiet", cmp_quiet, "print nothing on success");
+  bool cmp_plot = false;
+  cmp->add_flag("--plot", cmp_plot, "also draw the figures (DIR/figures/) and DIR/report.html");
   cmp->footer(kExitCodes);
 
   std::string rep_out = "results";
   CLI::App* rep = app.add_subcommand("reproduce", "run the paper's three tests and check them");
   rep->add_option("--out", rep_out, "output folder")->capture_default_str();
+  bool rep_plot = false;
+  rep->add_flag("--plot", rep_plot,
+                "also draw each run's figures (DIR/NAME/figures/) and DIR/report.html");
   rep->footer(kExitCodes);
+
+  std::string plot_in;
+  bool plot_quiet = false;
+  CLI::App* plt = app.add_subcommand(
+      "plot", "draw the figures (DIR/figures/) and DIR/report.html of an existing output folder "
+              "of simulate, compare or reproduce");
+  plt->add_option("dir", plot_in, "output folder")->required();
+  plt->add_flag("--quiet", plot_quiet, "print nothing on success");
+  plt->footer(kExitCodes);
 
   ScenarioArgs par_args;
   CLI::App* par = app.add_subcommand("params", "print the resolved scenario as TOML to copy and edit");
@@ -130,7 +159,7 @@ int main(int argc, char** argv) {
 
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer(kExitCodes);
-  for (CLI::App* cmd : {sim, cmp, rep, par, pre}) {
+  for (CLI::App* cmd : {sim, cmp, rep, plt, par, pre}) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
@@ -148,9 +177,13 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet);
-    if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet);
-    if (rep->parsed()) return run_reproduce(rep_out);
+    if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet, sim_plot);
+    if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet, cmp_plot);
+    if (rep->parsed()) return run_reproduce(rep_out, rep_plot);
+    if (plt->parsed()) {
+      plot_dir(plot_in, plot_quiet);
+      return ddmr::kExitOk;
+    }
     if (par->parsed()) {
       std::fputs(ddmr::scenario_to_toml(load(par_args)).c_str(), stdout);
       return ddmr::kExitOk;
@@ -164,6 +197,9 @@ int main(int argc, char** argv) {
   } catch (const ddmr::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return ddmr::kExitBadInput;
+  } catch (const ddmr::PlotError& e) {
+    std::fprintf(stderr, "ddmr: %s\n", e.what());
+    return ddmr::kExitFailed;
   }
   return ddmr::kExitOk;
 }
