@@ -514,7 +514,8 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
   s += "set title " +
        gp_quote(fmt::format("Energy breakdown (balance residual {:.3g} J)", residual)) + "\n";
   s += "set bmargin 3\n";
-  s += "set key outside right center vertical Left reverse samplen 1.5 spacing 1.4 width 2\n";
+  s += "set key default\n";
+  s += "set key outside right center vertical Left reverse samplen 1.5 spacing 1.4 width 1 maxrows 20\n";
   s += "set ylabel \"energy (J)\"\n";
   s += "set xrange [0.4:2.6]\n";
   s += fmt::format("set yrange [0:{}]\n", std::max({base, top, 1e-12}) * 1.08);
