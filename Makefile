@@ -22,7 +22,7 @@ test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 reproduce: build
-	@$(DDMR) reproduce --out $(OUT)
+	@$(DDMR) reproduce --plot --out $(OUT)
 
 bench: build
 	@$(BUILD_DIR)/bench/ddmr_bench

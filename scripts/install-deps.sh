@@ -7,6 +7,9 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libboost-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # Figures and the report: gnuplot (svg, pngcairo), its font; libpng and libxml2 for the tests
+  # that decode the figures; Chromium for the test that opens report.html.
+  gnuplot-nox fonts-dejavu-core libpng-dev libxml2-dev chromium
 )
 
 missing=()
@@ -16,17 +19,30 @@ for p in "${packages[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
+# Node and npm drive the browser test; any installed node will do (it may not be Debian's).
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
+
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then
+    if command -v sudo >/dev/null 2>&1; then sudo_cmd=(sudo); else
+      echo "install-deps: need root (or sudo) to install: ${missing[*]}" >&2; exit 1
+    fi
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}"
-sudo_cmd=()
-if [ "$(id -u)" -ne 0 ]; then
-  if command -v sudo >/dev/null 2>&1; then sudo_cmd=(sudo); else
-    echo "install-deps: need root (or sudo) to install: ${missing[*]}" >&2; exit 1
-  fi
+# playwright-core (the npm package, no browser of its own) for tests/browser, at the version of
+# its package-lock.json, into tests/browser/node_modules.
+browser_dir="$(cd "$(dirname "$0")/.." && pwd)/tests/browser"
+wanted="$(sed -n 's/.*"playwright-core": *"\([^"]*\)".*/\1/p' "$browser_dir/package.json")"
+have="$(sed -n 's/^ *"version": *"\([^"]*\)".*/\1/p' \
+          "$browser_dir/node_modules/playwright-core/package.json" 2>/dev/null | head -n 1 || true)"
+if [ "$have" != "$wanted" ]; then
+  echo "install-deps: installing playwright-core $wanted into tests/browser/node_modules"
+  (cd "$browser_dir" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
 fi
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -qq
-"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
