@@ -18,6 +18,8 @@
 #include <optional>
 #include <sstream>
 #include <system_error>
+#include <exception>
+#include <functional>
 #include <thread>
 #include <utility>
 
@@ -113,19 +115,42 @@ class Csv {
   }
   bool has(const std::string& name) const { return column(name) >= 0; }
 
-  /// Calls f(values, line) for every data row; only the columns with wanted[i] are parsed.
+  /// The data rows: from the first byte after the header to the end of the file.
+  const char* data_begin() const { return data_; }
+  const char* data_end() const { return file_.end(); }
+
+  /// Where the row after the middle of [begin, end) starts (end if there is none).
+  static const char* split_point(const char* begin, const char* end) {
+    const char* mid = begin + (end - begin) / 2;
+    const char* nl = static_cast<const char*>(std::memchr(mid, '\n', end - mid));
+    return nl == nullptr ? end : nl + 1;
+  }
+
+  /// Calls f(values, line) for every data row in [begin, end) (whole rows; the first on line
+  /// `first_line`); only the columns with wanted[i] are parsed. With validate false, a row's rest
+  /// after its last wanted column is skipped unchecked (for a second pass over a checked file).
   template <class F>
-  void for_each_row(const std::vector<char>& wanted, F&& f) const {
+  void for_each_row(const std::vector<char>& wanted, F&& f, const char* begin = nullptr,
+                    const char* end = nullptr, std::uint64_t first_line = 2,
+                    bool validate = true) const {
     std::vector<double> v(columns_.size(), 0.0);
-    const char* p = data_;
-    const char* e = file_.end();
-    std::uint64_t line = 2;
+    const char* p = begin != nullptr ? begin : data_;
+    const char* e = end != nullptr ? end : file_.end();
+    std::size_t last_wanted = 0;
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      if (wanted[i]) last_wanted = i;
+    }
+    std::uint64_t line = first_line;
     for (; p < e; ++line) {
       if (*p == '\n' || (*p == '\r' && p + 1 < e && p[1] == '\n')) {  // a blank line
         p += *p == '\r' ? 2 : 1;
         continue;
       }
-      p = parse_row(p, e, line, wanted, v.data());
+      p = parse_row(p, e, line, wanted, v.data(), validate ? columns_.size() : last_wanted + 1);
+      if (!validate) {
+        const char* nl = static_cast<const char*>(std::memchr(p, '\n', e - p));
+        p = nl == nullptr ? e : nl + 1;
+      }
       f(static_cast<const double*>(v.data()), line);
     }
   }
@@ -153,11 +178,14 @@ class Csv {
   }
 
  private:
+  /// Parses the first `fields` fields of the row at p (all of them: the whole row, checked).
   const char* parse_row(const char* p, const char* e, std::uint64_t line,
-                        const std::vector<char>& wanted, double* v) const {
+                        const std::vector<char>& wanted, double* v,
+                        std::size_t fields = static_cast<std::size_t>(-1)) const {
     const char* row = p;
     const std::size_t n = columns_.size();
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t stop = std::min(n, fields);
+    for (std::size_t i = 0; i < stop; ++i) {
       const char* field = p;
       if (wanted[i]) {
         const auto [q, ec] = std::from_chars(p, e, v[i]);
@@ -175,6 +203,7 @@ class Csv {
         while (p < e && *p != ',' && *p != '\n' && *p != '\r') ++p;
       }
       const bool last_field = i + 1 == n;
+      if (i + 1 == stop && !last_field) break;  // the caller skips the rest of the row
       if (!last_field) {
         if (p >= e || *p != ',') {
           input_error(path_, line, p - row + 1, "", "too few fields",
@@ -770,6 +799,26 @@ std::vector<json> run_all(const PlotOptions& o, std::vector<PendingFigure>& figs
 // ---------------------------------------------------------------------------------------------
 // One simulate or compare folder
 
+/// Adds the exact integrals of the positive and negative parts of the linear interpolant of the
+/// power between two rows, dt apart, to drawn and returned.
+void add_power_parts(double p0, double p1, double dt, double& drawn, double& returned) {
+  if (p0 >= 0.0 && p1 >= 0.0) {
+    drawn += 0.5 * (p0 + p1) * dt;
+  } else if (p0 <= 0.0 && p1 <= 0.0) {
+    returned -= 0.5 * (p0 + p1) * dt;
+  } else {
+    const double f = p0 / (p0 - p1);  // where the line crosses 0, in (0, 1)
+    const double a = 0.5 * p0 * f * dt, b = 0.5 * p1 * (1.0 - f) * dt;
+    if (p0 > 0.0) {
+      drawn += a;
+      returned -= b;
+    } else {
+      returned -= a;
+      drawn += b;
+    }
+  }
+}
+
 std::vector<Figure> figures_of_run(const fs::path& dir, const PlotOptions& o) {
   const fs::path csv_path = dir / "timeseries.csv";
   const fs::path summary_path = dir / "summary.json";
@@ -843,62 +892,112 @@ std::vector<Figure> figures_of_run(const fs::path& dir, const PlotOptions& o) {
   const bool plane = c_x >= 0 && c_y >= 0;
   if (plane) wanted[c_x] = wanted[c_y] = 1;
 
-  // Pass 1: every time series, the extent of the path.
-  std::vector<double> ext(next_slot, 0.0);
-  double t_prev = -std::numeric_limits<double>::infinity(), p_prev = 0.0;
-  double drawn = 0.0, returned = 0.0;
-  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
-  bool first_row = true;
+  // Pass 1: every time series, the extent of the path; a large file in two halves at once.
   const int s_lr = slot.count(kLinRight) ? slot[kLinRight] : -1;
   const int s_ll = slot.count(kLinLeft) ? slot[kLinLeft] : -1;
   const int s_dr = slot.count(kDrawn) ? slot[kDrawn] : -1;
   const int s_re = slot.count(kReturned) ? slot[kReturned] : -1;
-  csv.for_each_row(wanted, [&](const double* v, std::uint64_t line) {
-    const double t = v[c_time];
-    if (t < t_prev) {
-      input_error(csv_path, line, 1, "time_s", "time goes backwards", fmt::format(">= {}", t_prev),
-                  fmt::format("{}", t));
+  struct Scan {
+    std::vector<std::vector<MinMaxReducer>> reducers;  // per active figure, per series
+    double drawn = 0.0, returned = 0.0;                // from the first row of the part
+    double t_first = 0.0, p_first = 0.0, t_last = 0.0, p_last = 0.0;
+    std::uint64_t rows = 0;
+    double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
+    std::exception_ptr error;
+  };
+  auto scan = [&](const char* begin, const char* end, std::uint64_t first_line, Scan& out) {
+    try {
+      for (const ActiveFigure& a : active) out.reducers.push_back(a.reducers);
+      std::vector<double> ext(next_slot, 0.0);
+      double t_prev = -std::numeric_limits<double>::infinity(), p_prev = 0.0;
+      csv.for_each_row(wanted, [&](const double* v, std::uint64_t line) {
+        const double t = v[c_time];
+        if (t < t_prev) {
+          input_error(csv_path, line, 1, "time_s", "time goes backwards",
+                      fmt::format(">= {}", t_prev), fmt::format("{}", t));
+        }
+        std::copy(v, v + n, ext.begin());
+        if (s_lr >= 0) ext[s_lr] = *radius * v[c_wr];
+        if (s_ll >= 0) ext[s_ll] = *radius * v[c_wl];
+        if (c_p >= 0) {
+          const double p = v[c_p];
+          if (out.rows > 0) add_power_parts(p_prev, p, t - t_prev, out.drawn, out.returned);
+          ext[s_dr] = out.drawn;
+          ext[s_re] = out.returned;
+          p_prev = p;
+          if (out.rows == 0) out.p_first = p;
+          out.p_last = p;
+        }
+        for (std::size_t f = 0; f < active.size(); ++f) {
+          const ActiveFigure& a = active[f];
+          for (std::size_t k = 0; k < a.slots.size(); ++k) out.reducers[f][k].add(t, ext[a.slots[k]]);
+        }
+        if (plane) {
+          out.xmin = std::min(out.xmin, v[c_x]);
+          out.xmax = std::max(out.xmax, v[c_x]);
+          out.ymin = std::min(out.ymin, v[c_y]);
+          out.ymax = std::max(out.ymax, v[c_y]);
+        }
+        if (out.rows == 0) out.t_first = t;
+        out.t_last = t;
+        t_prev = t;
+        ++out.rows;
+      }, begin, end, first_line);
+    } catch (...) {
+      out.error = std::current_exception();
     }
-    std::copy(v, v + n, ext.begin());
-    if (s_lr >= 0) ext[s_lr] = *radius * v[c_wr];
-    if (s_ll >= 0) ext[s_ll] = *radius * v[c_wl];
-    if (c_p >= 0) {
-      const double p = v[c_p];
-      if (!first_row) {
-        // Exact integral of the positive and negative parts of the linear interpolant.
-        const double dt = t - t_prev;
-        if (p_prev >= 0.0 && p >= 0.0) {
-          drawn += 0.5 * (p_prev + p) * dt;
-        } else if (p_prev <= 0.0 && p <= 0.0) {
-          returned -= 0.5 * (p_prev + p) * dt;
-        } else {
-          const double f = p_prev / (p_prev - p);  // where the line crosses 0, in (0, 1)
-          const double a = 0.5 * p_prev * f * dt, b = 0.5 * p * (1.0 - f) * dt;
-          if (p_prev > 0.0) {
-            drawn += a;
-            returned -= b;
-          } else {
-            returned -= a;
-            drawn += b;
-          }
+  };
+  const char* data_begin = csv.data_begin();
+  const char* data_end = csv.data_end();
+  const bool split = o.jobs > 1 && static_cast<std::size_t>(data_end - data_begin) >= o.split_min_bytes;
+  const char* middle = split ? Csv::split_point(data_begin, data_end) : data_end;
+  Scan head, tail;
+  {
+    // The tail numbers its lines from 1 until its offset is known (only an error needs it).
+    std::thread worker;
+    if (middle < data_end) worker = std::thread(scan, middle, data_end, 1, std::ref(tail));
+    scan(data_begin, middle, 2, head);
+    if (worker.joinable()) worker.join();
+  }
+  if (head.error) std::rethrow_exception(head.error);
+  const std::uint64_t tail_line0 = 2 + static_cast<std::uint64_t>(std::count(data_begin, middle, '\n'));
+  if (tail.error) {
+    try {
+      std::rethrow_exception(tail.error);
+    } catch (const InputError& e) {
+      const SourcePos& w = e.where();
+      throw InputError(SourcePos{w.file, static_cast<std::uint32_t>(w.line + tail_line0 - 1), w.column},
+                       e.key(), e.problem(), e.expected(), e.got(), e.hint());
+    }
+  }
+  if (tail.rows > 0 && head.rows > 0 && tail.t_first < head.t_last) {
+    input_error(csv_path, tail_line0, 1, "time_s", "time goes backwards",
+                fmt::format(">= {}", head.t_last), fmt::format("{}", tail.t_first));
+  }
+  // Join the halves: the tail's running energies start where the head's end, and its rows
+  // follow the head's. A pixel column cut by the split keeps up to 8 points instead of 4.
+  double tail_drawn0 = head.drawn, tail_returned0 = head.returned;
+  if (tail.rows > 0 && c_p >= 0) {
+    add_power_parts(head.p_last, tail.p_first, tail.t_first - head.t_last, tail_drawn0, tail_returned0);
+  }
+  std::vector<std::vector<std::vector<ReducedPoint>>> reduced(active.size());
+  for (std::size_t f = 0; f < active.size(); ++f) {
+    for (std::size_t k = 0; k < active[f].slots.size(); ++k) {
+      std::vector<ReducedPoint> pts = head.reducers[f][k].finish();
+      if (tail.rows > 0) {
+        const int slot_k = active[f].slots[k];
+        const double offset = slot_k == s_dr ? tail_drawn0 : slot_k == s_re ? tail_returned0 : 0.0;
+        for (ReducedPoint q : tail.reducers[f][k].finish()) {
+          q.index += head.rows;
+          q.y += offset;
+          pts.push_back(q);
         }
       }
-      ext[s_dr] = drawn;
-      ext[s_re] = returned;
-      p_prev = p;
+      reduced[f].push_back(std::move(pts));
     }
-    for (ActiveFigure& a : active) {
-      for (std::size_t k = 0; k < a.slots.size(); ++k) a.reducers[k].add(t, ext[a.slots[k]]);
-    }
-    if (plane) {
-      xmin = std::min(xmin, v[c_x]);
-      xmax = std::max(xmax, v[c_x]);
-      ymin = std::min(ymin, v[c_y]);
-      ymax = std::max(ymax, v[c_y]);
-    }
-    t_prev = t;
-    first_row = false;
-  });
+  }
+  const double xmin = std::min(head.xmin, tail.xmin), xmax = std::max(head.xmax, tail.xmax);
+  const double ymin = std::min(head.ymin, tail.ymin), ymax = std::max(head.ymax, tail.ymax);
 
   const fs::path fig_dir = dir / "figures";
   prepare_output_dir(fig_dir);
@@ -912,14 +1011,15 @@ std::vector<Figure> figures_of_run(const fs::path& dir, const PlotOptions& o) {
     PathReducer path(cell);
     std::vector<char> xy(n, 0);
     xy[c_x] = xy[c_y] = 1;
-    csv.for_each_row(xy, [&](const double* v, std::uint64_t) { path.add(v[c_x], v[c_y]); });
+    csv.for_each_row(xy, [&](const double* v, std::uint64_t) { path.add(v[c_x], v[c_y]); },
+                     nullptr, nullptr, 2, false);
     pending.push_back(trajectory_figure(o, {"trajectory", "Trajectory of the centre", fig_dir, suffix},
                                         path.finish(), r, t0, t1));
   }
-  for (const ActiveFigure& a : active) {
-    std::vector<std::vector<ReducedPoint>> series;
-    for (const MinMaxReducer& r : a.reducers) series.push_back(r.finish());
-    pending.push_back(time_figure(o, {a.spec.name, a.spec.title, fig_dir, suffix}, a.spec, series, t0, t1));
+  for (std::size_t f = 0; f < active.size(); ++f) {
+    const ActiveFigure& a = active[f];
+    pending.push_back(
+        time_figure(o, {a.spec.name, a.spec.title, fig_dir, suffix}, a.spec, reduced[f], t0, t1));
   }
   if (number_at(summary, "/energy/copper_loss_J")) {
     pending.push_back(breakdown_figure(o, {"energy_breakdown", "Energy breakdown", fig_dir, suffix},

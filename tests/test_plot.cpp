@@ -470,3 +470,95 @@ TEST(PlotErrors, MissingOrFailingGnuplotIsAPlotErrorAndLeavesEarlierFiguresIntac
 }
 
 }  // namespace
+
+namespace {
+
+/// Each block of a figure's .dat file (series in order) as (t, y) points.
+std::vector<std::vector<std::pair<double, double>>> dat_blocks(const fs::path& p) {
+  std::vector<std::vector<std::pair<double, double>>> blocks(1);
+  std::istringstream in(ddmr::testing::read_file(p));
+  std::string line;
+  int blank = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) {
+      if (++blank == 2 && !blocks.back().empty()) blocks.emplace_back();
+      continue;
+    }
+    blank = 0;
+    if (line[0] == '#') continue;
+    std::istringstream ls(line);
+    double t = 0, y = 0;
+    ls >> t >> y;
+    blocks.back().emplace_back(t, y);
+  }
+  if (blocks.back().empty()) blocks.pop_back();
+  return blocks;
+}
+
+TEST(Plot, ReadingInTwoHalvesDrawsTheSameSeries) {
+  ScratchDir scratch;
+  ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                  ddmr::testing::paper_trapezoid());
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  ddmr::PlotOptions one;
+  one.jobs = 1;
+  ddmr::write_figures(dir, one);
+  std::map<std::string, std::vector<std::vector<std::pair<double, double>>>> whole;
+  for (const char* name : {"power", "energy", "currents", "wheel_speeds"}) {
+    whole[name] = dat_blocks(dir / "figures" / (std::string(name) + ".dat"));
+  }
+  ddmr::PlotOptions two;
+  two.jobs = 2;
+  two.split_min_bytes = 0;  // split even this small file
+  ddmr::write_figures(dir, two);
+  for (const auto& [name, blocks] : whole) {
+    const auto halves = dat_blocks(dir / "figures" / (name + ".dat"));
+    ASSERT_EQ(halves.size(), blocks.size()) << name;
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      SCOPED_TRACE(name + " series " + std::to_string(b));
+      auto minmax = [](const std::vector<std::pair<double, double>>& v) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (const auto& p : v) lo = std::min(lo, p.second), hi = std::max(hi, p.second);
+        return std::pair{lo, hi};
+      };
+      // Same extremes and ends; the running energies continue across the split (to rounding).
+      const double scale = std::max(1.0, std::abs(minmax(blocks[b]).second));
+      EXPECT_NEAR(minmax(halves[b]).first, minmax(blocks[b]).first, 1e-12 * scale);
+      EXPECT_NEAR(minmax(halves[b]).second, minmax(blocks[b]).second, 1e-12 * scale);
+      EXPECT_EQ(halves[b].front(), blocks[b].front());
+      EXPECT_EQ(halves[b].back().first, blocks[b].back().first);
+      EXPECT_NEAR(halves[b].back().second, blocks[b].back().second, 1e-12 * scale);
+      // The column cut by the split may keep up to 4 more points.
+      EXPECT_LE(halves[b].size(), blocks[b].size() + 4);
+    }
+  }
+}
+
+TEST(PlotErrors, AnErrorInTheSecondHalfNamesItsLine) {
+  ScratchDir scratch;
+  ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                  ddmr::testing::paper_trapezoid(), 1.0);
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  const fs::path csv = dir / "timeseries.csv";
+  std::istringstream in(ddmr::testing::read_file(csv));
+  std::string text, line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    if (++n == 900) line = "oops" + line.substr(line.find(','));  // line 900 of 1002
+    text += line + "\n";
+  }
+  ddmr::testing::write_text(csv, text);
+  ddmr::PlotOptions two;
+  two.split_min_bytes = 0;
+  try {
+    ddmr::write_figures(dir, two);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const ddmr::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              csv.string() + ":900:1: time_s: not a finite number; expected a number, got 'oops'");
+  }
+}
+
+}  // namespace

@@ -3,6 +3,7 @@
 // into DIR/figures/.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -17,7 +18,9 @@ struct PlotOptions {
   int width_px = 1200;              ///< width of every figure, SVG and PNG
   int height_px = 700;              ///< height of every figure, SVG and PNG
   std::string gnuplot = "gnuplot";  ///< the program, looked up on PATH when it has no '/'
-  int jobs = 2;                     ///< gnuplot processes run at the same time
+  int jobs = 2;                     ///< gnuplot processes run at the same time; > 1 also
+                                    ///< reads a large timeseries.csv in two threads
+  std::size_t split_min_bytes = 32u << 20;  ///< a CSV at least this large is read in two halves
 };
 
 /// gnuplot is missing or failed; the message says which figure and why (the CLI exits 1).
