@@ -22,10 +22,10 @@ if(DDMR_BUILD_TESTS)
   find_program(DDMR_NODE node)
   find_program(DDMR_CHROMIUM NAMES chromium chromium-browser)
   if(DDMR_NODE AND DDMR_CHROMIUM)
-    add_test(NAME Report.OpensInHeadlessChromium
+    add_test(NAME ReportBrowser.OpensInHeadlessChromium
              COMMAND ${DDMR_NODE} ${PROJECT_SOURCE_DIR}/tests/browser/report.test.mjs
                      $<TARGET_FILE:ddmr> ${DDMR_CHROMIUM} ${CMAKE_CURRENT_BINARY_DIR}/browser-test)
-    set_tests_properties(Report.OpensInHeadlessChromium PROPERTIES TIMEOUT 600)
+    set_tests_properties(ReportBrowser.OpensInHeadlessChromium PROPERTIES TIMEOUT 600)
   else()
     message(WARNING "node or chromium not found: the browser test of report.html is left out; "
                     "run scripts/install-deps.sh")

@@ -635,6 +635,21 @@ std::string read_text(const fs::path& p) {
   return os.str();
 }
 
+/// gnuplot's message on one line: its lines joined with " | ", blank ones dropped, capped.
+std::string one_line(const std::string& text) {
+  std::string out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos) continue;
+    const auto e = line.find_last_not_of(" \t\r");
+    if (!out.empty()) out += " | ";
+    out += line.substr(b, e - b + 1);
+  }
+  if (out.size() > 400) out = out.substr(0, 400) + " ...";
+  return out;
+}
+
 void remove_quiet(const fs::path& p) {
   std::error_code ec;
   fs::remove(p, ec);
@@ -734,7 +749,7 @@ json finish_job(const PlotOptions& o, Job& job) {
     throw PlotError(fmt::format("gnuplot failed on figure {} ({}): {}", f.name,
                                 WIFEXITED(status) ? fmt::format("exit {}", WEXITSTATUS(status))
                                                   : std::string("killed"),
-                                log.empty() ? std::string("no output file") : log));
+                                log.empty() ? std::string("no output file") : one_line(log)));
   }
   std::istringstream axes_text(read_text(f.tmp_path(".axes")));
   std::string svg_line, png_line;

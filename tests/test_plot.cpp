@@ -452,7 +452,7 @@ TEST(PlotErrors, MissingOrFailingGnuplotIsAPlotErrorAndLeavesEarlierFiguresIntac
   }
   // A gnuplot that fails.
   const fs::path failing = scratch.path() / "failing-gnuplot";
-  ddmr::testing::write_text(failing, "#!/bin/sh\necho 'line 1: broken' >&2\nexit 3\n");
+  ddmr::testing::write_text(failing, "#!/bin/sh\necho '  plot x' >&2\necho 'line 1: broken' >&2\nexit 3\n");
   fs::permissions(failing, fs::perms::owner_all);
   ddmr::PlotOptions bad;
   bad.gnuplot = failing.string();
@@ -461,7 +461,10 @@ TEST(PlotErrors, MissingOrFailingGnuplotIsAPlotErrorAndLeavesEarlierFiguresIntac
     ADD_FAILURE() << "expected a PlotError";
   } catch (const ddmr::PlotError& e) {
     EXPECT_NE(std::string(e.what()).find("gnuplot failed on figure"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("broken"), std::string::npos) << e.what();
+    // gnuplot's two lines of message become one.
+    EXPECT_NE(std::string(e.what()).find("(exit 3): plot x | line 1: broken"), std::string::npos)
+        << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
   }
   EXPECT_EQ(ddmr::testing::read_file(dir / "figures" / "power.svg"), before);
   for (const auto& e : fs::directory_iterator(dir / "figures")) {
@@ -559,6 +562,35 @@ TEST(PlotErrors, AnErrorInTheSecondHalfNamesItsLine) {
     EXPECT_EQ(std::string(e.what()),
               csv.string() + ":900:1: time_s: not a finite number; expected a number, got 'oops'");
   }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(PlotCli, SimulateAndComparePlotWriteFiguresAndReport) {
+  ScratchDir scratch;
+  const fs::path sim = scratch.path() / "sim";
+  auto [code, out] = cli("simulate --plot --out '" + sim.string() + "' --set simulation.duration=2");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("wrote " + (sim / "report.html").string()), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(sim / "figures" / "trajectory.svg"));
+  EXPECT_TRUE(fs::exists(sim / "figures" / "energy_breakdown.png"));
+  const fs::path cmp = scratch.path() / "cmp";
+  std::tie(code, out) = cli("compare --plot --quiet --out '" + cmp.string() + "'");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_EQ(out, "");
+  EXPECT_TRUE(fs::exists(cmp / "figures" / "compare_power.png"));
+  EXPECT_TRUE(fs::exists(cmp / "report.html"));
+  // ddmr plot redraws from the files alone.
+  fs::remove_all(sim / "figures");
+  fs::remove(sim / "report.html");
+  std::tie(code, out) = cli("plot --quiet '" + sim.string() + "'");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_TRUE(fs::exists(sim / "figures" / "power.svg"));
+  EXPECT_TRUE(fs::exists(sim / "report.html"));
+  std::tie(code, out) = cli("plot");
+  EXPECT_EQ(code, 2) << out;
 }
 
 }  // namespace
