@@ -359,6 +359,18 @@ std::vector<TimeFigureSpec> time_figure_specs(const std::vector<std::string>& mo
     }
     f.push_back(std::move(p));
     f.push_back(std::move(e));
+    // Each model's voltages and currents, right and left (a comparison has no motor_* columns).
+    TimeFigureSpec v{"compare_voltages", "Motor voltages of the energy models", "voltage (V)", "", {}};
+    TimeFigureSpec i{"compare_currents", "Motor currents of the energy models", "current (A)", "", {}};
+    for (const std::string& m : models) {
+      for (const char* side : {"right", "left"}) {
+        const std::string label = plain_label(m) + " model, " + side;
+        v.series.push_back({"voltage_" + m + "_" + side + "_V", label});
+        i.series.push_back({"current_" + m + "_" + side + "_A", label});
+      }
+    }
+    f.push_back(std::move(v));
+    f.push_back(std::move(i));
   }
   return f;
 }
@@ -471,6 +483,7 @@ PendingFigure time_figure(const PlotOptions& o, const FigureFiles& ff, const Tim
   std::string& s = pf.script;
   s = common_preamble(o, ff);
   s += "set title " + gp_quote(spec.title) + "\n";
+  if (series.size() > 3) s += "set bmargin 7\nset key maxrows 2\n";  // the key takes two rows
   s += "set xlabel \"time t (s)\"\n";
   s += "set ylabel " + gp_quote(spec.ylabel) + "\n";
   if (t1 > t0) {

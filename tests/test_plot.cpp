@@ -316,7 +316,8 @@ TEST(Plot, CompareFolderDrawsTheThreeModelsOnOnePlotEach) {
   const std::vector<ddmr::Figure> figs = ddmr::write_figures(dir);
   std::set<std::string> names;
   for (const ddmr::Figure& f : figs) names.insert(f.name);
-  for (const char* name : {"compare_power", "compare_energy", "wheel_speeds", "energy_breakdown"}) {
+  for (const char* name : {"compare_power", "compare_energy", "compare_voltages", "compare_currents",
+                           "wheel_speeds", "wheel_linear_speeds", "energy_breakdown"}) {
     EXPECT_TRUE(names.count(name)) << name;
   }
   for (const char* name : {"compare_power", "compare_energy"}) {
