@@ -560,7 +560,9 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
   s += "set key outside right center vertical Left reverse samplen 1.5 spacing 1.4 width 1 maxrows 20\n";
   s += "set ylabel \"energy (J)\"\n";
   s += "set xrange [0.4:2.6]\n";
-  s += fmt::format("set yrange [0:{}]\n", std::max({base, top, 1e-12}) * 1.08);
+  // A run that moves no energy still gets a readable axis.
+  const double y_top = std::max(base, top);
+  s += fmt::format("set yrange [0:{}]\n", y_top > 0.0 ? 1.08 * y_top : 1.0);
   s += "set xtics (\"energy in\" 1, \"where it went\" 2) scale 0\n";
   s += "unset mxtics\nset grid noxtics nomxtics\n";
   s += "set style fill solid 0.9 border lc rgb \"#333333\"\n";
