@@ -401,7 +401,14 @@ SweepSpec load_sweep(const fs::path& file) {
   }
 
   // Every value must be one its key accepts on the base scenario.
-  if (spec.base) base_text = read_text(*spec.base, "base scenario");
+  if (spec.base) {
+    try {
+      base_text = read_text(*spec.base, "base scenario");
+    } catch (const InputError& e) {
+      throw InputError(pos_of(display, root.get("base")->source()), "base", e.problem(), "a readable scenario file",
+                       "\"" + spec.base->string() + "\"");
+    }
+  }
   const std::optional<fs::path> base_file = spec.base;
   const ScenarioTemplate base = [&] {
     try {

@@ -4,7 +4,7 @@ include(GoogleTest)
 # One executable per module, mirroring src/ (tests/test_X.cpp tests src/X.cpp).
 # Tests of the core modules link the core only, so they build without the I/O layers.
 set(core_tests test_error test_params test_signal test_model test_integrator test_simulate
-  test_profile test_energy_models test_control test_compare)
+  test_profile test_energy_models test_control test_compare test_batch)
 function(ddmr_add_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
   if(name IN_LIST core_tests)
@@ -27,3 +27,8 @@ endforeach()
 
 # It instantiates Odeint's rosenbrock4, whose uBLAS (Boost 1.74) does not compile as C++20.
 set_target_properties(test_integrator PROPERTIES CXX_STANDARD 17)
+
+# The sweep's MPI test runs `mpirun -n 2 ddmr sweep` when ddmr was built with MPI.
+if(TARGET test_sweep AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(test_sweep PRIVATE DDMR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
