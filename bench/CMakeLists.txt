@@ -16,3 +16,8 @@ target_link_libraries(ddmr_bench_uncorrected PRIVATE ddmr::core ddmr_warnings)
 add_executable(ddmr_integrator_accuracy integrator_accuracy.cpp
                $<TARGET_OBJECTS:ddmr_bench_uncorrected>)
 target_link_libraries(ddmr_integrator_accuracy PRIVATE ddmr::core ddmr_warnings)
+
+# Per-scenario cost (summary only) and sweep throughput; bench/compare.sh reads its JSON.
+add_executable(ddmr_bench_batch bench_batch.cpp)
+target_link_libraries(ddmr_bench_batch PRIVATE ddmr::sweep benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)

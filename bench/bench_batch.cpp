@@ -1,0 +1,89 @@
+// What one scenario costs inside a planner or a sweep, and what a sweep delivers per second.
+//
+// "scenario/*": ddmr::simulate, summary only (no output clock, no rows), on the paper trapezoid
+// (P3-DX, planar, 10 s, rtol 1e-8), with the method `auto` picks and with each ODE method forced.
+// "sweep/threads:N": ddmr::run_sweep of a 2,000-run grid (payload x voltage amplitude) on the same
+// case into a temporary folder: scenario resolution, simulation and the CSV, on N threads.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "bench_cases.hpp"
+#include "ddmr/batch.hpp"
+#include "ddmr/sweep.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ddmr::IntegratorMethod;
+
+void bm_scenario(benchmark::State& state, double inductance, IntegratorMethod method) {
+  ddmr::Scenario s = ddmr::bench::trapezoid_scenario(inductance);
+  s.simulation.method = method;
+  ddmr::SimulationResult r;
+  for (auto _ : state) {
+    r = ddmr::simulate(s, nullptr, ddmr::RunOptions{.output_clock = false});
+    benchmark::DoNotOptimize(r.energy.net_J);
+  }
+  if (!r.ok()) state.SkipWithError(r.failure_cause.c_str());
+  state.counters["steps"] = static_cast<double>(r.solver.stats.steps);
+  state.SetItemsProcessed(state.iterations());
+}
+
+/// A folder holding a sweep of `runs` (= 20 x runs/20) variations of the paper trapezoid.
+fs::path sweep_folder(int runs) {
+  const fs::path dir = fs::temp_directory_path() / ("ddmr_bench_sweep_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "sweep.toml")
+      << "[axes]\n\"payload.mass\" = { from = 0.0, to = 20.0, count = 20 }\n"
+      << "\"input.right.amplitude\" = { from = 6.0, to = 12.0, count = " << runs / 20 << " }\n";
+  return dir;
+}
+
+void bm_sweep(benchmark::State& state) {
+  const int runs = 2000;
+  const fs::path dir = sweep_folder(runs);
+  const ddmr::SweepSpec spec = ddmr::load_sweep(dir / "sweep.toml");
+  ddmr::SweepOptions opt;
+  opt.threads = static_cast<unsigned>(state.range(0));
+  opt.force = true;
+  opt.handle_signals = false;
+  for (auto _ : state) {
+    const ddmr::SweepReport rep = ddmr::run_sweep(spec, dir / "out", opt);
+    if (rep.failed != 0) state.SkipWithError("a run failed");
+  }
+  state.SetItemsProcessed(state.iterations() * runs);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+bool register_all() {
+  using ddmr::bench::kPaperInductance_H;
+  struct Case {
+    const char* name;
+    double L;
+    IntegratorMethod m;
+  };
+  for (const Case& c : {Case{"scenario/trapezoid/L=0/auto", 0.0, IntegratorMethod::automatic},
+                        Case{"scenario/trapezoid/L=0/dopri5", 0.0, IntegratorMethod::dopri5},
+                        Case{"scenario/trapezoid/L=0.66mH/auto", kPaperInductance_H, IntegratorMethod::automatic},
+                        Case{"scenario/trapezoid/L=0.66mH/dopri5", kPaperInductance_H, IntegratorMethod::dopri5},
+                        Case{"scenario/trapezoid/L=0.66mH/rosenbrock4", kPaperInductance_H,
+                             IntegratorMethod::rosenbrock4}}) {
+    benchmark::RegisterBenchmark(c.name, bm_scenario, c.L, c.m)->Unit(benchmark::kMicrosecond);
+  }
+  benchmark::RegisterBenchmark("sweep/threads", bm_sweep)
+      ->Arg(1)
+      ->Arg(2)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  return true;
+}
+
+[[maybe_unused]] const bool registered = register_all();
+
+}  // namespace
