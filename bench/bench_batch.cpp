@@ -4,6 +4,7 @@
 // (P3-DX, planar, 10 s, rtol 1e-8), with the method `auto` picks and with each ODE method forced.
 // "sweep/threads:N": ddmr::run_sweep of a 2,000-run grid (payload x voltage amplitude) on the same
 // case into a temporary folder: scenario resolution, simulation and the CSV, on N threads.
+// "sweep_reparse/threads:N": the same with every run re-resolved from the scenario text.
 #include <unistd.h>
 
 #include <filesystem>
@@ -44,7 +45,7 @@ fs::path sweep_folder(int runs) {
   return dir;
 }
 
-void bm_sweep(benchmark::State& state) {
+void bm_sweep(benchmark::State& state, bool reparse) {
   const int runs = 2000;
   const fs::path dir = sweep_folder(runs);
   const ddmr::SweepSpec spec = ddmr::load_sweep(dir / "sweep.toml");
@@ -52,6 +53,7 @@ void bm_sweep(benchmark::State& state) {
   opt.threads = static_cast<unsigned>(state.range(0));
   opt.force = true;
   opt.handle_signals = false;
+  opt.reparse = reparse;
   for (auto _ : state) {
     const ddmr::SweepReport rep = ddmr::run_sweep(spec, dir / "out", opt);
     if (rep.failed != 0) state.SkipWithError("a run failed");
@@ -76,11 +78,13 @@ bool register_all() {
                              IntegratorMethod::rosenbrock4}}) {
     benchmark::RegisterBenchmark(c.name, bm_scenario, c.L, c.m)->Unit(benchmark::kMicrosecond);
   }
-  benchmark::RegisterBenchmark("sweep/threads", bm_sweep)
-      ->Arg(1)
-      ->Arg(2)
-      ->Unit(benchmark::kMillisecond)
-      ->UseRealTime();
+  for (bool reparse : {false, true}) {
+    benchmark::RegisterBenchmark(reparse ? "sweep_reparse/threads" : "sweep/threads", bm_sweep, reparse)
+        ->Arg(1)
+        ->Arg(2)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
   return true;
 }
 

@@ -1060,7 +1060,169 @@ struct TemplateData {
 Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& file,
                           const std::optional<std::string>& preset_override);
 
+// Limits shared by the parser and by NumericOverride.
+constexpr double kMaxRows = 1e8;
+constexpr double kMaxPeriods = 1e6;
+
+double trapezoid_periods(const TrapezoidSignal& t, double duration) {
+  return std::max(0.0, duration - t.start_time) / t.period;
+}
+
+bool too_many_periods(const TrapezoidSignal& t, double periods) {
+  return periods > kMaxPeriods && (t.nperiod < 0 || t.nperiod > kMaxPeriods);
+}
+
+/// The smallest eigenvalue of the drive's inertia: J_d + m r^2 / 2 and J_d + I r^2 / (2 b^2)
+/// (planar), J_d + m_s r^2 (per wheel).
+double drive_inertia(const RobotParams& r) {
+  const DriveConstants dc = make_drive_constants(r);
+  const double r2 = dc.r * dc.r;
+  return r.dynamics == DynamicsModel::per_wheel
+             ? dc.Jd + dc.ms * r2
+             : std::min(dc.Jd + dc.m * r2 / 2.0, dc.Jd + dc.I * r2 / (2.0 * dc.b * dc.b));
+}
+
+/// A plain numeric key of a resolved scenario: its name, domain and field.
+struct NumericField {
+  const char* key;
+  Domain domain;
+  void (*set)(Scenario&, double);
+};
+
+#define DDMR_FIELD(KEY, DOMAIN, EXPR) \
+  NumericField { KEY, Domain::DOMAIN, [](Scenario& s, double v) { EXPR = v; } }
+
+const std::vector<NumericField>& numeric_fields() {
+  static const std::vector<NumericField> f = {
+      DDMR_FIELD("motor.resistance", positive, s.robot.motor.resistance),
+      DDMR_FIELD("motor.inductance", nonnegative, s.robot.motor.inductance),
+      DDMR_FIELD("motor.torque_constant", positive, s.robot.motor.torque_constant),
+      DDMR_FIELD("motor.back_emf_constant", positive, s.robot.motor.back_emf_constant),
+      DDMR_FIELD("motor.rotor_inertia", nonnegative, s.robot.motor.rotor_inertia),
+      DDMR_FIELD("motor.viscous_friction", nonnegative, s.robot.motor.viscous_friction),
+      DDMR_FIELD("gear.ratio", positive, s.robot.gear_ratio),
+      DDMR_FIELD("wheel.radius", positive, s.robot.wheel_radius),
+      DDMR_FIELD("wheel.mass", nonnegative, s.robot.wheel_mass),
+      DDMR_FIELD("wheel.inertia", nonnegative, s.robot.wheel_inertia),
+      DDMR_FIELD("wheel.inertia_diameter", nonnegative, s.robot.wheel_inertia_diameter),
+      DDMR_FIELD("chassis.mass", nonnegative, s.robot.chassis_mass),
+      DDMR_FIELD("chassis.inertia", nonnegative, s.robot.chassis_inertia),
+      DDMR_FIELD("chassis.com_offset", any, s.robot.chassis_com_offset),
+      DDMR_FIELD("payload.mass", nonnegative, s.robot.payload_mass),
+      DDMR_FIELD("payload.offset", any, s.robot.payload_offset),
+      DDMR_FIELD("geometry.wheel_separation", positive, s.robot.wheel_separation),
+      DDMR_FIELD("simulation.duration", positive, s.simulation.duration),
+      DDMR_FIELD("simulation.output_interval", positive, s.simulation.output_interval),
+      DDMR_FIELD("simulation.rtol", rtol, s.simulation.rtol),
+      DDMR_FIELD("simulation.atol", positive, s.simulation.atol),
+      DDMR_FIELD("initial.x", any, s.initial.x),
+      DDMR_FIELD("initial.y", any, s.initial.y),
+      DDMR_FIELD("initial.heading", any, s.initial.heading),
+      DDMR_FIELD("supply.voltage", positive, s.supply.voltage),
+      DDMR_FIELD("supply.regen_efficiency", unit_interval, s.supply.regen_efficiency),
+      DDMR_FIELD("control.kp", nonnegative, s.control.kp),
+      DDMR_FIELD("control.ki", nonnegative, s.control.ki),
+  };
+  return f;
+}
+
+#undef DDMR_FIELD
+
+/// The level parameters of an input signal (value, height, amplitude, offset): they change no
+/// timing, so they can be set directly. Throws when the side's signal has no such parameter.
+void set_signal_level(Signal& sig, const char* side, std::string_view name, double v) {
+  auto fail = [&] {
+    throw InputError(SourcePos{}, fmt::format("input.{}.{}", side, name), "unknown key for this signal type");
+  };
+  std::visit(Overloaded{
+                 [&](ConstantSignal& c) { name == "value" ? void(c.value = v) : fail(); },
+                 [&](StepSignal& t) {
+                   if (name == "height") t.height = v;
+                   else if (name == "offset") t.offset = v;
+                   else fail();
+                 },
+                 [&](RampSignal& t) {
+                   if (name == "height") t.height = v;
+                   else if (name == "offset") t.offset = v;
+                   else fail();
+                 },
+                 [&](TrapezoidSignal& t) {
+                   if (name == "amplitude") t.amplitude = v;
+                   else if (name == "offset") t.offset = v;
+                   else fail();
+                 },
+                 [&](TableSignal& t) { name == "offset" ? void(t.offset = v) : fail(); },
+             },
+             sig);
+}
+
+#define DDMR_LEVEL(SIDE, NAME)                                                              \
+  NumericField {                                                                            \
+    "input." #SIDE "." #NAME, Domain::any,                                                  \
+        [](Scenario& s, double v) { set_signal_level(s.input_##SIDE, #SIDE, #NAME, v); } \
+  }
+
+const std::vector<NumericField>& level_fields() {
+  static const std::vector<NumericField> f = {
+      DDMR_LEVEL(right, value),  DDMR_LEVEL(right, height), DDMR_LEVEL(right, amplitude),
+      DDMR_LEVEL(right, offset), DDMR_LEVEL(left, value),   DDMR_LEVEL(left, height),
+      DDMR_LEVEL(left, amplitude), DDMR_LEVEL(left, offset),
+  };
+  return f;
+}
+
+#undef DDMR_LEVEL
+
+/// Every numeric field, the plain ones first, then the signal levels.
+const NumericField& numeric_field(std::size_t i) {
+  const auto& plain = numeric_fields();
+  return i < plain.size() ? plain[i] : level_fields()[i - plain.size()];
+}
+
 }  // namespace
+
+std::optional<NumericOverride> NumericOverride::find(std::string_view key) {
+  const std::size_t n = numeric_fields().size() + level_fields().size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (key == numeric_field(i).key) return NumericOverride(i);
+  }
+  return std::nullopt;
+}
+
+const char* NumericOverride::key() const { return numeric_field(index_).key; }
+
+void NumericOverride::apply(Scenario& s, double value) const {
+  const NumericField& f = numeric_field(index_);
+  check_domain(value, f.domain, SourcePos{}, f.key);
+  f.set(s, value);
+}
+
+void check_scenario_limits(const Scenario& s) {
+  const SimulationSettings& sim = s.simulation;
+  if (const double rows = sim.duration / sim.output_interval; !(rows <= kMaxRows)) {
+    throw InputError(SourcePos{}, "simulation.output_interval", "too many output rows",
+                     "duration / output_interval <= 1e8", num_text(rows) + " rows");
+  }
+  for (const auto& [side, sig] : {std::pair{"input.right", &s.input_right},
+                                  std::pair{"input.left", &s.input_left}}) {
+    const auto* t = std::get_if<TrapezoidSignal>(sig);
+    if (t == nullptr) continue;
+    if (const double periods = trapezoid_periods(*t, sim.duration); too_many_periods(*t, periods)) {
+      throw InputError(SourcePos{}, std::string(side) + ".period",
+                       "too many periods in the run (each has four corners to step onto)",
+                       "(duration - start_time) / period <= 1e6", num_text(periods) + " periods");
+    }
+  }
+  if (s.robot.side_mass && s.robot.dynamics != DynamicsModel::per_wheel) {
+    throw InputError(SourcePos{}, "dynamics.side_mass", "only allowed with the per_wheel model",
+                     "dynamics.model = \"per_wheel\"", in_quotes(dynamics_model_name(s.robot.dynamics)));
+  }
+  if (const double inertia = drive_inertia(s.robot); !(inertia > 0.0)) {
+    throw InputError(SourcePos{}, "robot", "the drive has no inertia, so its acceleration is undefined",
+                     "J_d + m r^2 / 2 > 0", num_text(inertia) + " kg*m^2",
+                     "give motor.rotor_inertia, wheel.mass or chassis.mass a value > 0");
+  }
+}
 
 namespace {
 
@@ -1203,7 +1365,6 @@ Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& fil
                  : i == 1 ? IntegratorMethod::dopri5
                           : IntegratorMethod::rosenbrock4;
   }
-  constexpr double kMaxRows = 1e8;
   if (const double rows = sim.duration / sim.output_interval; !(rows <= kMaxRows)) {
     std::string key = "simulation.output_interval";
     const Entry* e = c.find(key);
@@ -1242,13 +1403,12 @@ Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& fil
   }
 
   // A repeating trapezoid has four corners a period; the integrator stops at each.
-  constexpr double kMaxPeriods = 1e6;
   for (const auto& [side, sig, st] : {std::tuple{"input.right", &s.input_right, &c.right},
                                       std::tuple{"input.left", &s.input_left, &c.left}}) {
     const auto* t = std::get_if<TrapezoidSignal>(sig);
     if (t == nullptr) continue;
-    const double periods = std::max(0.0, sim.duration - t->start_time) / t->period;
-    if (periods > kMaxPeriods && (t->nperiod < 0 || t->nperiod > kMaxPeriods)) {
+    const double periods = trapezoid_periods(*t, sim.duration);
+    if (too_many_periods(*t, periods)) {
       const Entry* e = st->find("period");
       throw InputError(e ? e->value_pos : st->table_pos, std::string(side) + ".period",
                        "too many periods in the run (each has four corners to step onto)",
@@ -1258,11 +1418,7 @@ Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& fil
 
   // The drive must have inertia: the eigenvalues of (M + J_d 1) are J_d + m r^2 / 2 and
   // J_d + I r^2 / (2 b^2); per wheel it is J_d + m_s r^2.
-  const DriveConstants dc = make_drive_constants(r);
-  const double r2 = dc.r * dc.r;
-  const double inertia = r.dynamics == DynamicsModel::per_wheel
-                             ? dc.Jd + dc.ms * r2
-                             : std::min(dc.Jd + dc.m * r2 / 2.0, dc.Jd + dc.I * r2 / (2.0 * dc.b * dc.b));
+  const double inertia = drive_inertia(r);
   if (!(inertia > 0.0)) {
     throw InputError(SourcePos{file ? file->string() : std::string("--set"), 0, 0}, "robot",
                      "the drive has no inertia, so its acceleration is undefined",

@@ -327,6 +327,11 @@ void SweepSpec::run_sets(std::uint64_t index, std::vector<std::string>& sets) co
   });
 }
 
+void SweepSpec::run_values(std::uint64_t index, std::vector<double>& values) const {
+  values.clear();
+  for_each_value(*this, index, [&](const SweepAxis& a, std::uint64_t i) { values.push_back(a.number(i)); });
+}
+
 std::string SweepSpec::run_cells(std::uint64_t index) const {
   std::string out;
   for_each_value(*this, index, [&](const SweepAxis& a, std::uint64_t i) {
@@ -596,6 +601,22 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
   rep.resumed_from = start;
 
   const ScenarioTemplate base(spec.base, std::nullopt);
+  // Fast path: every axis a plain numeric key -> set the fields of one resolved base directly.
+  std::vector<NumericOverride> fields;
+  for (const SweepAxis& a : spec.axes) {
+    const auto f = NumericOverride::find(a.key);
+    bool numeric = f.has_value();
+    if (numeric && a.kind == SweepAxis::Kind::list) {
+      for (const std::string& v : a.list) numeric = numeric && !v.empty() && v.front() != '"';
+    }
+    if (!numeric || opt.reparse) {
+      fields.clear();
+      break;
+    }
+    fields.push_back(*f);
+  }
+  const bool fast = fields.size() == spec.axes.size();
+  const Scenario base_scenario = base.resolve();
   const StopSignals stop(opt.handle_signals);
   const unsigned threads = rep.threads;
   const std::uint64_t block = opt.block > 0 ? opt.block : std::uint64_t{2048} * threads * group.size();
@@ -612,14 +633,23 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
     std::atomic<std::uint64_t> next{lo};
     auto work = [&] {
       std::vector<std::string> sets;
+      std::vector<double> values;
+      Scenario s = base_scenario;
       for (;;) {
         const std::uint64_t k = next.fetch_add(1, std::memory_order_relaxed);
         if (k >= hi) return;
         const std::uint64_t index = b0 + k;
-        spec.run_sets(index, sets);
         SimulationResult r;
         try {
-          const Scenario s = base.resolve(sets);
+          if (fast) {
+            spec.run_values(index, values);
+            s = base_scenario;
+            for (std::size_t i = 0; i < fields.size(); ++i) fields[i].apply(s, values[i]);
+            check_scenario_limits(s);
+          } else {
+            spec.run_sets(index, sets);
+            s = base.resolve(sets);
+          }
           r = simulate(s, nullptr, RunOptions{.output_clock = false});
         } catch (const InputError& e) {
           r.status = IntegrationStatus::non_finite_state;  // any non-ok status: the row fails

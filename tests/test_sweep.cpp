@@ -263,6 +263,28 @@ TEST(SweepRun, OutputIsIdenticalForOneAndTwoThreadsAndAnyBlockSize) {
   EXPECT_EQ(a, read_file(dir / "three" / "sweep.csv"));
 }
 
+TEST(SweepRun, SettingNumericKeysDirectlyGivesTheRowsOfReparsingTheScenario) {
+  ScratchDir dir;
+  // plain numeric keys of every kind (robot, derived inertia follows wheel.mass, solver, pose,
+  // supply), with a combination the limits refuse (0 inertia when every mass and rotor is 0)
+  const fs::path file = make_sweep(dir,
+                                   "\"wheel.mass\" = [0, 1.48]\n"
+                                   "\"chassis.mass\" = [0, 6.04]\n"
+                                   "\"motor.rotor_inertia\" = [0, 0.0713]\n"
+                                   "\"initial.heading\" = { from = 0.0, to = 1.0, count = 2 }\n"
+                                   "\"supply.regen_efficiency\" = [0.5]\n"
+                                   "\"input.left.amplitude\" = [9.0, 12.0]\n");
+  const SweepSpec s = load_sweep(file);
+  SweepOptions slow = quiet_options(2);
+  slow.reparse = true;
+  (void)run_sweep(s, dir / "fast", quiet_options(2));
+  (void)run_sweep(s, dir / "slow", slow);
+  const std::string fast_csv = read_file(dir / "fast" / "sweep.csv");
+  EXPECT_EQ(fast_csv, read_file(dir / "slow" / "sweep.csv"));
+  EXPECT_EQ(lines_of(fast_csv).size(), 1u + 32u);
+  EXPECT_NE(fast_csv.find("invalid: robot: the drive has no inertia"), std::string::npos) << fast_csv;
+}
+
 TEST(SweepRun, AFailedRunIsARowAndTheOthersComplete) {
   ScratchDir dir;
   // an integration that underflows (rtol 1e-300), and a combination the scenario refuses

@@ -108,6 +108,28 @@ class ScenarioTemplate {
   std::shared_ptr<const void> impl_;  // the parsed documents (scenario.cpp)
 };
 
+/// A key that holds one plain number of a resolved scenario (a robot parameter, a solver setting,
+/// the initial pose, the supply, a gain, or an input's level: value, height, amplitude, offset),
+/// set without re-reading anything: what a sweep does for each run when every axis is such a key.
+/// Signal timings and motion parameters are not (a trapezoid's derived period depends on which
+/// keys were given): those go through ScenarioTemplate.
+class NumericOverride {
+ public:
+  /// The key's override, or nullopt when the key is not a plain numeric one.
+  static std::optional<NumericOverride> find(std::string_view key);
+  /// Sets the value; throws InputError (without a position) if it is outside the key's domain.
+  void apply(Scenario& s, double value) const;
+  const char* key() const;
+
+ private:
+  explicit NumericOverride(std::size_t index) : index_(index) {}
+  std::size_t index_;
+};
+
+/// The limits that join several keys (output rows, trapezoid periods, side_mass with per_wheel,
+/// a drive with inertia), as load_scenario checks them; throws InputError without a position.
+void check_scenario_limits(const Scenario& s);
+
 /// The full resolved scenario as TOML that load_scenario reads back to the same values.
 std::string scenario_to_toml(const Scenario& s);
 

@@ -64,6 +64,8 @@ struct SweepSpec {
   std::uint64_t runs() const;
   /// The --set flags of run `index` (index < runs()).
   void run_sets(std::uint64_t index, std::vector<std::string>& sets) const;
+  /// The values of run `index` as numbers, one per axis (numeric axes only).
+  void run_values(std::uint64_t index, std::vector<double>& values) const;
   /// The value cells of run `index`, comma-separated, for its CSV row.
   std::string run_cells(std::uint64_t index) const;
 };
@@ -93,6 +95,10 @@ struct SweepOptions {
   bool progress = false;      ///< draw a progress bar on stderr
   std::uint64_t block = 0;    ///< runs per block (written together); 0 = automatic
   bool handle_signals = true; ///< stop cleanly after the current block on SIGINT / SIGTERM
+  /// Resolve every run from the scenario text (ScenarioTemplate), even when every axis is a plain
+  /// numeric key that could be set directly (NumericOverride): the reference the fast path is
+  /// tested against.
+  bool reparse = false;
 };
 
 /// What a sweep did.
