@@ -38,7 +38,7 @@ configure_file(include/ddmr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated
 # <- output (CSV, JSON) <- reproduce (the paper's tests) <- the ddmr CLI.
 add_library(ddmr_core
   src/error.cpp src/params.cpp src/signal.cpp src/model.cpp src/profile.cpp src/energy_models.cpp
-  src/control.cpp src/simulate.cpp src/compare.cpp)
+  src/control.cpp src/simulate.cpp src/compare.cpp src/exact.cpp)
 add_library(ddmr::core ALIAS ddmr_core)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/drive_rosenbrock4.cpp)
