@@ -309,6 +309,7 @@ class ExactRun {
   // the current interval
   AffinePiece pr_, pl_;
   bool yaw_zero_ = true;
+  const std::vector<double>* nodes_ = nullptr;  // scan nodes of the current interval
   double phi_a_ = 0.0, x_a_ = 0.0, y_a_ = 0.0, energy_a_ = 0.0;
   std::array<Point, 3> last_cut_{};  // per root function: the start of the current piece
   // accumulated
@@ -526,8 +527,26 @@ void ExactRun::pose_advance(double ta, double tb, double& x, double& y) const {
     const double phi = heading_at(tau, p);
     return std::complex<double>(p.f[fn_speed] * std::cos(phi), p.f[fn_speed] * std::sin(phi));
   };
-  const std::complex<double> z =
-      boost::math::quadrature::gauss_kronrod<double, 15>::integrate(f, ta, tb, 30, 1e-14);
+  // v e^{i phi} piece by piece between the scan nodes (which follow the time constants), each by
+  // Gauss-Kronrod 7-15, bisected until the Kronrod-Gauss difference is below 1e-13 of the piece's
+  // L1 norm or 1e-15 m
+  using GK = boost::math::quadrature::gauss_kronrod<double, 15>;
+  auto adaptive = [&f](auto&& self, double a, double b, int depth) -> std::complex<double> {
+    double err = 0.0, l1 = 0.0;
+    const std::complex<double> q = GK::integrate(f, a, b, 0, 0.0, &err, &l1);
+    if (depth == 0 || err <= std::max(1e-13 * l1, 1e-15)) return q;
+    const double mid = 0.5 * (a + b);
+    return self(self, a, mid, depth - 1) + self(self, mid, b, depth - 1);
+  };
+  std::complex<double> z = 0.0;
+  const std::vector<double>& nodes = *nodes_;
+  auto upper = std::upper_bound(nodes.begin(), nodes.end(), ta);
+  double a = ta;
+  for (auto it = upper; a < tb; ++it) {
+    const double b = it == nodes.end() ? tb : std::min(*it, tb);
+    if (b > a) z += adaptive(adaptive, a, b, 12);
+    a = b;
+  }
   x += z.real();
   y += z.imag();
 }
@@ -552,6 +571,7 @@ void interval_bounds(const Scenario& s, std::vector<double>& bps, std::vector<do
 SimulationResult ExactRun::run() {
   thread_local std::vector<double> bps, bounds, nodes;
   interval_bounds(s_, bps, bounds);
+  nodes_ = &nodes;
   const double t_end = bounds.back();
   const SampleClock clock(t_end, s_.simulation.output_interval);
   std::uint64_t next = 0;

@@ -191,16 +191,19 @@ TEST_P(ExactVsOde, EverySummaryFieldMatchesTheTightOdeRun) {
     EXPECT_CLOSE(current_left_A, 1e-9, i_scale);
   }
   // Peaks: the exact ones are the true maxima (interior extremes located), the reference's are
-  // taken at its steps and 0.1 ms samples, so it can only be lower, by at most about
-  // |f''| dt^2 / 8 between two of its points (|f''|/|f| ~ 1e2 1/s^2 for the mechanical time
-  // constant, dt <= 1e-4 s): 1e-6 of the peak covers that. Above by rounding only.
+  // taken at its steps and 0.1 ms samples, so it can only be lower (above by rounding only), by
+  // about |f''| dt^2 / 8 between two of its points. L = 0: |f''|/|f| ~ 1e2 1/s^2 (mechanical time
+  // constant), dt <= 1e-4 s, so 1e-6 of the peak. L > 0: a peak inside the electrical transient
+  // after a corner has |f''|/|f| ~ (R/L)^2 ~ 1e6 1/s^2, where the reference's steps are ~1e-5 s:
+  // 2e-5 of the peak (ExactPeaks checks such a peak against a 0.1 us sampling).
   {
     const Peaks& ex = exact->peak;
     const Peaks& ode = ode_r.peak;
-    auto check = [](const char* name, double e, double o) {
+    const double above = s.robot.motor.inductance > 0.0 ? 2e-5 : 1e-6;
+    auto check = [above](const char* name, double e, double o) {
       const double scale = std::max(1.0, std::abs(o));
       EXPECT_GE(e, o - 1e-11 * scale) << name << ": exact " << e << " below the sampled " << o;
-      EXPECT_LE(e, o + 1e-6 * scale) << name << ": exact " << e << ", sampled " << o;
+      EXPECT_LE(e, o + above * scale) << name << ": exact " << e << ", sampled " << o;
     };
     check("current_A", ex.current_A, ode.current_A);
     check("current_right_A", ex.current_right_A, ode.current_right_A);
@@ -283,7 +286,7 @@ TEST(ExactClosedForm, StraightLineFirstOrderSolution) {
   EXPECT_NEAR(r->energy.net_J, E, 1e-13 * E);
   EXPECT_NEAR(r->energy.drawn_J, E, 1e-13 * E);
   EXPECT_EQ(r->energy.returned_J, 0.0);
-  EXPECT_EQ(r->peak.current_A, V / c.R);  // at t = 0, before any back-EMF
+  EXPECT_NEAR(r->peak.current_A, V / c.R, 1e-14 * V / c.R);  // at t = 0, before any back-EMF
 }
 
 // Per wheel, 12 V / 0 V: the left wheel never moves and the centre describes a circle of radius b
@@ -297,6 +300,27 @@ TEST(ExactClosedForm, PerWheelCircleHasRadiusB) {
   EXPECT_EQ(r->final.wheel_speed_left_radps, 0.0);
   EXPECT_EQ(r->energy.left_J, 0.0);
   EXPECT_NEAR(std::hypot(r->final.x_m, r->final.y_m - b), b, 1e-12);
+}
+
+// The current peak after a 12 V step with L > 0 lies inside the electrical transient (it rises
+// over ~L/R, then falls with the back-EMF). Sampled every 0.1 us by the reference over the first
+// 20 ms, the sampled maximum is within (R/L)^2 dt^2 / 8 ~ 1e-8 relative of the true one.
+TEST(ExactPeaks, InteriorCurrentPeakAfterAStep) {
+  Scenario s = make_scenario(ConstantSignal{12.0}, ConstantSignal{0.0}, 0.02);
+  s.robot.motor.inductance = kPaperL;
+  s.robot.dynamics = DynamicsModel::per_wheel;
+  const auto ex = simulate_exact(s);
+  ASSERT_TRUE(ex.has_value());
+  s.simulation.method = IntegratorMethod::dopri5;
+  s.simulation.rtol = 1e-12;
+  s.simulation.atol = 1e-13;
+  s.simulation.output_interval = 1e-7;
+  const SimulationResult ode = simulate(s);
+  EXPECT_GE(ex->peak.current_right_A, ode.peak.current_right_A * (1.0 - 1e-12));
+  EXPECT_NEAR(ex->peak.current_right_A, ode.peak.current_right_A, 1e-8 * ode.peak.current_right_A);
+  // the peak is interior: larger than at both ends of the run
+  EXPECT_GT(ex->peak.current_right_A, ex->final.current_right_A * 1.01);
+  EXPECT_NEAR(ex->peak.power_W, ode.peak.power_W, 1e-8 * ode.peak.power_W);
 }
 
 TEST(ExactApplicability, RefusesNonlinearAndSpeedControlledScenarios) {
