@@ -16,6 +16,10 @@
 #include "ddmr/signal.hpp"
 
 namespace ddmr {
+long g_eval_count = 0;
+long g_node_count = 0;
+long g_crit_count = 0;
+long g_root_count = 0;
 namespace {
 
 struct V2 {
@@ -176,6 +180,26 @@ class Mode {
     return std::exp(slow_ * tau) * (z0_ + t_phi * az0_);
   }
 
+  /// e^{A dt} as a matrix (same formulas as h_at).
+  M2 expm(double dt) const {
+    if (!inductive_) return {std::exp(A_.a11 * dt), 0.0, 0.0, 0.0};
+    double e = 0.0, cI = 0.0, cA = 0.0, shift = 0.0;
+    if (complex_) {
+      e = std::exp(mu_ * dt);
+      cI = std::cos(nu_ * dt);
+      cA = std::sin(nu_ * dt) / nu_;
+      shift = mu_;
+    } else {
+      const double x = (fast_ - slow_) * dt;
+      e = std::exp(slow_ * dt);
+      cI = 1.0;
+      cA = x == 0.0 ? dt : std::expm1(x) / (fast_ - slow_);
+      shift = slow_;
+    }
+    return {e * (cI + cA * (A_.a11 - shift)), e * cA * A_.a12, e * cA * A_.a21,
+            e * (cI + cA * (A_.a22 - shift))};
+  }
+
   /// Speed, current and their derivatives at tau, given h = h(tau).
   ModeValue value(double tau, V2 h) const {
     ModeValue r;
@@ -289,6 +313,9 @@ class ExactRun {
 
  private:
   void eval(double tau, Point& p) const;
+  /// p at tau from prev, with h propagated by prop = e^{A (tau - prev.tau)} of each mode.
+  void step_from(const Point& prev, double tau, const std::array<M2, 2>& prop, Point& p) const;
+  void fill(Point& p) const;
   void grid(double h, std::vector<double>& nodes) const;
   void track_peaks(const Point& p);
   double critical_point(int fn, const Point& a, const Point& b, Point& out) const;
@@ -309,24 +336,34 @@ class ExactRun {
   // the current interval
   AffinePiece pr_, pl_;
   bool yaw_zero_ = true;
+  bool mirrored_ = false;  // left side identical to the right on the interval
   const std::vector<double>* nodes_ = nullptr;  // scan nodes of the current interval
   double phi_a_ = 0.0, x_a_ = 0.0, y_a_ = 0.0, energy_a_ = 0.0;
-  std::array<Point, 3> last_cut_{};  // per root function: the start of the current piece
+  std::array<Point, 3> last_cut_{};
+  std::array<Point, 2> scratch_{};  // refined points (kept here: a Point is ~300 bytes to clear)  // per root function: the start of the current piece
   // accumulated
   Peaks peaks_;
   double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
 };
 
 void ExactRun::eval(double tau, Point& p) const {
+  ++g_eval_count;
   p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
+  fill(p);
+}
+
+void ExactRun::step_from(const Point& prev, double tau, const std::array<M2, 2>& prop,
+                         Point& p) const {
+  p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? prop[m] * prev.h[m] : V2{};
+  fill(p);
+}
+
+void ExactRun::fill(Point& p) const {
+  const double tau = p.tau;
   for (int m = 0; m < 2; ++m) {
-    if (mode_[m].active()) {
-      p.h[m] = mode_[m].h_at(tau);
-      p.mode[m] = mode_[m].value(tau, p.h[m]);
-    } else {
-      p.h[m] = {};
-      p.mode[m] = {};
-    }
+    p.mode[m] = mode_[m].active() ? mode_[m].value(tau, p.h[m]) : ModeValue{};
   }
   const ModeValue& a = p.mode[0];
   const ModeValue& b = p.mode[1];
@@ -357,7 +394,7 @@ void ExactRun::eval(double tau, Point& p) const {
   p.dd[fn_speed] = speed_coef_[0] * a.ddw + speed_coef_[1] * b.ddw;
 }
 
-// Scan nodes on [0, h]: geometric from a quarter of the fastest time constant, spacing capped at
+// Scan nodes on [0, h]: geometric from half the fastest time constant, spacing capped at twice
 // the slowest time constant (an eighth of the period for an oscillating mode) while the
 // exponentials last (40 slowest time constants), geometric again afterwards.
 void ExactRun::grid(double h, std::vector<double>& nodes) const {
@@ -374,9 +411,9 @@ void ExactRun::grid(double h, std::vector<double>& nodes) const {
     nodes.push_back(h);
     return;
   }
-  const double cap = std::min(1.0 / rate_min, cap_osc);
+  const double cap = std::min(2.0 / rate_min, cap_osc);
   const double horizon = 40.0 / rate_min;
-  double t = 0.0, step = 0.25 / rate_max;
+  double t = 0.0, step = 0.5 / rate_max;
   while (true) {
     t += step;
     if (t >= h * (1.0 - 1e-12)) break;
@@ -384,6 +421,7 @@ void ExactRun::grid(double h, std::vector<double>& nodes) const {
     step = t < horizon ? std::min(2.0 * step, cap) : 2.0 * step;
   }
   nodes.push_back(h);
+  g_node_count += (long)nodes.size();
 }
 
 void ExactRun::track_peaks(const Point& p) {
@@ -395,14 +433,21 @@ void ExactRun::track_peaks(const Point& p) {
   peaks_.speed_mps = std::max(peaks_.speed_mps, std::abs(p.f[fn_speed]));
 }
 
-// Root of g on [a, b] where g(a), g(b) have opposite signs: Newton on g with g', kept inside the
-// shrinking bracket (bisection when Newton would leave it). `value` and `slope` read g and g'.
+// Root of g on [a, b] where g(a), g(b) have opposite signs: Newton on g with g' (started from
+// the end where |g| is smaller), kept inside the shrinking bracket (bisection when Newton would
+// leave it). Stops when the Newton correction is below rel_tol of the bracket: a root (or critical
+// point) off by d changes an integral (or a peak) by ~g' d^2 / 2 only. `out` holds the point at
+// the returned time.
 template <class Eval, class Value, class Slope>
-double bracketed_newton(double a, double ga, double b, double gb, Eval&& eval, Value&& value,
-                        Slope&& slope, Point& out) {
-  double x = a - ga * (b - a) / (gb - ga);
+double bracketed_newton(const Point& pa, const Point& pb, double rel_tol, Eval&& eval,
+                        Value&& value, Slope&& slope, Point& out) {
+  double a = pa.tau, b = pb.tau, ga = value(pa), gb = value(pb);
+  const double tol = rel_tol * (b - a);
+  const Point& near = std::abs(ga) < std::abs(gb) ? pa : pb;
+  double x = slope(near) != 0.0 ? near.tau - value(near) / slope(near) : 0.5 * (a + b);
+  if (!(x > a && x < b)) x = a - ga * (b - a) / (gb - ga);
   if (!(x > a && x < b)) x = 0.5 * (a + b);
-  for (int it = 0; it < 60; ++it) {
+  for (int it = 0; it < 80; ++it) {
     eval(x, out);
     const double g = value(out), dg = slope(out);
     if (g == 0.0) return x;
@@ -413,30 +458,28 @@ double bracketed_newton(double a, double ga, double b, double gb, Eval&& eval, V
       b = x;
       gb = g;
     }
-    if (b - a <= 4.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(b))) break;
     double xn = dg != 0.0 ? x - g / dg : 0.5 * (a + b);
     if (!(xn > a && xn < b)) xn = 0.5 * (a + b);
-    if (std::abs(xn - x) <= 2.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(x))) {
-      x = xn;
-      break;
-    }
+    if (std::abs(xn - x) <= tol || b - a <= tol) return x;
     x = xn;
   }
-  eval(x, out);
   return x;
 }
 
 double ExactRun::critical_point(int fn, const Point& a, const Point& b, Point& out) const {
   auto ev = [this](double t, Point& p) { eval(t, p); };
+  // 1e-7 of the bracket: the peak is then off by ~1e-14 of f'' (b - a)^2, and only the sign of
+  // a power's value at its critical point is used (its roots are refined separately)
   return bracketed_newton(
-      a.tau, a.d[fn], b.tau, b.d[fn], ev, [fn](const Point& p) { return p.d[fn]; },
+      a, b, 1e-7, ev, [fn](const Point& p) { return p.d[fn]; },
       [fn](const Point& p) { return p.dd[fn]; }, out);
 }
 
 double ExactRun::root(int fn, const Point& a, const Point& b, Point& out) const {
+  ++g_root_count;
   auto ev = [this](double t, Point& p) { eval(t, p); };
   return bracketed_newton(
-      a.tau, a.f[fn], b.tau, b.f[fn], ev, [fn](const Point& p) { return p.f[fn]; },
+      a, b, 1e-10, ev, [fn](const Point& p) { return p.f[fn]; },
       [fn](const Point& p) { return p.d[fn]; }, out);
 }
 
@@ -459,20 +502,31 @@ double ExactRun::power_integral(int fn, const Point& a, const Point& b) const {
 }
 
 // Ends the current constant-sign piece of power function fn at `at`.
+// With mirrored sides (left = right on the interval) only the right motor is scanned, and its
+// pieces count for the left motor and twice for the bus.
 void ExactRun::cut(int fn, const Point& at) {
   const double e = power_integral(fn, last_cut_[fn], at);
-  if (e > 0.0) drawn_[fn] += e; else returned_[fn] -= e;
+  double* acc = e > 0.0 ? drawn_ : returned_;
+  const double mag = std::abs(e);
+  acc[fn] += mag;
+  if (mirrored_) {
+    acc[fn_power_left] += mag;
+    acc[fn_power] += 2.0 * mag;
+  }
   last_cut_[fn] = at;
 }
 
 void ExactRun::scan_interval(const Point& a, const Point& b) {
-  Point pc, pr;
+  Point& pc = scratch_[0];
+  Point& pr = scratch_[1];
   for (int fn = 0; fn < fn_count; ++fn) {
+    if (mirrored_ && (fn == fn_power_left || fn == fn_power || fn == fn_current_left)) continue;
     const bool is_power = fn <= fn_power;
     const double da = a.d[fn], db = b.d[fn];
     const bool has_critical = (da > 0.0 && db < 0.0) || (da < 0.0 && db > 0.0);
     if (has_critical) {
       critical_point(fn, a, b, pc);
+      ++g_crit_count;
       track_peaks(pc);
       if (is_power) {
         const double fa = a.f[fn], fc = pc.f[fn], fb = b.f[fn];
@@ -610,19 +664,39 @@ SimulationResult ExactRun::run() {
       yaw_zero_ = true;
     }
 
+    mirrored_ = pr_.value == pl_.value && pr_.slope == pl_.slope &&
+                (c_.dynamics == DynamicsModel::per_wheel ? mode_[0].same_interval(mode_[1])
+                                                         : !mode_[1].active());
+
     // scan: peaks at the nodes and critical points, powers cut at their sign changes
     grid(h, nodes);
-    eval(0.0, pa);
-    track_peaks(pa);
-    for (int fn = 0; fn <= fn_power; ++fn) last_cut_[fn] = pa;
+    Point* left = &pa;
+    Point* right = &pb;
+    eval(0.0, *left);
+    track_peaks(*left);
+    for (int fn = 0; fn <= fn_power; ++fn) last_cut_[fn] = *left;
+    // Interior nodes at a repeated spacing are propagated by e^{A dt} (a 2 x 2 product instead of
+    // exponentials); the end node is evaluated directly, as are all refined points.
+    std::array<M2, 2> prop{};
+    double prop_dt = -1.0;
     for (std::size_t n = 1; n < nodes.size(); ++n) {
-      eval(nodes[n], pb);
-      track_peaks(pb);
-      scan_interval(pa, pb);
-      pa = pb;
+      const double dt = nodes[n] - nodes[n - 1];
+      if (n + 1 < nodes.size() && n > 1 &&
+          std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
+        if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
+          for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
+          prop_dt = dt;
+        }
+        step_from(*left, nodes[n], prop, *right);
+      } else {
+        eval(nodes[n], *right);
+      }
+      track_peaks(*right);
+      scan_interval(*left, *right);
+      std::swap(left, right);
     }
-    pend = pb;
-    for (int fn = 0; fn <= fn_power; ++fn) cut(fn, pend);
+    pend = *left;
+    for (int fn = 0; fn <= (mirrored_ ? 0 : fn_power); ++fn) cut(fn, pend);
 
     // samples on [ta, tb) (and tb itself at the end of the run)
     if (sink_ != nullptr) {
