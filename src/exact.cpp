@@ -16,10 +16,6 @@
 #include "ddmr/signal.hpp"
 
 namespace ddmr {
-long g_eval_count = 0;
-long g_node_count = 0;
-long g_crit_count = 0;
-long g_root_count = 0;
 namespace {
 
 struct V2 {
@@ -347,7 +343,6 @@ class ExactRun {
 };
 
 void ExactRun::eval(double tau, Point& p) const {
-  ++g_eval_count;
   p.tau = tau;
   for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
   fill(p);
@@ -421,7 +416,6 @@ void ExactRun::grid(double h, std::vector<double>& nodes) const {
     step = t < horizon ? std::min(2.0 * step, cap) : 2.0 * step;
   }
   nodes.push_back(h);
-  g_node_count += (long)nodes.size();
 }
 
 void ExactRun::track_peaks(const Point& p) {
@@ -476,7 +470,6 @@ double ExactRun::critical_point(int fn, const Point& a, const Point& b, Point& o
 }
 
 double ExactRun::root(int fn, const Point& a, const Point& b, Point& out) const {
-  ++g_root_count;
   auto ev = [this](double t, Point& p) { eval(t, p); };
   return bracketed_newton(
       a, b, 1e-10, ev, [fn](const Point& p) { return p.f[fn]; },
@@ -519,29 +512,35 @@ void ExactRun::cut(int fn, const Point& at) {
 void ExactRun::scan_interval(const Point& a, const Point& b) {
   Point& pc = scratch_[0];
   Point& pr = scratch_[1];
+  // A sign is only taken from a value above 1e-12 of the larger of the two ends: below that it is
+  // rounding (e.g. P' = V' i + V i' at the start from rest, exactly 0 in theory). A true sign
+  // change hidden that way moves a peak by < 1e-12 of f' times the interval, or leaves out a
+  // power lobe smaller than that.
+  auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
   for (int fn = 0; fn < fn_count; ++fn) {
     if (mirrored_ && (fn == fn_power_left || fn == fn_power || fn == fn_current_left)) continue;
     const bool is_power = fn <= fn_power;
-    const double da = a.d[fn], db = b.d[fn];
-    const bool has_critical = (da > 0.0 && db < 0.0) || (da < 0.0 && db > 0.0);
+    const double dscale = std::max(std::abs(a.d[fn]), std::abs(b.d[fn]));
+    const int sda = sign(a.d[fn], dscale), sdb = sign(b.d[fn], dscale);
+    const bool has_critical = sda * sdb < 0;
     if (has_critical) {
       critical_point(fn, a, b, pc);
-      ++g_crit_count;
       track_peaks(pc);
       if (is_power) {
-        const double fa = a.f[fn], fc = pc.f[fn], fb = b.f[fn];
-        if ((fa < 0.0 && fc > 0.0) || (fa > 0.0 && fc < 0.0)) {
+        const double fscale = std::max({std::abs(a.f[fn]), std::abs(pc.f[fn]), std::abs(b.f[fn])});
+        const int sa = sign(a.f[fn], fscale), sc = sign(pc.f[fn], fscale), sb = sign(b.f[fn], fscale);
+        if (sa * sc < 0) {
           root(fn, a, pc, pr);
           cut(fn, pr);
         }
-        if ((fc < 0.0 && fb > 0.0) || (fc > 0.0 && fb < 0.0)) {
+        if (sc * sb < 0) {
           root(fn, pc, b, pr);
           cut(fn, pr);
         }
       }
     } else if (is_power) {
-      const double fa = a.f[fn], fb = b.f[fn];
-      if ((fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0)) {
+      const double fscale = std::max(std::abs(a.f[fn]), std::abs(b.f[fn]));
+      if (sign(a.f[fn], fscale) * sign(b.f[fn], fscale) < 0) {
         root(fn, a, b, pr);
         cut(fn, pr);
       }
