@@ -5,15 +5,36 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "ddmr/model.hpp"
 #include "ddmr/profile.hpp"
 #include "test_support.hpp"
+
+// Every allocation of this test program is counted, so that a test can check that the summary-only
+// path allocates nothing once its reused buffers have grown.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+// GCC 12 flags free() on memory from the replaced operator new (which is malloc): not a mismatch.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ddmr {
 namespace {
@@ -403,6 +424,23 @@ TEST(ExactRows, MatchTheOdeRowsWhileTurning) {
   s.robot.motor.inductance = 0.1;
   s.robot.dynamics = DynamicsModel::per_wheel;
   compare_rows(s);
+}
+
+// Summary-only runs reuse their buffers: after a first (warming) run, repeated runs allocate
+// nothing, on a straight run and on a turning one (Gauss-Kronrod for the position).
+TEST(ExactHotPath, SummaryOnlyRunsDoNotAllocate) {
+  const Scenario cases[] = {
+      make_scenario(paper_trapezoid(), paper_trapezoid()),
+      make_scenario(trapezoid(12.0, 2.0, 3.0, 2.5), trapezoid(8.0, 1.0, 2.0, 4.0, -2.0, 0.5))};
+  for (Scenario s : cases) {
+    s.robot.motor.inductance = kPaperL;
+    ASSERT_TRUE(simulate_exact(s).has_value());
+    const long before = g_allocations.load();
+    double sum = 0.0;
+    for (int k = 0; k < 10; ++k) sum += simulate_exact(s)->energy.net_J;
+    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_GT(sum, 0.0);
+  }
 }
 
 // With a sink or without, the summary is the same (the rows only add evaluations).
