@@ -44,6 +44,22 @@ void bm_ode(benchmark::State& state, double inductance_H) {
 BENCHMARK_CAPTURE(bm_exact, exact/trapezoid/L=0, 0.0)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(bm_exact, exact/trapezoid/L=0.66mH, ddmr::bench::kPaperInductance_H)
     ->Unit(benchmark::kMicrosecond);
+/// 12 V right, 0 V left, d = 0 (planar): the robot turns, so the position needs the quadrature.
+void bm_exact_turning(benchmark::State& state, double inductance_H) {
+  ddmr::Scenario s = exact_bench_scenario(inductance_H);
+  s.input_right = ddmr::ConstantSignal{12.0};
+  s.input_left = ddmr::ConstantSignal{0.0};
+  std::optional<ddmr::SimulationResult> r;
+  for (auto _ : state) {
+    r = ddmr::simulate_exact(s, nullptr);
+    benchmark::DoNotOptimize(r->final.x_m);
+  }
+  if (!r) state.SkipWithError("not applicable");
+}
+
+BENCHMARK_CAPTURE(bm_exact_turning, exact/turning_12V_0V/L=0, 0.0)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_exact_turning, exact/turning_12V_0V/L=0.66mH, ddmr::bench::kPaperInductance_H)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(bm_ode, exact_vs/ode_dopri5/trapezoid/L=0, 0.0)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(bm_ode, exact_vs/ode_dopri5/trapezoid/L=0.66mH, ddmr::bench::kPaperInductance_H)
     ->Unit(benchmark::kMicrosecond);

@@ -574,20 +574,28 @@ void ExactRun::pose_advance(double ta, double tb, double& x, double& y) const {
     y += std::sin(phi_a_) * dist;
     return;
   }
+  // v e^{i phi}: only the modes' speeds and their integrals are needed
   auto f = [this](double tau) {
-    Point p;
-    eval(tau, p);
-    const double phi = heading_at(tau, p);
-    return std::complex<double>(p.f[fn_speed] * std::cos(phi), p.f[fn_speed] * std::sin(phi));
+    double v = 0.0, phi = phi_a_;
+    for (int m = 0; m < 2; ++m) {
+      const Mode& md = mode_[m];
+      if (!md.active()) continue;
+      const V2 h = md.h_at(tau);
+      const Lin& w = md.omega();
+      v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
+      if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * md.omega_integral(tau, h);
+    }
+    return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
   };
-  // v e^{i phi} piece by piece between the scan nodes (which follow the time constants), each by
-  // Gauss-Kronrod 7-15, bisected until the Kronrod-Gauss difference is below 1e-13 of the piece's
-  // L1 norm or 1e-15 m
+  // piece by piece between the scan nodes (which follow the time constants), each by
+  // Gauss-Kronrod 7-15, bisected until the Kronrod-Gauss difference (the error of the 7-point
+  // Gauss rule; the 15-point Kronrod result kept is far more accurate, being exact to degree 22
+  // against 13) is below 1e-8 of the piece's L1 norm or 1e-15 m
   using GK = boost::math::quadrature::gauss_kronrod<double, 15>;
   auto adaptive = [&f](auto&& self, double a, double b, int depth) -> std::complex<double> {
     double err = 0.0, l1 = 0.0;
     const std::complex<double> q = GK::integrate(f, a, b, 0, 0.0, &err, &l1);
-    if (depth == 0 || err <= std::max(1e-13 * l1, 1e-15)) return q;
+    if (depth == 0 || err <= std::max(1e-8 * l1, 1e-15)) return q;
     const double mid = 0.5 * (a + b);
     return self(self, a, mid, depth - 1) + self(self, mid, b, depth - 1);
   };

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <limits>
 #include <new>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -244,6 +245,56 @@ TEST_P(ExactVsOde, EverySummaryFieldMatchesTheTightOdeRun) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, ExactVsOde, ::testing::ValuesIn(exact_cases()),
                          [](const ::testing::TestParamInfo<ExactCase>& i) { return i.param.name; });
+
+// Seeded random tables on both motors (4 to 9 points, +-12 V, so P, P_R and P_L change sign many
+// times), planar and per wheel, L from 0 to 0.1 H: the sign changes and extremes the scan finds must
+// be all there are. The reference runs at rtol 1e-14 here: its max(P, 0) quadratures converge on
+// the exact values only slowly (1e-7 of the energy at rtol 1e-13 in one of these cases, 1e-11 at
+// 1e-14), and 1e-9 of the energy drawn is then far above what remains of its error.
+TEST(ExactVsOdeSeeded, RandomTablesWithManySignChanges) {
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double inductances[] = {0.0, kPaperL, 5e-3, 0.1};
+  for (int k = 0; k < 16; ++k) {
+    TableSignal a, b;
+    double t = 0.0;
+    for (int i = 0; i < 4 + k % 6; ++i) {
+      a.points.push_back({t, 12.0 * unit(rng)});
+      b.points.push_back({0.9 * t, 12.0 * unit(rng)});
+      t += 0.05 + (unit(rng) + 1.0);
+    }
+    Scenario s = make_scenario(a, b, t);
+    s.robot.motor.inductance = inductances[k % 4];
+    if (k % 3 == 0) s.robot.dynamics = DynamicsModel::per_wheel;
+    const auto ex = simulate_exact(s);
+    ASSERT_TRUE(ex.has_value());
+    s.simulation.method = IntegratorMethod::dopri5;
+    s.simulation.rtol = 1e-14;
+    s.simulation.atol = 1e-15;
+    s.simulation.output_interval = 1e-4;
+    const SimulationResult ode = simulate(s);
+    ASSERT_TRUE(ode.ok());
+    const double scale = ode.energy.drawn_J;
+    SCOPED_TRACE("case " + std::to_string(k));
+    EXPECT_NEAR(ex->energy.drawn_J, ode.energy.drawn_J, 1e-9 * scale);
+    EXPECT_NEAR(ex->energy.returned_J, ode.energy.returned_J, 1e-9 * scale);
+    EXPECT_NEAR(ex->energy.drawn_right_J, ode.energy.drawn_right_J, 1e-9 * scale);
+    EXPECT_NEAR(ex->energy.drawn_left_J, ode.energy.drawn_left_J, 1e-9 * scale);
+    EXPECT_NEAR(ex->energy.returned_right_J, ode.energy.returned_right_J, 1e-9 * scale);
+    EXPECT_NEAR(ex->energy.returned_left_J, ode.energy.returned_left_J, 1e-9 * scale);
+    EXPECT_NEAR(ex->energy.copper_loss_J, ode.energy.copper_loss_J, 1e-9 * scale);
+    EXPECT_LE(std::abs(ex->energy.balance_residual_J), 1e-13 * scale);
+    const double path = std::max(1.0, ode.peak.speed_mps * t);
+    EXPECT_NEAR(ex->final.x_m, ode.final.x_m, 1e-9 * path);
+    EXPECT_NEAR(ex->final.y_m, ode.final.y_m, 1e-9 * path);
+    // true maxima: never below the sampled ones (same bound as ExactVsOde)
+    EXPECT_GE(ex->peak.current_A, ode.peak.current_A * (1.0 - 1e-11));
+    EXPECT_GE(ex->peak.power_W, ode.peak.power_W - 1e-11 * std::max(1.0, ode.peak.power_W));
+    EXPECT_GE(ex->peak.regen_power_W,
+              ode.peak.regen_power_W - 1e-11 * std::max(1.0, ode.peak.regen_power_W));
+    EXPECT_LE(ex->peak.current_A, ode.peak.current_A * (1.0 + 2e-5));
+  }
+}
 
 // The underdamped cases are underdamped: the (w, i) matrix of a mode, A = [[-B/J, K_t/J],
 // [-K_e/L, -R/L]], has a negative discriminant ((a11 - a22)/2)^2 + a12 a21 for L = 0.1 H.
