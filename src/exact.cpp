@@ -6,10 +6,12 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <vector>
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <fmt/format.h>
 
 #include "ddmr/integrator_types.hpp"
 #include "ddmr/params.hpp"
@@ -402,8 +404,8 @@ void ExactRun::grid(double h, std::vector<double>& nodes) const {
     rate_min = std::min(rate_min, m.rate_min());
     if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * M_PI / m.nu());
   }
-  if (rate_max == 0.0) {
-    nodes.push_back(h);
+  if (rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
+    nodes.push_back(h);  // nothing moves, or out of range (the result will say non-finite)
     return;
   }
   const double cap = std::min(2.0 / rate_min, cap_osc);
@@ -629,6 +631,30 @@ void interval_bounds(const Scenario& s, std::vector<double>& bps, std::vector<do
   bounds.push_back(t_end);
 }
 
+bool all_finite(std::initializer_list<double> values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+bool row_finite(const Sample& s) {
+  return all_finite({s.x_m, s.y_m, s.heading_rad, s.speed_mps, s.yaw_rate_radps,
+                     s.wheel_speed_right_radps, s.wheel_speed_left_radps, s.current_right_A,
+                     s.current_left_A, s.power_W, s.energy_J});
+}
+
+/// Marks the result as failed at time t (a non-finite value; no row with it was written).
+SimulationResult& failed(SimulationResult& r, double t) {
+  r.status = IntegrationStatus::non_finite_state;
+  r.failure_time_s = t;
+  r.failure_cause = fmt::format("{} at t = {:.9g} s (closed form)",
+                                integration_status_name(r.status), t);
+  r.failure_hint = "a parameter or input out of floating-point range (an extreme voltage, or an "
+                   "inductance or inertia so small that its time constant underflows)";
+  return r;
+}
+
 SimulationResult ExactRun::run() {
   thread_local std::vector<double> bps, bounds, nodes;
   interval_bounds(s_, bps, bounds);
@@ -743,6 +769,7 @@ SimulationResult ExactRun::run() {
         smp.power_left_W = p.f[fn_power_left];
         smp.power_W = p.f[fn_power];
         smp.energy_J = energy_a_ + power_integral(fn_power, p0, p);
+        if (!row_finite(smp)) return failed(r, ts);
         if (sink_->wants_motion()) {
           sink_->on_sample_with_motion(smp, WheelMotion{wr, wl, ar, al, jr, jl});
         } else {
@@ -783,6 +810,10 @@ SimulationResult ExactRun::run() {
     wL = T_[1][0] * pend.mode[0].w + T_[1][1] * pend.mode[1].w;
     iR = pend.f[fn_current_right];
     iL = pend.f[fn_current_left];
+    if (!all_finite({wR, wL, iR, iL, x_a_, y_a_, phi_a_, energy_a_, copper, friction, mismatch,
+                     drawn_[fn_power], returned_[fn_power], peaks_.current_A, peaks_.power_W})) {
+      return failed(r, ta);
+    }
   }
 
   r.solver.stats.steps = bounds.size() - 1;
@@ -845,6 +876,15 @@ std::string_view exact_not_applicable_reason(const Scenario& s) {
   }
   if (!(c.R > 0.0) || !(c.Kt * c.Ke > 0.0) || !(c.L >= 0.0) || !(c.Bm >= 0.0)) {
     return "motor constants outside the domain of the closed form (R > 0, K_t K_e > 0, L >= 0, B_m >= 0)";
+  }
+  // every rate of the modes' matrices must be a finite double (no overflow of R/L or 1/J)
+  const double D = c.R * c.Bm + c.Kt * c.Ke;
+  for (double J : {J0, J1}) {
+    const double rates[] = {D / (c.R * J), c.Bm / J, c.Kt / J, c.L > 0.0 ? c.R / c.L : 0.0,
+                            c.L > 0.0 ? c.Ke / c.L : 0.0, c.L > 0.0 ? D / (J * c.L) : 0.0};
+    for (double v : rates) {
+      if (!std::isfinite(v)) return "a time constant of the drive is out of floating-point range";
+    }
   }
   return {};
 }

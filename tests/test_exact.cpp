@@ -423,6 +423,29 @@ TEST(ExactApplicability, RefusesNonlinearAndSpeedControlledScenarios) {
   EXPECT_NE(exact_not_applicable_reason(motion).find("velocity profile"), std::string_view::npos);
 }
 
+// Out of floating-point range: time constants that overflow are refused (the integrator path then
+// reports them); an input that overflows the state is a reported failure, with no row written.
+TEST(ExactFailure, OutOfRangeIsRefusedOrReportedNeverWritten) {
+  Scenario tiny_l = make_scenario(paper_trapezoid(), paper_trapezoid());
+  tiny_l.robot.motor.inductance = 1e-310;  // R / L overflows
+  EXPECT_FALSE(exact_applicable(tiny_l));
+  EXPECT_NE(exact_not_applicable_reason(tiny_l).find("range"), std::string_view::npos);
+
+  Scenario huge_v = make_scenario(ConstantSignal{1e308}, ConstantSignal{-1e308}, 1.0);
+  huge_v.simulation.output_interval = 0.1;
+  CollectSink sink;
+  const auto r = simulate_exact(huge_v, &sink);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->ok());
+  EXPECT_EQ(r->status, IntegrationStatus::non_finite_state);
+  EXPECT_NE(r->failure_cause.find("non-finite"), std::string::npos) << r->failure_cause;
+  EXPECT_FALSE(r->failure_hint.empty());
+  for (const Sample& row : sink.rows) {
+    EXPECT_TRUE(std::isfinite(row.power_W));
+    EXPECT_TRUE(std::isfinite(row.energy_J));
+  }
+}
+
 /// Rows of both paths on a 10 ms clock, compared column by column.
 void compare_rows(const Scenario& base) {
   Scenario s = base;
