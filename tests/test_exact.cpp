@@ -517,6 +517,43 @@ TEST(ExactHotPath, SummaryOnlyRunsDoNotAllocate) {
   }
 }
 
+/// Keeps every row and its wheel motion (speeds, accelerations, jerks).
+class MotionSink : public SampleSink {
+ public:
+  void on_sample(const Sample&) override { ADD_FAILURE() << "on_sample instead of with_motion"; }
+  bool wants_motion() const override { return true; }
+  void on_sample_with_motion(const Sample&, const WheelMotion& m) override { motion.push_back(m); }
+  std::vector<WheelMotion> motion;
+};
+
+// A sink that wants the wheel motion gets it from the closed form (w, w' and w'' of the modes);
+// the ODE path derives it from its state (f and J f + df/dt). They agree to 1e-9 of each scale.
+TEST(ExactRows, WheelMotionMatchesTheOdePath) {
+  Scenario s = make_scenario(RampSignal{10.0, 2.0, 0.0, 1.0}, StepSignal{-9.0, 3.0, 4.0}, 8.0);
+  s.robot.motor.inductance = kPaperL;
+  s.simulation.output_interval = 0.05;
+  MotionSink ex_rows, ode_rows;
+  ASSERT_TRUE(simulate_exact(s, &ex_rows).has_value());
+  reference(s, &ode_rows);
+  ASSERT_EQ(ex_rows.motion.size(), ode_rows.motion.size());
+  double w = 0.0, a = 0.0, j = 0.0;
+  for (const WheelMotion& m : ode_rows.motion) {
+    w = std::max({w, std::abs(m.w_right), std::abs(m.w_left)});
+    a = std::max({a, std::abs(m.a_right), std::abs(m.a_left)});
+    j = std::max({j, std::abs(m.j_right), std::abs(m.j_left)});
+  }
+  for (std::size_t k = 0; k < ex_rows.motion.size(); ++k) {
+    const WheelMotion& e = ex_rows.motion[k];
+    const WheelMotion& o = ode_rows.motion[k];
+    EXPECT_NEAR(e.w_right, o.w_right, 1e-9 * w) << k;
+    EXPECT_NEAR(e.w_left, o.w_left, 1e-9 * w) << k;
+    EXPECT_NEAR(e.a_right, o.a_right, 1e-9 * a) << k;
+    EXPECT_NEAR(e.a_left, o.a_left, 1e-9 * a) << k;
+    EXPECT_NEAR(e.j_right, o.j_right, 1e-9 * j) << k;
+    EXPECT_NEAR(e.j_left, o.j_left, 1e-9 * j) << k;
+  }
+}
+
 // With a sink or without, the summary is the same (the rows only add evaluations).
 TEST(ExactRows, SinkDoesNotChangeTheSummary) {
   Scenario s = make_scenario(trapezoid(12.0, 2.0, 3.0, 2.5), trapezoid(8.0, 1.0, 2.0, 4.0, -2.0, 0.5));
