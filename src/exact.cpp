@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
@@ -402,7 +403,7 @@ void ExactRun::grid(double h, std::vector<double>& nodes) const {
     if (!m.active()) continue;
     rate_max = std::max(rate_max, m.rate_max());
     rate_min = std::min(rate_min, m.rate_min());
-    if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * M_PI / m.nu());
+    if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * std::numbers::pi / m.nu());
   }
   if (rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
     nodes.push_back(h);  // nothing moves, or out of range (the result will say non-finite)
