@@ -174,7 +174,8 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                {"regen_power_W", r.peak.regen_power_W},
                {"speed_mps", r.peak.speed_mps}};
   const IntegratorStats& st = r.solver.stats;
-  j["solver"] = {{"method", std::string(integrator_method_name(r.solver.method))},
+  j["solver"] = {{"path", r.solver.exact ? "exact" : "integrator"},
+                 {"method", std::string(integrator_method_name(r.solver.method))},
                  {"rtol", r.solver.rtol},
                  {"atol", r.solver.atol},
                  {"steps", st.steps},
@@ -238,9 +239,14 @@ std::string human_summary(const SimulationResult& r) {
                      t.max_wheel_speed_error_radps, t.rms_wheel_speed_error_radps,
                      t.peak_reference_wheel_speed_radps, t.final_position_error_m, t.kp, t.ki);
   }
-  s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
-                   integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
-                   st.rejected_steps, st.rhs_evaluations, r.solver.samples);
+  if (r.solver.exact) {
+    s += fmt::format("solver  exact (closed form, linear dynamics): {} input intervals, {} rows\n",
+                     st.segments, r.solver.samples);
+  } else {
+    s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
+                     integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
+                     st.rejected_steps, st.rhs_evaluations, r.solver.samples);
+  }
   return s;
 }
 

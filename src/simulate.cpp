@@ -7,6 +7,7 @@
 
 #include "ddmr/control.hpp"
 #include "ddmr/energy_models.hpp"
+#include "ddmr/exact.hpp"
 #include "ddmr/integrator.hpp"
 #include "ddmr/model.hpp"
 #include "drive_integrators.hpp"
@@ -255,6 +256,11 @@ std::vector<double> segment_bounds(const Scenario& scenario) {
 
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunOptions& options) {
   if (scenario.motion) return simulate_controlled(scenario, sink, options);
+  // Linear wheel dynamics (k = 0 or per wheel): the closed-form solution, exact and 10 to 200
+  // times faster than the steppers (docs/exact.md). An explicit method keeps the stepper.
+  if (scenario.simulation.method == IntegratorMethod::automatic) {
+    if (std::optional<SimulationResult> r = simulate_exact(scenario, sink, options)) return *std::move(r);
+  }
   const DriveConstants c = make_drive_constants(scenario.robot);
   DriveSystem sys(c, scenario.input_right, scenario.input_left);
   RunObserver<DriveSystem, kStateSize> obs(sys, sink);

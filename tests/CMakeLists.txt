@@ -32,3 +32,9 @@ set_target_properties(test_integrator PROPERTIES CXX_STANDARD 17)
 if(TARGET test_sweep AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(test_sweep PRIVATE DDMR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# test_batch replaces the global operator new/delete with malloc/free to count allocations; GCC 12
+# cannot see that the pair matches.
+if(TARGET test_batch AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_batch PRIVATE -Wno-mismatched-new-delete)
+endif()

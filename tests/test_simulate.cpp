@@ -304,7 +304,10 @@ TEST(SimulateCircle, PerWheelOneMotorDescribesCircleOfRadiusB) {
 }
 
 TEST(SimulateStiff, SmallInductanceDoesNotCrawl) {
-  const Scenario s = make_scenario(paper_trapezoid(), paper_trapezoid());
+  // a centre-of-mass offset makes the dynamics nonlinear (k != 0), so `auto` integrates (the linear
+  // case has the exact solution, docs/exact.md)
+  Scenario s = make_scenario(paper_trapezoid(), paper_trapezoid());
+  s.robot.chassis_com_offset = 0.02;
   const SimulationResult r0 = simulate(s);
   ASSERT_TRUE(r0.ok());
   for (double L : {0.66e-3, 1e-4, 1e-6, 1e-9}) {

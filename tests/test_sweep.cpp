@@ -292,6 +292,8 @@ TEST(SweepRun, AFailedRunIsARowAndTheOthersComplete) {
                                    "\"simulation.rtol\" = [1e-8, 1e-300, 1e-6]\n"
                                    "\"simulation.atol\" = [1e-9, 1e-300, 1e-7]\n",
                                    "zip");
+  // the stepper, not the exact solution (which needs no tolerance)
+  write(dir / "base.toml", std::string(kShortBase) + "method = \"dopri5\"\n");
   const SweepReport rep = run_sweep(load_sweep(file), dir / "out", quiet_options(2));
   EXPECT_EQ(rep.runs, 3u);
   EXPECT_EQ(rep.failed, 1u);

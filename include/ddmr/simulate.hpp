@@ -86,6 +86,9 @@ struct Peaks {
 
 /// The solver's settings and work.
 struct SolverReport {
+  /// true: the closed-form solution of the linear case solved the run (docs/exact.md); `method`
+  /// is then the stepper `auto` would have used, and steps count the input intervals
+  bool exact = false;
   IntegratorMethod method = IntegratorMethod::dopri5;  ///< the method actually used
   double rtol = 0.0, atol = 0.0;
   IntegratorStats stats;
