@@ -2,7 +2,7 @@
 //
 // "scenario/*": ddmr::simulate, summary only (no output clock, no rows), on the paper trapezoid
 // (P3-DX, planar, 10 s, rtol 1e-8), with the method `auto` picks and with each ODE method forced.
-// "sweep/threads:N": ddmr::run_sweep of a 2,000-run grid (payload x voltage amplitude) on the same
+// "sweep/threads:N": ddmr::run_sweep of a 100,000-run grid (payload x voltage amplitude) on the same
 // case into a temporary folder: scenario resolution, simulation and the CSV, on N threads.
 // "sweep_reparse/threads:N": the same with every run re-resolved from the scenario text.
 #include <unistd.h>
@@ -46,7 +46,7 @@ fs::path sweep_folder(int runs) {
 }
 
 void bm_sweep(benchmark::State& state, bool reparse) {
-  const int runs = 2000;
+  const int runs = 100000;  // large enough that the per-sweep cost (files, fsync) is amortised
   const fs::path dir = sweep_folder(runs);
   const ddmr::SweepSpec spec = ddmr::load_sweep(dir / "sweep.toml");
   ddmr::SweepOptions opt;

@@ -27,7 +27,7 @@ for L in 0 0.00066; do
 done
 $DDMR params > "$work/params.toml"
 
-build/bench/ddmr_bench_batch --benchmark_filter='scenario/trapezoid/.*/auto|sweep' \
+build/bench/ddmr_bench_batch --benchmark_filter='scenario/trapezoid/.*/auto|sweep/' \
   --benchmark_min_time=0.5 --benchmark_format=json > "$work/bench.json" 2>/dev/null
 "$PY" bench/scipy_trapezoid.py "$work/params.toml" --repeat 5 > "$work/scipy.jsonl"
 
@@ -74,7 +74,7 @@ for L, tag in ((0.0, "0"), (0.00066, "0.00066")):
 print()
 t1 = bench["sweep/threads/1/real_time"]["items_per_second"]
 t2 = bench["sweep/threads/2/real_time"]["items_per_second"]
-print("| sweep (2,000 runs, L = 0, CSV written) | runs per second |")
+print("| sweep (100,000 runs: payload x amplitude, L = 0, CSV written) | runs per second |")
 print("|---|---|")
 print(f"| 1 thread | {t1:.4g} |")
 print(f"| 2 threads | {t2:.4g} |")

@@ -605,15 +605,8 @@ void ExactRun::pose_advance(double ta, double tb, double& x, double& y) const {
     const double mid = 0.5 * (a + b);
     return self(self, a, mid, depth - 1) + self(self, mid, b, depth - 1);
   };
-  std::complex<double> z = 0.0;
-  const std::vector<double>& nodes = *nodes_;
-  auto upper = std::upper_bound(nodes.begin(), nodes.end(), ta);
-  double a = ta;
-  for (auto it = upper; a < tb; ++it) {
-    const double b = it == nodes.end() ? tb : std::min(*it, tb);
-    if (b > a) z += adaptive(adaptive, a, b, 12);
-    a = b;
-  }
+  // the integrand is analytic on the interval: bisect where it needs it, not at every scan node
+  const std::complex<double> z = adaptive(adaptive, ta, tb, 24);
   x += z.real();
   y += z.imag();
 }
