@@ -2,9 +2,10 @@
 //
 // "scenario/*": ddmr::simulate, summary only (no output clock, no rows), on the paper trapezoid
 // (P3-DX, planar, 10 s, rtol 1e-8), with the method `auto` picks and with each ODE method forced.
-// "sweep/threads:N": ddmr::run_sweep of a 100,000-run grid (payload x voltage amplitude) on the same
-// case into a temporary folder: scenario resolution, simulation and the CSV, on N threads.
-// "sweep_reparse/threads:N": the same with every run re-resolved from the scenario text.
+// "sweep/straight/threads:N": ddmr::run_sweep of a 100,000-run grid (payload x motor resistance) on
+// the same case into a temporary folder: scenario set-up, simulation and the CSV, on N threads.
+// "sweep/turning/threads:N": payload x right-motor amplitude, so the robot turns (the position then
+// needs a quadrature). "sweep_reparse/...": every run re-resolved from the scenario text.
 #include <unistd.h>
 
 #include <filesystem>
@@ -35,19 +36,22 @@ void bm_scenario(benchmark::State& state, double inductance, IntegratorMethod me
   state.SetItemsProcessed(state.iterations());
 }
 
-/// A folder holding a sweep of `runs` (= 20 x runs/20) variations of the paper trapezoid.
-fs::path sweep_folder(int runs) {
+/// A folder holding a sweep of `runs` (= 20 x runs/20) variations of the paper trapezoid: payload
+/// times the motor resistance (straight runs) or the right motor's amplitude (turning runs).
+fs::path sweep_folder(int runs, bool turning) {
   const fs::path dir = fs::temp_directory_path() / ("ddmr_bench_sweep_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "sweep.toml")
       << "[axes]\n\"payload.mass\" = { from = 0.0, to = 20.0, count = 20 }\n"
-      << "\"input.right.amplitude\" = { from = 6.0, to = 12.0, count = " << runs / 20 << " }\n";
+      << (turning ? "\"input.right.amplitude\" = { from = 6.0, to = 12.0, count = "
+                  : "\"motor.resistance\" = { from = 0.6, to = 0.8, count = ")
+      << runs / 20 << " }\n";
   return dir;
 }
 
-void bm_sweep(benchmark::State& state, bool reparse) {
+void bm_sweep(benchmark::State& state, bool turning, bool reparse) {
   const int runs = 100000;  // large enough that the per-sweep cost (files, fsync) is amortised
-  const fs::path dir = sweep_folder(runs);
+  const fs::path dir = sweep_folder(runs, turning);
   const ddmr::SweepSpec spec = ddmr::load_sweep(dir / "sweep.toml");
   ddmr::SweepOptions opt;
   opt.threads = static_cast<unsigned>(state.range(0));
@@ -78,12 +82,16 @@ bool register_all() {
                              IntegratorMethod::rosenbrock4}}) {
     benchmark::RegisterBenchmark(c.name, bm_scenario, c.L, c.m)->Unit(benchmark::kMicrosecond);
   }
-  for (bool reparse : {false, true}) {
-    benchmark::RegisterBenchmark(reparse ? "sweep_reparse/threads" : "sweep/threads", bm_sweep, reparse)
-        ->Arg(1)
-        ->Arg(2)
-        ->Unit(benchmark::kMillisecond)
-        ->UseRealTime();
+  for (bool turning : {false, true}) {
+    for (bool reparse : {false, true}) {
+      const std::string name = std::string(reparse ? "sweep_reparse/" : "sweep/") +
+                               (turning ? "turning" : "straight") + "/threads";
+      benchmark::RegisterBenchmark(name.c_str(), bm_sweep, turning, reparse)
+          ->Arg(1)
+          ->Arg(2)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
   }
   return true;
 }

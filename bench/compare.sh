@@ -32,15 +32,16 @@ build/bench/ddmr_bench_batch --benchmark_filter='scenario/trapezoid/.*/auto|swee
 "$PY" bench/scipy_trapezoid.py "$work/params.toml" --repeat 5 > "$work/scipy.jsonl"
 
 if [ $million -eq 1 ]; then
-  cat > "$work/million.toml" <<'TOML'
-[axes]
-"payload.mass" = { from = 0.0, to = 20.0, count = 1000 }
-"input.right.amplitude" = { from = 6.0, to = 12.0, count = 1000 }
-TOML
-  start=$(date +%s.%N)
-  $DDMR sweep "$work/million.toml" --out "$work/million" --threads 2 --quiet
-  end=$(date +%s.%N)
-  echo "$start $end" > "$work/million.time"
+  for kind in straight turning; do
+    if [ $kind = straight ]; then axis='"motor.resistance" = { from = 0.6, to = 0.8, count = 1000 }'
+    else axis='"input.right.amplitude" = { from = 6.0, to = 12.0, count = 1000 }'; fi
+    printf '[axes]\n"payload.mass" = { from = 0.0, to = 20.0, count = 1000 }\n%s\n' "$axis" \
+      > "$work/million_$kind.toml"
+    start=$(date +%s.%N)
+    $DDMR sweep "$work/million_$kind.toml" --out "$work/million_$kind" --threads 2 --quiet
+    end=$(date +%s.%N)
+    echo "$start $end" > "$work/million_$kind.time"
+  done
 fi
 
 "$PY" - "$work" <<'PY'
@@ -72,14 +73,16 @@ for L, tag in ((0.0, "0"), (0.00066, "0.00066")):
         print(f"| {label} | scipy {s['method']} ({s['rhs_evaluations']} evaluations) | {t:.3g} us | "
               f"{s['net_J']:.12f} | {abs(s['net_J'] - ref) / ref:.1e} | {t / t_ddmr:.0f}x |")
 print()
-t1 = bench["sweep/threads/1/real_time"]["items_per_second"]
-t2 = bench["sweep/threads/2/real_time"]["items_per_second"]
-print("| sweep (100,000 runs: payload x amplitude, L = 0, CSV written) | runs per second |")
-print("|---|---|")
-print(f"| 1 thread | {t1:.4g} |")
-print(f"| 2 threads | {t2:.4g} |")
-print(f"| scaling, 2 / 1 | {t2 / t1:.2f} |")
-if os.path.exists(f"{work}/million.time"):
-    a, b = map(float, open(f"{work}/million.time").read().split())
-    print(f"| 10^6-run sweep, 2 threads | {b - a:.1f} s ({1e6 / (b - a):.4g} runs/s) |")
+print("| sweep of 100,000 runs (paper trapezoid, L = 0, CSV written) | 1 thread, runs/s | 2 threads, runs/s | 2 / 1 |")
+print("|---|---|---|---|")
+for kind, label in (("straight", "payload x motor resistance (straight)"),
+                    ("turning", "payload x right amplitude (turning)")):
+    t1 = bench[f"sweep/{kind}/threads/1/real_time"]["items_per_second"]
+    t2 = bench[f"sweep/{kind}/threads/2/real_time"]["items_per_second"]
+    print(f"| {label} | {t1:.4g} | {t2:.4g} | {t2 / t1:.2f} |")
+for kind in ("straight", "turning"):
+    path = f"{work}/million_{kind}.time"
+    if os.path.exists(path):
+        a, b = map(float, open(path).read().split())
+        print(f"\n10^6-run sweep ({kind}), 2 threads: {b - a:.1f} s ({1e6 / (b - a):.4g} runs/s)")
 PY
