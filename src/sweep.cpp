@@ -620,17 +620,58 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
   const StopSignals stop(opt.handle_signals);
   const unsigned threads = rep.threads;
   const std::uint64_t block = opt.block > 0 ? opt.block : std::uint64_t{2048} * threads * group.size();
-  std::vector<std::string> rows(block);
   std::uint64_t done = start;
   auto last_draw = std::chrono::steady_clock::now();
   bool write_failed = false;
 
-  for (std::uint64_t b0 = start; b0 < total;) {
+  // Two row buffers: while the workers compute block k into one, the main thread first writes
+  // block k-1 from the other (gathered from every rank), then joins the work. Every rank runs the
+  // same sequence of collective calls, so MPI and single-process runs write the same file.
+  std::vector<std::string> rows_a(block), rows_b(block);
+  std::vector<std::string>* cur = &rows_a;
+  std::vector<std::string>* prev = &rows_b;
+  struct Pending {
+    bool has = false;
+    std::uint64_t b0 = 0, n = 0, lo = 0, hi = 0;
+  } pending;
+  // writes the pending block; returns 0 to go on, 1 to stop on a signal, 2 on a write failure
+  auto flush_pending = [&]() -> std::uint64_t {
+    std::string mine;
+    for (std::uint64_t k = pending.lo; k < pending.hi; ++k) mine += (*prev)[k];
+    std::string all;
+    group.gather(mine, all);
+    std::uint64_t stop_now = g_stop != 0 ? 1 : 0;
+    if (group.rank() == 0) {
+      // every rank's failures: the rows of the block whose status is not "ok"
+      std::uint64_t oks = 0;
+      for (std::size_t at = all.find(",ok\n"); at != std::string::npos; at = all.find(",ok\n", at + 4)) ++oks;
+      rep.failed += pending.n - oks;
+      if (!all.empty() && std::fwrite(all.data(), 1, all.size(), out) != all.size()) write_failed = true;
+      if (std::fflush(out) != 0) write_failed = true;
+      if (write_failed) stop_now = 2;
+    }
+    group.broadcast(stop_now);
+    done = pending.b0 + pending.n;
+    pending.has = false;
+    if (group.rank() == 0 && opt.progress) {
+      const auto now = std::chrono::steady_clock::now();
+      const double el = std::chrono::duration<double>(now - t_start).count();
+      if (std::chrono::duration<double>(now - last_draw).count() > 0.2 || done == total) {
+        draw_progress(done, total, el > 0 ? static_cast<double>(done - start) / el : 0.0, done == total);
+        last_draw = now;
+      }
+    }
+    return stop_now;
+  };
+
+  std::uint64_t stop_now = 0;
+  for (std::uint64_t b0 = start; b0 < total && stop_now == 0;) {
     const std::uint64_t n = std::min(block, total - b0);
     // this rank's contiguous share of the block
     const std::uint64_t lo = n * static_cast<std::uint64_t>(group.rank()) / group.size();
     const std::uint64_t hi = n * static_cast<std::uint64_t>(group.rank() + 1) / group.size();
     std::atomic<std::uint64_t> next{lo};
+    std::vector<std::string>& rows = *cur;
     auto work = [&] {
       std::vector<std::string> sets;
       std::vector<double> values;
@@ -662,38 +703,21 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
     {
       std::vector<std::jthread> pool;
       for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
+      if (pending.has) stop_now = flush_pending();  // block k-1, while the pool computes block k
       work();
     }
-    std::string mine;
-    for (std::uint64_t k = lo; k < hi; ++k) mine += rows[k];
-    std::string all;
-    group.gather(mine, all);
-    std::uint64_t stop_now = g_stop != 0 ? 1 : 0;
-    if (group.rank() == 0) {
-      // every rank's failures: the rows of the block whose status is not "ok"
-      std::uint64_t oks = 0;
-      for (std::size_t at = all.find(",ok\n"); at != std::string::npos; at = all.find(",ok\n", at + 4)) ++oks;
-      rep.failed += n - oks;
-      if (!all.empty() && std::fwrite(all.data(), 1, all.size(), out) != all.size()) write_failed = true;
-      if (std::fflush(out) != 0) write_failed = true;
-      if (write_failed) stop_now = 2;
-    }
-    group.broadcast(stop_now);
+    pending = Pending{true, b0, n, lo, hi};
+    std::swap(cur, prev);
     b0 += n;
-    done = b0;
-    if (group.rank() == 0 && opt.progress) {
-      const auto now = std::chrono::steady_clock::now();
-      const double el = std::chrono::duration<double>(now - t_start).count();
-      if (std::chrono::duration<double>(now - last_draw).count() > 0.2 || done == total) {
-        draw_progress(done, total, el > 0 ? static_cast<double>(done - start) / el : 0.0, done == total);
-        last_draw = now;
-      }
-    }
-    if (stop_now != 0) {
-      rep.interrupted = stop_now == 1;
-      rep.signal = rep.interrupted ? static_cast<int>(g_stop) : 0;
-      break;
-    }
+  }
+  if (pending.has) {
+    const std::uint64_t last = flush_pending();
+    if (stop_now == 0) stop_now = last;
+  }
+  if (stop_now == 1 && done == total) stop_now = 0;  // the signal came as the last block was written
+  if (stop_now != 0) {
+    rep.interrupted = stop_now == 1;
+    rep.signal = rep.interrupted ? static_cast<int>(g_stop) : 0;
   }
   rep.runs = done;
   if (group.rank() == 0 && out != nullptr) {
