@@ -46,7 +46,7 @@ class ModelAccumulator {
     ModelEnergy m;
     m.net_J = energy();
     m.drawn_J = drawn_;
-    m.returned_J = drawn_ - m.net_J;
+    m.returned_J = std::max(0.0, drawn_ - m.net_J);  // never below 0 (rounding)
     m.source_J = m.drawn_J - regen_efficiency * m.returned_J;
     m.peak_power_W = peak_power_;
     m.peak_current_A = peak_current_;

@@ -835,12 +835,14 @@ SimulationResult ExactRun::run() {
   e.right_J = net_R;
   e.left_J = net_L;
   e.net_J = net_R + net_L;
-  e.drawn_J = drawn_[fn_power];
-  e.returned_J = returned_[fn_power];
-  e.drawn_right_J = drawn_[fn_power_right];
-  e.returned_right_J = returned_[fn_power_right];
-  e.drawn_left_J = drawn_[fn_power_left];
-  e.returned_left_J = returned_[fn_power_left];
+  // a lobe of |P| ~ 1e-13 W can integrate to a rounding-sized value of either sign: the drawn and
+  // returned energies are integrals of non-negative functions, so never below 0
+  e.drawn_J = std::max(0.0, drawn_[fn_power]);
+  e.returned_J = std::max(0.0, returned_[fn_power]);
+  e.drawn_right_J = std::max(0.0, drawn_[fn_power_right]);
+  e.returned_right_J = std::max(0.0, returned_[fn_power_right]);
+  e.drawn_left_J = std::max(0.0, drawn_[fn_power_left]);
+  e.returned_left_J = std::max(0.0, returned_[fn_power_left]);
   e.copper_loss_J = copper;
   e.friction_loss_J = friction;
   e.conversion_mismatch_J = mismatch;

@@ -134,11 +134,13 @@ void summarise(const System& sys, const std::array<double, N>& x, double t_end,
   e.left_J = x[slot::energy_left];
   e.net_J = e.right_J + e.left_J;
   e.drawn_J = x[slot::drawn_bus];
-  e.returned_J = e.drawn_J - e.net_J;  // int max(-P,0) = int max(P,0) - int P
+  // int max(-P,0) = int max(P,0) - int P; a difference of rounding size when nothing returns
+  // can come out just below 0, and an integral of a non-negative function cannot
+  e.returned_J = std::max(0.0, e.drawn_J - e.net_J);
   e.drawn_right_J = x[slot::drawn_right];
   e.drawn_left_J = x[slot::drawn_left];
-  e.returned_right_J = e.drawn_right_J - e.right_J;
-  e.returned_left_J = e.drawn_left_J - e.left_J;
+  e.returned_right_J = std::max(0.0, e.drawn_right_J - e.right_J);
+  e.returned_left_J = std::max(0.0, e.drawn_left_J - e.left_J);
   e.copper_loss_J = x[slot::copper_loss];
   e.friction_loss_J = x[slot::friction_loss];
   e.conversion_mismatch_J = x[slot::conversion_mismatch];

@@ -217,6 +217,14 @@ INSTANTIATE_TEST_SUITE_P(
                  ":1:1: axes: too many runs"}),
     [](const auto& param_info) { return param_info.param.name; });
 
+TEST(SweepFile, ExamplesLoad) {
+  const fs::path ex = fs::path(DDMR_SOURCE_DIR) / "examples" / "sweeps";
+  EXPECT_EQ(load_sweep(ex / "payload_speed.toml").runs(), 21u * 3u * 3u * 100u);
+  const SweepSpec zip = load_sweep(ex / "turning_zip.toml");
+  EXPECT_EQ(zip.runs(), 5u);
+  EXPECT_EQ(zip.run_cells(2), "6,0.04,planar");
+}
+
 // ------------------------------------------------------------------------------------------------
 // Running
 
