@@ -13,10 +13,20 @@ option(DDMR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DDMR_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(DDMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DDMR_WERROR "Treat warnings as errors" OFF)
+option(DDMR_BUILD_FUZZ "Build the libFuzzer targets (clang only; see fuzz/)" OFF)
+option(DDMR_TOML_HEADER_ONLY "Compile toml++ into ddmr (so that sanitizers instrument its parser)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+add_library(ddmr_toml INTERFACE)
+if(DDMR_TOML_HEADER_ONLY)
+  target_include_directories(ddmr_toml INTERFACE
+    $<TARGET_PROPERTY:tomlplusplus::tomlplusplus,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_compile_definitions(ddmr_toml INTERFACE TOML_HEADER_ONLY=1)
+else()
+  target_link_libraries(ddmr_toml INTERFACE tomlplusplus::tomlplusplus)
+endif()
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -28,8 +38,12 @@ target_compile_options(ddmr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(DDMR_SANITIZE)
   target_compile_options(ddmr_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
+                         -fno-sanitize-recover=all)
   target_link_options(ddmr_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(DDMR_BUILD_FUZZ)
+  # Coverage instrumentation for every ddmr target; the fuzz targets link libFuzzer itself.
+  target_compile_options(ddmr_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 configure_file(include/ddmr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/ddmr/version.hpp @ONLY)
@@ -38,7 +52,7 @@ configure_file(include/ddmr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated
 # <- output (CSV, JSON) <- reproduce (the paper's tests) <- the ddmr CLI.
 add_library(ddmr_core
   src/error.cpp src/params.cpp src/signal.cpp src/model.cpp src/profile.cpp src/energy_models.cpp
-  src/control.cpp src/simulate.cpp src/compare.cpp)
+  src/control.cpp src/simulate.cpp src/compare.cpp src/interrupt.cpp)
 add_library(ddmr::core ALIAS ddmr_core)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/drive_rosenbrock4.cpp)
@@ -53,12 +67,12 @@ target_link_libraries(ddmr_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt PRI
 
 add_library(ddmr_scenario src/scenario.cpp)
 add_library(ddmr::scenario ALIAS ddmr_scenario)
-target_link_libraries(ddmr_scenario PUBLIC ddmr::core PRIVATE tomlplusplus::tomlplusplus ddmr_warnings)
+target_link_libraries(ddmr_scenario PUBLIC ddmr::core PRIVATE ddmr_toml ddmr_warnings)
 
 add_library(ddmr_output src/output.cpp)
 add_library(ddmr::output ALIAS ddmr_output)
 target_link_libraries(ddmr_output PUBLIC ddmr::scenario nlohmann_json::nlohmann_json
-                      PRIVATE tomlplusplus::tomlplusplus ddmr_warnings)
+                      PRIVATE ddmr_toml ddmr_warnings)
 
 add_library(ddmr_reproduce src/reproduce.cpp)
 add_library(ddmr::reproduce ALIAS ddmr_reproduce)
@@ -68,6 +82,10 @@ add_executable(ddmr apps/ddmr/main.cpp)
 target_link_libraries(ddmr PRIVATE ddmr::reproduce CLI11::CLI11 ddmr_warnings)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 
+# The fuzz entry points (also replayed by tests/test_fuzz_regressions.cpp) and the fuzz targets.
+if(DDMR_BUILD_TESTS OR DDMR_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(DDMR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

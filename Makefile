@@ -5,7 +5,20 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 OUT ?= results
 DDMR := $(BUILD_DIR)/apps/ddmr/ddmr
 
-.PHONY: all deps configure build test reproduce bench clean
+# The sanitizer builds (clang): the whole test suite under ASan + UBSan, and the fuzz targets.
+ASAN_DIR ?= build-asan
+FUZZ_DIR ?= build-fuzz
+SAN_BUILD_TYPE ?= RelWithDebInfo
+FUZZ_TARGETS := scenario set table_csv
+# seconds per fuzz target: `make fuzz`, and the short run inside `make test`
+FUZZ_SECONDS ?= 300
+FUZZ_SMOKE_SECONDS ?= 20
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+SAN_CMAKE := -DCMAKE_BUILD_TYPE=$(SAN_BUILD_TYPE) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+             -DDDMR_SANITIZE=ON -DDDMR_TOML_HEADER_ONLY=ON -DDDMR_BUILD_BENCH=OFF
+
+.PHONY: all deps configure build test test-release test-asan fuzz-build fuzz fuzz-smoke reproduce \
+        bench clean
 
 all: build
 
@@ -18,8 +31,26 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-test: build
+# The release suite, the same suite under ASan + UBSan, then each fuzz target for a short time.
+test: test-release test-asan fuzz-smoke
+
+test-release: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+test-asan: deps
+	@cmake -S . -B $(ASAN_DIR) $(SAN_CMAKE) >/dev/null
+	@cmake --build $(ASAN_DIR) -j $(JOBS)
+	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
+
+fuzz-build: deps
+	@cmake -S . -B $(FUZZ_DIR) $(SAN_CMAKE) -DDDMR_BUILD_FUZZ=ON -DDDMR_BUILD_TESTS=OFF >/dev/null
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+
+fuzz: fuzz-build
+	@bash scripts/run-fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+fuzz-smoke: fuzz-build
+	@bash scripts/run-fuzz.sh $(FUZZ_DIR) $(FUZZ_SMOKE_SECONDS) $(FUZZ_TARGETS)
 
 reproduce: build
 	@$(DDMR) reproduce --out $(OUT)
@@ -28,4 +59,4 @@ bench: build
 	@$(BUILD_DIR)/bench/ddmr_bench
 
 clean:
-	@rm -rf $(BUILD_DIR)
+	@rm -rf $(BUILD_DIR) $(ASAN_DIR) $(FUZZ_DIR)

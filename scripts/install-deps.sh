@@ -7,6 +7,9 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libboost-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the sanitizer and fuzz builds: clang with libFuzzer and the sanitizer runtimes (only recommended
+  # by clang-14, so named here)
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -21,6 +21,8 @@ class StateObserver {
   virtual ~StateObserver() = default;
   virtual void sample(double t, const std::array<double, N>& x) = 0;
   virtual void step(double t, const std::array<double, N>& x) = 0;
+  /// Not ok stops the integration with that status (integrator.hpp, the Observer concept).
+  virtual IntegrationStatus stop_status() const { return IntegrationStatus::ok; }
 };
 
 /// integrate_rosenbrock4 for the drive model (compiled as C++17).

@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "ddmr/error.hpp"
+#include "ddmr/interrupt.hpp"
 #include "ddmr/model.hpp"
 #include "ddmr/version.hpp"
 
@@ -246,6 +247,16 @@ std::string human_summary(const SimulationResult& r) {
 
 namespace {
 
+/// An interrupt that arrived after the last step but before the first rename still cancels the
+/// outputs; once the renames have begun they finish (the handler only records the signal).
+void mark_if_interrupted(SimulationResult& r) {
+  if (interrupt_signal() == 0) return;
+  r.status = IntegrationStatus::interrupted;
+  r.failure_time_s = r.final.time_s;
+  r.failure_cause = fmt::format("interrupted at t = {:.9g} s", r.final.time_s);
+  r.failure_hint = "the run was stopped before its outputs were written";
+}
+
 /// Passes each row to two sinks.
 class TeeSink : public SampleSink {
  public:
@@ -267,6 +278,7 @@ SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, 
   CsvTimeseriesWriter csv(dir / "timeseries.csv");
   TeeSink tee(csv, also);
   SimulationResult r = simulate(scenario, &tee);
+  if (r.ok()) mark_if_interrupted(r);
   if (!r.ok()) return r;  // the writer's destructor removes its temporary file
   // Prepare everything before the first rename, so a failure leaves no mixed set behind.
   const std::string summary = summary_json(scenario, r).dump(2) + "\n";
@@ -395,6 +407,7 @@ CompareResult compare_to_dir(const Scenario& scenario, const fs::path& dir) {
   prepare_output_dir(dir);
   CsvCompareWriter csv(dir / "timeseries.csv");
   CompareResult r = compare_models(scenario, &csv);
+  if (r.ok()) mark_if_interrupted(r.full);
   if (!r.ok()) return r;
   const std::string summary = compare_summary_json(scenario, r).dump(2) + "\n";
   AtomicFile summary_file(dir / "summary.json");

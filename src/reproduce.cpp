@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
+#include "ddmr/interrupt.hpp"
 #include "ddmr/model.hpp"
 #include "ddmr/output.hpp"
 
@@ -373,6 +374,7 @@ ReproduceReport reproduce(const fs::path& out_dir) {
   }
 
   add_comparison(out_dir / "compare", p3dx, rep);
+  if (interrupt_signal() != 0) return rep;  // an interrupted reproduce writes no checks.json
 
   nlohmann::json j;
   j["all_passed"] = rep.all_passed();

@@ -665,7 +665,10 @@ std::vector<TablePoint> parse_csv(std::string_view text, const std::string& disp
   return pts;
 }
 
-/// Reads a whole file, or nullopt with a reason.
+/// Scenario and table files larger than this are refused (docs/errors.md, "Limits").
+constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{256} << 20;
+
+/// Reads a whole regular file of at most kMaxInputFileBytes, or nullopt with a reason.
 std::optional<std::string> read_file(const fs::path& p, std::string& why) {
   std::error_code ec;
   if (!fs::exists(p, ec)) {
@@ -674,6 +677,15 @@ std::optional<std::string> read_file(const fs::path& p, std::string& why) {
   }
   if (fs::is_directory(p, ec)) {
     why = "is a directory";
+    return std::nullopt;
+  }
+  // A device or a pipe could be endless (/dev/zero) or block forever (/dev/stdin).
+  if (!fs::is_regular_file(p, ec)) {
+    why = "not a regular file";
+    return std::nullopt;
+  }
+  if (const auto size = fs::file_size(p, ec); !ec && size > kMaxInputFileBytes) {
+    why = fmt::format("larger than {} MiB", kMaxInputFileBytes >> 20);
     return std::nullopt;
   }
   std::ifstream in(p, std::ios::binary);

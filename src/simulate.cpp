@@ -8,22 +8,48 @@
 #include "ddmr/control.hpp"
 #include "ddmr/energy_models.hpp"
 #include "ddmr/integrator.hpp"
+#include "ddmr/interrupt.hpp"
 #include "ddmr/model.hpp"
 #include "drive_integrators.hpp"
 
 namespace ddmr {
 namespace {
 
-/// Turns integrator states into output rows and tracks the run's extremes. System is DriveSystem
-/// or ControlledDriveSystem; for the latter it also tracks the speed error.
+bool all_finite(const Sample& s) {
+  for (double v : {s.time_s, s.x_m, s.y_m, s.heading_rad, s.speed_mps, s.yaw_rate_radps,
+                   s.wheel_speed_right_radps, s.wheel_speed_left_radps, s.voltage_right_V,
+                   s.voltage_left_V, s.current_right_A, s.current_left_A, s.power_right_W,
+                   s.power_left_W, s.power_W, s.energy_J}) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+/// net - (copper + friction + mismatch + kinetic + magnetic) of a state, J (docs/models.md 5).
+template <class System, std::size_t N>
+double balance_residual(const System& sys, const std::array<double, N>& x) {
+  const double net = x[slot::energy_right] + x[slot::energy_left];
+  return net - (x[slot::copper_loss] + x[slot::friction_loss] + x[slot::conversion_mismatch] +
+                sys.kinetic_energy(x) + sys.magnetic_energy(x));
+}
+
+/// Turns integrator states into output rows, tracks the run's extremes and guards the run: it
+/// stops it on an interrupt, a non-finite output value or an energy balance out of its bound.
+/// System is DriveSystem or ControlledDriveSystem; for the latter it also tracks the speed error.
 template <class System, std::size_t N>
 class RunObserver final : public internal::StateObserver<N> {
  public:
-  RunObserver(const System& sys, SampleSink* sink) : sys_(sys), sink_(sink) {}
+  RunObserver(const System& sys, SampleSink* sink, const BalanceBound& bound)
+      : sys_(sys), sink_(sink), bound_(bound) {}
 
   void sample(double t, const std::array<double, N>& x) override {
-    ++samples_;
+    if (stop_ != IntegrationStatus::ok) return;
     const Sample s = make_sample(t, x);
+    if (!all_finite(s)) {  // never hand a non-finite row to a sink
+      stop(IntegrationStatus::non_finite_output, t);
+      return;
+    }
+    ++samples_;
     track(s);
     if constexpr (std::is_same_v<System, ControlledDriveSystem>) {
       const WheelMotion ref = sys_.reference(t);
@@ -42,7 +68,26 @@ class RunObserver final : public internal::StateObserver<N> {
     sink_->on_sample(s);
   }
 
-  void step(double t, const std::array<double, N>& x) override { track(make_sample(t, x)); }
+  void step(double t, const std::array<double, N>& x) override {
+    if (stop_ != IntegrationStatus::ok) return;
+    track(make_sample(t, x));
+    if (interrupt_signal() != 0) {
+      stop(IntegrationStatus::interrupted, t);
+      return;
+    }
+    const double residual = balance_residual(sys_, x);
+    const double bound = bound_.relative * x[slot::drawn_bus] + bound_.absolute_J;
+    if (!(std::abs(residual) <= bound)) {
+      residual_ = residual;
+      residual_bound_ = bound;
+      stop(IntegrationStatus::energy_balance_violated, t);
+    }
+  }
+
+  IntegrationStatus stop_status() const override { return stop_; }
+  double stop_time() const { return stop_time_; }
+  double residual() const { return residual_; }
+  double residual_bound() const { return residual_bound_; }
 
   const Peaks& peaks() const { return peaks_; }
   std::uint64_t samples() const { return samples_; }
@@ -84,8 +129,16 @@ class RunObserver final : public internal::StateObserver<N> {
     peaks_.speed_mps = std::max(peaks_.speed_mps, std::abs(s.speed_mps));
   }
 
+  void stop(IntegrationStatus why, double t) {
+    stop_ = why;
+    stop_time_ = t;
+  }
+
   const System& sys_;
   SampleSink* sink_;
+  BalanceBound bound_;
+  IntegrationStatus stop_ = IntegrationStatus::ok;
+  double stop_time_ = 0.0, residual_ = 0.0, residual_bound_ = 0.0;
   Peaks peaks_;
   std::uint64_t samples_ = 0;
   double max_error_ = 0.0, sum_sq_error_ = 0.0;
@@ -93,6 +146,16 @@ class RunObserver final : public internal::StateObserver<N> {
 
 std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
   switch (status) {
+    case IntegrationStatus::non_finite_output:
+      return "a voltage, current or power exceeds the range of a double (about 1.8e308): check "
+             "the magnitudes of the input signals";
+    case IntegrationStatus::energy_balance_violated:
+      return "the integration is not accurate enough for this run: tighten simulation.rtol and "
+             "simulation.atol" +
+             std::string(c.L > 0.0 ? ", or use simulation.method = \"rosenbrock4\"" : "");
+    case IntegrationStatus::interrupted:
+      return "the run was stopped before its end; nothing was written, and earlier outputs are "
+             "unchanged";
     case IntegrationStatus::step_underflow:
     case IntegrationStatus::step_budget_exceeded:
       if (c.L > 0.0) {
@@ -110,6 +173,21 @@ std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
       break;
   }
   return {};
+}
+
+/// Fills the failure's time, cause and hint; the observer knows the exact time of its own stops.
+template <class Observer>
+void describe_failure(const IntegrationOutcome& out, const Observer& obs, const DriveConstants& c,
+                      SimulationResult& r) {
+  const bool by_observer = obs.stop_status() != IntegrationStatus::ok;
+  r.failure_time_s = by_observer ? obs.stop_time() : out.time;
+  r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(out.status),
+                                r.failure_time_s);
+  if (out.status == IntegrationStatus::energy_balance_violated) {
+    r.failure_cause += fmt::format(": residual {:.3g} J exceeds the bound {:.3g} J",
+                                   obs.residual(), obs.residual_bound());
+  }
+  r.failure_hint = failure_hint(out.status, c);
 }
 
 /// Fills the result's final state and energy summary from the end state.
@@ -166,7 +244,8 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink)
   if (scenario.control.ki) ctl.ki = *scenario.control.ki;
   const MotionProfile& profile = scenario.motion->profile;
   ControlledDriveSystem sys(c, profile, ctl);
-  RunObserver<ControlledDriveSystem, kControlledStateSize> obs(sys, sink);
+  RunObserver<ControlledDriveSystem, kControlledStateSize> obs(sys, sink,
+                                                               balance_bound(scenario.simulation));
 
   ControlledStateArray x{};
   x[slot::x] = x[cslot::ref_x] = scenario.initial.x;
@@ -189,9 +268,7 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink)
   r.status = out.status;
   r.peak = obs.peaks();
   if (!r.ok()) {
-    r.failure_time_s = out.time;
-    r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(out.status), out.time);
-    r.failure_hint = failure_hint(out.status, c);
+    describe_failure(out, obs, c, r);
     return r;
   }
   summarise(sys, x, out.time, obs, scenario.supply.regen_efficiency, r);
@@ -210,6 +287,11 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink)
 }
 
 }  // namespace
+
+BalanceBound balance_bound(const SimulationSettings& settings) {
+  return BalanceBound{std::max(kBalanceRelativeFloor, 100.0 * settings.rtol),
+                      1e3 * settings.atol};
+}
 
 IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,
                                 double duration) {
@@ -247,7 +329,7 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
   if (scenario.motion) return simulate_controlled(scenario, sink);
   const DriveConstants c = make_drive_constants(scenario.robot);
   DriveSystem sys(c, scenario.input_right, scenario.input_left);
-  RunObserver<DriveSystem, kStateSize> obs(sys, sink);
+  RunObserver<DriveSystem, kStateSize> obs(sys, sink, balance_bound(scenario.simulation));
 
   StateArray x{};
   x[slot::x] = scenario.initial.x;
@@ -271,9 +353,7 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink) {
   r.status = out.status;
   r.peak = obs.peaks();
   if (!r.ok()) {
-    r.failure_time_s = out.time;
-    r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(out.status), out.time);
-    r.failure_hint = failure_hint(out.status, c);
+    describe_failure(out, obs, c, r);
     return r;
   }
   summarise(sys, x, out.time, obs, scenario.supply.regen_efficiency, r);

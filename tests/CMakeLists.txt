@@ -27,3 +27,6 @@ endforeach()
 
 # It instantiates Odeint's rosenbrock4, whose uBLAS (Boost 1.74) does not compile as C++20.
 set_target_properties(test_integrator PROPERTIES CXX_STANDARD 17)
+
+# The fuzz entry points, replayed on the kept inputs (fuzz/fuzz_entries.hpp).
+target_link_libraries(test_fuzz_regressions PRIVATE ddmr_fuzz_entries)

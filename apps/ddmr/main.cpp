@@ -10,6 +10,7 @@
 
 #include "ddmr/compare.hpp"
 #include "ddmr/error.hpp"
+#include "ddmr/interrupt.hpp"
 #include "ddmr/output.hpp"
 #include "ddmr/reproduce.hpp"
 #include "ddmr/scenario.hpp"
@@ -23,7 +24,9 @@ constexpr const char* kExitCodes =
     "  0  success\n"
     "  1  a reproduce check failed, or the integration failed (time, cause and hint on stderr)\n"
     "  2  bad input: scenario file, --set flag, table file, command line or output folder\n"
-    "     (one line: FILE:LINE:COL: key.path: problem; expected ..., got ...)\n";
+    "     (one line: FILE:LINE:COL: key.path: problem; expected ..., got ...)\n"
+    "  130, 143  interrupted by SIGINT or SIGTERM: nothing of the run is written, and earlier\n"
+    "     outputs in the folder are unchanged\n";
 
 struct ScenarioArgs {
   std::string file;
@@ -47,14 +50,26 @@ ddmr::Scenario load(const ScenarioArgs& a) {
   return ddmr::load_scenario(file, preset, a.sets);
 }
 
+/// Reports a failed run on stderr and returns its exit code: 128 + the signal for an interrupt,
+/// else kExitFailed.
+int report_failure(const ddmr::SimulationResult& r, double duration, const std::string& out) {
+  if (r.status == ddmr::IntegrationStatus::interrupted) {
+    const int sig = ddmr::interrupt_signal();
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s at t = %.9g s of %.9g s; nothing was written to %s "
+                 "(earlier outputs there are unchanged)\n",
+                 ddmr::signal_name(sig), r.failure_time_s, duration, out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  }
+  std::fprintf(stderr, "ddmr: integration failed: %s\n  hint: %s\n", r.failure_cause.c_str(),
+               r.failure_hint.c_str());
+  return ddmr::kExitFailed;
+}
+
 int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet) {
   const ddmr::Scenario s = load(a);
   const ddmr::SimulationResult r = ddmr::simulate_to_dir(s, out);
-  if (!r.ok()) {
-    std::fprintf(stderr, "ddmr: integration failed: %s\n  hint: %s\n", r.failure_cause.c_str(),
-                 r.failure_hint.c_str());
-    return ddmr::kExitFailed;
-  }
+  if (!r.ok()) return report_failure(r, s.simulation.duration, out);
   std::fputs(ddmr::saturation_warning(r).c_str(), stderr);
   if (!quiet) {
     std::fputs(ddmr::human_summary(r).c_str(), stdout);
@@ -68,11 +83,7 @@ int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet) {
 int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet) {
   const ddmr::Scenario s = load(a);
   const ddmr::CompareResult r = ddmr::compare_to_dir(s, out);
-  if (!r.ok()) {
-    std::fprintf(stderr, "ddmr: integration failed: %s\n  hint: %s\n", r.full.failure_cause.c_str(),
-                 r.full.failure_hint.c_str());
-    return ddmr::kExitFailed;
-  }
+  if (!r.ok()) return report_failure(r.full, s.simulation.duration, out);
   std::fputs(ddmr::saturation_warning(r.full).c_str(), stderr);
   if (!quiet) {
     std::fputs(ddmr::compare_human_summary(r).c_str(), stdout);
@@ -85,6 +96,13 @@ int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet) {
 
 int run_reproduce(const std::string& out) {
   const ddmr::ReproduceReport rep = ddmr::reproduce(out);
+  if (const int sig = ddmr::interrupt_signal(); sig != 0) {
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s; the runs finished before it are complete in %s, the "
+                 "others and checks.json were not written\n",
+                 ddmr::signal_name(sig), out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  }
   std::fputs(ddmr::format_report(rep).c_str(), stdout);
   std::printf("results in %s/ (checks.json and one folder per run)\n", out.c_str());
   return rep.all_passed() ? ddmr::kExitOk : ddmr::kExitFailed;
@@ -149,6 +167,8 @@ int main(int argc, char** argv) {
     return ddmr::kExitBadInput;
   }
 
+  // SIGINT and SIGTERM stop a run cleanly: its temporary files are removed (interrupt.hpp).
+  const ddmr::InterruptScope interrupts;
   try {
     if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet);
     if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet);

@@ -50,6 +50,7 @@ enum ExitCode : int {
   kExitOk = 0,          ///< success
   kExitFailed = 1,      ///< a reproduce check failed, or the integration failed
   kExitBadInput = 2,    ///< bad scenario, flag, file or output folder
+  kExitInterruptedBase = 128,  ///< interrupted: 128 + the signal (130 SIGINT, 143 SIGTERM)
 };
 
 }  // namespace ddmr

@@ -8,6 +8,8 @@
 // The Observer concept:
 //   void sample(double t, const State& x);   // at each output time, in increasing order
 //   void step(double t, const State& x);     // after each accepted step and at each interval start
+//   IntegrationStatus stop_status() const;   // optional: not ok stops the run with that status,
+//                                            // checked after each step(); e.g. an interrupt
 //
 // Breakpoints are stepped onto, never across: every step is clamped to end on the next one, and
 // set_segment lets the system freeze the inputs that hold on the interval. Output times that fall
@@ -25,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -52,6 +55,23 @@ bool all_finite(const State& x) {
   return true;
 }
 
+/// Whether an observer has stop_status() (C++17 detection: one caller is compiled as C++17).
+template <class O, class = void>
+struct HasStopStatus : std::false_type {};
+template <class O>
+struct HasStopStatus<O, std::void_t<decltype(std::declval<const O&>().stop_status())>>
+    : std::true_type {};
+
+/// The observer's request to stop, or ok for an observer without stop_status().
+template <class Observer>
+IntegrationStatus stop_status_of(const Observer& obs) {
+  if constexpr (HasStopStatus<Observer>::value) {
+    return obs.stop_status();
+  } else {
+    return IntegrationStatus::ok;
+  }
+}
+
 /// Shared loop over intervals: `advance(t, dt, t_end)` tries one step and returns the Odeint
 /// result; `dense(t, x)` evaluates the last accepted step's interpolant.
 template <class State, class System, class Observer, class Begin, class Advance, class Dense>
@@ -74,6 +94,12 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
     obs.step(ta, x);
     // samples on the interval's start belong here (right-continuous inputs)
     while (next < clock.count() && clock.time(next) <= ta) obs.sample(clock.time(next++), x);
+    if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
+      out.status = st;
+      out.time = ta;
+      out.stats = stats;
+      return out;
+    }
     double t = ta;
     while (t < tb) {
       if (stats.steps + stats.rejected_steps >= set.max_steps) {
@@ -121,6 +147,12 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
         ++next;
       }
       obs.step(t, x);
+      if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
+        out.status = st;
+        out.time = t;
+        out.stats = stats;
+        return out;
+      }
     }
   }
   out.time = t_final;

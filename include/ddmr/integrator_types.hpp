@@ -26,8 +26,16 @@ struct IntegratorStats {
   std::uint64_t segments = 0;              ///< intervals between breakpoints
 };
 
-/// Why an integration stopped.
-enum class IntegrationStatus { ok, step_underflow, non_finite_state, step_budget_exceeded };
+/// Why an integration stopped. The last three are raised by the observer (its stop_status()).
+enum class IntegrationStatus {
+  ok,
+  step_underflow,           ///< the step size fell below min_step_relative * max(1, |t|)
+  non_finite_state,         ///< a state became inf or NaN
+  step_budget_exceeded,     ///< more than max_steps steps (accepted and rejected)
+  non_finite_output,        ///< an output value (a voltage, current or power) overflowed
+  energy_balance_violated,  ///< the energy balance residual left its bound
+  interrupted               ///< SIGINT or SIGTERM arrived (interrupt.hpp)
+};
 
 /// The result of one integration: status, where it stopped, and the work done.
 struct IntegrationOutcome {
@@ -63,6 +71,9 @@ inline std::string integration_status_name(IntegrationStatus s) {
     case IntegrationStatus::step_underflow: return "step size underflow";
     case IntegrationStatus::non_finite_state: return "state became non-finite";
     case IntegrationStatus::step_budget_exceeded: return "step budget exceeded";
+    case IntegrationStatus::non_finite_output: return "an output value became non-finite";
+    case IntegrationStatus::energy_balance_violated: return "energy balance not closed";
+    case IntegrationStatus::interrupted: return "interrupted";
   }
   return "unknown";
 }

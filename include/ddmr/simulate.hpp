@@ -118,9 +118,24 @@ struct SimulationResult {
   bool ok() const { return status == IntegrationStatus::ok; }
 };
 
+/// The bound the energy balance residual must keep at every accepted step, else the run stops
+/// with energy_balance_violated: |residual| <= relative * E_drawn + absolute_J.
+struct BalanceBound {
+  double relative = 0.0;    ///< share of the energy drawn so far
+  double absolute_J = 0.0;  ///< J, for runs that draw almost nothing
+};
+
+/// The smallest relative balance bound (a default run closes its balance to about 1e-10).
+inline constexpr double kBalanceRelativeFloor = 1e-6;
+
+/// max(1e-6, 100 rtol) of the energy drawn, plus 1e3 atol joules (atol is the energy states'
+/// absolute tolerance, and the residual sums six of them).
+BalanceBound balance_bound(const SimulationSettings& settings);
+
 /// Simulates the scenario; each output row goes to `sink` (if any) as it is produced.
 /// The scenario must be valid (as load_scenario returns it). Never throws for numerical trouble:
 /// a failure is reported in the result, and no row with a non-finite value reaches the sink.
+/// A SIGINT or SIGTERM caught by an InterruptScope (interrupt.hpp) stops it as `interrupted`.
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink = nullptr);
 
 /// Explicit steps (duration R / (3.3 L), dopri5 held at its stability limit) above which

@@ -1,0 +1,146 @@
+#include "fuzz_entries.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string_view>
+
+#include "ddmr/error.hpp"
+#include "ddmr/scenario.hpp"
+#include "ddmr/simulate.hpp"
+
+namespace ddmr::fuzz {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A scratch folder for this process, with the table files the examples refer to; removed at exit.
+class Scratch {
+ public:
+  Scratch()
+      : dir_(fs::temp_directory_path() / ("ddmr-fuzz-" + std::to_string(::getpid()))) {
+    fs::create_directories(dir_ / "data");
+    write(dir_ / "data" / "voltage_profile.csv", "time_s,voltage_V\n0,0\n1,6\n2,12\n5,12\n6,0\n");
+    write(dir_ / "table.csv", "0,0\n1,12\n");
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+
+  fs::path file(const char* name) const { return dir_ / name; }
+
+  static void write(const fs::path& p, std::string_view bytes) {
+    std::ofstream out(p, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out) broken("cannot write the fuzz scratch file", p.string());
+  }
+
+  [[noreturn]] static void broken(const std::string& what, const std::string& detail) {
+    std::fprintf(stderr, "ddmr fuzz: %s\n%s\n", what.c_str(), detail.c_str());
+    std::abort();
+  }
+
+ private:
+  fs::path dir_;
+};
+
+Scratch& scratch() {
+  static Scratch s;
+  return s;
+}
+
+std::string_view as_text(const std::uint8_t* data, std::size_t size) {
+  return {reinterpret_cast<const char*>(data), size};
+}
+
+/// A valid scenario must write a TOML file that reads back to the same scenario, and its
+/// breakpoints (the first thing a simulation computes) must be computable.
+void check_resolved(const Scenario& s) {
+  const std::string text = scenario_to_toml(s);
+  const fs::path file = scratch().file("resolved.toml");
+  Scratch::write(file, text);
+  std::optional<Scenario> again;
+  try {
+    again = load_scenario(file, std::nullopt, {});
+  } catch (const InputError& e) {
+    Scratch::broken(std::string("the resolved scenario does not read back: ") + e.what(), text);
+  }
+  again->source = s.source;
+  if (scenario_to_toml(*again) != text)
+    Scratch::broken("the resolved scenario reads back to a different one", text);
+  const std::vector<double> bounds = segment_bounds(s);
+  for (std::size_t i = 1; i < bounds.size(); ++i) {
+    if (!(bounds[i] > bounds[i - 1])) Scratch::broken("segment bounds not increasing", text);
+  }
+}
+
+}  // namespace
+
+void scenario_file(const std::uint8_t* data, std::size_t size) {
+  const fs::path file = scratch().file("scenario.toml");
+  Scratch::write(file, as_text(data, size));
+  std::optional<Scenario> s;
+  try {
+    s = load_scenario(file, std::nullopt, {});
+  } catch (const InputError&) {
+    return;
+  }
+  check_resolved(*s);
+}
+
+void set_arguments(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text = as_text(data, size);
+  const char sep = text.find('\0') != std::string_view::npos ? '\0' : '\n';
+  std::vector<std::string> sets;
+  constexpr std::size_t kMaxSets = 32;  // more only repeats the same paths
+  for (std::size_t b = 0; b <= text.size() && sets.size() < kMaxSets;) {
+    std::size_t e = text.find(sep, b);
+    if (e == std::string_view::npos) e = text.size();
+    sets.emplace_back(text.substr(b, e - b));
+    b = e + 1;
+  }
+  std::optional<Scenario> s;
+  try {
+    s = load_scenario(std::nullopt, std::nullopt, sets);
+  } catch (const InputError&) {
+    return;
+  }
+  check_resolved(*s);
+}
+
+void table_csv(const std::uint8_t* data, std::size_t size) {
+  const fs::path file = scratch().file("fuzz.csv");
+  Scratch::write(file, as_text(data, size));
+  std::vector<TablePoint> pts;
+  try {
+    pts = read_table_csv(file, "fuzz.csv");
+  } catch (const InputError&) {
+    return;
+  }
+  if (pts.empty()) Scratch::broken("an accepted table has no points", std::string(as_text(data, size)));
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!std::isfinite(pts[i].time) || !std::isfinite(pts[i].value) ||
+        (i > 0 && !(pts[i].time > pts[i - 1].time)))
+      Scratch::broken("an accepted table is not finite and increasing",
+                      std::string(as_text(data, size)));
+  }
+}
+
+const std::vector<NamedEntry>& entries() {
+  static const std::vector<NamedEntry> all = {
+      {"scenario", &scenario_file},
+      {"set", &set_arguments},
+      {"table_csv", &table_csv},
+  };
+  return all;
+}
+
+}  // namespace ddmr::fuzz
