@@ -31,6 +31,7 @@
 #include <utility>
 
 #include "ddmr/error.hpp"
+#include "ddmr/integrator_types.hpp"
 
 namespace ddmr {
 namespace fs = std::filesystem;
@@ -443,7 +444,10 @@ ParamList signal_params(const Signal& sig, bool short_pulse) {
 /// The same parameters as a TOML table (nodes without source positions).
 toml::table signal_table(const Signal& sig) {
   toml::table t;
-  for (const auto& [k, v] : signal_params(sig, true)) {
+  for (const auto& param : signal_params(sig, true)) {
+    // not a structured binding: clang 14 cannot capture one in a lambda
+    const std::string& k = param.first;
+    const ParamValue& v = param.second;
     std::visit(Overloaded{
                    [&](double d) { t.insert_or_assign(k, d); },
                    [&](long long i) { t.insert_or_assign(k, static_cast<std::int64_t>(i)); },
@@ -828,6 +832,127 @@ Signal resolve_signal(const std::string& side_key, const SideState& st, const fs
   throw InputError(pos_of(e.source()), "", "invalid TOML: " + printable(e.description()));
 }
 
+/// A character toml++ must not see, and where it is.
+struct UnsafeChar {
+  std::uint32_t line = 0, column = 0;  ///< 1-based; the column counts characters
+  std::string text;                    ///< the character, or its first byte if not UTF-8
+  std::string where;                   ///< the context, for the message
+};
+
+/// Finds the first non-ASCII character in a place where toml++ 3.3 would classify it as
+/// whitespace or not: outside strings and comments (never valid TOML there), or right after a
+/// backslash in a multi-line basic string. Its is_non_ascii_horizontal_whitespace reaches
+/// __builtin_unreachable for most of U+00A1..U+0499 and U+2C8E..U+3087 (undefined behaviour,
+/// found by fuzzing), so such text is refused before it is parsed.
+std::optional<UnsafeChar> find_unsafe_toml_char(std::string_view t) {
+  enum class State { normal, comment, basic, literal, ml_basic, ml_literal };
+  State st = State::normal;
+  std::uint32_t line = 1, column = 1;
+  std::size_t i = 0;
+  if (t.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // a UTF-8 byte order mark is allowed
+  auto starts = [&](std::string_view what) { return t.substr(i, what.size()) == what; };
+  auto is_blank = [&](std::size_t at) {
+    return at < t.size() && (t[at] == ' ' || t[at] == '\t' || t[at] == '\r' || t[at] == '\n');
+  };
+  auto non_ascii = [&](std::size_t at) {
+    return at < t.size() && static_cast<unsigned char>(t[at]) >= 0x80;
+  };
+  auto unsafe = [&](const char* where) {
+    const auto lead = static_cast<unsigned char>(t[i]);
+    std::size_t n = 1;
+    if (lead >= 0xC2 && lead <= 0xF4) n = lead < 0xE0 ? 2 : lead < 0xF0 ? 3 : 4;
+    bool utf8 = n > 1 && i + n <= t.size();
+    for (std::size_t k = 1; utf8 && k < n; ++k)
+      utf8 = (static_cast<unsigned char>(t[i + k]) & 0xC0) == 0x80;
+    const std::string text = utf8 ? "'" + std::string(t.substr(i, n)) + "'"
+                                  : fmt::format("byte 0x{:02X}", static_cast<unsigned>(lead));
+    return UnsafeChar{line, column, text, where};
+  };
+  // advances one byte, keeping the position (columns count UTF-8 lead bytes only)
+  auto step = [&](std::size_t n = 1) {
+    for (; n > 0 && i < t.size(); --n, ++i) {
+      const auto c = static_cast<unsigned char>(t[i]);
+      if (c == '\n') {
+        ++line;
+        column = 1;
+      } else if ((c & 0xC0) != 0x80) {
+        ++column;
+      }
+    }
+  };
+  while (i < t.size()) {
+    const char c = t[i];
+    switch (st) {
+      case State::normal:
+        if (non_ascii(i)) return unsafe("outside a string or comment");
+        if (c == '#') {
+          st = State::comment;
+        } else if (starts("\"\"\"")) {
+          step(2);
+          st = State::ml_basic;
+        } else if (starts("'''")) {
+          step(2);
+          st = State::ml_literal;
+        } else if (c == '"') {
+          st = State::basic;
+        } else if (c == '\'') {
+          st = State::literal;
+        }
+        break;
+      case State::comment:
+        if (c == '\n') st = State::normal;
+        break;
+      case State::basic:
+        if (c == '\\' && i + 1 < t.size() && t[i + 1] != '\n') {
+          step();  // the escaped character cannot end the string
+        } else if (c == '"' || c == '\n') {
+          st = State::normal;
+        }
+        break;
+      case State::literal:
+        if (c == '\'' || c == '\n') st = State::normal;
+        break;
+      case State::ml_basic:
+        if (c == '\\') {
+          step();
+          if (non_ascii(i)) return unsafe("right after a backslash in a multi-line string");
+          if (is_blank(i)) {
+            // a line-ending backslash: toml++ tests each following character for whitespace
+            while (is_blank(i)) step();
+            if (non_ascii(i)) return unsafe("after a line-ending backslash in a multi-line string");
+            continue;
+          }
+        } else if (starts("\"\"\"")) {
+          step(2);
+          st = State::normal;
+        }
+        break;
+      case State::ml_literal:
+        if (starts("'''")) {
+          step(2);
+          st = State::normal;
+        }
+        break;
+    }
+    step();
+  }
+  return std::nullopt;
+}
+
+/// Parses TOML text, refusing first what toml++ cannot take safely (find_unsafe_toml_char).
+toml::table parse_toml(std::string_view text, const std::string& display) {
+  if (const auto bad = find_unsafe_toml_char(text)) {
+    throw InputError(SourcePos{display, bad->line, bad->column}, "",
+                     "invalid TOML: unexpected character " + bad->text + " " + bad->where,
+                     "non-ASCII text only inside strings and comments");
+  }
+  try {
+    return toml::parse(text, std::string_view(display));
+  } catch (const toml::parse_error& e) {
+    throw_parse_error(e);
+  }
+}
+
 bool is_bare_key_char(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
 }
@@ -861,10 +986,17 @@ toml::table parse_set(const std::string& arg, std::size_t n) {
                      guess.empty() ? "a dotted key such as motor.resistance" : std::string(), {},
                      guess.empty() ? std::string() : "did you mean " + guess + "?");
   }
+  std::optional<toml::table> parsed;
+  if (!find_unsafe_toml_char(arg)) {
+    try {
+      parsed = toml::parse(std::string_view(arg), std::string_view(name));
+    } catch (const toml::parse_error&) {
+    }
+  }
   toml::table doc;
-  try {
-    doc = toml::parse(std::string_view(arg), std::string_view(name));
-  } catch (const toml::parse_error&) {
+  if (parsed) {
+    doc = std::move(*parsed);
+  } else {
     // Not a TOML value: take it as a bare string, keeping the value's column.
     const std::string_view value = std::string_view(arg).substr(eq + 1);
     const auto lead = value.find_first_not_of(" \t");
@@ -872,11 +1004,7 @@ toml::table parse_set(const std::string& arg, std::size_t n) {
         arg.substr(0, eq + 1) +
         std::string(value.substr(0, lead == std::string_view::npos ? value.size() : lead)) +
         toml_quote(trim(value));
-    try {
-      doc = toml::parse(std::string_view(text), std::string_view(name));
-    } catch (const toml::parse_error& e) {
-      throw_parse_error(e);
-    }
+    doc = parse_toml(text, name);
   }
   // Exactly one KEY = VALUE (a newline in the argument could have smuggled in more).
   const toml::table* t = &doc;
@@ -1074,11 +1202,7 @@ Scenario load_scenario(const std::optional<fs::path>& file,
     std::string why;
     const auto text = read_file(*file, why);
     if (!text) throw InputError(SourcePos{display}, "", "cannot open scenario file (" + why + ")");
-    try {
-      docs.push_back(toml::parse(std::string_view(*text), std::string_view(display)));
-    } catch (const toml::parse_error& e) {
-      throw_parse_error(e);
-    }
+    docs.push_back(parse_toml(*text, display));
     c.walk(docs.back(), false);
   }
   for (std::size_t i = 0; i < sets.size(); ++i) {
@@ -1166,6 +1290,37 @@ Scenario load_scenario(const std::optional<fs::path>& file,
     }
     throw InputError(e ? e->value_pos : SourcePos{}, key, "too many output rows",
                      "duration / output_interval <= 1e8", num_text(rows) + " rows");
+  }
+
+  // An inductance whose L/R is below a nanosecond changes nothing measurable (the mechanical time
+  // constant is ~0.1 s) and, when tiny enough, makes R/L overflow: 0 is the same model, exactly.
+  constexpr double kMinElectricalTimeConstant = 1e-9;
+  if (const double L = r.motor.inductance, R = r.motor.resistance;
+      L > 0.0 && !(L / R >= kMinElectricalTimeConstant)) {
+    const Entry* e = c.find("motor.inductance");
+    throw InputError(e ? e->value_pos : SourcePos{}, "motor.inductance",
+                     fmt::format("the electrical time constant L/R = {:.3g} s is below 1 ns", L / R),
+                     fmt::format("0, or L >= {:.3g} H (L/R >= 1e-9 s)", kMinElectricalTimeConstant * R),
+                     num_text(L),
+                     fmt::format("inductance {} H makes the electrical time constant {:.3g} s; use 0 "
+                                 "to neglect it",
+                                 num_text(L), L / R));
+  }
+  // dopri5 is held at its stability limit, about 3.3 L/R, whatever the tolerance.
+  if (const double L = r.motor.inductance; sim.method == IntegratorMethod::dopri5 && L > 0.0) {
+    const double steps = sim.duration * r.motor.resistance / (3.3 * L);
+    const double budget = static_cast<double>(IntegratorSettings{}.max_steps);
+    if (steps > budget) {
+      const Entry* e = c.find("simulation.method");
+      throw InputError(e ? e->value_pos : SourcePos{}, "simulation.method",
+                       fmt::format("dopri5 would exceed the step budget: the electrical time "
+                                   "constant L/R = {:.3g} s holds its step near 3.3 L/R",
+                                   L / r.motor.resistance),
+                       fmt::format("at most {:.0e} steps", budget),
+                       fmt::format("about {:.2g} steps", steps),
+                       "use \"rosenbrock4\" or \"auto\" for a stiff motor, or motor.inductance = 0 "
+                       "to neglect the inductance");
+    }
   }
 
   number("initial.x", Domain::any, s.initial.x);

@@ -289,8 +289,10 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink)
 }  // namespace
 
 BalanceBound balance_bound(const SimulationSettings& settings) {
-  return BalanceBound{std::max(kBalanceRelativeFloor, 100.0 * settings.rtol),
-                      1e3 * settings.atol};
+  const double relative = settings.balance_relative > 0.0
+                             ? settings.balance_relative
+                             : std::max(kBalanceRelativeFloor, settings.rtol);
+  return BalanceBound{relative, 10.0 * settings.atol};
 }
 
 IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,

@@ -72,6 +72,18 @@ IntegrationStatus stop_status_of(const Observer& obs) {
   }
 }
 
+/// The uBLAS types of rosenbrock4, as members of a template so that they are dependent names:
+/// clang checks non-dependent code in a template where it is defined, and Boost 1.74's uBLAS
+/// does not compile as C++20 (drive_integrators.hpp), so integrate_rosenbrock4 must stay
+/// unexpanded in the C++20 translation units that include this header for dopri5.
+template <std::size_t N>
+struct RosenbrockTypes {
+  using Vec = boost::numeric::ublas::vector<double>;
+  using Mat = boost::numeric::ublas::matrix<double>;
+  using Controller = boost::numeric::odeint::rosenbrock4_controller<
+      boost::numeric::odeint::rosenbrock4<double, RosenbrockCoefficients>>;
+};
+
 /// Shared loop over intervals: `advance(t, dt, t_end)` tries one step and returns the Odeint
 /// result; `dense(t, x)` evaluates the last accepted step's interpolant.
 template <class State, class System, class Observer, class Begin, class Advance, class Dense>
@@ -208,8 +220,8 @@ IntegrationOutcome integrate_rosenbrock4(System& sys, std::array<double, N>& x,
                                          double output_interval, const IntegratorSettings& set,
                                          Observer& obs) {
   namespace odeint = boost::numeric::odeint;
-  using Vec = boost::numeric::ublas::vector<double>;
-  using Mat = boost::numeric::ublas::matrix<double>;
+  using Vec = typename detail::RosenbrockTypes<N>::Vec;
+  using Mat = typename detail::RosenbrockTypes<N>::Mat;
   IntegratorStats stats;
   auto f = [&sys, &stats](const Vec& xs, Vec& dx, double t) {
     ++stats.rhs_evaluations;
@@ -219,8 +231,7 @@ IntegrationOutcome integrate_rosenbrock4(System& sys, std::array<double, N>& x,
     ++stats.jacobian_evaluations;
     sys.jacobian(xs, J, t, dfdt);
   };
-  odeint::rosenbrock4_controller<odeint::rosenbrock4<double, RosenbrockCoefficients>> ctrl(
-      set.atol, set.rtol);
+  typename detail::RosenbrockTypes<N>::Controller ctrl(set.atol, set.rtol);
   Vec x_old(N), x_new(N), x_dense(N);
   auto to_array = [](const Vec& v, std::array<double, N>& a) { std::copy(v.begin(), v.end(), a.begin()); };
   auto begin = [](const std::array<double, N>&, double) {};

@@ -34,6 +34,9 @@ struct SimulationSettings {
   double rtol = 1e-8;              ///< relative tolerance; domain (0, 0.1)
   double atol = 1e-9;              ///< absolute tolerance, in each state's SI unit; domain (0, inf)
   IntegratorMethod method = IntegratorMethod::automatic;
+  /// Energy balance bound relative to the energy drawn; 0 = the default, max(1e-6, rtol)
+  /// (simulate.hpp, balance_bound). Library only: not a scenario key.
+  double balance_relative = 0.0;
 };
 
 /// Initial pose of the axle midpoint; the robot starts at rest.

@@ -128,8 +128,8 @@ struct BalanceBound {
 /// The smallest relative balance bound (a default run closes its balance to about 1e-10).
 inline constexpr double kBalanceRelativeFloor = 1e-6;
 
-/// max(1e-6, 100 rtol) of the energy drawn, plus 1e3 atol joules (atol is the energy states'
-/// absolute tolerance, and the residual sums six of them).
+/// max(1e-6, rtol) of the energy drawn (or settings.balance_relative if set), plus 10 atol
+/// joules: atol is the absolute tolerance of each energy state, and the residual sums six of them.
 BalanceBound balance_bound(const SimulationSettings& settings);
 
 /// Simulates the scenario; each output row goes to `sink` (if any) as it is produced.
