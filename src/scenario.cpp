@@ -1309,6 +1309,7 @@ Scenario load_scenario(const std::optional<fs::path>& file,
   // dopri5 is held at its stability limit, about 3.3 L/R, whatever the tolerance.
   if (const double L = r.motor.inductance; sim.method == IntegratorMethod::dopri5 && L > 0.0) {
     const double steps = sim.duration * r.motor.resistance / (3.3 * L);
+    static_assert(IntegratorSettings{}.max_steps == 100000000, "the message says 1e8");
     const double budget = static_cast<double>(IntegratorSettings{}.max_steps);
     if (steps > budget) {
       const Entry* e = c.find("simulation.method");
@@ -1316,7 +1317,7 @@ Scenario load_scenario(const std::optional<fs::path>& file,
                        fmt::format("dopri5 would exceed the step budget: the electrical time "
                                    "constant L/R = {:.3g} s holds its step near 3.3 L/R",
                                    L / r.motor.resistance),
-                       fmt::format("at most {:.0e} steps", budget),
+                       "at most 1e8 steps",
                        fmt::format("about {:.2g} steps", steps),
                        "use \"rosenbrock4\" or \"auto\" for a stiff motor, or motor.inductance = 0 "
                        "to neglect the inductance");
