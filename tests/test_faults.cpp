@@ -141,6 +141,13 @@ TEST(FaultsInterrupt, SigtermInAFreshFolderLeavesNoFile) {
   EXPECT_TRUE(snapshot(out).empty());
 }
 
+TEST(FaultsInterrupt, HelpDocumentsTheExitCodes) {
+  testing::ScratchDir dir;
+  EXPECT_EQ(run({"simulate", "--help"}, dir / "help.txt"), 0);
+  const std::string help = testing::read_file(dir / "help.txt");
+  EXPECT_NE(help.find("130, 143  interrupted by SIGINT or SIGTERM"), std::string::npos) << help;
+}
+
 /// A 1 MiB tmpfs at `dir` (root only), or nothing.
 struct SmallDisk {
   explicit SmallDisk(const fs::path& dir) : dir_(dir) {
