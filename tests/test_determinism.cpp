@@ -46,18 +46,15 @@ TEST(Determinism, RepeatedRunsInOneProcessGiveTheSameBits) {
 }
 
 TEST(Determinism, RepeatedCommandsWriteTheSameBytes) {
-  const char* cases[] = {
-      "simulate",
-      "simulate examples/table_from_csv.toml --set motor.inductance=0.00066 --set "
-      "simulation.method=rosenbrock4",
-      "simulate examples/motion_straight.toml",
-      "compare",
-  };
-  for (const char* args : cases) {
+  const std::string stiff_table = "simulate examples/table_from_csv.toml --set "
+                                  "motor.inductance=0.00066 --set simulation.method=rosenbrock4";
+  for (const std::string& args : {std::string("simulate"), stiff_table,
+                                  std::string("simulate examples/motion_straight.toml"),
+                                  std::string("compare")}) {
     SCOPED_TRACE(args);
     testing::ScratchDir a, b;
-    ASSERT_EQ(ddmr_cli(std::string(args) + " --quiet --out '" + a.path().string() + "'"), 0);
-    ASSERT_EQ(ddmr_cli(std::string(args) + " --quiet --out '" + b.path().string() + "'"), 0);
+    ASSERT_EQ(ddmr_cli(args + " --quiet --out '" + a.path().string() + "'"), 0);
+    ASSERT_EQ(ddmr_cli(args + " --quiet --out '" + b.path().string() + "'"), 0);
     for (const char* f : {"timeseries.csv", "summary.json", "scenario.toml"}) {
       const std::string x = testing::read_file(a / f), y = testing::read_file(b / f);
       EXPECT_FALSE(x.empty()) << f;
