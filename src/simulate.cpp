@@ -70,7 +70,12 @@ class RunObserver final : public internal::StateObserver<N> {
 
   void step(double t, const std::array<double, N>& x) override {
     if (stop_ != IntegrationStatus::ok) return;
-    track(make_sample(t, x));
+    const Sample s = make_sample(t, x);
+    if (!all_finite(s)) {  // the peaks (summary.json) come from the steps too
+      stop(IntegrationStatus::non_finite_output, t);
+      return;
+    }
+    track(s);
     if (interrupt_signal() != 0) {
       stop(IntegrationStatus::interrupted, t);
       return;
