@@ -149,7 +149,10 @@ class RunObserver final : public internal::StateObserver<N> {
   double max_error_ = 0.0, sum_sq_error_ = 0.0;
 };
 
-std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
+/// Above this a current is no motor's (a kilovolt on the P3-DX draws ~1.4 kA).
+constexpr double kPlausibleCurrent_A = 1e6;
+
+std::string failure_hint(IntegrationStatus status, const DriveConstants& c, double peak_current_A) {
   switch (status) {
     case IntegrationStatus::non_finite_output:
       return "a voltage, current or power exceeds the range of a double (about 1.8e308): check "
@@ -157,7 +160,9 @@ std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
     case IntegrationStatus::energy_balance_violated:
       return "the integration is not accurate enough for this run: tighten simulation.rtol and "
              "simulation.atol" +
-             std::string(c.L > 0.0 ? ", or use simulation.method = \"rosenbrock4\"" : "");
+             std::string(c.L > 0.0 ? ", or use simulation.method = \"rosenbrock4\"" : "") +
+             "; if that does not help, rounding dominates: the parameters make the dynamics "
+             "ill-conditioned (e.g. a centre-of-mass offset far larger than the track)";
     case IntegrationStatus::interrupted:
       return "the run was stopped before its end; nothing was written, and earlier outputs are "
              "unchanged";
@@ -168,6 +173,12 @@ std::string failure_hint(IntegrationStatus status, const DriveConstants& c) {
             "inductance {} H makes the electrical time constant L/R = {:.3g} s; use "
             "simulation.method = \"rosenbrock4\", or motor.inductance = 0 to neglect it",
             c.L, c.L / c.R);
+      }
+      if (peak_current_A > kPlausibleCurrent_A) {
+        return fmt::format(
+            "the current reached {:.3g} A, so the state grows faster than any step can follow: "
+            "typically an input voltage or a parameter far out of range",
+            peak_current_A);
       }
       return "the tolerances may be too tight for the run's length; loosen simulation.rtol or "
              "simulation.atol";
@@ -192,7 +203,7 @@ void describe_failure(const IntegrationOutcome& out, const Observer& obs, const 
     r.failure_cause += fmt::format(": residual {:.3g} J exceeds the bound {:.3g} J",
                                    obs.residual(), obs.residual_bound());
   }
-  r.failure_hint = failure_hint(out.status, c);
+  r.failure_hint = failure_hint(out.status, c, obs.peaks().current_A);
 }
 
 /// Fills the result's final state and energy summary from the end state.

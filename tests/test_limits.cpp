@@ -186,6 +186,19 @@ TEST(Guards, NonFiniteOutputStopsTheRunBeforeAnyRow) {
   EXPECT_TRUE(rows.rows.empty());
 }
 
+TEST(Guards, AbsurdVoltageUnderflowsTheStepAndTheHintSaysWhy) {
+  // 1e150 V: P = V i is still finite, but the energy overflows within any step that is tried
+  Scenario s = make_scenario(ConstantSignal{1e150}, ConstantSignal{0.0}, 1.0);
+  CollectSink rows;
+  const SimulationResult r = simulate(s, &rows);
+  EXPECT_EQ(r.status, IntegrationStatus::step_underflow);
+  EXPECT_EQ(r.failure_cause, "step size underflow at t = 0 s");
+  EXPECT_EQ(r.failure_hint,
+            "the current reached 1.43e+150 A, so the state grows faster than any step can follow: "
+            "typically an input voltage or a parameter far out of range");
+  for (const Sample& row : rows.rows) ASSERT_TRUE(std::isfinite(row.power_W));
+}
+
 TEST(Guards, NonFiniteStateLaterInTheRunWritesOnlyFiniteRows) {
   // no inertia at all: w' = tau / 0
   Scenario s = make_scenario(ConstantSignal{12.0}, ConstantSignal{12.0}, 1.0);
