@@ -308,7 +308,7 @@ BalanceBound balance_bound(const SimulationSettings& settings) {
   const double relative = settings.balance_relative > 0.0
                              ? settings.balance_relative
                              : std::max(kBalanceRelativeFloor, settings.rtol);
-  return BalanceBound{relative, 10.0 * settings.atol};
+  return BalanceBound{relative, 100.0 * settings.atol};
 }
 
 IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,

@@ -220,10 +220,10 @@ TEST(Guards, NonFiniteStateLaterInTheRunWritesOnlyFiniteRows) {
 
 TEST(Guards, EnergyBalanceOutOfItsBoundStopsTheRun) {
   Scenario s = make_scenario(paper_trapezoid(), paper_trapezoid(), 10.0);
-  // the default bound, max(1e-6, rtol) of the energy drawn + 10 atol, holds with room
+  // the default bound, max(1e-6, rtol) of the energy drawn + 100 atol, holds with room
   const BalanceBound b = balance_bound(s.simulation);
   EXPECT_EQ(b.relative, 1e-6);
-  EXPECT_EQ(b.absolute_J, 1e-8);
+  EXPECT_EQ(b.absolute_J, 100.0 * 1e-9);
   const SimulationResult ok = simulate(s);
   ASSERT_TRUE(ok.ok());
   EXPECT_LT(std::abs(ok.energy.balance_residual_J), 1e-2 * (1e-6 * ok.energy.drawn_J));

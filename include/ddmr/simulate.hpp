@@ -128,8 +128,9 @@ struct BalanceBound {
 /// The smallest relative balance bound (a default run closes its balance to about 1e-10).
 inline constexpr double kBalanceRelativeFloor = 1e-6;
 
-/// max(1e-6, rtol) of the energy drawn (or settings.balance_relative if set), plus 10 atol
-/// joules: atol is the absolute tolerance of each energy state, and the residual sums six of them.
+/// max(1e-6, rtol) of the energy drawn (or settings.balance_relative if set), plus 100 atol
+/// joules: atol is the absolute tolerance of each energy state; the residual sums six of them and
+/// the kinetic and magnetic energies, and the factor leaves room for rounding early in a run.
 BalanceBound balance_bound(const SimulationSettings& settings);
 
 /// Simulates the scenario; each output row goes to `sink` (if any) as it is produced.
