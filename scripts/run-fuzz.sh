@@ -34,7 +34,7 @@ for t in "$@"; do
   (cd "$build_dir" && "$exe" -max_total_time="$seconds" -timeout="$timeout_s" \
       -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 "${dict[@]}" \
       -artifact_prefix="$artifacts" "$work" "${seeds[@]}") >"$log" 2>&1 || status=$?
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | tail -1 | grep -o '[0-9]*$' || true)
   cov=$(grep -E '^#[0-9]+' "$log" | tail -1 | grep -o 'cov: [0-9]*' || true)
   ft=$(grep -E '^#[0-9]+' "$log" | tail -1 | grep -o 'ft: [0-9]*' || true)
   summary+=("  $t: ${execs:-?} executions in ${seconds} s, ${cov:-cov: ?}, ${ft:-ft: ?} (log: $log)")
