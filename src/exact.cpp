@@ -1,6 +1,8 @@
 // Closed-form solution of the linear drive model (include/ddmr/exact.hpp, docs/exact.md).
 #include "ddmr/exact.hpp"
 
+#include "ddmr/interrupt.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -598,10 +600,17 @@ void ExactRun::pose_advance(double ta, double tb, double& x, double& y) const {
   // Gauss rule; the 15-point Kronrod result kept is far more accurate, being exact to degree 22
   // against 13) is below 1e-8 of the piece's L1 norm or 1e-15 m
   using GK = boost::math::quadrature::gauss_kronrod<double, 15>;
-  auto adaptive = [&f](auto&& self, double a, double b, int depth) -> std::complex<double> {
+  // at most this many panels per interval: a heading that turns absurdly fast (an input far out
+  // of range) would otherwise bisect to the full depth everywhere
+  int budget = 1024;
+  auto adaptive = [&f, &budget](auto&& self, double a, double b, int depth) -> std::complex<double> {
     double err = 0.0, l1 = 0.0;
     const std::complex<double> q = GK::integrate(f, a, b, 0, 0.0, &err, &l1);
-    if (depth == 0 || err <= std::max(1e-8 * l1, 1e-15)) return q;
+    // a non-finite integrand (values out of floating-point range) cannot be refined: return it,
+    // and the caller reports the run as failed
+    if (depth == 0 || --budget <= 0 || !std::isfinite(err) || err <= std::max(1e-8 * l1, 1e-15)) {
+      return q;
+    }
     const double mid = 0.5 * (a + b);
     return self(self, a, mid, depth - 1) + self(self, mid, b, depth - 1);
   };
@@ -641,14 +650,14 @@ bool row_finite(const Sample& s) {
                      s.current_left_A, s.power_W, s.energy_J});
 }
 
-/// Marks the result as failed at time t (a non-finite value; no row with it was written).
-SimulationResult& failed(SimulationResult& r, double t) {
-  r.status = IntegrationStatus::non_finite_state;
+/// Marks the result as failed at time t: a non-finite value (no row with it was written), or an
+/// interrupt (interrupt.hpp); the same causes and hints as the ODE path.
+SimulationResult& failed(SimulationResult& r, double t, const DriveConstants& c,
+                         IntegrationStatus status = IntegrationStatus::non_finite_output) {
+  r.status = status;
   r.failure_time_s = t;
-  r.failure_cause = fmt::format("{} at t = {:.9g} s (closed form)",
-                                integration_status_name(r.status), t);
-  r.failure_hint = "a parameter or input out of floating-point range (an extreme voltage, or an "
-                   "inductance or inertia so small that its time constant underflows)";
+  r.failure_cause = fmt::format("{} at t = {:.9g} s", integration_status_name(status), t);
+  r.failure_hint = failure_hint(status, c, 0.0);
   return r;
 }
 
@@ -678,6 +687,7 @@ SimulationResult ExactRun::run() {
   for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
     const double ta = bounds[k], tb = bounds[k + 1], h = tb - ta;
     const bool last = k + 2 == bounds.size();
+    if (interrupt_signal() != 0) return failed(r, ta, c_, IntegrationStatus::interrupted);
     pr_ = signal_piece(s_.input_right, ta, tb);
     pl_ = signal_piece(s_.input_left, ta, tb);
     for (int m = 0; m < 2; ++m) {
@@ -767,7 +777,10 @@ SimulationResult ExactRun::run() {
         smp.power_left_W = p.f[fn_power_left];
         smp.power_W = p.f[fn_power];
         smp.energy_J = energy_a_ + power_integral(fn_power, p0, p);
-        if (!row_finite(smp)) return failed(r, ts);
+        if (!row_finite(smp)) return failed(r, ts, c_);
+        if ((next & 1023u) == 0 && interrupt_signal() != 0) {
+          return failed(r, ts, c_, IntegrationStatus::interrupted);
+        }
         if (sink_->wants_motion()) {
           sink_->on_sample_with_motion(smp, WheelMotion{wr, wl, ar, al, jr, jl});
         } else {
@@ -810,7 +823,7 @@ SimulationResult ExactRun::run() {
     iL = pend.f[fn_current_left];
     if (!all_finite({wR, wL, iR, iL, x_a_, y_a_, phi_a_, energy_a_, copper, friction, mismatch,
                      drawn_[fn_power], returned_[fn_power], peaks_.current_A, peaks_.power_W})) {
-      return failed(r, ta);
+      return failed(r, ta, c_);
     }
   }
 

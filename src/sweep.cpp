@@ -7,7 +7,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -19,6 +18,7 @@
 #include <toml++/toml.h>
 
 #include "ddmr/batch.hpp"
+#include "ddmr/interrupt.hpp"
 #include "ddmr/output.hpp"
 #include "sweep_comm.hpp"
 
@@ -345,6 +345,7 @@ SweepSpec load_sweep(const fs::path& file) {
   const std::string display = file.string();
   const std::string text = read_text(file, "sweep file");
   toml::table root;
+  check_toml_text(text, display);
   try {
     root = toml::parse(std::string_view(text), std::string_view(display));
   } catch (const toml::parse_error& e) {
@@ -460,34 +461,6 @@ std::string sweep_result_cells(const SimulationResult& r) {
 bool sweep_under_mpi() { return sweep_comm::launched_with_mpi(); }
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int sig) { g_stop = sig; }
-
-/// Installs the stop handlers for the sweep's lifetime and restores the previous ones.
-class StopSignals {
- public:
-  explicit StopSignals(bool on) : on_(on) {
-    g_stop = 0;
-    if (!on_) return;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignals() {
-    if (!on_) return;
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  bool on_;
-  struct sigaction old_int_ {}, old_term_ {};
-};
 
 [[noreturn]] void folder_error(const fs::path& p, const std::string& problem, const std::string& hint) {
   throw InputError(SourcePos{p.string()}, "", problem, {}, {}, hint);
@@ -617,7 +590,11 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
   }
   const bool fast = fields.size() == spec.axes.size();
   const Scenario base_scenario = base.resolve();
-  const StopSignals stop(opt.handle_signals);
+  // SIGINT / SIGTERM: recorded by the handler (interrupt.hpp), polled between blocks; a run caught
+  // in the middle stops as `interrupted`, so the block it is in is not written (it is run again on
+  // --resume) and no row is lost or repeated
+  std::optional<InterruptScope> interrupts;
+  if (opt.handle_signals) interrupts.emplace();
   const unsigned threads = rep.threads;
   const std::uint64_t block = opt.block > 0 ? opt.block : std::uint64_t{2048} * threads * group.size();
   std::uint64_t done = start;
@@ -640,7 +617,7 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
     for (std::uint64_t k = pending.lo; k < pending.hi; ++k) mine += (*prev)[k];
     std::string all;
     group.gather(mine, all);
-    std::uint64_t stop_now = g_stop != 0 ? 1 : 0;
+    std::uint64_t stop_now = interrupt_signal() != 0 ? 1 : 0;
     if (group.rank() == 0) {
       // every rank's failures: the rows of the block whose status is not "ok"
       std::uint64_t oks = 0;
@@ -706,6 +683,15 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
       if (pending.has) stop_now = flush_pending();  // block k-1, while the pool computes block k
       work();
     }
+    // an interrupt during block k may have cut some of its runs: every rank drops the block
+    std::string flags;  // any rank's interrupt cuts the block everywhere
+    group.gather(interrupt_signal() != 0 ? "1" : "0", flags);
+    std::uint64_t cut = flags.find('1') != std::string::npos ? 1 : 0;
+    group.broadcast(cut);
+    if (cut != 0) {
+      if (stop_now == 0) stop_now = 1;
+      break;
+    }
     pending = Pending{true, b0, n, lo, hi};
     std::swap(cur, prev);
     b0 += n;
@@ -717,7 +703,7 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
   if (stop_now == 1 && done == total) stop_now = 0;  // the signal came as the last block was written
   if (stop_now != 0) {
     rep.interrupted = stop_now == 1;
-    rep.signal = rep.interrupted ? static_cast<int>(g_stop) : 0;
+    rep.signal = rep.interrupted ? interrupt_signal() : 0;
   }
   rep.runs = done;
   if (group.rank() == 0 && out != nullptr) {

@@ -38,3 +38,6 @@ endif()
 if(TARGET test_batch AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(test_batch PRIVATE -Wno-mismatched-new-delete)
 endif()
+
+# The fuzz entry points, replayed on the kept inputs (fuzz/fuzz_entries.hpp).
+target_link_libraries(test_fuzz_regressions PRIVATE ddmr_fuzz_entries)

@@ -437,7 +437,7 @@ TEST(ExactFailure, OutOfRangeIsRefusedOrReportedNeverWritten) {
   const auto r = simulate_exact(huge_v, &sink);
   ASSERT_TRUE(r.has_value());
   EXPECT_FALSE(r->ok());
-  EXPECT_EQ(r->status, IntegrationStatus::non_finite_state);
+  EXPECT_EQ(r->status, IntegrationStatus::non_finite_output);
   EXPECT_NE(r->failure_cause.find("non-finite"), std::string::npos) << r->failure_cause;
   EXPECT_FALSE(r->failure_hint.empty());
   for (const Sample& row : sink.rows) {

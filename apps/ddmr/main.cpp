@@ -14,6 +14,7 @@
 
 #include "ddmr/compare.hpp"
 #include "ddmr/error.hpp"
+#include "ddmr/interrupt.hpp"
 #include "ddmr/output.hpp"
 #include "ddmr/plot.hpp"
 #include "ddmr/report.hpp"
@@ -31,9 +32,10 @@ constexpr const char* kExitCodes =
     "  1  a reproduce check failed, the integration failed (time, cause and hint on stderr),\n"
     "     or gnuplot is missing or failed\n"
     "  2  bad input: scenario file, --set flag, table file, sweep file, command line, output\n"
-    "     folder, or (ddmr plot) a missing or malformed output folder\n"
+    "     folder (a full disk too), or (ddmr plot) a missing or malformed output folder\n"
     "     (one line: FILE:LINE:COL: key.path: problem; expected ..., got ...)\n"
-    "  130, 143  `ddmr sweep` stopped by SIGINT, SIGTERM: the rows so far are kept in\n"
+    "  130, 143  interrupted by SIGINT or SIGTERM: nothing of the run is written, and earlier\n"
+    "     outputs in the folder are unchanged; `ddmr sweep` keeps the rows so far in\n"
     "     DIR/sweep.csv.part, and --resume continues\n";
 
 struct ScenarioArgs {
@@ -64,14 +66,26 @@ void plot_dir(const std::string& dir, bool quiet) {
   if (!quiet) std::printf("wrote %s and the figures\n", report.c_str());
 }
 
+/// Reports a failed run on stderr and returns its exit code: 128 + the signal for an interrupt,
+/// else kExitFailed.
+int report_failure(const ddmr::SimulationResult& r, double duration, const std::string& out) {
+  if (r.status == ddmr::IntegrationStatus::interrupted) {
+    const int sig = ddmr::interrupt_signal();
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s at t = %.9g s of %.9g s; nothing was written to %s "
+                 "(earlier outputs there are unchanged)\n",
+                 ddmr::signal_name(sig), r.failure_time_s, duration, out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  }
+  std::fprintf(stderr, "ddmr: integration failed: %s\n  hint: %s\n", r.failure_cause.c_str(),
+               r.failure_hint.c_str());
+  return ddmr::kExitFailed;
+}
+
 int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet, bool plot) {
   const ddmr::Scenario s = load(a);
   const ddmr::SimulationResult r = ddmr::simulate_to_dir(s, out);
-  if (!r.ok()) {
-    std::fprintf(stderr, "ddmr: integration failed: %s\n  hint: %s\n", r.failure_cause.c_str(),
-                 r.failure_hint.c_str());
-    return ddmr::kExitFailed;
-  }
+  if (!r.ok()) return report_failure(r, s.simulation.duration, out);
   std::fputs(ddmr::saturation_warning(r).c_str(), stderr);
   if (!quiet) {
     std::fputs(ddmr::human_summary(r).c_str(), stdout);
@@ -86,11 +100,7 @@ int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet, bool
 int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet, bool plot) {
   const ddmr::Scenario s = load(a);
   const ddmr::CompareResult r = ddmr::compare_to_dir(s, out);
-  if (!r.ok()) {
-    std::fprintf(stderr, "ddmr: integration failed: %s\n  hint: %s\n", r.full.failure_cause.c_str(),
-                 r.full.failure_hint.c_str());
-    return ddmr::kExitFailed;
-  }
+  if (!r.ok()) return report_failure(r.full, s.simulation.duration, out);
   std::fputs(ddmr::saturation_warning(r.full).c_str(), stderr);
   if (!quiet) {
     std::fputs(ddmr::compare_human_summary(r).c_str(), stdout);
@@ -154,6 +164,13 @@ int run_sweep(const SweepArgs& a) {
 
 int run_reproduce(const std::string& out, bool plot) {
   const ddmr::ReproduceReport rep = ddmr::reproduce(out);
+  if (const int sig = ddmr::interrupt_signal(); sig != 0) {
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s; the runs finished before it are complete in %s, the "
+                 "others and checks.json were not written\n",
+                 ddmr::signal_name(sig), out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  }
   std::fputs(ddmr::format_report(rep).c_str(), stdout);
   std::printf("results in %s/ (checks.json and one folder per run)\n", out.c_str());
   if (plot) plot_dir(out, false);
@@ -248,6 +265,8 @@ int main(int argc, char** argv) {
     return ddmr::kExitBadInput;
   }
 
+  // SIGINT and SIGTERM stop a run cleanly: its temporary files are removed (interrupt.hpp).
+  const ddmr::InterruptScope interrupts;
   try {
     if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet, sim_plot);
     if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet, cmp_plot);

@@ -8,6 +8,8 @@
 // The Observer concept:
 //   void sample(double t, const State& x);   // at each output time, in increasing order
 //   void step(double t, const State& x);     // after each accepted step and at each interval start
+//   IntegrationStatus stop_status() const;   // optional: not ok stops the run with that status,
+//                                            // checked after each step(); e.g. an interrupt
 //
 // Breakpoints are stepped onto, never across: every step is clamped to end on the next one, and
 // set_segment lets the system freeze the inputs that hold on the interval. Output times that fall
@@ -25,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -52,6 +55,35 @@ bool all_finite(const State& x) {
   return true;
 }
 
+/// Whether an observer has stop_status() (C++17 detection: one caller is compiled as C++17).
+template <class O, class = void>
+struct HasStopStatus : std::false_type {};
+template <class O>
+struct HasStopStatus<O, std::void_t<decltype(std::declval<const O&>().stop_status())>>
+    : std::true_type {};
+
+/// The observer's request to stop, or ok for an observer without stop_status().
+template <class Observer>
+IntegrationStatus stop_status_of(const Observer& obs) {
+  if constexpr (HasStopStatus<Observer>::value) {
+    return obs.stop_status();
+  } else {
+    return IntegrationStatus::ok;
+  }
+}
+
+/// The uBLAS types of rosenbrock4, as members of a template so that they are dependent names:
+/// clang checks non-dependent code in a template where it is defined, and Boost 1.74's uBLAS
+/// does not compile as C++20 (drive_integrators.hpp), so integrate_rosenbrock4 must stay
+/// unexpanded in the C++20 translation units that include this header for dopri5.
+template <std::size_t N>
+struct RosenbrockTypes {
+  using Vec = boost::numeric::ublas::vector<double>;
+  using Mat = boost::numeric::ublas::matrix<double>;
+  using Controller = boost::numeric::odeint::rosenbrock4_controller<
+      boost::numeric::odeint::rosenbrock4<double, RosenbrockCoefficients>>;
+};
+
 /// Shared loop over intervals: `advance(t, dt, t_end)` tries one step and returns the Odeint
 /// result; `dense(t, x)` evaluates the last accepted step's interpolant.
 template <class State, class System, class Observer, class Begin, class Advance, class Dense>
@@ -74,6 +106,12 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
     obs.step(ta, x);
     // samples on the interval's start belong here (right-continuous inputs)
     while (next < clock.count() && clock.time(next) <= ta) obs.sample(clock.time(next++), x);
+    if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
+      out.status = st;
+      out.time = ta;
+      out.stats = stats;
+      return out;
+    }
     double t = ta;
     while (t < tb) {
       if (stats.steps + stats.rejected_steps >= set.max_steps) {
@@ -121,6 +159,12 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
         ++next;
       }
       obs.step(t, x);
+      if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
+        out.status = st;
+        out.time = t;
+        out.stats = stats;
+        return out;
+      }
     }
   }
   out.time = t_final;
@@ -176,8 +220,8 @@ IntegrationOutcome integrate_rosenbrock4(System& sys, std::array<double, N>& x,
                                          double output_interval, const IntegratorSettings& set,
                                          Observer& obs) {
   namespace odeint = boost::numeric::odeint;
-  using Vec = boost::numeric::ublas::vector<double>;
-  using Mat = boost::numeric::ublas::matrix<double>;
+  using Vec = typename detail::RosenbrockTypes<N>::Vec;
+  using Mat = typename detail::RosenbrockTypes<N>::Mat;
   IntegratorStats stats;
   auto f = [&sys, &stats](const Vec& xs, Vec& dx, double t) {
     ++stats.rhs_evaluations;
@@ -187,8 +231,7 @@ IntegrationOutcome integrate_rosenbrock4(System& sys, std::array<double, N>& x,
     ++stats.jacobian_evaluations;
     sys.jacobian(xs, J, t, dfdt);
   };
-  odeint::rosenbrock4_controller<odeint::rosenbrock4<double, RosenbrockCoefficients>> ctrl(
-      set.atol, set.rtol);
+  typename detail::RosenbrockTypes<N>::Controller ctrl(set.atol, set.rtol);
   Vec x_old(N), x_new(N), x_dense(N);
   auto to_array = [](const Vec& v, std::array<double, N>& a) { std::copy(v.begin(), v.end(), a.begin()); };
   auto begin = [](const std::array<double, N>&, double) {};

@@ -35,6 +35,9 @@ struct SimulationSettings {
   double rtol = 1e-8;              ///< relative tolerance; domain (0, 0.1)
   double atol = 1e-9;              ///< absolute tolerance, in each state's SI unit; domain (0, inf)
   IntegratorMethod method = IntegratorMethod::automatic;
+  /// Energy balance bound relative to the energy drawn; 0 = the default, max(1e-6, rtol)
+  /// (simulate.hpp, balance_bound). Library only: not a scenario key.
+  double balance_relative = 0.0;
 };
 
 /// Initial pose of the axle midpoint; the robot starts at rest.
@@ -129,6 +132,11 @@ class NumericOverride {
 /// The limits that join several keys (output rows, trapezoid periods, side_mass with per_wheel,
 /// a drive with inertia), as load_scenario checks them; throws InputError without a position.
 void check_scenario_limits(const Scenario& s);
+
+/// Refuses TOML text that the TOML library (toml++ 3.3) cannot read safely: non-ASCII characters
+/// outside strings and comments make it reach undefined behaviour (found by fuzzing). Throws
+/// InputError at the character's line and column. Every TOML input of ddmr goes through it.
+void check_toml_text(std::string_view text, const std::string& display);
 
 /// The full resolved scenario as TOML that load_scenario reads back to the same values.
 std::string scenario_to_toml(const Scenario& s);

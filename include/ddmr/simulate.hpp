@@ -121,6 +121,22 @@ struct SimulationResult {
   bool ok() const { return status == IntegrationStatus::ok; }
 };
 
+/// The bound the energy balance residual must keep at every accepted step, else the run stops
+/// with energy_balance_violated: |residual| <= relative * E_drawn + absolute_J.
+struct BalanceBound {
+  double relative = 0.0;    ///< share of the energy drawn so far
+  double absolute_J = 0.0;  ///< J, for runs that draw almost nothing
+};
+
+/// The smallest relative balance bound (a default run closes its balance to about 1e-10).
+inline constexpr double kBalanceRelativeFloor = 1e-6;
+
+/// max(1e-6, rtol) of the energy drawn (or settings.balance_relative if set), plus 100 atol
+/// joules: atol is the absolute tolerance of each energy state; the residual sums six of them and
+/// the kinetic and magnetic energies, and the factor leaves room for rounding early in a run.
+BalanceBound balance_bound(const SimulationSettings& settings);
+
+
 /// How a run is carried out, beyond its scenario.
 struct RunOptions {
   /// false: summary only. No rows on the output clock (samples at t = 0 and at the end only), so
@@ -132,6 +148,7 @@ struct RunOptions {
 /// Simulates the scenario; each output row goes to `sink` (if any) as it is produced.
 /// The scenario must be valid (as load_scenario returns it). Never throws for numerical trouble:
 /// a failure is reported in the result, and no row with a non-finite value reaches the sink.
+/// A SIGINT or SIGTERM caught by an InterruptScope (interrupt.hpp) stops it as `interrupted`.
 /// After a thread's first run, a run on the explicit method allocates no memory unless it fails.
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink = nullptr,
                           const RunOptions& options = {});
@@ -144,6 +161,10 @@ inline constexpr double kStiffStepThreshold = 5000.0;
 /// dopri5 at most kStiffStepThreshold stability-limited steps; rosenbrock4 otherwise (stiff).
 IntegratorMethod resolve_method(IntegratorMethod requested, const RobotParams& robot,
                                 double duration);
+
+/// The hint printed with a failed run: what the cause usually means and what to change.
+/// `peak_current_A` is the largest current reached before the failure (0 if unknown).
+std::string failure_hint(IntegrationStatus status, const DriveConstants& c, double peak_current_A);
 
 /// The sorted, de-duplicated breakpoints of both inputs, bracketed by 0 and the duration.
 std::vector<double> segment_bounds(const Scenario& scenario);
