@@ -448,7 +448,18 @@ TEST(SweepCommand, InterruptKeepsTheRowsAndResumeCompletesTheSameFile) {
   EXPECT_EQ(read_file(dir / "a" / "sweep.csv"), read_file(dir / "b" / "sweep.csv"));
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define DDMR_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DDMR_TEST_ASAN 1
+#endif
+#endif
+
 TEST(SweepCommand, MemoryStaysFlatAsRunsGrow) {
+#ifdef DDMR_TEST_ASAN
+  GTEST_SKIP() << "AddressSanitizer keeps freed memory in quarantine; the release build measures this";
+#endif
   ScratchDir dir;
   write(dir / "base.toml", "[simulation]\nduration = 0.01\n");
   const std::string exe = DDMR_EXE;
