@@ -1,5 +1,7 @@
 #include "fuzz_entries.hpp"
 
+#include "ddmr/sweep.hpp"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -134,11 +136,38 @@ void table_csv(const std::uint8_t* data, std::size_t size) {
   }
 }
 
+void sweep_file(const std::uint8_t* data, std::size_t size) {
+  const fs::path file = scratch().file("fuzz_sweep.toml");
+  Scratch::write(file, as_text(data, size));
+  std::optional<SweepSpec> spec;
+  try {
+    spec = load_sweep(file);
+  } catch (const InputError&) {
+    return;
+  }
+  // an accepted sweep has runs, and its first runs have value cells and --set flags that the
+  // base resolves, or refuses with an InputError (a combination the scenario does not accept)
+  if (spec->runs() == 0) Scratch::broken("an accepted sweep has no runs", std::string(as_text(data, size)));
+  const ScenarioTemplate base(spec->base, std::nullopt);
+  std::vector<std::string> sets;
+  for (std::uint64_t i = 0; i < std::min<std::uint64_t>(spec->runs(), 4); ++i) {
+    (void)spec->run_cells(i);
+    spec->run_sets(i, sets);
+    if (sets.size() != spec->axes.size())
+      Scratch::broken("a run does not set every axis", std::string(as_text(data, size)));
+    try {
+      (void)base.resolve(sets);
+    } catch (const InputError&) {
+    }
+  }
+}
+
 const std::vector<NamedEntry>& entries() {
   static const std::vector<NamedEntry> all = {
       {"scenario", &scenario_file},
       {"set", &set_arguments},
       {"table_csv", &table_csv},
+      {"sweep_file", &sweep_file},
   };
   return all;
 }

@@ -34,6 +34,11 @@ void set_arguments(const std::uint8_t* data, std::size_t size);
 /// times.
 void table_csv(const std::uint8_t* data, std::size_t size);
 
+/// The bytes as a sweep file: load_sweep on them; an accepted sweep must have runs whose value
+/// cells and --set flags can be formed, and the base must resolve those flags or refuse them with
+/// an InputError.
+void sweep_file(const std::uint8_t* data, std::size_t size);
+
 /// A named entry; the name is its corpus folder under tests/fuzz/corpus and tests/fuzz/regressions.
 struct NamedEntry {
   std::string name;
