@@ -488,6 +488,16 @@ TEST(SweepCommand, TwoMpiRanksWriteTheSameFileAsOneProcess) {
       dir, "\"payload.mass\" = { from = 0.0, to = 20.0, count = 7 }\n"
            "\"motor.resistance\" = { uniform = [0.6, 0.8], count = 13, seed = 3 }\n");
   const std::string exe = DDMR_EXE;
+#ifdef DDMR_TEST_ASAN
+  // OpenMPI's own libraries leak at exit (e.g. ompi_op_base_op_select); LeakSanitizer would abort
+  // the ranks for memory that is not ddmr's. Suppress leaks reported inside MPI only.
+  {
+    std::ofstream supp(dir / "lsan_mpi.supp");
+    supp << "leak:libmpi.so\nleak:libopen-pal.so\nleak:libopen-rte.so\nleak:libpmix.so\n"
+         << "leak:libhwloc.so\nleak:libevent\nleak:mca_\n";
+  }
+  ::setenv("LSAN_OPTIONS", ("suppressions=" + (dir / "lsan_mpi.supp").string()).c_str(), 1);
+#endif
   Child one = spawn({exe, "sweep", file.string(), "--out", (dir / "one").string(), "--quiet"}, dir / "one.log");
   wait_for(one);
   ASSERT_EQ(WEXITSTATUS(one.status), 0) << read_file(dir / "one.log");
