@@ -489,14 +489,11 @@ TEST(SweepCommand, TwoMpiRanksWriteTheSameFileAsOneProcess) {
            "\"motor.resistance\" = { uniform = [0.6, 0.8], count = 13, seed = 3 }\n");
   const std::string exe = DDMR_EXE;
 #ifdef DDMR_TEST_ASAN
-  // OpenMPI's own libraries leak at exit (e.g. ompi_op_base_op_select); LeakSanitizer would abort
-  // the ranks for memory that is not ddmr's. Suppress leaks reported inside MPI only.
-  {
-    std::ofstream supp(dir / "lsan_mpi.supp");
-    supp << "leak:libmpi.so\nleak:libopen-pal.so\nleak:libopen-rte.so\nleak:libpmix.so\n"
-         << "leak:libhwloc.so\nleak:libevent\nleak:mca_\n";
-  }
-  ::setenv("LSAN_OPTIONS", ("suppressions=" + (dir / "lsan_mpi.supp").string()).c_str(), 1);
+  // OpenMPI leaks at exit, much of it in MCA components it has already unloaded (so no module name
+  // to suppress): LeakSanitizer would abort the ranks for memory that is not ddmr's. Leak checks
+  // stay on for everything else, and the single-process sweep tests cover ddmr's own code; memory
+  // errors are still reported here.
+  ::setenv("ASAN_OPTIONS", "detect_leaks=0:abort_on_error=1", 1);
 #endif
   Child one = spawn({exe, "sweep", file.string(), "--out", (dir / "one").string(), "--quiet"}, dir / "one.log");
   wait_for(one);
