@@ -620,23 +620,6 @@ void ExactRun::pose_advance(double ta, double tb, double& x, double& y) const {
   y += z.imag();
 }
 
-/// Interval bounds into reused buffers: the same as segment_bounds (sorted corners of both inputs,
-/// merged within 1e-12 max(1, t_end), bracketed by 0 and t_end), without allocating once warm.
-void interval_bounds(const Scenario& s, std::vector<double>& bps, std::vector<double>& bounds) {
-  const double t_end = s.simulation.duration;
-  bps.clear();
-  append_breakpoints(s.input_right, t_end, bps);
-  append_breakpoints(s.input_left, t_end, bps);
-  std::sort(bps.begin(), bps.end());
-  const double merge = 1e-12 * std::max(1.0, t_end);
-  bounds.clear();
-  bounds.push_back(0.0);
-  for (double t : bps) {
-    if (t - bounds.back() > merge && t_end - t > merge) bounds.push_back(t);
-  }
-  bounds.push_back(t_end);
-}
-
 bool all_finite(std::initializer_list<double> values) {
   for (double v : values) {
     if (!std::isfinite(v)) return false;
@@ -663,7 +646,7 @@ SimulationResult& failed(SimulationResult& r, double t, const DriveConstants& c,
 
 SimulationResult ExactRun::run() {
   thread_local std::vector<double> bps, bounds, nodes;
-  interval_bounds(s_, bps, bounds);
+  segment_bounds(s_, bounds, bps);  // reused buffers: no allocation once warm
   nodes_ = &nodes;
   const double t_end = bounds.back();
   const SampleClock clock(t_end, interval_);

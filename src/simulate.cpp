@@ -217,6 +217,39 @@ IntegratorSettings integrator_settings(const Scenario& scenario) {
   return set;
 }
 
+/// Integrates the system from x over the scenario's segments with the method `auto` resolves to
+/// (`rosenbrock` for the stiff one), and fills the result: solver work, peaks, and either the
+/// failure or the energy summary. Shared by the open-loop and the speed-controlled runs.
+template <class System, std::size_t N, class Observer, class Rosenbrock>
+SimulationResult integrate_scenario(const Scenario& scenario, const RunOptions& options,
+                                    const IntegratorSettings& set, const DriveConstants& c,
+                                    System& sys, std::array<double, N>& x, Observer& obs,
+                                    Rosenbrock&& rosenbrock) {
+  // reused by the thread's next run (parameter sweeps make millions)
+  thread_local std::vector<double> bounds, scratch;
+  segment_bounds(scenario, bounds, scratch);
+  SimulationResult r;
+  r.solver.method =
+      resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
+  r.solver.rtol = set.rtol;
+  r.solver.atol = set.atol;
+  const double dt_out =
+      options.output_clock ? scenario.simulation.output_interval : scenario.simulation.duration;
+  const IntegrationOutcome out = r.solver.method == IntegratorMethod::rosenbrock4
+                                     ? rosenbrock(sys, x, bounds, dt_out, set, obs)
+                                     : integrate_dopri5(sys, x, bounds, dt_out, set, obs);
+  r.solver.stats = out.stats;
+  r.solver.samples = obs.samples();
+  r.status = out.status;
+  r.peak = obs.peaks();
+  if (!r.ok()) {
+    describe_failure(out, obs, c, r);
+    return r;
+  }
+  summarise(sys, x, out.time, obs, scenario.supply.regen_efficiency, r);
+  return r;
+}
+
 /// The speed-controlled full model along the scenario's velocity profile.
 SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
                                      const RunOptions& options) {
@@ -235,27 +268,10 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
   x[slot::heading] = x[cslot::ref_heading] = scenario.initial.heading;
 
   const IntegratorSettings set = integrator_settings(scenario);
-  thread_local std::vector<double> bounds, scratch;
-  segment_bounds(scenario, bounds, scratch);
-  SimulationResult r;
-  r.solver.method = resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
-  r.solver.rtol = set.rtol;
-  r.solver.atol = set.atol;
-  const double dt_out =
-      options.output_clock ? scenario.simulation.output_interval : scenario.simulation.duration;
-  const IntegrationOutcome out =
-      r.solver.method == IntegratorMethod::rosenbrock4
-          ? internal::integrate_controlled_rosenbrock4(sys, x, bounds, dt_out, set, obs)
-          : integrate_dopri5(sys, x, bounds, dt_out, set, obs);
-  r.solver.stats = out.stats;
-  r.solver.samples = obs.samples();
-  r.status = out.status;
-  r.peak = obs.peaks();
-  if (!r.ok()) {
-    describe_failure(out, obs, c, r);
-    return r;
-  }
-  summarise(sys, x, out.time, obs, scenario.supply.regen_efficiency, r);
+  SimulationResult r = integrate_scenario(
+      scenario, options, set, c, sys, x, obs,
+      [](auto&&... a) { return internal::integrate_controlled_rosenbrock4(a...); });
+  if (!r.ok()) return r;
   TrackingReport tr;
   tr.max_wheel_speed_error_radps = obs.max_error();
   tr.rms_wheel_speed_error_radps = obs.rms_error();
@@ -373,31 +389,8 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunO
   x[slot::y] = scenario.initial.y;
   x[slot::heading] = scenario.initial.heading;
 
-  const IntegratorSettings set = integrator_settings(scenario);
-  // reused by the thread's next run (parameter sweeps make millions)
-  thread_local std::vector<double> bounds, scratch;
-  segment_bounds(scenario, bounds, scratch);
-  SimulationResult r;
-  r.solver.method =
-      resolve_method(scenario.simulation.method, scenario.robot, scenario.simulation.duration);
-  r.solver.rtol = set.rtol;
-  r.solver.atol = set.atol;
-  const double dt_out =
-      options.output_clock ? scenario.simulation.output_interval : scenario.simulation.duration;
-  const IntegrationOutcome out =
-      r.solver.method == IntegratorMethod::rosenbrock4
-          ? internal::integrate_drive_rosenbrock4(sys, x, bounds, dt_out, set, obs)
-          : integrate_dopri5(sys, x, bounds, dt_out, set, obs);
-  r.solver.stats = out.stats;
-  r.solver.samples = obs.samples();
-  r.status = out.status;
-  r.peak = obs.peaks();
-  if (!r.ok()) {
-    describe_failure(out, obs, c, r);
-    return r;
-  }
-  summarise(sys, x, out.time, obs, scenario.supply.regen_efficiency, r);
-  return r;
+  return integrate_scenario(scenario, options, integrator_settings(scenario), c, sys, x, obs,
+                            [](auto&&... a) { return internal::integrate_drive_rosenbrock4(a...); });
 }
 
 }  // namespace ddmr
