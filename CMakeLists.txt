@@ -48,38 +48,50 @@ if(DDMR_BUILD_FUZZ)
   target_compile_options(ddmr_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
-configure_file(include/ddmr/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/ddmr/version.hpp @ONLY)
+configure_file(include/ddmr/base/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/ddmr/base/version.hpp @ONLY)
 
-# Dependency order (kept): core (models, signals, integrators) <- scenario (TOML I/O)
-# <- output (CSV, JSON) <- reproduce (the paper's tests) <- the ddmr CLI.
-add_library(ddmr_core
-  src/error.cpp src/params.cpp src/signal.cpp src/model.cpp src/profile.cpp src/energy_models.cpp
-  src/control.cpp src/simulate.cpp src/compare.cpp src/batch.cpp src/exact.cpp src/interrupt.cpp)
-add_library(ddmr::core ALIAS ddmr_core)
-# Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/drive_integrators.hpp.
-add_library(ddmr_rosenbrock OBJECT src/drive_rosenbrock4.cpp)
+# The layers, one folder and one target each, lowest first (docs/design.md, "Layers"); a layer
+# links only the layers below it, and tests/test_layers.cpp checks that no header or source
+# includes a higher layer.
+#   base <- numerics <- model <- inputs <- sim <- scenario <- io <- report <- sweep <- paper <- apps
+function(ddmr_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(ddmr_${name} ${L_SOURCES})
+  add_library(ddmr::${name} ALIAS ddmr_${name})
+  target_include_directories(ddmr_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+  target_link_libraries(ddmr_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} ddmr_warnings)
+endfunction()
+
+ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.cpp PUBLIC fmt::fmt)
+# Generic integrators (header only): they know nothing of robots.
+add_library(ddmr_numerics INTERFACE)
+add_library(ddmr::numerics ALIAS ddmr_numerics)
+target_link_libraries(ddmr_numerics INTERFACE ddmr::base Boost::headers)
+ddmr_layer(model SOURCES src/model/params.cpp PUBLIC ddmr::numerics)
+ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
+ddmr_layer(sim
+  SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp
+          src/sim/compare.cpp src/sim/batch.cpp src/sim/exact.cpp
+  PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
+# Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/sim/drive_integrators.hpp.
+add_library(ddmr_rosenbrock OBJECT src/sim/drive_rosenbrock4.cpp)
 set_target_properties(ddmr_rosenbrock PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
 target_include_directories(ddmr_rosenbrock PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ddmr_rosenbrock PRIVATE Boost::headers ddmr_warnings)
-target_sources(ddmr_core PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
-target_include_directories(ddmr_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
-target_link_libraries(ddmr_core PUBLIC Eigen3::Eigen Boost::headers fmt::fmt Threads::Threads
-  PRIVATE ddmr_warnings)
+target_sources(ddmr_sim PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
+# The core of earlier versions: everything a physics test needs, without I/O.
+add_library(ddmr::core ALIAS ddmr_sim)
 
-add_library(ddmr_scenario src/scenario.cpp)
-add_library(ddmr::scenario ALIAS ddmr_scenario)
-target_link_libraries(ddmr_scenario PUBLIC ddmr::core PRIVATE ddmr_toml ddmr_warnings)
-
-add_library(ddmr_output src/output.cpp)
-add_library(ddmr::output ALIAS ddmr_output)
-target_link_libraries(ddmr_output PUBLIC ddmr::scenario nlohmann_json::nlohmann_json
-                      PRIVATE ddmr_toml ddmr_warnings)
-
-add_library(ddmr_sweep src/sweep.cpp src/sweep_comm.cpp)
-add_library(ddmr::sweep ALIAS ddmr_sweep)
-target_link_libraries(ddmr_sweep PUBLIC ddmr::output PRIVATE tomlplusplus::tomlplusplus ddmr_warnings)
+ddmr_layer(scenario SOURCES src/scenario/load.cpp PUBLIC ddmr::sim PRIVATE ddmr_toml)
+ddmr_layer(io SOURCES src/io/output.cpp
+  PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
+ddmr_layer(report SOURCES src/report/reduce.cpp src/report/plot.cpp src/report/report.cpp
+  PUBLIC ddmr::io)
+ddmr_layer(sweep SOURCES src/sweep/sweep.cpp src/sweep/sweep_comm.cpp
+  PUBLIC ddmr::io PRIVATE tomlplusplus::tomlplusplus)
 if(DDMR_MPI)
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)
@@ -90,13 +102,10 @@ if(DDMR_MPI)
     message(WARNING "DDMR_MPI is ON but no MPI was found: ddmr sweep runs in one process only")
   endif()
 endif()
-
-add_library(ddmr_reproduce src/reproduce.cpp)
-add_library(ddmr::reproduce ALIAS ddmr_reproduce)
-target_link_libraries(ddmr_reproduce PUBLIC ddmr::output PRIVATE ddmr_warnings)
+ddmr_layer(paper SOURCES src/paper/reproduce.cpp PUBLIC ddmr::io)
 
 add_executable(ddmr apps/ddmr/main.cpp)
-target_link_libraries(ddmr PRIVATE ddmr::reproduce ddmr::sweep CLI11::CLI11 ddmr_warnings)
+target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep CLI11::CLI11 ddmr_warnings)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 
 # The fuzz entry points (also replayed by tests/test_fuzz_regressions.cpp) and the fuzz targets.
@@ -111,4 +120,3 @@ if(DDMR_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
-include(cmake/plot.cmake)

@@ -3,19 +3,19 @@
 
 # Wall time of ddmr::simulate per scenario and method (Google Benchmark); `make bench` runs it.
 add_executable(ddmr_bench bench_simulate.cpp bench_exact.cpp)
-target_link_libraries(ddmr_bench PRIVATE ddmr::core benchmark::benchmark benchmark::benchmark_main
+target_link_libraries(ddmr_bench PRIVATE ddmr::sweep benchmark::benchmark benchmark::benchmark_main
                       ddmr_warnings)
 
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20, so the run with Boost's own,
 # uncorrected Rosenbrock coefficients lives in its own C++17 translation unit.
 add_library(ddmr_bench_uncorrected OBJECT uncorrected_rosenbrock4.cpp)
 set_target_properties(ddmr_bench_uncorrected PROPERTIES CXX_STANDARD 17)
-target_link_libraries(ddmr_bench_uncorrected PRIVATE ddmr::core ddmr_warnings)
+target_link_libraries(ddmr_bench_uncorrected PRIVATE ddmr::sim ddmr_warnings)
 
 # Steps, work, wall time and energy error of each method against tolerance, as a Markdown table.
 add_executable(ddmr_integrator_accuracy integrator_accuracy.cpp
                $<TARGET_OBJECTS:ddmr_bench_uncorrected>)
-target_link_libraries(ddmr_integrator_accuracy PRIVATE ddmr::core ddmr_warnings)
+target_link_libraries(ddmr_integrator_accuracy PRIVATE ddmr::sim ddmr_warnings)
 
 # Per-scenario cost (summary only) and sweep throughput; bench/compare.sh reads its JSON.
 add_executable(ddmr_bench_batch bench_batch.cpp)

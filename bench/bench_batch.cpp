@@ -15,8 +15,8 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_cases.hpp"
-#include "ddmr/batch.hpp"
-#include "ddmr/sweep.hpp"
+#include "ddmr/sim/batch.hpp"
+#include "ddmr/sweep/sweep.hpp"
 
 namespace {
 

@@ -1,9 +1,9 @@
 // The scenarios of the benchmarks and of the accuracy table, built in code on the P3-DX preset.
 #pragma once
 
-#include "ddmr/params.hpp"
-#include "ddmr/scenario.hpp"
-#include "ddmr/signal.hpp"
+#include "ddmr/model/params.hpp"
+#include "ddmr/sim/scenario.hpp"
+#include "ddmr/inputs/signal.hpp"
 
 namespace ddmr::bench {
 

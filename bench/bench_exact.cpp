@@ -7,8 +7,8 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_cases.hpp"
-#include "ddmr/exact.hpp"
-#include "ddmr/simulate.hpp"
+#include "ddmr/sim/exact.hpp"
+#include "ddmr/sim/simulate.hpp"
 
 namespace {
 

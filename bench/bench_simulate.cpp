@@ -8,7 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_cases.hpp"
-#include "ddmr/simulate.hpp"
+#include "ddmr/sim/simulate.hpp"
 
 namespace {
 

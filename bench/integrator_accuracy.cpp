@@ -13,7 +13,7 @@
 #include <fmt/format.h>
 
 #include "bench_cases.hpp"
-#include "ddmr/simulate.hpp"
+#include "ddmr/sim/simulate.hpp"
 #include "uncorrected_rosenbrock4.hpp"
 
 namespace {

@@ -5,9 +5,9 @@
 #include <utility>
 #include <vector>
 
-#include "ddmr/integrator.hpp"
-#include "ddmr/model.hpp"
-#include "ddmr/simulate.hpp"
+#include "ddmr/numerics/integrator.hpp"
+#include "ddmr/sim/drive_system.hpp"
+#include "ddmr/sim/simulate.hpp"
 
 namespace ddmr::bench {
 namespace {

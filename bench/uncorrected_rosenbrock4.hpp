@@ -2,8 +2,8 @@
 // bug that include/ddmr/integrator.hpp corrects), to measure what the correction is worth.
 #pragma once
 
-#include "ddmr/integrator_types.hpp"
-#include "ddmr/scenario.hpp"
+#include "ddmr/numerics/integrator_types.hpp"
+#include "ddmr/sim/scenario.hpp"
 
 namespace ddmr::bench {
 

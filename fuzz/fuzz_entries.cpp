@@ -1,6 +1,6 @@
 #include "fuzz_entries.hpp"
 
-#include "ddmr/sweep.hpp"
+#include "ddmr/sweep/sweep.hpp"
 
 #include <unistd.h>
 
@@ -12,9 +12,9 @@
 #include <optional>
 #include <string_view>
 
-#include "ddmr/error.hpp"
-#include "ddmr/scenario.hpp"
-#include "ddmr/simulate.hpp"
+#include "ddmr/base/error.hpp"
+#include "ddmr/scenario/load.hpp"
+#include "ddmr/sim/simulate.hpp"
 
 namespace ddmr::fuzz {
 namespace {

@@ -1,16 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per module, mirroring src/ (tests/test_X.cpp tests src/X.cpp).
-# Tests of the core modules link the core only, so they build without the I/O layers.
-set(core_tests test_error test_params test_signal test_model test_integrator test_simulate
-  test_profile test_energy_models test_control test_compare test_batch)
-function(ddmr_add_test name)
-  add_executable(${name} ${name}.cpp ${ARGN})
-  if(name IN_LIST core_tests)
-    target_link_libraries(${name} PRIVATE ddmr::core)
+# tests/LAYER/test_X.cpp tests src/LAYER/X.cpp and links only ddmr::LAYER (and what it links), so a
+# layer's tests build without the layers above it. tests/apps/ run the executable end to end.
+function(ddmr_add_test layer name)
+  add_executable(${name} ${layer}/${name}.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(layer STREQUAL "apps")
+    target_link_libraries(${name} PRIVATE ddmr::paper ddmr::report ddmr::sweep)
   else()
-    target_link_libraries(${name} PRIVATE ddmr::reproduce ddmr::sweep)
+    target_link_libraries(${name} PRIVATE ddmr::${layer})
   endif()
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ddmr_warnings)
   target_compile_definitions(${name} PRIVATE
@@ -19,10 +18,13 @@ function(ddmr_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-foreach(src ${test_sources})
-  get_filename_component(name ${src} NAME_WE)
-  ddmr_add_test(${name})
+set(ddmr_test_layers base numerics model inputs sim scenario io report sweep paper apps)
+foreach(layer ${ddmr_test_layers})
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.cpp)
+  foreach(src ${test_sources})
+    get_filename_component(name ${src} NAME_WE)
+    ddmr_add_test(${layer} ${name})
+  endforeach()
 endforeach()
 
 # It instantiates Odeint's rosenbrock4, whose uBLAS (Boost 1.74) does not compile as C++20.
@@ -41,3 +43,27 @@ endif()
 
 # The fuzz entry points, replayed on the kept inputs (fuzz/fuzz_entries.hpp).
 target_link_libraries(test_fuzz_regressions PRIVATE ddmr_fuzz_entries)
+
+# The tests decode every PNG (libpng) and parse every SVG as XML (libxml2).
+find_package(PNG REQUIRED)
+find_package(LibXml2 REQUIRED)
+foreach(t test_reduce test_plot test_report)
+  target_link_libraries(${t} PRIVATE ddmr::paper PNG::PNG LibXml2::LibXml2)
+endforeach()
+
+# The report in headless Chromium (tests/browser/report.test.mjs, playwright-core from npm,
+# installed by scripts/install-deps.sh into tests/browser/node_modules).
+find_program(DDMR_NODE node)
+find_program(DDMR_CHROMIUM NAMES chromium chromium-browser)
+if(DDMR_NODE AND DDMR_CHROMIUM)
+  add_test(NAME ReportBrowser.OpensInHeadlessChromium
+           COMMAND ${DDMR_NODE} ${PROJECT_SOURCE_DIR}/tests/browser/report.test.mjs
+                   $<TARGET_FILE:ddmr> ${DDMR_CHROMIUM} ${CMAKE_CURRENT_BINARY_DIR}/browser-test)
+  set_tests_properties(ReportBrowser.OpensInHeadlessChromium PROPERTIES TIMEOUT 600)
+else()
+  message(WARNING "node or chromium not found: the browser test of report.html is left out; "
+                  "run scripts/install-deps.sh")
+endif()
+
+# test_scenario also checks that examples/paper_*.toml hold the paper layer's own runs.
+target_link_libraries(test_scenario PRIVATE ddmr::paper)

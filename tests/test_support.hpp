@@ -3,9 +3,9 @@
 
 #include <vector>
 
-#include "ddmr/params.hpp"
-#include "ddmr/scenario.hpp"
-#include "ddmr/simulate.hpp"
+#include "ddmr/model/params.hpp"
+#include "ddmr/sim/scenario.hpp"
+#include "ddmr/sim/simulate.hpp"
 
 namespace ddmr::testing {
 

@@ -12,17 +12,17 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "ddmr/compare.hpp"
-#include "ddmr/error.hpp"
-#include "ddmr/interrupt.hpp"
-#include "ddmr/output.hpp"
-#include "ddmr/plot.hpp"
-#include "ddmr/report.hpp"
-#include "ddmr/reproduce.hpp"
-#include "ddmr/scenario.hpp"
-#include "ddmr/simulate.hpp"
-#include "ddmr/sweep.hpp"
-#include "ddmr/version.hpp"
+#include "ddmr/sim/compare.hpp"
+#include "ddmr/base/error.hpp"
+#include "ddmr/base/interrupt.hpp"
+#include "ddmr/io/output.hpp"
+#include "ddmr/report/plot.hpp"
+#include "ddmr/report/report.hpp"
+#include "ddmr/paper/reproduce.hpp"
+#include "ddmr/scenario/load.hpp"
+#include "ddmr/sim/simulate.hpp"
+#include "ddmr/sweep/sweep.hpp"
+#include "ddmr/base/version.hpp"
 
 namespace {
 

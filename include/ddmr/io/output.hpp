@@ -1,0 +1,97 @@
+// Outputs of a run: timeseries.csv, summary.json and the scenario as resolved, each written whole
+// or not at all (a temporary file in the same folder, then a rename).
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ddmr/sim/compare.hpp"
+#include "ddmr/scenario/load.hpp"
+#include "ddmr/sim/simulate.hpp"
+
+namespace ddmr {
+
+/// A file that appears under its name only when commit() succeeds; until then it is a hidden
+/// temporary file beside it, removed if the object is destroyed uncommitted.
+/// Write failures (a full disk, a vanished folder) throw InputError naming the file.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path target);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  /// Appends bytes.
+  void write(const char* data, std::size_t size);
+  void write(const std::string& s) { write(s.data(), s.size()); }
+  /// Flushes, closes and renames onto the target.
+  void commit();
+  const std::filesystem::path& target() const { return target_; }
+
+ private:
+  [[noreturn]] void fail(const std::string& what);
+  std::filesystem::path target_, temp_;
+  std::FILE* file_ = nullptr;
+  bool committed_ = false;
+};
+
+/// Writes `content` to `path` atomically.
+void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+/// Creates the folder (and its parents) and checks that a file can be written in it.
+/// Throws InputError ("cannot create output folder" / "output folder is not writable").
+void prepare_output_dir(const std::filesystem::path& dir);
+
+/// The header line of timeseries.csv (the column names of Sample, with units).
+std::string timeseries_header();
+
+/// Streams output rows into DIR/timeseries.csv; the file appears on commit().
+class CsvTimeseriesWriter : public SampleSink {
+ public:
+  explicit CsvTimeseriesWriter(const std::filesystem::path& path);
+  void on_sample(const Sample& s) override;
+  void commit();
+
+ private:
+  void flush_buffer();
+  AtomicFile file_;
+  std::string buffer_;
+};
+
+/// summary.json of a run: energy, final, peak, solver, status and the resolved parameters.
+nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& result);
+
+/// The resolved scenario as JSON (the same keys as the TOML scenario).
+nlohmann::json scenario_json(const Scenario& scenario);
+
+/// The warning for a speed-controlled run whose motors saturated (the profile is not reachable),
+/// or "" when they did not; the CLI prints it on stderr, even with --quiet.
+std::string saturation_warning(const SimulationResult& result);
+
+/// A few lines for the terminal: energies, final pose, peaks, solver work.
+std::string human_summary(const SimulationResult& result);
+
+/// Simulates and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml; each row also
+/// goes to `also` if given. On an integration failure nothing is written (earlier outputs stay as
+/// they were) and the failed result is returned.
+SimulationResult simulate_to_dir(const Scenario& scenario, const std::filesystem::path& dir,
+                                 SampleSink* also = nullptr);
+
+/// The header line of a comparison's timeseries.csv.
+std::string compare_header();
+
+/// summary.json of a comparison: models.full / mixed / motor, their differences, the protocol,
+/// the full run's summary and the resolved parameters.
+nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResult& result);
+
+/// A few lines for the terminal: each model's energies and the differences.
+std::string compare_human_summary(const CompareResult& result);
+
+/// Runs compare_models and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml,
+/// all or nothing, as simulate_to_dir.
+CompareResult compare_to_dir(const Scenario& scenario, const std::filesystem::path& dir);
+
+}  // namespace ddmr

@@ -1,0 +1,126 @@
+// Robot parameters: the user-facing values (scenario keys) and the derived wheel-side model.
+//
+// Symbols follow docs/models.md (the paper's Tables 1 and 2 and Dhaouadi & Hatab 2013):
+//
+//   symbol  meaning                                      unit       scenario key
+//   R       armature resistance                          ohm        motor.resistance
+//   L       armature inductance                          H          motor.inductance
+//   K_t     torque constant (motor side)                 N*m/A      motor.torque_constant
+//   K_e     back-EMF constant (motor side)               V*s/rad    motor.back_emf_constant
+//   J_m     rotor inertia (motor side)                   kg*m^2     motor.rotor_inertia
+//   B_m     viscous friction (motor side)                N*m*s/rad  motor.viscous_friction
+//   n       gear ratio, motor speed / wheel speed        -          gear.ratio
+//   r       wheel radius                                 m          wheel.radius
+//   m_w     mass of one wheel with its motor             kg         wheel.mass
+//   I_w     wheel inertia about its axle                 kg*m^2     wheel.inertia
+//   I_m     wheel inertia about a diameter               kg*m^2     wheel.inertia_diameter
+//   m_c     chassis mass without wheels                  kg         chassis.mass
+//   I_c     chassis yaw inertia about its centre of mass kg*m^2     chassis.inertia
+//   d       chassis CoM forward offset from axle centre  m          chassis.com_offset
+//   m_p     payload mass                                 kg         payload.mass
+//   d_p     payload forward offset from axle centre      m          payload.offset
+//   W = 2b  wheel separation (track)                     m          geometry.wheel_separation
+//   m_s     mass carried by one side (per_wheel only)    kg         dynamics.side_mass
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ddmr {
+
+/// Which robot-body dynamics couple the two drives (docs/models.md section 3).
+enum class DynamicsModel {
+  planar,    ///< coupled planar rigid body, Dhaouadi & Hatab (2013); the default
+  per_wheel  ///< each drive pushes its own share of the mass; the paper's Modelica topology
+};
+
+/// DC motor constants as given on the motor side of the gear (SI units).
+struct MotorParams {
+  double resistance = 0.0;         ///< R in ohm; domain (0, inf)
+  double inductance = 0.0;         ///< L in H; domain [0, inf); 0 makes the current algebraic
+  double torque_constant = 0.0;    ///< K_t in N*m/A; domain (0, inf)
+  double back_emf_constant = 0.0;  ///< K_e in V*s/rad; domain (0, inf)
+  double rotor_inertia = 0.0;      ///< J_m in kg*m^2; domain [0, inf)
+  double viscous_friction = 0.0;   ///< B_m in N*m*s/rad; domain [0, inf)
+};
+
+/// The robot as a user describes it: every value a scenario key can set.
+/// Optional members are derived from the others when not given (see derived_* functions).
+struct RobotParams {
+  MotorParams motor;
+  double gear_ratio = 1.0;                    ///< n, motor speed / wheel speed; domain (0, inf)
+  double wheel_radius = 0.0;                  ///< r in m; domain (0, inf)
+  double wheel_mass = 0.0;                    ///< m_w in kg; domain [0, inf)
+  std::optional<double> wheel_inertia;        ///< I_w in kg*m^2; default m_w r^2 / 2 (uniform disc)
+  std::optional<double> wheel_inertia_diameter;  ///< I_m in kg*m^2; default m_w r^2 / 4 (thin disc)
+  double chassis_mass = 0.0;                  ///< m_c in kg; domain [0, inf)
+  std::optional<double> chassis_inertia;      ///< I_c in kg*m^2; default m_c (0.44^2 + 0.38^2) / 12
+  double chassis_com_offset = 0.0;            ///< d in m; any finite value
+  double payload_mass = 0.0;                  ///< m_p in kg; domain [0, inf)
+  double payload_offset = 0.0;                ///< d_p in m; any finite value
+  double wheel_separation = 0.0;              ///< W = 2b in m; domain (0, inf)
+  DynamicsModel dynamics = DynamicsModel::planar;
+  std::optional<double> side_mass;            ///< m_s in kg (per_wheel); default m / 2
+};
+
+/// Chassis footprint used for the default chassis yaw inertia (a uniform box), in m.
+inline constexpr double kDefaultChassisLength_m = 0.44;
+inline constexpr double kDefaultChassisWidth_m = 0.38;
+
+/// I_w: the given wheel inertia, or m_w r^2 / 2, in kg*m^2.
+double derived_wheel_inertia(const RobotParams& p);
+/// I_m: the given wheel inertia about a diameter, or m_w r^2 / 4, in kg*m^2.
+double derived_wheel_inertia_diameter(const RobotParams& p);
+/// I_c: the given chassis yaw inertia, or that of a 0.44 m x 0.38 m uniform box, in kg*m^2.
+double derived_chassis_inertia(const RobotParams& p);
+/// m = m_c + 2 m_w + m_p, the robot's total mass in kg.
+double total_mass(const RobotParams& p);
+/// m_s: the given side mass, or m / 2, in kg.
+double derived_side_mass(const RobotParams& p);
+
+/// The constants the equations of motion use, all referred to the wheel side of the gear
+/// (primed symbols of docs/models.md). Built once from RobotParams; immutable afterwards.
+struct DriveConstants {
+  double R = 0.0;      ///< armature resistance, ohm
+  double L = 0.0;      ///< armature inductance, H
+  double Kt = 0.0;     ///< K_t' = n K_t, N*m/A
+  double Ke = 0.0;     ///< K_e' = n K_e, V*s/rad
+  double Jm = 0.0;     ///< J_m' = n^2 J_m, kg*m^2
+  double Bm = 0.0;     ///< B_m' = n^2 B_m, N*m*s/rad
+  double Iw = 0.0;     ///< wheel spin inertia, kg*m^2
+  double Jd = 0.0;     ///< J_d = I_w + J_m', drive inertia on one wheel axle, kg*m^2
+  double r = 0.0;      ///< wheel radius, m
+  double b = 0.0;      ///< half track, m
+  double m = 0.0;      ///< total mass, kg
+  double I = 0.0;      ///< yaw inertia about the axle midpoint, kg*m^2
+  double md = 0.0;     ///< first mass moment of the body about the axle midpoint, m_c d + m_p d_p, kg*m
+  double M11 = 0.0;    ///< planar mass matrix, diagonal entry, kg*m^2
+  double M12 = 0.0;    ///< planar mass matrix, off-diagonal entry, kg*m^2
+  double k = 0.0;      ///< Coriolis coefficient r^2 md / (2b), kg*m^2
+  double ms = 0.0;     ///< per-wheel side mass, kg
+  DynamicsModel dynamics = DynamicsModel::planar;
+};
+
+/// Refers the motor constants to the wheel and forms the mass matrix (docs/models.md 1 and 3).
+DriveConstants make_drive_constants(const RobotParams& p);
+
+/// The name used in scenarios for a dynamics model: "planar" or "per_wheel".
+constexpr std::string_view dynamics_model_name(DynamicsModel m) {
+  return m == DynamicsModel::per_wheel ? "per_wheel" : "planar";
+}
+
+/// A named robot preset.
+struct Preset {
+  std::string name;         ///< the name used with --preset
+  std::string description;  ///< one line for `ddmr presets`
+  RobotParams robot;
+};
+
+/// Every built-in preset, the default (p3dx) first.
+const std::vector<Preset>& presets();
+/// The preset of that name, or nullptr.
+const Preset* find_preset(std::string_view name);
+
+}  // namespace ddmr

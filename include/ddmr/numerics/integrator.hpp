@@ -1,0 +1,255 @@
+// Adaptive integration of an ODE system over intervals between breakpoints, with dense output at
+// fixed sample times. Generic: it knows nothing of robots.
+//
+// The System concept (Boost.Odeint style):
+//   void operator()(const State& x, State& dxdt, double t) const;      // x' = f(x, t)
+//   void jacobian(const State& x, Matrix& J, double t, State& dfdt) const;  // rosenbrock4 only
+//   void set_segment(double t_begin, double t_end);   // the interval about to be integrated
+// The Observer concept:
+//   void sample(double t, const State& x);   // at each output time, in increasing order
+//   void step(double t, const State& x);     // after each accepted step and at each interval start
+//   IntegrationStatus stop_status() const;   // optional: not ok stops the run with that status,
+//                                            // checked after each step(); e.g. an interrupt
+//
+// Breakpoints are stepped onto, never across: every step is clamped to end on the next one, and
+// set_segment lets the system freeze the inputs that hold on the interval. Output times that fall
+// on a breakpoint are sampled at the start of the next interval (right-continuous inputs), the last
+// one at the end of the run.
+//
+// Steppers: Boost.Odeint's runge_kutta_dopri5 (explicit, FSAL, 5th order with 4th-order dense
+// output) and rosenbrock4 (linearly implicit, 4th order, 3rd-order dense output, for stiff
+// systems), each under Odeint's own step-size controller.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <boost/numeric/odeint.hpp>
+
+#include "ddmr/numerics/integrator_types.hpp"
+
+namespace ddmr {
+
+/// Boost.Odeint's Rosenbrock 4 coefficients (Hairer & Wanner's RODAS-type set, gamma = 0.25) with
+/// the sign of d4 corrected: Boost 1.74 has d4 = +0.0362, the method's published value is -0.0362.
+/// With the wrong sign the time-derivative term is inconsistent and the method falls to first order
+/// on non-autonomous systems (a ramp input); tests/test_integrator.cpp measures both.
+struct RosenbrockCoefficients : boost::numeric::odeint::default_rosenbrock_coefficients<double> {
+  const double d4 = -0.3620000000000023e-01;  // shadows the base's d4 in rosenbrock4's stage code
+};
+
+namespace detail {
+
+template <class State>
+bool all_finite(const State& x) {
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i])) return false;
+  }
+  return true;
+}
+
+/// Whether an observer has stop_status() (C++17 detection: one caller is compiled as C++17).
+template <class O, class = void>
+struct HasStopStatus : std::false_type {};
+template <class O>
+struct HasStopStatus<O, std::void_t<decltype(std::declval<const O&>().stop_status())>>
+    : std::true_type {};
+
+/// The observer's request to stop, or ok for an observer without stop_status().
+template <class Observer>
+IntegrationStatus stop_status_of(const Observer& obs) {
+  if constexpr (HasStopStatus<Observer>::value) {
+    return obs.stop_status();
+  } else {
+    return IntegrationStatus::ok;
+  }
+}
+
+/// The uBLAS types of rosenbrock4, as members of a template so that they are dependent names:
+/// clang checks non-dependent code in a template where it is defined, and Boost 1.74's uBLAS
+/// does not compile as C++20 (drive_integrators.hpp), so integrate_rosenbrock4 must stay
+/// unexpanded in the C++20 translation units that include this header for dopri5.
+template <std::size_t N>
+struct RosenbrockTypes {
+  using Vec = boost::numeric::ublas::vector<double>;
+  using Mat = boost::numeric::ublas::matrix<double>;
+  using Controller = boost::numeric::odeint::rosenbrock4_controller<
+      boost::numeric::odeint::rosenbrock4<double, RosenbrockCoefficients>>;
+};
+
+/// Shared loop over intervals: `advance(t, dt, t_end)` tries one step and returns the Odeint
+/// result; `dense(t, x)` evaluates the last accepted step's interpolant.
+template <class State, class System, class Observer, class Begin, class Advance, class Dense>
+IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>& bounds,
+                                double output_interval, const IntegratorSettings& set,
+                                Observer& obs, IntegratorStats& stats, Begin&& begin,
+                                Advance&& advance, Dense&& dense) {
+  IntegrationOutcome out;
+  const double t_final = bounds.back();
+  const SampleClock clock(t_final, output_interval);
+  std::uint64_t next = 0;  // index of the next output sample
+  double dt = set.initial_step;
+  State x_sample = x;
+  for (std::size_t s = 0; s + 1 < bounds.size(); ++s) {
+    const double ta = bounds[s], tb = bounds[s + 1];
+    const bool last_segment = s + 2 == bounds.size();
+    sys.set_segment(ta, tb);
+    ++stats.segments;
+    begin(x, ta);
+    obs.step(ta, x);
+    // samples on the interval's start belong here (right-continuous inputs)
+    while (next < clock.count() && clock.time(next) <= ta) obs.sample(clock.time(next++), x);
+    if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
+      out.status = st;
+      out.time = ta;
+      out.stats = stats;
+      return out;
+    }
+    double t = ta;
+    while (t < tb) {
+      if (stats.steps + stats.rejected_steps >= set.max_steps) {
+        out.status = IntegrationStatus::step_budget_exceeded;
+        out.time = t;
+        out.stats = stats;
+        return out;
+      }
+      // clamp onto the breakpoint; absorb a sliver shorter than 1e-3 of a step
+      bool to_end = false;
+      if (t + dt * 1.001 >= tb) {
+        dt = tb - t;
+        to_end = true;
+      }
+      const double t_old = t;
+      const auto res = advance(x, t, dt);
+      if (res != boost::numeric::odeint::success) {
+        ++stats.rejected_steps;
+        if (dt < set.min_step_relative * std::max(1.0, std::abs(t))) {
+          out.status = IntegrationStatus::step_underflow;
+          out.time = t;
+          out.stats = stats;
+          return out;
+        }
+        continue;
+      }
+      ++stats.steps;
+      if (to_end) t = tb;
+      if (!all_finite(x)) {
+        out.status = IntegrationStatus::non_finite_state;
+        out.time = t_old;
+        out.stats = stats;
+        return out;
+      }
+      // samples inside (t_old, t), or (t_old, t] at the end of the run
+      while (next < clock.count()) {
+        const double ts = clock.time(next);
+        if (!(ts < t || (last_segment && t == tb && ts <= t))) break;
+        if (ts == t) {
+          obs.sample(ts, x);
+        } else {
+          dense(ts, t_old, t, x_sample);
+          obs.sample(ts, x_sample);
+        }
+        ++next;
+      }
+      obs.step(t, x);
+      if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
+        out.status = st;
+        out.time = t;
+        out.stats = stats;
+        return out;
+      }
+    }
+  }
+  out.time = t_final;
+  out.stats = stats;
+  return out;
+}
+
+}  // namespace detail
+
+/// Integrates with Dormand-Prince 5(4) (Boost.Odeint runge_kutta_dopri5, FSAL) over the
+/// intervals [bounds[k], bounds[k+1]]; x holds the state at bounds.front() and, on return, at the
+/// end (or at the failure).
+template <std::size_t N, class System, class Observer>
+IntegrationOutcome integrate_dopri5(System& sys, std::array<double, N>& x,
+                                    const std::vector<double>& bounds, double output_interval,
+                                    const IntegratorSettings& set, Observer& obs) {
+  namespace odeint = boost::numeric::odeint;
+  using State = std::array<double, N>;
+  using Stepper = odeint::runge_kutta_dopri5<State>;
+  IntegratorStats stats;
+  auto f = [&sys, &stats](const State& xs, State& dx, double t) {
+    ++stats.rhs_evaluations;
+    sys(xs, dx, t);
+  };
+  auto ctrl = odeint::make_controlled(set.atol, set.rtol, Stepper());
+  State dxdt{}, x_old{}, dxdt_old{};
+  auto begin = [&](const State& xs, double t) { f(xs, dxdt, t); };  // FSAL restart at a corner
+  auto advance = [&](State& xs, double& t, double& dt) {
+    x_old = xs;
+    dxdt_old = dxdt;
+    const double t0 = t;
+    const auto res = ctrl.try_step(f, x_old, dxdt_old, t, xs, dxdt, dt);
+    if (res != odeint::success) {
+      xs = x_old;
+      dxdt = dxdt_old;
+      t = t0;
+    }
+    return res;
+  };
+  State unused{};
+  auto dense = [&](double ts, double t0, double t1, State& xs) {
+    ctrl.stepper().calc_state(ts, xs, x_old, dxdt_old, t0, unused, dxdt, t1);
+  };
+  return detail::run_segments(sys, x, bounds, output_interval, set, obs, stats, begin, advance,
+                              dense);
+}
+
+/// Integrates with Rosenbrock 4(3) (Boost.Odeint rosenbrock4 with its controller), which needs the
+/// system's Jacobian; for stiff systems (a small inductance). Same contract as integrate_dopri5.
+template <std::size_t N, class System, class Observer>
+IntegrationOutcome integrate_rosenbrock4(System& sys, std::array<double, N>& x,
+                                         const std::vector<double>& bounds,
+                                         double output_interval, const IntegratorSettings& set,
+                                         Observer& obs) {
+  namespace odeint = boost::numeric::odeint;
+  using Vec = typename detail::RosenbrockTypes<N>::Vec;
+  using Mat = typename detail::RosenbrockTypes<N>::Mat;
+  IntegratorStats stats;
+  auto f = [&sys, &stats](const Vec& xs, Vec& dx, double t) {
+    ++stats.rhs_evaluations;
+    sys(xs, dx, t);
+  };
+  auto jac = [&sys, &stats](const Vec& xs, Mat& J, double t, Vec& dfdt) {
+    ++stats.jacobian_evaluations;
+    sys.jacobian(xs, J, t, dfdt);
+  };
+  typename detail::RosenbrockTypes<N>::Controller ctrl(set.atol, set.rtol);
+  Vec x_old(N), x_new(N), x_dense(N);
+  auto to_array = [](const Vec& v, std::array<double, N>& a) { std::copy(v.begin(), v.end(), a.begin()); };
+  auto begin = [](const std::array<double, N>&, double) {};
+  auto advance = [&](std::array<double, N>& xs, double& t, double& dt) {
+    std::copy(xs.begin(), xs.end(), x_old.begin());
+    const auto res = ctrl.try_step(std::make_pair(f, jac), x_old, t, x_new, dt);
+    if (res == odeint::success) {
+      ctrl.stepper().prepare_dense_output();
+      to_array(x_new, xs);
+    }
+    return res;
+  };
+  auto dense = [&](double ts, double t0, double t1, std::array<double, N>& xs) {
+    ctrl.stepper().calc_state(ts, x_dense, x_old, t0, x_new, t1);
+    to_array(x_dense, xs);
+  };
+  return detail::run_segments(sys, x, bounds, output_interval, set, obs, stats, begin, advance,
+                              dense);
+}
+
+}  // namespace ddmr

@@ -1,0 +1,75 @@
+// Three energy models on the same motion: the full model (forward simulation), the mixed model and
+// the motor model (energy_models.hpp); the paper's Fig. 11 and 12.
+//
+// Protocols, chosen by the scenario:
+//   voltage-driven ([input], the paper's): the full model is simulated from the voltages; the mixed
+//     and motor models are fed its wheel motion (speeds, accelerations, jerks, exact at each row);
+//   profile-driven ([motion]): the mixed and motor models are evaluated on the profile; the full
+//     model follows it under speed control (control.hpp).
+// Energies of the mixed and motor models are quadratures over the output rows (trapezoid rule;
+// profile corners are added as nodes), with E = int (R i^2 + K_e' w i) dt + L (i^2 - i0^2) / 2 so
+// that a current jump at a corner of an acceleration profile is counted exactly.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "ddmr/sim/energy_models.hpp"
+#include "ddmr/sim/scenario.hpp"
+#include "ddmr/sim/simulate.hpp"
+
+namespace ddmr {
+
+/// One model's energy over the run, J, and its peaks.
+struct ModelEnergy {
+  double net_J = 0.0;           ///< regeneration credited
+  double drawn_J = 0.0;         ///< int max(P, 0) dt on the bus
+  double returned_J = 0.0;      ///< drawn - net
+  double source_J = 0.0;        ///< drawn - regen_efficiency * returned
+  double peak_power_W = 0.0;    ///< max of the bus power
+  double peak_current_A = 0.0;  ///< max |i| of either motor
+  double acceleration_J = 0.0;  ///< net energy up to the end of the acceleration phase
+};
+
+/// One output row of a comparison.
+struct CompareRow {
+  double time_s = 0.0;
+  double wheel_speed_right_radps = 0.0;  ///< the motion the mixed and motor models see
+  double wheel_speed_left_radps = 0.0;
+  double wheel_speed_full_right_radps = 0.0;  ///< the full model's own wheel speeds
+  double wheel_speed_full_left_radps = 0.0;
+  Electrical full, mixed, motor;
+  double energy_full_J = 0.0, energy_mixed_J = 0.0, energy_motor_J = 0.0;
+};
+
+/// Receives the rows of a comparison, in time order.
+class CompareSink {
+ public:
+  virtual ~CompareSink() = default;
+  virtual void on_row(const CompareRow& row) = 0;
+};
+
+/// Which protocol ran.
+enum class CompareProtocol { voltage_driven, profile_driven };
+
+/// The outcome of a comparison.
+struct CompareResult {
+  CompareProtocol protocol = CompareProtocol::voltage_driven;
+  SimulationResult full;          ///< the forward (or speed-controlled) run
+  ModelEnergy full_model, mixed_model, motor_model;
+  double acceleration_end_s = 0.0;  ///< end of the acceleration phase: the first row where the
+                                    ///< mean wheel acceleration falls to 0.1 % of its peak
+  double max_mixed_power_error_relative = 0.0;  ///< max |P_mixed - P_full| / max |P_full|
+  double full_quadrature_error_J = 0.0;  ///< the full model's energy by the rows' quadrature minus
+                                         ///< its integrated value: the quadrature's error
+  std::uint64_t rows = 0;
+  bool ok() const { return full.ok(); }
+};
+
+/// Runs the three models on the scenario's motion; rows go to `sink` if given.
+CompareResult compare_models(const Scenario& scenario, CompareSink* sink = nullptr);
+
+/// The name of a protocol: "voltage-driven" or "profile-driven".
+std::string compare_protocol_name(CompareProtocol p);
+
+}  // namespace ddmr

@@ -1,0 +1,151 @@
+// Speed control of the full model along a velocity profile: one PI controller per wheel with the
+// mixed model's voltage as feedforward, saturation at the supply voltage and anti-windup.
+//
+//   e_j = w_ref,j - w_j
+//   u_j = V_ff,j + k_p e_j + k_i z_j,     V_ff = the mixed model's voltage on the reference motion
+//   V_j = clamp(u_j, -V_s, V_s)
+//   z_j' = e_j, except while u_j is saturated and e_j pushes it further (conditional integration)
+//
+// The state extends the drive state (model.hpp) with the two integrals, the reference pose (to
+// report the final position error) and the time spent saturated.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "ddmr/sim/energy_models.hpp"
+#include "ddmr/sim/drive_system.hpp"
+#include "ddmr/inputs/profile.hpp"
+
+namespace ddmr {
+
+/// Names of the controlled state's entries beyond the drive slots.
+namespace cslot {
+enum : std::size_t {
+  integral_right = kStateSize,  ///< int e_R dt, rad
+  integral_left,                ///< int e_L dt, rad
+  ref_x,                        ///< reference pose x, m
+  ref_y,                        ///< reference pose y, m
+  ref_heading,                  ///< reference heading, rad
+  saturated_time,               ///< time either motor is saturated, s
+  count
+};
+}  // namespace cslot
+
+/// Size of the controlled state.
+inline constexpr std::size_t kControlledStateSize = cslot::count;
+using ControlledStateArray = std::array<double, kControlledStateSize>;
+
+/// PI gains (V per rad/s, V per rad) and the supply voltage (V).
+struct SpeedControl {
+  double kp = 0.0;
+  double ki = 0.0;
+  double supply_voltage = 12.0;
+};
+
+/// Default gains: the closed loop of one wheel (straight-line inertia J_eq, L neglected),
+///   J_eq w' = (K_t'/R)(V - K_e' w) - B_m' w,
+/// placed as a double pole at lambda = 10 / tau, ten times faster than the open loop:
+///   k_p = (2 lambda J_eq - K_t' K_e'/R - B_m') R / K_t',  k_i = lambda^2 J_eq R / K_t'.
+SpeedControl default_speed_control(const DriveConstants& c, double supply_voltage);
+
+/// The drive model under speed control, as an ODE system for the integrators.
+class ControlledDriveSystem {
+ public:
+  ControlledDriveSystem(const DriveConstants& c, const MotionProfile& profile,
+                        const SpeedControl& ctl)
+      : drive_(c, ConstantSignal{0.0}, ConstantSignal{0.0}), profile_(profile), ctl_(ctl) {}
+
+  const DriveSystem& drive() const { return drive_; }
+  void set_segment(double, double) {}
+
+  /// The reference wheel motion at time t.
+  WheelMotion reference(double t) const {
+    const DriveConstants& c = drive_.constants();
+    return wheel_motion(profile_, t, c.r, c.b);
+  }
+
+  /// The controller's voltages and whether each is saturated, at state x and time t.
+  template <class S>
+  void voltages(const S& x, double t, double& VR, double& VL, bool& satR, bool& satL,
+                double& eR, double& eL) const {
+    const WheelMotion ref = reference(t);
+    const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, drive_.constants(), ref);
+    eR = ref.w_right - x[slot::omega_right];
+    eL = ref.w_left - x[slot::omega_left];
+    const double uR = ff.e.voltage_right + ctl_.kp * eR + ctl_.ki * x[cslot::integral_right];
+    const double uL = ff.e.voltage_left + ctl_.kp * eL + ctl_.ki * x[cslot::integral_left];
+    const double Vs = ctl_.supply_voltage;
+    VR = std::clamp(uR, -Vs, Vs);
+    VL = std::clamp(uL, -Vs, Vs);
+    // anti-windup: stop integrating when saturated and the error drives further into saturation
+    satR = std::abs(uR) > Vs && eR * uR > 0.0;
+    satL = std::abs(uL) > Vs && eL * uL > 0.0;
+  }
+
+  /// Currents and applied voltages at state x and time t.
+  template <class S>
+  Electrical electrical(const S& x, double t) const {
+    double VR = 0, VL = 0, eR = 0, eL = 0;
+    bool sR = false, sL = false;
+    voltages(x, t, VR, VL, sR, sL, eR, eL);
+    return drive_.electrical_with(x, VR, VL);
+  }
+
+  /// x' = f(x, t).
+  template <class S, class D>
+  void operator()(const S& x, D& dxdt, double t) const {
+    double VR = 0, VL = 0, eR = 0, eL = 0;
+    bool sR = false, sL = false;
+    voltages(x, t, VR, VL, sR, sL, eR, eL);
+    drive_.derivatives(x, dxdt, VR, VL);
+    dxdt[cslot::integral_right] = sR ? 0.0 : eR;
+    dxdt[cslot::integral_left] = sL ? 0.0 : eL;
+    const double Vs = ctl_.supply_voltage;
+    dxdt[cslot::saturated_time] = (std::abs(VR) >= Vs || std::abs(VL) >= Vs) ? 1.0 : 0.0;
+    // the reference pose follows the reference wheel speeds
+    const WheelMotion ref = reference(t);
+    const DriveConstants& c = drive_.constants();
+    const double v = 0.5 * c.r * (ref.w_right + ref.w_left);
+    const double phi = x[cslot::ref_heading];
+    dxdt[cslot::ref_x] = v * std::cos(phi);
+    dxdt[cslot::ref_y] = v * std::sin(phi);
+    dxdt[cslot::ref_heading] = c.r * (ref.w_right - ref.w_left) / (2.0 * c.b);
+  }
+
+  /// J = df/dx by central differences and df/dt by a central difference (the controller has no
+  /// closed-form Jacobian; only the Rosenbrock stepper asks for it, on stiff motors).
+  template <class S, class M, class D>
+  void jacobian(const S& x, M& J, double t, D& dfdt) const {
+    constexpr std::size_t n = kControlledStateSize;
+    ControlledStateArray xp{}, fp{}, fm{};
+    for (std::size_t i = 0; i < n; ++i) xp[i] = x[i];
+    for (std::size_t j = 0; j < n; ++j) {
+      const double h = 1e-7 * std::max(1.0, std::abs(xp[j]));
+      const double keep = xp[j];
+      xp[j] = keep + h;
+      (*this)(xp, fp, t);
+      xp[j] = keep - h;
+      (*this)(xp, fm, t);
+      xp[j] = keep;
+      for (std::size_t i = 0; i < n; ++i) J(i, j) = (fp[i] - fm[i]) / (2.0 * h);
+    }
+    const double ht = 1e-7 * std::max(1.0, std::abs(t));
+    (*this)(xp, fp, t + ht);
+    (*this)(xp, fm, t - ht);
+    for (std::size_t i = 0; i < n; ++i) dfdt[i] = (fp[i] - fm[i]) / (2.0 * ht);
+  }
+
+  double kinetic_energy(const ControlledStateArray& x) const { return drive_.kinetic_energy(x); }
+  double magnetic_energy(const ControlledStateArray& x) const { return drive_.magnetic_energy(x); }
+  double speed(double wR, double wL) const { return drive_.speed(wR, wL); }
+  double yaw_rate(double wR, double wL) const { return drive_.yaw_rate(wR, wL); }
+
+ private:
+  DriveSystem drive_;
+  MotionProfile profile_;
+  SpeedControl ctl_;
+};
+
+}  // namespace ddmr

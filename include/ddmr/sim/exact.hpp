@@ -1,0 +1,45 @@
+// Exact (closed-form) solution of the linear cases of the drive model (docs/exact.md).
+//
+// When the Coriolis coefficient k vanishes (planar dynamics with m_c d + m_p d_p = 0) or the
+// dynamics are per wheel, the wheel equations are linear with constant coefficients, and every
+// input is affine between breakpoints. They then decouple into two scalar "modes":
+//
+//   planar, k = 0:  sum mode w_s = w_R + w_L with inertia M11 + M12 + J_d, input V_R + V_L;
+//                   difference mode w_d = w_R - w_L with inertia M11 - M12 + J_d, input V_R - V_L
+//   per wheel:      each wheel its own mode, inertia J_d + m_s r^2, input V_j
+//
+// and each mode obeys the motor equations for one inertia J:
+//
+//   J w' = K_t' i - B_m' w,     L i' = V - R i - K_e' w      (L = 0: i = (V - K_e' w) / R)
+//
+// On each interval between breakpoints, with V = v0 + v1 tau, the state is an affine particular
+// solution plus e^{A tau} z0. Energies are closed-form antiderivatives in terms of that state,
+// the sign changes and extremes of the powers, currents and speed are located on each interval,
+// and the position is a Gauss-Kronrod quadrature of v cos(phi), v sin(phi) (closed form when the
+// heading is constant on the interval).
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+#include "ddmr/sim/scenario.hpp"
+#include "ddmr/sim/simulate.hpp"
+
+namespace ddmr {
+
+/// Why the exact path cannot solve the scenario, or an empty view if it can.
+std::string_view exact_not_applicable_reason(const Scenario& scenario);
+
+/// True if simulate_exact solves the scenario: voltage inputs (no [motion]) and linear wheel
+/// dynamics (per_wheel, or planar with Coriolis coefficient k exactly 0), with positive inertias.
+bool exact_applicable(const Scenario& scenario);
+
+/// The run summary (and, with a sink, the output rows) of the scenario from the closed-form
+/// solution, or nullopt when exact_applicable(scenario) is false. Same fields and row times as
+/// simulate(); peaks are the true maxima over the run (docs/exact.md); solver.stats.steps holds
+/// the number of input intervals and rhs_evaluations is 0. The scenario must be valid.
+/// With options.output_clock false, samples are taken at t = 0 and at the end only (as simulate).
+std::optional<SimulationResult> simulate_exact(const Scenario& scenario, SampleSink* sink = nullptr,
+                                               const RunOptions& options = {});
+
+}  // namespace ddmr

@@ -1,0 +1,219 @@
+#include "ddmr/inputs/profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace ddmr {
+namespace {
+
+/// s, ds/dt, d2s/dt2 of a trapezoidal move at time t.
+void trapezoid_path(const TrapezoidMotion& m, double t, double& s, double& sd, double& sdd) {
+  const double tau = t - m.start_time, T = m.t_total, ta = m.t_accel, V = m.peak_rate;
+  const double A = V / ta;
+  // right-continuous at every corner, as the input signals: at tau = 0 the acceleration has begun
+  if (tau < 0.0) {
+    s = sd = sdd = 0.0;
+  } else if (tau < ta) {
+    // s = A tau^2 / 2
+    s = 0.5 * A * tau * tau;
+    sd = A * tau;
+    sdd = A;
+  } else if (tau < T - ta) {
+    s = 0.5 * A * ta * ta + V * (tau - ta);
+    sd = V;
+    sdd = 0.0;
+  } else if (tau < T) {
+    // mirror of the rise, about the end
+    const double u = T - tau;
+    s = m.target - 0.5 * A * u * u;
+    sd = A * u;
+    sdd = -A;
+  } else {
+    s = m.target;
+    sd = sdd = 0.0;
+  }
+}
+
+bool given(double v) { return !std::isnan(v); }
+
+}  // namespace
+
+TrapezoidMotion make_trapezoid_motion(const TrapezoidRequest& q) {
+  if (!(std::isfinite(q.target) && q.target != 0.0)) {
+    throw std::invalid_argument("the move must be non-zero and finite");
+  }
+  const double D = std::abs(q.target), sign = q.target > 0.0 ? 1.0 : -1.0;
+  TrapezoidMotion m;
+  m.path = q.path;
+  m.target = q.target;
+  m.radius = q.radius;
+  m.start_time = q.start_time;
+  const bool timed = given(q.duration) || given(q.accel_fraction);
+  const bool limited = given(q.max_speed) || given(q.max_accel);
+  if (timed) {
+    if (!given(q.duration) || !given(q.accel_fraction)) {
+      throw std::invalid_argument("give both duration and accel_fraction");
+    }
+    if (!(q.accel_fraction > 0.0 && q.accel_fraction <= 0.5)) {
+      throw std::invalid_argument(
+          fmt::format("accel_fraction must be in (0, 0.5]; got {}", q.accel_fraction));
+    }
+    // area of the trapezoid: V (T - t_a) = D
+    m.t_total = q.duration;
+    m.t_accel = q.accel_fraction * q.duration;
+    const double V = D / (m.t_total - m.t_accel), A = V / m.t_accel;
+    m.peak_rate = sign * V;
+    if (given(q.max_speed) && V > q.max_speed * (1.0 + 1e-12)) {
+      throw std::invalid_argument(fmt::format(
+          "not reachable: moving {} in {} s with accel_fraction {} needs a peak speed of {}, "
+          "above max_speed {}", D, q.duration, q.accel_fraction, V, q.max_speed));
+    }
+    if (given(q.max_accel) && A > q.max_accel * (1.0 + 1e-12)) {
+      throw std::invalid_argument(fmt::format(
+          "not reachable: moving {} in {} s with accel_fraction {} needs an acceleration of {}, "
+          "above max_accel {}", D, q.duration, q.accel_fraction, A, q.max_accel));
+    }
+    return m;
+  }
+  if (!limited || !given(q.max_speed) || !given(q.max_accel)) {
+    throw std::invalid_argument(
+        "give either duration and accel_fraction, or max_speed and max_accel");
+  }
+  const double V = q.max_speed, A = q.max_accel;
+  if (D >= V * V / A) {
+    // accelerate to V, cruise, decelerate: T = D/V + V/A
+    m.t_accel = V / A;
+    m.t_total = D / V + V / A;
+    m.peak_rate = sign * V;
+  } else {
+    // too short to reach V: a triangle with peak sqrt(D A)
+    m.t_accel = std::sqrt(D / A);
+    m.t_total = 2.0 * m.t_accel;
+    m.peak_rate = sign * std::sqrt(D * A);
+  }
+  return m;
+}
+
+CubicSpline make_cubic_spline(std::vector<double> t, std::vector<double> y) {
+  if (t.size() < 2 || t.size() != y.size()) {
+    throw std::invalid_argument("a spline needs at least 2 points");
+  }
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    if (!(t[k] > t[k - 1])) throw std::invalid_argument("spline times must increase");
+  }
+  const std::size_t n = t.size();
+  // Clamped spline, s'(t_0) = s'(t_n-1) = 0, for the second derivatives m_k (tridiagonal):
+  //   2 h_0 m_0 + h_0 m_1                              = 6 (slope_0 - 0)
+  //   h_{k-1} m_{k-1} + 2 (h_{k-1} + h_k) m_k + h_k m_{k+1} = 6 (slope_k - slope_{k-1})
+  //   h_{n-2} m_{n-2} + 2 h_{n-2} m_{n-1}              = 6 (0 - slope_{n-2})
+  // solved by the Thomas algorithm (diagonally dominant, so stable without pivoting).
+  std::vector<double> lower(n, 0.0), diag(n, 0.0), upper(n, 0.0), rhs(n, 0.0);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double h = t[k + 1] - t[k], slope = (y[k + 1] - y[k]) / h;
+    diag[k] += 2.0 * h;
+    upper[k] = h;
+    lower[k + 1] = h;
+    diag[k + 1] += 2.0 * h;
+    rhs[k] += 6.0 * slope;
+    rhs[k + 1] -= 6.0 * slope;
+  }
+  for (std::size_t k = 1; k < n; ++k) {
+    const double w = lower[k] / diag[k - 1];
+    diag[k] -= w * upper[k - 1];
+    rhs[k] -= w * rhs[k - 1];
+  }
+  std::vector<double> m(n, 0.0);
+  m[n - 1] = rhs[n - 1] / diag[n - 1];
+  for (std::size_t k = n - 1; k-- > 0;) m[k] = (rhs[k] - upper[k] * m[k + 1]) / diag[k];
+  return CubicSpline{std::move(t), std::move(y), std::move(m)};
+}
+
+void CubicSpline::eval(double tq, double& v, double& d1, double& d2, double& d3) const {
+  if (tq <= t.front() || tq >= t.back()) {
+    v = tq <= t.front() ? y.front() : y.back();
+    d1 = d2 = d3 = 0.0;
+    return;
+  }
+  const std::size_t k = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tq) - t.begin()) - 1;
+  const double h = t[k + 1] - t[k];
+  const double A = (t[k + 1] - tq) / h, B = 1.0 - A;
+  v = A * y[k] + B * y[k + 1] + ((A * A * A - A) * m[k] + (B * B * B - B) * m[k + 1]) * h * h / 6.0;
+  d1 = (y[k + 1] - y[k]) / h - (3.0 * A * A - 1.0) / 6.0 * h * m[k] +
+       (3.0 * B * B - 1.0) / 6.0 * h * m[k + 1];
+  d2 = A * m[k] + B * m[k + 1];
+  d3 = (m[k + 1] - m[k]) / h;
+}
+
+WheelMotion wheel_motion(const MotionProfile& p, double t, double r, double b) {
+  WheelMotion w;
+  // v, phi' and their first two derivatives
+  double v = 0, vd = 0, vdd = 0, f = 0, fd = 0, fdd = 0;
+  if (const auto* m = std::get_if<TrapezoidMotion>(&p)) {
+    double s = 0, sd = 0, sdd = 0;
+    trapezoid_path(*m, t, s, sd, sdd);
+    switch (m->path) {
+      case PathKind::straight: v = sd; vd = sdd; break;
+      case PathKind::rotate: f = sd; fd = sdd; break;
+      case PathKind::arc: v = sd; vd = sdd; f = sd / m->radius; fd = sdd / m->radius; break;
+    }
+  } else {
+    const auto& tab = std::get<TableMotion>(p);
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0, b0 = 0, b1 = 0, b2 = 0, b3 = 0;
+    tab.first.eval(t, a0, a1, a2, a3);
+    tab.second.eval(t, b0, b1, b2, b3);
+    if (tab.columns == TableColumns::wheel_speeds) {
+      return WheelMotion{a0, b0, a1, b1, a2, b2};
+    }
+    v = a0, vd = a1, vdd = a2, f = b0, fd = b1, fdd = b2;
+  }
+  // w_R = (v + b phi') / r, w_L = (v - b phi') / r
+  w.w_right = (v + b * f) / r;
+  w.w_left = (v - b * f) / r;
+  w.a_right = (vd + b * fd) / r;
+  w.a_left = (vd - b * fd) / r;
+  w.j_right = (vdd + b * fdd) / r;
+  w.j_left = (vdd - b * fdd) / r;
+  return w;
+}
+
+double motion_end_time(const MotionProfile& p) {
+  if (const auto* m = std::get_if<TrapezoidMotion>(&p)) return m->start_time + m->t_total;
+  const auto& tab = std::get<TableMotion>(p);
+  return std::max(tab.first.t.back(), tab.second.t.back());
+}
+
+void append_motion_breakpoints(const MotionProfile& p, double t_end, std::vector<double>& out) {
+  auto push = [&](double t) {
+    if (t > 0.0 && t < t_end) out.push_back(t);
+  };
+  if (const auto* m = std::get_if<TrapezoidMotion>(&p)) {
+    push(m->start_time);
+    push(m->start_time + m->t_accel);
+    push(m->start_time + m->t_total - m->t_accel);
+    push(m->start_time + m->t_total);
+    return;
+  }
+  const auto& tab = std::get<TableMotion>(p);
+  for (double t : tab.first.t) push(t);
+}
+
+double peak_wheel_speed(const MotionProfile& p, double r, double b) {
+  std::vector<double> ts{0.0};
+  const double t_end = motion_end_time(p);
+  append_motion_breakpoints(p, t_end + 1.0, ts);
+  ts.push_back(t_end);
+  std::sort(ts.begin(), ts.end());
+  double peak = 0.0;
+  for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
+    for (int i = 0; i <= 64; ++i) {
+      const WheelMotion w = wheel_motion(p, ts[k] + (ts[k + 1] - ts[k]) * i / 64.0, r, b);
+      peak = std::max({peak, std::abs(w.w_right), std::abs(w.w_left)});
+    }
+  }
+  return peak;
+}
+
+}  // namespace ddmr

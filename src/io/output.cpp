@@ -1,0 +1,429 @@
+#include "ddmr/io/output.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <iterator>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <toml++/toml.h>
+
+#include "ddmr/base/error.hpp"
+#include "ddmr/base/interrupt.hpp"
+#include "ddmr/sim/drive_system.hpp"
+#include "ddmr/base/version.hpp"
+
+namespace ddmr {
+namespace fs = std::filesystem;
+
+namespace {
+
+InputError output_error(const fs::path& path, const std::string& problem, int err) {
+  return InputError(SourcePos{path.string(), 0, 0}, "", problem,
+                    "", err != 0 ? std::string(std::strerror(err)) : std::string());
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
+  temp_ = target_.parent_path() /
+          fmt::format(".{}.tmp-{}", target_.filename().string(), static_cast<long>(::getpid()));
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (file_ == nullptr) throw output_error(target_, "cannot create output file", errno);
+}
+
+AtomicFile::~AtomicFile() {
+  if (file_ != nullptr) std::fclose(file_);
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(temp_, ec);
+  }
+}
+
+void AtomicFile::fail(const std::string& what) {
+  const int err = errno;
+  if (file_ != nullptr) std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ec;
+  fs::remove(temp_, ec);
+  throw output_error(target_, what, err);
+}
+
+void AtomicFile::write(const char* data, std::size_t size) {
+  if (size > 0 && std::fwrite(data, 1, size, file_) != size) fail("cannot write output file");
+}
+
+void AtomicFile::commit() {
+  if (std::fflush(file_) != 0) fail("cannot write output file");
+  if (::fsync(::fileno(file_)) != 0 && errno != EINVAL) fail("cannot write output file");
+  const int rc = std::fclose(file_);
+  file_ = nullptr;
+  if (rc != 0) fail("cannot write output file");
+  if (std::rename(temp_.c_str(), target_.c_str()) != 0) fail("cannot rename output file");
+  committed_ = true;
+}
+
+void write_file_atomic(const fs::path& path, const std::string& content) {
+  AtomicFile f(path);
+  f.write(content);
+  f.commit();
+}
+
+void prepare_output_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw InputError(SourcePos{dir.string(), 0, 0}, "", "cannot create output folder", "",
+                     ec ? ec.message() : "exists and is not a folder");
+  }
+  // A probe file: permissions alone do not say (root, read-only mounts).
+  const fs::path probe = dir / fmt::format(".ddmr-write-probe-{}", static_cast<long>(::getpid()));
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (f == nullptr) {
+    throw InputError(SourcePos{dir.string(), 0, 0}, "", "output folder is not writable", "",
+                     std::strerror(errno));
+  }
+  std::fclose(f);
+  fs::remove(probe, ec);
+}
+
+std::string timeseries_header() {
+  return "time_s,x_m,y_m,heading_rad,speed_mps,yaw_rate_radps,wheel_speed_right_radps,"
+         "wheel_speed_left_radps,voltage_right_V,voltage_left_V,current_right_A,current_left_A,"
+         "power_right_W,power_left_W,power_W,energy_J\n";
+}
+
+CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path) : file_(path) {
+  buffer_.reserve(1 << 20);
+  buffer_ += timeseries_header();
+}
+
+void CsvTimeseriesWriter::on_sample(const Sample& s) {
+  // Shortest representation that reads back to the same double.
+  fmt::format_to(std::back_inserter(buffer_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                 s.time_s, s.x_m, s.y_m, s.heading_rad, s.speed_mps, s.yaw_rate_radps,
+                 s.wheel_speed_right_radps, s.wheel_speed_left_radps, s.voltage_right_V,
+                 s.voltage_left_V, s.current_right_A, s.current_left_A, s.power_right_W,
+                 s.power_left_W, s.power_W, s.energy_J);
+  if (buffer_.size() > (1u << 20)) flush_buffer();
+}
+
+void CsvTimeseriesWriter::flush_buffer() {
+  file_.write(buffer_);
+  buffer_.clear();
+}
+
+void CsvTimeseriesWriter::commit() {
+  flush_buffer();
+  file_.commit();
+}
+
+nlohmann::json scenario_json(const Scenario& scenario) {
+  // The TOML writer is the one definition of the resolved keys; convert its document.
+  const toml::table doc = toml::parse(scenario_to_toml(scenario));
+  std::ostringstream os;
+  os << toml::json_formatter{doc};
+  return nlohmann::json::parse(os.str());
+}
+
+nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r) {
+  using nlohmann::json;
+  const DriveConstants c = make_drive_constants(scenario.robot);
+  json j;
+  j["ddmr_version"] = kVersion;
+  j["status"] = r.ok() ? "ok" : "failed";
+  if (!r.ok()) {
+    j["failure"] = {{"time_s", r.failure_time_s}, {"cause", r.failure_cause}, {"hint", r.failure_hint}};
+  }
+  const EnergySummary& e = r.energy;
+  j["energy"] = {{"net_J", e.net_J},
+                 {"drawn_J", e.drawn_J},
+                 {"returned_J", e.returned_J},
+                 {"right_J", e.right_J},
+                 {"left_J", e.left_J},
+                 {"drawn_right_J", e.drawn_right_J},
+                 {"drawn_left_J", e.drawn_left_J},
+                 {"returned_right_J", e.returned_right_J},
+                 {"returned_left_J", e.returned_left_J},
+                 {"copper_loss_J", e.copper_loss_J},
+                 {"friction_loss_J", e.friction_loss_J},
+                 {"conversion_mismatch_J", e.conversion_mismatch_J},
+                 {"source_J", e.source_J},
+                 {"kinetic_initial_J", e.kinetic_initial_J},
+                 {"kinetic_final_J", e.kinetic_final_J},
+                 {"magnetic_final_J", e.magnetic_final_J},
+                 {"balance_residual_J", e.balance_residual_J}};
+  const FinalState& f = r.final;
+  j["final"] = {{"time_s", f.time_s},
+                {"x_m", f.x_m},
+                {"y_m", f.y_m},
+                {"heading_rad", f.heading_rad},
+                {"speed_mps", f.speed_mps},
+                {"yaw_rate_radps", f.yaw_rate_radps},
+                {"wheel_speed_right_radps", f.wheel_speed_right_radps},
+                {"wheel_speed_left_radps", f.wheel_speed_left_radps},
+                {"current_right_A", f.current_right_A},
+                {"current_left_A", f.current_left_A}};
+  j["peak"] = {{"current_A", r.peak.current_A},
+               {"current_right_A", r.peak.current_right_A},
+               {"current_left_A", r.peak.current_left_A},
+               {"power_W", r.peak.power_W},
+               {"regen_power_W", r.peak.regen_power_W},
+               {"speed_mps", r.peak.speed_mps}};
+  const IntegratorStats& st = r.solver.stats;
+  j["solver"] = {{"path", r.solver.exact ? "exact" : "integrator"},
+                 {"method", std::string(integrator_method_name(r.solver.method))},
+                 {"rtol", r.solver.rtol},
+                 {"atol", r.solver.atol},
+                 {"steps", st.steps},
+                 {"rejected_steps", st.rejected_steps},
+                 {"rhs_evaluations", st.rhs_evaluations},
+                 {"jacobian_evaluations", st.jacobian_evaluations},
+                 {"segments", st.segments},
+                 {"samples", r.solver.samples}};
+  j["derived"] = {{"total_mass_kg", c.m},
+                  {"yaw_inertia_kgm2", c.I},
+                  {"drive_inertia_kgm2", c.Jd},
+                  {"torque_constant_wheel_NmpA", c.Kt},
+                  {"back_emf_constant_wheel_Vspr", c.Ke},
+                  {"electrical_time_constant_s", c.L / c.R}};
+  j["supply"] = {{"voltage_V", scenario.supply.voltage},
+                 {"regen_efficiency", scenario.supply.regen_efficiency}};
+  if (r.tracking) {
+    const TrackingReport& t = *r.tracking;
+    j["tracking"] = {{"max_wheel_speed_error_radps", t.max_wheel_speed_error_radps},
+                     {"rms_wheel_speed_error_radps", t.rms_wheel_speed_error_radps},
+                     {"final_position_error_m", t.final_position_error_m},
+                     {"final_heading_error_rad", t.final_heading_error_rad},
+                     {"peak_reference_wheel_speed_radps", t.peak_reference_wheel_speed_radps},
+                     {"saturated_time_s", t.saturated_time_s},
+                     {"saturated", t.saturated()},
+                     {"kp", t.kp},
+                     {"ki", t.ki}};
+  }
+  j["source"] = scenario.source;
+  j["parameters"] = scenario_json(scenario);
+  return j;
+}
+
+std::string saturation_warning(const SimulationResult& r) {
+  if (!r.tracking || !r.tracking->saturated()) return {};
+  const TrackingReport& t = *r.tracking;
+  return fmt::format("warning: the motors sat at the supply voltage ({:g} V) for {:.4g} s: the "
+                     "profile asks more than the supply gives, so the robot does not follow it "
+                     "(max wheel-speed error {:.3g} rad/s, final position error {:.3g} m)\n",
+                     t.supply_voltage, t.saturated_time_s, t.max_wheel_speed_error_radps,
+                     t.final_position_error_m);
+}
+
+std::string human_summary(const SimulationResult& r) {
+  if (!r.ok()) return fmt::format("integration failed: {}\n  hint: {}\n", r.failure_cause, r.failure_hint);
+  const EnergySummary& e = r.energy;
+  const IntegratorStats& st = r.solver.stats;
+  std::string s;
+  s += fmt::format("energy  net {:.6g} J   drawn {:.6g} J   returned {:.6g} J   (right {:.6g} J, left {:.6g} J)\n",
+                   e.net_J, e.drawn_J, e.returned_J, e.right_J, e.left_J);
+  s += fmt::format("losses  copper {:.6g} J   friction {:.6g} J   kinetic left {:.6g} J   balance residual {:.3g} J\n",
+                   e.copper_loss_J, e.friction_loss_J, e.kinetic_final_J, e.balance_residual_J);
+  s += fmt::format("final   t {:.6g} s   x {:.6g} m   y {:.6g} m   heading {:.6g} rad   speed {:.6g} m/s\n",
+                   r.final.time_s, r.final.x_m, r.final.y_m, r.final.heading_rad, r.final.speed_mps);
+  s += fmt::format("peak    current {:.6g} A   power {:.6g} W   regeneration {:.6g} W\n",
+                   r.peak.current_A, r.peak.power_W, r.peak.regen_power_W);
+  if (r.tracking) {
+    const TrackingReport& t = *r.tracking;
+    s += fmt::format("speed control  max wheel-speed error {:.3g} rad/s (RMS {:.3g}) of a {:.4g} rad/s "
+                     "peak; final position error {:.3g} m; kp {:.4g} V/(rad/s), ki {:.4g} V/rad\n",
+                     t.max_wheel_speed_error_radps, t.rms_wheel_speed_error_radps,
+                     t.peak_reference_wheel_speed_radps, t.final_position_error_m, t.kp, t.ki);
+  }
+  if (r.solver.exact) {
+    s += fmt::format("solver  exact (closed form, linear dynamics): {} input intervals, {} rows\n",
+                     st.segments, r.solver.samples);
+  } else {
+    s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
+                     integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
+                     st.rejected_steps, st.rhs_evaluations, r.solver.samples);
+  }
+  return s;
+}
+
+namespace {
+
+/// An interrupt that arrived after the last step but before the first rename still cancels the
+/// outputs; once the renames have begun they finish (the handler only records the signal).
+void mark_if_interrupted(SimulationResult& r) {
+  if (interrupt_signal() == 0) return;
+  r.status = IntegrationStatus::interrupted;
+  r.failure_time_s = r.final.time_s;
+  r.failure_cause = fmt::format("interrupted at t = {:.9g} s", r.final.time_s);
+  r.failure_hint = "the run was stopped before its outputs were written";
+}
+
+/// Passes each row to two sinks.
+class TeeSink : public SampleSink {
+ public:
+  TeeSink(SampleSink& a, SampleSink* b) : a_(a), b_(b) {}
+  void on_sample(const Sample& s) override {
+    a_.on_sample(s);
+    if (b_ != nullptr) b_->on_sample(s);
+  }
+
+ private:
+  SampleSink& a_;
+  SampleSink* b_;
+};
+
+}  // namespace
+
+SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, SampleSink* also) {
+  prepare_output_dir(dir);
+  CsvTimeseriesWriter csv(dir / "timeseries.csv");
+  TeeSink tee(csv, also);
+  SimulationResult r = simulate(scenario, &tee);
+  if (r.ok()) mark_if_interrupted(r);
+  if (!r.ok()) return r;  // the writer's destructor removes its temporary file
+  // Prepare everything before the first rename, so a failure leaves no mixed set behind.
+  const std::string summary = summary_json(scenario, r).dump(2) + "\n";
+  const std::string toml = scenario_to_toml(scenario);
+  AtomicFile summary_file(dir / "summary.json");
+  summary_file.write(summary);
+  AtomicFile scenario_file(dir / "scenario.toml");
+  scenario_file.write(toml);
+  csv.commit();
+  summary_file.commit();
+  scenario_file.commit();
+  return r;
+}
+
+}  // namespace ddmr
+
+namespace ddmr {
+
+std::string compare_header() {
+  return "time_s,wheel_speed_right_radps,wheel_speed_left_radps,wheel_speed_full_right_radps,"
+         "wheel_speed_full_left_radps,power_full_W,power_mixed_W,power_motor_W,energy_full_J,"
+         "energy_mixed_J,energy_motor_J,voltage_full_right_V,voltage_full_left_V,"
+         "voltage_mixed_right_V,voltage_mixed_left_V,voltage_motor_right_V,voltage_motor_left_V,"
+         "current_full_right_A,current_full_left_A,current_mixed_right_A,current_mixed_left_A,"
+         "current_motor_right_A,current_motor_left_A\n";
+}
+
+namespace {
+
+/// Streams comparison rows into a CSV file; it appears on commit().
+class CsvCompareWriter : public CompareSink {
+ public:
+  explicit CsvCompareWriter(const fs::path& path) : file_(path) {
+    buffer_.reserve(1 << 20);
+    buffer_ += compare_header();
+  }
+  void on_row(const CompareRow& r) override {
+    auto pw = [](const Electrical& e) { return e.power_right() + e.power_left(); };
+    fmt::format_to(std::back_inserter(buffer_),
+                   "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                   r.time_s, r.wheel_speed_right_radps, r.wheel_speed_left_radps,
+                   r.wheel_speed_full_right_radps, r.wheel_speed_full_left_radps, pw(r.full),
+                   pw(r.mixed), pw(r.motor), r.energy_full_J, r.energy_mixed_J, r.energy_motor_J,
+                   r.full.voltage_right, r.full.voltage_left, r.mixed.voltage_right,
+                   r.mixed.voltage_left, r.motor.voltage_right, r.motor.voltage_left,
+                   r.full.current_right, r.full.current_left, r.mixed.current_right,
+                   r.mixed.current_left, r.motor.current_right, r.motor.current_left);
+    if (buffer_.size() > (1u << 20)) {
+      file_.write(buffer_);
+      buffer_.clear();
+    }
+  }
+  void commit() {
+    file_.write(buffer_);
+    buffer_.clear();
+    file_.commit();
+  }
+
+ private:
+  AtomicFile file_;
+  std::string buffer_;
+};
+
+nlohmann::json model_json(const ModelEnergy& m) {
+  return {{"net_J", m.net_J},           {"drawn_J", m.drawn_J},
+          {"returned_J", m.returned_J}, {"source_J", m.source_J},
+          {"peak_power_W", m.peak_power_W}, {"peak_current_A", m.peak_current_A},
+          {"acceleration_J", m.acceleration_J}};
+}
+
+nlohmann::json difference_json(const ModelEnergy& a, const ModelEnergy& b) {
+  auto pct = [](double x, double ref) { return ref != 0.0 ? 100.0 * x / ref : 0.0; };
+  return {{"net_J", a.net_J - b.net_J},
+          {"net_percent", pct(a.net_J - b.net_J, b.net_J)},
+          {"drawn_J", a.drawn_J - b.drawn_J},
+          {"drawn_percent", pct(a.drawn_J - b.drawn_J, b.drawn_J)},
+          {"returned_J", a.returned_J - b.returned_J},
+          {"source_J", a.source_J - b.source_J},
+          {"source_percent", pct(a.source_J - b.source_J, b.source_J)}};
+}
+
+}  // namespace
+
+nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResult& r) {
+  nlohmann::json j;
+  j["ddmr_version"] = kVersion;
+  j["status"] = r.ok() ? "ok" : "failed";
+  j["protocol"] = compare_protocol_name(r.protocol);
+  j["models"] = {{"full", model_json(r.full_model)},
+                 {"mixed", model_json(r.mixed_model)},
+                 {"motor", model_json(r.motor_model)}};
+  j["differences"] = {{"mixed_minus_full", difference_json(r.mixed_model, r.full_model)},
+                      {"motor_minus_full", difference_json(r.motor_model, r.full_model)},
+                      {"motor_minus_mixed", difference_json(r.motor_model, r.mixed_model)}};
+  j["acceleration_end_s"] = r.acceleration_end_s;
+  j["max_mixed_power_error_relative"] = r.max_mixed_power_error_relative;
+  j["full_quadrature_error_J"] = r.full_quadrature_error_J;
+  j["rows"] = r.rows;
+  j["full_run"] = summary_json(scenario, r.full);
+  return j;
+}
+
+std::string compare_human_summary(const CompareResult& r) {
+  if (!r.ok()) return human_summary(r.full);
+  std::string s = fmt::format("protocol {}; acceleration phase ends at {:.4g} s\n",
+                              compare_protocol_name(r.protocol), r.acceleration_end_s);
+  s += "model   net J       drawn J     returned J  source J    peak W      acceleration J\n";
+  for (const auto& [name, m] : {std::pair{"full", &r.full_model}, std::pair{"mixed", &r.mixed_model},
+                                std::pair{"motor", &r.motor_model}}) {
+    s += fmt::format("{:<7} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.5g} {:.6g}\n", name, m->net_J,
+                     m->drawn_J, m->returned_J, m->source_J, m->peak_power_W, m->acceleration_J);
+  }
+  auto pct = [](double a, double b) { return b != 0.0 ? 100.0 * (a - b) / b : 0.0; };
+  s += fmt::format("mixed - full: {:+.4g} J ({:+.3g} %); motor - full: {:+.4g} J ({:+.3g} %)\n",
+                   r.mixed_model.net_J - r.full_model.net_J, pct(r.mixed_model.net_J, r.full_model.net_J),
+                   r.motor_model.net_J - r.full_model.net_J, pct(r.motor_model.net_J, r.full_model.net_J));
+  if (r.full.tracking) {
+    const TrackingReport& t = *r.full.tracking;
+    s += fmt::format("speed control: max wheel-speed error {:.3g} rad/s, final position error {:.3g} m\n",
+                     t.max_wheel_speed_error_radps, t.final_position_error_m);
+  }
+  return s;
+}
+
+CompareResult compare_to_dir(const Scenario& scenario, const fs::path& dir) {
+  prepare_output_dir(dir);
+  CsvCompareWriter csv(dir / "timeseries.csv");
+  CompareResult r = compare_models(scenario, &csv);
+  if (r.ok()) mark_if_interrupted(r.full);
+  if (!r.ok()) return r;
+  const std::string summary = compare_summary_json(scenario, r).dump(2) + "\n";
+  AtomicFile summary_file(dir / "summary.json");
+  summary_file.write(summary);
+  AtomicFile scenario_file(dir / "scenario.toml");
+  scenario_file.write(scenario_to_toml(scenario));
+  csv.commit();
+  summary_file.commit();
+  scenario_file.commit();
+  return r;
+}
+
+}  // namespace ddmr

@@ -1,1 +1,0 @@
-#include "ddmr/model.hpp"

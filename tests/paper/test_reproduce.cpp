@@ -1,0 +1,108 @@
+// The paper's tests as `ddmr reproduce` runs them, and the examples that hold the same runs.
+#include "ddmr/paper/reproduce.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace ddmr {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Reproduce, EveryCheckPassesAndEveryRunIsWritten) {
+  testing::ScratchDir dir;
+  const ReproduceReport rep = reproduce(dir.path());
+  EXPECT_TRUE(rep.all_passed()) << format_report(rep);
+  EXPECT_GE(rep.checks.size(), 20u);
+  for (const Check& c : rep.checks) EXPECT_TRUE(c.pass) << c.test << ": " << c.name;
+  ASSERT_EQ(rep.runs.size(), 5u);  // the paper's three tests (circle twice) and Fig. 11/12
+  EXPECT_EQ(rep.runs.back().name, "compare");
+  ASSERT_TRUE(rep.runs.back().comparison.has_value());
+  EXPECT_LT(rep.runs.back().comparison->max_mixed_power_error_relative, 1e-6);
+  for (const ReproduceRun& run : rep.runs) {
+    for (const char* f : {"timeseries.csv", "summary.json", "scenario.toml"}) {
+      EXPECT_TRUE(fs::exists(dir / run.name / f)) << run.name << "/" << f;
+    }
+  }
+  const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "checks.json"));
+  EXPECT_TRUE(j["all_passed"].get<bool>());
+  EXPECT_EQ(j["checks"].size(), rep.checks.size());
+  const std::string text = format_report(rep);
+  EXPECT_NE(text.find("PASS"), std::string::npos);
+  EXPECT_NE(text.find("paper:"), std::string::npos);
+  EXPECT_EQ(text.find("FAIL"), std::string::npos);
+}
+
+// A check that fails is reported as failed: the report is not a constant.
+TEST(Reproduce, ChecksAreRealComparisons) {
+  testing::ScratchDir dir;
+  ReproduceReport rep = reproduce(dir.path());
+  rep.checks.front().pass = false;
+  EXPECT_FALSE(rep.all_passed());
+  EXPECT_NE(format_report(rep).find("FAIL"), std::string::npos);
+}
+
+// examples/paper_*.toml are the same runs as reproduce's scenarios: same results, bit for bit.
+TEST(Reproduce, ExamplesHoldThePapersRuns) {
+  const Preset& p3dx = *find_preset("p3dx");
+  const fs::path ex = fs::path(DDMR_SOURCE_DIR) / "examples";
+  const std::pair<const char*, const char*> pairs[] = {
+      {"paper_straight.toml", "straight"},
+      {"paper_circle.toml", "circle"},
+      {"paper_trapezoid.toml", "trapezoid"},
+  };
+  for (const auto& [file, name] : pairs) {
+    const Scenario from_file = load_scenario(ex / file, std::nullopt, {});
+    const SimulationResult a = simulate(from_file), b = simulate(paper_scenario(name, p3dx));
+    ASSERT_TRUE(a.ok()) << file;
+    EXPECT_EQ(a.energy.net_J, b.energy.net_J) << file;
+    EXPECT_EQ(a.final.x_m, b.final.x_m) << file;
+  }
+}
+
+// Every example runs and closes its energy balance (1e-8 of the energy drawn).
+TEST(Reproduce, EveryExampleRunsWithBalancedEnergy) {
+  const fs::path ex = fs::path(DDMR_SOURCE_DIR) / "examples";
+  std::size_t n = 0;
+  for (const auto& entry : fs::directory_iterator(ex)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++n;
+    const Scenario s = load_scenario(entry.path(), std::nullopt, {});
+    for (double L : {0.0, 0.66e-3}) {  // and the stiff variant of each
+      Scenario v = s;
+      v.robot.motor.inductance = L;
+      const SimulationResult r = simulate(v);
+      ASSERT_TRUE(r.ok()) << entry.path();
+      EXPECT_LT(std::abs(r.energy.balance_residual_J), 1e-8 * r.energy.drawn_J)
+          << entry.path() << " L = " << L;
+      if (r.tracking) {
+        EXPECT_FALSE(r.tracking->saturated()) << entry.path();
+      }
+    }
+    // and the three models agree where they must: mixed = full for the same motion (the rows'
+    // quadrature of a smooth power at 1 ms: 1e-5 relative covers it)
+    const CompareResult c = compare_models(s);
+    ASSERT_TRUE(c.ok()) << entry.path();
+    EXPECT_NEAR(c.mixed_model.net_J, c.full_model.net_J, 1e-5 * c.full_model.drawn_J) << entry.path();
+    EXPECT_LT(c.motor_model.acceleration_J, c.mixed_model.acceleration_J) << entry.path();
+  }
+  EXPECT_GE(n, 3u);
+}
+
+TEST(Reproduce, CircleFitRecoversRadius) {
+  std::vector<double> x, y;
+  for (int i = 0; i < 50; ++i) {
+    const double a = 0.3 + 0.02 * i;  // a one-radian arc only
+    x.push_back(1.0 + 2.0 * std::cos(a));
+    y.push_back(-3.0 + 2.0 * std::sin(a));
+  }
+  EXPECT_NEAR(fit_circle_radius(x, y), 2.0, 1e-10);
+}
+
+}  // namespace
+}  // namespace ddmr

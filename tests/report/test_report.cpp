@@ -1,0 +1,124 @@
+// Tests of src/report.cpp: report.html is one self-contained file holding every figure (the PNG
+// bytes themselves), every table and, for reproduce, every check beside the paper; it is written
+// whole or not at all. tests/browser/report.test.mjs opens it in a real browser.
+#include "ddmr/report/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ddmr/base/error.hpp"
+#include "ddmr/io/output.hpp"
+#include "ddmr/paper/reproduce.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using ddmr::testing::ScratchDir;
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+TEST(Report, Base64MatchesRfc4648TestVectors) {
+  EXPECT_EQ(ddmr::base64_encode(""), "");
+  EXPECT_EQ(ddmr::base64_encode("f"), "Zg==");
+  EXPECT_EQ(ddmr::base64_encode("fo"), "Zm8=");
+  EXPECT_EQ(ddmr::base64_encode("foo"), "Zm9v");
+  EXPECT_EQ(ddmr::base64_encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(ddmr::base64_encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(ddmr::base64_encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(ddmr::base64_encode(std::string("\xff\x00\xfe", 3)), "/wD+");
+}
+
+TEST(Report, HtmlEscapeCoversMarkupAndQuotes) {
+  EXPECT_EQ(ddmr::html_escape("a<b & \"c\" 'd'>"), "a&lt;b &amp; &quot;c&quot; &#39;d&#39;&gt;");
+}
+
+TEST(Report, SimulateReportIsSelfContainedWithEveryFigureAndTable) {
+  ScratchDir scratch;
+  const ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                        ddmr::testing::paper_trapezoid());
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  const fs::path report = ddmr::write_report(dir);
+  EXPECT_EQ(report, dir / "report.html");
+  const std::string html = ddmr::testing::read_file(report);
+  ASSERT_FALSE(html.empty());
+
+  // Every figure, as the exact bytes of its PNG.
+  const std::vector<ddmr::Figure> figs = ddmr::read_figure_index(dir);
+  ASSERT_GE(figs.size(), 9u);
+  for (const ddmr::Figure& f : figs) {
+    const std::string uri = "data:image/png;base64," +
+                            ddmr::base64_encode(ddmr::testing::read_file(f.png));
+    EXPECT_TRUE(contains(html, "data-figure=\"run/" + f.name + "\"")) << f.name;
+    EXPECT_TRUE(contains(html, uri)) << f.name << ": the page does not hold this PNG";
+  }
+  for (const char* table : {"energy", "balance", "peak", "final", "solver", "derived", "parameters"}) {
+    EXPECT_TRUE(contains(html, std::string("data-table=\"") + table + "\"")) << table;
+  }
+  EXPECT_TRUE(contains(html, "<pre data-scenario>"));
+  EXPECT_TRUE(contains(html, "copper loss"));
+  EXPECT_TRUE(contains(html, "<code>parameters.motor.resistance</code>") ||
+              contains(html, "<code>motor.resistance</code>"));
+
+  // Nothing to fetch: every src is inline data, no script, no stylesheet link, no web address.
+  const std::regex src(R"re(\bsrc="([^"]{0,20}))re");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), src); it != std::sregex_iterator(); ++it) {
+    EXPECT_EQ((*it)[1].str().rfind("data:", 0), 0u) << "src=\"" << (*it)[1].str() << "...";
+  }
+  EXPECT_FALSE(contains(html, "<script"));
+  EXPECT_FALSE(contains(html, "<link"));
+  EXPECT_FALSE(contains(html, "http://"));
+  EXPECT_FALSE(contains(html, "https://"));
+  EXPECT_FALSE(contains(html, "@import"));
+  EXPECT_FALSE(contains(html, "url("));
+}
+
+TEST(Report, ReproduceReportShowsEveryCheckBesideThePaper) {
+  ScratchDir scratch;
+  const ddmr::ReproduceReport rep = ddmr::reproduce(scratch.path());
+  ASSERT_TRUE(rep.all_passed());
+  const std::string html = ddmr::testing::read_file(ddmr::write_report(scratch.path()));
+  EXPECT_TRUE(contains(html, "data-all-passed=\"true\""));
+  for (const ddmr::Check& c : rep.checks) {
+    EXPECT_TRUE(contains(html, ddmr::html_escape(c.name))) << c.name;
+    if (!c.paper.empty()) {
+      EXPECT_TRUE(contains(html, ddmr::html_escape(c.paper))) << c.paper;
+    }
+  }
+  const std::regex pass_cell(R"(<td class="pass">PASS</td>)");
+  const auto passes = std::distance(std::sregex_iterator(html.begin(), html.end(), pass_cell),
+                                    std::sregex_iterator());
+  EXPECT_EQ(static_cast<std::size_t>(passes), rep.checks.size());
+  for (const ddmr::ReproduceRun& run : rep.runs) {
+    EXPECT_TRUE(contains(html, "data-run=\"" + run.name + "\"")) << run.name;
+    const std::string figure = run.comparison ? "/compare_power" : "/trajectory";
+    EXPECT_TRUE(contains(html, "data-figure=\"" + run.name + figure + "\"")) << run.name;
+  }
+}
+
+TEST(Report, AFailedDrawingLeavesTheEarlierReportAsItWas) {
+  ScratchDir scratch;
+  const ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                        ddmr::testing::paper_trapezoid(), 0.5);
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  ddmr::write_report(dir);
+  const std::string before = ddmr::testing::read_file(dir / "report.html");
+  ASSERT_FALSE(before.empty());
+  ddmr::PlotOptions missing;
+  missing.gnuplot = (scratch.path() / "no-such-gnuplot").string();
+  EXPECT_THROW(ddmr::write_report(dir, missing), ddmr::PlotError);
+  EXPECT_EQ(ddmr::testing::read_file(dir / "report.html"), before);
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+}
+
+}  // namespace
