@@ -328,6 +328,8 @@ std::string failure_hint(IntegrationStatus status, const DriveConstants& c, doub
     case IntegrationStatus::non_finite_state:
       return "typically an indication that a parameter makes the system unstable (a negative or "
              "near-zero inertia or mass, or extreme voltages)";
+    case IntegrationStatus::invalid_input:
+      return "the scenario was refused before it ran; its cause names the key to change";
     case IntegrationStatus::ok:
       break;
   }

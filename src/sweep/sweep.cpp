@@ -670,7 +670,7 @@ SweepReport run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepOpt
           }
           r = simulate(s, nullptr, RunOptions{.output_clock = false});
         } catch (const InputError& e) {
-          r.status = IntegrationStatus::non_finite_state;  // any non-ok status: the row fails
+          r.status = IntegrationStatus::invalid_input;
           r.failure_cause = "invalid: " + format_input_error(SourcePos{}, e.key(), e.problem(),
                                                              e.expected(), e.got(), e.hint());
         }

@@ -52,7 +52,8 @@ enum class IntegrationStatus {
   step_budget_exceeded,     ///< more than max_steps steps (accepted and rejected)
   non_finite_output,        ///< an output value (a voltage, current or power) overflowed
   energy_balance_violated,  ///< the energy balance residual left its bound
-  interrupted               ///< SIGINT or SIGTERM arrived (interrupt.hpp)
+  interrupted,              ///< SIGINT or SIGTERM arrived (interrupt.hpp)
+  invalid_input             ///< the scenario breaks a cross-key rule (sim/validate.hpp); nothing ran
 };
 
 /// The result of one integration: status, where it stopped, and the work done.
@@ -92,6 +93,7 @@ inline std::string integration_status_name(IntegrationStatus s) {
     case IntegrationStatus::non_finite_output: return "an output value became non-finite";
     case IntegrationStatus::energy_balance_violated: return "energy balance not closed";
     case IntegrationStatus::interrupted: return "interrupted";
+    case IntegrationStatus::invalid_input: return "invalid input";
   }
   return "unknown";
 }
