@@ -88,7 +88,8 @@ add_library(ddmr::core ALIAS ddmr_sim)
 ddmr_layer(scenario SOURCES src/scenario/load.cpp PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
-ddmr_layer(report SOURCES src/report/reduce.cpp src/report/plot.cpp src/report/report.cpp
+ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
+          src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp
   PUBLIC ddmr::io)
 ddmr_layer(sweep SOURCES src/sweep/sweep.cpp src/sweep/sweep_comm.cpp
   PUBLIC ddmr::io PRIVATE tomlplusplus::tomlplusplus)
