@@ -65,7 +65,8 @@ function(ddmr_layer name)
   target_link_libraries(ddmr_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} ddmr_warnings)
 endfunction()
 
-ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.cpp PUBLIC fmt::fmt)
+ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.cpp
+  src/base/thread_pool.cpp PUBLIC fmt::fmt Threads::Threads)
 # Generic integrators (header only): they know nothing of robots.
 add_library(ddmr_numerics INTERFACE)
 add_library(ddmr::numerics ALIAS ddmr_numerics)

@@ -3,12 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <stdexcept>
-#include <thread>
-#include <vector>
 
 namespace ddmr {
-
-unsigned default_thread_count() { return std::max(1u, std::thread::hardware_concurrency()); }
 
 void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationResult> results,
                     unsigned threads) {
@@ -27,7 +23,8 @@ void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationRes
   // stiff one takes 100x longer), so a static split would leave cores idle.
   constexpr std::size_t kChunk = 16;
   std::atomic<std::size_t> next{0};
-  auto work = [&] {
+  ThreadPool pool(threads);
+  pool.run([&](unsigned) {
     for (;;) {
       const std::size_t begin = next.fetch_add(kChunk, std::memory_order_relaxed);
       if (begin >= n) return;
@@ -36,11 +33,7 @@ void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationRes
         results[i] = simulate(scenarios[i], nullptr, summary_only);
       }
     }
-  };
-  std::vector<std::jthread> pool;
-  pool.reserve(threads - 1);
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
+  });
 }
 
 }  // namespace ddmr
