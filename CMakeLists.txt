@@ -92,7 +92,8 @@ ddmr_layer(io SOURCES src/io/output.cpp
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
           src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp
   PUBLIC ddmr::io)
-ddmr_layer(sweep SOURCES src/sweep/sweep.cpp src/sweep/sweep_comm.cpp
+ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp
+          src/sweep/sweep_comm.cpp
   PUBLIC ddmr::io PRIVATE tomlplusplus::tomlplusplus)
 if(DDMR_MPI)
   find_package(MPI COMPONENTS CXX)

@@ -60,6 +60,13 @@ void Group::broadcast(std::string& value) const {
   if (n > 0) MPI_Bcast(value.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
 }
 
+std::uint64_t Group::sum(std::uint64_t mine) const {
+  if (!mpi_) return mine;
+  unsigned long long v = mine, total = 0;
+  MPI_Reduce(&v, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0, MPI_COMM_WORLD);
+  return rank_ == 0 ? total : mine;
+}
+
 void Group::gather(const std::string& mine, std::string& all) const {
   if (!mpi_) {
     all = mine;
@@ -89,6 +96,7 @@ Group::Group() = default;
 Group::~Group() = default;
 void Group::broadcast(std::uint64_t&) const {}
 void Group::broadcast(std::string&) const {}
+std::uint64_t Group::sum(std::uint64_t mine) const { return mine; }
 void Group::gather(const std::string& mine, std::string& all) const { all = mine; }
 
 #endif

@@ -24,6 +24,8 @@ class Group {
   /// Rank 0's value to every rank.
   void broadcast(std::uint64_t& value) const;
   void broadcast(std::string& value) const;
+  /// The sum of every rank's `mine`, on rank 0 (others: their own value).
+  std::uint64_t sum(std::uint64_t mine) const;
   /// Concatenates every rank's `mine` in rank order into `all` on rank 0 (others: untouched).
   void gather(const std::string& mine, std::string& all) const;
 

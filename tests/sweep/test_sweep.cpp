@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
@@ -63,7 +64,9 @@ TEST(SweepFile, GridRowsAreEveryCombinationFirstAxisSlowest) {
   std::vector<std::string> sets;
   s.run_sets(4, sets);
   EXPECT_EQ(sets, (std::vector<std::string>{"payload.mass=5", "motor.resistance=0.7"}));
-  EXPECT_EQ(sweep_header(s), std::string("payload.mass,motor.resistance,") + kSweepResultColumns);
+  EXPECT_EQ(sweep_header(s),
+            "payload.mass,motor.resistance,net_J,drawn_J,returned_J,peak_current_A,final_x_m,"
+            "final_y_m,final_heading_rad,status");
 }
 
 TEST(SweepFile, ZipRowsTakeTheIthValuesTogether) {
@@ -168,7 +171,23 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadSweep{"invalid_toml", "[axes\n", ":1:6: invalid TOML"},
         BadSweep{"unknown_top_key", "modes = \"grid\"\n[axes]\n\"payload.mass\" = [1]\n",
-                 ":1:1: modes: unknown key; expected one of base, mode, axes"},
+                 ":1:1: modes: unknown key; expected one of base, mode, axes [hint: did you mean mode?]"},
+        BadSweep{"unknown_top_key_axis", "axis = 1\n[axes]\n\"payload.mass\" = [1]\n",
+                 ":1:1: axis: unknown key; expected one of base, mode, axes [hint: did you mean axes?]"},
+        BadSweep{"unknown_scenario_section", "[axes]\n\"simulaton.duration\" = [1, 2]\n",
+                 ":2:1: axes.\"simulaton.duration\": unknown key [hint: did you mean simulation.duration?]"},
+        BadSweep{"unknown_nested_key", "[axes.motor]\nresistanc = [0.6, 0.7]\n",
+                 ":2:1: axes.\"motor.resistanc\": unknown key [hint: did you mean motor.resistance?]"},
+        BadSweep{"range_key_typo", "[axes]\n\"payload.mass\" = { from = 0.0, to = 1.0, cont = 3 }\n",
+                 ":2:42: axes.\"payload.mass\".cont: unknown key; expected one of from, to, count, step "
+                 "[hint: did you mean count?]"},
+        // control characters in what the file says are escaped, so the message stays one line
+        BadSweep{"control_char_in_axis_key", "[axes]\n\"payload\\nmass\\u0001\" = [1]\n",
+                 ":2:1: axes.\"payload\\nmass\\x01\": unknown key"},
+        BadSweep{"control_char_in_mode", "mode = \"gr\\tid\\r\"\n[axes]\n\"payload.mass\" = [1]\n",
+                 ":1:8: mode: unknown value; expected one of \"grid\", \"zip\", got \"gr\\tid\\r\""},
+        BadSweep{"control_char_in_top_key", "\"mo\\u0007de\" = 1\n[axes]\n\"payload.mass\" = [1]\n",
+                 ":1:1: mo\\x07de: unknown key"},
         BadSweep{"missing_axes", "mode = \"grid\"\n", ": axes: missing required key"},
         BadSweep{"axes_not_a_table", "axes = 3\n", ":1:8: axes: must be a table"},
         BadSweep{"no_axes", "[axes]\n", ":1:1: axes: no axes"},
@@ -223,6 +242,73 @@ TEST(SweepFile, ExamplesLoad) {
   const SweepSpec zip = load_sweep(ex / "turning_zip.toml");
   EXPECT_EQ(zip.runs(), 5u);
   EXPECT_EQ(zip.run_cells(2), "6,0.04,planar");
+}
+
+TEST(SweepFile, AStringValueWithControlCharactersIsQuotedForTheScenarioAndEscapedInTheMessage) {
+  ScratchDir dir;
+  write(dir / "s.toml", "[axes]\n\"dynamics.model\" = [\"pla\\nnar\\u0001\"]\n");
+  std::string what = "(no error)";
+  try {
+    (void)load_sweep(dir / "s.toml");
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  // the value reaches the scenario whole (as a TOML string) and the message shows it escaped
+  EXPECT_NE(what.find(":2:1: axes.\"dynamics.model\": unknown value"), std::string::npos) << what;
+  EXPECT_NE(what.find("\"pla\\nnar\\x01\""), std::string::npos) << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  EXPECT_EQ(what.find('\x01'), std::string::npos) << what;
+}
+
+TEST(SweepFile, IsReadThroughTheOneBoundedFileReader) {
+  ScratchDir dir;
+  fs::create_directory(dir / "folder.toml");
+  for (const auto& [path, why] : {std::pair{dir / "folder.toml", "is a directory"},
+                                  std::pair{dir / "nope.toml", "no such file"},
+                                  std::pair{fs::path("/dev/zero"), "not a regular file"}}) {
+    try {
+      (void)load_sweep(path);
+      ADD_FAILURE() << path << " was read";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), path.string() + ": cannot open sweep file (" + why + ")");
+    }
+  }
+}
+
+TEST(SweepColumns, EachResultColumnIsDeclaredOnceWithItsUnit) {
+  const auto cols = sweep_result_columns();
+  ASSERT_EQ(cols.size(), 7u);
+  std::string listed;  // as docs/sweep.md lists them
+  for (const SweepColumn& c : cols) {
+    const std::string name = c.name, unit = c.unit;
+    ASSERT_GT(name.size(), unit.size() + 1) << name;
+    EXPECT_EQ(name.substr(name.size() - unit.size() - 1), "_" + unit) << name;
+    EXPECT_NE(std::string(c.meaning), "") << name;
+    listed += name + ", ";
+  }
+  listed += kSweepStatusColumn;
+  EXPECT_EQ(sweep_result_header(),
+            "net_J,drawn_J,returned_J,peak_current_A,final_x_m,final_y_m,final_heading_rad,status");
+  const std::string docs = read_file(fs::path(DDMR_SOURCE_DIR) / "docs" / "sweep.md");
+  EXPECT_NE(docs.find("`" + listed + "`"), std::string::npos) << "docs/sweep.md should list `" << listed << "`";
+}
+
+TEST(SweepColumns, RowsComeFromTheAccessorsAndNeverHoldANonFiniteNumber) {
+  SimulationResult r;
+  r.energy.net_J = 1.5;
+  r.energy.drawn_J = 2.0;
+  r.energy.returned_J = 0.5;
+  r.peak.current_A = 3.0;
+  r.final.x_m = 0.25;
+  r.final.y_m = -1.0;
+  r.final.heading_rad = 0.1;
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,ok");
+  r.final.y_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,non-finite result: final_y_m = nan");
+  r.status = IntegrationStatus::step_underflow;
+  r.failure_cause = "step size underflow at t = 0 s, again";
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,\"step size underflow at t = 0 s, again\"");
 }
 
 // ------------------------------------------------------------------------------------------------

@@ -21,6 +21,10 @@ std::string printable(std::string_view s);
 /// printable(s) in double quotes.
 std::string in_quotes(std::string_view s);
 
+/// `s` as a TOML basic string: in double quotes, with quote and backslash escaped and control
+/// characters as \uXXXX, so that the text reads back to `s` and stays on one line.
+std::string toml_quote(std::string_view s);
+
 /// The strings joined with `sep` between them.
 std::string join(const std::vector<std::string>& v, std::string_view sep);
 

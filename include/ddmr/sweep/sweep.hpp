@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,7 @@ struct SweepAxis {
   std::string key;  ///< as written in the file (the CSV column name)
   Kind kind = Kind::list;
   std::vector<std::string> list;  ///< list: each value as --set text (strings TOML-quoted)
+  std::vector<std::string> raw;   ///< list: each value as written (strings unquoted)
   double from = 0.0, to = 0.0, step = 0.0;
   std::uint64_t count = 0;
   std::uint64_t seed = 0;
@@ -79,12 +81,28 @@ SweepSpec load_sweep(const std::filesystem::path& file);
 /// The header of sweep.csv: the axis keys, then the result columns.
 std::string sweep_header(const SweepSpec& spec);
 
-/// The result columns after the axes.
-inline constexpr const char* kSweepResultColumns =
-    "net_J,drawn_J,returned_J,peak_current_A,final_x_m,final_y_m,final_heading_rad,status";
+/// One numeric result column of sweep.csv (after the axis columns): the registry entry from which
+/// the header, the row formatting and the finiteness check are made.
+struct SweepColumn {
+  const char* name;     ///< the header cell, its unit as suffix: net_J
+  const char* unit;     ///< SI unit of the value: J, A, m, rad
+  const char* meaning;  ///< one line for the documentation
+  double (*value)(const SimulationResult& r);  ///< the value of an ok run
+};
 
-/// The result part of one CSV row (after the value cells): the numbers and "ok", or empty
-/// numbers and the failure's cause.
+/// The numeric result columns in CSV order: net_J, drawn_J, returned_J, peak_current_A,
+/// final_x_m, final_y_m, final_heading_rad. The status column follows them.
+std::span<const SweepColumn> sweep_result_columns();
+
+/// The last column: "ok", or the cause of the failure.
+inline constexpr const char* kSweepStatusColumn = "status";
+
+/// The header cells of the result columns, comma-separated: every numeric column, then status.
+std::string sweep_result_header();
+
+/// The result part of one CSV row (after the value cells): the numbers (shortest round-trip
+/// decimals) and "ok", or one empty cell per number and the failure's cause. An ok run with a
+/// non-finite number is written as failed ("non-finite result: NAME = nan"): never NaN in a row.
 std::string sweep_result_cells(const SimulationResult& r);
 
 /// How a sweep runs.
