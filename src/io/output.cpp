@@ -263,7 +263,8 @@ void mark_if_interrupted(SimulationResult& r) {
   r.failure_hint = "the run was stopped before its outputs were written";
 }
 
-/// Passes each row to two sinks.
+/// Passes each row to two sinks; the wheel motion too, when either wants it (each sink gets the
+/// call it asked for).
 class TeeSink : public SampleSink {
  public:
   TeeSink(SampleSink& a, SampleSink* b) : a_(a), b_(b) {}
@@ -271,8 +272,23 @@ class TeeSink : public SampleSink {
     a_.on_sample(s);
     if (b_ != nullptr) b_->on_sample(s);
   }
+  bool wants_motion() const override {
+    return a_.wants_motion() || (b_ != nullptr && b_->wants_motion());
+  }
+  void on_sample_with_motion(const Sample& s, const WheelMotion& w) override {
+    pass(a_, s, w);
+    if (b_ != nullptr) pass(*b_, s, w);
+  }
 
  private:
+  static void pass(SampleSink& sink, const Sample& s, const WheelMotion& w) {
+    if (sink.wants_motion()) {
+      sink.on_sample_with_motion(s, w);
+    } else {
+      sink.on_sample(s);
+    }
+  }
+
   SampleSink& a_;
   SampleSink* b_;
 };

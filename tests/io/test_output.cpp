@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
@@ -73,6 +74,47 @@ TEST(AtomicFile, FullDiskIsReportedAndLeavesTheEarlierFile) {
   }
   EXPECT_EQ(testing::read_file(target), "earlier");
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
+}
+
+/// A sink that asks for the wheel motion of every row and records what it gets.
+struct MotionSink : SampleSink {
+  bool wants_motion() const override { return true; }
+  void on_sample(const Sample& s) override { plain.push_back(s.time_s); }
+  void on_sample_with_motion(const Sample& s, const WheelMotion& w) override {
+    times.push_back(s.time_s);
+    motions.push_back(w);
+  }
+  std::vector<double> plain, times;
+  std::vector<WheelMotion> motions;
+};
+
+TEST(Outputs, ASinkGivenToSimulateToDirGetsTheWheelMotionItAsksFor) {
+  ScratchDir dir;
+  Scenario s = testing::make_scenario(testing::paper_trapezoid(), ConstantSignal{6.0}, 1.0);
+  s.simulation.output_interval = 0.01;
+  MotionSink direct, teed;
+  ASSERT_TRUE(simulate(s, &direct).ok());
+  ASSERT_TRUE(simulate_to_dir(s, dir.path(), &teed).ok());
+  ASSERT_GT(direct.motions.size(), 10u);
+  EXPECT_TRUE(teed.plain.empty()) << teed.plain.size() << " rows came without their motion";
+  ASSERT_EQ(teed.times, direct.times);
+  bool accelerating = false;
+  for (std::size_t k = 0; k < direct.motions.size(); ++k) {
+    const WheelMotion& a = teed.motions[k];
+    const WheelMotion& b = direct.motions[k];
+    // the same run, so the very same numbers
+    EXPECT_EQ(a.w_right, b.w_right) << k;
+    EXPECT_EQ(a.w_left, b.w_left) << k;
+    EXPECT_EQ(a.a_right, b.a_right) << k;
+    EXPECT_EQ(a.a_left, b.a_left) << k;
+    EXPECT_EQ(a.j_right, b.j_right) << k;
+    EXPECT_EQ(a.j_left, b.j_left) << k;
+    accelerating = accelerating || a.a_right > 0.0;
+  }
+  EXPECT_TRUE(accelerating);  // a start from rest: the motion is not all zeros
+  // the CSV still gets every row
+  const std::string csv = testing::read_file(dir / "timeseries.csv");
+  EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), direct.times.size() + 1);
 }
 
 TEST(Outputs, TimeseriesAndSummaryFollowTheContract) {
