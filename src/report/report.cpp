@@ -1,20 +1,20 @@
 #include "ddmr/report/report.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "csv_reader.hpp"
 #include "ddmr/base/error.hpp"
-#include "ddmr/io/output.hpp"
+#include "ddmr/base/text.hpp"
 #include "ddmr/base/version.hpp"
+#include "ddmr/io/output.hpp"
 
 namespace ddmr {
 namespace fs = std::filesystem;
@@ -65,24 +65,12 @@ std::string html_escape(const std::string& text) {
 
 namespace {
 
+/// A whole file (a figure's PNG, scenario.toml) through the one bounded reader.
 std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError(SourcePos{path.string(), 0, 0}, "", "cannot read file", "",
-                     std::strerror(errno));
-  }
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-json read_json(const fs::path& path) {
-  const std::string text = read_bytes(path);
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(SourcePos{path.string(), 0, 0}, "", "not valid JSON", "", e.what());
-  }
+  std::string why;
+  std::optional<std::string> bytes = text::read_file(path, why);
+  if (!bytes) throw InputError(SourcePos{path.string(), 0, 0}, "", "cannot read file", "", why);
+  return std::move(*bytes);
 }
 
 /// The unit a key ends with (energy_J -> J), and the key without it, spaced for reading.
@@ -215,7 +203,7 @@ std::string figures_html(const fs::path& run_dir, const std::string& run_name) {
 /// The sections of one simulate or compare folder.
 std::string run_html(const fs::path& run_dir, const std::string& run_name, const std::string& title,
                      int level) {
-  const json file_summary = read_json(run_dir / "summary.json");
+  const json file_summary = plot_detail::read_json_file(run_dir / "summary.json");
   const bool compare = file_summary.contains("full_run");
   const json& summary = compare ? file_summary["full_run"] : file_summary;
   const std::string h = fmt::format("h{}", level);
@@ -310,7 +298,7 @@ fs::path write_report(const fs::path& dir, const PlotOptions& options) {
   std::string body;
   std::string title;
   if (kind == RunKind::reproduce) {
-    const json checks = read_json(dir / "checks.json");
+    const json checks = plot_detail::read_json_file(dir / "checks.json");
     const bool all = checks.value("all_passed", false);
     title = "ddmr: the paper's three tests reproduced";
     body += fmt::format("<p class=\"verdict\" data-all-passed=\"{}\">{}</p>\n", all ? "true" : "false",
