@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ddmr/base/error.hpp"
+#include "ddmr/base/text.hpp"
 
 namespace ddmr::plot_detail {
 
@@ -142,9 +143,10 @@ class Csv {
           const char* fe = field;
           while (fe < e && *fe != ',' && *fe != '\n' && *fe != '\r') ++fe;
           std::string got(field, std::min<std::size_t>(fe - field, 40));
-          input_error(path_, line, field - row + 1, columns_[i],
+          // what the file holds is shown escaped, so that the message stays one line
+          input_error(path_, line, field - row + 1, text::printable(columns_[i]),
                       fe == field ? "empty field" : "not a finite number", "a number",
-                      fmt::format("'{}'", got));
+                      "'" + text::printable(got) + "'");
         }
         p = q;
       } else {

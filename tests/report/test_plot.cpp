@@ -544,6 +544,30 @@ TEST(Plot, ReadingInTwoHalvesDrawsTheSameSeries) {
   }
 }
 
+TEST(PlotErrors, ControlCharactersOfABadFieldAreEscaped) {
+  ScratchDir scratch;
+  ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                  ddmr::testing::paper_trapezoid(), 1.0);
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  const fs::path csv = dir / "timeseries.csv";
+  std::istringstream in(ddmr::testing::read_file(csv));
+  std::string text, line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    if (++n == 3) line = "1\x01\t" + line.substr(line.find(','));
+    text += line + "\n";
+  }
+  ddmr::testing::write_text(csv, text);
+  try {
+    ddmr::write_figures(dir);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const ddmr::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              csv.string() + ":3:1: time_s: not a finite number; expected a number, got '1\\x01\\t'");
+  }
+}
+
 TEST(PlotErrors, AnErrorInTheSecondHalfNamesItsLine) {
   ScratchDir scratch;
   ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
