@@ -65,7 +65,8 @@ function(ddmr_layer name)
   target_link_libraries(ddmr_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} ddmr_warnings)
 endfunction()
 
-ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.cpp PUBLIC fmt::fmt)
+ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.cpp
+  src/base/thread_pool.cpp PUBLIC fmt::fmt Threads::Threads)
 # Generic integrators (header only): they know nothing of robots.
 add_library(ddmr_numerics INTERFACE)
 add_library(ddmr::numerics ALIAS ddmr_numerics)
@@ -88,9 +89,11 @@ add_library(ddmr::core ALIAS ddmr_sim)
 ddmr_layer(scenario SOURCES src/scenario/load.cpp PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
-ddmr_layer(report SOURCES src/report/reduce.cpp src/report/plot.cpp src/report/report.cpp
+ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
+          src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp
   PUBLIC ddmr::io)
-ddmr_layer(sweep SOURCES src/sweep/sweep.cpp src/sweep/sweep_comm.cpp
+ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp
+          src/sweep/sweep_comm.cpp
   PUBLIC ddmr::io PRIVATE tomlplusplus::tomlplusplus)
 if(DDMR_MPI)
   find_package(MPI COMPONENTS CXX)
