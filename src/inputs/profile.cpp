@@ -97,6 +97,13 @@ TrapezoidMotion make_trapezoid_motion(const TrapezoidRequest& q) {
   return m;
 }
 
+namespace {
+
+/// sign(x) as -1, 0 or +1.
+double sign_of(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+
+}  // namespace
+
 CubicSpline make_cubic_spline(std::vector<double> t, std::vector<double> y) {
   if (t.size() < 2 || t.size() != y.size()) {
     throw std::invalid_argument("a spline needs at least 2 points");
@@ -105,30 +112,20 @@ CubicSpline make_cubic_spline(std::vector<double> t, std::vector<double> y) {
     if (!(t[k] > t[k - 1])) throw std::invalid_argument("spline times must increase");
   }
   const std::size_t n = t.size();
-  // Clamped spline, s'(t_0) = s'(t_n-1) = 0, for the second derivatives m_k (tridiagonal):
-  //   2 h_0 m_0 + h_0 m_1                              = 6 (slope_0 - 0)
-  //   h_{k-1} m_{k-1} + 2 (h_{k-1} + h_k) m_k + h_k m_{k+1} = 6 (slope_k - slope_{k-1})
-  //   h_{n-2} m_{n-2} + 2 h_{n-2} m_{n-1}              = 6 (0 - slope_{n-2})
-  // solved by the Thomas algorithm (diagonally dominant, so stable without pivoting).
-  std::vector<double> lower(n, 0.0), diag(n, 0.0), upper(n, 0.0), rhs(n, 0.0);
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    const double h = t[k + 1] - t[k], slope = (y[k + 1] - y[k]) / h;
-    diag[k] += 2.0 * h;
-    upper[k] = h;
-    lower[k + 1] = h;
-    diag[k + 1] += 2.0 * h;
-    rhs[k] += 6.0 * slope;
-    rhs[k + 1] -= 6.0 * slope;
+  // Steffen (1990) slopes at the inner knots, with the secants s_k = (y_k+1 - y_k) / h_k and the
+  // parabola slope p_k = (s_k-1 h_k + s_k h_k-1) / (h_k-1 + h_k):
+  //   d_k = (sign s_k-1 + sign s_k) min(|s_k-1|, |s_k|, |p_k| / 2)
+  // which is 0 at a local extremum or a flat secant, so the cubic never leaves [y_k, y_k+1];
+  // d_0 = d_n-1 = 0 (the table meets the held values with zero slope).
+  std::vector<double> d(n, 0.0);
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
+    const double s0 = (y[k] - y[k - 1]) / h0, s1 = (y[k + 1] - y[k]) / h1;
+    const double p = (s0 * h1 + s1 * h0) / (h0 + h1);
+    d[k] = (sign_of(s0) + sign_of(s1)) *
+           std::min({std::abs(s0), std::abs(s1), 0.5 * std::abs(p)});
   }
-  for (std::size_t k = 1; k < n; ++k) {
-    const double w = lower[k] / diag[k - 1];
-    diag[k] -= w * upper[k - 1];
-    rhs[k] -= w * rhs[k - 1];
-  }
-  std::vector<double> m(n, 0.0);
-  m[n - 1] = rhs[n - 1] / diag[n - 1];
-  for (std::size_t k = n - 1; k-- > 0;) m[k] = (rhs[k] - upper[k] * m[k + 1]) / diag[k];
-  return CubicSpline{std::move(t), std::move(y), std::move(m)};
+  return CubicSpline{std::move(t), std::move(y), std::move(d)};
 }
 
 void CubicSpline::eval(double tq, double& v, double& d1, double& d2, double& d3) const {
@@ -138,13 +135,16 @@ void CubicSpline::eval(double tq, double& v, double& d1, double& d2, double& d3)
     return;
   }
   const std::size_t k = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tq) - t.begin()) - 1;
-  const double h = t[k + 1] - t[k];
-  const double A = (t[k + 1] - tq) / h, B = 1.0 - A;
-  v = A * y[k] + B * y[k + 1] + ((A * A * A - A) * m[k] + (B * B * B - B) * m[k + 1]) * h * h / 6.0;
-  d1 = (y[k + 1] - y[k]) / h - (3.0 * A * A - 1.0) / 6.0 * h * m[k] +
-       (3.0 * B * B - 1.0) / 6.0 * h * m[k + 1];
-  d2 = A * m[k] + B * m[k + 1];
-  d3 = (m[k + 1] - m[k]) / h;
+  // Hermite cubic on [t_k, t_k+1]: v = y_k + d_k u + c2 u^2 + c3 u^3, u = t - t_k, with
+  //   c2 = (3 s - 2 d_k - d_k+1) / h,  c3 = (d_k + d_k+1 - 2 s) / h^2,  s = (y_k+1 - y_k) / h
+  const double h = t[k + 1] - t[k], u = tq - t[k];
+  const double s = (y[k + 1] - y[k]) / h;
+  const double c2 = (3.0 * s - 2.0 * d[k] - d[k + 1]) / h;
+  const double c3 = (d[k] + d[k + 1] - 2.0 * s) / (h * h);
+  v = y[k] + u * (d[k] + u * (c2 + u * c3));
+  d1 = d[k] + u * (2.0 * c2 + 3.0 * c3 * u);
+  d2 = 2.0 * c2 + 6.0 * c3 * u;
+  d3 = 6.0 * c3;
 }
 
 WheelMotion wheel_motion(const MotionProfile& p, double t, double r, double b) {

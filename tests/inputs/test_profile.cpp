@@ -1,5 +1,5 @@
 // Velocity profiles: the trapezoid generator against its closed forms, its impossible cases, the
-// kinematics of each path, and the natural cubic spline of tables.
+// kinematics of each path, and the monotone cubic (Steffen) of tables.
 #include "ddmr/inputs/profile.hpp"
 
 #include <gtest/gtest.h>
@@ -208,26 +208,25 @@ INSTANTIATE_TEST_SUITE_P(
 // ------------------------------------------------------------------------------------------------
 // Splines
 
-TEST(CubicSplineTable, InterpolatesItsKnotsAndIsTwiceContinuouslyDifferentiable) {
+TEST(CubicSplineTable, InterpolatesItsKnotsAndIsContinuouslyDifferentiable) {
   const CubicSpline s = make_cubic_spline({0.0, 0.7, 1.5, 2.0, 3.2}, {0.0, 0.4, 0.1, 0.9, 0.3});
   double v = 0, d1 = 0, d2 = 0, d3 = 0;
   for (std::size_t k = 1; k + 1 < s.t.size(); ++k) {
     const double tk = s.t[k], h = 1e-7;
     s.eval(tk, v, d1, d2, d3);
     EXPECT_NEAR(v, s.y[k], 1e-15);
-    // left and right limits of the value and the first two derivatives agree at an inner knot
+    EXPECT_NEAR(d1, s.d[k], 1e-14);
+    // left and right limits of the value and the slope agree at an inner knot
     double vl = 0, d1l = 0, d2l = 0, d3l = 0, vr = 0, d1r = 0, d2r = 0, d3r = 0;
     s.eval(tk - h, vl, d1l, d2l, d3l);
     s.eval(tk + h, vr, d1r, d2r, d3r);
     // over +-h each quantity changes by at most h times the next derivative's magnitude (plus
-    // its own rounding); a jump in any of v, v', v'' would exceed that
-    const double step2 = h * (std::abs(d3l) + std::abs(d3r));
-    EXPECT_NEAR(d2l, d2r, step2 + 1e-12);
-    EXPECT_NEAR(d1l, d1r, h * (std::abs(d2l) + std::abs(d2r)) + h * step2 + 1e-12);
+    // its own rounding); a jump in v or v' would exceed that (v'' may jump: the curve is C1)
+    EXPECT_NEAR(d1l, d1r, h * (std::abs(d2l) + std::abs(d2r)) + 1e-12);
     EXPECT_NEAR(vl, vr, h * (std::abs(d1l) + std::abs(d1r)) + 1e-12);
   }
-  // clamped ends: zero slope at the first and last knots, so the acceleration is continuous with
-  // the held values outside
+  // zero slope at the first and last knots, so the acceleration is continuous with the held
+  // values outside
   s.eval(1e-9, v, d1, d2, d3);
   EXPECT_NEAR(d1, 0.0, 1e-9 * std::abs(d2) + 1e-12);
   s.eval(3.2 - 1e-9, v, d1, d2, d3);
@@ -241,31 +240,73 @@ TEST(CubicSplineTable, DerivativesMatchFiniteDifferences) {
   s.eval(t, v, d1, d2, d3);
   s.eval(t + h, vp, d1p, d2p, u);
   s.eval(t - h, vm, d1m, d2m, u);
-  // central differences of a cubic: error h^2 f'''/6 for d1, exact for d2 (to rounding)
+  // central differences of a cubic inside one piece: error h^2 f'''/6 for d1, exact for d2 (to
+  // rounding)
   EXPECT_NEAR(d1, (vp - vm) / (2 * h), 1e-8);
   EXPECT_NEAR(d2, (d1p - d1m) / (2 * h), 1e-6);
   EXPECT_NEAR(d3, (d2p - d2m) / (2 * h), 1e-6);
 }
 
-TEST(CubicSplineTable, ReproducesACubicWithZeroEndSlopesExactly) {
-  // y = 3 u^2 - 2 u^3 on [0, 2] with u = t / 2 (smoothstep) has y'(0) = y'(2) = 0: the clamped
-  // spline through any samples of it is the cubic itself
-  auto y = [](double t) {
-    const double u = t / 2.0;
-    return 3.0 * u * u - 2.0 * u * u * u;
-  };
-  const std::vector<double> ts = {0.0, 0.3, 1.1, 1.2, 2.0};
+TEST(CubicSplineTable, AnExtremumKnotGivesTheSmoothstep) {
+  // y = 0, 1, 0 at t = 0, 1, 2: the middle knot is an extremum, so every slope is 0 and each piece
+  // is the Hermite cubic with zero end slopes, 3 u^2 - 2 u^3 (rising) and its mirror (falling)
+  const CubicSpline s = make_cubic_spline({0.0, 1.0, 2.0}, {0.0, 1.0, 0.0});
+  double v = 0, d1 = 0, d2 = 0, d3 = 0;
+  for (double t : {0.1, 0.5, 0.93, 1.2, 1.77}) {
+    s.eval(t, v, d1, d2, d3);
+    const double u = t < 1.0 ? t : 2.0 - t, sg = t < 1.0 ? 1.0 : -1.0;
+    EXPECT_NEAR(v, 3.0 * u * u - 2.0 * u * u * u, 1e-15) << t;
+    EXPECT_NEAR(d1, sg * (6.0 * u - 6.0 * u * u), 1e-14) << t;
+    EXPECT_NEAR(d2, 6.0 - 12.0 * u, 1e-13) << t;
+    EXPECT_NEAR(d3, -sg * 12.0, 1e-12) << t;
+  }
+}
+
+TEST(CubicSplineTable, ReproducesLinearDataBetweenInnerKnots) {
+  // on linear data every inner slope is the secant, so each piece between two inner knots is the
+  // line itself
+  const std::vector<double> ts = {0.0, 0.5, 1.7, 2.0, 3.1, 4.0};
   std::vector<double> ys;
-  for (double t : ts) ys.push_back(y(t));
+  for (double t : ts) ys.push_back(0.25 - 0.8 * t);
   const CubicSpline s = make_cubic_spline(ts, ys);
   double v = 0, d1 = 0, d2 = 0, d3 = 0;
-  for (double t : {0.05, 0.7, 1.15, 1.9}) {
+  for (double t : {0.6, 1.1, 1.9, 2.5, 3.0}) {
     s.eval(t, v, d1, d2, d3);
-    const double u = t / 2.0;
-    EXPECT_NEAR(v, y(t), 1e-14) << t;
-    EXPECT_NEAR(d1, 3.0 * u * (1.0 - u), 1e-13) << t;   // d/dt = (6u - 6u^2) / 2
-    EXPECT_NEAR(d2, 1.5 * (1.0 - 2.0 * u), 1e-12) << t; // (6 - 12u) / 4
-    EXPECT_NEAR(d3, -1.5, 1e-11) << t;                  // -12 / 8
+    EXPECT_NEAR(v, 0.25 - 0.8 * t, 1e-14) << t;
+    EXPECT_NEAR(d1, -0.8, 1e-13) << t;
+    EXPECT_NEAR(d2, 0.0, 1e-12) << t;
+  }
+}
+
+TEST(CubicSplineTable, MonotoneDataGivesAMonotoneCurveWithinItsKnots) {
+  // uneven steps, a flat stretch, a steep rise: the curve never decreases and each piece stays
+  // within its two knot values (no overshoot), sampled at 1,000 points a piece
+  const std::vector<double> ts = {0.0, 0.2, 1.0, 1.1, 2.5, 3.0, 3.05, 5.0};
+  const std::vector<double> ys = {0.0, 0.0, 0.3, 2.0, 2.0, 2.1, 4.0, 4.2};
+  const CubicSpline s = make_cubic_spline(ts, ys);
+  double prev = -1.0, v = 0, d1 = 0, d2 = 0, d3 = 0;
+  for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
+    for (int i = 0; i <= 1000; ++i) {
+      const double t = ts[k] + (ts[k + 1] - ts[k]) * i / 1000.0;
+      s.eval(t, v, d1, d2, d3);
+      EXPECT_GE(v, prev - 1e-15) << t;
+      EXPECT_GE(v, ys[k] - 1e-15) << t;
+      EXPECT_LE(v, ys[k + 1] + 1e-15) << t;
+      EXPECT_GE(d1, -1e-14) << t;
+      prev = v;
+    }
+  }
+}
+
+TEST(CubicSplineTable, FlatDataStaysExactlyFlat) {
+  // like examples/motion_table.toml's yaw rate, 0 from 0 to 1 s before it rises: the curve is
+  // exactly 0 there (the C2 spline of earlier versions dipped to -0.082 rad/s)
+  const CubicSpline s = make_cubic_spline({0.0, 1.0, 3.0, 5.0, 6.0}, {0.0, 0.0, 0.6, 0.6, 0.0});
+  double v = 0, d1 = 0, d2 = 0, d3 = 0;
+  for (double t : {0.1, 0.5, 0.999, 3.5, 4.9}) {
+    s.eval(t, v, d1, d2, d3);
+    EXPECT_EQ(v, t < 1.0 ? 0.0 : 0.6) << t;
+    EXPECT_EQ(d1, 0.0) << t;
   }
 }
 
@@ -316,8 +357,8 @@ TEST(TableProfile, PeakWheelSpeedFindsTheLargest) {
   tab.columns = TableColumns::wheel_speeds;
   tab.first = make_cubic_spline({0.0, 1.0, 2.0}, {0.0, 3.0, 0.0});
   tab.second = make_cubic_spline({0.0, 1.0, 2.0}, {0.0, -5.0, 0.0});
-  // the spline overshoots nowhere here beyond the knot (symmetric data): the peak is |-5|
-  EXPECT_NEAR(peak_wheel_speed(tab, kR, kB), 5.0, 1e-3);
+  // the curve never overshoots its knots, so the peak is the knot value |-5| itself
+  EXPECT_NEAR(peak_wheel_speed(tab, kR, kB), 5.0, 1e-12);
 }
 
 }  // namespace

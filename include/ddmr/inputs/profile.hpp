@@ -4,10 +4,11 @@
 //
 // A trapezoidal profile moves a path coordinate s (distance along a line or an arc, or the heading
 // for a rotation in place) from 0 to its target with constant acceleration, cruise, constant
-// deceleration. Tables of (t, v, phi') or (t, w_R, w_L) are interpolated by cubic splines clamped to
-// zero slope at both ends: speeds, accelerations and their rates are continuous inside the table
-// (C2), and speed and acceleration stay continuous where the table meets the values held before
-// and after it (C1), so a motor with inductance can follow a table from rest.
+// deceleration. Tables of (t, v, phi') or (t, w_R, w_L) are interpolated by Steffen's monotone
+// cubic (Steffen 1990), with zero slope at both ends: between two knots the curve stays between
+// their values (no overshoot where the data is monotone, flat where it is flat), speeds and
+// accelerations are continuous everywhere, also where the table meets the values held before and
+// after it (C1), so a motor with inductance can follow a table from rest; jerks jump at the knots.
 #pragma once
 
 #include <string>
@@ -43,10 +44,10 @@ struct TrapezoidMotion {
   double start_time = 0.0;  ///< rest before the move, s
 };
 
-/// A cubic spline through (t_k, y_k) with zero slope at the first and last knot: C2 inside the
-/// knots, held at the end values outside (C1 across the ends).
+/// A monotone piecewise cubic (Steffen 1990) through (t_k, y_k) with zero slope at the first and
+/// last knot: C1, each piece within its two knot values, held at the end values outside.
 struct CubicSpline {
-  std::vector<double> t, y, m;  ///< knots, values, second derivatives at the knots
+  std::vector<double> t, y, d;  ///< knots, values, first derivatives at the knots
   /// Value, first, second and third derivative at time t (held at the end values outside).
   void eval(double tq, double& v, double& d1, double& d2, double& d3) const;
 };
@@ -78,7 +79,7 @@ struct TrapezoidRequest {
 /// Builds the profile; the message of a std::invalid_argument says what is impossible.
 TrapezoidMotion make_trapezoid_motion(const TrapezoidRequest& req);
 
-/// Builds the clamped (zero end slope) cubic spline; at least 2 knots with increasing times.
+/// Builds the monotone cubic with zero end slopes; at least 2 knots with increasing times.
 CubicSpline make_cubic_spline(std::vector<double> t, std::vector<double> y);
 
 /// Wheel speeds and derivatives of the profile at time t, for wheel radius r and half track b.
