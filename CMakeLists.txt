@@ -32,6 +32,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 add_library(ddmr_warnings INTERFACE)
 target_compile_options(ddmr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -61,8 +62,10 @@ function(ddmr_layer name)
   add_library(ddmr::${name} ALIAS ddmr_${name})
   target_include_directories(ddmr_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(ddmr_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} ddmr_warnings)
+  set_target_properties(ddmr_${name} PROPERTIES EXPORT_NAME ${name})
 endfunction()
 
 ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.cpp PUBLIC fmt::fmt)
@@ -70,6 +73,7 @@ ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.
 add_library(ddmr_numerics INTERFACE)
 add_library(ddmr::numerics ALIAS ddmr_numerics)
 target_link_libraries(ddmr_numerics INTERFACE ddmr::base Boost::headers)
+set_target_properties(ddmr_numerics PROPERTIES EXPORT_NAME numerics)
 ddmr_layer(model SOURCES src/model/params.cpp PUBLIC ddmr::numerics)
 ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
 ddmr_layer(sim
@@ -104,6 +108,12 @@ if(DDMR_MPI)
 endif()
 ddmr_layer(paper SOURCES src/paper/reproduce.cpp PUBLIC ddmr::io)
 
+# ddmr::ddmr: every layer, for a program that uses the library whole (find_package(ddmr)).
+add_library(ddmr_all INTERFACE)
+add_library(ddmr::ddmr ALIAS ddmr_all)
+target_link_libraries(ddmr_all INTERFACE ddmr::paper ddmr::report ddmr::sweep)
+set_target_properties(ddmr_all PROPERTIES EXPORT_NAME ddmr)
+
 add_executable(ddmr apps/ddmr/main.cpp)
 target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep CLI11::CLI11 ddmr_warnings)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
@@ -120,3 +130,4 @@ if(DDMR_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+include(cmake/install.cmake)

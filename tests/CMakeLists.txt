@@ -67,3 +67,10 @@ endif()
 
 # test_scenario also checks that examples/paper_*.toml hold the paper layer's own runs.
 target_link_libraries(test_scenario PRIVATE ddmr::paper)
+
+# `cmake --install` into a fresh prefix, then a project outside the tree that uses
+# find_package(ddmr) and ddmr::ddmr (tests/install/).
+add_test(NAME Install.ConsumerProject
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install-test ${CMAKE_CXX_COMPILER})
+set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
