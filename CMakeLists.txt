@@ -114,7 +114,7 @@ add_library(ddmr::ddmr ALIAS ddmr_all)
 target_link_libraries(ddmr_all INTERFACE ddmr::paper ddmr::report ddmr::sweep)
 set_target_properties(ddmr_all PROPERTIES EXPORT_NAME ddmr)
 
-add_executable(ddmr apps/ddmr/main.cpp)
+add_executable(ddmr apps/ddmr/main.cpp apps/ddmr/command_line.cpp)
 target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep CLI11::CLI11 ddmr_warnings)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 

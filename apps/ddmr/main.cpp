@@ -23,20 +23,31 @@
 #include "ddmr/sim/simulate.hpp"
 #include "ddmr/sweep/sweep.hpp"
 #include "ddmr/base/version.hpp"
+#include "command_line.hpp"
 
 namespace {
 
-constexpr const char* kExitCodes =
-    "Exit codes:\n"
-    "  0  success\n"
-    "  1  a reproduce check failed, the integration failed (time, cause and hint on stderr),\n"
-    "     or gnuplot is missing or failed\n"
-    "  2  bad input: scenario file, --set flag, table file, sweep file, command line, output\n"
-    "     folder (a full disk too), or (ddmr plot) a missing or malformed output folder\n"
-    "     (one line: FILE:LINE:COL: key.path: problem; expected ..., got ...)\n"
+// Exit codes, per command (the table for all of them is in docs/errors.md).
+constexpr const char* kBadInputLine =
+    "  2  bad input: the scenario, a --set flag, a table file, the command line or the output\n"
+    "     folder (a full disk too); one line: FILE:LINE:COL: key.path: problem; expected ...,\n"
+    "     got ... [hint: ...]\n";
+constexpr const char* kInterruptLines =
     "  130, 143  interrupted by SIGINT or SIGTERM: nothing of the run is written, and earlier\n"
-    "     outputs in the folder are unchanged; `ddmr sweep` keeps the rows so far in\n"
-    "     DIR/sweep.csv.part, and --resume continues\n";
+    "     outputs in the folder are unchanged\n";
+constexpr const char* kKeysLine =
+    "Scenario keys, units and domains: docs/scenario.md; `ddmr params` prints every value.\n";
+
+std::string footer_of(const std::string& one, bool interrupts, bool keys, bool plot,
+                      const char* bad_input = kBadInputLine) {
+  std::string f = "Exit codes:\n  0  success\n";
+  f += one;
+  if (plot) f += "  1  (--plot) gnuplot is missing or failed\n";
+  f += bad_input;
+  if (interrupts) f += kInterruptLines;
+  if (keys) f += kKeysLine;
+  return f;
+}
 
 struct ScenarioArgs {
   std::string file;
@@ -162,7 +173,7 @@ int run_sweep(const SweepArgs& a) {
   return ddmr::kExitOk;
 }
 
-int run_reproduce(const std::string& out, bool plot) {
+int run_reproduce(const std::string& out, bool quiet, bool plot) {
   const ddmr::ReproduceReport rep = ddmr::reproduce(out);
   if (const int sig = ddmr::interrupt_signal(); sig != 0) {
     std::fprintf(stderr,
@@ -171,9 +182,13 @@ int run_reproduce(const std::string& out, bool plot) {
                  ddmr::signal_name(sig), out.c_str());
     return ddmr::kExitInterruptedBase + sig;
   }
-  std::fputs(ddmr::format_report(rep).c_str(), stdout);
-  std::printf("results in %s/ (checks.json and one folder per run)\n", out.c_str());
-  if (plot) plot_dir(out, false);
+  if (!quiet) {
+    std::fputs(ddmr::format_report(rep).c_str(), stdout);
+    std::printf("results in %s/ (checks.json and one folder per run)\n", out.c_str());
+  } else if (!rep.all_passed()) {
+    std::fputs("ddmr: a reproduce check failed; run without --quiet to see which\n", stderr);
+  }
+  if (plot) plot_dir(out, quiet);
   return rep.all_passed() ? ddmr::kExitOk : ddmr::kExitFailed;
 }
 
@@ -182,7 +197,8 @@ int run_reproduce(const std::string& out, bool plot) {
 int main(int argc, char** argv) {
   CLI::App app{"ddmr: energy of a differential-drive mobile robot from the physics of its DC motors "
                "and its body"};
-  app.footer(kExitCodes);
+  app.footer(footer_of("  1  a check or a run failed (see the command's --help)\n", true, true,
+                       false));
   app.set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   app.require_subcommand(1);
 
@@ -196,7 +212,8 @@ int main(int argc, char** argv) {
   sim->add_flag("--quiet", quiet, "print nothing on success");
   bool sim_plot = false;
   sim->add_flag("--plot", sim_plot, "also draw the figures (DIR/figures/) and DIR/report.html");
-  sim->footer(kExitCodes);
+  sim->footer(footer_of("  1  the integration failed: the time, the cause and a hint go to stderr\n",
+                        true, true, true));
 
   ScenarioArgs cmp_args;
   std::string cmp_out = "out";
@@ -209,15 +226,18 @@ int main(int argc, char** argv) {
   cmp->add_flag("--quiet", cmp_quiet, "print nothing on success");
   bool cmp_plot = false;
   cmp->add_flag("--plot", cmp_plot, "also draw the figures (DIR/figures/) and DIR/report.html");
-  cmp->footer(kExitCodes);
+  cmp->footer(footer_of("  1  the full model's integration failed (time, cause and hint on stderr)\n",
+                        true, true, true));
 
   std::string rep_out = "results";
   CLI::App* rep = app.add_subcommand("reproduce", "run the paper's three tests and check them");
   rep->add_option("--out", rep_out, "output folder")->capture_default_str();
+  bool rep_quiet = false;
+  rep->add_flag("--quiet", rep_quiet, "print nothing unless a check fails");
   bool rep_plot = false;
   rep->add_flag("--plot", rep_plot,
                 "also draw each run's figures (DIR/NAME/figures/) and DIR/report.html");
-  rep->footer(kExitCodes);
+  rep->footer(footer_of("  1  a check failed, or a run's integration failed\n", true, false, true));
 
   std::string plot_in;
   bool plot_quiet = false;
@@ -226,12 +246,14 @@ int main(int argc, char** argv) {
               "of simulate, compare or reproduce");
   plt->add_option("dir", plot_in, "output folder")->required();
   plt->add_flag("--quiet", plot_quiet, "print nothing on success");
-  plt->footer(kExitCodes);
+  plt->footer(footer_of("  1  gnuplot is missing or failed\n", false, false, false,
+                        "  2  bad input: the command line, or the folder is missing or is not an\n"
+                        "     output folder of ddmr simulate, compare or reproduce\n"));
 
   ScenarioArgs par_args;
   CLI::App* par = app.add_subcommand("params", "print the resolved scenario as TOML to copy and edit");
   add_scenario_options(par, par_args);
-  par->footer(kExitCodes);
+  par->footer(footer_of("", false, true, false));
 
   SweepArgs swp_args;
   CLI::App* swp = app.add_subcommand(
@@ -244,16 +266,24 @@ int main(int argc, char** argv) {
   swp->add_flag("--resume", swp_args.resume, "continue an interrupted sweep in the output folder");
   swp->add_flag("--force", swp_args.force, "overwrite a sweep already in the output folder");
   swp->add_flag("--quiet", swp_args.quiet, "no progress bar and no summary");
-  swp->footer(kExitCodes);
+  swp->footer(std::string("Exit codes:\n  0  success (a run that fails is a row with its cause in "
+                          "`status`)\n") +
+              kBadInputLine +
+              "  130, 143  interrupted: the rows so far stay in DIR/sweep.csv.part, and --resume\n"
+              "     continues\nSweep files: docs/sweep.md; scenario keys: docs/scenario.md.\n");
 
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
-  pre->footer(kExitCodes);
+  pre->footer("Exit codes:\n  0  success\n");
   for (CLI::App* cmd : {sim, cmp, rep, plt, par, swp, pre}) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
   try {
+    ddmr::cli::check_command_line(app, argc, argv);
     app.parse(argc, argv);
+  } catch (const ddmr::InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return ddmr::kExitBadInput;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -261,7 +291,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    std::fprintf(stderr, "%s\n", ddmr::cli::command_line_error(app, e).what());
     return ddmr::kExitBadInput;
   }
 
@@ -270,7 +300,7 @@ int main(int argc, char** argv) {
   try {
     if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet, sim_plot);
     if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet, cmp_plot);
-    if (rep->parsed()) return run_reproduce(rep_out, rep_plot);
+    if (rep->parsed()) return run_reproduce(rep_out, rep_quiet, rep_plot);
     if (swp->parsed()) return run_sweep(swp_args);
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);

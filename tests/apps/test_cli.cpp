@@ -60,6 +60,72 @@ TEST(Cli, CommandLineErrorsExitTwo) {
   EXPECT_EQ(ddmr("frobnicate").code, 2);
 }
 
+TEST(Cli, CommandLineErrorsAreOneLineWithADidYouMean) {
+  // the one format of bad input (base/error.hpp), exit 2, for every kind of command-line mistake
+  CliRun r = ddmr("simulat");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out,
+            "command line: simulat: unknown command; expected one of simulate, compare, reproduce, "
+            "plot, params, sweep, presets [hint: did you mean simulate?]\n");
+  r = ddmr("simulate --outt x");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "command line: --outt: unknown option for `ddmr simulate`")) << r.out;
+  EXPECT_TRUE(contains(r.out, "[hint: did you mean --out?]\n")) << r.out;
+  r = ddmr("compare --plto");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "[hint: did you mean --plot?]")) << r.out;
+  // a --set without '=': CLI11 alone took 0.3 as the scenario file ("0.3: cannot open ...")
+  r = ddmr("simulate --set motor.resistance 0.3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out,
+            "--set #1: must be KEY=VALUE; expected KEY=VALUE such as motor.inductance=0.00066, got "
+            "\"motor.resistance\" [hint: write --set motor.resistance=0.3 (with '=' and no "
+            "spaces)]\n");
+  r = ddmr("simulate --set payload.mass=2 --set motor.resistance");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "--set #2: must be KEY=VALUE")) << r.out;
+  r = ddmr("sweep examples/sweeps/payload_speed.toml --threads abc");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out,
+            "command line: --threads: not a valid value; expected a whole number >= 0, got "
+            "\"abc\" [hint: `ddmr sweep --help` lists the arguments]\n");
+  r = ddmr("");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "command line: a command is required")) << r.out;
+  r = ddmr("plot");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "command line: dir: missing argument")) << r.out;
+  r = ddmr("simulate a.toml b.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.out, "command line: unexpected argument; got \"b.toml\"")) << r.out;
+}
+
+TEST(Cli, EachCommandsHelpListsItsOwnExitCodes) {
+  CliRun r = ddmr("plot --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "gnuplot is missing")) << r.out;
+  EXPECT_FALSE(contains(r.out, "130")) << r.out;  // plot cannot be interrupted mid-run
+  EXPECT_FALSE(contains(r.out, "--set")) << r.out;
+  r = ddmr("simulate --help");
+  EXPECT_TRUE(contains(r.out, "the integration failed")) << r.out;
+  EXPECT_TRUE(contains(r.out, "docs/scenario.md")) << r.out;
+  EXPECT_FALSE(contains(r.out, "reproduce check")) << r.out;
+  r = ddmr("reproduce --help");
+  EXPECT_TRUE(contains(r.out, "a check failed")) << r.out;
+  EXPECT_TRUE(contains(r.out, "--quiet")) << r.out;
+  r = ddmr("sweep --help");
+  EXPECT_TRUE(contains(r.out, "sweep.csv.part")) << r.out;
+  EXPECT_TRUE(contains(r.out, "docs/sweep.md")) << r.out;
+}
+
+TEST(Cli, ReproduceQuietPrintsNothingWhenEveryCheckPasses) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("reproduce --quiet --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out, "");
+  EXPECT_TRUE(fs::exists(dir / "checks.json"));
+}
+
 TEST(Cli, SimulateDefaultRunWritesTheOutputs) {
   testing::ScratchDir dir;
   const CliRun r = ddmr("simulate --out '" + dir.path().string() + "'");
