@@ -64,7 +64,7 @@ void check_set_value(std::string_view value, std::size_t number, const char* nex
 
 /// Checks the options of one command from argv[first] on.
 void check_command_options(const CLI::App& cmd, int first, int argc, const char* const* argv) {
-  const std::string where = "`ddmr " + cmd.get_name() + "`";
+  const std::string where = "ddmr " + cmd.get_name();
   std::size_t sets = 0;
   for (int i = first; i < argc; ++i) {
     const std::string_view arg = argv[i];
@@ -117,12 +117,12 @@ InputError command_line_error(const CLI::App& app, const CLI::ParseError& e) {
   const std::vector<std::string> commands = command_names(app);
   std::string context = "ddmr";
   for (const CLI::App* sub : app.get_subcommands()) context += " " + sub->get_name();
-  const std::string hint = "`" + context + " --help` lists the arguments";
+  const std::string hint = context + " --help lists the arguments";
   const std::string what = e.what();
   const std::string name = e.get_name();
   if (name == "RequiredError" && app.get_subcommands().empty()) {
     return InputError(kCommandLine, "", "a command is required", "one of " + text::join(commands, ", "),
-                      {}, "`ddmr --help` lists them");
+                      {}, "ddmr --help lists them");
   }
   // CLI11 2.1's messages: "NAME is required", "--opt: 1 required TYPE missing",
   // "Could not convert: --opt = VALUE", "The following argument was not expected: X"

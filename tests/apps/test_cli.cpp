@@ -69,7 +69,7 @@ TEST(Cli, CommandLineErrorsAreOneLineWithADidYouMean) {
             "plot, params, sweep, presets [hint: did you mean simulate?]\n");
   r = ddmr("simulate --outt x");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(contains(r.out, "command line: --outt: unknown option for `ddmr simulate`")) << r.out;
+  EXPECT_TRUE(contains(r.out, "command line: --outt: unknown option for ddmr simulate;")) << r.out;
   EXPECT_TRUE(contains(r.out, "[hint: did you mean --out?]\n")) << r.out;
   r = ddmr("compare --plto");
   EXPECT_EQ(r.code, 2);
@@ -88,7 +88,7 @@ TEST(Cli, CommandLineErrorsAreOneLineWithADidYouMean) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out,
             "command line: --threads: not a valid value; expected a whole number >= 0, got "
-            "\"abc\" [hint: `ddmr sweep --help` lists the arguments]\n");
+            "\"abc\" [hint: ddmr sweep --help lists the arguments]\n");
   r = ddmr("");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.out, "command line: a command is required")) << r.out;

@@ -1,0 +1,185 @@
+// docs/errors.md cannot drift: every example message in its table of error classes is produced
+// here by running the tool, byte for byte, and every case run here must appear in that table.
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace ddmr {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// One documented error: files to create, shell commands to prepare the folder, the arguments.
+struct DocCase {
+  const char* name;
+  std::vector<std::pair<const char*, const char*>> files;
+  const char* setup;  ///< shell commands run first in the folder ("" for none); `ddmr` is the tool
+  const char* args;
+  int code;
+};
+
+const char* const kBadToml = "bad.toml";
+/// The write-failure row, produced by AFullDiskMessageIsAsDocumented (root only).
+const std::string kFullDisk =
+    "out/timeseries.csv: cannot write output file; got No space left on device";
+
+std::vector<DocCase> cases() {
+  return {
+      {"unknown command", {}, "", "simulat", 2},
+      {"unknown option", {}, "", "simulate --outt x", 2},
+      {"set without =", {}, "", "simulate --set motor.resistance 0.3", 2},
+      {"option value", {}, "", "sweep s.toml --threads abc", 2},
+      {"missing argument", {}, "", "plot", 2},
+      {"extra argument", {}, "", "simulate a.toml b.toml", 2},
+      {"TOML syntax", {{kBadToml, "[motor]\nresistance = = 1\n"}}, "", "simulate bad.toml", 2},
+      {"unknown key", {{kBadToml, "[motor]\nresistence = 0.5\n"}}, "", "simulate bad.toml", 2},
+      {"wrong type", {{kBadToml, "[motor]\nresistance = \"abc\"\n"}}, "", "simulate bad.toml", 2},
+      {"out of domain", {{kBadToml, "[motor]\nresistance = -0.7\n"}}, "", "simulate bad.toml", 2},
+      {"non-finite", {{kBadToml, "[motor]\nresistance = inf\n"}}, "", "simulate bad.toml", 2},
+      {"missing required value",
+       {{kBadToml, "[input]\nright = { type = \"trapezoid\", rising = 1.0, width = 1.0, "
+                   "falling = 1.0 }\n"}},
+       "", "simulate bad.toml", 2},
+      {"inconsistent signal",
+       {{kBadToml, "[input]\nright = { type = \"trapezoid\", amplitude = 12.0, rising = 3.0, "
+                   "width = 4.0, falling = 3.0, period = 5.0 }\n"}},
+       "", "simulate bad.toml", 2},
+      {"non-ASCII", {{kBadToml, "[motor]\n\xc3\xa9 = 1\n"}}, "", "simulate bad.toml", 2},
+      {"inductance below 1 ns", {{kBadToml, "[motor]\ninductance = 1e-12\n"}}, "",
+       "simulate bad.toml", 2},
+      {"explicit method on a stiff motor", {}, "",
+       "simulate --set motor.inductance=1e-9 --set simulation.method=dopri5", 2},
+      {"table file not a regular file",
+       {{kBadToml, "[input]\nright = { type = \"table\", file = \"/dev/zero\" }\n"}}, "",
+       "simulate bad.toml", 2},
+      {"table times not increasing",
+       {{kBadToml, "[input]\nright = { type = \"table\", points = [[0.0, 1.0], [1.0, 2.0], "
+                   "[0.5, 3.0]] }\n"}},
+       "", "simulate bad.toml", 2},
+      {"too many rows", {{kBadToml, "[simulation]\noutput_interval = 1e-8\n"}}, "",
+       "simulate bad.toml", 2},
+      {"too many periods",
+       {{kBadToml, "[simulation]\nduration = 1e7\noutput_interval = 1.0\n[input]\n"
+                   "right = { type = \"trapezoid\", amplitude = 12.0, rising = 1.0, width = 1.0, "
+                   "falling = 1.0, period = 3.0, nperiod = -1 }\n"}},
+       "", "simulate bad.toml", 2},
+      {"no inertia",
+       {{kBadToml, "[motor]\nrotor_inertia = 0.0\n[wheel]\nmass = 0.0\n[chassis]\nmass = 0.0\n"}},
+       "", "simulate bad.toml", 2},
+      {"missing file", {}, "", "simulate missing.toml", 2},
+      {"unknown preset", {}, "", "simulate --preset x", 2},
+      {"output folder", {{"file", "x"}}, "", "simulate --out file/x", 2},
+      {"plot: no such folder", {}, "", "plot out", 2},
+      {"plot: no timeseries.csv", {}, "mkdir out", "plot out", 2},
+      {"plot: bad number",
+       {},
+       "ddmr simulate --quiet --set simulation.duration=0.01 && "
+       "sed -i '4s/,[^,]*,\\([^,]*\\)$/,1.2.3,\\1/' out/timeseries.csv",
+       "plot out", 2},
+      {"plot: short row", {}, "ddmr simulate --quiet --set simulation.duration=0.01 && "
+                              "sed -i '2s/^\\([^,]*,[^,]*,[^,]*\\),.*$/\\1/' out/timeseries.csv",
+       "plot out", 2},
+      {"plot: time going backwards", {},
+       "ddmr simulate --quiet --set simulation.duration=0.01 && "
+       "sed -i '9s/^[^,]*,/0.001,/' out/timeseries.csv",
+       "plot out", 2},
+      {"plot: figures folder", {}, "ddmr simulate --quiet --set simulation.duration=0.01 && "
+                                   "echo x > out/figures",
+       "plot out", 2},
+  };
+}
+
+/// The tool's output (stdout and stderr) and exit code for one case, run in `dir`.
+std::pair<int, std::string> run_case(const DocCase& c, const fs::path& dir) {
+  for (const auto& [name, text] : c.files) testing::write_text(dir / name, text);
+  const std::string tool = "'" DDMR_EXE "'";
+  std::string setup = c.setup;
+  for (std::size_t p = setup.find("ddmr "); p != std::string::npos; p = setup.find("ddmr ", p))
+    setup.replace(p, 4, tool), p += tool.size();
+  std::string cmd = "cd '" + dir.string() + "' && ";
+  if (!setup.empty()) cmd += "{ " + setup + "; } >/dev/null 2>&1 && ";
+  cmd += tool + " " + c.args + " 2>&1";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  std::size_t n = 0;
+  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = p ? ::pclose(p) : -1;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+/// The code spans of the example column of the error-class table in docs/errors.md.
+std::vector<std::string> documented_examples(const std::string& doc) {
+  std::vector<std::string> spans;
+  const auto start = doc.find("The error classes");
+  const auto end = doc.find("\n\n", doc.find("|---|", start));
+  std::size_t line_start = doc.find('\n', doc.find("|---|", start)) + 1;
+  while (line_start < end) {
+    const std::size_t line_end = doc.find('\n', line_start);
+    const std::string row = doc.substr(line_start, line_end - line_start);
+    // | class | example(s) |: the spans of the second cell
+    const std::size_t cell = row.find(" | ");
+    for (std::size_t a = row.find('`', cell); a != std::string::npos; a = row.find('`', a)) {
+      const std::size_t b = row.find('`', a + 1);
+      spans.push_back(row.substr(a + 1, b - a - 1));
+      a = b + 1;
+    }
+    line_start = line_end + 1;
+  }
+  return spans;
+}
+
+TEST(ErrorDocs, EveryExampleIsWhatTheToolPrints) {
+  const std::string doc = testing::read_file(fs::path(DDMR_SOURCE_DIR) / "docs" / "errors.md");
+  const std::vector<std::string> documented = documented_examples(doc);
+  ASSERT_GT(documented.size(), 25u);
+  std::set<std::string> produced;
+  for (const DocCase& c : cases()) {
+    SCOPED_TRACE(c.name);
+    testing::ScratchDir dir;
+    const auto [code, out] = run_case(c, dir.path());
+    EXPECT_EQ(code, c.code) << out;
+    EXPECT_EQ(out.find('\n'), std::string::npos) << "not one line: " << out;
+    produced.insert(out);
+    EXPECT_NE(std::find(documented.begin(), documented.end(), out), documented.end())
+        << "docs/errors.md does not show this message of \"" << c.name << "\":\n  " << out;
+  }
+  for (const std::string& d : documented) {
+    EXPECT_TRUE(produced.count(d) > 0 || d == kFullDisk)
+        << "docs/errors.md shows a message no case produces:\n  " << d;
+  }
+}
+
+TEST(ErrorDocs, AFullDiskMessageIsAsDocumented) {
+  // the write-failure row: a 1 MiB tmpfs (root only, as in CI; tests/apps/test_faults.cpp runs
+  // the same failure under a file-size limit otherwise)
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a tmpfs";
+  testing::ScratchDir dir;
+  fs::create_directories(dir / "disk");
+  ASSERT_EQ(::mount("tmpfs", (dir / "disk").c_str(), "tmpfs", 0, "size=1m"), 0);
+  const std::string cmd = "cd '" + (dir / "disk").string() + "' && '" DDMR_EXE "' simulate 2>&1";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  std::size_t n = 0;
+  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = p ? ::pclose(p) : -1;
+  ::umount2((dir / "disk").c_str(), MNT_DETACH);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  const std::string doc = testing::read_file(fs::path(DDMR_SOURCE_DIR) / "docs" / "errors.md");
+  EXPECT_EQ(out, kFullDisk);
+  EXPECT_NE(doc.find("`" + out + "`"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace ddmr
