@@ -97,6 +97,18 @@ std::vector<DocCase> cases() {
   };
 }
 
+/// The exit code and the output of a shell command, without its trailing line breaks.
+std::pair<int, std::string> capture(const std::string& cmd) {
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  std::size_t n = 0;
+  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = p ? ::pclose(p) : -1;
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
 /// The tool's output (stdout and stderr) and exit code for one case, run in `dir`.
 std::pair<int, std::string> run_case(const DocCase& c, const fs::path& dir) {
   for (const auto& [name, text] : c.files) testing::write_text(dir / name, text);
@@ -106,15 +118,7 @@ std::pair<int, std::string> run_case(const DocCase& c, const fs::path& dir) {
     setup.replace(p, 4, tool), p += tool.size();
   std::string cmd = "cd '" + dir.string() + "' && ";
   if (!setup.empty()) cmd += "{ " + setup + "; } >/dev/null 2>&1 && ";
-  cmd += tool + " " + c.args + " 2>&1";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  std::size_t n = 0;
-  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = p ? ::pclose(p) : -1;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return capture(cmd + tool + " " + c.args + " 2>&1");
 }
 
 /// The code spans of the example column of the error-class table in docs/errors.md.
@@ -166,16 +170,10 @@ TEST(ErrorDocs, AFullDiskMessageIsAsDocumented) {
   testing::ScratchDir dir;
   fs::create_directories(dir / "disk");
   ASSERT_EQ(::mount("tmpfs", (dir / "disk").c_str(), "tmpfs", 0, "size=1m"), 0);
-  const std::string cmd = "cd '" + (dir / "disk").string() + "' && '" DDMR_EXE "' simulate 2>&1";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  std::size_t n = 0;
-  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = p ? ::pclose(p) : -1;
+  const auto [code, out] =
+      capture("cd '" + (dir / "disk").string() + "' && '" DDMR_EXE "' simulate 2>&1");
   ::umount2((dir / "disk").c_str(), MNT_DETACH);
-  EXPECT_EQ(WEXITSTATUS(status), 2);
-  while (!out.empty() && out.back() == '\n') out.pop_back();
+  EXPECT_EQ(code, 2);
   const std::string doc = testing::read_file(fs::path(DDMR_SOURCE_DIR) / "docs" / "errors.md");
   EXPECT_EQ(out, kFullDisk);
   EXPECT_NE(doc.find("`" + out + "`"), std::string::npos) << out;
