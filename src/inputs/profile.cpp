@@ -147,18 +147,57 @@ void CubicSpline::eval(double tq, double& v, double& d1, double& d2, double& d3)
   d3 = 6.0 * c3;
 }
 
+namespace {
+
+/// v, phi' and their rates on a trapezoidal move at time t (the path coordinate's rates mapped to
+/// the robot's speed and yaw rate).
+void trapezoid_rates(const TrapezoidMotion& m, double t, double& v, double& vd, double& f,
+                     double& fd) {
+  double s = 0, sd = 0, sdd = 0;
+  trapezoid_path(m, t, s, sd, sdd);
+  switch (m.path) {
+    case PathKind::straight: v = sd; vd = sdd; break;
+    case PathKind::rotate: f = sd; fd = sdd; break;
+    case PathKind::arc: v = sd; vd = sdd; f = sd / m.radius; fd = sdd / m.radius; break;
+  }
+}
+
+/// The move of a sequence that holds at time t: the last one started at or before t (moves are at
+/// rest outside their own span), or nullptr before the first.
+const TrapezoidMotion* move_at(const SequenceMotion& q, double t) {
+  const auto it = std::upper_bound(q.moves.begin(), q.moves.end(), t,
+                                   [](double tq, const TrapezoidMotion& m) { return tq < m.start_time; });
+  return it == q.moves.begin() ? nullptr : &*(it - 1);
+}
+
+}  // namespace
+
+SequenceMotion make_sequence_motion(const std::vector<TrapezoidRequest>& moves) {
+  if (moves.empty()) throw std::invalid_argument("a sequence needs at least one move");
+  SequenceMotion q;
+  double t = 0.0;
+  for (std::size_t k = 0; k < moves.size(); ++k) {
+    // move k starts when move k-1 has ended, after its own rest (its start_time)
+    TrapezoidRequest req = moves[k];
+    req.start_time = t + moves[k].start_time;
+    try {
+      q.moves.push_back(make_trapezoid_motion(req));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("move " + std::to_string(k + 1) + ": " + e.what());
+    }
+    t = q.moves.back().start_time + q.moves.back().t_total;
+  }
+  return q;
+}
+
 WheelMotion wheel_motion(const MotionProfile& p, double t, double r, double b) {
   WheelMotion w;
   // v, phi' and their first two derivatives
   double v = 0, vd = 0, vdd = 0, f = 0, fd = 0, fdd = 0;
   if (const auto* m = std::get_if<TrapezoidMotion>(&p)) {
-    double s = 0, sd = 0, sdd = 0;
-    trapezoid_path(*m, t, s, sd, sdd);
-    switch (m->path) {
-      case PathKind::straight: v = sd; vd = sdd; break;
-      case PathKind::rotate: f = sd; fd = sdd; break;
-      case PathKind::arc: v = sd; vd = sdd; f = sd / m->radius; fd = sdd / m->radius; break;
-    }
+    trapezoid_rates(*m, t, v, vd, f, fd);
+  } else if (const auto* q = std::get_if<SequenceMotion>(&p)) {
+    if (const TrapezoidMotion* mk = move_at(*q, t)) trapezoid_rates(*mk, t, v, vd, f, fd);
   } else {
     const auto& tab = std::get<TableMotion>(p);
     double a0 = 0, a1 = 0, a2 = 0, a3 = 0, b0 = 0, b1 = 0, b2 = 0, b3 = 0;
@@ -181,6 +220,8 @@ WheelMotion wheel_motion(const MotionProfile& p, double t, double r, double b) {
 
 double motion_end_time(const MotionProfile& p) {
   if (const auto* m = std::get_if<TrapezoidMotion>(&p)) return m->start_time + m->t_total;
+  if (const auto* q = std::get_if<SequenceMotion>(&p))
+    return q->moves.back().start_time + q->moves.back().t_total;
   const auto& tab = std::get<TableMotion>(p);
   return std::max(tab.first.t.back(), tab.second.t.back());
 }
@@ -189,11 +230,15 @@ void append_motion_breakpoints(const MotionProfile& p, double t_end, std::vector
   auto push = [&](double t) {
     if (t > 0.0 && t < t_end) out.push_back(t);
   };
-  if (const auto* m = std::get_if<TrapezoidMotion>(&p)) {
-    push(m->start_time);
-    push(m->start_time + m->t_accel);
-    push(m->start_time + m->t_total - m->t_accel);
-    push(m->start_time + m->t_total);
+  auto push_move = [&](const TrapezoidMotion& m) {
+    push(m.start_time);
+    push(m.start_time + m.t_accel);
+    push(m.start_time + m.t_total - m.t_accel);
+    push(m.start_time + m.t_total);
+  };
+  if (const auto* m = std::get_if<TrapezoidMotion>(&p)) return push_move(*m);
+  if (const auto* q = std::get_if<SequenceMotion>(&p)) {
+    for (const TrapezoidMotion& m : q->moves) push_move(m);
     return;
   }
   const auto& tab = std::get<TableMotion>(p);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -359,6 +360,97 @@ TEST(TableProfile, PeakWheelSpeedFindsTheLargest) {
   tab.second = make_cubic_spline({0.0, 1.0, 2.0}, {0.0, -5.0, 0.0});
   // the curve never overshoots its knots, so the peak is the knot value |-5| itself
   EXPECT_NEAR(peak_wheel_speed(tab, kR, kB), 5.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace ddmr
+
+// ------------------------------------------------------------------------------------------------
+// Sequences of moves
+
+namespace ddmr {
+namespace {
+
+std::vector<TrapezoidRequest> square_corner() {
+  // 2 m straight in 4 s, a quarter turn in place in 2 s after a 0.5 s rest, 1 m on a 0.5 m arc
+  TrapezoidRequest a = timed(2.0, 4.0, 0.25);
+  TrapezoidRequest b = timed(M_PI / 2.0, 2.0, 0.3);
+  b.path = PathKind::rotate;
+  b.start_time = 0.5;
+  TrapezoidRequest c = timed(1.0, 3.0, 0.2);
+  c.path = PathKind::arc;
+  c.radius = 0.5;
+  return {a, b, c};
+}
+
+TEST(SequenceProfile, EachMoveStartsWhenTheOneBeforeEndsPlusItsRest) {
+  const SequenceMotion q = make_sequence_motion(square_corner());
+  ASSERT_EQ(q.moves.size(), 3u);
+  EXPECT_EQ(q.moves[0].start_time, 0.0);
+  EXPECT_EQ(q.moves[1].start_time, 4.5);
+  EXPECT_EQ(q.moves[2].start_time, 6.5);
+  EXPECT_EQ(motion_end_time(q), 9.5);
+}
+
+TEST(SequenceProfile, WheelMotionIsThatOfTheMoveAlone) {
+  // the sequence at t is the single move started at the same time, and rest between moves
+  const std::vector<TrapezoidRequest> reqs = square_corner();
+  const SequenceMotion q = make_sequence_motion(reqs);
+  for (std::size_t k = 0; k < reqs.size(); ++k) {
+    TrapezoidRequest alone = reqs[k];
+    alone.start_time = q.moves[k].start_time;
+    const MotionProfile single = make_trapezoid_motion(alone);
+    const double t0 = q.moves[k].start_time, t1 = t0 + q.moves[k].t_total;
+    // [t0, t1): at t1 the next move may begin (right-continuous, as at every corner)
+    for (int i = 0; i < 50; ++i) {
+      const double t = t0 + (t1 - t0) * i / 50.0;
+      const WheelMotion a = wheel_motion(q, t, kR, kB), b = wheel_motion(single, t, kR, kB);
+      EXPECT_EQ(a.w_right, b.w_right) << k << " " << t;
+      EXPECT_EQ(a.w_left, b.w_left) << k << " " << t;
+      EXPECT_EQ(a.a_right, b.a_right) << k << " " << t;
+    }
+  }
+  for (double t : {4.2, 4.4, 9.6, 20.0}) {  // the rest before move 2, and after the last
+    const WheelMotion w = wheel_motion(q, t, kR, kB);
+    EXPECT_EQ(w.w_right, 0.0) << t;
+    EXPECT_EQ(w.w_left, 0.0) << t;
+  }
+}
+
+TEST(SequenceProfile, TheMovesAddUpToTheirTargets) {
+  // Simpson on the path speed and the yaw rate (piecewise quadratic between corners: exact up to
+  // rounding when every corner is a node): 2 m + 1 m travelled, pi/2 + 1 m / 0.5 m turned
+  const SequenceMotion q = make_sequence_motion(square_corner());
+  std::vector<double> ts{0.0};
+  append_motion_breakpoints(q, 100.0, ts);
+  ts.push_back(motion_end_time(q));
+  std::sort(ts.begin(), ts.end());
+  double dist = 0.0, turn = 0.0;
+  for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
+    const double a = ts[k], b = ts[k + 1], m = 0.5 * (a + b);
+    // each corner value is taken from inside its interval (right-continuity at a corner)
+    const double e = 1e-12 * (b - a);
+    const WheelMotion wa = wheel_motion(q, a + e, kR, kB), wm = wheel_motion(q, m, kR, kB),
+                      wb = wheel_motion(q, b - e, kR, kB);
+    auto v = [](const WheelMotion& w) { return 0.5 * kR * (w.w_right + w.w_left); };
+    auto f = [](const WheelMotion& w) { return kR * (w.w_right - w.w_left) / (2.0 * kB); };
+    dist += (b - a) / 6.0 * (v(wa) + 4.0 * v(wm) + v(wb));
+    turn += (b - a) / 6.0 * (f(wa) + 4.0 * f(wm) + f(wb));
+  }
+  EXPECT_NEAR(dist, 3.0, 1e-9);
+  EXPECT_NEAR(turn, M_PI / 2.0 + 2.0, 1e-9);
+}
+
+TEST(SequenceProfile, ABadMoveIsNamed) {
+  std::vector<TrapezoidRequest> reqs = square_corner();
+  reqs[1].accel_fraction = 0.7;
+  try {
+    (void)make_sequence_motion(reqs);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("move 2: ", 0), 0u) << e.what();
+  }
+  EXPECT_THROW((void)make_sequence_motion({}), std::invalid_argument);
 }
 
 }  // namespace

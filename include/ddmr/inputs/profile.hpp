@@ -61,8 +61,15 @@ struct TableMotion {
   CubicSpline first, second;  ///< v and phi', or w_R and w_L
 };
 
+/// Trapezoidal moves one after another (straight moves, turns in place, arcs), each from rest to
+/// rest: a chained sequence of moves. Each move's start_time is absolute (s) and not before the
+/// end of the move ahead of it.
+struct SequenceMotion {
+  std::vector<TrapezoidMotion> moves;
+};
+
 /// A velocity profile.
-using MotionProfile = std::variant<TrapezoidMotion, TableMotion>;
+using MotionProfile = std::variant<TrapezoidMotion, TableMotion, SequenceMotion>;
 
 /// The limits and targets a user gives for a trapezoidal move (NaN = not given).
 struct TrapezoidRequest {
@@ -78,6 +85,10 @@ struct TrapezoidRequest {
 
 /// Builds the profile; the message of a std::invalid_argument says what is impossible.
 TrapezoidMotion make_trapezoid_motion(const TrapezoidRequest& req);
+
+/// Builds the moves one after another: move k starts when move k-1 ends, after a rest of its own
+/// start_time (s). Throws std::invalid_argument naming the move ("move 2: ...").
+SequenceMotion make_sequence_motion(const std::vector<TrapezoidRequest>& moves);
 
 /// Builds the monotone cubic with zero end slopes; at least 2 knots with increasing times.
 CubicSpline make_cubic_spline(std::vector<double> t, std::vector<double> y);
