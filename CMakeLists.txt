@@ -75,6 +75,8 @@ ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC dd
 ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp
           src/sim/compare.cpp src/sim/batch.cpp src/sim/exact.cpp
+          src/sim/keys.cpp
+          src/sim/validate.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/sim/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/sim/drive_rosenbrock4.cpp)

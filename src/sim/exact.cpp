@@ -19,6 +19,7 @@
 #include "ddmr/numerics/integrator_types.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/inputs/signal.hpp"
+#include "ddmr/sim/validate.hpp"
 
 namespace ddmr {
 namespace {
@@ -889,6 +890,7 @@ bool exact_applicable(const Scenario& s) { return exact_not_applicable_reason(s)
 
 std::optional<SimulationResult> simulate_exact(const Scenario& s, SampleSink* sink,
                                                const RunOptions& options) {
+  if (const auto issue = validate_scenario(s)) return invalid_input_result(*issue);
   if (!exact_applicable(s)) return std::nullopt;
   ExactRun run(s, sink, options);
   return run.run();

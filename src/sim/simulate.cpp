@@ -11,6 +11,7 @@
 #include "ddmr/numerics/integrator.hpp"
 #include "ddmr/base/interrupt.hpp"
 #include "ddmr/sim/drive_system.hpp"
+#include "ddmr/sim/validate.hpp"
 #include "drive_integrators.hpp"
 
 namespace ddmr {
@@ -376,6 +377,7 @@ std::vector<double> segment_bounds(const Scenario& scenario) {
 }
 
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunOptions& options) {
+  if (const auto issue = validate_scenario(scenario)) return invalid_input_result(*issue);
   if (scenario.motion) return simulate_controlled(scenario, sink, options);
   // Linear wheel dynamics (k = 0 or per wheel): the closed-form solution, exact and 10 to 200
   // times faster than the steppers (docs/exact.md). An explicit method keeps the stepper.

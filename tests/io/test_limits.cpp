@@ -209,12 +209,25 @@ TEST(Guards, AbsurdVoltageUnderflowsTheStepAndTheHintSaysWhy) {
   for (const Sample& row : rows.rows) ASSERT_TRUE(std::isfinite(row.power_W));
 }
 
-TEST(Guards, NonFiniteStateLaterInTheRunWritesOnlyFiniteRows) {
-  // no inertia at all: w' = tau / 0
+TEST(Guards, NoInertiaIsRefusedBeforeAnyRow) {
+  // no inertia at all: w' = tau / 0; validate_scenario refuses it before the integrator runs
   Scenario s = make_scenario(ConstantSignal{12.0}, ConstantSignal{12.0}, 1.0);
   s.robot.motor.rotor_inertia = 0.0;
   s.robot.wheel_mass = 0.0;
   s.robot.chassis_mass = 0.0;
+  CollectSink rows;
+  const SimulationResult r = simulate(s, &rows);
+  EXPECT_EQ(r.status, IntegrationStatus::invalid_input);
+  EXPECT_EQ(r.failure_cause.rfind("robot: the drive has no inertia", 0), 0u) << r.failure_cause;
+  EXPECT_TRUE(rows.rows.empty());
+}
+
+TEST(Guards, NonFiniteStateLaterInTheRunWritesOnlyFiniteRows) {
+  // a viscous friction far out of range makes the state non-finite (docs/errors.md); the
+  // zero-inertia drive this test used before is now refused up front (test above)
+  Scenario s = make_scenario(ConstantSignal{12.0}, ConstantSignal{12.0}, 1.0);
+  s.robot.motor.viscous_friction = 1e300;
+  s.simulation.method = IntegratorMethod::dopri5;  // the stepper's row guard
   CollectSink rows;
   const SimulationResult r = simulate(s, &rows);
   EXPECT_FALSE(r.ok());

@@ -37,7 +37,8 @@ bool exact_applicable(const Scenario& scenario);
 /// The run summary (and, with a sink, the output rows) of the scenario from the closed-form
 /// solution, or nullopt when exact_applicable(scenario) is false. Same fields and row times as
 /// simulate(); peaks are the true maxima over the run (docs/exact.md); solver.stats.steps holds
-/// the number of input intervals and rhs_evaluations is 0. The scenario must be valid.
+/// the number of input intervals and rhs_evaluations is 0. A scenario that breaks a cross-key
+/// rule (validate_scenario) gets a result with status invalid_input and the rule's message.
 /// With options.output_clock false, samples are taken at t = 0 and at the end only (as simulate).
 std::optional<SimulationResult> simulate_exact(const Scenario& scenario, SampleSink* sink = nullptr,
                                                const RunOptions& options = {});

@@ -1,0 +1,374 @@
+// The scenario key registry (keys.hpp): the one table of keys.
+#include "ddmr/sim/keys.hpp"
+
+#include <cmath>
+#include <type_traits>
+#include <variant>
+
+#include "ddmr/base/text.hpp"
+#include "ddmr/sim/control.hpp"
+
+namespace ddmr {
+
+namespace {
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+// A plain number field of Scenario: get and set it as it is.
+#define DDMR_NUMBER(FIELD)                                   \
+  KeyKind::number, [](const Scenario& s) { return FIELD; }, \
+      [](Scenario& s, double v) { FIELD = v; }
+// A number field that is derived when not given: get the value a run uses.
+#define DDMR_DERIVED(FIELD, DERIVED)                                    \
+  KeyKind::optional_number, [](const Scenario& s) { return DERIVED; }, \
+      [](Scenario& s, double v) { FIELD = v; }
+
+double default_gain(const Scenario& s, bool proportional) {
+  const SpeedControl c = default_speed_control(make_drive_constants(s.robot), s.supply.voltage);
+  return proportional ? c.kp : c.ki;
+}
+
+std::vector<ScenarioKey> make_registry() {
+  using D = KeyDomain;
+  std::vector<ScenarioKey> k;
+  auto add = [&](ScenarioKey key) { k.push_back(std::move(key)); };
+  // ---- robot (docs/scenario.md "Robot")
+  add({"motor.resistance", "R", "ohm", "> 0", D::positive, "0.7", false, "R, ohm (> 0)",
+       DDMR_NUMBER(s.robot.motor.resistance)});
+  {
+    ScenarioKey l{"motor.inductance", "L", "H", "0, or L/R >= 1e-9 s", D::nonnegative, "0", false,
+                  "L, H (>= 0; 0 = current follows the voltage at once)",
+                  DDMR_NUMBER(s.robot.motor.inductance)};
+    l.neutral = 0.0;
+    add(std::move(l));
+  }
+  add({"motor.torque_constant", "K_t", "N·m/A", "> 0", D::positive, "0.88", false,
+       "K_t, N*m/A (> 0)", DDMR_NUMBER(s.robot.motor.torque_constant)});
+  add({"motor.back_emf_constant", "K_e", "V·s/rad", "> 0", D::positive, "0.88", false,
+       "K_e, V*s/rad (> 0)", DDMR_NUMBER(s.robot.motor.back_emf_constant)});
+  add({"motor.rotor_inertia", "J_m", "kg·m²", ">= 0", D::nonnegative, "0.0713", false,
+       "J_m, kg*m^2 (>= 0)", DDMR_NUMBER(s.robot.motor.rotor_inertia)});
+  {
+    ScenarioKey b{"motor.viscous_friction", "B_m", "N·m·s/rad", ">= 0", D::nonnegative, "0.035",
+                  false, "B_m, N*m*s/rad (>= 0)", DDMR_NUMBER(s.robot.motor.viscous_friction)};
+    b.neutral = 0.0;
+    add(std::move(b));
+  }
+  add({"gear.ratio", "n", "–", "> 0", D::positive, "1", false,
+       "n, motor speed / wheel speed (> 0)", DDMR_NUMBER(s.robot.gear_ratio)});
+  add({"wheel.radius", "r", "m", "> 0", D::positive, "0.095", false, "r, m (> 0)",
+       DDMR_NUMBER(s.robot.wheel_radius)});
+  add({"wheel.mass", "m_w", "kg", ">= 0", D::nonnegative, "1.48", false,
+       "m_w, kg, one wheel with its motor (>= 0)", DDMR_NUMBER(s.robot.wheel_mass)});
+  add({"wheel.inertia", "I_w", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+       "I_w, kg*m^2, about the axle (>= 0)",
+       DDMR_DERIVED(s.robot.wheel_inertia, derived_wheel_inertia(s.robot))});
+  add({"wheel.inertia_diameter", "I_m", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+       "I_m, kg*m^2, about a diameter (>= 0)",
+       DDMR_DERIVED(s.robot.wheel_inertia_diameter, derived_wheel_inertia_diameter(s.robot))});
+  add({"chassis.mass", "m_c", "kg", ">= 0", D::nonnegative, "6.04", false,
+       "m_c, kg, without the wheels (>= 0)", DDMR_NUMBER(s.robot.chassis_mass)});
+  add({"chassis.inertia", "I_c", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+       "I_c, kg*m^2, yaw, about its centre of mass (>= 0)",
+       DDMR_DERIVED(s.robot.chassis_inertia, derived_chassis_inertia(s.robot))});
+  {
+    ScenarioKey d{"chassis.com_offset", "d", "m", "any finite", D::any, "0", false,
+                  "d, m, centre of mass ahead of the axle centre",
+                  DDMR_NUMBER(s.robot.chassis_com_offset)};
+    d.neutral = 0.0;
+    add(std::move(d));
+  }
+  {
+    ScenarioKey m{"payload.mass", "m_p", "kg", ">= 0", D::nonnegative, "0", false,
+                  "m_p, kg (>= 0)", DDMR_NUMBER(s.robot.payload_mass)};
+    m.neutral = 0.0;
+    add(std::move(m));
+  }
+  add({"payload.offset", "d_p", "m", "any finite", D::any, "0", false,
+       "d_p, m, ahead of the axle centre", DDMR_NUMBER(s.robot.payload_offset)});
+  add({"geometry.wheel_separation", "W = 2b", "m", "> 0", D::positive, "0.33", false,
+       "W, m, track (> 0)", DDMR_NUMBER(s.robot.wheel_separation)});
+  {
+    ScenarioKey m{"dynamics.model", "–", "string", "`\"planar\"`, `\"per_wheel\"`", D::any,
+                  "`\"planar\"`", false, "\"planar\" or \"per_wheel\"", KeyKind::choice};
+    m.choices = {"planar", "per_wheel"};
+    m.get_choice = [](const Scenario& s) -> std::size_t {
+      return s.robot.dynamics == DynamicsModel::planar ? 0 : 1;
+    };
+    m.set_choice = [](Scenario& s, std::size_t i) {
+      s.robot.dynamics = i == 0 ? DynamicsModel::planar : DynamicsModel::per_wheel;
+    };
+    add(std::move(m));
+  }
+  {
+    ScenarioKey m{"dynamics.side_mass", "m_s", "kg", ">= 0; only with `model = \"per_wheel\"`",
+                  D::nonnegative, "derived", true, "m_s, kg, mass one drive pushes (>= 0)",
+                  DDMR_DERIVED(s.robot.side_mass, derived_side_mass(s.robot))};
+    m.written = [](const Scenario& s) { return s.robot.dynamics == DynamicsModel::per_wheel; };
+    add(std::move(m));
+  }
+  // ---- simulation
+  add({"simulation.duration", "", "s", "> 0", D::positive, "10", false, "s (> 0)",
+       DDMR_NUMBER(s.simulation.duration)});
+  add({"simulation.output_interval", "", "s", "> 0, and duration / output_interval <= 1e8 rows",
+       D::positive, "0.001", false, "s between output rows (> 0)",
+       DDMR_NUMBER(s.simulation.output_interval)});
+  add({"simulation.rtol", "", "–", "0 < rtol < 0.1", D::rtol, "1e-8", false,
+       "relative tolerance, (0, 0.1)", DDMR_NUMBER(s.simulation.rtol)});
+  add({"simulation.atol", "", "SI unit of each state", "> 0", D::positive, "1e-9", false,
+       "absolute tolerance, SI unit of each state (> 0)", DDMR_NUMBER(s.simulation.atol)});
+  {
+    ScenarioKey m{"simulation.method", "", "string", "`\"auto\"`, `\"dopri5\"`, `\"rosenbrock4\"`",
+                  D::any, "`\"auto\"`", false, "\"auto\", \"dopri5\" or \"rosenbrock4\"",
+                  KeyKind::choice};
+    m.choices = {"auto", "dopri5", "rosenbrock4"};
+    m.get_choice = [](const Scenario& s) -> std::size_t {
+      switch (s.simulation.method) {
+        case IntegratorMethod::automatic: return 0;
+        case IntegratorMethod::dopri5: return 1;
+        case IntegratorMethod::rosenbrock4: return 2;
+      }
+      return 0;
+    };
+    m.set_choice = [](Scenario& s, std::size_t i) {
+      s.simulation.method = i == 0   ? IntegratorMethod::automatic
+                            : i == 1 ? IntegratorMethod::dopri5
+                                     : IntegratorMethod::rosenbrock4;
+    };
+    add(std::move(m));
+  }
+  // ---- initial pose
+  add({"initial.x", "", "m", "any finite", D::any, "0", false, "m", DDMR_NUMBER(s.initial.x)});
+  add({"initial.y", "", "m", "any finite", D::any, "0", false, "m", DDMR_NUMBER(s.initial.y)});
+  add({"initial.heading", "", "rad", "any finite", D::any, "0", false,
+       "rad, counter-clockwise from the x axis", DDMR_NUMBER(s.initial.heading)});
+  // ---- inputs (their keys per signal type: signal_types())
+  add({"input.right", "", "V", "a signal table", D::any, "the paper trapezoid", false,
+       "right motor voltage", KeyKind::signal});
+  add({"input.left", "", "V", "a signal table", D::any, "the paper trapezoid", false,
+       "left motor voltage", KeyKind::signal});
+  // ---- supply and speed control
+  add({"supply.voltage", "", "V", "> 0", D::positive, "12", false,
+       "V, the speed controller saturates at +-voltage (> 0)", DDMR_NUMBER(s.supply.voltage)});
+  add({"supply.regen_efficiency", "", "–", "[0, 1]", D::unit_interval, "1", false,
+       "share of the returned energy the source takes back, [0, 1]",
+       DDMR_NUMBER(s.supply.regen_efficiency)});
+  {
+    ScenarioKey g{"control.kp", "", "V per rad/s", "≥ 0", D::nonnegative, "derived", true,
+                  "V per rad/s (>= 0)",
+                  DDMR_DERIVED(s.control.kp, s.control.kp.value_or(default_gain(s, true)))};
+    g.written = [](const Scenario& s) { return s.control.kp.has_value(); };
+    add(std::move(g));
+  }
+  {
+    ScenarioKey g{"control.ki", "", "V per rad", "≥ 0", D::nonnegative, "derived", true,
+                  "V per rad (>= 0)",
+                  DDMR_DERIVED(s.control.ki, s.control.ki.value_or(default_gain(s, false)))};
+    g.written = [](const Scenario& s) { return s.control.ki.has_value(); };
+    add(std::move(g));
+  }
+  return k;
+}
+
+#undef DDMR_NUMBER
+#undef DDMR_DERIVED
+
+}  // namespace
+
+const std::vector<ScenarioKey>& scenario_key_registry() {
+  static const std::vector<ScenarioKey> all = make_registry();
+  return all;
+}
+
+const std::vector<KeySection>& scenario_sections() {
+  static const std::vector<KeySection> all = {
+      {"motor", "DC motor, motor side of the gear"},
+      {"gear", ""},
+      {"wheel", ""},
+      {"chassis", ""},
+      {"payload", ""},
+      {"geometry", ""},
+      {"dynamics", ""},
+      {"simulation", ""},
+      {"initial", "pose of the axle midpoint; the robot starts at rest"},
+      {"input", "motor voltages in V; times in s"},
+      {"supply", ""},
+      {"control", "PI speed controller (motion scenarios); omitted gains are derived"},
+  };
+  return all;
+}
+
+const ScenarioKey* find_scenario_key(std::string_view key) {
+  for (const ScenarioKey& k : scenario_key_registry())
+    if (k.key == key) return &k;
+  return nullptr;
+}
+
+std::vector<std::string> section_key_names(std::string_view section) {
+  std::vector<std::string> names;
+  for (const ScenarioKey& k : scenario_key_registry()) {
+    const auto dot = k.key.find('.');
+    if (k.key.substr(0, dot) == section) names.emplace_back(k.key.substr(dot + 1));
+  }
+  return names;
+}
+
+const std::vector<TypedKeys>& signal_types() {
+  // name, unit, required, level
+  static const std::vector<TypedKeys> all = {
+      {"constant", {{"type", "", true, false}, {"value", "V", true, true}}, {"value"}},
+      {"step",
+       {{"type", "", true, false},
+        {"height", "V", true, true},
+        {"offset", "V", false, true},
+        {"start_time", "s", false, false}},
+       {"height"}},
+      {"ramp",
+       {{"type", "", true, false},
+        {"height", "V", true, true},
+        {"duration", "s", true, false},
+        {"offset", "V", false, true},
+        {"start_time", "s", false, false}},
+       {"height", "duration"}},
+      {"trapezoid",
+       {{"type", "", true, false},
+        {"amplitude", "V", true, true},
+        {"rising", "s", true, false},
+        {"width", "s", true, false},
+        {"falling", "s", true, false},
+        {"period", "s", false, false},
+        {"nperiod", "–", false, false},
+        {"offset", "V", false, true},
+        {"start_time", "s", false, false}},
+       {"amplitude", "rising", "width", "falling"}},
+      {"table",
+       {{"type", "", true, false},
+        {"points", "", false, false},
+        {"file", "", false, false},
+        {"offset", "V", false, true},
+        {"start_time", "s", false, false}},
+       {"points or file"}},
+  };
+  return all;
+}
+
+const std::vector<TypedKeys>& motion_types() {
+  static const std::vector<TypedKeys> all = {
+      {"trapezoid",
+       {{"type", "", true, false},
+        {"distance", "m", false, false},
+        {"angle", "rad", false, false},
+        {"radius", "m", false, false},
+        {"duration", "s", false, false},
+        {"accel_fraction", "–", false, false},
+        {"max_speed", "m/s", false, false},
+        {"max_accel", "m/s²", false, false},
+        {"start_time", "s", false, false}},
+       {"distance or angle"}},
+      {"speed_table", {{"type", "", true, false}, {"points", "", true, false}}, {"points"}},
+      {"wheel_table", {{"type", "", true, false}, {"points", "", true, false}}, {"points"}},
+  };
+  return all;
+}
+
+std::vector<std::string> typed_key_names(const std::vector<TypedKeys>& types, std::string_view type) {
+  std::vector<std::string> names;
+  for (const TypedKeys& t : types) {
+    if (t.type != type) continue;
+    for (const TypedKey& k : t.keys) names.emplace_back(k.name);
+  }
+  return names;
+}
+
+const std::vector<std::string>& signal_level_names() {
+  static const std::vector<std::string> names = {"value", "height", "amplitude", "offset"};
+  return names;
+}
+
+namespace {
+
+/// The level parameter `name` of a signal, or nullptr when its type has none.
+template <class S>
+auto* level_field(S& sig, std::string_view name) {
+  using D = std::conditional_t<std::is_const_v<S>, const double, double>;
+  return std::visit(Overloaded{
+                        [&](auto& c) -> D* {
+                          using T = std::decay_t<decltype(c)>;
+                          if (name == "offset") {
+                            if constexpr (!std::is_same_v<T, ConstantSignal>) return &c.offset;
+                          }
+                          if constexpr (std::is_same_v<T, ConstantSignal>) {
+                            if (name == "value") return &c.value;
+                          } else if constexpr (std::is_same_v<T, StepSignal> ||
+                                               std::is_same_v<T, RampSignal>) {
+                            if (name == "height") return &c.height;
+                          } else if constexpr (std::is_same_v<T, TrapezoidSignal>) {
+                            if (name == "amplitude") return &c.amplitude;
+                          }
+                          return nullptr;
+                        },
+                    },
+                    sig);
+}
+
+}  // namespace
+
+bool set_signal_level(Signal& sig, std::string_view name, double v) {
+  double* f = level_field(sig, name);
+  if (f == nullptr) return false;
+  *f = v;
+  return true;
+}
+
+std::optional<double> signal_level(const Signal& sig, std::string_view name) {
+  const double* f = level_field(sig, name);
+  if (f == nullptr) return std::nullopt;
+  return *f;
+}
+
+bool in_domain(double v, KeyDomain d) {
+  if (!std::isfinite(v)) return false;
+  switch (d) {
+    case KeyDomain::any: return true;
+    case KeyDomain::positive: return v > 0.0;
+    case KeyDomain::nonnegative: return v >= 0.0;
+    case KeyDomain::rtol: return v > 0.0 && v < 0.1;
+    case KeyDomain::unit_interval: return v >= 0.0 && v <= 1.0;
+    case KeyDomain::accel_fraction: return v > 0.0 && v <= 0.5;
+    case KeyDomain::nonzero: return v != 0.0;
+  }
+  return false;
+}
+
+const std::vector<std::string>& all_scenario_key_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"preset"};
+    auto add = [&](std::string key) {
+      for (const auto& have : n)
+        if (have == key) return;
+      n.push_back(std::move(key));
+    };
+    for (const ScenarioKey& k : scenario_key_registry()) {
+      add(std::string(k.key));
+      if (k.kind != KeyKind::signal) continue;
+      for (const TypedKeys& t : signal_types())
+        for (const TypedKey& tk : t.keys) add(std::string(k.key) + "." + std::string(tk.name));
+    }
+    add("motion");
+    for (const TypedKeys& t : motion_types())
+      for (const TypedKey& tk : t.keys) add("motion." + std::string(tk.name));
+    return n;
+  }();
+  return names;
+}
+
+std::string suggest_key(std::string_view name) {
+  return text::closest(name, all_scenario_key_names());
+}
+
+}  // namespace ddmr

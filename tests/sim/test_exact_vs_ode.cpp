@@ -1,0 +1,185 @@
+// Every numeric key of the registry (sim/keys.hpp), moved away from the preset on the paper run:
+// the exact path (docs/exact.md) either declines or agrees with the ODE path. A key the exact
+// solver silently ignored would fail here; a registry key without a case below fails too, so a
+// new key cannot be left out.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+
+#include "ddmr/sim/exact.hpp"
+#include "ddmr/sim/keys.hpp"
+#include "ddmr/sim/simulate.hpp"
+#include "ddmr/sim/validate.hpp"
+
+namespace ddmr {
+namespace {
+
+/// How one key is moved away from the preset: the value from the preset's, and what else the key
+/// needs to matter (e.g. side_mass only counts per wheel).
+struct Move {
+  std::function<double(double)> value;
+  std::function<void(Scenario&)> context = [](Scenario&) {};
+};
+
+auto times(double f) {
+  return [f](double v) { return v * f; };
+}
+auto plus(double d) {
+  return [d](double v) { return v + d; };
+}
+auto to(double x) {
+  return [x](double) { return x; };
+}
+
+/// Every registry number key. Factors keep the run valid and inside the key's domain.
+const std::map<std::string, Move>& moves() {
+  static const std::map<std::string, Move> m = {
+      {"motor.resistance", {times(1.3)}},
+      {"motor.inductance", {to(1e-3)}},  // L/R = 1.4 ms: the ODE side is then rosenbrock4
+      {"motor.torque_constant", {times(1.3)}},
+      {"motor.back_emf_constant", {times(1.3)}},
+      {"motor.rotor_inertia", {times(1.3)}},
+      {"motor.viscous_friction", {times(1.3)}},
+      {"gear.ratio", {times(1.3)}},
+      {"wheel.radius", {times(1.3)}},
+      {"wheel.mass", {times(1.3)}},
+      {"wheel.inertia", {times(1.3)}},
+      {"wheel.inertia_diameter", {times(1.3)}},
+      {"chassis.mass", {times(1.3)}},
+      {"chassis.inertia", {times(1.3)}},
+      {"chassis.com_offset", {plus(0.05)}},  // planar with k != 0: the exact path declines
+      {"payload.mass", {to(5.0)}},
+      {"payload.offset",
+       {plus(0.05), [](Scenario& s) { s.robot.payload_mass = 5.0; }}},  // needs a payload
+      {"geometry.wheel_separation", {times(1.3)}},
+      {"dynamics.side_mass",
+       {times(1.3), [](Scenario& s) { s.robot.dynamics = DynamicsModel::per_wheel; }}},
+      {"simulation.duration", {times(1.3)}},
+      {"simulation.output_interval", {times(1.3)}},
+      {"simulation.rtol", {times(1.3)}},  // the exact side only: the ODE side runs at 1e-12
+      {"simulation.atol", {times(1.3)}},
+      {"initial.x", {plus(0.05)}},
+      {"initial.y", {plus(0.05)}},
+      {"initial.heading", {plus(0.3)}},
+      {"supply.voltage", {times(1.3)}},
+      {"supply.regen_efficiency", {to(0.7)}},
+      {"control.kp", {times(1.3)}},
+      {"control.ki", {times(1.3)}},
+  };
+  return m;
+}
+
+/// The signal level keys, on a signal type that has them.
+const std::map<std::string, Move>& level_moves() {
+  static const std::map<std::string, Move> m = {
+      {"amplitude", {times(1.3)}},  // the paper trapezoid
+      {"offset", {plus(0.5)}},
+      {"value",
+       {times(1.3),
+        [](Scenario& s) {
+          s.input_right = ConstantSignal{12.0};
+          s.input_left = ConstantSignal{6.0};
+        }}},
+      {"height",
+       {times(1.3),
+        [](Scenario& s) {
+          s.input_right = StepSignal{12.0, 0.0, 1.0};
+          s.input_left = StepSignal{-6.0, 2.0, 3.0};
+        }}},
+  };
+  return m;
+}
+
+/// The ODE run of the same scenario: dopri5, or rosenbrock4 for an inductive motor, at tight
+/// tolerances so that its error (~1e-11 of the energy) is far below the 1e-8 compared.
+SimulationResult ode(Scenario s) {
+  s.simulation.method =
+      s.robot.motor.inductance > 0.0 ? IntegratorMethod::rosenbrock4 : IntegratorMethod::dopri5;
+  s.simulation.rtol = 1e-12;
+  s.simulation.atol = 1e-12;
+  return simulate(s, nullptr, RunOptions{.output_clock = false});
+}
+
+/// Exact declines, or agrees with the ODE path to 1e-8 of the energy drawn. Returns whether the
+/// exact path ran.
+bool expect_exact_declines_or_agrees(const Scenario& s, const std::string& what) {
+  EXPECT_FALSE(validate_scenario(s).has_value()) << what << ": the moved run must stay valid";
+  const auto exact = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+  if (!exact) return false;  // the exact path declines: simulate takes the ODE path
+  EXPECT_TRUE(exact->ok()) << what << ": " << exact->failure_cause;
+  const SimulationResult r = ode(s);
+  EXPECT_TRUE(r.ok()) << what << ": " << r.failure_cause;
+  EXPECT_GT(r.solver.stats.steps, 100u) << what << ": the ODE side must have integrated";
+  EXPECT_GT(r.energy.drawn_J, 1.0) << what;
+  const double tol = 1e-8 * r.energy.drawn_J;
+  EXPECT_NEAR(exact->energy.drawn_J, r.energy.drawn_J, tol) << what;
+  EXPECT_NEAR(exact->energy.returned_J, r.energy.returned_J, tol) << what;
+  EXPECT_NEAR(exact->energy.net_J, r.energy.net_J, tol) << what;
+  EXPECT_NEAR(exact->energy.source_J, r.energy.source_J, tol) << what;
+  return true;
+}
+
+Scenario paper() { return default_scenario(presets().front()); }
+
+TEST(ExactVsOde, TheMoveOfEveryKeyChangesTheScenario) {
+  // a move that changed nothing would test nothing
+  for (const ScenarioKey& k : scenario_key_registry()) {
+    if (k.kind != KeyKind::number && k.kind != KeyKind::optional_number) continue;
+    const auto it = moves().find(std::string(k.key));
+    ASSERT_NE(it, moves().end()) << k.key << " is a registry number key without a case here";
+    Scenario s = paper();
+    it->second.context(s);
+    const double before = k.get(s);
+    k.set(s, it->second.value(before));
+    EXPECT_NE(k.get(s), before) << k.key;
+    EXPECT_TRUE(in_domain(k.get(s), k.domain)) << k.key;
+  }
+}
+
+TEST(ExactVsOde, TheBaseRunAgrees) {
+  EXPECT_TRUE(expect_exact_declines_or_agrees(paper(), "the paper run")) << "exact must run";
+}
+
+TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgrees) {
+  std::size_t covered = 0;
+  std::set<std::string> declined;
+  for (const ScenarioKey& k : scenario_key_registry()) {
+    if (k.kind != KeyKind::number && k.kind != KeyKind::optional_number) continue;
+    const auto it = moves().find(std::string(k.key));
+    ASSERT_NE(it, moves().end()) << k.key << " is a registry number key without a case here";
+    Scenario s = paper();
+    it->second.context(s);
+    k.set(s, it->second.value(k.get(s)));
+    if (!expect_exact_declines_or_agrees(s, std::string(k.key))) declined.insert(std::string(k.key));
+    ++covered;
+  }
+  EXPECT_EQ(covered, moves().size()) << "a case here names no registry key";
+  // only a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md);
+  // every other key is solved in closed form and compared above
+  EXPECT_EQ(declined, (std::set<std::string>{"chassis.com_offset", "payload.offset"}));
+}
+
+TEST(ExactVsOde, EverySignalLevelKeyDeclinesOrAgrees) {
+  for (const std::string& level : signal_level_names()) {
+    const auto it = level_moves().find(level);
+    ASSERT_NE(it, level_moves().end()) << level << " is a signal level without a case here";
+    for (const bool right : {true, false}) {
+      Scenario s = paper();
+      it->second.context(s);
+      Signal& sig = right ? s.input_right : s.input_left;
+      const auto before = signal_level(sig, level);
+      ASSERT_TRUE(before.has_value()) << level;
+      ASSERT_TRUE(set_signal_level(sig, level, it->second.value(*before)));
+      EXPECT_TRUE(expect_exact_declines_or_agrees(s, (right ? "input.right." : "input.left.") + level))
+          << level << ": the exact path solves every signal type";
+    }
+  }
+  EXPECT_EQ(level_moves().size(), signal_level_names().size());
+}
+
+}  // namespace
+}  // namespace ddmr
