@@ -87,7 +87,12 @@ target_sources(ddmr_sim PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
 # The core of earlier versions: everything a physics test needs, without I/O.
 add_library(ddmr::core ALIAS ddmr_sim)
 
-ddmr_layer(scenario SOURCES src/scenario/load.cpp PUBLIC ddmr::sim PRIVATE ddmr_toml)
+ddmr_layer(scenario
+  SOURCES src/scenario/load.cpp src/scenario/collect.cpp src/scenario/resolve.cpp
+          src/scenario/values.cpp src/scenario/signals.cpp src/scenario/motion.cpp
+          src/scenario/table_csv.cpp src/scenario/toml_guard.cpp src/scenario/write.cpp
+          src/scenario/keys.cpp
+  PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/plot.cpp src/report/report.cpp

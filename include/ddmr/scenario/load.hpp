@@ -63,8 +63,8 @@ class NumericOverride {
   std::size_t index_;
 };
 
-/// The limits that join several keys (output rows, trapezoid periods, side_mass with per_wheel,
-/// a drive with inertia), as load_scenario checks them; throws InputError without a position.
+/// The rules that join several keys (validate_scenario, sim/validate.hpp), as load_scenario checks
+/// them; throws InputError without a position.
 void check_scenario_limits(const Scenario& s);
 
 /// Refuses TOML text that the TOML library (toml++ 3.3) cannot read safely: non-ASCII characters

@@ -1,0 +1,185 @@
+// The pieces of the scenario loader shared by its files (not a public header).
+//
+// load.cpp      load_scenario, ScenarioTemplate: pass 1 then pass 2
+// collect.cpp   pass 1: TOML documents and --set flags walked against the schema (Collected)
+// resolve.cpp   pass 2: the collected keys converted, checked and set on a Scenario
+// values.cpp    one node to a number, string or choice, checked against its domain
+// signals.cpp   the input signals: resolve_signal, and signals as key/value lists
+// motion.cpp    the [motion] table
+// table_csv.cpp the two-column CSV tables
+// toml_guard.cpp the characters toml++ must not see
+// write.cpp     scenario_to_toml
+// keys.cpp      the schema from the key registry (sim/keys.hpp), NumericOverride, scenario_keys
+#pragma once
+
+#include <toml++/toml.h>
+
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "ddmr/base/error.hpp"
+#include "ddmr/scenario/load.hpp"
+#include "ddmr/sim/keys.hpp"
+
+namespace ddmr::scenario_detail {
+
+namespace fs = std::filesystem;
+using Domain = KeyDomain;
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+// ---- values.cpp
+
+/// A double as a TOML float literal: always has a '.', an exponent or is inf/nan.
+std::string toml_float(double v);
+/// A string as a TOML basic string, quoted and escaped.
+std::string toml_quote(std::string_view s);
+/// What a node holds, for the "got ..." part of a message.
+std::string describe(const toml::node& n);
+/// The position a toml++ source region starts at.
+SourcePos pos_of(const toml::source_region& r);
+/// "prefix.name", or name alone without a prefix.
+std::string dotted(const std::string& prefix, std::string_view name);
+/// Throws "unknown key" with a did-you-mean hint among `valid` (or the list of them).
+[[noreturn]] void throw_unknown_key(const SourcePos& where, const std::string& prefix,
+                                    std::string_view name, const std::vector<std::string>& valid);
+/// Throws unless `v` is finite and inside `d`, with the message of that domain.
+void check_domain(double v, Domain d, const SourcePos& where, const std::string& key);
+
+/// One key as last given: its value node (owned by a document that outlives the Entry) and where
+/// the key and the value were written.
+struct Entry {
+  const toml::node* node = nullptr;
+  SourcePos key_pos;
+  SourcePos value_pos;
+};
+
+/// A number (integer or float) from a node, checked to be finite and in its domain.
+double number_at(const toml::node& n, const SourcePos& where, const std::string& key, Domain d);
+/// number_at on an entry's value.
+double number_of(const Entry& e, const std::string& key, Domain d);
+/// The entry's string; throws "must be a string" naming `expected`.
+std::string string_of(const Entry& e, const std::string& key, const std::string& expected);
+/// The index of the entry's string among `choices`.
+std::size_t choice_of(const Entry& e, const std::string& key,
+                      const std::vector<std::string>& choices,
+                      const std::string& problem = "unknown value");
+/// Checks table points: at least one, all finite (done by the caller), times strictly increasing.
+void check_points(const std::vector<TablePoint>& pts, const std::vector<SourcePos>& where,
+                  const std::vector<std::string>& keys, const SourcePos& table_where,
+                  const std::string& table_key);
+/// A table signal's inline points = [[time, value], ...].
+std::vector<TablePoint> points_of(const Entry& e, const std::string& key);
+
+// ---- collect.cpp
+
+/// The keys given so far for one side's signal (or the motion table), in the order given.
+struct SideState {
+  std::vector<std::pair<std::string, Entry>> params;
+  SourcePos table_pos;  ///< where the current signal's table starts (for "missing key" errors)
+
+  void set(const std::string& name, const Entry& e);
+  const Entry* find(std::string_view name) const;
+};
+
+/// What pass 1 kept of every document, the last value of each key.
+struct Collected {
+  std::map<std::string, Entry> values;  ///< "section.key" or "preset" -> last entry
+  SideState right, left;
+  SideState motion;                ///< the [motion] table's keys, if any
+  std::optional<SourcePos> input_given, motion_given;  ///< where the user wrote each
+
+  SideState& side(std::string_view name) { return name == "right" ? right : left; }
+  /// Walks one document. `from_set`: the document is a --set, whose signal keys add to the
+  /// current signal unless they set its type or the whole table.
+  void walk(const toml::table& root, bool from_set);
+  void walk_signal(const std::string& side_name, const toml::node& n, bool from_set);
+  void walk_motion(const toml::node& n, bool from_set);
+  const Entry* find(const std::string& key) const;
+};
+
+/// Parses TOML text, refusing first what toml++ cannot take safely (find_unsafe_toml_char).
+toml::table parse_toml(std::string_view text, const std::string& display);
+/// Parses one --set argument "KEY=VALUE" into a one-entry document named "--set #N".
+toml::table parse_set(const std::string& arg, std::size_t n);
+
+/// Pass 1 of loading, kept: the parsed documents (which own the nodes the entries point at) and
+/// what was collected from them.
+struct TemplateData {
+  std::deque<toml::table> docs;
+  Collected collected;
+  std::optional<fs::path> file;
+  std::optional<std::string> preset_override;
+  std::size_t sets = 0;  ///< --set documents already walked (numbering continues after them)
+};
+
+/// Pass 1: reads the file and walks it and the --set flags.
+std::shared_ptr<TemplateData> collect(const std::optional<fs::path>& file,
+                                      const std::optional<std::string>& preset_override,
+                                      const std::vector<std::string>& sets);
+
+// ---- keys.cpp (the schema)
+
+/// The keys of a [section] (names without the section), or nullptr for an unknown section.
+const std::vector<std::string>* section_keys(std::string_view section);
+/// The top-level keys: preset, the sections, motion.
+const std::vector<std::string>& top_level_keys();
+
+// ---- signals.cpp
+
+using ParamValue = std::variant<double, long long, std::string, std::vector<TablePoint>>;
+using ParamList = std::vector<std::pair<std::string, ParamValue>>;
+
+/// The parameters of a signal in documentation order. `short_pulse`: a trapezoid whose period is
+/// exactly one pulse, once, is written without period and nperiod (which means the same).
+ParamList signal_params(const Signal& sig, bool short_pulse);
+/// The same parameters as a TOML table (nodes without source positions).
+toml::table signal_table(const Signal& sig);
+/// A parameter value as TOML text.
+std::string param_text(const ParamValue& v);
+/// The signal of one side from its collected keys; a table file is read relative to `base`.
+Signal resolve_signal(const std::string& side_key, const SideState& st, const fs::path& base);
+
+// ---- motion.cpp
+
+/// The [motion] table's profile from its collected keys.
+MotionSpec resolve_motion(const SideState& st);
+
+// ---- table_csv.cpp
+
+/// Blanks trimmed from both ends.
+std::string_view trim(std::string_view s);
+/// A two-column CSV table's points; `display` names the file in messages.
+std::vector<TablePoint> parse_csv(std::string_view text, const std::string& display);
+
+// ---- toml_guard.cpp
+
+/// A character toml++ must not see, and where it is.
+struct UnsafeChar {
+  std::uint32_t line = 0, column = 0;  ///< 1-based; the column counts characters
+  std::string text;                    ///< the character, or its first byte if not UTF-8
+  std::string where;                   ///< the context, for the message
+};
+/// The first character of `t` that toml++ 3.3 cannot scan safely, or nullopt.
+std::optional<UnsafeChar> find_unsafe_toml_char(std::string_view t);
+
+// ---- resolve.cpp
+
+/// Pass 2: the scenario the collected keys describe, validated (sim/validate.hpp).
+Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& file,
+                          const std::optional<std::string>& preset_override);
+
+}  // namespace ddmr::scenario_detail
