@@ -18,6 +18,7 @@
 #include <toml++/toml.h>
 
 #include "ddmr/sim/batch.hpp"
+#include "ddmr/sim/keys.hpp"
 #include "ddmr/base/interrupt.hpp"
 #include "ddmr/io/output.hpp"
 #include "sweep_comm.hpp"
@@ -241,7 +242,10 @@ void check_value(const ScenarioTemplate& base, const SweepAxis& a, const std::st
   try {
     (void)base.resolve({a.key + "=" + text});
   } catch (const InputError& e) {
-    throw InputError(a.pos, "axes." + toml_string(a.key), e.problem(), e.expected(), e.got(), e.hint());
+    // an axis that is no scenario key: the closest key of the registry, not of its section
+    const std::string guess = e.problem() == "unknown key" ? suggest_key(a.key) : std::string();
+    throw InputError(a.pos, "axes." + toml_string(a.key), e.problem(), e.expected(), e.got(),
+                     guess.empty() ? e.hint() : "did you mean " + guess + "?");
   }
 }
 
