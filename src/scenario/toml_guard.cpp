@@ -21,6 +21,9 @@ namespace ddmr::scenario_detail {
 /// (a number, a date, a word) is scanned up to a terminator (blank, newline, ] } , #), quotes and
 /// brackets included, so a quote inside one opens nothing. A line-ending backslash in a
 /// multi-line basic string makes toml++ test the characters after it too.
+// Longer than 80 lines on purpose: it is one scanner, a state machine over the text whose
+// states share the position, the container stack and the key/value context; split into
+// functions, each would take and return all of that.
 std::optional<UnsafeChar> find_unsafe_toml_char(std::string_view t) {
   enum class State { normal, comment, basic, literal, ml_basic, ml_literal };
   State st = State::normal;

@@ -33,6 +33,8 @@ double default_gain(const Scenario& s, bool proportional) {
   return proportional ? c.kp : c.ki;
 }
 
+// The table itself: one entry per key, in documentation order. Longer than 80 lines because it
+// is the list (a new key is one more entry), not logic.
 std::vector<ScenarioKey> make_registry() {
   using D = KeyDomain;
   std::vector<ScenarioKey> k;
