@@ -38,9 +38,13 @@ MotionSpec resolve_trapezoid_motion(const SideState& st, const SourcePos& tpos) 
   const std::string mk = "motion";
   auto key = [&](std::string_view name) { return mk + "." + std::string(name); };
   const double nan = std::nan("");
-  auto optional = [&](std::string_view name, Domain d) {
+  // each key's domain comes from the registry (sim/keys.hpp)
+  auto number = [&](const Entry& e, std::string_view name) {
+    return number_of(e, key(name), find_typed_key(motion_types(), "trapezoid", name)->domain);
+  };
+  auto optional = [&](std::string_view name) {
     const Entry* e = st.find(name);
-    return e ? number_of(*e, key(name), d) : nan;
+    return e ? number(*e, name) : nan;
   };
   MotionSpec spec;
   TrapezoidRequest q;
@@ -52,21 +56,21 @@ MotionSpec resolve_trapezoid_motion(const SideState& st, const SourcePos& tpos) 
                      "distance (m) for a straight line or an arc, or angle (rad) to rotate in place");
   if (ang) {
     q.path = PathKind::rotate;
-    q.target = number_of(*ang, key("angle"), Domain::nonzero);
+    q.target = number(*ang, "angle");
     if (const Entry* rad = st.find("radius"))
       throw InputError(rad->key_pos, key("radius"), "only allowed with distance (an arc)", "no radius with angle");
   } else {
-    q.target = number_of(*dist, key("distance"), Domain::nonzero);
+    q.target = number(*dist, "distance");
     if (const Entry* rad = st.find("radius")) {
       q.path = PathKind::arc;
-      q.radius = number_of(*rad, key("radius"), Domain::nonzero);
+      q.radius = number(*rad, "radius");
     }
   }
-  q.duration = optional("duration", Domain::positive);
-  q.accel_fraction = optional("accel_fraction", Domain::accel_fraction);
-  q.max_speed = optional("max_speed", Domain::positive);
-  q.max_accel = optional("max_accel", Domain::positive);
-  q.start_time = st.find("start_time") ? number_of(*st.find("start_time"), key("start_time"), Domain::nonnegative) : 0.0;
+  q.duration = optional("duration");
+  q.accel_fraction = optional("accel_fraction");
+  q.max_speed = optional("max_speed");
+  q.max_accel = optional("max_accel");
+  q.start_time = st.find("start_time") ? number(*st.find("start_time"), "start_time") : 0.0;
   try {
     spec.profile = make_trapezoid_motion(q);
   } catch (const std::invalid_argument& e) {

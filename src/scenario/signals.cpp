@@ -143,16 +143,20 @@ struct SignalReader {
   SourcePos tpos;  ///< where the signal's table starts (for "missing required key")
 
   std::string key(std::string_view name) const { return side_key + "." + std::string(name); }
-  double required(std::string_view name, Domain d) const {
+  /// The key's domain, from the registry (sim/keys.hpp).
+  Domain domain(std::string_view name) const {
+    return find_typed_key(signal_types(), type, name)->domain;
+  }
+  double required(std::string_view name) const {
     const Entry* e = st.find(name);
     if (!e)
       throw InputError(tpos, key(name), "missing required key", {}, {},
                        "a " + type + " signal needs " + join(signal_required(type), ", "));
-    return number_of(*e, key(name), d);
+    return number_of(*e, key(name), domain(name));
   }
-  double optional(std::string_view name, Domain d, double dflt) const {
+  double optional(std::string_view name, double dflt) const {
     const Entry* e = st.find(name);
-    return e ? number_of(*e, key(name), d) : dflt;
+    return e ? number_of(*e, key(name), domain(name)) : dflt;
   }
 };
 
@@ -160,7 +164,7 @@ struct SignalReader {
 void resolve_period(const SignalReader& in, TrapezoidSignal& s) {
   const double pulse = s.rising + s.width + s.falling;
   if (const Entry* period = in.st.find("period")) {
-    s.period = number_of(*period, in.key("period"), Domain::positive);
+    s.period = number_of(*period, in.key("period"), in.domain("period"));
     if (!(s.period >= pulse))
       throw InputError(period->value_pos, in.key("period"), "must be >= rising + width + falling",
                        ">= " + num_text(pulse), num_text(s.period));
@@ -197,14 +201,14 @@ void resolve_nperiod(const SignalReader& in, TrapezoidSignal& s) {
 
 TrapezoidSignal resolve_trapezoid(const SignalReader& in) {
   TrapezoidSignal s;
-  s.amplitude = in.required("amplitude", Domain::any);
-  s.rising = in.required("rising", Domain::nonnegative);
-  s.width = in.required("width", Domain::nonnegative);
-  s.falling = in.required("falling", Domain::nonnegative);
+  s.amplitude = in.required("amplitude");
+  s.rising = in.required("rising");
+  s.width = in.required("width");
+  s.falling = in.required("falling");
   resolve_period(in, s);
   resolve_nperiod(in, s);
-  s.offset = in.optional("offset", Domain::any, 0.0);
-  s.start_time = in.optional("start_time", Domain::nonnegative, 0.0);
+  s.offset = in.optional("offset", 0.0);
+  s.start_time = in.optional("start_time", 0.0);
   return s;
 }
 
@@ -236,8 +240,8 @@ TableSignal resolve_table(const SignalReader& in, const fs::path& base) {
                                                 : " (relative to the scenario file's folder)"));
     s.points = parse_csv(*text, full.string());
   }
-  s.offset = in.optional("offset", Domain::any, 0.0);
-  s.start_time = in.optional("start_time", Domain::nonnegative, 0.0);
+  s.offset = in.optional("offset", 0.0);
+  s.start_time = in.optional("start_time", 0.0);
   return s;
 }
 
@@ -263,20 +267,20 @@ Signal resolve_signal(const std::string& side_key, const SideState& st, const fs
         {}, guess.empty() ? std::string() : "did you mean " + side_key + "." + guess + "?");
   }
   const SignalReader in{side_key, st, type, tpos};
-  if (type == "constant") return ConstantSignal{in.required("value", Domain::any)};
+  if (type == "constant") return ConstantSignal{in.required("value")};
   if (type == "step") {
     StepSignal s;
-    s.height = in.required("height", Domain::any);
-    s.offset = in.optional("offset", Domain::any, 0.0);
-    s.start_time = in.optional("start_time", Domain::nonnegative, 0.0);
+    s.height = in.required("height");
+    s.offset = in.optional("offset", 0.0);
+    s.start_time = in.optional("start_time", 0.0);
     return s;
   }
   if (type == "ramp") {
     RampSignal s;
-    s.height = in.required("height", Domain::any);
-    s.duration = in.required("duration", Domain::nonnegative);
-    s.offset = in.optional("offset", Domain::any, 0.0);
-    s.start_time = in.optional("start_time", Domain::nonnegative, 0.0);
+    s.height = in.required("height");
+    s.duration = in.required("duration");
+    s.offset = in.optional("offset", 0.0);
+    s.start_time = in.optional("start_time", 0.0);
     return s;
   }
   if (type == "trapezoid") return resolve_trapezoid(in);

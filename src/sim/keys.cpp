@@ -221,39 +221,41 @@ std::vector<std::string> section_key_names(std::string_view section) {
 }
 
 const std::vector<TypedKeys>& signal_types() {
-  // name, unit, required, level
+  // name, unit, required, level, domain
   static const std::vector<TypedKeys> all = {
-      {"constant", {{"type", "", true, false}, {"value", "V", true, true}}, {"value"}},
+      {"constant",
+       {{"type", "", true, false, KeyDomain::any}, {"value", "V", true, true, KeyDomain::any}},
+       {"value"}},
       {"step",
-       {{"type", "", true, false},
-        {"height", "V", true, true},
-        {"offset", "V", false, true},
-        {"start_time", "s", false, false}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"height", "V", true, true, KeyDomain::any},
+        {"offset", "V", false, true, KeyDomain::any},
+        {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"height"}},
       {"ramp",
-       {{"type", "", true, false},
-        {"height", "V", true, true},
-        {"duration", "s", true, false},
-        {"offset", "V", false, true},
-        {"start_time", "s", false, false}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"height", "V", true, true, KeyDomain::any},
+        {"duration", "s", true, false, KeyDomain::nonnegative},
+        {"offset", "V", false, true, KeyDomain::any},
+        {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"height", "duration"}},
       {"trapezoid",
-       {{"type", "", true, false},
-        {"amplitude", "V", true, true},
-        {"rising", "s", true, false},
-        {"width", "s", true, false},
-        {"falling", "s", true, false},
-        {"period", "s", false, false},
-        {"nperiod", "–", false, false},
-        {"offset", "V", false, true},
-        {"start_time", "s", false, false}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"amplitude", "V", true, true, KeyDomain::any},
+        {"rising", "s", true, false, KeyDomain::nonnegative},
+        {"width", "s", true, false, KeyDomain::nonnegative},
+        {"falling", "s", true, false, KeyDomain::nonnegative},
+        {"period", "s", false, false, KeyDomain::positive},
+        {"nperiod", "–", false, false, KeyDomain::any},
+        {"offset", "V", false, true, KeyDomain::any},
+        {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"amplitude", "rising", "width", "falling"}},
       {"table",
-       {{"type", "", true, false},
-        {"points", "", false, false},
-        {"file", "", false, false},
-        {"offset", "V", false, true},
-        {"start_time", "s", false, false}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"points", "", false, false, KeyDomain::any},
+        {"file", "", false, false, KeyDomain::any},
+        {"offset", "V", false, true, KeyDomain::any},
+        {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"points or file"}},
   };
   return all;
@@ -262,20 +264,30 @@ const std::vector<TypedKeys>& signal_types() {
 const std::vector<TypedKeys>& motion_types() {
   static const std::vector<TypedKeys> all = {
       {"trapezoid",
-       {{"type", "", true, false},
-        {"distance", "m", false, false},
-        {"angle", "rad", false, false},
-        {"radius", "m", false, false},
-        {"duration", "s", false, false},
-        {"accel_fraction", "–", false, false},
-        {"max_speed", "m/s", false, false},
-        {"max_accel", "m/s²", false, false},
-        {"start_time", "s", false, false}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"distance", "m", false, false, KeyDomain::nonzero},
+        {"angle", "rad", false, false, KeyDomain::nonzero},
+        {"radius", "m", false, false, KeyDomain::nonzero},
+        {"duration", "s", false, false, KeyDomain::positive},
+        {"accel_fraction", "–", false, false, KeyDomain::accel_fraction},
+        {"max_speed", "m/s", false, false, KeyDomain::positive},
+        {"max_accel", "m/s²", false, false, KeyDomain::positive},
+        {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"distance or angle"}},
-      {"speed_table", {{"type", "", true, false}, {"points", "", true, false}}, {"points"}},
-      {"wheel_table", {{"type", "", true, false}, {"points", "", true, false}}, {"points"}},
+      {"speed_table", {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}}, {"points"}},
+      {"wheel_table", {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}}, {"points"}},
   };
   return all;
+}
+
+const TypedKey* find_typed_key(const std::vector<TypedKeys>& types, std::string_view type,
+                               std::string_view name) {
+  for (const TypedKeys& t : types) {
+    if (t.type != type) continue;
+    for (const TypedKey& k : t.keys)
+      if (k.name == name) return &k;
+  }
+  return nullptr;
 }
 
 std::vector<std::string> typed_key_names(const std::vector<TypedKeys>& types, std::string_view type) {

@@ -89,6 +89,7 @@ struct TypedKey {
   bool required;           ///< must be given for this type
   bool level;              ///< a signal level (value, height, amplitude, offset): it changes no
                            ///< timing, so it can be set on a resolved scenario (sweep fast path)
+  KeyDomain domain;        ///< the domain checked on a number (any for strings and tables)
 };
 
 /// A signal type (input.SIDE.type) or a motion type (motion.type) with its keys.
@@ -103,6 +104,10 @@ const std::vector<TypedKeys>& signal_types();
 
 /// The motion types and their keys, in documentation order.
 const std::vector<TypedKeys>& motion_types();
+
+/// The key `name` of a signal or motion type, or nullptr.
+const TypedKey* find_typed_key(const std::vector<TypedKeys>& types, std::string_view type,
+                               std::string_view name);
 
 /// The keys a signal or motion type may hold (names only), `type` first; empty if unknown.
 std::vector<std::string> typed_key_names(const std::vector<TypedKeys>& types, std::string_view type);
