@@ -6,8 +6,6 @@
 // of the whole `input.SIDE` table starts a new signal and drops the earlier keys.
 //
 // (file text, --set flags) => (documents, last entry of each key)
-#include "internal.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -18,6 +16,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 
@@ -126,14 +125,16 @@ void Collected::walk_signal(const std::string& side_name, const toml::node& n, b
 
 void Collected::walk_motion(const toml::node& n, bool from_set) {
   const toml::table* t = n.as_table();
-  if (!t) throw_not_table(n, "motion", "a table such as { type = \"trapezoid\", distance = 2, ... }");
+  if (!t)
+    throw_not_table(n, "motion", "a table such as { type = \"trapezoid\", distance = 2, ... }");
   const toml::node* type = t->get("type");
   if (!from_set || t->is_inline() || type) {
     motion.params.clear();
     motion.table_pos = pos_of(t->source());
     if (motion.table_pos.line == 0 && type) motion.table_pos = pos_of(type->source());
   }
-  for (const auto& [k, v] : in_source_order(*t)) motion.set(std::string(k->str()), make_entry(*k, *v));
+  for (const auto& [k, v] : in_source_order(*t))
+    motion.set(std::string(k->str()), make_entry(*k, *v));
 }
 
 /// Parses TOML text, refusing first what toml++ cannot take safely (find_unsafe_toml_char).
@@ -145,7 +146,6 @@ toml::table parse_toml(std::string_view text, const std::string& display) {
     throw_parse_error(e);
   }
 }
-
 
 /// Parses one --set argument "KEY=VALUE" into a one-entry document named "--set #N".
 toml::table parse_set(const std::string& arg, std::size_t n) {

@@ -99,7 +99,7 @@ struct SideState {
 struct Collected {
   std::map<std::string, Entry> values;  ///< "section.key" or "preset" -> last entry
   SideState right, left;
-  SideState motion;                ///< the [motion] table's keys, if any
+  SideState motion;                                    ///< the [motion] table's keys, if any
   std::optional<SourcePos> input_given, motion_given;  ///< where the user wrote each
 
   SideState& side(std::string_view name) { return name == "right" ? right : left; }

@@ -1,13 +1,12 @@
 // The scenario file's schema, from the key registry (sim/keys.hpp): the keys of each [section],
 // the top-level keys, scenario_keys(), and NumericOverride (a sweep's fast path).
-#include "internal.hpp"
-
 #include <map>
 #include <string>
 #include <vector>
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/sim/validate.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 
@@ -52,8 +51,8 @@ const std::vector<NumericField>& numeric_fields() {
     }
     for (const bool right : {true, false}) {
       for (const std::string& level : signal_level_names())
-        v.push_back({std::string(right ? "input.right." : "input.left.") + level, nullptr, right,
-                     level});
+        v.push_back(
+            {std::string(right ? "input.right." : "input.left.") + level, nullptr, right, level});
     }
     return v;
   }();

@@ -9,10 +9,10 @@
 // Every problem is an InputError pointing at the node that caused it.
 //
 // (file, preset, --set flags) => (Scenario)
-#include "internal.hpp"
-
 #include <memory>
 #include <utility>
+
+#include "internal.hpp"
 
 namespace ddmr {
 

@@ -2,8 +2,6 @@
 // follow by speed control. Its keys per type come from the key registry (sim/keys.hpp).
 //
 // (collected keys of [motion]) => (MotionSpec)
-#include "internal.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -15,6 +13,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 
@@ -51,14 +50,16 @@ MotionSpec resolve_trapezoid_motion(const SideState& st, const SourcePos& tpos) 
   const Entry* dist = st.find("distance");
   const Entry* ang = st.find("angle");
   if ((dist != nullptr) == (ang != nullptr))
-    throw InputError(dist ? dist->key_pos : tpos, dist ? key("distance") : mk,
-                     dist ? "give distance or angle, not both" : "missing required key",
-                     "distance (m) for a straight line or an arc, or angle (rad) to rotate in place");
+    throw InputError(
+        dist ? dist->key_pos : tpos, dist ? key("distance") : mk,
+        dist ? "give distance or angle, not both" : "missing required key",
+        "distance (m) for a straight line or an arc, or angle (rad) to rotate in place");
   if (ang) {
     q.path = PathKind::rotate;
     q.target = number(*ang, "angle");
     if (const Entry* rad = st.find("radius"))
-      throw InputError(rad->key_pos, key("radius"), "only allowed with distance (an arc)", "no radius with angle");
+      throw InputError(rad->key_pos, key("radius"), "only allowed with distance (an arc)",
+                       "no radius with angle");
   } else {
     q.target = number(*dist, "distance");
     if (const Entry* rad = st.find("radius")) {
@@ -82,15 +83,20 @@ MotionSpec resolve_trapezoid_motion(const SideState& st, const SourcePos& tpos) 
 }
 
 /// A speed or wheel table: rows [time, a, b], strictly increasing times, at least 2 rows.
-MotionSpec resolve_table_motion(const SideState& st, const std::string& type, const SourcePos& tpos) {
+MotionSpec resolve_table_motion(const SideState& st, const std::string& type,
+                                const SourcePos& tpos) {
   auto key = [&](std::string_view name) { return "motion." + std::string(name); };
   MotionSpec spec;
   // tables: points = [[t, a, b], ...], strictly increasing t, at least 2 rows
   const Entry* pe = st.find("points");
-  if (!pe) throw InputError(tpos, key("points"), "missing required key", "an array of [time, a, b] rows");
+  if (!pe)
+    throw InputError(tpos, key("points"), "missing required key", "an array of [time, a, b] rows");
   const toml::array* a = pe->node->as_array();
-  const std::string cols = type == "speed_table" ? "[time, speed, yaw_rate]" : "[time, wheel_speed_right, wheel_speed_left]";
-  if (!a) throw InputError(pe->value_pos, key("points"), "must be an array of rows", cols + " rows", describe(*pe->node));
+  const std::string cols = type == "speed_table" ? "[time, speed, yaw_rate]"
+                                                 : "[time, wheel_speed_right, wheel_speed_left]";
+  if (!a)
+    throw InputError(pe->value_pos, key("points"), "must be an array of rows", cols + " rows",
+                     describe(*pe->node));
   std::vector<double> t, c1, c2;
   for (std::size_t i = 0; i < a->size(); ++i) {
     const toml::node& el = *a->get(i);
@@ -101,17 +107,23 @@ MotionSpec resolve_table_motion(const SideState& st, const std::string& type, co
                        row ? fmt::format("an array of {} elements", row->size()) : describe(el));
     std::array<double, 3> v{};
     for (std::size_t j = 0; j < 3; ++j)
-      v[j] = number_at(*row->get(j), pos_of(row->get(j)->source()), fmt::format("{}[{}]", k, j), Domain::any);
+      v[j] = number_at(*row->get(j), pos_of(row->get(j)->source()), fmt::format("{}[{}]", k, j),
+                       Domain::any);
     if (!t.empty() && !(v[0] > t.back()))
       throw InputError(pos_of(el.source()), k, "time not increasing",
-                       "a time > " + num_text(t.back()) + " (times strictly increasing)", num_text(v[0]));
-    if (v[0] < 0.0) throw InputError(pos_of(row->get(0)->source()), k + "[0]", "must be >= 0", ">= 0", num_text(v[0]));
+                       "a time > " + num_text(t.back()) + " (times strictly increasing)",
+                       num_text(v[0]));
+    if (v[0] < 0.0)
+      throw InputError(pos_of(row->get(0)->source()), k + "[0]", "must be >= 0", ">= 0",
+                       num_text(v[0]));
     t.push_back(v[0]);
     c1.push_back(v[1]);
     c2.push_back(v[2]);
     spec.points.push_back(v);
   }
-  if (t.size() < 2) throw InputError(pe->value_pos, key("points"), "needs at least 2 rows", "2 or more rows", fmt::format("{}", t.size()));
+  if (t.size() < 2)
+    throw InputError(pe->value_pos, key("points"), "needs at least 2 rows", "2 or more rows",
+                     fmt::format("{}", t.size()));
   TableMotion tm;
   tm.columns = type == "speed_table" ? TableColumns::speed_yaw_rate : TableColumns::wheel_speeds;
   tm.first = make_cubic_spline(t, c1);
@@ -129,14 +141,16 @@ MotionSpec resolve_motion(const SideState& st) {
   if (!type_e)
     throw InputError(tpos, "motion.type", "missing required key",
                      "one of \"trapezoid\", \"speed_table\", \"wheel_table\"");
-  const std::string type = motion_type_names()[choice_of(*type_e, "motion.type", motion_type_names())];
+  const std::string type =
+      motion_type_names()[choice_of(*type_e, "motion.type", motion_type_names())];
   if (tpos.line == 0) tpos = type_e->value_pos;
   const std::vector<std::string> allowed = typed_key_names(motion_types(), type);
   for (const auto& [name, e] : st.params) {
     if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
       throw_unknown_key(e.key_pos, mk, name, allowed);
   }
-  return type == "trapezoid" ? resolve_trapezoid_motion(st, tpos) : resolve_table_motion(st, type, tpos);
+  return type == "trapezoid" ? resolve_trapezoid_motion(st, tpos)
+                             : resolve_table_motion(st, type, tpos);
 }
 
 }  // namespace ddmr::scenario_detail

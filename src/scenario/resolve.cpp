@@ -4,14 +4,13 @@
 // (sim/validate.hpp) with the position of the key they name.
 //
 // (collected entries) => (Scenario)
-#include "internal.hpp"
-
 #include <string>
 #include <vector>
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
 #include "ddmr/sim/validate.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 
@@ -22,7 +21,8 @@ using text::join;
 namespace {
 
 /// The preset: --preset, else the `preset` key, else the first preset.
-const Preset& resolve_preset(const Collected& c, const std::optional<std::string>& preset_override) {
+const Preset& resolve_preset(const Collected& c,
+                             const std::optional<std::string>& preset_override) {
   std::vector<std::string> names;
   for (const auto& p : presets()) names.push_back(p.name);
   std::vector<std::string> quoted_names;
@@ -37,7 +37,8 @@ const Preset& resolve_preset(const Collected& c, const std::optional<std::string
     }
     return *preset;
   }
-  if (const Entry* e = c.find("preset")) return presets()[choice_of(*e, "preset", names, "unknown preset")];
+  if (const Entry* e = c.find("preset"))
+    return presets()[choice_of(*e, "preset", names, "unknown preset")];
   return presets().front();
 }
 

@@ -2,8 +2,6 @@
 // of each type come from the key registry, sim/keys.hpp), and a Signal as a key/value list.
 //
 // (collected keys of input.SIDE) => (Signal)
-#include "internal.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,6 +12,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 

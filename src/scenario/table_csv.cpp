@@ -2,8 +2,6 @@
 // checked with its file, line and column.
 //
 // (CSV text) => (table points)
-#include "internal.hpp"
-
 #include <fmt/format.h>
 
 #include <charconv>
@@ -13,6 +11,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 
@@ -94,7 +93,8 @@ std::vector<TablePoint> parse_csv(std::string_view text, const std::string& disp
 
 namespace ddmr {
 
-std::vector<TablePoint> read_table_csv(const std::filesystem::path& path, const std::string& display_name) {
+std::vector<TablePoint> read_table_csv(const std::filesystem::path& path,
+                                       const std::string& display_name) {
   std::string why;
   const auto text = text::read_file(path, why);
   if (!text)

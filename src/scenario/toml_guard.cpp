@@ -1,14 +1,13 @@
 // The TOML guard: the characters toml++ 3.3 cannot scan safely are refused before it sees them.
 //
 // (TOML text) => (the first unsafe character, or nothing)
-#include "internal.hpp"
-
 #include <fmt/format.h>
 
 #include <string>
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 
@@ -30,9 +29,9 @@ std::optional<UnsafeChar> find_unsafe_toml_char(std::string_view t) {
   // Where we are between strings: in a key or a value, inside which containers ('[' arrays,
   // '{' inline tables), and whether a bare token is being scanned.
   std::vector<char> nest;
-  bool value = false;      // a value is expected or being read (else a key)
-  bool bare_key = false;   // inside a bare key segment
-  bool bare_value = false; // inside a bare value token
+  bool value = false;       // a value is expected or being read (else a key)
+  bool bare_key = false;    // inside a bare key segment
+  bool bare_value = false;  // inside a bare value token
   std::uint32_t line = 1, column = 1;
   std::size_t i = 0;
   if (t.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // a UTF-8 byte order mark is allowed

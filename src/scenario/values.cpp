@@ -1,7 +1,5 @@
 // Scenario values: one TOML node to a number, a string or a choice, checked against its domain,
 // and the TOML text of a value (internal.hpp).
-#include "internal.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,6 +9,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 
@@ -22,7 +21,6 @@ using text::printable;
 using text::read_file;
 
 // Formatting helpers
-
 
 /// A double as a TOML float literal: always has a '.', an exponent or is inf/nan.
 std::string toml_float(double v) {
@@ -47,8 +45,6 @@ std::string toml_quote(std::string_view s) {
   }
   return out + "\"";
 }
-
-
 
 /// What a node holds, for the "got ..." part of a message.
 std::string describe(const toml::node& n) {
@@ -87,8 +83,6 @@ SourcePos pos_of(const toml::source_region& r) {
 // ------------------------------------------------------------------------------------------------
 // Did-you-mean
 
-
-
 std::string dotted(const std::string& prefix, std::string_view name) {
   return prefix.empty() ? std::string(name) : prefix + "." + std::string(name);
 }
@@ -105,7 +99,6 @@ std::string dotted(const std::string& prefix, std::string_view name) {
 
 // ------------------------------------------------------------------------------------------------
 // Numbers, strings and choices, checked
-
 
 void check_domain(double v, Domain d, const SourcePos& where, const std::string& key) {
   if (!std::isfinite(v))

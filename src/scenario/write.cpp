@@ -2,8 +2,6 @@
 // values, every key from the registry (sim/keys.hpp) with its documentation line.
 //
 // (Scenario) => (TOML text)
-#include "internal.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +10,7 @@
 #include <utility>
 
 #include "ddmr/base/text.hpp"
+#include "internal.hpp"
 
 namespace ddmr::scenario_detail {
 

@@ -274,8 +274,12 @@ const std::vector<TypedKeys>& motion_types() {
         {"max_accel", "m/s²", false, false, KeyDomain::positive},
         {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"distance or angle"}},
-      {"speed_table", {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}}, {"points"}},
-      {"wheel_table", {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}}, {"points"}},
+      {"speed_table",
+       {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}},
+       {"points"}},
+      {"wheel_table",
+       {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}},
+       {"points"}},
   };
   return all;
 }
@@ -290,7 +294,8 @@ const TypedKey* find_typed_key(const std::vector<TypedKeys>& types, std::string_
   return nullptr;
 }
 
-std::vector<std::string> typed_key_names(const std::vector<TypedKeys>& types, std::string_view type) {
+std::vector<std::string> typed_key_names(const std::vector<TypedKeys>& types,
+                                         std::string_view type) {
   std::vector<std::string> names;
   for (const TypedKeys& t : types) {
     if (t.type != type) continue;

@@ -37,29 +37,32 @@ double drive_inertia(const RobotParams& r) {
 
 std::optional<ValidationIssue> check_side_mass(const Scenario& s) {
   if (!s.robot.side_mass || s.robot.dynamics == DynamicsModel::per_wheel) return std::nullopt;
-  return ValidationIssue{ValidationRule::side_mass_needs_per_wheel, "dynamics.side_mass",
-                         "only allowed with the per_wheel model", "dynamics.model = \"per_wheel\"",
-                         in_quotes(dynamics_model_name(s.robot.dynamics)), ""};
+  return ValidationIssue{
+      ValidationRule::side_mass_needs_per_wheel,        "dynamics.side_mass",
+      "only allowed with the per_wheel model",          "dynamics.model = \"per_wheel\"",
+      in_quotes(dynamics_model_name(s.robot.dynamics)), ""};
 }
 
 std::optional<ValidationIssue> check_rows(const Scenario& s) {
   const double rows = s.simulation.duration / s.simulation.output_interval;
   if (rows <= kMaxRows) return std::nullopt;
   return ValidationIssue{ValidationRule::output_rows, "simulation.output_interval",
-                         "too many output rows", "duration / output_interval <= 1e8",
-                         num_text(rows) + " rows", ""};
+                         "too many output rows",      "duration / output_interval <= 1e8",
+                         num_text(rows) + " rows",    ""};
 }
 
 std::optional<ValidationIssue> check_time_constant(const Scenario& s) {
   const double L = s.robot.motor.inductance, R = s.robot.motor.resistance;
   if (!(L > 0.0) || L / R >= kMinElectricalTimeConstant) return std::nullopt;
   return ValidationIssue{
-      ValidationRule::electrical_time_constant, "motor.inductance",
+      ValidationRule::electrical_time_constant,
+      "motor.inductance",
       fmt::format("the electrical time constant L/R = {:.3g} s is below 1 ns", L / R),
       fmt::format("0, or L >= {:.3g} H (L/R >= 1e-9 s)", kMinElectricalTimeConstant * R),
       num_text(L),
-      fmt::format("inductance {} H makes the electrical time constant {:.3g} s; use 0 to neglect it",
-                  num_text(L), L / R)};
+      fmt::format(
+          "inductance {} H makes the electrical time constant {:.3g} s; use 0 to neglect it",
+          num_text(L), L / R)};
 }
 
 // dopri5 is held at its stability limit, about 3.3 L/R, whatever the tolerance.
@@ -69,27 +72,31 @@ std::optional<ValidationIssue> check_dopri5_budget(const Scenario& s) {
   const double steps = s.simulation.duration * R / (3.3 * L);
   static_assert(IntegratorSettings{}.max_steps == 100000000, "the message says 1e8");
   if (!(steps > static_cast<double>(IntegratorSettings{}.max_steps))) return std::nullopt;
-  return ValidationIssue{ValidationRule::dopri5_step_budget, "simulation.method",
+  return ValidationIssue{ValidationRule::dopri5_step_budget,
+                         "simulation.method",
                          fmt::format("dopri5 would exceed the step budget: the electrical time "
                                      "constant L/R = {:.3g} s holds its step near 3.3 L/R",
                                      L / R),
-                         "at most 1e8 steps", fmt::format("about {:.2g} steps", steps),
+                         "at most 1e8 steps",
+                         fmt::format("about {:.2g} steps", steps),
                          "use \"rosenbrock4\" or \"auto\" for a stiff motor, or motor.inductance = "
                          "0 to neglect the inductance"};
 }
 
 // A repeating trapezoid has four corners a period; the integrator stops at each.
 std::optional<ValidationIssue> check_periods(const Scenario& s) {
-  for (const auto& [side, sig] : {std::pair{"input.right", &s.input_right},
-                                  std::pair{"input.left", &s.input_left}}) {
+  for (const auto& [side, sig] :
+       {std::pair{"input.right", &s.input_right}, std::pair{"input.left", &s.input_left}}) {
     const auto* t = std::get_if<TrapezoidSignal>(sig);
     if (t == nullptr) continue;
     const double periods = std::max(0.0, s.simulation.duration - t->start_time) / t->period;
     if (periods > kMaxPeriods && (t->nperiod < 0 || t->nperiod > kMaxPeriods)) {
-      return ValidationIssue{ValidationRule::trapezoid_periods, std::string(side) + ".period",
+      return ValidationIssue{ValidationRule::trapezoid_periods,
+                             std::string(side) + ".period",
                              "too many periods in the run (each has four corners to step onto)",
                              "(duration - start_time) / period <= 1e6",
-                             num_text(periods) + " periods", ""};
+                             num_text(periods) + " periods",
+                             ""};
     }
   }
   return std::nullopt;
@@ -98,9 +105,11 @@ std::optional<ValidationIssue> check_periods(const Scenario& s) {
 std::optional<ValidationIssue> check_inertia(const Scenario& s) {
   const double inertia = drive_inertia(s.robot);
   if (inertia > 0.0) return std::nullopt;
-  return ValidationIssue{ValidationRule::drive_inertia, "robot",
+  return ValidationIssue{ValidationRule::drive_inertia,
+                         "robot",
                          "the drive has no inertia, so its acceleration is undefined",
-                         "J_d + m r^2 / 2 > 0", num_text(inertia) + " kg*m^2",
+                         "J_d + m r^2 / 2 > 0",
+                         num_text(inertia) + " kg*m^2",
                          "give motor.rotor_inertia, wheel.mass or chassis.mass a value > 0"};
 }
 

@@ -1,8 +1,6 @@
 // The key registry (sim/keys.hpp) against what is built from it or must agree with it: the key
 // tables of docs/scenario.md, the fuzz dictionaries, the loader's schema, NumericOverride,
 // `ddmr params` (scenario_to_toml) and did-you-mean.
-#include "ddmr/sim/keys.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +14,7 @@
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
 #include "ddmr/scenario/load.hpp"
+#include "ddmr/sim/keys.hpp"
 #include "test_support.hpp"
 
 namespace ddmr {
@@ -85,7 +84,8 @@ std::multimap<std::string, DocRow> documented_keys() {
     if (header.front() != "key" || line.rfind("|---", 0) == 0) continue;
     DocRow row;
     row.line = n;
-    for (std::size_t i = 0; i < cells.size() && i < header.size(); ++i) row.cell[header[i]] = cells[i];
+    for (std::size_t i = 0; i < cells.size() && i < header.size(); ++i)
+      row.cell[header[i]] = cells[i];
     const auto key = backticked(cells.front());
     EXPECT_EQ(key.size(), 1u) << "docs/scenario.md:" << n << ": a key cell holds one `key`";
     if (key.size() == 1) rows.emplace(key.front(), row);
@@ -108,8 +108,8 @@ TEST(KeyRegistry, DocsKeyTablesMatchTheRegistry) {
     if (row.cell.count("symbol")) {
       EXPECT_EQ(row.cell.at("symbol"), k.symbol.empty() ? "–" : std::string(k.symbol)) << at;
     }
-    const std::string dflt = row.cell.count("default") ? row.cell.at("default")
-                                                       : row.cell.at("default (p3dx)");
+    const std::string dflt =
+        row.cell.count("default") ? row.cell.at("default") : row.cell.at("default (p3dx)");
     EXPECT_EQ(dflt.rfind(std::string(k.default_text), 0), 0u)
         << at << ": the default starts with " << k.default_text << ", got " << dflt;
   }
@@ -151,7 +151,8 @@ void expect_types_documented(const std::vector<TypedKeys>& types,
     std::set<std::string> documented;
     for (const auto& w : backticked(docs.at(type))) {
       // key names only: `[t, v, ...]` shows a row's columns
-      if (std::all_of(w.begin(), w.end(), [](char c) { return (c >= 'a' && c <= 'z') || c == '_'; }))
+      if (std::all_of(w.begin(), w.end(),
+                      [](char c) { return (c >= 'a' && c <= 'z') || c == '_'; }))
         documented.insert(w);
     }
     std::set<std::string> registry;
@@ -192,7 +193,8 @@ TEST(KeyRegistry, FuzzDictionariesHoldEveryKey) {
       if (line.size() >= 2 && line.front() == '"' && line.back() == '"')
         have.insert(line.substr(1, line.size() - 2));
     }
-    for (const auto& word : needed) EXPECT_TRUE(have.count(word)) << dict << " lacks \"" << word << "\"";
+    for (const auto& word : needed)
+      EXPECT_TRUE(have.count(word)) << dict << " lacks \"" << word << "\"";
   }
 }
 

@@ -65,7 +65,8 @@ Scenario load(const std::string& side, const std::string& type, const std::strin
   }
   if (ode) {
     // tight enough that the ODE error (~1e-11 of the energy) is far below the 1e-8 compared
-    for (const char* s : {"simulation.method=dopri5", "simulation.rtol=1e-12", "simulation.atol=1e-12"})
+    for (const char* s :
+         {"simulation.method=dopri5", "simulation.rtol=1e-12", "simulation.atol=1e-12"})
       sets.emplace_back(s);
   }
   return load_scenario(std::nullopt, std::nullopt, sets);
@@ -93,9 +94,8 @@ TEST(SignalKeysExactVsOde, EveryNumberKeyOfEverySignalTypeDeclinesOrAgrees) {
         if (!exact) continue;  // the exact path declines: simulate takes the ODE path
         ++compared;
         ASSERT_TRUE(exact->ok()) << what << ": " << exact->failure_cause;
-        const SimulationResult r =
-            simulate(load(side, type, key, moved().at(type).at(key), true), nullptr,
-                     RunOptions{.output_clock = false});
+        const SimulationResult r = simulate(load(side, type, key, moved().at(type).at(key), true),
+                                            nullptr, RunOptions{.output_clock = false});
         ASSERT_TRUE(r.ok()) << what << ": " << r.failure_cause;
         EXPECT_FALSE(r.solver.exact) << what;
         const double tol = 1e-8 * r.energy.drawn_J;

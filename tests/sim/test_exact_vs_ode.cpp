@@ -154,7 +154,8 @@ TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgrees) {
     Scenario s = paper();
     it->second.context(s);
     k.set(s, it->second.value(k.get(s)));
-    if (!expect_exact_declines_or_agrees(s, std::string(k.key))) declined.insert(std::string(k.key));
+    if (!expect_exact_declines_or_agrees(s, std::string(k.key)))
+      declined.insert(std::string(k.key));
     ++covered;
   }
   EXPECT_EQ(covered, moves().size()) << "a case here names no registry key";
@@ -174,7 +175,8 @@ TEST(ExactVsOde, EverySignalLevelKeyDeclinesOrAgrees) {
       const auto before = signal_level(sig, level);
       ASSERT_TRUE(before.has_value()) << level;
       ASSERT_TRUE(set_signal_level(sig, level, it->second.value(*before)));
-      EXPECT_TRUE(expect_exact_declines_or_agrees(s, (right ? "input.right." : "input.left.") + level))
+      EXPECT_TRUE(
+          expect_exact_declines_or_agrees(s, (right ? "input.right." : "input.left.") + level))
           << level << ": the exact path solves every signal type";
     }
   }

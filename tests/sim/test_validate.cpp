@@ -1,13 +1,12 @@
 // The cross-key rules (sim/validate.hpp): each rule refuses its case with the message the loader
 // gives, and simulate, simulate_exact and simulate_batch refuse the same scenario the same way.
-#include "ddmr/sim/validate.hpp"
-
 #include <gtest/gtest.h>
 
 #include <vector>
 
 #include "ddmr/sim/batch.hpp"
 #include "ddmr/sim/exact.hpp"
+#include "ddmr/sim/validate.hpp"
 #include "test_support.hpp"
 
 namespace ddmr {

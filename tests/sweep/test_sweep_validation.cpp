@@ -35,7 +35,8 @@ SweepOptions quiet(bool reparse) {
 
 /// The case: each value alone is accepted, the second pair has L/R = 0.5 ns.
 const char* kZip =
-    "mode = \"zip\"\n[axes]\n\"motor.inductance\" = [0, 1e-6]\n\"motor.resistance\" = [0.7, 2000]\n";
+    "mode = \"zip\"\n[axes]\n\"motor.inductance\" = [0, 1e-6]\n\"motor.resistance\" = [0.7, "
+    "2000]\n";
 
 const char* kCause =
     "invalid: motor.inductance: the electrical time constant L/R = 5e-10 s is below 1 ns";
@@ -76,8 +77,8 @@ TEST(SweepValidation, SimulateRefusesTheSameValuesWithExitTwo) {
   testing::ScratchDir dir;
   std::string out;
   const int code = ddmr("simulate --set motor.inductance=1e-6 --set motor.resistance=2000 --out '" +
-                           (dir / "run").string() + "' --quiet",
-                       out);
+                            (dir / "run").string() + "' --quiet",
+                        out);
   EXPECT_EQ(code, 2) << out;
   EXPECT_NE(out.find("--set #1:1:18: motor.inductance: the electrical time constant L/R = 5e-10 "
                      "s is below 1 ns"),
@@ -106,8 +107,9 @@ TEST(SweepValidation, AnAxisThatIsNoKeyGetsTheClosestKeyOfTheRegistry) {
     (void)load_sweep(dir / "sweep.toml");
     ADD_FAILURE() << "accepted";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).substr(std::string(e.what()).find(":2:1:")),
-              ":2:1: axes.\"moter.resistance\": unknown key [hint: did you mean motor.resistance?]");
+    EXPECT_EQ(
+        std::string(e.what()).substr(std::string(e.what()).find(":2:1:")),
+        ":2:1: axes.\"moter.resistance\": unknown key [hint: did you mean motor.resistance?]");
   }
 }
 

@@ -110,7 +110,8 @@ const TypedKey* find_typed_key(const std::vector<TypedKeys>& types, std::string_
                                std::string_view name);
 
 /// The keys a signal or motion type may hold (names only), `type` first; empty if unknown.
-std::vector<std::string> typed_key_names(const std::vector<TypedKeys>& types, std::string_view type);
+std::vector<std::string> typed_key_names(const std::vector<TypedKeys>& types,
+                                         std::string_view type);
 
 /// The level keys of an input signal: value, height, amplitude, offset (for any type).
 const std::vector<std::string>& signal_level_names();

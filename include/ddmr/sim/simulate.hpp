@@ -147,8 +147,9 @@ struct RunOptions {
 
 /// Simulates the scenario; each output row goes to `sink` (if any) as it is produced.
 /// A scenario that breaks a cross-key rule (validate_scenario, validate.hpp) is not run: the result
-/// has status invalid_input and the rule's message as failure_cause. Never throws for numerical trouble:
-/// a failure is reported in the result, and no row with a non-finite value reaches the sink.
+/// has status invalid_input and the rule's message as failure_cause. Never throws for numerical
+/// trouble: a failure is reported in the result, and no row with a non-finite value reaches the
+/// sink.
 /// A SIGINT or SIGTERM caught by an InterruptScope (interrupt.hpp) stops it as `interrupted`.
 /// After a thread's first run, a run on the explicit method allocates no memory unless it fails.
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink = nullptr,
