@@ -42,12 +42,13 @@ class ScenarioTemplate {
   Scenario resolve(const std::vector<std::string>& sets = {}) const;
 
  private:
-  std::shared_ptr<const void> impl_;  // the parsed documents (scenario.cpp)
+  std::shared_ptr<const void> impl_;  // the parsed documents (src/scenario/internal.hpp)
 };
 
-/// A key that holds one plain number of a resolved scenario (a robot parameter, a solver setting,
-/// the initial pose, the supply, a gain, or an input's level: value, height, amplitude, offset),
-/// set without re-reading anything: what a sweep does for each run when every axis is such a key.
+/// A key that holds one plain number of a resolved scenario (a number key of the key registry,
+/// sim/keys.hpp: a robot parameter, a solver setting, the initial pose, the supply, a gain; or an
+/// input's level: value, height, amplitude, offset), set without re-reading anything: what a sweep
+/// does for each run when every axis is such a key.
 /// Signal timings and motion parameters are not (a trapezoid's derived period depends on which
 /// keys were given): those go through ScenarioTemplate.
 class NumericOverride {
