@@ -80,6 +80,8 @@ ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC dd
 ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp
           src/sim/compare.cpp src/sim/batch.cpp src/sim/exact.cpp
+          src/sim/keys.cpp
+          src/sim/validate.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/sim/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/sim/drive_rosenbrock4.cpp)
@@ -90,7 +92,12 @@ target_sources(ddmr_sim PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
 # The core of earlier versions: everything a physics test needs, without I/O.
 add_library(ddmr::core ALIAS ddmr_sim)
 
-ddmr_layer(scenario SOURCES src/scenario/load.cpp PUBLIC ddmr::sim PRIVATE ddmr_toml)
+ddmr_layer(scenario
+  SOURCES src/scenario/load.cpp src/scenario/collect.cpp src/scenario/resolve.cpp
+          src/scenario/values.cpp src/scenario/signals.cpp src/scenario/motion.cpp
+          src/scenario/table_csv.cpp src/scenario/toml_guard.cpp src/scenario/write.cpp
+          src/scenario/keys.cpp
+  PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp

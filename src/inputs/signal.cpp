@@ -1,3 +1,4 @@
+#include "ddmr/base/overloaded.hpp"
 #include "ddmr/inputs/signal.hpp"
 
 #include <algorithm>
@@ -6,13 +7,6 @@
 
 namespace ddmr {
 namespace {
-
-template <class... F>
-struct Overloaded : F... {
-  using F::operator()...;
-};
-template <class... F>
-Overloaded(F...) -> Overloaded<F...>;
 
 // Each *_piece function returns the affine piece holding at time t, with t0 = t; at a corner it
 // returns the piece that starts there (right-continuous), matching Modelica's `time >= T`.
