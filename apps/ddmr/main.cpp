@@ -125,9 +125,12 @@ int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet, bool 
 
 struct SweepArgs {
   std::string file;
+  std::string preset;              ///< --preset: the base scenario's preset
+  std::vector<std::string> sets;   ///< --set KEY=VALUE on the base scenario
   std::string out = "out";
   unsigned threads = 0;
   bool resume = false, force = false, quiet = false;
+  bool progress = false;  ///< --progress: draw the progress bar even when stderr is no terminal
 };
 
 /// The rank an MPI launcher gave this process (0 without one): only rank 0 talks.
@@ -140,12 +143,16 @@ int launcher_rank() {
 
 int run_sweep(const SweepArgs& a) {
   const bool talk = launcher_rank() == 0;
-  const ddmr::SweepSpec spec = ddmr::load_sweep(a.file);
+  std::optional<std::string> preset;
+  if (!a.preset.empty()) preset = a.preset;
+  const ddmr::SweepSpec spec = ddmr::load_sweep(a.file, preset, a.sets);
   ddmr::SweepOptions opt;
   opt.threads = a.threads;
   opt.resume = a.resume;
   opt.force = a.force;
-  opt.progress = talk && !a.quiet && ::isatty(STDERR_FILENO) != 0;
+  opt.progress = talk && !a.quiet && (a.progress || ::isatty(STDERR_FILENO) != 0);
+  // runaway work: a new sweep estimated at more than an hour needs --force
+  opt.max_estimated_s = a.force ? 0.0 : 3600.0;
   const ddmr::SweepReport rep = ddmr::run_sweep(spec, a.out, opt);
   if (!talk) return rep.interrupted ? 128 + rep.signal : ddmr::kExitOk;
   const std::filesystem::path dir(a.out);
@@ -160,8 +167,10 @@ int run_sweep(const SweepArgs& a) {
   }
   if (!a.quiet) {
     const std::uint64_t ran = rep.runs - rep.resumed_from;
-    std::printf("%llu runs (%llu failed) in %.3g s: %.4g runs/s on %d process%s x %u thread%s%s\n",
+    std::printf("%llu runs (%llu failed, %llu saturated) in %.3g s: %.4g runs/s on %d process%s x "
+                "%u thread%s%s\n",
                 static_cast<unsigned long long>(ran), static_cast<unsigned long long>(rep.failed),
+                static_cast<unsigned long long>(rep.saturated),
                 rep.seconds, rep.seconds > 0 ? static_cast<double>(ran) / rep.seconds : 0.0,
                 rep.processes, rep.processes == 1 ? "" : "es", rep.threads,
                 rep.threads == 1 ? "" : "s",
@@ -260,11 +269,21 @@ int main(int argc, char** argv) {
       "sweep", "run a base scenario over axes of parameter values (grid or zip), in parallel; "
                "writes DIR/sweep.csv, one row per run (docs/sweep.md)");
   swp->add_option("sweep", swp_args.file, "sweep file (TOML)")->required();
+  swp->add_option("--preset", swp_args.preset, "robot preset of the base scenario (see `ddmr presets`)");
+  swp->add_option("--set", swp_args.sets,
+                  "override one key of the base scenario, KEY=VALUE (repeatable; an axis of the "
+                  "same key wins)")
+      ->take_all()
+      ->allow_extra_args(false);
   swp->add_option("--out", swp_args.out, "output folder")->capture_default_str();
   swp->add_option("--threads", swp_args.threads, "worker threads per process (0: one per core)")
       ->capture_default_str();
   swp->add_flag("--resume", swp_args.resume, "continue an interrupted sweep in the output folder");
-  swp->add_flag("--force", swp_args.force, "overwrite a sweep already in the output folder");
+  swp->add_flag("--force", swp_args.force,
+                "overwrite a sweep already in the output folder, and run a sweep estimated at "
+                "more than an hour");
+  swp->add_flag("--progress", swp_args.progress,
+                "draw the progress bar (rate, time left) even when stderr is not a terminal");
   swp->add_flag("--quiet", swp_args.quiet, "no progress bar and no summary");
   swp->footer(std::string("Exit codes:\n  0  success (a run that fails is a row with its cause in "
                           "`status`)\n") +

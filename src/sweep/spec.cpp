@@ -407,13 +407,17 @@ std::string check_values(const toml::table& root, const SweepSpec& spec) {
   const std::optional<fs::path> base_file = spec.base;
   const ScenarioTemplate base = [&] {
     try {
-      return ScenarioTemplate(base_file, std::nullopt);
+      if (spec.preset || !spec.base_sets.empty()) (void)ScenarioTemplate(base_file, std::nullopt);
+      else return ScenarioTemplate(base_file, std::nullopt);
     } catch (const InputError& e) {
       if (const toml::node* b = root.get("base")) {
         throw InputError(pos_of(display, b->source()), "base", "the base scenario is invalid: " + std::string(e.what()));
       }
       throw;
     }
+    // the file alone is valid: a problem now is the command's --preset or --set, reported as
+    // `ddmr simulate` reports it (their own positions: `--preset`, `--set #N:1:COL`)
+    return ScenarioTemplate(base_file, spec.preset, spec.base_sets);
   }();
   for (const auto& a : spec.axes) {
     const std::uint64_t n = a.size();
@@ -432,7 +436,8 @@ std::string check_values(const toml::table& root, const SweepSpec& spec) {
 
 }  // namespace
 
-SweepSpec load_sweep(const fs::path& file) {
+SweepSpec load_sweep(const fs::path& file, const std::optional<std::string>& preset,
+                     const std::vector<std::string>& sets) {
   const std::string display = file.string();
   const std::string sweep_text = read_input(file, "sweep file");
   toml::table root;
@@ -444,10 +449,20 @@ SweepSpec load_sweep(const fs::path& file) {
   }
   SweepSpec spec;
   spec.source = display;
+  spec.preset = preset;
+  spec.base_sets = sets;
   read_top_keys(root, file, spec);
   read_axes(root, spec);
   const std::string base_text = check_values(root, spec);
-  spec.fingerprint = fmt::format("{:016x}", fnv1a(base_text, fnv1a(sweep_text)));
+  std::uint64_t fp = fnv1a(base_text, fnv1a(sweep_text));
+  if (preset || !sets.empty()) {
+    // the command's changes to the base: a resume with other ones is a different sweep (each
+    // string ends with a NUL, so ["a", "b"] and ["ab"] differ); none keeps the old fingerprint
+    fp = fnv1a(std::string_view("--preset\0", 9), fp);
+    if (preset) fp = fnv1a(std::string_view(preset->c_str(), preset->size() + 1), fp);
+    for (const std::string& set : sets) fp = fnv1a(std::string_view(set.c_str(), set.size() + 1), fp);
+  }
+  spec.fingerprint = fmt::format("{:016x}", fp);
   return spec;
 }
 

@@ -22,7 +22,7 @@ namespace ddmr {
 
 namespace {
 
-const std::array<SweepColumn, 7> kResultColumns = {{
+const std::array<SweepColumn, 9> kResultColumns = {{
     {"net_J", "J", "net energy drawn from the supply, drawn - returned",
      [](const SimulationResult& r) { return r.energy.net_J; }},
     {"drawn_J", "J", "energy drawn from the supply",
@@ -37,6 +37,15 @@ const std::array<SweepColumn, 7> kResultColumns = {{
      [](const SimulationResult& r) { return r.final.y_m; }},
     {"final_heading_rad", "rad", "final heading",
      [](const SimulationResult& r) { return r.final.heading_rad; }},
+    {"saturated_s", "s",
+     "time either motor sat at the supply voltage (speed control of a motion; empty without one)",
+     [](const SimulationResult& r) { return r.tracking->saturated_time_s; },
+     [](const SimulationResult& r) { return r.tracking.has_value(); }},
+    {"max_tracking_error_radps", "rad/s",
+     "largest |reference - actual| wheel speed over the samples, either wheel (empty without a "
+     "motion)",
+     [](const SimulationResult& r) { return r.tracking->max_wheel_speed_error_radps; },
+     [](const SimulationResult& r) { return r.tracking.has_value(); }},
 }};
 
 }  // namespace
@@ -81,6 +90,10 @@ ResultCells result_cells(const SimulationResult& r) {
   std::string cause;
   if (r.ok()) {
     for (const SweepColumn& c : kResultColumns) {
+      if (c.has != nullptr && !c.has(r)) {
+        cells.text += ',';  // the run has no such value: an empty cell
+        continue;
+      }
       const double v = c.value(r);
       if (!std::isfinite(v)) {
         // never NaN in the file: the run is reported as failed instead
@@ -90,7 +103,8 @@ ResultCells result_cells(const SimulationResult& r) {
       fmt::format_to(std::back_inserter(cells.text), "{},", v);
     }
     if (cause.empty()) {
-      cells.text += "ok";
+      cells.saturated = r.tracking && r.tracking->saturated();
+      cells.text += cells.saturated ? kSweepSaturatedStatus : "ok";
       cells.ok = true;
       return cells;
     }
@@ -149,6 +163,12 @@ SweepOutput::~SweepOutput() {
 }
 
 std::uint64_t SweepOutput::open(const SweepSpec& spec, const SweepOptions& opt, std::uint64_t total) {
+  const std::uint64_t start = check(spec, opt, total);
+  create(spec, start, total);
+  return start;
+}
+
+std::uint64_t SweepOutput::check(const SweepSpec& spec, const SweepOptions& opt, std::uint64_t total) {
   prepare_output_dir(csv_.parent_path());
   const std::string header = sweep_header(spec);
   std::error_code ec;
@@ -177,6 +197,11 @@ std::uint64_t SweepOutput::open(const SweepSpec& spec, const SweepOptions& opt, 
     start = complete_rows(part_, header);
     if (start > total) folder_error(part_, "holds more rows than the sweep has", "use --force to start over");
   }
+  return start;
+}
+
+void SweepOutput::create(const SweepSpec& spec, std::uint64_t start, std::uint64_t total) {
+  const std::string header = sweep_header(spec);
   if (start < total) {
     nlohmann::json m;
     m["fingerprint"] = spec.fingerprint;
@@ -188,7 +213,6 @@ std::uint64_t SweepOutput::open(const SweepSpec& spec, const SweepOptions& opt, 
     if (out_ == nullptr) folder_error(part_, "cannot create output file", "check the folder's permissions");
     if (start == 0) std::fputs((header + "\n").c_str(), out_);
   }
-  return start;
 }
 
 bool SweepOutput::append(const std::string& rows) {

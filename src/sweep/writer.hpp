@@ -28,11 +28,12 @@ std::string csv_cell(std::string_view s);
 /// The result part of one row and whether its status is ok.
 struct ResultCells {
   std::string text;  ///< the cells after the axis cells, comma-separated
-  bool ok = false;   ///< status is "ok"
+  bool ok = false;   ///< status is "ok" or "saturated" (the run finished; its numbers are written)
+  bool saturated = false;  ///< status is "saturated"
 };
 
-/// The result cells of a run, from the registry (sweep_result_columns()): the numbers and "ok",
-/// or empty numbers and the cause. An ok run with a non-finite number is written as failed.
+/// The result cells of a run, from the registry (sweep_result_columns()): the numbers and "ok"
+/// or "saturated", or empty numbers and the cause. An ok run with a non-finite number is written as failed.
 ResultCells result_cells(const SimulationResult& r);
 
 /// sweep.csv.part of DIR: opened on rank 0 after the folder checks, appended block by block,
@@ -51,6 +52,13 @@ class SweepOutput {
   /// a torn last row cut off) or `force`. Writes sweep.json and opens the .part when runs remain.
   /// Returns the first run to compute. Throws InputError for a refusal or a folder problem.
   std::uint64_t open(const SweepSpec& spec, const SweepOptions& options, std::uint64_t total);
+
+  /// open() in two steps: check() does the folder checks (and, with `force`, removes the old
+  /// outputs) and returns the first run to compute; create(start) then writes sweep.json and
+  /// opens the .part when runs remain. Between them nothing of the sweep is written yet.
+  std::uint64_t check(const SweepSpec& spec, const SweepOptions& options, std::uint64_t total);
+  /// The second step of open(): see check().
+  void create(const SweepSpec& spec, std::uint64_t start, std::uint64_t total);
 
   /// Appends rows and flushes them; false if the write failed (the sweep should stop).
   bool append(const std::string& rows);

@@ -274,6 +274,50 @@ TEST(Cli, ImpossibleProfileExitsTwo) {
   EXPECT_FALSE(fs::exists(dir / "summary.json"));
 }
 
+TEST(Cli, SweepSetAndPresetChangeTheBaseAsSimulatesDo) {
+  testing::ScratchDir dir;
+  const auto write = [](const fs::path& p, const std::string& text) {
+    std::FILE* f = std::fopen(p.c_str(), "wb");
+    ASSERT_NE(f, nullptr) << p;
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+  };
+  // the same runs twice: the changes written into a base file, and given as --preset and --set
+  write(dir / "base.toml", "[simulation]\nduration = 0.2\n[motor]\nresistance = 0.9\n");
+  write(dir / "file.toml", "base = \"base.toml\"\n[axes]\n\"payload.mass\" = [0.0, 5.0]\n");
+  write(dir / "flags.toml", "[axes]\n\"payload.mass\" = [0.0, 5.0]\n");
+  const std::string a = (dir / "a").string(), b = (dir / "b").string(), flags = (dir / "flags.toml").string();
+  CliRun r = ddmr("sweep '" + (dir / "file.toml").string() + "' --out '" + a + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "2 runs (0 failed, 0 saturated)")) << r.out;
+  r = ddmr("sweep '" + flags + "' --preset p3dx --set simulation.duration=0.2 --set motor.resistance=0.9 --out '" +
+           b + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string rows = testing::read_file(dir / "a" / "sweep.csv");
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 3) << rows;
+  EXPECT_EQ(rows, testing::read_file(dir / "b" / "sweep.csv"));
+  // without the resistance --set the runs differ (the preset's own resistance)
+  r = ddmr("sweep '" + flags + "' --set simulation.duration=0.2 --out '" + (dir / "c").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(rows, testing::read_file(dir / "c" / "sweep.csv"));
+  // another --set is another sweep: --resume refuses it
+  r = ddmr("sweep '" + flags + "' --set simulation.duration=0.3 --set motor.resistance=0.9 --out '" + b +
+           "' --resume");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(contains(r.out, "it is a different sweep")) << r.out;
+
+  // a bad --set or --preset: simulate's message, word for word, and exit 2
+  for (const std::string bad : {"--set motor.resistance=-1", "--set motor.resistanse=1", "--preset p3dy",
+                                "--set motor.resistance"}) {
+    const CliRun sim = ddmr("simulate " + bad + " --out '" + (dir / "sim").string() + "'");
+    const CliRun swp = ddmr("sweep '" + flags + "' " + bad + " --out '" + (dir / "bad").string() + "'");
+    EXPECT_EQ(sim.code, 2) << bad << ": " << sim.out;
+    EXPECT_EQ(swp.code, 2) << bad << ": " << swp.out;
+    EXPECT_EQ(swp.out, sim.out) << bad;
+    EXPECT_FALSE(fs::exists(dir / "bad" / "sweep.csv.part")) << bad;
+  }
+}
+
 TEST(Cli, ReproducePassesAndReportsEachCheck) {
   testing::ScratchDir dir;
   const CliRun r = ddmr("reproduce --out '" + dir.path().string() + "'");

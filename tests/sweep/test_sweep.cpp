@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "ddmr/io/output.hpp"
 #include "test_support.hpp"
 
@@ -66,7 +68,7 @@ TEST(SweepFile, GridRowsAreEveryCombinationFirstAxisSlowest) {
   EXPECT_EQ(sets, (std::vector<std::string>{"payload.mass=5", "motor.resistance=0.7"}));
   EXPECT_EQ(sweep_header(s),
             "payload.mass,motor.resistance,net_J,drawn_J,returned_J,peak_current_A,final_x_m,"
-            "final_y_m,final_heading_rad,status");
+            "final_y_m,final_heading_rad,saturated_s,max_tracking_error_radps,status");
 }
 
 TEST(SweepFile, ZipRowsTakeTheIthValuesTogether) {
@@ -277,10 +279,11 @@ TEST(SweepFile, IsReadThroughTheOneBoundedFileReader) {
 
 TEST(SweepColumns, EachResultColumnIsDeclaredOnceWithItsUnit) {
   const auto cols = sweep_result_columns();
-  ASSERT_EQ(cols.size(), 7u);
+  ASSERT_EQ(cols.size(), 9u);
   std::string listed;  // as docs/sweep.md lists them
   for (const SweepColumn& c : cols) {
-    const std::string name = c.name, unit = c.unit;
+    std::string name = c.name, unit = c.unit;
+    if (unit == "rad/s") unit = "radps";  // a column name spells the unit without the slash
     ASSERT_GT(name.size(), unit.size() + 1) << name;
     EXPECT_EQ(name.substr(name.size() - unit.size() - 1), "_" + unit) << name;
     EXPECT_NE(std::string(c.meaning), "") << name;
@@ -288,7 +291,8 @@ TEST(SweepColumns, EachResultColumnIsDeclaredOnceWithItsUnit) {
   }
   listed += kSweepStatusColumn;
   EXPECT_EQ(sweep_result_header(),
-            "net_J,drawn_J,returned_J,peak_current_A,final_x_m,final_y_m,final_heading_rad,status");
+            "net_J,drawn_J,returned_J,peak_current_A,final_x_m,final_y_m,final_heading_rad,"
+            "saturated_s,max_tracking_error_radps,status");
   const std::string docs = read_file(fs::path(DDMR_SOURCE_DIR) / "docs" / "sweep.md");
   EXPECT_NE(docs.find("`" + listed + "`"), std::string::npos) << "docs/sweep.md should list `" << listed << "`";
 }
@@ -303,12 +307,22 @@ TEST(SweepColumns, RowsComeFromTheAccessorsAndNeverHoldANonFiniteNumber) {
   r.final.y_m = -1.0;
   r.final.heading_rad = 0.1;
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,ok");
+  // a voltage-driven run has no speed controller: its tracking cells are empty
+  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,,,ok");
+  // a motion run: its tracking numbers; saturated when its motors sat at the supply voltage
+  r.tracking = TrackingReport{};
+  r.tracking->max_wheel_speed_error_radps = 0.125;
+  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,0,0.125,ok");
+  r.tracking->saturated_time_s = 0.75;
+  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,0.75,0.125,saturated");
+  r.tracking->max_wheel_speed_error_radps = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,non-finite result: max_tracking_error_radps = inf");
+  r.tracking.reset();
   r.final.y_m = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,non-finite result: final_y_m = nan");
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,non-finite result: final_y_m = nan");
   r.status = IntegrationStatus::step_underflow;
   r.failure_cause = "step size underflow at t = 0 s, again";
-  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,\"step size underflow at t = 0 s, again\"");
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,\"step size underflow at t = 0 s, again\"");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -340,6 +354,60 @@ TEST(SweepRun, RowsEqualSingleRunsOfTheSameScenarios) {
   }
   EXPECT_FALSE(fs::exists(dir / "out" / "sweep.csv.part"));
   EXPECT_TRUE(fs::exists(dir / "out" / "sweep.json"));
+}
+
+/// The column of `name` in a CSV header line.
+std::size_t column_of(const std::string& header, const std::string& name) {
+  std::size_t col = 0, at = 0;
+  for (std::size_t next; (next = header.find(',', at)) != std::string::npos; at = next + 1, ++col) {
+    if (header.substr(at, next - at) == name) return col;
+  }
+  return header.substr(at) == name ? col : std::string::npos;
+}
+
+/// The cell in column `col` of a CSV row without quoted cells.
+std::string cell_of(const std::string& row, std::size_t col) {
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < col; ++i) at = row.find(',', at) + 1;
+  return row.substr(at, row.find(',', at) - at);
+}
+
+TEST(SweepRun, MovesTheSupplyCannotDriveAreMarkedSaturatedAndCounted) {
+  // 5 m moves under speed control at 12 V: in 2 s and 3 s the profile asks more than the supply
+  // gives (the motors sit at 12 V and the robot stops short); in 6 s and 10 s it is followed
+  ScratchDir dir;
+  write(dir / "base.toml", "[motion]\ntype = \"trapezoid\"\ndistance = 5.0\nduration = 6.0\n"
+                           "accel_fraction = 0.25\n[supply]\nvoltage = 12.0\n");
+  write(dir / "sweep.toml", "base = \"base.toml\"\n[axes]\n\"motion.duration\" = [2.0, 3.0, 6.0, 10.0]\n");
+  const SweepSpec s = load_sweep(dir / "sweep.toml");
+  const SweepReport rep = run_sweep(s, dir / "out", quiet_options(2));
+  EXPECT_EQ(rep.runs, 4u);
+  EXPECT_EQ(rep.failed, 0u);
+  EXPECT_EQ(rep.saturated, 2u);
+  const auto lines = lines_of(read_file(dir / "out" / "sweep.csv"));
+  ASSERT_EQ(lines.size(), 5u);
+  const std::size_t sat = column_of(lines[0], "saturated_s");
+  const std::size_t err = column_of(lines[0], "max_tracking_error_radps");
+  const std::size_t status = column_of(lines[0], "status");
+  const std::size_t x = column_of(lines[0], "final_x_m");
+  ASSERT_NE(sat, std::string::npos);
+  ASSERT_NE(err, std::string::npos);
+  std::vector<std::string> sets;
+  for (std::uint64_t i = 0; i < 4; ++i) {
+    s.run_sets(i, sets);
+    // with the output clock, as `ddmr simulate` runs it: the tracking error is measured at its
+    // samples (the sweep keeps the clock for motion runs)
+    const SimulationResult r = simulate(load_scenario(dir / "base.toml", std::nullopt, sets), nullptr);
+    ASSERT_TRUE(r.ok() && r.tracking) << i;
+    // the cells are the run's own tracking report, shortest round-trip decimals
+    EXPECT_EQ(cell_of(lines[i + 1], sat), fmt::format("{}", r.tracking->saturated_time_s)) << i;
+    EXPECT_EQ(cell_of(lines[i + 1], err), fmt::format("{}", r.tracking->max_wheel_speed_error_radps)) << i;
+    EXPECT_EQ(cell_of(lines[i + 1], status), i < 2 ? "saturated" : "ok") << lines[i + 1];
+    EXPECT_EQ(r.tracking->saturated(), i < 2) << i;
+  }
+  // a saturated row keeps its numbers: the 2 s move stops well short of 5 m
+  EXPECT_LT(std::stod(cell_of(lines[1], x)), 4.9) << lines[1];
+  EXPECT_NEAR(std::stod(cell_of(lines[4], x)), 5.0, 1e-3) << lines[4];
 }
 
 TEST(SweepRun, OutputIsIdenticalForOneAndTwoThreadsAndAnyBlockSize) {
@@ -394,7 +462,7 @@ TEST(SweepRun, AFailedRunIsARowAndTheOthersComplete) {
   const auto lines = lines_of(read_file(dir / "out" / "sweep.csv"));
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_NE(lines[1].find(",ok"), std::string::npos);
-  EXPECT_EQ(lines[2], "1e-300,1e-300,,,,,,,,step size underflow at t = 0 s");
+  EXPECT_EQ(lines[2], "1e-300,1e-300,,,,,,,,,,step size underflow at t = 0 s");
   EXPECT_NE(lines[3].find(",ok"), std::string::npos);
 
   ScratchDir dir2;
@@ -404,7 +472,7 @@ TEST(SweepRun, AFailedRunIsARowAndTheOthersComplete) {
   const SweepReport rep2 = run_sweep(load_sweep(file2), dir2 / "out", quiet_options(1));
   EXPECT_EQ(rep2.failed, 2u);
   const auto l2 = lines_of(read_file(dir2 / "out" / "sweep.csv"));
-  EXPECT_EQ(l2[4], "20,30,,,,,,,,\"invalid: input.right.period: must be >= rising + width + falling; "
+  EXPECT_EQ(l2[4], "20,30,,,,,,,,,,\"invalid: input.right.period: must be >= rising + width + falling; "
                    "expected >= 36, got 20\"");
   EXPECT_NE(l2[3].find(",ok"), std::string::npos);  // 20, 4
 }
@@ -532,6 +600,112 @@ TEST(SweepCommand, InterruptKeepsTheRowsAndResumeCompletesTheSameFile) {
   wait_for(f);
   ASSERT_EQ(WEXITSTATUS(f.status), 0) << read_file(dir / "b.log");
   EXPECT_EQ(read_file(dir / "a" / "sweep.csv"), read_file(dir / "b" / "sweep.csv"));
+}
+
+TEST(SweepRun, ASweepEstimatedOverTheLimitIsRefusedBeforeAnythingIsWritten) {
+  ScratchDir dir;
+  const fs::path file = make_sweep(dir, "\"payload.mass\" = [1, 2, 3, 4]\n");
+  const SweepSpec s = load_sweep(file);
+  SweepOptions limited = quiet_options(1);
+  limited.max_estimated_s = 1e-9;  // far below any run's time
+  try {
+    (void)run_sweep(s, dir / "out", limited);
+    FAIL() << "ran a sweep over its time limit";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("sweep.toml: the sweep is estimated at "), std::string::npos) << m;
+    EXPECT_NE(m.find("(4 runs on 1 worker, from timed sample runs); expected at most "), std::string::npos) << m;
+    EXPECT_NE(m.find("without --force, got "), std::string::npos) << m;
+    EXPECT_NE(m.find("[hint: use --force to run it anyway"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out" / "sweep.csv.part"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "sweep.json"));
+  // a limit above the estimate runs it, and reports the estimate: 4 runs of a 0.2 s base on one
+  // thread take well under a minute
+  limited.max_estimated_s = 60.0;
+  const SweepReport rep = run_sweep(s, dir / "out", limited);
+  EXPECT_EQ(rep.runs, 4u);
+  EXPECT_GT(rep.estimated_s, 0.0);
+  EXPECT_LT(rep.estimated_s, 60.0);
+  // no limit: no estimate
+  SweepOptions forced = quiet_options(1);
+  forced.force = true;
+  EXPECT_EQ(run_sweep(s, dir / "out", forced).estimated_s, 0.0);
+}
+
+/// A sweep of `runs` runs of a 60 s motion (a few ms each: slow enough to be interrupted and to
+/// need seconds, with every run in one block on two threads).
+void write_slow_sweep(const ScratchDir& dir, int runs) {
+  write(dir / "slow.toml", "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\nduration = 60.0\naccel_fraction = 0.25\n"
+                           "[simulation]\noutput_interval = 1.0\n");
+  write(dir / "sweep.toml", "base = \"slow.toml\"\n[axes]\n\"payload.mass\" = { from = 0.0, to = 20.0, count = " +
+                                std::to_string(runs) + " }\n");
+}
+
+TEST(SweepCommand, AnInterruptInsideABlockKeepsItsFinishedRunsAndResumeGivesTheSameFile) {
+  ScratchDir dir;
+  constexpr int kRuns = 3000;  // below one block (2,048 runs per thread): all in the first block
+  write_slow_sweep(dir, kRuns);
+  const std::string exe = DDMR_EXE, sweep = (dir / "sweep.toml").string();
+  const auto t0 = std::chrono::steady_clock::now();
+  Child c = spawn({exe, "sweep", sweep, "--out", (dir / "a").string(), "--threads", "2"}, dir / "a.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(c.pid, SIGINT);
+  wait_for(c);
+  const double ran_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(c.status)) << read_file(dir / "a.log");
+  const int code = WEXITSTATUS(c.status);
+  if (code == 0) GTEST_SKIP() << "the sweep finished before the interrupt; machine too fast";
+  ASSERT_EQ(code, 130) << read_file(dir / "a.log");
+  const std::string partial = read_file(dir / "a" / "sweep.csv.part");
+  ASSERT_FALSE(partial.empty());
+  EXPECT_EQ(partial.back(), '\n');  // whole rows only
+  const std::size_t kept = lines_of(partial).size() - 1;
+  // the runs finished before the signal are on disk (before: none, the partial block was dropped)
+  EXPECT_GT(kept, 0u) << "after " << ran_s << " s";
+  EXPECT_LT(kept, static_cast<std::size_t>(kRuns));
+  EXPECT_NE(read_file(dir / "a.log").find(fmt::format("sweep interrupted after {} of {} runs", kept, kRuns)),
+            std::string::npos)
+      << read_file(dir / "a.log");
+  std::printf("[ info     ] interrupted after %.2f s: %zu of %d rows kept\n", ran_s, kept, kRuns);
+
+  Child r = spawn({exe, "sweep", sweep, "--out", (dir / "a").string(), "--resume", "--quiet"}, dir / "r.log");
+  wait_for(r);
+  ASSERT_TRUE(WIFEXITED(r.status));
+  ASSERT_EQ(WEXITSTATUS(r.status), 0) << read_file(dir / "r.log");
+  Child f = spawn({exe, "sweep", sweep, "--out", (dir / "b").string(), "--quiet"}, dir / "b.log");
+  wait_for(f);
+  ASSERT_EQ(WEXITSTATUS(f.status), 0) << read_file(dir / "b.log");
+  EXPECT_EQ(read_file(dir / "a" / "sweep.csv"), read_file(dir / "b" / "sweep.csv"));
+}
+
+TEST(SweepCommand, ProgressIsRedrawnEverySecondWithRateAndTimeLeftWithinOneBlock) {
+  ScratchDir dir;
+  write_slow_sweep(dir, 2000);  // one block on two threads
+  const std::string exe = DDMR_EXE;
+  const auto t0 = std::chrono::steady_clock::now();
+  Child c = spawn({exe, "sweep", (dir / "sweep.toml").string(), "--out", (dir / "a").string(), "--threads", "2",
+                   "--progress"},
+                  dir / "a.log");
+  wait_for(c);
+  const double ran_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(c.status));
+  const std::string log = read_file(dir / "a.log");
+  ASSERT_EQ(WEXITSTATUS(c.status), 0) << log;
+  std::vector<std::string> draws;
+  for (std::size_t at = log.find("\r["); at != std::string::npos; at = log.find("\r[", at + 1)) {
+    draws.push_back(log.substr(at + 1, log.find_first_of("\r\n", at + 1) - at - 1));
+  }
+  ASSERT_FALSE(draws.empty()) << log;
+  // at least one draw per whole second of the run (the ticker draws twice a second), each with
+  // its rate and time left; the last one is the whole sweep
+  EXPECT_GE(draws.size(), static_cast<std::size_t>(ran_s)) << ran_s << " s:\n" << log;
+  for (const std::string& d : draws) {
+    EXPECT_NE(d.find(" runs/s "), std::string::npos) << d;
+    EXPECT_NE(d.find(" left"), std::string::npos) << d;
+  }
+  EXPECT_NE(draws.back().find("100.0% 2000/2000 runs"), std::string::npos) << draws.back();
+  std::printf("[ info     ] %.2f s, %zu progress draws\n", ran_s, draws.size());
 }
 
 #if defined(__SANITIZE_ADDRESS__)

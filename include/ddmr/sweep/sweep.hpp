@@ -60,7 +60,13 @@ struct SweepSpec {
   std::optional<std::filesystem::path> base; ///< the base scenario, resolved against the file
   SweepMode mode = SweepMode::grid;
   std::vector<SweepAxis> axes;               ///< in file order
-  std::string fingerprint;                   ///< identifies the sweep (file and base contents)
+  /// `ddmr sweep --preset NAME`: the preset of the base scenario (wins over its `preset` key).
+  std::optional<std::string> preset;
+  /// `ddmr sweep --set KEY=VALUE`: applied to the base scenario after its file, before each run's
+  /// axis values (an axis of the same key wins), as `ddmr simulate --set` applies them.
+  std::vector<std::string> base_sets;
+  /// Identifies the sweep: the file, the base scenario's contents, --preset and --set.
+  std::string fingerprint;
 
   /// Number of runs: the product of the axis sizes (grid) or their common size (zip).
   std::uint64_t runs() const;
@@ -75,8 +81,11 @@ struct SweepSpec {
 /// Reads a sweep file. Throws InputError (file:line:col: key: problem) for a malformed file, an
 /// unknown key, an empty axis, zipped axes of different lengths, a value of the wrong type, or a
 /// value its scenario key does not accept (each listed value and each range's ends are checked
-/// against the base scenario). Runs over 1e12 are refused.
-SweepSpec load_sweep(const std::filesystem::path& file);
+/// against the base scenario). Runs over 1e12 are refused. `preset` and `sets` (the command's
+/// --preset and --set) apply to the base scenario, with load_scenario's messages for a bad one.
+SweepSpec load_sweep(const std::filesystem::path& file,
+                     const std::optional<std::string>& preset = std::nullopt,
+                     const std::vector<std::string>& sets = {});
 
 /// The header of sweep.csv: the axis keys, then the result columns.
 std::string sweep_header(const SweepSpec& spec);
@@ -88,20 +97,29 @@ struct SweepColumn {
   const char* unit;     ///< SI unit of the value: J, A, m, rad
   const char* meaning;  ///< one line for the documentation
   double (*value)(const SimulationResult& r);  ///< the value of an ok run
+  /// Whether the run has this value (nullptr: every ok run has it); a run without it gets an
+  /// empty cell, as the tracking columns of a voltage-driven run (no speed controller) do.
+  bool (*has)(const SimulationResult& r) = nullptr;
 };
 
 /// The numeric result columns in CSV order: net_J, drawn_J, returned_J, peak_current_A,
-/// final_x_m, final_y_m, final_heading_rad. The status column follows them.
+/// final_x_m, final_y_m, final_heading_rad, saturated_s, max_tracking_error_radps. The status
+/// column follows them.
 std::span<const SweepColumn> sweep_result_columns();
 
-/// The last column: "ok", or the cause of the failure.
+/// The last column: "ok", "saturated" (kSweepSaturatedStatus), or the cause of the failure.
 inline constexpr const char* kSweepStatusColumn = "status";
+
+/// The status of a run that finished but whose motors sat at the supply voltage for some time
+/// (a motion run whose speed controller saturated, TrackingReport::saturated()): its numbers are
+/// written, but the robot may not have followed the motion (see max_tracking_error_radps).
+inline constexpr const char* kSweepSaturatedStatus = "saturated";
 
 /// The header cells of the result columns, comma-separated: every numeric column, then status.
 std::string sweep_result_header();
 
 /// The result part of one CSV row (after the value cells): the numbers (shortest round-trip
-/// decimals) and "ok", or one empty cell per number and the failure's cause. An ok run with a
+/// decimals) and "ok" or "saturated", or one empty cell per number and the failure's cause. An ok run with a
 /// non-finite number is written as failed ("non-finite result: NAME = nan"): never NaN in a row.
 std::string sweep_result_cells(const SimulationResult& r);
 
@@ -110,9 +128,18 @@ struct SweepOptions {
   unsigned threads = 0;       ///< workers per process; 0 = one per core
   bool resume = false;        ///< continue an interrupted sweep in the folder
   bool force = false;         ///< overwrite what the folder holds
-  bool progress = false;      ///< draw a progress bar on stderr
+  /// Draw a progress bar on stderr: runs done, percentage, rate and time left, redrawn twice a
+  /// second whatever the block size.
+  bool progress = false;
   std::uint64_t block = 0;    ///< runs per block (written together); 0 = automatic
-  bool handle_signals = true; ///< stop cleanly after the current block on SIGINT / SIGTERM
+  /// Stop cleanly on SIGINT / SIGTERM: no new run starts, and every finished run up to the first
+  /// unfinished one is written to sweep.csv.part (what --resume continues after).
+  bool handle_signals = true;
+  /// Refuse a new sweep (not a resumed one) whose estimated wall time exceeds this (s), before
+  /// anything is written: the time of up to 16 sample runs spread over the sweep, timed for at
+  /// most 0.5 s, times the runs, over the workers. 0 = no estimate, no limit. `ddmr sweep` sets
+  /// 3600 unless --force.
+  double max_estimated_s = 0.0;
   /// Resolve every run from the scenario text (ScenarioTemplate), even when every axis is a plain
   /// numeric key that could be set directly (NumericOverride): the reference the fast path is
   /// tested against.
@@ -122,9 +149,11 @@ struct SweepOptions {
 /// What a sweep did.
 struct SweepReport {
   std::uint64_t runs = 0;          ///< rows in sweep.csv when done (all of them, if completed)
-  std::uint64_t failed = 0;        ///< rows of this session whose status is not ok
+  std::uint64_t failed = 0;        ///< rows of this session that failed (not ok, not saturated)
+  std::uint64_t saturated = 0;     ///< rows of this session whose status is "saturated"
   std::uint64_t resumed_from = 0;  ///< rows that were already there
   double seconds = 0.0;            ///< wall time of this session
+  double estimated_s = 0.0;        ///< the estimated wall time (s), if one was made (rank 0)
   bool interrupted = false;        ///< stopped by a signal; sweep.csv.part holds the rows so far
   int signal = 0;                  ///< the signal that stopped it (SIGINT, SIGTERM), or 0
   int processes = 1;               ///< MPI ranks (1 without MPI)
