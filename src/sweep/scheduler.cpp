@@ -392,7 +392,7 @@ double estimate_seconds(const RunMaker& maker, std::uint64_t start, std::uint64_
 /// A duration for a message: seconds, minutes or hours, three digits.
 std::string duration_text(double s) {
   if (s < 120.0) return fmt::format("{:.3g} s", s);
-  if (s < 7200.0) return fmt::format("{:.3g} min", s / 60.0);
+  if (s < 3600.0) return fmt::format("{:.3g} min", s / 60.0);
   return fmt::format("{:.3g} h", s / 3600.0);
 }
 

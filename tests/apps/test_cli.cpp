@@ -318,6 +318,39 @@ TEST(Cli, SweepSetAndPresetChangeTheBaseAsSimulatesDo) {
   }
 }
 
+TEST(Cli, ASweepEstimatedOverAnHourIsRefusedWithItsEstimateUnlessForced) {
+  testing::ScratchDir dir;
+  std::FILE* f = std::fopen((dir / "base.toml").c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  std::fputs("[simulation]\nduration = 0.2\n", f);
+  std::fclose(f);
+  f = std::fopen((dir / "big.toml").c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  // 10^11 runs of a 0.2 s run: days on any machine (10^9 take about an hour on 2 threads)
+  std::fputs("base = \"base.toml\"\n[axes]\n\"payload.mass\" = { from = 0.0, to = 20.0, count = 1000000 }\n"
+             "\"motor.resistance\" = { from = 0.6, to = 0.8, count = 100000 }\n",
+             f);
+  std::fclose(f);
+  // under `timeout` (exit 124): before the refusal existed this ran for hours
+  const std::string cmd = "timeout 30 '" DDMR_EXE "' sweep '" + (dir / "big.toml").string() + "' --threads 2 --out '" +
+                          (dir / "out").string() + "' 2>&1";
+  CliRun r;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[4096];
+  for (std::size_t n = 0; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(contains(r.out, "big.toml: the sweep is estimated at ")) << r.out;
+  EXPECT_TRUE(contains(r.out, " h (100000000000 runs on 2 workers, from timed sample runs); expected at most 1 h "
+                              "without --force, got ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "[hint: use --force to run it anyway, or fewer or shorter runs]")) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;  // one line
+  EXPECT_FALSE(fs::exists(dir / "out" / "sweep.csv.part"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "sweep.json"));
+}
+
 TEST(Cli, ReproducePassesAndReportsEachCheck) {
   testing::ScratchDir dir;
   const CliRun r = ddmr("reproduce --out '" + dir.path().string() + "'");
