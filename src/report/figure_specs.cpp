@@ -104,7 +104,7 @@ std::vector<TimeFigureSpec> time_figure_specs(const std::vector<std::string>& mo
       {"wheel_linear_speeds", "Wheel linear speeds, v = r ω", "wheel linear speed (m/s)", "",
        {{kLinRight, "right wheel v_{R}"}, {kLinLeft, "left wheel v_{L}"}}},
       {"speed_yaw_rate", "Robot speed and yaw rate", "speed v (m/s)", "yaw rate ω (rad/s)",
-       {{"speed_mps", "speed v (left axis)"}, {"yaw_rate_radps", "yaw rate ω (right axis)", true}}},
+       {{"speed_mps", "speed v (scale on the left)"}, {"yaw_rate_radps", "yaw rate ω (scale on the right)", true}}},
       {"voltages", "Motor voltages", "voltage (V)", "",
        {{"voltage_right_V", "right motor V_{R}"}, {"voltage_left_V", "left motor V_{L}"}}},
       {"currents", "Motor currents", "current (A)", "",
@@ -131,7 +131,7 @@ std::vector<TimeFigureSpec> time_figure_specs(const std::vector<std::string>& mo
     TimeFigureSpec i{"compare_currents", "Motor currents of the energy models", "current (A)", "", {}};
     for (const std::string& m : models) {
       for (const char* side : {"right", "left"}) {
-        const std::string label = plain_label(m) + " model, " + side;
+        const std::string label = plain_label(m) + " model, " + side + " motor";
         v.series.push_back({"voltage_" + m + "_" + side + "_V", label});
         i.series.push_back({"current_" + m + "_" + side + "_A", label});
       }
@@ -206,8 +206,8 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
   };
   const Part parts[] = {{"copper_loss_J", "copper loss R i²", "#D55E00", true},
                         {"friction_loss_J", "friction loss B ω²", "#E69F00", true},
-                        {"kinetic_final_J", "kinetic energy left", "#0072B2", true},
-                        {"magnetic_final_J", "magnetic energy left ½ L i²", "#56B4E9", false},
+                        {"kinetic_final_J", "kinetic energy at the end", "#0072B2", true},
+                        {"magnetic_final_J", "magnetic energy at the end ½ L i²", "#56B4E9", false},
                         {"conversion_mismatch_J", "K_t ≠ K_e mismatch", "#CC79A7", false},
                         {"returned_J", "returned to the supply", "#009E73", true}};
   double top = 0.0;

@@ -328,6 +328,64 @@ TEST(Plot, CompareFolderDrawsTheThreeModelsOnOnePlotEach) {
   }
 }
 
+/// Every text a figure shows (titles, axis labels, legend entries, tic labels): the quoted
+/// strings of its gnuplot script.
+std::vector<std::string> figure_texts(const fs::path& gp) {
+  const std::string script = ddmr::testing::read_file(gp);
+  std::vector<std::string> out;
+  const std::regex quoted(R"re("((?:[^"\\]|\\.)*)")re");
+  for (auto it = std::sregex_iterator(script.begin(), script.end(), quoted); it != std::sregex_iterator(); ++it) {
+    out.push_back((*it)[1].str());
+  }
+  return out;
+}
+
+/// A "left" or "right" in a label must say what it is the side of (the wheel or the motor, or
+/// the scale "on the left"): "kinetic energy left" or "speed (left axis)" reads like the left
+/// motor. Returns the offending use, or empty.
+std::string misreadable_side(const std::string& label) {
+  const std::regex side(R"re(\b(left|right)\b)re");
+  for (auto it = std::sregex_iterator(label.begin(), label.end(), side); it != std::sregex_iterator(); ++it) {
+    const std::string after = label.substr(static_cast<std::size_t>(it->position() + it->length()));
+    const std::string before = label.substr(0, static_cast<std::size_t>(it->position()));
+    const bool names_a_part = after.rfind(" wheel", 0) == 0 || after.rfind(" motor", 0) == 0;
+    const bool names_a_place = before.size() >= 7 && before.substr(before.size() - 7) == "on the ";
+    if (!names_a_part && !names_a_place) return label;
+  }
+  return {};
+}
+
+TEST(Plot, NoLabelReadsLikeAWheelOrMotorSideWhenItIsNot) {
+  ScratchDir scratch;
+  ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                  ddmr::testing::paper_trapezoid());
+  std::get<ddmr::TrapezoidSignal>(s.input_left).amplitude = 11.0;
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, scratch.path() / "sim").ok());
+  ASSERT_TRUE(ddmr::compare_to_dir(s, scratch.path() / "cmp").ok());
+  std::size_t labels = 0;
+  std::string breakdown;
+  for (const char* run : {"sim", "cmp"}) {
+    for (const ddmr::Figure& f : ddmr::write_figures(scratch.path() / run)) {
+      fs::path gp = f.svg;
+      gp.replace_extension(".gp");
+      for (const std::string& text : figure_texts(gp)) {
+        ++labels;
+        EXPECT_EQ(misreadable_side(text), "") << run << "/" << f.name;
+        if (f.name == "energy_breakdown") breakdown += text + "\n";
+      }
+    }
+  }
+  EXPECT_GT(labels, 50u);
+  // what the energy breakdown says instead
+  EXPECT_NE(breakdown.find("kinetic energy at the end"), std::string::npos) << breakdown;
+  // the rule itself
+  EXPECT_NE(misreadable_side("kinetic energy left 0.1 J"), "");
+  EXPECT_NE(misreadable_side("speed v (left axis)"), "");
+  EXPECT_NE(misreadable_side("full model, right"), "");
+  EXPECT_EQ(misreadable_side("left wheel ω_{L}"), "");
+  EXPECT_EQ(misreadable_side("yaw rate ω (scale on the right)"), "");
+}
+
 TEST(Plot, ReproduceFolderGetsFiguresInEachRunFolder) {
   ScratchDir scratch;
   const ddmr::ReproduceReport rep = ddmr::reproduce(scratch.path());
