@@ -118,6 +118,14 @@ std::vector<TimeFigureSpec> time_figure_specs(const std::vector<std::string>& mo
         {kReturned, "returned ∫ max(−P, 0) dt"}}},
   };
   if (!models.empty()) {
+    // A comparison: wheel_speed_SIDE_radps is the motion the mixed and motor models are given
+    // (a profile's reference); the full model's own speeds lag behind it under speed control.
+    TimeFigureSpec& w = f.front();
+    w.title = "Wheel angular speeds: reference (mixed and motor models) and full model";
+    w.series = {{"wheel_speed_right_radps", "right wheel ω_{R}, reference"},
+                {"wheel_speed_left_radps", "left wheel ω_{L}, reference"},
+                {"wheel_speed_full_right_radps", "right wheel ω_{R}, full model"},
+                {"wheel_speed_full_left_radps", "left wheel ω_{L}, full model"}};
     TimeFigureSpec p{"compare_power", "Power of the energy models", "power (W)", "", {}};
     TimeFigureSpec e{"compare_energy", "Energy of the energy models", "energy (J)", "", {}};
     for (const std::string& m : models) {

@@ -186,6 +186,66 @@ std::string balance_table(const json& summary) {
       residual, drawn != 0.0 ? std::abs(residual / drawn) : 0.0);
 }
 
+/// The warnings of one summary.json (simulate or compare).
+std::vector<RunWarning> warnings_of(const json& file_summary) {
+  const json& summary = file_summary.contains("full_run") ? file_summary["full_run"] : file_summary;
+  auto number = [&](const char* pointer) { return plot_detail::number_at(summary, pointer); };
+  std::vector<RunWarning> out;
+  // saturation: the speed controller asked more than the supply gives
+  const json* tracking = summary.contains("tracking") ? &summary["tracking"] : nullptr;
+  const std::optional<double> sat = number("/tracking/saturated_time_s");
+  if (tracking != nullptr && (tracking->value("saturated", false) || (sat && *sat > 0.0))) {
+    out.push_back({"saturation",
+                   fmt::format("The motors sat at the supply voltage ({} V) for {} s of the run: the "
+                               "robot did not follow the motion (max wheel-speed error {} rad/s, "
+                               "final position error {} m). The energies are those of the motion "
+                               "it made, not of the one asked.",
+                               fmt::format("{:g}", number("/supply/voltage_V").value_or(0.0)),
+                               fmt::format("{:.4g}", sat.value_or(0.0)),
+                               fmt::format("{:.3g}", number("/tracking/max_wheel_speed_error_radps").value_or(0.0)),
+                               fmt::format("{:.3g}", number("/tracking/final_position_error_m").value_or(0.0)))});
+  }
+  // an unachievable profile: its top wheel speed is above the no-load speed V / K_e, which no
+  // controller reaches at this supply (friction and load only lower it)
+  const std::optional<double> peak = number("/tracking/peak_reference_wheel_speed_radps");
+  const std::optional<double> volts = number("/supply/voltage_V");
+  const std::optional<double> ke = number("/derived/back_emf_constant_wheel_Vspr");
+  if (peak && volts && ke && *ke > 0.0 && *peak > *volts / *ke) {
+    out.push_back({"unachievable",
+                   fmt::format("The profile cannot be driven at this supply: its top wheel speed "
+                               "{:.4g} rad/s is above the no-load speed V / K_e = {:g} V / {:.4g} "
+                               "V·s/rad = {:.4g} rad/s.",
+                               *peak, *volts, *ke, *volts / *ke)});
+  }
+  // balance trouble: the ledger does not close to the energy drawn
+  const std::optional<double> residual = number("/energy/balance_residual_J");
+  const std::optional<double> drawn = number("/energy/drawn_J");
+  if (residual && drawn) {
+    const double rel = *drawn > 0.0 ? std::abs(*residual) / *drawn : std::abs(*residual);
+    if (!(rel <= kReportBalanceRelative)) {
+      out.push_back({"balance",
+                     fmt::format("The energy balance does not close: residual {:.4g} J, {:.3g} of "
+                                 "the energy drawn (more than {:g}); the numbers may be wrong. "
+                                 "Tighten solver.rtol and solver.atol.",
+                                 *residual, rel, kReportBalanceRelative)});
+    }
+  }
+  return out;
+}
+
+/// The warnings of a run as a list at the top of the page; empty when there are none.
+std::string warnings_html(const std::vector<std::pair<std::string, RunWarning>>& warnings) {
+  if (warnings.empty()) return {};
+  std::string s = fmt::format("<div class=\"warnings\" data-warnings=\"{}\">\n<p><strong>Warning{}</strong></p>\n<ul>\n",
+                              warnings.size(), warnings.size() == 1 ? "" : "s");
+  for (const auto& [run, w] : warnings) {
+    s += fmt::format("<li data-warning=\"{}\">{}{}</li>\n", html_escape(w.kind),
+                     run.empty() ? std::string() : "<code>" + html_escape(run) + "</code>: ",
+                     html_escape(w.text));
+  }
+  return s + "</ul>\n</div>\n";
+}
+
 /// Every figure of a run folder, the PNG inline as a data: URI.
 std::string figures_html(const fs::path& run_dir, const std::string& run_name) {
   std::string s = "<div class=\"figures\">\n";
@@ -286,19 +346,31 @@ td.pass { background: #d9f2e3; color: #0b5d2a; font-weight: bold; }
 td.fail { background: #f9dcdc; color: #8a1010; font-weight: bold; }
 figure { margin: 1em 0 2em; } figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #555; }
+div.warnings { background: #fff4d6; border: 2px solid #d59b00; padding: 0.4em 1em; margin: 1em 0; }
 pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
 nav ul { columns: 2; }
 )";
 
 }  // namespace
 
+std::vector<RunWarning> run_warnings(const fs::path& run_dir) {
+  return warnings_of(plot_detail::read_json_file(run_dir / "summary.json"));
+}
+
 fs::path write_report(const fs::path& dir, const PlotOptions& options) {
   const RunKind kind = detect_run_kind(dir);
   write_figures(dir, options);
   std::string body;
   std::string title;
+  std::vector<std::pair<std::string, RunWarning>> warnings;  // (run folder, warning)
   if (kind == RunKind::reproduce) {
     const json checks = plot_detail::read_json_file(dir / "checks.json");
+    for (const json& run : checks.value("runs", json::array())) {
+      const std::string name = run.value("dir", "");
+      for (RunWarning& w : run_warnings(dir / name)) {
+        warnings.emplace_back(name, std::move(w));
+      }
+    }
     const bool all = checks.value("all_passed", false);
     title = "ddmr: the paper's three tests reproduced";
     body += fmt::format("<p class=\"verdict\" data-all-passed=\"{}\">{}</p>\n", all ? "true" : "false",
@@ -319,6 +391,9 @@ fs::path write_report(const fs::path& dir, const PlotOptions& options) {
   } else {
     title = kind == RunKind::compare ? "ddmr compare: full, mixed and motor energy models"
                                      : "ddmr simulate";
+    for (RunWarning& w : run_warnings(dir)) {
+      warnings.emplace_back("", std::move(w));
+    }
     body += run_html(dir, dir.filename().string(), "Run " + dir.filename().string(), 2);
   }
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
@@ -330,6 +405,7 @@ fs::path write_report(const fs::path& dir, const PlotOptions& options) {
   html += fmt::format("<p>Written by ddmr {} from the output folder <code>{}</code>. The figures "
                       "are also in each run's <code>figures/</code> folder as SVG and PNG.</p>\n",
                       kVersion, html_escape(dir.filename().string()));
+  html += warnings_html(warnings);
   html += body + "</body>\n</html>\n";
   const fs::path out = dir / "report.html";
   write_file_atomic(out, html);

@@ -40,6 +40,13 @@ const printed = run(["reproduce", "--plot", "--out", reproduceDir]);
 check(printed.includes(path.join(reproduceDir, "report.html")), "reproduce --plot prints the report's path");
 run(["compare", "--plot", "--quiet", "--out", compareDir]);
 run(["simulate", "--plot", "--quiet", "--out", simulateDir, "--set", "input.left.amplitude=11"]);
+// A profile the supply cannot drive (5 m in 2 s at 12 V): its report opens with two warnings.
+const saturatedDir = path.join(scratch, "saturated");
+const moveFile = path.join(scratch, "move.toml");
+fs.writeFileSync(moveFile, '[motion]\ntype = "trapezoid"\ndistance = 5.0\nduration = 2.0\n' +
+                           'accel_fraction = 0.25\n[supply]\nvoltage = 12.0\n');
+execFileSync(ddmr, ["compare", moveFile, "--plot", "--quiet", "--out", saturatedDir],
+             { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] });
 
 const readJson = (p) => JSON.parse(fs.readFileSync(p, "utf8"));
 function figuresOf(runDir, runName) {
@@ -57,7 +64,10 @@ const cases = [];
 cases.push({ name: "compare", dir: compareDir, figures: figuresOf(compareDir, "compare"),
              tables: ["models", "differences", "energy", "balance", "peak", "final", "solver", "parameters"] });
 cases.push({ name: "simulate", dir: simulateDir, figures: figuresOf(simulateDir, "simulate"),
-             tables: ["energy", "balance", "peak", "final", "solver", "parameters"] });
+             tables: ["energy", "balance", "peak", "final", "solver", "parameters"], warnings: [] });
+cases.push({ name: "saturated", dir: saturatedDir, figures: figuresOf(saturatedDir, "saturated"),
+             tables: ["models", "energy", "balance", "tracking", "parameters"],
+             warnings: ["saturation", "unachievable"] });
 
 const browser = await chromium.launch({
   executablePath: chromiumPath,
@@ -106,6 +116,18 @@ try {
     for (const t of c.tables) {
       const rows = await page.$$eval(`table[data-table="${t}"] tr`, (trs) => trs.length);
       check(rows >= 2, `${c.name}: table ${t} has rows (got ${rows})`);
+    }
+    if (c.warnings) {
+      // The warnings, visible above the first run's section (the top of the page).
+      const w = await page.evaluate(() => {
+        const box = document.querySelector("div[data-warnings]");
+        const section = document.querySelector("section");
+        return { kinds: [...document.querySelectorAll("li[data-warning]")].map((li) => li.dataset.warning),
+                 above: !box || (box.getBoundingClientRect().bottom <= section.getBoundingClientRect().top &&
+                                 box.getBoundingClientRect().height > 20) };
+      });
+      check(JSON.stringify(w.kinds) === JSON.stringify(c.warnings) && w.above,
+            `${c.name}: warnings ${JSON.stringify(c.warnings)} shown above the run (got ${JSON.stringify(w)})`);
     }
     const scenario = await page.$$eval("pre[data-scenario]", (p) => p.map((e) => e.textContent));
     check(scenario.length >= 1 && scenario.every((s) => s.includes("[motor]")),

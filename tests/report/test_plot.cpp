@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <regex>
 #include <set>
@@ -26,6 +27,7 @@
 #include "ddmr/base/error.hpp"
 #include "ddmr/io/output.hpp"
 #include "ddmr/paper/reproduce.hpp"
+#include "ddmr/scenario/load.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -384,6 +386,72 @@ TEST(Plot, NoLabelReadsLikeAWheelOrMotorSideWhenItIsNot) {
   EXPECT_NE(misreadable_side("full model, right"), "");
   EXPECT_EQ(misreadable_side("left wheel ω_{L}"), "");
   EXPECT_EQ(misreadable_side("yaw rate ω (scale on the right)"), "");
+}
+
+/// The series of a figure's .dat, by column: each "# COLUMN: title" block of "t y" lines.
+std::map<std::string, std::vector<std::pair<double, double>>> dat_series(const fs::path& dat) {
+  std::map<std::string, std::vector<std::pair<double, double>>> out;
+  std::istringstream in(ddmr::testing::read_file(dat));
+  std::string line, column;
+  while (std::getline(in, line)) {
+    if (line.rfind("# ", 0) == 0) {
+      column = line.substr(2, line.find(':') - 2);
+    } else if (!line.empty() && !column.empty()) {
+      std::istringstream ls(line);
+      double t = 0.0, y = 0.0;
+      ls >> t >> y;
+      out[column].emplace_back(t, y);
+    }
+  }
+  return out;
+}
+
+/// The value of a series at the point nearest to t.
+double value_near(const std::vector<std::pair<double, double>>& points, double t) {
+  double best = std::numeric_limits<double>::infinity(), y = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [pt, py] : points) {
+    if (std::abs(pt - t) < best) best = std::abs(pt - t), y = py;
+  }
+  return y;
+}
+
+TEST(Plot, CompareOfAProfileDrawsTheReferenceAndTheFullModelsLaggingWheelSpeeds) {
+  ScratchDir scratch;
+  const fs::path file = scratch.path() / "move.toml";
+  {
+    std::ofstream out(file);
+    out << "[motion]\ntype = \"trapezoid\"\ndistance = 5.0\nduration = 2.0\naccel_fraction = 0.25\n"
+           "[supply]\nvoltage = 12.0\n";
+  }
+  const fs::path dir = scratch.path() / "cmp";
+  ASSERT_TRUE(ddmr::compare_to_dir(ddmr::load_scenario(file, std::nullopt, {}), dir).ok());
+  (void)ddmr::write_figures(dir);
+  const auto series = dat_series(dir / "figures" / "wheel_speeds.dat");
+  for (const char* c : {"wheel_speed_right_radps", "wheel_speed_left_radps", "wheel_speed_full_right_radps",
+                        "wheel_speed_full_left_radps"}) {
+    ASSERT_TRUE(series.count(c)) << c << " is not drawn";
+  }
+  // the reference at 1 s is the profile's plateau, d / (T (1 - f)) / r = 5 / 1.5 / 0.1 rad/s
+  const double r = read_json(dir / "summary.json")["full_run"]["parameters"]["wheel"]["radius"].get<double>();
+  const double plateau = 5.0 / (2.0 * (1.0 - 0.25)) / r;
+  EXPECT_NEAR(value_near(series.at("wheel_speed_right_radps"), 1.0), plateau, 1e-9 * plateau);
+  // the full model's own speed lags far behind it: the motors sit at V = 12 V, and at 1 s the
+  // wheel is within 0.01 rad/s of the steady state of a motor at V against its viscous friction,
+  // ω = K V / (R B + K²) (P3-DX: K = 0.88 V s/rad, R = 0.7 Ω, B = 0.035 N m s/rad, gear 1)
+  const json p = read_json(dir / "summary.json")["full_run"]["parameters"];
+  const double K = p["motor"]["torque_constant"].get<double>(), R = p["motor"]["resistance"].get<double>();
+  const double B = p["motor"]["viscous_friction"].get<double>();
+  ASSERT_EQ(p["gear"]["ratio"].get<double>(), 1.0);
+  const double steady = K * 12.0 / (R * B + K * K);
+  const double full = value_near(series.at("wheel_speed_full_right_radps"), 1.0);
+  EXPECT_NEAR(full, steady, 0.01) << full;
+  EXPECT_LT(full, 0.5 * plateau) << full;
+  std::printf("[ info     ] at 1 s: reference %.4g rad/s, full model %.4g rad/s\n",
+              value_near(series.at("wheel_speed_right_radps"), 1.0), full);
+  // and the legend names both
+  const std::string svg = ddmr::testing::read_file(dir / "figures" / "wheel_speeds.svg");
+  EXPECT_NE(svg.find("reference"), std::string::npos);
+  EXPECT_NE(svg.find("full model"), std::string::npos);
 }
 
 TEST(Plot, ReproduceFolderGetsFiguresInEachRunFolder) {

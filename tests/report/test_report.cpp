@@ -11,8 +11,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <cstdio>
+
+#include <fmt/format.h>
+
 #include "ddmr/base/error.hpp"
 #include "ddmr/io/output.hpp"
+#include "ddmr/scenario/load.hpp"
 #include "ddmr/paper/reproduce.hpp"
 #include "test_support.hpp"
 
@@ -101,6 +107,78 @@ TEST(Report, ReproduceReportShowsEveryCheckBesideThePaper) {
     const std::string figure = run.comparison ? "/compare_power" : "/trajectory";
     EXPECT_TRUE(contains(html, "data-figure=\"" + run.name + figure + "\"")) << run.name;
   }
+}
+
+/// A scenario file: a 5 m move under speed control at 12 V in `duration_s`.
+fs::path five_metre_move(const ScratchDir& scratch, double duration_s) {
+  const fs::path file = scratch.path() / "move.toml";
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  EXPECT_NE(f, nullptr);
+  std::fprintf(f, "[motion]\ntype = \"trapezoid\"\ndistance = 5.0\nduration = %g\naccel_fraction = 0.25\n"
+                  "[supply]\nvoltage = 12.0\n", duration_s);
+  std::fclose(f);
+  return file;
+}
+
+/// The part of a report page before the first run section: where its warnings must be.
+std::string page_top(const std::string& html) { return html.substr(0, html.find("<section")); }
+
+TEST(Report, WarningsOfASaturatedUnachievableProfileAreAtTheTopOfThePage) {
+  ScratchDir scratch;
+  // 5 m in 2 s asks 35.1 rad/s of the wheels, above what 12 V gives: both warnings, for compare
+  // (from full_run) and for simulate
+  const ddmr::Scenario s = ddmr::load_scenario(five_metre_move(scratch, 2.0), std::nullopt, {});
+  const fs::path cmp = scratch.path() / "cmp", sim = scratch.path() / "sim";
+  ASSERT_TRUE(ddmr::compare_to_dir(s, cmp).ok());
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, sim).ok());
+  for (const fs::path& dir : {cmp, sim}) {
+    SCOPED_TRACE(dir.filename().string());
+    const std::vector<ddmr::RunWarning> w = ddmr::run_warnings(dir);
+    ASSERT_EQ(w.size(), 2u);
+    EXPECT_EQ(w[0].kind, "saturation");
+    EXPECT_TRUE(contains(w[0].text, "sat at the supply voltage (12 V)")) << w[0].text;
+    EXPECT_EQ(w[1].kind, "unachievable");
+    // 5 / (2 (1 - 0.25)) m/s on wheels of 0.095 m; the no-load speed 12 V / K_e, K_e = 0.88 V s/rad
+    EXPECT_TRUE(contains(w[1].text, "top wheel speed 35.09 rad/s")) << w[1].text;
+    EXPECT_TRUE(contains(w[1].text, "= 13.64 rad/s")) << w[1].text;
+    const std::string top = page_top(ddmr::testing::read_file(ddmr::write_report(dir)));
+    EXPECT_TRUE(contains(top, "data-warnings=\"2\"")) << top;
+    EXPECT_TRUE(contains(top, "data-warning=\"saturation\"")) << top;
+    EXPECT_TRUE(contains(top, "data-warning=\"unachievable\"")) << top;
+    EXPECT_TRUE(contains(top, ddmr::html_escape(w[0].text))) << top;
+  }
+  // 5 m in 10 s is followed: no warning, no warnings block
+  ScratchDir scratch2;
+  const fs::path ok = scratch2.path() / "ok";
+  ASSERT_TRUE(ddmr::compare_to_dir(ddmr::load_scenario(five_metre_move(scratch2, 10.0), std::nullopt, {}), ok).ok());
+  EXPECT_TRUE(ddmr::run_warnings(ok).empty());
+  EXPECT_FALSE(contains(ddmr::testing::read_file(ddmr::write_report(ok)), "data-warnings"));
+}
+
+TEST(Report, ABalanceResidualAboveOnePpmOfTheEnergyDrawnIsAWarning) {
+  ScratchDir scratch;
+  const ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                        ddmr::testing::paper_trapezoid(), 0.5);
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  EXPECT_TRUE(ddmr::run_warnings(dir).empty());  // a default run closes to about 1e-10
+  json summary = json::parse(ddmr::testing::read_file(dir / "summary.json"));
+  const double drawn = summary["energy"]["drawn_J"].get<double>();
+  ASSERT_GT(drawn, 0.0);
+  for (const double rel : {0.9e-6, 1.1e-6, -2e-3}) {
+    summary["energy"]["balance_residual_J"] = rel * drawn;
+    ddmr::write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+    const std::vector<ddmr::RunWarning> w = ddmr::run_warnings(dir);
+    if (std::abs(rel) <= ddmr::kReportBalanceRelative) {
+      EXPECT_TRUE(w.empty()) << rel;
+      continue;
+    }
+    ASSERT_EQ(w.size(), 1u) << rel;
+    EXPECT_EQ(w[0].kind, "balance");
+    EXPECT_TRUE(contains(w[0].text, fmt::format("{:.3g} of the energy drawn", std::abs(rel)))) << w[0].text;
+  }
+  const std::string top = page_top(ddmr::testing::read_file(ddmr::write_report(dir)));
+  EXPECT_TRUE(contains(top, "data-warning=\"balance\"")) << top;
 }
 
 TEST(Report, AFailedDrawingLeavesTheEarlierReportAsItWas) {
