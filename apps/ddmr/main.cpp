@@ -288,7 +288,9 @@ int main(int argc, char** argv) {
   swp->footer(std::string("Exit codes:\n  0  success (a run that fails is a row with its cause in "
                           "`status`)\n") +
               kBadInputLine +
-              "  130, 143  interrupted: the rows so far stay in DIR/sweep.csv.part, and --resume\n"
+              "  2  also: a new sweep estimated at more than an hour (from timed sample runs),\n"
+              "     without --force\n"
+              "  130, 143  interrupted: every finished run stays in DIR/sweep.csv.part, and --resume\n"
               "     continues\nSweep files: docs/sweep.md; scenario keys: docs/scenario.md.\n");
 
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
