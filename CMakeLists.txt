@@ -70,11 +70,12 @@ ddmr_layer(base SOURCES src/base/error.cpp src/base/interrupt.cpp src/base/text.
 add_library(ddmr_numerics INTERFACE)
 add_library(ddmr::numerics ALIAS ddmr_numerics)
 target_link_libraries(ddmr_numerics INTERFACE ddmr::base Boost::headers)
-ddmr_layer(model SOURCES src/model/params.cpp PUBLIC ddmr::numerics)
+ddmr_layer(model SOURCES src/model/params.cpp src/model/drive_model.cpp src/model/power_terms.cpp PUBLIC ddmr::numerics)
 ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
 ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp
-          src/sim/compare.cpp src/sim/batch.cpp src/sim/exact.cpp
+          src/sim/compare.cpp src/sim/batch.cpp src/sim/run.cpp src/sim/exact_run.cpp
+          src/sim/exact_scan.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/sim/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/sim/drive_rosenbrock4.cpp)
@@ -86,7 +87,7 @@ target_sources(ddmr_sim PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
 add_library(ddmr::core ALIAS ddmr_sim)
 
 ddmr_layer(scenario SOURCES src/scenario/load.cpp PUBLIC ddmr::sim PRIVATE ddmr_toml)
-ddmr_layer(io SOURCES src/io/output.cpp
+ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/plot.cpp src/report/report.cpp
   PUBLIC ddmr::io)

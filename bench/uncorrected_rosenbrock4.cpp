@@ -59,7 +59,7 @@ IntegrationOutcome integrate_boost_rosenbrock4(DriveSystem& sys, StateArray& x,
 }  // namespace
 
 UncorrectedRun simulate_uncorrected_rosenbrock4(const Scenario& scenario) {
-  const DriveConstants c = make_drive_constants(scenario.robot);
+  const DriveModel c = make_drive_model(scenario.robot);
   DriveSystem sys(c, scenario.input_right, scenario.input_left);
   StateArray x{};
   x[slot::x] = scenario.initial.x;

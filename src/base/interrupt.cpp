@@ -17,6 +17,8 @@ extern "C" void record_signal(int sig) {
 
 int interrupt_signal() noexcept { return g_signal; }
 
+bool interrupt_requested() noexcept { return g_signal != 0; }
+
 void request_interrupt(int sig) noexcept { g_signal = sig; }
 
 const char* signal_name(int sig) noexcept {

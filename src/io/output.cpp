@@ -1,100 +1,30 @@
+// (scenario, result) => (timeseries.csv, summary.json, scenario.toml, terminal summary)
 #include "ddmr/io/output.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <iterator>
 #include <sstream>
-#include <system_error>
 #include <utility>
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <toml++/toml.h>
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
+#include "ddmr/model/power_terms.hpp"
 #include "ddmr/sim/drive_system.hpp"
 #include "ddmr/base/version.hpp"
 
 namespace ddmr {
 namespace fs = std::filesystem;
 
-namespace {
-
-InputError output_error(const fs::path& path, const std::string& problem, int err) {
-  return InputError(SourcePos{path.string(), 0, 0}, "", problem,
-                    "", err != 0 ? std::string(std::strerror(err)) : std::string());
-}
-
-}  // namespace
-
-AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
-  temp_ = target_.parent_path() /
-          fmt::format(".{}.tmp-{}", target_.filename().string(), static_cast<long>(::getpid()));
-  file_ = std::fopen(temp_.c_str(), "wb");
-  if (file_ == nullptr) throw output_error(target_, "cannot create output file", errno);
-}
-
-AtomicFile::~AtomicFile() {
-  if (file_ != nullptr) std::fclose(file_);
-  if (!committed_) {
-    std::error_code ec;
-    fs::remove(temp_, ec);
-  }
-}
-
-void AtomicFile::fail(const std::string& what) {
-  const int err = errno;
-  if (file_ != nullptr) std::fclose(file_);
-  file_ = nullptr;
-  std::error_code ec;
-  fs::remove(temp_, ec);
-  throw output_error(target_, what, err);
-}
-
-void AtomicFile::write(const char* data, std::size_t size) {
-  if (size > 0 && std::fwrite(data, 1, size, file_) != size) fail("cannot write output file");
-}
-
-void AtomicFile::commit() {
-  if (std::fflush(file_) != 0) fail("cannot write output file");
-  if (::fsync(::fileno(file_)) != 0 && errno != EINVAL) fail("cannot write output file");
-  const int rc = std::fclose(file_);
-  file_ = nullptr;
-  if (rc != 0) fail("cannot write output file");
-  if (std::rename(temp_.c_str(), target_.c_str()) != 0) fail("cannot rename output file");
-  committed_ = true;
-}
-
-void write_file_atomic(const fs::path& path, const std::string& content) {
-  AtomicFile f(path);
-  f.write(content);
-  f.commit();
-}
-
-void prepare_output_dir(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) {
-    throw InputError(SourcePos{dir.string(), 0, 0}, "", "cannot create output folder", "",
-                     ec ? ec.message() : "exists and is not a folder");
-  }
-  // A probe file: permissions alone do not say (root, read-only mounts).
-  const fs::path probe = dir / fmt::format(".ddmr-write-probe-{}", static_cast<long>(::getpid()));
-  std::FILE* f = std::fopen(probe.c_str(), "wb");
-  if (f == nullptr) {
-    throw InputError(SourcePos{dir.string(), 0, 0}, "", "output folder is not writable", "",
-                     std::strerror(errno));
-  }
-  std::fclose(f);
-  fs::remove(probe, ec);
-}
-
 std::string timeseries_header() {
-  return "time_s,x_m,y_m,heading_rad,speed_mps,yaw_rate_radps,wheel_speed_right_radps,"
-         "wheel_speed_left_radps,voltage_right_V,voltage_left_V,current_right_A,current_left_A,"
-         "power_right_W,power_left_W,power_W,energy_J\n";
+  std::string h;
+  for (const SampleColumn& c : kSampleColumns) {
+    if (!h.empty()) h += ',';
+    h += c.name;
+  }
+  return h + "\n";
 }
 
 CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path) : file_(path) {
@@ -103,12 +33,14 @@ CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path) : file_(path) {
 }
 
 void CsvTimeseriesWriter::on_sample(const Sample& s) {
-  // Shortest representation that reads back to the same double.
-  fmt::format_to(std::back_inserter(buffer_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                 s.time_s, s.x_m, s.y_m, s.heading_rad, s.speed_mps, s.yaw_rate_radps,
-                 s.wheel_speed_right_radps, s.wheel_speed_left_radps, s.voltage_right_V,
-                 s.voltage_left_V, s.current_right_A, s.current_left_A, s.power_right_W,
-                 s.power_left_W, s.power_W, s.energy_J);
+  // Shortest representation that reads back to the same double, one per column.
+  bool first = true;
+  for (const SampleColumn& c : kSampleColumns) {
+    if (!first) buffer_ += ',';
+    fmt::format_to(std::back_inserter(buffer_), "{}", s.*c.field);
+    first = false;
+  }
+  buffer_ += '\n';
   if (buffer_.size() > (1u << 20)) flush_buffer();
 }
 
@@ -132,31 +64,23 @@ nlohmann::json scenario_json(const Scenario& scenario) {
 
 nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r) {
   using nlohmann::json;
-  const DriveConstants c = make_drive_constants(scenario.robot);
+  const DriveModel c = make_drive_model(scenario.robot);
   json j;
   j["ddmr_version"] = kVersion;
   j["status"] = r.ok() ? "ok" : "failed";
   if (!r.ok()) {
     j["failure"] = {{"time_s", r.failure_time_s}, {"cause", r.failure_cause}, {"hint", r.failure_hint}};
   }
+  // energy.*: every field of the ledger (model/power_terms.hpp)
   const EnergySummary& e = r.energy;
-  j["energy"] = {{"net_J", e.net_J},
-                 {"drawn_J", e.drawn_J},
-                 {"returned_J", e.returned_J},
-                 {"right_J", e.right_J},
-                 {"left_J", e.left_J},
-                 {"drawn_right_J", e.drawn_right_J},
-                 {"drawn_left_J", e.drawn_left_J},
-                 {"returned_right_J", e.returned_right_J},
-                 {"returned_left_J", e.returned_left_J},
-                 {"copper_loss_J", e.copper_loss_J},
-                 {"friction_loss_J", e.friction_loss_J},
-                 {"conversion_mismatch_J", e.conversion_mismatch_J},
-                 {"source_J", e.source_J},
-                 {"kinetic_initial_J", e.kinetic_initial_J},
-                 {"kinetic_final_J", e.kinetic_final_J},
-                 {"magnetic_final_J", e.magnetic_final_J},
-                 {"balance_residual_J", e.balance_residual_J}};
+  json energy = json::object();
+  for (const SourceField& f : kSourceFields) energy[std::string(f.key)] = e.*f.field;
+  for (const PowerTerm& t : kPowerTerms) {
+    energy[std::string(t.key)] = e.*t.field;
+    if (t.initial_field != nullptr) energy[std::string(t.initial_key)] = e.*t.initial_field;
+  }
+  energy[std::string(kBalanceResidualKey)] = e.balance_residual_J;
+  j["energy"] = std::move(energy);
   const FinalState& f = r.final;
   j["final"] = {{"time_s", f.time_s},
                 {"x_m", f.x_m},
@@ -227,8 +151,12 @@ std::string human_summary(const SimulationResult& r) {
   std::string s;
   s += fmt::format("energy  net {:.6g} J   drawn {:.6g} J   returned {:.6g} J   (right {:.6g} J, left {:.6g} J)\n",
                    e.net_J, e.drawn_J, e.returned_J, e.right_J, e.left_J);
-  s += fmt::format("losses  copper {:.6g} J   friction {:.6g} J   kinetic left {:.6g} J   balance residual {:.3g} J\n",
-                   e.copper_loss_J, e.friction_loss_J, e.kinetic_final_J, e.balance_residual_J);
+  // the ledger's terms that have a terminal label, then the residual
+  s += "losses  ";
+  for (const PowerTerm& t : kPowerTerms) {
+    if (!t.human.empty()) s += fmt::format("{} {:.6g} J   ", t.human, e.*t.field);
+  }
+  s += fmt::format("balance residual {:.3g} J\n", e.balance_residual_J);
   s += fmt::format("final   t {:.6g} s   x {:.6g} m   y {:.6g} m   heading {:.6g} rad   speed {:.6g} m/s\n",
                    r.final.time_s, r.final.x_m, r.final.y_m, r.final.heading_rad, r.final.speed_mps);
   s += fmt::format("peak    current {:.6g} A   power {:.6g} W   regeneration {:.6g} W\n",
@@ -283,7 +211,9 @@ SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, 
   prepare_output_dir(dir);
   CsvTimeseriesWriter csv(dir / "timeseries.csv");
   TeeSink tee(csv, also);
-  SimulationResult r = simulate(scenario, &tee);
+  RunOptions options;
+  options.stop = &interrupt_requested;  // a SIGINT or SIGTERM stops the run (base/interrupt.hpp)
+  SimulationResult r = simulate(scenario, &tee, options);
   if (r.ok()) mark_if_interrupted(r);
   if (!r.ok()) return r;  // the writer's destructor removes its temporary file
   // Prepare everything before the first rename, so a failure leaves no mixed set behind.
@@ -304,12 +234,12 @@ SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, 
 namespace ddmr {
 
 std::string compare_header() {
-  return "time_s,wheel_speed_right_radps,wheel_speed_left_radps,wheel_speed_full_right_radps,"
-         "wheel_speed_full_left_radps,power_full_W,power_mixed_W,power_motor_W,energy_full_J,"
-         "energy_mixed_J,energy_motor_J,voltage_full_right_V,voltage_full_left_V,"
-         "voltage_mixed_right_V,voltage_mixed_left_V,voltage_motor_right_V,voltage_motor_left_V,"
-         "current_full_right_A,current_full_left_A,current_mixed_right_A,current_mixed_left_A,"
-         "current_motor_right_A,current_motor_left_A\n";
+  std::string h;
+  for (const CompareColumn& c : kCompareColumns) {
+    if (!h.empty()) h += ',';
+    h += c.name;
+  }
+  return h + "\n";
 }
 
 namespace {
@@ -322,16 +252,13 @@ class CsvCompareWriter : public CompareSink {
     buffer_ += compare_header();
   }
   void on_row(const CompareRow& r) override {
-    auto pw = [](const Electrical& e) { return e.power_right() + e.power_left(); };
-    fmt::format_to(std::back_inserter(buffer_),
-                   "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                   r.time_s, r.wheel_speed_right_radps, r.wheel_speed_left_radps,
-                   r.wheel_speed_full_right_radps, r.wheel_speed_full_left_radps, pw(r.full),
-                   pw(r.mixed), pw(r.motor), r.energy_full_J, r.energy_mixed_J, r.energy_motor_J,
-                   r.full.voltage_right, r.full.voltage_left, r.mixed.voltage_right,
-                   r.mixed.voltage_left, r.motor.voltage_right, r.motor.voltage_left,
-                   r.full.current_right, r.full.current_left, r.mixed.current_right,
-                   r.mixed.current_left, r.motor.current_right, r.motor.current_left);
+    bool first = true;
+    for (const CompareColumn& c : kCompareColumns) {
+      if (!first) buffer_ += ',';
+      fmt::format_to(std::back_inserter(buffer_), "{}", c.value(r));
+      first = false;
+    }
+    buffer_ += '\n';
     if (buffer_.size() > (1u << 20)) {
       file_.write(buffer_);
       buffer_.clear();
@@ -412,7 +339,9 @@ std::string compare_human_summary(const CompareResult& r) {
 CompareResult compare_to_dir(const Scenario& scenario, const fs::path& dir) {
   prepare_output_dir(dir);
   CsvCompareWriter csv(dir / "timeseries.csv");
-  CompareResult r = compare_models(scenario, &csv);
+  RunOptions options;
+  options.stop = &interrupt_requested;
+  CompareResult r = compare_models(scenario, &csv, options);
   if (r.ok()) mark_if_interrupted(r.full);
   if (!r.ok()) return r;
   const std::string summary = compare_summary_json(scenario, r).dump(2) + "\n";

@@ -1,7 +1,5 @@
 #include "ddmr/model/params.hpp"
 
-#include <cassert>
-
 namespace ddmr {
 
 double derived_wheel_inertia(const RobotParams& p) {
@@ -27,37 +25,6 @@ double total_mass(const RobotParams& p) {
 
 double derived_side_mass(const RobotParams& p) {
   return p.side_mass ? *p.side_mass : 0.5 * total_mass(p);
-}
-
-DriveConstants make_drive_constants(const RobotParams& p) {
-  DriveConstants c;
-  const double n = p.gear_ratio;
-  // Refer the motor to the wheel: K' = n K, J' = n^2 J, B' = n^2 B
-  c.R = p.motor.resistance;
-  c.L = p.motor.inductance;
-  c.Kt = n * p.motor.torque_constant;
-  c.Ke = n * p.motor.back_emf_constant;
-  c.Jm = n * n * p.motor.rotor_inertia;
-  c.Bm = n * n * p.motor.viscous_friction;
-  c.Iw = derived_wheel_inertia(p);
-  c.Jd = c.Iw + c.Jm;
-  c.r = p.wheel_radius;
-  c.b = 0.5 * p.wheel_separation;
-  c.m = total_mass(p);
-  // I = I_c + m_c d^2 + m_p d_p^2 + 2 m_w b^2 + 2 I_m, about the axle midpoint
-  const double d = p.chassis_com_offset, dp = p.payload_offset;
-  c.I = derived_chassis_inertia(p) + p.chassis_mass * d * d + p.payload_mass * dp * dp +
-        2.0 * p.wheel_mass * c.b * c.b + 2.0 * derived_wheel_inertia_diameter(p);
-  c.md = p.chassis_mass * d + p.payload_mass * dp;
-  // M11 = r^2 (m b^2 + I) / (4 b^2), M12 = r^2 (m b^2 - I) / (4 b^2), k = r^2 m_c d / (2 b)
-  const double r2 = c.r * c.r, b2 = c.b * c.b;
-  c.M11 = r2 * (c.m * b2 + c.I) / (4.0 * b2);
-  c.M12 = r2 * (c.m * b2 - c.I) / (4.0 * b2);
-  c.k = r2 * c.md / (2.0 * c.b);
-  c.ms = derived_side_mass(p);
-  c.dynamics = p.dynamics;
-  assert(c.R > 0.0 && c.r > 0.0 && c.b > 0.0);
-  return c;
 }
 
 namespace {

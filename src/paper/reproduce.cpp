@@ -45,17 +45,18 @@ Check compare(std::string test, std::string name, double computed, std::string r
 }
 
 Check balance(const std::string& test, const SimulationResult& r) {
-  return equal(test, "energy balance residual", r.energy.balance_residual_J, 0.0,
+  // the one balance of the ledger (model/power_terms.hpp), and its equation as the ledger writes it
+  return equal(test, "energy balance residual", balance_residual(r.energy), 0.0,
                1e-8 * r.energy.drawn_J, "J",
-               "E = copper + friction + kinetic + magnetic; tolerance 1e-8 of the energy drawn");
+               balance_equation() + "; tolerance 1e-8 of the energy drawn");
 }
 
 /// Straight-line drive with equal inputs, L = 0 (docs/models.md section 8):
 /// w' = g u - w / tau, g = K_t / (R J_eq), tau = J_eq R / (R B + K_t K_e).
 struct FirstOrderDrive {
   double g = 0.0, tau = 0.0, Ke = 0.0, R = 0.0;
-  explicit FirstOrderDrive(const DriveConstants& c) {
-    const double Jeq = c.Jd + c.m * c.r * c.r / 2.0;
+  explicit FirstOrderDrive(const DriveModel& c) {
+    const double Jeq = c.straight_inertia;  // J_d + m r^2 / 2
     tau = Jeq * c.R / (c.R * c.Bm + c.Kt * c.Ke);
     g = c.Kt / (c.R * Jeq);
     Ke = c.Ke;
@@ -228,7 +229,7 @@ ReproduceReport reproduce(const fs::path& out_dir) {
   prepare_output_dir(out_dir);
   const Preset& p3dx = *find_preset("p3dx");
   ReproduceReport rep;
-  const DriveConstants c = make_drive_constants(p3dx.robot);
+  const DriveModel c = make_drive_model(p3dx.robot);
   const FirstOrderDrive drive(c);
   const double b = c.b;
 

@@ -1135,14 +1135,8 @@ bool too_many_periods(const TrapezoidSignal& t, double periods) {
 }
 
 /// The smallest eigenvalue of the drive's inertia: J_d + m r^2 / 2 and J_d + I r^2 / (2 b^2)
-/// (planar), J_d + m_s r^2 (per wheel).
-double drive_inertia(const RobotParams& r) {
-  const DriveConstants dc = make_drive_constants(r);
-  const double r2 = dc.r * dc.r;
-  return r.dynamics == DynamicsModel::per_wheel
-             ? dc.Jd + dc.ms * r2
-             : std::min(dc.Jd + dc.m * r2 / 2.0, dc.Jd + dc.I * r2 / (2.0 * dc.b * dc.b));
-}
+/// (planar), J_d + m_s r^2 (per wheel), as the drive model computes it.
+double drive_inertia(const RobotParams& r) { return make_drive_model(r).min_inertia(); }
 
 /// A plain numeric key of a resolved scenario: its name, domain and field.
 struct NumericField {

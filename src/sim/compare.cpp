@@ -11,7 +11,7 @@ namespace {
 /// max(P, 0), plus the magnetic term L (i^2 - i0^2) / 2.
 class ModelAccumulator {
  public:
-  ModelAccumulator(EnergyModel model, const DriveConstants& c) : model_(model), c_(c) {}
+  ModelAccumulator(EnergyModel model, const DriveModel& c) : model_(model), c_(c) {}
 
   /// Adds the node (t, w); returns the model's electrical state there.
   const ModelElectrical& add(double t, const WheelMotion& w) {
@@ -56,7 +56,7 @@ class ModelAccumulator {
 
  private:
   EnergyModel model_;
-  DriveConstants c_;
+  DriveModel c_;
   ModelElectrical last_;
   bool started_ = false;
   double t_prev_ = 0.0, q_prev_ = 0.0, p_prev_ = 0.0, i2_ = 0.0, i2_initial_ = 0.0;
@@ -68,7 +68,7 @@ class CompareRunner : public SampleSink {
  public:
   CompareRunner(const Scenario& s, CompareSink* out)
       : scenario_(s),
-        c_(make_drive_constants(s.robot)),
+        c_(make_drive_model(s.robot)),
         mixed_(EnergyModel::mixed, c_),
         motor_(EnergyModel::motor, c_),
         out_(out) {
@@ -160,7 +160,7 @@ class CompareRunner : public SampleSink {
   }
 
   const Scenario& scenario_;
-  DriveConstants c_;
+  DriveModel c_;
   ModelAccumulator mixed_, motor_;
   CompareSink* out_;
   std::vector<double> corners_;
@@ -174,9 +174,10 @@ class CompareRunner : public SampleSink {
 
 }  // namespace
 
-CompareResult compare_models(const Scenario& scenario, CompareSink* sink) {
+CompareResult compare_models(const Scenario& scenario, CompareSink* sink,
+                             const RunOptions& options) {
   CompareRunner runner(scenario, sink);
-  SimulationResult full = simulate(scenario, &runner);
+  SimulationResult full = simulate(scenario, &runner, options);
   return runner.finish(std::move(full));
 }
 

@@ -1,11 +1,12 @@
+// (DriveModel, supply voltage) => (PI gains)
 #include "ddmr/sim/control.hpp"
 
 namespace ddmr {
 
-SpeedControl default_speed_control(const DriveConstants& c, double supply_voltage) {
+SpeedControl default_speed_control(const DriveModel& c, double supply_voltage) {
   // one wheel on a straight line: J_eq = J_d + m r^2 / 2 (per wheel: J_d + m_s r^2)
-  const double Jeq = c.dynamics == DynamicsModel::per_wheel ? c.Jd + c.ms * c.r * c.r
-                                                            : c.Jd + c.m * c.r * c.r / 2.0;
+  const double Jeq =
+      c.dynamics == DynamicsModel::per_wheel ? c.side_inertia : c.straight_inertia;
   const double damping = c.Kt * c.Ke / c.R + c.Bm;  // open loop: J_eq w' = -damping w + ...
   const double lambda = 10.0 * damping / Jeq;       // ten times the open-loop rate 1/tau
   SpeedControl s;

@@ -33,7 +33,7 @@ std::string refusal(const std::vector<std::string>& sets) {
 /// The straight run at L = 0 from rest under V on both motors (docs/models.md section 8, test 1):
 /// w = w_ss (1 - e^{-t/tau}), E = 2 V / R (V t - K_e int w dt).
 struct StraightClosedForm {
-  StraightClosedForm(const RobotParams& p, double volts) : c(make_drive_constants(p)), V(volts) {
+  StraightClosedForm(const RobotParams& p, double volts) : c(make_drive_model(p)), V(volts) {
     const double Jeq = c.Jd + c.m * c.r * c.r / 2.0;
     const double den = c.R * c.Bm + c.Kt * c.Ke;
     tau = Jeq * c.R / den;
@@ -42,7 +42,7 @@ struct StraightClosedForm {
   double w(double t) const { return wss * (1.0 - std::exp(-t / tau)); }
   double angle(double t) const { return wss * (t - tau * (1.0 - std::exp(-t / tau))); }
   double energy(double t) const { return 2.0 * V / c.R * (V * t - c.Ke * angle(t)); }
-  DriveConstants c;
+  DriveModel c;
   double V, tau = 0.0, wss = 0.0;
 };
 

@@ -1,5 +1,6 @@
 // Parameters: the preset, derived inertias, and the wheel-side constants.
 #include "ddmr/model/params.hpp"
+#include "ddmr/model/drive_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -47,7 +48,7 @@ TEST(Params, DriveConstantsReferTheMotorToTheWheel) {
   r.motor.back_emf_constant = 0.023;
   r.motor.rotor_inertia = 2e-5;
   r.motor.viscous_friction = 1e-5;
-  const DriveConstants c = make_drive_constants(r);
+  const DriveModel c = make_drive_model(r);
   EXPECT_DOUBLE_EQ(c.Kt, 38.3 * 0.023);
   EXPECT_DOUBLE_EQ(c.Ke, 38.3 * 0.023);
   EXPECT_DOUBLE_EQ(c.Jm, 38.3 * 38.3 * 2e-5);
@@ -62,7 +63,7 @@ TEST(Params, MassMatrixAndYawInertia) {
   r.chassis_com_offset = 0.05;
   r.payload_mass = 4.0;
   r.payload_offset = -0.1;
-  const DriveConstants c = make_drive_constants(r);
+  const DriveModel c = make_drive_model(r);
   EXPECT_DOUBLE_EQ(c.m, 13.0);
   const double I = derived_chassis_inertia(r) + 6.04 * 0.05 * 0.05 + 4.0 * 0.01 +
                    2.0 * 1.48 * 0.165 * 0.165 + 2.0 * derived_wheel_inertia_diameter(r);

@@ -79,7 +79,7 @@ TEST(SpeedControl, DefaultGainsPlaceADoublePoleAndRemoveAnInitialError) {
   // d irrelevant (equal wheels): the error obeys J e'' + 2 lambda J e' + lambda^2 J e = 0 with
   // e(0) = e0, e'(0) = -2 lambda e0 (the P part acts at once), so e = e0 (1 - lambda t) e^(-lambda t).
   const RobotParams p = p3dx();
-  const DriveConstants c = make_drive_constants(p);
+  const DriveModel c = make_drive_model(p);
   const SpeedControl ctl = default_speed_control(c, 12.0);
   const double Jeq = c.Jd + c.m * c.r * c.r / 2.0;
   const double damping = c.Kt * c.Ke / c.R + c.Bm;

@@ -43,7 +43,7 @@ TEST_P(ModelJacobian, MatchesCentralDifferences) {
   p.motor.inductance = jc.inductance;
   p.chassis_com_offset = jc.com_offset;
   p.gear_ratio = jc.gear;
-  DriveSystem sys(make_drive_constants(p), RampSignal{8.0, 2.0, 1.0, 0.5},
+  DriveSystem sys(make_drive_model(p), RampSignal{8.0, 2.0, 1.0, 0.5},
                   TrapezoidSignal{12.0, 1.0, 1.0, 1.0, 3.0, 1, 0.0, 0.0});
   sys.set_segment(0.5, 1.0);  // both inputs ramp up here
   std::mt19937 g(42);
@@ -91,7 +91,7 @@ TEST(Model, KineticEnergyRateEqualsTorquePower) {
     RobotParams p = testing::p3dx();
     p.chassis_com_offset = d;
     p.motor.inductance = 2e-3;
-    const DriveConstants c = make_drive_constants(p);
+    const DriveModel c = make_drive_model(p);
     DriveSystem sys(c, ConstantSignal{7.0}, ConstantSignal{-3.0});
     std::mt19937 g(7);
     for (int trial = 0; trial < 20; ++trial) {
@@ -118,8 +118,8 @@ TEST(Model, KineticEnergyRateEqualsTorquePower) {
 TEST(Model, PlanarEqualsPerWheelForStraightMotion) {
   RobotParams planar = testing::p3dx(), per_wheel = planar;
   per_wheel.dynamics = DynamicsModel::per_wheel;
-  DriveSystem a(make_drive_constants(planar), ConstantSignal{12.0}, ConstantSignal{12.0});
-  DriveSystem b(make_drive_constants(per_wheel), ConstantSignal{12.0}, ConstantSignal{12.0});
+  DriveSystem a(make_drive_model(planar), ConstantSignal{12.0}, ConstantSignal{12.0});
+  DriveSystem b(make_drive_model(per_wheel), ConstantSignal{12.0}, ConstantSignal{12.0});
   StateArray x{};
   x[slot::omega_right] = x[slot::omega_left] = 4.0;
   StateArray da{}, db{};
@@ -130,7 +130,7 @@ TEST(Model, PlanarEqualsPerWheelForStraightMotion) {
 }
 
 TEST(Model, AlgebraicCurrentWithoutInductance) {
-  const DriveConstants c = make_drive_constants(testing::p3dx());
+  const DriveModel c = make_drive_model(testing::p3dx());
   DriveSystem sys(c, ConstantSignal{12.0}, ConstantSignal{6.0});
   StateArray x{};
   x[slot::omega_right] = 5.0;

@@ -22,7 +22,7 @@ using testing::paper_trapezoid;
 /// Feeds each row's exact wheel motion to the mixed model and keeps the largest differences.
 class MixedVersusForward : public SampleSink {
  public:
-  explicit MixedVersusForward(const DriveConstants& c) : c_(c) {}
+  explicit MixedVersusForward(const DriveModel& c) : c_(c) {}
   bool wants_motion() const override { return true; }
   void on_sample(const Sample&) override { ADD_FAILURE() << "asked for the motion"; }
   void on_sample_with_motion(const Sample& s, const WheelMotion& w) override {
@@ -37,7 +37,7 @@ class MixedVersusForward : public SampleSink {
                                  std::abs(m.e.voltage_left - s.voltage_left_V)});
     ++rows;
   }
-  DriveConstants c_;
+  DriveModel c_;
   double max_power_diff = 0, max_power = 0, max_current_diff = 0, max_current = 0;
   double max_voltage_diff = 0;
   int rows = 0;
@@ -67,7 +67,7 @@ TEST_P(MixedModelOnForwardRun, ReproducesTheForwardPower) {
   s.robot.motor.inductance = v.inductance;
   s.robot.chassis_com_offset = v.com_offset;
   s.simulation.output_interval = 0.01;
-  MixedVersusForward probe(make_drive_constants(s.robot));
+  MixedVersusForward probe(make_drive_model(s.robot));
   const SimulationResult r = simulate(s, &probe);
   ASSERT_TRUE(r.ok()) << r.failure_cause;
   ASSERT_GT(probe.rows, 900);
@@ -99,7 +99,7 @@ TEST(MotorModel, IsTheMixedModelOfARobotWithoutMassOrWheelInertia) {
   p.chassis_inertia = 0.0;
   p.wheel_inertia = 0.0;
   p.wheel_inertia_diameter = 0.0;
-  const DriveConstants massless = make_drive_constants(p);
+  const DriveModel massless = make_drive_model(p);
   const WheelMotion w{3.0, -1.0, 2.0, 0.5, -4.0, 7.0};
   const ModelElectrical mixed = evaluate_energy_model(EnergyModel::mixed, massless, w);
   const ModelElectrical motor = evaluate_energy_model(EnergyModel::motor, massless, w);
@@ -108,7 +108,7 @@ TEST(MotorModel, IsTheMixedModelOfARobotWithoutMassOrWheelInertia) {
   EXPECT_DOUBLE_EQ(mixed.e.voltage_right, motor.e.voltage_right);
   EXPECT_DOUBLE_EQ(mixed.didt_left, motor.didt_left);
   // and on the real robot the load makes the mixed model's current larger while accelerating
-  const DriveConstants c = make_drive_constants(p3dx());
+  const DriveModel c = make_drive_model(p3dx());
   const WheelMotion accel{2.0, 2.0, 5.0, 5.0, 0.0, 0.0};
   EXPECT_GT(evaluate_energy_model(EnergyModel::mixed, c, accel).e.current_right,
             evaluate_energy_model(EnergyModel::motor, c, accel).e.current_right);
@@ -120,7 +120,7 @@ TEST(MotorModel, SteadySpeedNeedsOnlyFriction) {
   const double n = p.gear_ratio, Bm = n * n * p.motor.viscous_friction;
   const double Kt = n * p.motor.torque_constant, Ke = n * p.motor.back_emf_constant;
   const double w = 4.0;
-  const DriveConstants c = make_drive_constants(p);
+  const DriveModel c = make_drive_model(p);
   for (EnergyModel m : {EnergyModel::motor, EnergyModel::mixed}) {
     const ModelElectrical e = evaluate_energy_model(m, c, WheelMotion{w, w, 0, 0, 0, 0});
     EXPECT_NEAR(e.e.current_right, Bm * w / Kt, 1e-15);
@@ -131,9 +131,9 @@ TEST(MotorModel, SteadySpeedNeedsOnlyFriction) {
 TEST(MixedModel, InductanceAddsLTimesTheCurrentRate) {
   RobotParams p = p3dx();
   const WheelMotion w{1.0, 2.0, 3.0, -1.0, 20.0, -10.0};
-  const ModelElectrical e0 = evaluate_energy_model(EnergyModel::mixed, make_drive_constants(p), w);
+  const ModelElectrical e0 = evaluate_energy_model(EnergyModel::mixed, make_drive_model(p), w);
   p.motor.inductance = 0.01;
-  const ModelElectrical e1 = evaluate_energy_model(EnergyModel::mixed, make_drive_constants(p), w);
+  const ModelElectrical e1 = evaluate_energy_model(EnergyModel::mixed, make_drive_model(p), w);
   EXPECT_DOUBLE_EQ(e0.e.current_right, e1.e.current_right);
   EXPECT_NEAR(e1.e.voltage_right - e0.e.voltage_right, 0.01 * e1.didt_right, 1e-13);
   EXPECT_NEAR(e1.e.voltage_left - e0.e.voltage_left, 0.01 * e1.didt_left, 1e-13);
@@ -142,7 +142,7 @@ TEST(MixedModel, InductanceAddsLTimesTheCurrentRate) {
   const double h = 1e-6;
   const WheelMotion wh{w.w_right + w.a_right * h, w.w_left + w.a_left * h,
                        w.a_right + w.j_right * h,  w.a_left + w.j_left * h, w.j_right, w.j_left};
-  const ModelElectrical eh = evaluate_energy_model(EnergyModel::mixed, make_drive_constants(p), wh);
+  const ModelElectrical eh = evaluate_energy_model(EnergyModel::mixed, make_drive_model(p), wh);
   EXPECT_NEAR((eh.e.current_right - e1.e.current_right) / h, e1.didt_right,
               1e-4 * std::abs(e1.didt_right));
   EXPECT_NEAR((eh.e.current_left - e1.e.current_left) / h, e1.didt_left,

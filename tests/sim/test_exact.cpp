@@ -299,7 +299,7 @@ TEST(ExactVsOdeSeeded, RandomTablesWithManySignChanges) {
 // The underdamped cases are underdamped: the (w, i) matrix of a mode, A = [[-B/J, K_t/J],
 // [-K_e/L, -R/L]], has a negative discriminant ((a11 - a22)/2)^2 + a12 a21 for L = 0.1 H.
 TEST(ExactModes, LargeInductanceGivesComplexEigenvalues) {
-  const DriveConstants c = make_drive_constants(testing::p3dx());
+  const DriveModel c = make_drive_model(testing::p3dx());
   for (double J : {c.M11 + c.M12 + c.Jd, c.M11 - c.M12 + c.Jd}) {
     const double L = 0.1;
     const double a11 = -c.Bm / J, a12 = c.Kt / J, a21 = -c.Ke / L, a22 = -c.R / L;
@@ -312,7 +312,7 @@ TEST(ExactModes, LargeInductanceGivesComplexEigenvalues) {
 // just above and below it the closed form switches between its real and complex branches, and
 // both must agree with the ODE (no cancellation in the divided difference).
 TEST(ExactModes, CriticallyDampedInductanceOnBothSides) {
-  const DriveConstants c = make_drive_constants(testing::p3dx());
+  const DriveModel c = make_drive_model(testing::p3dx());
   const double J = c.M11 + c.M12 + c.Jd;
   // disc(L) = (R/L - B/J)^2/4 - K_t K_e/(J L) = 0, a quadratic in u = 1/L:
   // R^2 u^2 - (2 R B/J + 4 K_t K_e/J) u + (B/J)^2 = 0; the larger root is the small inductance
@@ -341,7 +341,7 @@ TEST(ExactClosedForm, StraightLineFirstOrderSolution) {
   const double V = 12.0, T = 0.37;
   Scenario s = make_scenario(ConstantSignal{V}, ConstantSignal{V}, T);
   s.initial.heading = 0.4;
-  const DriveConstants c = make_drive_constants(s.robot);
+  const DriveModel c = make_drive_model(s.robot);
   const double D = c.R * c.Bm + c.Kt * c.Ke;
   const double tau = (c.Jd + 0.5 * c.m * c.r * c.r) * c.R / D, w_ss = c.Kt * V / D;
   const double w = w_ss * -std::expm1(-T / tau);

@@ -40,7 +40,7 @@ TEST(SimulateClosedForm, StraightLineWithoutInductanceMatchesExponential) {
     CollectSink sink;
     const SimulationResult r = simulate(sc, &sink);
     ASSERT_TRUE(r.ok());
-    const DriveConstants c = make_drive_constants(sc.robot);
+    const DriveModel c = make_drive_model(sc.robot);
     const double Jeq = c.Jd + c.m * c.r * c.r / 2.0;
     const double den = c.R * c.Bm + c.Kt * c.Ke;
     const double tau = Jeq * c.R / den, wss = c.Kt * V / den;
@@ -75,7 +75,7 @@ struct LinearReference {
   }
 };
 
-LinearReference linear_reference(const DriveConstants& c, double VR, double VL) {
+LinearReference linear_reference(const DriveModel& c, double VR, double VL) {
   // w' = Minv (K_t i - B w), with Minv the inverse of (M + J_d 1) or 1/(J_d + m_s r^2)
   Eigen::Matrix2d Minv;
   if (c.dynamics == DynamicsModel::per_wheel) {
@@ -132,7 +132,7 @@ TEST_P(SimulateLinear, MatchesMatrixExponential) {
   CollectSink sink;
   const SimulationResult r = simulate(sc, &sink);
   ASSERT_TRUE(r.ok()) << r.failure_cause;
-  const LinearReference ref = linear_reference(make_drive_constants(sc.robot), lc.VR, lc.VL);
+  const LinearReference ref = linear_reference(make_drive_model(sc.robot), lc.VR, lc.VL);
   const Eigen::Index iE = ref.inductance ? 4 : 2;
   double ew = 0, ei = 0, eE = 0, sw = 0, si = 0, sE = 0;
   for (const Sample& s : sink.rows) {
@@ -174,7 +174,7 @@ TEST(SimulateBreakpoints, TrapezoidMatchesPiecewiseExactSolution) {
   const SimulationResult r = simulate(sc, &sink);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.solver.stats.segments, 3u);  // [0,3], [3,7], [7,10]
-  const DriveConstants c = make_drive_constants(sc.robot);
+  const DriveModel c = make_drive_model(sc.robot);
   const double Jeq = c.Jd + c.m * c.r * c.r / 2.0;
   const double a = -(c.Kt * c.Ke / c.R + c.Bm) / Jeq, bu = c.Kt / (c.R * Jeq);
   auto reference = [&](double t) {

@@ -80,32 +80,6 @@ double total_mass(const RobotParams& p);
 /// m_s: the given side mass, or m / 2, in kg.
 double derived_side_mass(const RobotParams& p);
 
-/// The constants the equations of motion use, all referred to the wheel side of the gear
-/// (primed symbols of docs/models.md). Built once from RobotParams; immutable afterwards.
-struct DriveConstants {
-  double R = 0.0;      ///< armature resistance, ohm
-  double L = 0.0;      ///< armature inductance, H
-  double Kt = 0.0;     ///< K_t' = n K_t, N*m/A
-  double Ke = 0.0;     ///< K_e' = n K_e, V*s/rad
-  double Jm = 0.0;     ///< J_m' = n^2 J_m, kg*m^2
-  double Bm = 0.0;     ///< B_m' = n^2 B_m, N*m*s/rad
-  double Iw = 0.0;     ///< wheel spin inertia, kg*m^2
-  double Jd = 0.0;     ///< J_d = I_w + J_m', drive inertia on one wheel axle, kg*m^2
-  double r = 0.0;      ///< wheel radius, m
-  double b = 0.0;      ///< half track, m
-  double m = 0.0;      ///< total mass, kg
-  double I = 0.0;      ///< yaw inertia about the axle midpoint, kg*m^2
-  double md = 0.0;     ///< first mass moment of the body about the axle midpoint, m_c d + m_p d_p, kg*m
-  double M11 = 0.0;    ///< planar mass matrix, diagonal entry, kg*m^2
-  double M12 = 0.0;    ///< planar mass matrix, off-diagonal entry, kg*m^2
-  double k = 0.0;      ///< Coriolis coefficient r^2 md / (2b), kg*m^2
-  double ms = 0.0;     ///< per-wheel side mass, kg
-  DynamicsModel dynamics = DynamicsModel::planar;
-};
-
-/// Refers the motor constants to the wheel and forms the mass matrix (docs/models.md 1 and 3).
-DriveConstants make_drive_constants(const RobotParams& p);
-
 /// The name used in scenarios for a dynamics model: "planar" or "per_wheel".
 constexpr std::string_view dynamics_model_name(DynamicsModel m) {
   return m == DynamicsModel::per_wheel ? "per_wheel" : "planar";

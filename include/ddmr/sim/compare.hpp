@@ -13,6 +13,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "ddmr/sim/energy_models.hpp"
 #include "ddmr/sim/scenario.hpp"
@@ -66,8 +67,44 @@ struct CompareResult {
   bool ok() const { return full.ok(); }
 };
 
-/// Runs the three models on the scenario's motion; rows go to `sink` if given.
-CompareResult compare_models(const Scenario& scenario, CompareSink* sink = nullptr);
+/// Runs the three models on the scenario's motion; rows go to `sink` if given. The full model's
+/// run takes `options` (its stop predicate stops the comparison).
+CompareResult compare_models(const Scenario& scenario, CompareSink* sink = nullptr,
+                             const RunOptions& options = {});
+
+/// One column of a comparison's timeseries.csv: header name (unit in the name), unit, accessor.
+struct CompareColumn {
+  std::string_view name;                 ///< CSV header name, e.g. "power_mixed_W"
+  std::string_view unit;                 ///< SI unit
+  double (*value)(const CompareRow& r);  ///< the value in a row
+};
+
+/// The columns of a comparison's timeseries.csv, in file order.
+inline constexpr std::array kCompareColumns = {
+    CompareColumn{"time_s", "s", [](const CompareRow& r) { return r.time_s; }},
+    CompareColumn{"wheel_speed_right_radps", "rad/s", [](const CompareRow& r) { return r.wheel_speed_right_radps; }},
+    CompareColumn{"wheel_speed_left_radps", "rad/s", [](const CompareRow& r) { return r.wheel_speed_left_radps; }},
+    CompareColumn{"wheel_speed_full_right_radps", "rad/s", [](const CompareRow& r) { return r.wheel_speed_full_right_radps; }},
+    CompareColumn{"wheel_speed_full_left_radps", "rad/s", [](const CompareRow& r) { return r.wheel_speed_full_left_radps; }},
+    CompareColumn{"power_full_W", "W", [](const CompareRow& r) { return r.full.power_right() + r.full.power_left(); }},
+    CompareColumn{"power_mixed_W", "W", [](const CompareRow& r) { return r.mixed.power_right() + r.mixed.power_left(); }},
+    CompareColumn{"power_motor_W", "W", [](const CompareRow& r) { return r.motor.power_right() + r.motor.power_left(); }},
+    CompareColumn{"energy_full_J", "J", [](const CompareRow& r) { return r.energy_full_J; }},
+    CompareColumn{"energy_mixed_J", "J", [](const CompareRow& r) { return r.energy_mixed_J; }},
+    CompareColumn{"energy_motor_J", "J", [](const CompareRow& r) { return r.energy_motor_J; }},
+    CompareColumn{"voltage_full_right_V", "V", [](const CompareRow& r) { return r.full.voltage_right; }},
+    CompareColumn{"voltage_full_left_V", "V", [](const CompareRow& r) { return r.full.voltage_left; }},
+    CompareColumn{"voltage_mixed_right_V", "V", [](const CompareRow& r) { return r.mixed.voltage_right; }},
+    CompareColumn{"voltage_mixed_left_V", "V", [](const CompareRow& r) { return r.mixed.voltage_left; }},
+    CompareColumn{"voltage_motor_right_V", "V", [](const CompareRow& r) { return r.motor.voltage_right; }},
+    CompareColumn{"voltage_motor_left_V", "V", [](const CompareRow& r) { return r.motor.voltage_left; }},
+    CompareColumn{"current_full_right_A", "A", [](const CompareRow& r) { return r.full.current_right; }},
+    CompareColumn{"current_full_left_A", "A", [](const CompareRow& r) { return r.full.current_left; }},
+    CompareColumn{"current_mixed_right_A", "A", [](const CompareRow& r) { return r.mixed.current_right; }},
+    CompareColumn{"current_mixed_left_A", "A", [](const CompareRow& r) { return r.mixed.current_left; }},
+    CompareColumn{"current_motor_right_A", "A", [](const CompareRow& r) { return r.motor.current_right; }},
+    CompareColumn{"current_motor_left_A", "A", [](const CompareRow& r) { return r.motor.current_left; }},
+};
 
 /// The name of a protocol: "voltage-driven" or "profile-driven".
 std::string compare_protocol_name(CompareProtocol p);

@@ -48,21 +48,23 @@ struct SpeedControl {
 ///   J_eq w' = (K_t'/R)(V - K_e' w) - B_m' w,
 /// placed as a double pole at lambda = 10 / tau, ten times faster than the open loop:
 ///   k_p = (2 lambda J_eq - K_t' K_e'/R - B_m') R / K_t',  k_i = lambda^2 J_eq R / K_t'.
-SpeedControl default_speed_control(const DriveConstants& c, double supply_voltage);
+SpeedControl default_speed_control(const DriveModel& c, double supply_voltage);
 
 /// The drive model under speed control, as an ODE system for the integrators.
 class ControlledDriveSystem {
  public:
-  ControlledDriveSystem(const DriveConstants& c, const MotionProfile& profile,
+  ControlledDriveSystem(const DriveModel& c, const MotionProfile& profile,
                         const SpeedControl& ctl)
       : drive_(c, ConstantSignal{0.0}, ConstantSignal{0.0}), profile_(profile), ctl_(ctl) {}
 
   const DriveSystem& drive() const { return drive_; }
+  /// The drive model of the robot.
+  const DriveModel& model() const { return drive_.model(); }
   void set_segment(double, double) {}
 
   /// The reference wheel motion at time t.
   WheelMotion reference(double t) const {
-    const DriveConstants& c = drive_.constants();
+    const DriveModel& c = drive_.constants();
     return wheel_motion(profile_, t, c.r, c.b);
   }
 
@@ -106,7 +108,7 @@ class ControlledDriveSystem {
     dxdt[cslot::saturated_time] = (std::abs(VR) >= Vs || std::abs(VL) >= Vs) ? 1.0 : 0.0;
     // the reference pose follows the reference wheel speeds
     const WheelMotion ref = reference(t);
-    const DriveConstants& c = drive_.constants();
+    const DriveModel& c = drive_.constants();
     const double v = 0.5 * c.r * (ref.w_right + ref.w_left);
     const double phi = x[cslot::ref_heading];
     dxdt[cslot::ref_x] = v * std::cos(phi);

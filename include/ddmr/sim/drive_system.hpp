@@ -10,16 +10,23 @@
 //   power and energy (Eq. 3, 4): P_j = V_j i_j,  E = int (P_R + P_L) dt
 //
 // The quadrature states integrate, along with the motion, the net energy of each motor, the energy
-// drawn from the source (bus and per motor), the copper and friction losses, and the
-// electromechanical mismatch (K_e' - K_t') i w, which is zero for a consistent motor (K_t = K_e).
+// drawn from the source (bus and per motor), and one state per dissipated term of the power-term
+// ledger (model/power_terms.hpp: copper, viscous friction, conversion mismatch today). The motor
+// and body laws are those of model/laws.hpp.
+//
+// (DriveModel, input signals, state x, t) => (x', df/dx, df/dt, electrical quantities, energies)
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <string_view>
+#include <utility>
 
-#include "ddmr/model/params.hpp"
+#include "ddmr/model/drive_model.hpp"
+#include "ddmr/model/laws.hpp"
+#include "ddmr/model/power_terms.hpp"
 #include "ddmr/inputs/signal.hpp"
 
 namespace ddmr {
@@ -40,12 +47,26 @@ enum : std::size_t {
   drawn_bus,         ///< int max(P_R + P_L, 0) dt, J
   drawn_right,       ///< int max(P_R, 0) dt, J
   drawn_left,        ///< int max(P_L, 0) dt, J
-  copper_loss,       ///< int R (i_R^2 + i_L^2) dt, J
-  friction_loss,     ///< int B_m' (w_R^2 + w_L^2) dt, J
-  conversion_mismatch,  ///< int (K_e' - K_t') (i_R w_R + i_L w_L) dt, J
-  count
+  first_dissipated,  ///< int p_k dt of kDissipatedTerms[k] at first_dissipated + k, J
+  count = first_dissipated + kDissipatedTermCount
 };
+/// The quadrature state of a dissipated ledger term, by its id.
+constexpr std::size_t of_term(std::string_view id) { return first_dissipated + dissipated_index(id); }
+inline constexpr std::size_t copper_loss = of_term("copper");             ///< int R i^2 dt, J
+inline constexpr std::size_t friction_loss = of_term("friction");         ///< int B_m' w^2 dt, J
+inline constexpr std::size_t conversion_mismatch = of_term("mismatch");   ///< int (K_e' - K_t') i w dt, J
 }  // namespace slot
+
+/// Calls f(std::integral_constant<std::size_t, k>) for each dissipated term k, unrolled, so each
+/// term's functions are called directly (C++17: this header is also compiled as C++17).
+template <class F, std::size_t... K>
+inline void for_each_dissipated_impl(F&& f, std::index_sequence<K...>) {
+  (f(std::integral_constant<std::size_t, K>{}), ...);
+}
+template <class F>
+inline void for_each_dissipated(F&& f) {
+  for_each_dissipated_impl(f, std::make_index_sequence<kDissipatedTermCount>{});
+}
 
 /// Number of entries of the state vector.
 inline constexpr std::size_t kStateSize = slot::count;
@@ -64,18 +85,15 @@ struct Electrical {
 /// current interval between breakpoints; the state lives outside (in the integrator).
 class DriveSystem {
  public:
-  DriveSystem(const DriveConstants& c, const Signal& right, const Signal& left)
+  DriveSystem(const DriveModel& c, const Signal& right, const Signal& left)
       : c_(c), right_(right), left_(left) {
-    const double a = c_.M11 + c_.Jd, off = c_.M12;
-    const double det = a * a - off * off;
-    inv_a_ = a / det;
-    inv_c_ = -off / det;
-    inv_side_ = 1.0 / (c_.Jd + c_.ms * c_.r * c_.r);
-    q_ = c_.r / (2.0 * c_.b);
     set_segment(0.0, 0.0);
   }
 
-  const DriveConstants& constants() const { return c_; }
+  /// The drive model the system was built with.
+  const DriveModel& constants() const { return c_; }
+  /// The same (the preferred name).
+  const DriveModel& model() const { return c_; }
   bool has_inductance() const { return c_.L > 0.0; }
 
   /// Freezes the input pieces that hold on (t_begin, t_end); call at every breakpoint.
@@ -102,8 +120,8 @@ class DriveSystem {
       e.current_left = x[slot::current_left];
     } else {
       // i = (V - K_e' w) / R (paper Eq. 2)
-      e.current_right = (VR - c_.Ke * x[slot::omega_right]) / c_.R;
-      e.current_left = (VL - c_.Ke * x[slot::omega_left]) / c_.R;
+      e.current_right = motor_current(c_, VR, x[slot::omega_right]);
+      e.current_left = motor_current(c_, VL, x[slot::omega_left]);
     }
     return e;
   }
@@ -111,21 +129,8 @@ class DriveSystem {
   /// Wheel accelerations from wheel speeds and currents, rad/s^2.
   void wheel_accelerations(double wR, double wL, double iR, double iL, double& aR,
                            double& aL) const {
-    // tau_j = K_t' i_j - B_m' w_j
-    const double tauR = c_.Kt * iR - c_.Bm * wR;
-    const double tauL = c_.Kt * iL - c_.Bm * wL;
-    if (c_.dynamics == DynamicsModel::per_wheel) {
-      // (J_d + m_s r^2) w_j' = tau_j
-      aR = tauR * inv_side_;
-      aL = tauL * inv_side_;
-      return;
-    }
-    // (M + J_d 1) w' = tau - C(w) w, C w = k phi' [w_L, -w_R]
-    const double kphi = c_.k * q_ * (wR - wL);
-    const double gR = tauR - kphi * wL;
-    const double gL = tauL + kphi * wR;
-    aR = inv_a_ * gR + inv_c_ * gL;
-    aL = inv_c_ * gR + inv_a_ * gL;
+    // tau_j = K_t' i_j - B_m' w_j, then the body law
+    body_accelerations(c_, wR, wL, motor_torque(c_, iR, wR), motor_torque(c_, iL, wL), aR, aL);
   }
 
   /// x' = f(x, t) (Boost.Odeint system signature).
@@ -146,15 +151,15 @@ class DriveSystem {
     dxdt[slot::omega_right] = aR;
     dxdt[slot::omega_left] = aL;
     // v = r (w_R + w_L)/2, phi' = r (w_R - w_L)/(2b)
-    const double v = 0.5 * c_.r * (wR + wL);
+    const double v = body_speed(c_, wR, wL);
     const double phi = x[slot::heading];
     dxdt[slot::x] = v * std::cos(phi);
     dxdt[slot::y] = v * std::sin(phi);
-    dxdt[slot::heading] = q_ * (wR - wL);
+    dxdt[slot::heading] = body_yaw_rate(c_, wR, wL);
     if (has_inductance()) {
       // L di/dt = V - R i - K_e' w
-      dxdt[slot::current_right] = (VR - c_.R * iR - c_.Ke * wR) / c_.L;
-      dxdt[slot::current_left] = (VL - c_.R * iL - c_.Ke * wL) / c_.L;
+      dxdt[slot::current_right] = motor_current_rate(c_, VR, iR, wR);
+      dxdt[slot::current_left] = motor_current_rate(c_, VL, iL, wL);
     } else {
       dxdt[slot::current_right] = 0.0;
       dxdt[slot::current_left] = 0.0;
@@ -166,9 +171,11 @@ class DriveSystem {
     dxdt[slot::drawn_bus] = std::max(PR + PL, 0.0);
     dxdt[slot::drawn_right] = std::max(PR, 0.0);
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
-    dxdt[slot::copper_loss] = c_.R * (iR * iR + iL * iL);
-    dxdt[slot::friction_loss] = c_.Bm * (wR * wR + wL * wL);
-    dxdt[slot::conversion_mismatch] = (c_.Ke - c_.Kt) * (iR * wR + iL * wL);
+    // p_k of each dissipated ledger term
+    const DriveInstant s{wR, wL, iR, iL, VR, VL};
+    for_each_dissipated([&](auto k) {
+      dxdt[slot::first_dissipated + k] = kDissipatedTerms[k].power(c_, s);
+    });
   }
 
   /// J = df/dx and dfdt = df/dt (Boost.Odeint Jacobian signature, for the Rosenbrock stepper).
@@ -193,6 +200,7 @@ class DriveSystem {
     const std::size_t ciR = slot::current_right, ciL = slot::current_left;
 
     // Torques: d tau_j / d w_j, d tau_j / d i_j, d tau_j / dt.
+    // (tau = K_t' i - B_m' w, differentiated)
     const double dtau_dw = c_.Kt * di_dw - c_.Bm;
     const double dtau_di = c_.Kt * di_di;
     const double dtauR_dt = c_.Kt * diR_dt, dtauL_dt = c_.Kt * diL_dt;
@@ -200,29 +208,29 @@ class DriveSystem {
     // g = tau - C(w) w (planar) or tau (per wheel); w' = A^-1 g.
     double dgR_dwR = dtau_dw, dgR_dwL = 0.0, dgL_dwR = 0.0, dgL_dwL = dtau_dw;
     if (c_.dynamics == DynamicsModel::per_wheel) {
-      J(slot::omega_right, slot::omega_right) = inv_side_ * dgR_dwR;
-      J(slot::omega_left, slot::omega_left) = inv_side_ * dgL_dwL;
-      J(slot::omega_right, ciR) = inv_side_ * dtau_di;
-      J(slot::omega_left, ciL) = inv_side_ * dtau_di;
-      dfdt[slot::omega_right] = inv_side_ * dtauR_dt;
-      dfdt[slot::omega_left] = inv_side_ * dtauL_dt;
+      J(slot::omega_right, slot::omega_right) = c_.inv_side * dgR_dwR;
+      J(slot::omega_left, slot::omega_left) = c_.inv_side * dgL_dwL;
+      J(slot::omega_right, ciR) = c_.inv_side * dtau_di;
+      J(slot::omega_left, ciL) = c_.inv_side * dtau_di;
+      dfdt[slot::omega_right] = c_.inv_side * dtauR_dt;
+      dfdt[slot::omega_left] = c_.inv_side * dtauL_dt;
     } else {
-      const double kq = c_.k * q_;
+      const double kq = c_.k * c_.q;
       // (C w)_R = kq (w_R - w_L) w_L,  (C w)_L = -kq (w_R - w_L) w_R
       dgR_dwR -= kq * wL;
       dgR_dwL -= kq * (wR - 2.0 * wL);
       dgL_dwR += kq * (2.0 * wR - wL);
       dgL_dwL -= kq * wR;
-      J(slot::omega_right, slot::omega_right) = inv_a_ * dgR_dwR + inv_c_ * dgL_dwR;
-      J(slot::omega_right, slot::omega_left) = inv_a_ * dgR_dwL + inv_c_ * dgL_dwL;
-      J(slot::omega_left, slot::omega_right) = inv_c_ * dgR_dwR + inv_a_ * dgL_dwR;
-      J(slot::omega_left, slot::omega_left) = inv_c_ * dgR_dwL + inv_a_ * dgL_dwL;
-      J(slot::omega_right, ciR) = inv_a_ * dtau_di;
-      J(slot::omega_right, ciL) = inv_c_ * dtau_di;
-      J(slot::omega_left, ciR) = inv_c_ * dtau_di;
-      J(slot::omega_left, ciL) = inv_a_ * dtau_di;
-      dfdt[slot::omega_right] = inv_a_ * dtauR_dt + inv_c_ * dtauL_dt;
-      dfdt[slot::omega_left] = inv_c_ * dtauR_dt + inv_a_ * dtauL_dt;
+      J(slot::omega_right, slot::omega_right) = c_.inv_a * dgR_dwR + c_.inv_c * dgL_dwR;
+      J(slot::omega_right, slot::omega_left) = c_.inv_a * dgR_dwL + c_.inv_c * dgL_dwL;
+      J(slot::omega_left, slot::omega_right) = c_.inv_c * dgR_dwR + c_.inv_a * dgL_dwR;
+      J(slot::omega_left, slot::omega_left) = c_.inv_c * dgR_dwL + c_.inv_a * dgL_dwL;
+      J(slot::omega_right, ciR) = c_.inv_a * dtau_di;
+      J(slot::omega_right, ciL) = c_.inv_c * dtau_di;
+      J(slot::omega_left, ciR) = c_.inv_c * dtau_di;
+      J(slot::omega_left, ciL) = c_.inv_a * dtau_di;
+      dfdt[slot::omega_right] = c_.inv_a * dtauR_dt + c_.inv_c * dtauL_dt;
+      dfdt[slot::omega_left] = c_.inv_c * dtauR_dt + c_.inv_a * dtauL_dt;
     }
 
     // Kinematics.
@@ -232,8 +240,8 @@ class DriveSystem {
     J(slot::y, slot::omega_right) = J(slot::y, slot::omega_left) = 0.5 * c_.r * sphi;
     J(slot::x, slot::heading) = -v * sphi;
     J(slot::y, slot::heading) = v * cphi;
-    J(slot::heading, slot::omega_right) = q_;
-    J(slot::heading, slot::omega_left) = -q_;
+    J(slot::heading, slot::omega_right) = c_.q;
+    J(slot::heading, slot::omega_left) = -c_.q;
 
     // Electrical states.
     if (ind) {
@@ -263,55 +271,41 @@ class DriveSystem {
     set_power_row(slot::drawn_right, PR > 0.0 ? 1.0 : 0.0, 0.0);
     set_power_row(slot::drawn_left, 0.0, PL > 0.0 ? 1.0 : 0.0);
 
-    // copper: R (i_R^2 + i_L^2)
-    J(slot::copper_loss, slot::omega_right) = 2.0 * c_.R * iR * di_dw;
-    J(slot::copper_loss, slot::omega_left) = 2.0 * c_.R * iL * di_dw;
-    J(slot::copper_loss, ciR) = 2.0 * c_.R * iR * di_di;
-    J(slot::copper_loss, ciL) = 2.0 * c_.R * iL * di_di;
-    dfdt[slot::copper_loss] = 2.0 * c_.R * (iR * diR_dt + iL * diL_dt);
-    // friction: B_m' (w_R^2 + w_L^2)
-    J(slot::friction_loss, slot::omega_right) = 2.0 * c_.Bm * wR;
-    J(slot::friction_loss, slot::omega_left) = 2.0 * c_.Bm * wL;
-    // mismatch: (K_e' - K_t') (i_R w_R + i_L w_L)
-    const double dk = c_.Ke - c_.Kt;
-    J(slot::conversion_mismatch, slot::omega_right) = dk * (iR + wR * di_dw);
-    J(slot::conversion_mismatch, slot::omega_left) = dk * (iL + wL * di_dw);
-    J(slot::conversion_mismatch, ciR) = dk * wR * di_di;
-    J(slot::conversion_mismatch, ciL) = dk * wL * di_di;
-    dfdt[slot::conversion_mismatch] = dk * (wR * diR_dt + wL * diL_dt);
+    // each dissipated ledger term's row
+    const DriveInstant s{wR, wL, iR, iL, VR, VL};
+    const CurrentPartials dp{di_dw, di_di, diR_dt, diL_dt};
+    for_each_dissipated([&](auto k) {
+      const PowerPartials g = kDissipatedTerms[k].partials(c_, s, dp);
+      const std::size_t row = slot::first_dissipated + k;
+      J(row, slot::omega_right) = g.wR;
+      J(row, slot::omega_left) = g.wL;
+      J(row, ciR) = g.iR;
+      J(row, ciL) = g.iL;
+      dfdt[row] = g.t;
+    });
   }
 
   /// Kinetic energy of the robot and drives, J (docs/models.md section 5).
   template <class S>
   double kinetic_energy(const S& x) const {
-    const double wR = x[slot::omega_right], wL = x[slot::omega_left];
-    const double spin = 0.5 * c_.Jd * (wR * wR + wL * wL);
-    if (c_.dynamics == DynamicsModel::per_wheel) {
-      return spin + 0.5 * c_.ms * c_.r * c_.r * (wR * wR + wL * wL);
-    }
-    const double v = 0.5 * c_.r * (wR + wL), phid = q_ * (wR - wL);
-    return spin + 0.5 * c_.m * v * v + 0.5 * c_.I * phid * phid;
+    return ddmr::kinetic_energy(c_, x[slot::omega_right], x[slot::omega_left]);
   }
 
   /// Magnetic energy stored in both armatures, J.
   template <class S>
   double magnetic_energy(const S& x) const {
     if (!has_inductance()) return 0.0;
-    const double iR = x[slot::current_right], iL = x[slot::current_left];
-    return 0.5 * c_.L * (iR * iR + iL * iL);
+    return ddmr::magnetic_energy(c_, x[slot::current_right], x[slot::current_left]);
   }
 
   /// Forward speed of the axle midpoint, m/s, and yaw rate, rad/s.
-  double speed(double wR, double wL) const { return 0.5 * c_.r * (wR + wL); }
-  double yaw_rate(double wR, double wL) const { return q_ * (wR - wL); }
+  double speed(double wR, double wL) const { return body_speed(c_, wR, wL); }
+  double yaw_rate(double wR, double wL) const { return body_yaw_rate(c_, wR, wL); }
 
  private:
-  DriveConstants c_;
+  DriveModel c_;
   Signal right_, left_;
   AffinePiece piece_right_, piece_left_;
-  double inv_a_ = 0.0, inv_c_ = 0.0;  // (M + J_d 1)^-1 = [[inv_a, inv_c], [inv_c, inv_a]]
-  double inv_side_ = 0.0;             // 1 / (J_d + m_s r^2)
-  double q_ = 0.0;                    // r / (2b)
 };
 
 }  // namespace ddmr

@@ -29,11 +29,11 @@ struct ModelElectrical {
 };
 
 /// Evaluates the motor or mixed model at one instant of wheel motion.
-ModelElectrical evaluate_energy_model(EnergyModel model, const DriveConstants& c,
+ModelElectrical evaluate_energy_model(EnergyModel model, const DriveModel& c,
                                       const WheelMotion& w);
 
 /// The load torque of the robot on each wheel, N*m, and its rate, N*m/s (mixed model's tau_dyn).
-void dynamic_load(const DriveConstants& c, const WheelMotion& w, double& tau_right,
+void dynamic_load(const DriveModel& c, const WheelMotion& w, double& tau_right,
                   double& tau_left, double& rate_right, double& rate_left);
 
 /// Wheel motion of a forward simulation at state x: speeds from x, accelerations from f(x, t) and

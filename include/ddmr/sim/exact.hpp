@@ -23,7 +23,7 @@
 #include <string_view>
 
 #include "ddmr/sim/scenario.hpp"
-#include "ddmr/sim/simulate.hpp"
+#include "ddmr/sim/run.hpp"
 
 namespace ddmr {
 

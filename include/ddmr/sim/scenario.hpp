@@ -10,6 +10,7 @@
 
 #include "ddmr/inputs/profile.hpp"
 #include "ddmr/inputs/signal.hpp"
+#include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/numerics/integrator_types.hpp"
 

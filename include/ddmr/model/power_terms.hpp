@@ -1,0 +1,256 @@
+// The power-term ledger: every energy term of the model declared once (docs/models.md 5,
+// docs/adding-a-term.md). The quadrature states of the forward model, the exact solver's
+// integrals, the energy.* fields of summary.json, the human summary, the breakdown figure, the
+// report caption and the one balance residual are all generated from kPowerTerms.
+//
+// (DriveModel, wheel speeds, currents, voltages) => (term powers, W; term energies, J; residual, J)
+//
+//   balance:   E_net = sum over dissipated terms of int p_k dt + sum over stored terms of dE_k
+//   copper:    p = R (i_R^2 + i_L^2)
+//   viscous:   p = B_m' (w_R^2 + w_L^2)
+//   mismatch:  p = (K_e' - K_t') (i_R w_R + i_L w_L)      (0 for a consistent motor, K_t = K_e)
+//   kinetic:   E = 1/2 J_d (w_R^2 + w_L^2) + 1/2 m v^2 + 1/2 I phi'^2   (model/laws.hpp)
+//   magnetic:  E = 1/2 L (i_R^2 + i_L^2)
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "ddmr/model/drive_model.hpp"
+#include "ddmr/model/laws.hpp"
+
+namespace ddmr {
+
+/// The energy accounting of a run, in J (docs/models.md section 5). Each field is the value of
+/// one ledger entry (kPowerTerms, kSourceFields); summary.json's energy.* keys are their keys.
+struct EnergySummary {
+  double net_J = 0.0;             ///< int (P_R + P_L) dt, regeneration credited
+  double drawn_J = 0.0;           ///< int max(P, 0) dt on the bus
+  double returned_J = 0.0;        ///< int max(-P, 0) dt on the bus
+  double right_J = 0.0;           ///< int P_R dt
+  double left_J = 0.0;            ///< int P_L dt
+  double drawn_right_J = 0.0;     ///< int max(P_R, 0) dt
+  double drawn_left_J = 0.0;      ///< int max(P_L, 0) dt
+  double returned_right_J = 0.0;  ///< int max(-P_R, 0) dt
+  double returned_left_J = 0.0;   ///< int max(-P_L, 0) dt
+  double copper_loss_J = 0.0;     ///< int R (i_R^2 + i_L^2) dt
+  double friction_loss_J = 0.0;   ///< int B_m' (w_R^2 + w_L^2) dt
+  double kinetic_initial_J = 0.0; ///< kinetic energy at t = 0 (0: the robot starts at rest)
+  double kinetic_final_J = 0.0;   ///< kinetic energy at the end
+  double magnetic_final_J = 0.0;  ///< 1/2 L (i_R^2 + i_L^2) at the end
+  double conversion_mismatch_J = 0.0;  ///< int (K_e' - K_t') i w dt; 0 when K_t = K_e
+  double source_J = 0.0;          ///< drawn - regen_efficiency * returned: what the source gives
+  /// net - (sum of the dissipated and stored terms of kPowerTerms): an integration check
+  double balance_residual_J = 0.0;
+};
+
+/// The drive's instantaneous state as a dissipated term's power sees it (SI: rad/s, A, V).
+struct DriveInstant {
+  double wR = 0.0, wL = 0.0;  ///< wheel speeds, rad/s
+  double iR = 0.0, iL = 0.0;  ///< currents, A
+  double VR = 0.0, VL = 0.0;  ///< terminal voltages, V
+};
+
+/// How the currents depend on the state (for Jacobian rows): d i_j / d w_j, d i_j / d i_j (1 when
+/// the current is a state, L > 0; else 0), and d i_j / dt through the input's slope.
+struct CurrentPartials {
+  double di_dw = 0.0, di_di = 0.0, diR_dt = 0.0, diL_dt = 0.0;
+};
+
+/// One row of the forward model's Jacobian: d p / d (w_R, w_L, i_R, i_L) and d p / dt.
+struct PowerPartials {
+  double wR = 0.0, wL = 0.0, iR = 0.0, iL = 0.0, t = 0.0;
+};
+
+/// The closed-form integrals of one exact-solver mode over an interval, each already multiplied
+/// by the mode's weight: int i^2, int i w and int w^2 (units A^2 s, A rad, rad^2/s).
+struct ModeQuadratics {
+  double ii = 0.0, iw = 0.0, ww = 0.0;
+};
+
+/// Where a term sits in the balance.
+enum class TermKind {
+  dissipated,  ///< int p dt, a quadrature state of the forward model; leaves the system
+  stored       ///< a function of the state; its change over the run enters the balance
+};
+
+/// One energy term of the model: its contract with every solver, summary, figure and caption.
+/// A function pointer left null means "not applicable" (see each member).
+struct PowerTerm {
+  std::string_view id;          ///< short name, e.g. "copper"
+  TermKind kind;
+  std::string_view key;         ///< summary.json energy.<key> (final value for a stored term)
+  std::string_view initial_key; ///< stored: energy.<key> of the value at t = 0, or ""
+  std::string_view unit;        ///< "J"
+  std::string_view human;       ///< label in the terminal summary's "losses" line, or "" (not shown)
+  std::string_view figure_label;   ///< label in the breakdown figure
+  std::string_view colour;         ///< the breakdown figure's colour, "#rrggbb"
+  bool figure_always;              ///< shown in the figure even when 0
+  int figure_rank;                 ///< position in the figure's "where it went" column
+  std::string_view balance_symbol; ///< its symbol in the balance equation, e.g. "ΔE_kinetic"
+  /// -1: the term is on the consumers' side (E_net = sum of the terms); every term today is
+  int balance_sign;
+  double EnergySummary::*field;         ///< the summary field of its (final) value
+  double EnergySummary::*initial_field; ///< stored: the field of its value at t = 0, or null
+  /// dissipated: the term's power, W
+  double (*power)(const DriveModel&, const DriveInstant&);
+  /// dissipated: its Jacobian row for the stiff stepper
+  PowerPartials (*partials)(const DriveModel&, const DriveInstant&, const CurrentPartials&);
+  /// dissipated: its integral over an exact-solver interval from the mode quadratics, J; null:
+  /// the exact solver cannot integrate it, so an active term sends the run to the ODE path
+  double (*exact)(const DriveModel&, const ModeQuadratics&);
+  /// stored: its value at a state (wheel speeds, currents), J
+  double (*stored)(const DriveModel&, double wR, double wL, double iR, double iL);
+  /// whether the term can be non-zero for this model; null: always
+  bool (*active)(const DriveModel&);
+
+  /// True if the exact solver handles the term (stored terms are functions of the exact state).
+  bool exact_supported() const { return kind == TermKind::stored || exact != nullptr; }
+  /// True if the term takes part in a run of this model.
+  bool is_active(const DriveModel& c) const { return active == nullptr || active(c); }
+};
+
+namespace power_terms {
+// Each term's physics, one block each; kPowerTerms below wires them in.
+
+// copper: p = R (i_R^2 + i_L^2)
+inline double copper_power(const DriveModel& c, const DriveInstant& s) {
+  return c.R * (s.iR * s.iR + s.iL * s.iL);
+}
+inline PowerPartials copper_partials(const DriveModel& c, const DriveInstant& s,
+                                     const CurrentPartials& d) {
+  return {2.0 * c.R * s.iR * d.di_dw, 2.0 * c.R * s.iL * d.di_dw, 2.0 * c.R * s.iR * d.di_di,
+          2.0 * c.R * s.iL * d.di_di, 2.0 * c.R * (s.iR * d.diR_dt + s.iL * d.diL_dt)};
+}
+inline double copper_exact(const DriveModel& c, const ModeQuadratics& q) { return c.R * q.ii; }
+
+// viscous friction: p = B_m' (w_R^2 + w_L^2)
+inline double friction_power(const DriveModel& c, const DriveInstant& s) {
+  return c.Bm * (s.wR * s.wR + s.wL * s.wL);
+}
+inline PowerPartials friction_partials(const DriveModel& c, const DriveInstant& s,
+                                       const CurrentPartials&) {
+  return {2.0 * c.Bm * s.wR, 2.0 * c.Bm * s.wL, 0.0, 0.0, 0.0};
+}
+inline double friction_exact(const DriveModel& c, const ModeQuadratics& q) { return c.Bm * q.ww; }
+
+// conversion mismatch: p = (K_e' - K_t') (i_R w_R + i_L w_L)
+inline double mismatch_power(const DriveModel& c, const DriveInstant& s) {
+  return (c.Ke - c.Kt) * (s.iR * s.wR + s.iL * s.wL);
+}
+inline PowerPartials mismatch_partials(const DriveModel& c, const DriveInstant& s,
+                                       const CurrentPartials& d) {
+  const double dk = c.Ke - c.Kt;
+  return {dk * (s.iR + s.wR * d.di_dw), dk * (s.iL + s.wL * d.di_dw), dk * s.wR * d.di_di,
+          dk * s.wL * d.di_di, dk * (s.wR * d.diR_dt + s.wL * d.diL_dt)};
+}
+inline double mismatch_exact(const DriveModel& c, const ModeQuadratics& q) {
+  return (c.Ke - c.Kt) * q.iw;
+}
+
+// kinetic: E = 1/2 J_d (w_R^2 + w_L^2) + body (model/laws.hpp)
+inline double kinetic_stored(const DriveModel& c, double wR, double wL, double, double) {
+  return kinetic_energy(c, wR, wL);
+}
+// magnetic: E = 1/2 L (i_R^2 + i_L^2)
+inline double magnetic_stored(const DriveModel& c, double, double, double iR, double iL) {
+  return magnetic_energy(c, iR, iL);
+}
+
+}  // namespace power_terms
+
+/// The ledger, in the order the balance sums it (the order fixes the residual's rounding).
+inline constexpr std::array kPowerTerms = {
+    PowerTerm{"copper", TermKind::dissipated, "copper_loss_J", "", "J", "copper",
+              "copper loss R i²", "#D55E00", true, 0, "copper", -1, &EnergySummary::copper_loss_J,
+              nullptr, power_terms::copper_power, power_terms::copper_partials,
+              power_terms::copper_exact, nullptr, nullptr},
+    PowerTerm{"friction", TermKind::dissipated, "friction_loss_J", "", "J", "friction",
+              "friction loss B ω²", "#E69F00", true, 1, "friction", -1,
+              &EnergySummary::friction_loss_J, nullptr, power_terms::friction_power,
+              power_terms::friction_partials, power_terms::friction_exact, nullptr, nullptr},
+    PowerTerm{"mismatch", TermKind::dissipated, "conversion_mismatch_J", "", "J", "",
+              "K_t ≠ K_e mismatch", "#CC79A7", false, 4, "mismatch", -1,
+              &EnergySummary::conversion_mismatch_J, nullptr, power_terms::mismatch_power,
+              power_terms::mismatch_partials, power_terms::mismatch_exact, nullptr, nullptr},
+    PowerTerm{"kinetic", TermKind::stored, "kinetic_final_J", "kinetic_initial_J", "J",
+              "kinetic left", "kinetic energy left", "#0072B2", true, 2, "ΔE_kinetic", -1,
+              &EnergySummary::kinetic_final_J, &EnergySummary::kinetic_initial_J, nullptr, nullptr,
+              nullptr, power_terms::kinetic_stored, nullptr},
+    PowerTerm{"magnetic", TermKind::stored, "magnetic_final_J", "", "J", "",
+              "magnetic energy left ½ L i²", "#56B4E9", false, 3, "ΔE_magnetic", -1,
+              &EnergySummary::magnetic_final_J, nullptr, nullptr, nullptr, nullptr,
+              power_terms::magnetic_stored, nullptr},
+};
+
+/// Number of dissipated terms: the forward model integrates one quadrature state for each.
+inline constexpr std::size_t kDissipatedTermCount = [] {
+  std::size_t n = 0;
+  for (const PowerTerm& t : kPowerTerms) n += t.kind == TermKind::dissipated ? 1 : 0;
+  return n;
+}();
+
+/// The dissipated terms in ledger order (index k is quadrature state slot::first_dissipated + k).
+inline constexpr std::array<PowerTerm, kDissipatedTermCount> kDissipatedTerms = [] {
+  std::array<PowerTerm, kDissipatedTermCount> a{};
+  std::size_t n = 0;
+  for (const PowerTerm& t : kPowerTerms) {
+    if (t.kind == TermKind::dissipated) a[n++] = t;
+  }
+  return a;
+}();
+
+/// The index in kDissipatedTerms of the term with that id (compile-time; the id must exist).
+constexpr std::size_t dissipated_index(std::string_view id) {
+  for (std::size_t k = 0; k < kDissipatedTerms.size(); ++k) {
+    if (kDissipatedTerms[k].id == id) return k;
+  }
+  return kDissipatedTermCount;  // not a dissipated term: an out-of-range index fails loudly
+}
+
+/// A summary.json energy.* field that is not a term: the source side (per motor, drawn, returned).
+struct SourceField {
+  std::string_view key;          ///< energy.<key>
+  std::string_view label;        ///< a few words for figures and tables
+  double EnergySummary::*field;  ///< its summary field
+};
+
+/// The source side of the ledger: what the motors take from and give back to the supply, J.
+inline constexpr std::array kSourceFields = {
+    SourceField{"net_J", "net energy", &EnergySummary::net_J},
+    SourceField{"drawn_J", "drawn from the supply", &EnergySummary::drawn_J},
+    SourceField{"returned_J", "returned to the supply", &EnergySummary::returned_J},
+    SourceField{"right_J", "net, right motor", &EnergySummary::right_J},
+    SourceField{"left_J", "net, left motor", &EnergySummary::left_J},
+    SourceField{"drawn_right_J", "drawn, right motor", &EnergySummary::drawn_right_J},
+    SourceField{"drawn_left_J", "drawn, left motor", &EnergySummary::drawn_left_J},
+    SourceField{"returned_right_J", "returned, right motor", &EnergySummary::returned_right_J},
+    SourceField{"returned_left_J", "returned, left motor", &EnergySummary::returned_left_J},
+    SourceField{"source_J", "what the source gives", &EnergySummary::source_J},
+};
+
+/// summary.json's key of the balance residual.
+inline constexpr std::string_view kBalanceResidualKey = "balance_residual_J";
+
+/// The balance residual E_net - sum of the terms, J, with `change(term)` the term's energy over
+/// the run (a dissipated term's integral, a stored term's final minus initial value).
+template <class Change>
+double balance_residual(double net_J, Change&& change) {
+  double consumed = 0.0;
+  for (const PowerTerm& t : kPowerTerms) consumed += -t.balance_sign * change(t);
+  return net_J - consumed;
+}
+
+/// The balance residual of a summary (its terms' fields), J.
+double balance_residual(const EnergySummary& e);
+
+/// The balance as text, from the ledger: "net = copper + friction + mismatch + ΔE_kinetic +
+/// ΔE_magnetic" (captions, checks).
+std::string balance_equation();
+
+/// The first active term of this model that the exact solver cannot integrate, or nullptr.
+const PowerTerm* first_term_without_exact(const DriveModel& c);
+
+}  // namespace ddmr

@@ -1,0 +1,297 @@
+// The exact solver's run loop and entry points (include/ddmr/sim/exact.hpp, docs/exact.md).
+//
+// (scenario, sink, options) => (rows, energy ledger, final state), or "declines" (nullopt)
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+
+#include "ddmr/sim/exact.hpp"
+#include "exact_run.hpp"
+
+namespace ddmr {
+namespace exact_detail {
+namespace {
+
+bool all_finite(std::initializer_list<double> values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+ExactRun::ExactRun(const Scenario& s, SampleSink* sink, const RunOptions& options)
+    : s_(s), sink_(sink),
+      interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
+      stop_(options.stop), c_(make_drive_model(s.robot)), acc_(c_) {
+  q_ = c_.q;
+  if (c_.dynamics == DynamicsModel::per_wheel) {
+    T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
+    U_ = T_;
+  } else {
+    // w_R = (s + d)/2, w_L = (s - d)/2; inertias of the sum and difference modes
+    T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
+    U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
+  }
+  for (int m = 0; m < 2; ++m) {
+    mode_[m].init(c_, c_.mode_inertia[m]);
+    weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
+    speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
+    yaw_coef_[m] = q_ * (T_[0][m] - T_[1][m]);
+  }
+}
+
+/// Marks the result as failed at time t: a non-finite value (no row with it was written), or a
+/// stop; the same causes and hints as the ODE path (RunAccumulator::fail).
+SimulationResult& ExactRun::failed(SimulationResult& r, double t, IntegrationStatus status) const {
+  acc_.fail(status, t, "", r);
+  return r;
+}
+
+// Each mode starts from the wheel state at ta with the interval's affine inputs.
+void ExactRun::begin_interval(double ta, double tb) {
+  const bool inductive = c_.has_inductance();
+  pr_ = signal_piece(s_.input_right, ta, tb);
+  pl_ = signal_piece(s_.input_left, ta, tb);
+  for (int m = 0; m < 2; ++m) {
+    const double w = U_[m][0] * wR_ + U_[m][1] * wL_;
+    const double i = inductive ? U_[m][0] * iR_ + U_[m][1] * iL_ : 0.0;
+    const double v0 = U_[m][0] * pr_.value + U_[m][1] * pl_.value;
+    const double v1 = U_[m][0] * pr_.slope + U_[m][1] * pl_.slope;
+    mode_[m].begin(w, i, v0, v1);
+  }
+  yaw_zero_ = true;
+  for (int m = 0; m < 2; ++m) {
+    if (yaw_coef_[m] != 0.0 && mode_[m].active()) yaw_zero_ = false;
+  }
+  if (!yaw_zero_ && c_.dynamics == DynamicsModel::per_wheel && mode_[0].same_interval(mode_[1])) {
+    yaw_zero_ = true;
+  }
+  mirrored_ = pr_.value == pl_.value && pr_.slope == pl_.slope &&
+              (c_.dynamics == DynamicsModel::per_wheel ? mode_[0].same_interval(mode_[1])
+                                                       : !mode_[1].active());
+}
+
+// Peaks at the nodes and critical points, powers cut at their sign changes; pend is the point
+// at the end of the interval.
+void ExactRun::scan(double h, std::vector<double>& nodes, Point& pend) {
+  grid(h, nodes);
+  Point pa, pb;
+  Point* left = &pa;
+  Point* right = &pb;
+  eval(0.0, *left);
+  track_peaks(*left);
+  for (int fn = 0; fn <= fn_power; ++fn) last_cut_[fn] = *left;
+  // Interior nodes at a repeated spacing are propagated by e^{A dt} (a 2 x 2 product instead of
+  // exponentials); the end node is evaluated directly, as are all refined points.
+  std::array<M2, 2> prop{};
+  double prop_dt = -1.0;
+  for (std::size_t n = 1; n < nodes.size(); ++n) {
+    const double dt = nodes[n] - nodes[n - 1];
+    if (n + 1 < nodes.size() && n > 1 &&
+        std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
+      if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
+        for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
+        prop_dt = dt;
+      }
+      step_from(*left, nodes[n], prop, *right);
+    } else {
+      eval(nodes[n], *right);
+    }
+    track_peaks(*right);
+    scan_interval(*left, *right);
+    std::swap(left, right);
+  }
+  pend = *left;
+  for (int fn = 0; fn <= (mirrored_ ? 0 : fn_power); ++fn) cut(fn, pend);
+}
+
+// The rows on [ta, tb) (and tb itself at the end of the run); advances the pose to tb. False if
+// the run failed (r says why).
+bool ExactRun::emit_samples(double ta, double tb, bool last, const SampleClock& clock,
+                            SimulationResult& r) {
+  const double h = tb - ta;
+  double tau_prev = 0.0, xs = x_a_, ys = y_a_;
+  Point p, p0;
+  eval(0.0, p0);
+  while (next_ < clock.count()) {
+    const double ts = clock.time(next_);
+    if (!(ts < tb || (last && ts <= tb))) break;
+    const double tau = std::max(0.0, std::min(ts - ta, h));
+    eval(tau, p);
+    pose_advance(tau_prev, tau, xs, ys);
+    tau_prev = tau;
+    double wr = 0.0, wl = 0.0, ar = 0.0, al = 0.0, jr = 0.0, jl = 0.0;
+    for (int m = 0; m < 2; ++m) {
+      wr += T_[0][m] * p.mode[m].w;
+      wl += T_[1][m] * p.mode[m].w;
+      ar += T_[0][m] * p.mode[m].dw;
+      al += T_[1][m] * p.mode[m].dw;
+      jr += T_[0][m] * p.mode[m].ddw;
+      jl += T_[1][m] * p.mode[m].ddw;
+    }
+    const Sample smp = make_sample(
+        c_, ts, xs, ys, heading_at(tau, p), p.f[fn_speed], wr, wl, pr_.at(ta + tau),
+        pl_.at(ta + tau), p.f[fn_current_right], p.f[fn_current_left], p.f[fn_power_right],
+        p.f[fn_power_left], energy_a_ + power_integral(fn_power, p0, p));
+    if (!row_finite(smp)) {
+      failed(r, ts);
+      return false;
+    }
+    if ((next_ & 1023u) == 0 && stop_ != nullptr && stop_()) {
+      failed(r, ts, IntegrationStatus::interrupted);
+      return false;
+    }
+    if (sink_->wants_motion()) {
+      sink_->on_sample_with_motion(smp, WheelMotion{wr, wl, ar, al, jr, jl});
+    } else {
+      sink_->on_sample(smp);
+    }
+    ++next_;
+  }
+  pose_advance(tau_prev, h, xs, ys);
+  x_a_ = xs;
+  y_a_ = ys;
+  return true;
+}
+
+// The net energies and each dissipated ledger term over the interval, in closed form.
+void ExactRun::integrate_energies(double h, const Point& pend) {
+  Point p0;
+  eval(0.0, p0);
+  const double eR = power_integral(fn_power_right, p0, pend);
+  const double eL = power_integral(fn_power_left, p0, pend);
+  net_R_ += eR;
+  net_L_ += eL;
+  energy_a_ += eR + eL;
+  for (int m = 0; m < 2; ++m) {
+    const Mode& md = mode_[m];
+    if (!md.active()) continue;
+    V2 H0, H1;
+    const V2 ha = md.z0(), hb = pend.h[m];
+    md.h_integrals(0.0, ha, h, hb, H0, H1);
+    // int i^2, int i w, int w^2 of the mode, weighted by its share of the two wheels
+    const ModeQuadratics q{
+        weight_[m] * md.product(md.current(), md.current(), 0.0, ha, h, hb, H0, H1),
+        weight_[m] * md.product(md.current(), md.omega(), 0.0, ha, h, hb, H0, H1),
+        weight_[m] * md.product(md.omega(), md.omega(), 0.0, ha, h, hb, H0, H1)};
+    for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
+      // an active term without a closed form never gets here (exact_not_applicable_reason)
+      if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, q);
+    }
+  }
+}
+
+void ExactRun::finish(const SampleClock& clock, std::size_t intervals, double t_end,
+                      SimulationResult& r) {
+  r.solver.stats.steps = intervals;
+  r.solver.stats.segments = intervals;
+  r.solver.samples = clock.count();
+  r.peak = acc_.peaks();
+  // the final row: speed v = r (w_R + w_L) / 2 (no power: the summary does not use it)
+  const Sample last = make_sample(c_, t_end, x_a_, y_a_, phi_a_, body_speed(c_, wR_, wL_), wR_,
+                                  wL_, 0.0, 0.0, iR_, iL_, 0.0, 0.0, energy_a_);
+  // a lobe of |P| ~ 1e-13 W can integrate to a rounding-sized value of either sign: the drawn and
+  // returned energies are integrals of non-negative functions, so never below 0
+  SourceIntegrals src;
+  src.right_J = net_R_;
+  src.left_J = net_L_;
+  src.drawn_J = std::max(0.0, drawn_[fn_power]);
+  src.returned_J = std::max(0.0, returned_[fn_power]);
+  src.drawn_right_J = std::max(0.0, drawn_[fn_power_right]);
+  src.returned_right_J = std::max(0.0, returned_[fn_power_right]);
+  src.drawn_left_J = std::max(0.0, drawn_[fn_power_left]);
+  src.returned_left_J = std::max(0.0, returned_[fn_power_left]);
+  acc_.summarise(last, src, dissipated_, s_.supply.regen_efficiency, r);
+}
+
+SimulationResult ExactRun::run() {
+  thread_local std::vector<double> bps, bounds, nodes;
+  segment_bounds(s_, bounds, bps);  // reused buffers: no allocation once warm
+  nodes_ = &nodes;
+  const double t_end = bounds.back();
+  const SampleClock clock(t_end, interval_);
+
+  SimulationResult r;
+  r.solver.exact = true;
+  r.solver.method = resolve_method(s_.simulation.method, s_.robot, s_.simulation.duration);
+  r.solver.rtol = s_.simulation.rtol;
+  r.solver.atol = s_.simulation.atol;
+
+  x_a_ = s_.initial.x;
+  y_a_ = s_.initial.y;
+  phi_a_ = s_.initial.heading;
+  Point pend;
+  for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
+    const double ta = bounds[k], tb = bounds[k + 1], h = tb - ta;
+    if (stop_ != nullptr && stop_()) return failed(r, ta, IntegrationStatus::interrupted);
+    begin_interval(ta, tb);
+    scan(h, nodes, pend);
+    if (sink_ != nullptr) {
+      if (!emit_samples(ta, tb, k + 2 == bounds.size(), clock, r)) return r;
+    } else {
+      pose_advance(0.0, h, x_a_, y_a_);
+    }
+    integrate_energies(h, pend);
+    phi_a_ = heading_at(h, pend);
+    // the wheel state at the end of the interval
+    wR_ = T_[0][0] * pend.mode[0].w + T_[0][1] * pend.mode[1].w;
+    wL_ = T_[1][0] * pend.mode[0].w + T_[1][1] * pend.mode[1].w;
+    iR_ = pend.f[fn_current_right];
+    iL_ = pend.f[fn_current_left];
+    bool finite = all_finite({wR_, wL_, iR_, iL_, x_a_, y_a_, phi_a_, energy_a_, drawn_[fn_power],
+                              returned_[fn_power], acc_.peaks().current_A, acc_.peaks().power_W});
+    for (double e : dissipated_) finite = finite && std::isfinite(e);
+    if (!finite) return failed(r, ta);
+  }
+  finish(clock, bounds.size() - 1, t_end, r);
+  return r;
+}
+
+}  // namespace exact_detail
+
+// The exact path as an allowlist: it runs only when every input it does not model is at its
+// neutral value and every active ledger term has a closed form. What it reads of the scenario:
+// robot (all of RobotParams through DriveModel), input_right / input_left (piecewise-affine
+// signals), initial pose, simulation (duration, output_interval, method, rtol, atol) and
+// supply.regen_efficiency. What it does not model, and so declines: a [motion] profile (speed
+// control), a non-zero Coriolis coefficient, any active ledger term whose `exact` is null.
+std::string_view exact_not_applicable_reason(const Scenario& s) {
+  if (s.motion) return "the scenario is driven by a velocity profile (speed control)";
+  const DriveModel c = make_drive_model(s.robot);
+  if (c.dynamics == DynamicsModel::planar && c.k != 0.0) {
+    return "planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear";
+  }
+  if (first_term_without_exact(c) != nullptr) {
+    return "an active energy term of the ledger has no closed form (model/power_terms.hpp)";
+  }
+  const double J0 = c.mode_inertia[0], J1 = c.mode_inertia[1];
+  if (!(J0 > 0.0) || !(J1 > 0.0) || !std::isfinite(J0) || !std::isfinite(J1)) {
+    return "a mode inertia is not positive";
+  }
+  if (!(c.R > 0.0) || !(c.Kt * c.Ke > 0.0) || !(c.L >= 0.0) || !(c.Bm >= 0.0)) {
+    return "motor constants outside the domain of the closed form (R > 0, K_t K_e > 0, L >= 0, B_m >= 0)";
+  }
+  // every rate of the modes' matrices must be a finite double (no overflow of R/L or 1/J)
+  const double D = c.R * c.Bm + c.Kt * c.Ke;
+  for (double J : {J0, J1}) {
+    const double rates[] = {D / (c.R * J), c.Bm / J, c.Kt / J, c.L > 0.0 ? c.R / c.L : 0.0,
+                            c.L > 0.0 ? c.Ke / c.L : 0.0, c.L > 0.0 ? D / (J * c.L) : 0.0};
+    for (double v : rates) {
+      if (!std::isfinite(v)) return "a time constant of the drive is out of floating-point range";
+    }
+  }
+  return {};
+}
+
+bool exact_applicable(const Scenario& s) { return exact_not_applicable_reason(s).empty(); }
+
+std::optional<SimulationResult> simulate_exact(const Scenario& s, SampleSink* sink,
+                                               const RunOptions& options) {
+  if (!exact_applicable(s)) return std::nullopt;
+  exact_detail::ExactRun run(s, sink, options);
+  return run.run();
+}
+
+}  // namespace ddmr

@@ -1,0 +1,91 @@
+// Internal: the exact solver's run state (docs/exact.md). The scan (exact_scan.cpp) evaluates the
+// modes on each input interval, locates the extremes and the powers' sign changes and integrates
+// the pose; the run loop (exact_run.cpp) walks the intervals, emits the rows and sums the ledger.
+//
+// (scenario, sink, options) => (rows, peaks, final state, energy summary) through RunAccumulator
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "ddmr/inputs/signal.hpp"
+#include "ddmr/model/drive_model.hpp"
+#include "ddmr/model/power_terms.hpp"
+#include "ddmr/sim/run.hpp"
+#include "exact_mode.hpp"
+
+namespace ddmr::exact_detail {
+
+/// The scanned functions of time: 0 P_R, 1 P_L, 2 P (bus), 3 i_R, 4 i_L, 5 v.
+enum Fn { fn_power_right, fn_power_left, fn_power, fn_current_right, fn_current_left, fn_speed, fn_count };
+
+/// Everything at one time of an interval.
+struct Point {
+  double tau = 0.0;
+  std::array<V2, 2> h{};
+  std::array<ModeValue, 2> mode{};
+  std::array<double, fn_count> f{}, d{}, dd{};
+};
+
+/// The whole solver state of one run.
+class ExactRun {
+ public:
+  ExactRun(const Scenario& s, SampleSink* sink, const RunOptions& options);
+
+  SimulationResult run();
+
+ private:
+  // the run loop (exact_run.cpp)
+  void begin_interval(double ta, double tb);
+  void scan(double h, std::vector<double>& nodes, Point& pend);
+  bool emit_samples(double ta, double tb, bool last, const SampleClock& clock,
+                    SimulationResult& r);
+  void integrate_energies(double h, const Point& pend);
+  void finish(const SampleClock& clock, std::size_t intervals, double t_end, SimulationResult& r);
+  SimulationResult& failed(SimulationResult& r, double t,
+                           IntegrationStatus status = IntegrationStatus::non_finite_output) const;
+
+  // the scan (exact_scan.cpp)
+  void eval(double tau, Point& p) const;
+  /// p at tau from prev, with h propagated by prop = e^{A (tau - prev.tau)} of each mode.
+  void step_from(const Point& prev, double tau, const std::array<M2, 2>& prop, Point& p) const;
+  void fill(Point& p) const;
+  void grid(double h, std::vector<double>& nodes) const;
+  void track_peaks(const Point& p);
+  double critical_point(int fn, const Point& a, const Point& b, Point& out) const;
+  double root(int fn, const Point& a, const Point& b, Point& out) const;
+  double power_integral(int fn, const Point& a, const Point& b) const;
+  void cut(int fn, const Point& at);
+  void scan_interval(const Point& a, const Point& b);
+  void pose_advance(double ta, double tb, double& x, double& y) const;
+  double heading_at(double tau, const Point& p) const;
+
+  const Scenario& s_;
+  SampleSink* sink_;
+  double interval_;
+  bool (*stop_)();
+  DriveModel c_;
+  RunAccumulator acc_;
+  double q_ = 0.0;
+  std::array<std::array<double, 2>, 2> T_{}, U_{};
+  std::array<Mode, 2> mode_;
+  std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
+  // the current interval
+  AffinePiece pr_, pl_;
+  bool yaw_zero_ = true;
+  bool mirrored_ = false;  // left side identical to the right on the interval
+  const std::vector<double>* nodes_ = nullptr;  // scan nodes of the current interval
+  double phi_a_ = 0.0, x_a_ = 0.0, y_a_ = 0.0, energy_a_ = 0.0;
+  std::array<Point, 3> last_cut_{};  // per root function: the start of the current piece
+  std::array<Point, 2> scratch_{};   // refined points (kept here: a Point is ~300 bytes to clear)
+  // wheel state at the start of the interval, next row to emit
+  double wR_ = 0.0, wL_ = 0.0, iR_ = 0.0, iL_ = 0.0;
+  std::uint64_t next_ = 0;
+  // accumulated
+  double net_R_ = 0.0, net_L_ = 0.0;
+  std::array<double, kDissipatedTermCount> dissipated_{};
+  double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
+};
+
+}  // namespace ddmr::exact_detail

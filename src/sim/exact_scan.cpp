@@ -1,0 +1,285 @@
+// The exact solver's scan of one input interval (docs/exact.md): mode values at the scan nodes,
+// critical points and roots by bracketed Newton, closed-form power integrals cut at the sign
+// changes, and the pose by Gauss-Kronrod quadrature.
+//
+// (modes and affine inputs of an interval) => (peaks, drawn and returned energies, pose)
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numbers>
+
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+
+#include "exact_run.hpp"
+
+namespace ddmr::exact_detail {
+namespace {
+// Root of g on [a, b] where g(a), g(b) have opposite signs: Newton on g with g' (started from
+// the end where |g| is smaller), kept inside the shrinking bracket (bisection when Newton would
+// leave it). Stops when the Newton correction is below rel_tol of the bracket: a root (or critical
+// point) off by d changes an integral (or a peak) by ~g' d^2 / 2 only. `out` holds the point at
+// the returned time.
+template <class Eval, class Value, class Slope>
+double bracketed_newton(const Point& pa, const Point& pb, double rel_tol, Eval&& eval,
+                        Value&& value, Slope&& slope, Point& out) {
+  double a = pa.tau, b = pb.tau, ga = value(pa), gb = value(pb);
+  const double tol = rel_tol * (b - a);
+  const Point& near = std::abs(ga) < std::abs(gb) ? pa : pb;
+  double x = slope(near) != 0.0 ? near.tau - value(near) / slope(near) : 0.5 * (a + b);
+  if (!(x > a && x < b)) x = a - ga * (b - a) / (gb - ga);
+  if (!(x > a && x < b)) x = 0.5 * (a + b);
+  for (int it = 0; it < 80; ++it) {
+    eval(x, out);
+    const double g = value(out), dg = slope(out);
+    if (g == 0.0) return x;
+    if ((g < 0.0) == (ga < 0.0)) {
+      a = x;
+      ga = g;
+    } else {
+      b = x;
+      gb = g;
+    }
+    double xn = dg != 0.0 ? x - g / dg : 0.5 * (a + b);
+    if (!(xn > a && xn < b)) xn = 0.5 * (a + b);
+    if (std::abs(xn - x) <= tol || b - a <= tol) return x;
+    x = xn;
+  }
+  return x;
+}
+
+}  // namespace
+
+void ExactRun::eval(double tau, Point& p) const {
+  p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
+  fill(p);
+}
+
+void ExactRun::step_from(const Point& prev, double tau, const std::array<M2, 2>& prop,
+                         Point& p) const {
+  p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? prop[m] * prev.h[m] : V2{};
+  fill(p);
+}
+
+void ExactRun::fill(Point& p) const {
+  const double tau = p.tau;
+  for (int m = 0; m < 2; ++m) {
+    p.mode[m] = mode_[m].active() ? mode_[m].value(tau, p.h[m]) : ModeValue{};
+  }
+  const ModeValue& a = p.mode[0];
+  const ModeValue& b = p.mode[1];
+  const double VR = pr_.value + pr_.slope * tau, VL = pl_.value + pl_.slope * tau;
+  const double sR = pr_.slope, sL = pl_.slope;
+  const double iR = T_[0][0] * a.i + T_[0][1] * b.i, iL = T_[1][0] * a.i + T_[1][1] * b.i;
+  const double diR = T_[0][0] * a.di + T_[0][1] * b.di, diL = T_[1][0] * a.di + T_[1][1] * b.di;
+  const double ddiR = T_[0][0] * a.ddi + T_[0][1] * b.ddi,
+               ddiL = T_[1][0] * a.ddi + T_[1][1] * b.ddi;
+  // P_j = V_j i_j, P_j' = V_j' i_j + V_j i_j', P_j'' = 2 V_j' i_j' + V_j i_j''
+  p.f[fn_power_right] = VR * iR;
+  p.d[fn_power_right] = sR * iR + VR * diR;
+  p.dd[fn_power_right] = 2.0 * sR * diR + VR * ddiR;
+  p.f[fn_power_left] = VL * iL;
+  p.d[fn_power_left] = sL * iL + VL * diL;
+  p.dd[fn_power_left] = 2.0 * sL * diL + VL * ddiL;
+  p.f[fn_power] = p.f[fn_power_right] + p.f[fn_power_left];
+  p.d[fn_power] = p.d[fn_power_right] + p.d[fn_power_left];
+  p.dd[fn_power] = p.dd[fn_power_right] + p.dd[fn_power_left];
+  p.f[fn_current_right] = iR;
+  p.d[fn_current_right] = diR;
+  p.dd[fn_current_right] = ddiR;
+  p.f[fn_current_left] = iL;
+  p.d[fn_current_left] = diL;
+  p.dd[fn_current_left] = ddiL;
+  p.f[fn_speed] = speed_coef_[0] * a.w + speed_coef_[1] * b.w;
+  p.d[fn_speed] = speed_coef_[0] * a.dw + speed_coef_[1] * b.dw;
+  p.dd[fn_speed] = speed_coef_[0] * a.ddw + speed_coef_[1] * b.ddw;
+}
+
+// Scan nodes on [0, h]: geometric from half the fastest time constant, spacing capped at twice
+// the slowest time constant (an eighth of the period for an oscillating mode) while the
+// exponentials last (40 slowest time constants), geometric again afterwards.
+void ExactRun::grid(double h, std::vector<double>& nodes) const {
+  nodes.clear();
+  nodes.push_back(0.0);
+  double rate_max = 0.0, rate_min = std::numeric_limits<double>::infinity(), cap_osc = rate_min;
+  for (const Mode& m : mode_) {
+    if (!m.active()) continue;
+    rate_max = std::max(rate_max, m.rate_max());
+    rate_min = std::min(rate_min, m.rate_min());
+    if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * std::numbers::pi / m.nu());
+  }
+  if (rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
+    nodes.push_back(h);  // nothing moves, or out of range (the result will say non-finite)
+    return;
+  }
+  const double cap = std::min(2.0 / rate_min, cap_osc);
+  const double horizon = 40.0 / rate_min;
+  double t = 0.0, step = 0.5 / rate_max;
+  while (true) {
+    t += step;
+    if (t >= h * (1.0 - 1e-12)) break;
+    nodes.push_back(t);
+    step = t < horizon ? std::min(2.0 * step, cap) : 2.0 * step;
+  }
+  nodes.push_back(h);
+}
+
+void ExactRun::track_peaks(const Point& p) {
+  acc_.track(p.f[fn_current_right], p.f[fn_current_left], p.f[fn_power], p.f[fn_speed]);
+}
+
+double ExactRun::critical_point(int fn, const Point& a, const Point& b, Point& out) const {
+  auto ev = [this](double t, Point& p) { eval(t, p); };
+  // 1e-7 of the bracket: the peak is then off by ~1e-14 of f'' (b - a)^2, and only the sign of
+  // a power's value at its critical point is used (its roots are refined separately)
+  return bracketed_newton(
+      a, b, 1e-7, ev, [fn](const Point& p) { return p.d[fn]; },
+      [fn](const Point& p) { return p.dd[fn]; }, out);
+}
+
+double ExactRun::root(int fn, const Point& a, const Point& b, Point& out) const {
+  auto ev = [this](double t, Point& p) { eval(t, p); };
+  return bracketed_newton(
+      a, b, 1e-10, ev, [fn](const Point& p) { return p.f[fn]; },
+      [fn](const Point& p) { return p.d[fn]; }, out);
+}
+
+// int P_R, P_L or P over [a, b] in closed form: int V_j i_j = sum_m T_jm int V_j i_m.
+double ExactRun::power_integral(int fn, const Point& a, const Point& b) const {
+  double s = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    const Mode& md = mode_[m];
+    if (!md.active()) continue;
+    V2 H0, H1;
+    md.h_integrals(a.tau, a.h[m], b.tau, b.h[m], H0, H1);
+    for (int j = 0; j < 2; ++j) {
+      if (fn != fn_power && fn != j) continue;
+      const AffinePiece& pc = j == 0 ? pr_ : pl_;
+      // V_j = value + slope tau (tau from the interval's start)
+      s += T_[j][m] * Mode::poly_times(md.current(), pc.value, pc.slope, a.tau, b.tau, H0, H1);
+    }
+  }
+  return s;
+}
+
+// Ends the current constant-sign piece of power function fn at `at`.
+// With mirrored sides (left = right on the interval) only the right motor is scanned, and its
+// pieces count for the left motor and twice for the bus.
+void ExactRun::cut(int fn, const Point& at) {
+  const double e = power_integral(fn, last_cut_[fn], at);
+  double* acc = e > 0.0 ? drawn_ : returned_;
+  const double mag = std::abs(e);
+  acc[fn] += mag;
+  if (mirrored_) {
+    acc[fn_power_left] += mag;
+    acc[fn_power] += 2.0 * mag;
+  }
+  last_cut_[fn] = at;
+}
+
+void ExactRun::scan_interval(const Point& a, const Point& b) {
+  Point& pc = scratch_[0];
+  Point& pr = scratch_[1];
+  // A sign is only taken from a value above 1e-12 of the larger of the two ends: below that it is
+  // rounding (e.g. P' = V' i + V i' at the start from rest, exactly 0 in theory). A true sign
+  // change hidden that way moves a peak by < 1e-12 of f' times the interval, or leaves out a
+  // power lobe smaller than that.
+  auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
+  for (int fn = 0; fn < fn_count; ++fn) {
+    if (mirrored_ && (fn == fn_power_left || fn == fn_power || fn == fn_current_left)) continue;
+    const bool is_power = fn <= fn_power;
+    const double dscale = std::max(std::abs(a.d[fn]), std::abs(b.d[fn]));
+    const int sda = sign(a.d[fn], dscale), sdb = sign(b.d[fn], dscale);
+    const bool has_critical = sda * sdb < 0;
+    if (has_critical) {
+      critical_point(fn, a, b, pc);
+      track_peaks(pc);
+      if (is_power) {
+        const double fscale = std::max({std::abs(a.f[fn]), std::abs(pc.f[fn]), std::abs(b.f[fn])});
+        const int sa = sign(a.f[fn], fscale), sc = sign(pc.f[fn], fscale), sb = sign(b.f[fn], fscale);
+        if (sa * sc < 0) {
+          root(fn, a, pc, pr);
+          cut(fn, pr);
+        }
+        if (sc * sb < 0) {
+          root(fn, pc, b, pr);
+          cut(fn, pr);
+        }
+      }
+    } else if (is_power) {
+      const double fscale = std::max(std::abs(a.f[fn]), std::abs(b.f[fn]));
+      if (sign(a.f[fn], fscale) * sign(b.f[fn], fscale) < 0) {
+        root(fn, a, b, pr);
+        cut(fn, pr);
+      }
+    }
+  }
+}
+
+double ExactRun::heading_at(double tau, const Point& p) const {
+  double phi = phi_a_;
+  for (int m = 0; m < 2; ++m) {
+    if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * mode_[m].omega_integral(tau, p.h[m]);
+  }
+  return phi;
+}
+
+// x += int v cos(phi), y += int v sin(phi) over [ta, tb] of the current interval.
+void ExactRun::pose_advance(double ta, double tb, double& x, double& y) const {
+  if (tb <= ta) return;
+  if (yaw_zero_) {
+    Point pa, pb;
+    eval(ta, pa);
+    eval(tb, pb);
+    double dist = 0.0;
+    for (int m = 0; m < 2; ++m) {
+      if (speed_coef_[m] != 0.0) {
+        dist += speed_coef_[m] *
+                (mode_[m].omega_integral(tb, pb.h[m]) - mode_[m].omega_integral(ta, pa.h[m]));
+      }
+    }
+    x += std::cos(phi_a_) * dist;
+    y += std::sin(phi_a_) * dist;
+    return;
+  }
+  // v e^{i phi}: only the modes' speeds and their integrals are needed
+  auto f = [this](double tau) {
+    double v = 0.0, phi = phi_a_;
+    for (int m = 0; m < 2; ++m) {
+      const Mode& md = mode_[m];
+      if (!md.active()) continue;
+      const V2 h = md.h_at(tau);
+      const Lin& w = md.omega();
+      v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
+      if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * md.omega_integral(tau, h);
+    }
+    return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
+  };
+  // piece by piece between the scan nodes (which follow the time constants), each by
+  // Gauss-Kronrod 7-15, bisected until the Kronrod-Gauss difference (the error of the 7-point
+  // Gauss rule; the 15-point Kronrod result kept is far more accurate, being exact to degree 22
+  // against 13) is below 1e-8 of the piece's L1 norm or 1e-15 m
+  using GK = boost::math::quadrature::gauss_kronrod<double, 15>;
+  // at most this many panels per interval: a heading that turns absurdly fast (an input far out
+  // of range) would otherwise bisect to the full depth everywhere
+  int budget = 1024;
+  auto adaptive = [&f, &budget](auto&& self, double a, double b, int depth) -> std::complex<double> {
+    double err = 0.0, l1 = 0.0;
+    const std::complex<double> q = GK::integrate(f, a, b, 0, 0.0, &err, &l1);
+    // a non-finite integrand (values out of floating-point range) cannot be refined: return it,
+    // and the caller reports the run as failed
+    if (depth == 0 || --budget <= 0 || !std::isfinite(err) || err <= std::max(1e-8 * l1, 1e-15)) {
+      return q;
+    }
+    const double mid = 0.5 * (a + b);
+    return self(self, a, mid, depth - 1) + self(self, mid, b, depth - 1);
+  };
+  // the integrand is analytic on the interval: bisect where it needs it, not at every scan node
+  const std::complex<double> z = adaptive(adaptive, ta, tb, 24);
+  x += z.real();
+  y += z.imag();
+}
+
+}  // namespace ddmr::exact_detail
