@@ -1,7 +1,6 @@
 // (DriveModel, wheel motion) => (currents, voltages, powers of the motor and mixed models)
 #include "ddmr/sim/energy_models.hpp"
 
-#include "ddmr/model/laws.hpp"
 
 #include <array>
 
@@ -9,7 +8,7 @@ namespace ddmr {
 
 void dynamic_load(const DriveModel& c, const WheelMotion& w, double& tau_right,
                   double& tau_left, double& rate_right, double& rate_left) {
-  // tau_dyn from the inverse body law (model/laws.hpp)
+  // tau_dyn from the inverse body law (model/drive_model.hpp)
   body_load_torques(c, w.w_right, w.w_left, w.a_right, w.a_left, w.j_right, w.j_left, tau_right,
                     tau_left, rate_right, rate_left);
 }

@@ -21,10 +21,11 @@ bool all_finite(std::initializer_list<double> values) {
 
 }  // namespace
 
-ExactRun::ExactRun(const Scenario& s, SampleSink* sink, const RunOptions& options)
+ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
+                   const RunOptions& options)
     : s_(s), sink_(sink),
       interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
-      stop_(options.stop), c_(make_drive_model(s.robot)), acc_(c_) {
+      stop_(options.stop), c_(c), acc_(c_) {
   q_ = c_.q;
   if (c_.dynamics == DynamicsModel::per_wheel) {
     T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
@@ -258,8 +259,11 @@ SimulationResult ExactRun::run() {
 // supply.regen_efficiency. What it does not model, and so declines: a [motion] profile (speed
 // control), a non-zero Coriolis coefficient, any active ledger term whose `exact` is null.
 std::string_view exact_not_applicable_reason(const Scenario& s) {
+  return exact_not_applicable_reason(s, make_drive_model(s.robot));
+}
+
+std::string_view exact_not_applicable_reason(const Scenario& s, const DriveModel& c) {
   if (s.motion) return "the scenario is driven by a velocity profile (speed control)";
-  const DriveModel c = make_drive_model(s.robot);
   if (c.dynamics == DynamicsModel::planar && c.k != 0.0) {
     return "planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear";
   }
@@ -289,8 +293,13 @@ bool exact_applicable(const Scenario& s) { return exact_not_applicable_reason(s)
 
 std::optional<SimulationResult> simulate_exact(const Scenario& s, SampleSink* sink,
                                                const RunOptions& options) {
-  if (!exact_applicable(s)) return std::nullopt;
-  exact_detail::ExactRun run(s, sink, options);
+  return simulate_exact(s, make_drive_model(s.robot), sink, options);
+}
+
+std::optional<SimulationResult> simulate_exact(const Scenario& s, const DriveModel& c,
+                                               SampleSink* sink, const RunOptions& options) {
+  if (!exact_not_applicable_reason(s, c).empty()) return std::nullopt;
+  exact_detail::ExactRun run(s, c, sink, options);
   return run.run();
 }
 

@@ -31,7 +31,7 @@ struct Point {
 /// The whole solver state of one run.
 class ExactRun {
  public:
-  ExactRun(const Scenario& s, SampleSink* sink, const RunOptions& options);
+  ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options);
 
   SimulationResult run();
 

@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 
-#include "ddmr/model/laws.hpp"
 
 namespace ddmr {
 namespace {

@@ -236,12 +236,15 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
 
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunOptions& options) {
   if (scenario.motion) return simulate_controlled(scenario, sink, options);
-  // Linear wheel dynamics (k = 0 or per wheel): the closed-form solution, exact and 10 to 200
-  // times faster than the steppers (docs/exact.md). An explicit method keeps the stepper.
+  const DriveModel c = make_drive_model(scenario.robot);  // once per run, for either path
+  // Linear wheel dynamics (k = 0 or per wheel) and only terms with a closed form: the exact
+  // solution, 10 to 200 times faster than the steppers (docs/exact.md). An explicit method keeps
+  // the stepper.
   if (scenario.simulation.method == IntegratorMethod::automatic) {
-    if (std::optional<SimulationResult> r = simulate_exact(scenario, sink, options)) return *std::move(r);
+    if (std::optional<SimulationResult> r = simulate_exact(scenario, c, sink, options)) {
+      return *std::move(r);
+    }
   }
-  const DriveModel c = make_drive_model(scenario.robot);
   DriveSystem sys(c, scenario.input_right, scenario.input_left);
   RunObserver<DriveSystem, kStateSize> obs(sys, sink, balance_bound(scenario.simulation),
                                            options.stop);

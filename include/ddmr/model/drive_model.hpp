@@ -2,6 +2,10 @@
 // robot's parameters (docs/models.md sections 1 and 3).
 //
 // (RobotParams) => (DriveModel: referred motor constants, mass matrix, mode inertias, inverses)
+// (DriveModel, V, i, w, w', w'') => (i, di/dt, tau, w', tau_dyn, V, kinetic and magnetic energy)
+//
+// The constants and the laws that use them are in this one header (as MuJoCo keeps its model and
+// its passive forces together), so that a new term changes one file of the model, not three.
 //
 // Every motor constant here is referred to the wheel side of the gear (the primed symbols of
 // docs/models.md): K_t' = n K_t, K_e' = n K_e, J_m' = n^2 J_m, B_m' = n^2 B_m. The short paper
@@ -12,6 +16,9 @@
 //   drive inertia:       J_d = I_w + J_m'
 //   modes (k = 0):       sum J_d + M11 + M12, difference J_d + M11 - M12; per wheel J_d + m_s r^2
 #pragma once
+
+#include <algorithm>
+#include <cassert>
 
 #include "ddmr/model/params.hpp"
 
@@ -58,6 +65,184 @@ struct DriveModel {
 
 /// Refers the motor constants to the wheel and forms the mass matrix, its inverse and the mode
 /// inertias (docs/models.md 1 and 3). The parameters must be valid (R > 0, r > 0, b > 0).
-DriveModel make_drive_model(const RobotParams& p);
+inline DriveModel make_drive_model(const RobotParams& p) {
+  DriveModel c;
+  const double n = p.gear_ratio;
+  // Refer the motor to the wheel: K' = n K, J' = n^2 J, B' = n^2 B
+  c.R = p.motor.resistance;
+  c.L = p.motor.inductance;
+  c.Kt = n * p.motor.torque_constant;
+  c.Ke = n * p.motor.back_emf_constant;
+  c.Jm = n * n * p.motor.rotor_inertia;
+  c.Bm = n * n * p.motor.viscous_friction;
+  c.Iw = derived_wheel_inertia(p);
+  c.Jd = c.Iw + c.Jm;
+  c.r = p.wheel_radius;
+  c.b = 0.5 * p.wheel_separation;
+  c.m = total_mass(p);
+  // I = I_c + m_c d^2 + m_p d_p^2 + 2 m_w b^2 + 2 I_m, about the axle midpoint
+  const double d = p.chassis_com_offset, dp = p.payload_offset;
+  c.I = derived_chassis_inertia(p) + p.chassis_mass * d * d + p.payload_mass * dp * dp +
+        2.0 * p.wheel_mass * c.b * c.b + 2.0 * derived_wheel_inertia_diameter(p);
+  c.md = p.chassis_mass * d + p.payload_mass * dp;
+  // M11 = r^2 (m b^2 + I) / (4 b^2), M12 = r^2 (m b^2 - I) / (4 b^2), k = r^2 (m_c d + m_p d_p) / (2 b)
+  const double r2 = c.r * c.r, b2 = c.b * c.b;
+  c.M11 = r2 * (c.m * b2 + c.I) / (4.0 * b2);
+  c.M12 = r2 * (c.m * b2 - c.I) / (4.0 * b2);
+  c.k = r2 * c.md / (2.0 * c.b);
+  c.ms = derived_side_mass(p);
+  c.dynamics = p.dynamics;
+
+  c.q = c.r / (2.0 * c.b);
+  // (M + J_d 1)^-1 = [[a, -off], [-off, a]] / (a^2 - off^2), a = M11 + J_d, off = M12
+  const double a = c.M11 + c.Jd, off = c.M12;
+  const double det = a * a - off * off;
+  c.inv_a = a / det;
+  c.inv_c = -off / det;
+  c.side_inertia = c.Jd + c.ms * c.r * c.r;
+  c.inv_side = 1.0 / c.side_inertia;
+  c.load_side_inertia = c.Iw + c.ms * c.r * c.r;
+  c.straight_inertia = c.Jd + c.m * c.r * c.r / 2.0;
+  if (c.dynamics == DynamicsModel::per_wheel) {
+    c.mode_inertia[0] = c.mode_inertia[1] = c.side_inertia;
+  } else {
+    c.mode_inertia[0] = c.M11 + c.M12 + c.Jd;
+    c.mode_inertia[1] = c.M11 - c.M12 + c.Jd;
+  }
+  assert(c.R > 0.0 && c.r > 0.0 && c.b > 0.0);
+  return c;
+}
+
+inline double DriveModel::min_inertia() const {
+  // eigenvalues of M + J_d 1: J_d + m r^2 / 2 (sum), J_d + I r^2 / (2 b^2) (difference)
+  const double r2 = r * r;
+  return dynamics == DynamicsModel::per_wheel
+             ? Jd + ms * r2
+             : std::min(Jd + m * r2 / 2.0, Jd + I * r2 / (2.0 * b * b));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The motor law and the body law, each written once. The forward model (sim/drive_system.hpp), the
+// inverse energy models (sim/energy_models.hpp), the exact solver (src/sim/exact_*) and the speed
+// controller's gain design (sim/control.hpp) all call these.
+//
+//   motor (paper Eq. 1, 2):  L di/dt = V - R i - K_e' w    (L = 0: i = (V - K_e' w) / R)
+//                            tau     = K_t' i - B_m' w
+//   body, planar:            (M + J_d 1) w' + C(w) w = tau,  C w = k phi' [w_L, -w_R]
+//   body, per wheel:         (J_d + m_s r^2) w_j' = tau_j
+//   kinematics:              v = r (w_R + w_L) / 2,  phi' = r (w_R - w_L) / (2b)
+// ---------------------------------------------------------------------------------------------
+
+
+/// Algebraic armature current (L = 0), A, from the voltage V (V) and wheel speed w (rad/s).
+inline double motor_current(const DriveModel& c, double V, double w) {
+  // i = (V - K_e' w) / R
+  return (V - c.Ke * w) / c.R;
+}
+
+/// Armature current rate (L > 0), A/s, from the voltage (V), current (A) and wheel speed (rad/s).
+inline double motor_current_rate(const DriveModel& c, double V, double i, double w) {
+  // L di/dt = V - R i - K_e' w
+  return (V - c.R * i - c.Ke * w) / c.L;
+}
+
+/// Torque a motor delivers to its wheel (before the drive's own inertia), N*m.
+inline double motor_torque(const DriveModel& c, double i, double w) {
+  // tau = K_t' i - B_m' w
+  return c.Kt * i - c.Bm * w;
+}
+
+/// d tau / d w at a fixed current, N*m*s/rad (the motor law's partial, for Jacobians).
+inline double motor_torque_dw(const DriveModel& c) { return -c.Bm; }
+/// d tau / d i at a fixed speed, N*m/A.
+inline double motor_torque_di(const DriveModel& c) { return c.Kt; }
+
+/// Inverse motor law: the current (A) that drives the rotor at acceleration a (rad/s^2) and speed
+/// w (rad/s) against the load torque tau (N*m). With (jerk, a, tau rate) it gives the current's
+/// rate in A/s instead.
+inline double motor_current_for(const DriveModel& c, double a, double w, double tau) {
+  // i = (J_m' w' + B_m' w + tau) / K_t'
+  return (c.Jm * a + c.Bm * w + tau) / c.Kt;
+}
+
+/// Inverse motor law: the terminal voltage, V, for current i (A), speed w (rad/s), di/dt (A/s).
+inline double motor_voltage(const DriveModel& c, double i, double w, double didt) {
+  // V = R i + K_e' w + L di/dt
+  return c.R * i + c.Ke * w + c.L * didt;
+}
+
+/// Forward body law: wheel accelerations (rad/s^2) from wheel speeds (rad/s) and torques (N*m).
+inline void body_accelerations(const DriveModel& c, double wR, double wL, double tauR,
+                               double tauL, double& aR, double& aL) {
+  if (c.dynamics == DynamicsModel::per_wheel) {
+    // (J_d + m_s r^2) w_j' = tau_j
+    aR = tauR * c.inv_side;
+    aL = tauL * c.inv_side;
+    return;
+  }
+  // (M + J_d 1) w' = tau - C(w) w, C w = k phi' [w_L, -w_R]
+  const double kphi = c.k * c.q * (wR - wL);
+  const double gR = tauR - kphi * wL;
+  const double gL = tauL + kphi * wR;
+  aR = c.inv_a * gR + c.inv_c * gL;
+  aL = c.inv_c * gR + c.inv_a * gL;
+}
+
+/// Inverse body law (the mixed model's tau_dyn): the load torque of the robot on each wheel, N*m,
+/// and its rate, N*m/s, from the wheel speeds w, accelerations a and jerks j. The rotor's own
+/// inertia J_m' is left to the motor law (motor_current_for).
+inline void body_load_torques(const DriveModel& c, double wR, double wL, double aR, double aL,
+                              double jR, double jL, double& tau_right, double& tau_left,
+                              double& rate_right, double& rate_left) {
+  if (c.dynamics == DynamicsModel::per_wheel) {
+    // tau_dyn = (I_w + m_s r^2) w'
+    const double J = c.load_side_inertia;
+    tau_right = J * aR;
+    tau_left = J * aL;
+    rate_right = J * jR;
+    rate_left = J * jL;
+    return;
+  }
+  // tau_dyn = (M + I_w 1) w' + C(w) w, C w = k q (w_R - w_L) [w_L, -w_R], q = r / (2b)
+  // (k r / (2b) rather than k q: the same value, kept in the rounding of the earlier releases)
+  const double a = c.M11 + c.Iw, off = c.M12, kq = c.k * c.r / (2.0 * c.b);
+  const double dw = wR - wL, ddw = aR - aL;
+  tau_right = a * aR + off * aL + kq * dw * wL;
+  tau_left = off * aR + a * aL - kq * dw * wR;
+  rate_right = a * jR + off * jL + kq * (ddw * wL + dw * aL);
+  rate_left = off * jR + a * jL - kq * (ddw * wR + dw * aR);
+}
+
+/// Forward speed of the axle midpoint, m/s.
+inline double body_speed(const DriveModel& c, double wR, double wL) {
+  // v = r (w_R + w_L) / 2
+  return 0.5 * c.r * (wR + wL);
+}
+
+/// Yaw rate, rad/s.
+inline double body_yaw_rate(const DriveModel& c, double wR, double wL) {
+  // phi' = r (w_R - w_L) / (2b)
+  return c.q * (wR - wL);
+}
+
+/// Kinetic energy of the robot and both drives, J (docs/models.md section 5).
+inline double kinetic_energy(const DriveModel& c, double wR, double wL) {
+  // E_kin = 1/2 J_d (w_R^2 + w_L^2) + 1/2 m v^2 + 1/2 I phi'^2      (planar)
+  //       = 1/2 J_d (w_R^2 + w_L^2) + 1/2 m_s r^2 (w_R^2 + w_L^2)  (per wheel)
+  const double spin = 0.5 * c.Jd * (wR * wR + wL * wL);
+  if (c.dynamics == DynamicsModel::per_wheel) {
+    return spin + 0.5 * c.ms * c.r * c.r * (wR * wR + wL * wL);
+  }
+  const double v = 0.5 * c.r * (wR + wL), phid = c.q * (wR - wL);
+  return spin + 0.5 * c.m * v * v + 0.5 * c.I * phid * phid;
+}
+
+/// Magnetic energy stored in both armatures, J (0 when L = 0).
+inline double magnetic_energy(const DriveModel& c, double iR, double iL) {
+  // E_mag = 1/2 L (i_R^2 + i_L^2)
+  if (!c.has_inductance()) return 0.0;
+  return 0.5 * c.L * (iR * iR + iL * iL);
+}
+
 
 }  // namespace ddmr

@@ -9,7 +9,7 @@
 //   copper:    p = R (i_R^2 + i_L^2)
 //   viscous:   p = B_m' (w_R^2 + w_L^2)
 //   mismatch:  p = (K_e' - K_t') (i_R w_R + i_L w_L)      (0 for a consistent motor, K_t = K_e)
-//   kinetic:   E = 1/2 J_d (w_R^2 + w_L^2) + 1/2 m v^2 + 1/2 I phi'^2   (model/laws.hpp)
+//   kinetic:   E = 1/2 J_d (w_R^2 + w_L^2) + 1/2 m v^2 + 1/2 I phi'^2   (model/drive_model.hpp)
 //   magnetic:  E = 1/2 L (i_R^2 + i_L^2)
 #pragma once
 
@@ -19,7 +19,6 @@
 #include <string_view>
 
 #include "ddmr/model/drive_model.hpp"
-#include "ddmr/model/laws.hpp"
 
 namespace ddmr {
 
@@ -150,7 +149,7 @@ inline double mismatch_exact(const DriveModel& c, const ModeQuadratics& q) {
   return (c.Ke - c.Kt) * q.iw;
 }
 
-// kinetic: E = 1/2 J_d (w_R^2 + w_L^2) + body (model/laws.hpp)
+// kinetic: E = 1/2 J_d (w_R^2 + w_L^2) + body (model/drive_model.hpp)
 inline double kinetic_stored(const DriveModel& c, double wR, double wL, double, double) {
   return kinetic_energy(c, wR, wL);
 }

@@ -12,7 +12,7 @@
 // The quadrature states integrate, along with the motion, the net energy of each motor, the energy
 // drawn from the source (bus and per motor), and one state per dissipated term of the power-term
 // ledger (model/power_terms.hpp: copper, viscous friction, conversion mismatch today). The motor
-// and body laws are those of model/laws.hpp.
+// and body laws are those of model/drive_model.hpp.
 //
 // (DriveModel, input signals, state x, t) => (x', df/dx, df/dt, electrical quantities, energies)
 #pragma once
@@ -25,7 +25,6 @@
 #include <utility>
 
 #include "ddmr/model/drive_model.hpp"
-#include "ddmr/model/laws.hpp"
 #include "ddmr/model/power_terms.hpp"
 #include "ddmr/inputs/signal.hpp"
 
@@ -200,10 +199,11 @@ class DriveSystem {
     const std::size_t ciR = slot::current_right, ciL = slot::current_left;
 
     // Torques: d tau_j / d w_j, d tau_j / d i_j, d tau_j / dt.
-    // (tau = K_t' i - B_m' w, differentiated)
-    const double dtau_dw = c_.Kt * di_dw - c_.Bm;
-    const double dtau_di = c_.Kt * di_di;
-    const double dtauR_dt = c_.Kt * diR_dt, dtauL_dt = c_.Kt * diL_dt;
+    // (the motor law's partials: tau = K_t' i - B_m' w)
+    const double tau_i = motor_torque_di(c_);
+    const double dtau_dw = tau_i * di_dw + motor_torque_dw(c_);
+    const double dtau_di = tau_i * di_di;
+    const double dtauR_dt = tau_i * diR_dt, dtauL_dt = tau_i * diL_dt;
 
     // g = tau - C(w) w (planar) or tau (per wheel); w' = A^-1 g.
     double dgR_dwR = dtau_dw, dgR_dwL = 0.0, dgL_dwR = 0.0, dgL_dwL = dtau_dw;

@@ -27,8 +27,12 @@
 
 namespace ddmr {
 
-/// Why the exact path cannot solve the scenario, or an empty view if it can.
+/// Why the exact path cannot solve the scenario, or an empty view if it can: it declines a
+/// [motion] profile, a non-zero Coriolis coefficient, any active ledger term without a closed
+/// form (model/power_terms.hpp) and constants outside the closed form's domain.
 std::string_view exact_not_applicable_reason(const Scenario& scenario);
+/// The same with the scenario's drive model already built (make_drive_model(scenario.robot)).
+std::string_view exact_not_applicable_reason(const Scenario& scenario, const DriveModel& model);
 
 /// True if simulate_exact solves the scenario: voltage inputs (no [motion]) and linear wheel
 /// dynamics (per_wheel, or planar with Coriolis coefficient k exactly 0), with positive inertias.
@@ -41,5 +45,8 @@ bool exact_applicable(const Scenario& scenario);
 /// With options.output_clock false, samples are taken at t = 0 and at the end only (as simulate).
 std::optional<SimulationResult> simulate_exact(const Scenario& scenario, SampleSink* sink = nullptr,
                                                const RunOptions& options = {});
+/// The same with the scenario's drive model already built (simulate builds it once per run).
+std::optional<SimulationResult> simulate_exact(const Scenario& scenario, const DriveModel& model,
+                                               SampleSink* sink, const RunOptions& options);
 
 }  // namespace ddmr
