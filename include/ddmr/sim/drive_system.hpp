@@ -187,7 +187,6 @@ class DriveSystem {
     }
     const double wR = x[slot::omega_right], wL = x[slot::omega_left];
     const Electrical e = electrical(x, t);
-    const double iR = e.current_right, iL = e.current_left;
     const double sR = piece_right_.slope, sL = piece_left_.slope;
     const bool ind = has_inductance();
 
@@ -205,6 +204,52 @@ class DriveSystem {
     const double dtau_di = tau_i * di_di;
     const double dtauR_dt = tau_i * diR_dt, dtauL_dt = tau_i * diL_dt;
 
+    wheel_rows(J, dfdt, wR, wL, dtau_dw, dtau_di, dtauR_dt, dtauL_dt);
+
+    // Kinematics.
+    const double phi = x[slot::heading], cphi = std::cos(phi), sphi = std::sin(phi);
+    const double v = 0.5 * c_.r * (wR + wL);
+    J(slot::x, slot::omega_right) = J(slot::x, slot::omega_left) = 0.5 * c_.r * cphi;
+    J(slot::y, slot::omega_right) = J(slot::y, slot::omega_left) = 0.5 * c_.r * sphi;
+    J(slot::x, slot::heading) = -v * sphi;
+    J(slot::y, slot::heading) = v * cphi;
+    J(slot::heading, slot::omega_right) = c_.q;
+    J(slot::heading, slot::omega_left) = -c_.q;
+
+    // Electrical states.
+    if (ind) {
+      J(ciR, ciR) = J(ciL, ciL) = -c_.R / c_.L;
+      J(ciR, slot::omega_right) = J(ciL, slot::omega_left) = -c_.Ke / c_.L;
+      dfdt[ciR] = sR / c_.L;
+      dfdt[ciL] = sL / c_.L;
+    }
+
+    quadrature_rows(J, dfdt, e, wR, wL, CurrentPartials{di_dw, di_di, diR_dt, diL_dt});
+  }
+
+  /// Kinetic energy of the robot and drives, J (docs/models.md section 5).
+  template <class S>
+  double kinetic_energy(const S& x) const {
+    return ddmr::kinetic_energy(c_, x[slot::omega_right], x[slot::omega_left]);
+  }
+
+  /// Magnetic energy stored in both armatures, J.
+  template <class S>
+  double magnetic_energy(const S& x) const {
+    if (!has_inductance()) return 0.0;
+    return ddmr::magnetic_energy(c_, x[slot::current_right], x[slot::current_left]);
+  }
+
+  /// Forward speed of the axle midpoint, m/s, and yaw rate, rad/s.
+  double speed(double wR, double wL) const { return body_speed(c_, wR, wL); }
+  double yaw_rate(double wR, double wL) const { return body_yaw_rate(c_, wR, wL); }
+
+ private:
+  /// The wheel-speed rows of the Jacobian from the torque partials (the body law, differentiated).
+  template <class M, class D>
+  void wheel_rows(M& J, D& dfdt, double wR, double wL, double dtau_dw, double dtau_di,
+                  double dtauR_dt, double dtauL_dt) const {
+    const std::size_t ciR = slot::current_right, ciL = slot::current_left;
     // g = tau - C(w) w (planar) or tau (per wheel); w' = A^-1 g.
     double dgR_dwR = dtau_dw, dgR_dwL = 0.0, dgL_dwR = 0.0, dgL_dwL = dtau_dw;
     if (c_.dynamics == DynamicsModel::per_wheel) {
@@ -233,26 +278,18 @@ class DriveSystem {
       dfdt[slot::omega_left] = c_.inv_c * dtauR_dt + c_.inv_a * dtauL_dt;
     }
 
-    // Kinematics.
-    const double phi = x[slot::heading], cphi = std::cos(phi), sphi = std::sin(phi);
-    const double v = 0.5 * c_.r * (wR + wL);
-    J(slot::x, slot::omega_right) = J(slot::x, slot::omega_left) = 0.5 * c_.r * cphi;
-    J(slot::y, slot::omega_right) = J(slot::y, slot::omega_left) = 0.5 * c_.r * sphi;
-    J(slot::x, slot::heading) = -v * sphi;
-    J(slot::y, slot::heading) = v * cphi;
-    J(slot::heading, slot::omega_right) = c_.q;
-    J(slot::heading, slot::omega_left) = -c_.q;
+  }
 
-    // Electrical states.
-    if (ind) {
-      J(ciR, ciR) = J(ciL, ciL) = -c_.R / c_.L;
-      J(ciR, slot::omega_right) = J(ciL, slot::omega_left) = -c_.Ke / c_.L;
-      dfdt[ciR] = sR / c_.L;
-      dfdt[ciL] = sL / c_.L;
-    }
-
+  /// The energy rows of the Jacobian: the source quadratures and each dissipated ledger term's.
+  template <class M, class D>
+  void quadrature_rows(M& J, D& dfdt, const Electrical& e, double wR, double wL,
+                       const CurrentPartials& dp) const {
     // Quadratures: d(V_j i_j) = V_j d i_j + i_j dV_j.
+    const double iR = e.current_right, iL = e.current_left;
     const double VR = e.voltage_right, VL = e.voltage_left;
+    const double sR = piece_right_.slope, sL = piece_left_.slope;
+    const double di_dw = dp.di_dw, di_di = dp.di_di, diR_dt = dp.diR_dt, diL_dt = dp.diL_dt;
+    const std::size_t ciR = slot::current_right, ciL = slot::current_left;
     const double PR = VR * iR, PL = VL * iL;
     const double dPR_dwR = VR * di_dw, dPL_dwL = VL * di_dw;
     const double dPR_diR = VR * di_di, dPL_diL = VL * di_di;
@@ -273,7 +310,6 @@ class DriveSystem {
 
     // each dissipated ledger term's row
     const DriveInstant s{wR, wL, iR, iL, VR, VL};
-    const CurrentPartials dp{di_dw, di_di, diR_dt, diL_dt};
     for_each_dissipated([&](auto k) {
       const PowerPartials g = kDissipatedTerms[k].partials(c_, s, dp);
       const std::size_t row = slot::first_dissipated + k;
@@ -285,24 +321,6 @@ class DriveSystem {
     });
   }
 
-  /// Kinetic energy of the robot and drives, J (docs/models.md section 5).
-  template <class S>
-  double kinetic_energy(const S& x) const {
-    return ddmr::kinetic_energy(c_, x[slot::omega_right], x[slot::omega_left]);
-  }
-
-  /// Magnetic energy stored in both armatures, J.
-  template <class S>
-  double magnetic_energy(const S& x) const {
-    if (!has_inductance()) return 0.0;
-    return ddmr::magnetic_energy(c_, x[slot::current_right], x[slot::current_left]);
-  }
-
-  /// Forward speed of the axle midpoint, m/s, and yaw rate, rad/s.
-  double speed(double wR, double wL) const { return body_speed(c_, wR, wL); }
-  double yaw_rate(double wR, double wL) const { return body_yaw_rate(c_, wR, wL); }
-
- private:
   DriveModel c_;
   Signal right_, left_;
   AffinePiece piece_right_, piece_left_;
