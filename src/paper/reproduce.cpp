@@ -223,6 +223,152 @@ void add_comparison(const fs::path& dir, const Preset& preset, ReproduceReport& 
   rep.runs.push_back(std::move(run));
 }
 
+/// Test 1's checks: straight line, time constant, speed and energy against the closed form.
+void check_straight(const std::string& t, const ReproduceRun& run, const Rows& rows,
+                    const FirstOrderDrive& drive, const DriveModel& c, ReproduceReport& rep) {
+  const SimulationResult& r = run.result;
+  const auto& rw = rows.rows;
+    const double V = 12.0, T = run.scenario.simulation.duration;
+    const double wss = drive.steady_speed(V);
+    const std::vector<double> bounds{0.0, T};
+    rep.checks.push_back(equal(t, "max |heading - initial heading|",
+                               max_abs(rw, [](const Sample& s) { return s.heading_rad; }), 0.0,
+                               1e-12, "rad", "equal inputs: both wheels obey identical equations",
+                               "the centre moves on a line with the initial orientation"));
+    rep.checks.push_back(equal(t, "max |y| (distance from the initial line)",
+                               max_abs(rw, [](const Sample& s) { return s.y_m; }), 0.0, 1e-12,
+                               "m", "straight line along the initial heading"));
+    rep.checks.push_back(equal(t, "time constant tau (63.2 % of the final speed)",
+                               crossing_time(rw, wss * (1.0 - std::exp(-1.0))), drive.tau, 1e-5,
+                               "s",
+                               "tau = J_eq R / (R B + K_t K_e); tolerance: linear interpolation "
+                               "between 1 ms samples",
+                               "maximum speeds reached 'in about 0.03 s'"));
+    rep.checks.push_back(equal(t, "wheel speed at t = 3 s", r.final.wheel_speed_right_radps,
+                               drive.speed(ConstantSignal{V}, bounds, T), 1e-7 * wss, "rad/s",
+                               "w_ss (1 - e^{-t/tau}); tolerance 1e-7 relative",
+                               "5 rad/s (the voltage is not given)"));
+    rep.checks.push_back(equal(t, "speed at t = 3 s", r.final.speed_mps,
+                               c.r * drive.speed(ConstantSignal{V}, bounds, T), 1e-7 * c.r * wss,
+                               "m/s", "r w(t)", "0.55 m/s"));
+    const double e_ref = drive.energy(ConstantSignal{V}, bounds, T);
+    rep.checks.push_back(equal(t, "net energy E(3 s)", r.energy.net_J, e_ref, 1e-7 * e_ref, "J",
+                               "int 2 V (V - K_e w)/R dt of the closed-form w"));
+    rep.checks.push_back(balance(t, r));
+    rep.notes.push_back(fmt::format(
+        "straight: at 12 V the wheels settle at w_ss = {:.4g} rad/s (v = {:.4g} m/s) with tau = "
+        "{:.4g} s (95 % after {:.3g} s). The paper reports 5 rad/s and 0.55 m/s 'in about 0.03 "
+        "s' without the voltage; 5 rad/s would need {:.3g} V, and 0.55 m/s needs {:.3g} rad/s at "
+        "r = {} m: its figures do not follow from its tables (docs/models.md section 8).",
+        wss, c.r * wss, drive.tau, 3.0 * drive.tau, 5.0 / drive.steady_speed(1.0),
+        0.55 / c.r, c.r));
+}
+
+/// Test 2's checks: the circle's radius is b (per wheel exactly, planar in steady state).
+void check_circle(const std::string& t, const ReproduceRun& run, const Rows& rows, double b,
+                  ReproduceReport& rep) {
+  const SimulationResult& r = run.result;
+  const auto& rw = rows.rows;
+    const double t_from = t == "circle" ? 0.0 : 5.0;
+    std::vector<double> xs, ys;
+    for (const Sample& s : rw) {
+      if (s.time_s >= t_from) {
+        xs.push_back(s.x_m);
+        ys.push_back(s.y_m);
+      }
+    }
+    const double radius = fit_circle_radius(xs, ys);
+    rep.checks.push_back(equal(
+        t, t == "circle" ? "circle radius (least-squares fit, whole run)"
+                         : "circle radius (least-squares fit, t >= 5 s, steady state)",
+        radius, b, 1e-6, "m",
+        t == "circle" ? "b = W/2: the unpowered wheel never moves (per-wheel model)"
+                      : "b = W/2: in steady state the unpowered wheel stops (planar, d = 0)",
+        "a circumference of radius equal to the distance from each wheel to the symmetry axis"));
+    const double wl = max_abs(rw, [](const Sample& s) { return s.wheel_speed_left_radps; });
+    if (t == "circle") {
+      rep.checks.push_back(equal(t, "max |w_L| of the unpowered wheel", wl, 0.0, 0.0, "rad/s",
+                                 "per-wheel: the left drive has no input and no coupling"));
+    } else {
+      rep.checks.push_back(equal(t, "|w_L| at t = 10 s", std::abs(r.final.wheel_speed_left_radps),
+                                 0.0, 1e-9, "rad/s",
+                                 "steady state of the coupled model: tau_L = 0 => w_L = 0"));
+      rep.notes.push_back(fmt::format(
+          "circle_planar: on the coupled model the unpowered wheel turns during the transient "
+          "(max |w_L| = {:.4g} rad/s) and stops in steady state; the centre of the circle moves "
+          "accordingly, its radius tends to b = {} m.",
+          wl, b));
+    }
+    rep.checks.push_back(balance(t, r));
+}
+
+/// Test 3's checks: speeds and energy against the closed form, regeneration while decelerating.
+void check_trapezoid(const std::string& t, const ReproduceRun& run, const Rows& rows,
+                     const FirstOrderDrive& drive, ReproduceReport& rep) {
+  const SimulationResult& r = run.result;
+  const auto& rw = rows.rows;
+    const Signal& u = run.scenario.input_right;
+    const std::vector<double> bounds = segment_bounds(run.scenario);
+    const double wss = drive.steady_speed(12.0);
+    for (double tc : {3.0, 7.0, 10.0}) {
+      const Sample& s = rows.at(tc);
+      rep.checks.push_back(equal(t, fmt::format("wheel speed at t = {} s", tc),
+                                 s.wheel_speed_right_radps, drive.speed(u, bounds, s.time_s),
+                                 1e-7 * wss, "rad/s",
+                                 "exact solution per affine piece of the input; tolerance 1e-7 "
+                                 "of w_ss"));
+    }
+    const double e_ref = drive.energy(u, bounds, run.scenario.simulation.duration);
+    rep.checks.push_back(equal(t, "net energy E(10 s)", r.energy.net_J, e_ref,
+                               1e-7 * std::abs(e_ref), "J",
+                               "Simpson quadrature of 2 u (u - K_e w)/R on the exact w"));
+    double p_min = 0.0;
+    for (const Sample& s : rw) {
+      if (s.time_s > 7.0) p_min = std::min(p_min, s.power_W);
+    }
+    rep.checks.push_back(compare(t, "minimum bus power during the deceleration (7-10 s)", p_min,
+                                 "less", 0.0, "W", "regeneration: P = V i < 0",
+                                 "during the deceleration the power is negative: energy is "
+                                 "regenerated and can be stored in the batteries"));
+    rep.checks.push_back(compare(t, "returned energy", r.energy.returned_J, "greater", 0.0, "J",
+                                 "int max(-P, 0) dt"));
+    const double p3 = rows.at(3.0).power_W, p7 = rows.at(7.0).power_W;
+    rep.checks.push_back(compare(t, "power change over the constant-voltage phase, P(7 s) - P(3 s)",
+                                 p7 - p3, "less", 0.0, "W",
+                                 "the wheels catch up with the voltage: back-EMF rises, current falls",
+                                 "when the velocity is maximum the power decreases slightly"));
+    rep.checks.push_back(equal(t, "max |heading|",
+                               max_abs(rw, [](const Sample& s) { return s.heading_rad; }), 0.0,
+                               1e-12, "rad", "equal inputs"));
+    rep.checks.push_back(balance(t, r));
+    rep.notes.push_back(fmt::format(
+        "trapezoid: net {:.6g} J, drawn {:.6g} J, returned {:.6g} J; peak power {:.4g} W, peak "
+        "regeneration {:.4g} W; distance {:.4g} m. The paper gives no timings for its trapezoid: "
+        "3 s / 4 s / 3 s at 12 V are ddmr's.",
+        r.energy.net_J, r.energy.drawn_J, r.energy.returned_J, r.peak.power_W,
+        r.peak.regen_power_W, r.final.x_m));
+}
+
+/// checks.json: every check, the runs and the notes.
+void write_checks_json(const fs::path& out_dir, const ReproduceReport& rep) {
+  nlohmann::json j;
+  j["all_passed"] = rep.all_passed();
+  for (const Check& ch : rep.checks) {
+    j["checks"].push_back({{"test", ch.test}, {"name", ch.name}, {"computed", ch.computed},
+                           {"expected", ch.expected}, {"tolerance", ch.tolerance},
+                           {"relation", ch.relation}, {"unit", ch.unit},
+                           {"reference", ch.reference}, {"paper", ch.paper},
+                           {"pass", ch.pass}});
+  }
+  for (const ReproduceRun& run : rep.runs) {
+    j["runs"].push_back({{"name", run.name}, {"title", run.title},
+                         {"dir", run.dir.filename().string()}, {"ok", run.result.ok()},
+                         {"net_J", run.result.energy.net_J}});
+  }
+  j["notes"] = rep.notes;
+  write_file_atomic(out_dir / "checks.json", j.dump(2) + "\n");
+}
+
 }  // namespace
 
 ReproduceReport reproduce(const fs::path& out_dir) {
@@ -260,116 +406,12 @@ ReproduceReport reproduce(const fs::path& out_dir) {
       rep.runs.push_back(std::move(run));
       continue;
     }
-    const auto& rw = rows.rows;
-
     if (t == "straight") {
-      const double V = 12.0, T = run.scenario.simulation.duration;
-      const double wss = drive.steady_speed(V);
-      const std::vector<double> bounds{0.0, T};
-      rep.checks.push_back(equal(t, "max |heading - initial heading|",
-                                 max_abs(rw, [](const Sample& s) { return s.heading_rad; }), 0.0,
-                                 1e-12, "rad", "equal inputs: both wheels obey identical equations",
-                                 "the centre moves on a line with the initial orientation"));
-      rep.checks.push_back(equal(t, "max |y| (distance from the initial line)",
-                                 max_abs(rw, [](const Sample& s) { return s.y_m; }), 0.0, 1e-12,
-                                 "m", "straight line along the initial heading"));
-      rep.checks.push_back(equal(t, "time constant tau (63.2 % of the final speed)",
-                                 crossing_time(rw, wss * (1.0 - std::exp(-1.0))), drive.tau, 1e-5,
-                                 "s",
-                                 "tau = J_eq R / (R B + K_t K_e); tolerance: linear interpolation "
-                                 "between 1 ms samples",
-                                 "maximum speeds reached 'in about 0.03 s'"));
-      rep.checks.push_back(equal(t, "wheel speed at t = 3 s", r.final.wheel_speed_right_radps,
-                                 drive.speed(ConstantSignal{V}, bounds, T), 1e-7 * wss, "rad/s",
-                                 "w_ss (1 - e^{-t/tau}); tolerance 1e-7 relative",
-                                 "5 rad/s (the voltage is not given)"));
-      rep.checks.push_back(equal(t, "speed at t = 3 s", r.final.speed_mps,
-                                 c.r * drive.speed(ConstantSignal{V}, bounds, T), 1e-7 * c.r * wss,
-                                 "m/s", "r w(t)", "0.55 m/s"));
-      const double e_ref = drive.energy(ConstantSignal{V}, bounds, T);
-      rep.checks.push_back(equal(t, "net energy E(3 s)", r.energy.net_J, e_ref, 1e-7 * e_ref, "J",
-                                 "int 2 V (V - K_e w)/R dt of the closed-form w"));
-      rep.checks.push_back(balance(t, r));
-      rep.notes.push_back(fmt::format(
-          "straight: at 12 V the wheels settle at w_ss = {:.4g} rad/s (v = {:.4g} m/s) with tau = "
-          "{:.4g} s (95 % after {:.3g} s). The paper reports 5 rad/s and 0.55 m/s 'in about 0.03 "
-          "s' without the voltage; 5 rad/s would need {:.3g} V, and 0.55 m/s needs {:.3g} rad/s at "
-          "r = {} m: its figures do not follow from its tables (docs/models.md section 8).",
-          wss, c.r * wss, drive.tau, 3.0 * drive.tau, 5.0 / drive.steady_speed(1.0),
-          0.55 / c.r, c.r));
+      check_straight(t, run, rows, drive, c, rep);
     } else if (t == "circle" || t == "circle_planar") {
-      const double t_from = t == "circle" ? 0.0 : 5.0;
-      std::vector<double> xs, ys;
-      for (const Sample& s : rw) {
-        if (s.time_s >= t_from) {
-          xs.push_back(s.x_m);
-          ys.push_back(s.y_m);
-        }
-      }
-      const double radius = fit_circle_radius(xs, ys);
-      rep.checks.push_back(equal(
-          t, t == "circle" ? "circle radius (least-squares fit, whole run)"
-                           : "circle radius (least-squares fit, t >= 5 s, steady state)",
-          radius, b, 1e-6, "m",
-          t == "circle" ? "b = W/2: the unpowered wheel never moves (per-wheel model)"
-                        : "b = W/2: in steady state the unpowered wheel stops (planar, d = 0)",
-          "a circumference of radius equal to the distance from each wheel to the symmetry axis"));
-      const double wl = max_abs(rw, [](const Sample& s) { return s.wheel_speed_left_radps; });
-      if (t == "circle") {
-        rep.checks.push_back(equal(t, "max |w_L| of the unpowered wheel", wl, 0.0, 0.0, "rad/s",
-                                   "per-wheel: the left drive has no input and no coupling"));
-      } else {
-        rep.checks.push_back(equal(t, "|w_L| at t = 10 s", std::abs(r.final.wheel_speed_left_radps),
-                                   0.0, 1e-9, "rad/s",
-                                   "steady state of the coupled model: tau_L = 0 => w_L = 0"));
-        rep.notes.push_back(fmt::format(
-            "circle_planar: on the coupled model the unpowered wheel turns during the transient "
-            "(max |w_L| = {:.4g} rad/s) and stops in steady state; the centre of the circle moves "
-            "accordingly, its radius tends to b = {} m.",
-            wl, b));
-      }
-      rep.checks.push_back(balance(t, r));
+      check_circle(t, run, rows, b, rep);
     } else if (t == "trapezoid") {
-      const Signal& u = run.scenario.input_right;
-      const std::vector<double> bounds = segment_bounds(run.scenario);
-      const double wss = drive.steady_speed(12.0);
-      for (double tc : {3.0, 7.0, 10.0}) {
-        const Sample& s = rows.at(tc);
-        rep.checks.push_back(equal(t, fmt::format("wheel speed at t = {} s", tc),
-                                   s.wheel_speed_right_radps, drive.speed(u, bounds, s.time_s),
-                                   1e-7 * wss, "rad/s",
-                                   "exact solution per affine piece of the input; tolerance 1e-7 "
-                                   "of w_ss"));
-      }
-      const double e_ref = drive.energy(u, bounds, run.scenario.simulation.duration);
-      rep.checks.push_back(equal(t, "net energy E(10 s)", r.energy.net_J, e_ref,
-                                 1e-7 * std::abs(e_ref), "J",
-                                 "Simpson quadrature of 2 u (u - K_e w)/R on the exact w"));
-      double p_min = 0.0;
-      for (const Sample& s : rw) {
-        if (s.time_s > 7.0) p_min = std::min(p_min, s.power_W);
-      }
-      rep.checks.push_back(compare(t, "minimum bus power during the deceleration (7-10 s)", p_min,
-                                   "less", 0.0, "W", "regeneration: P = V i < 0",
-                                   "during the deceleration the power is negative: energy is "
-                                   "regenerated and can be stored in the batteries"));
-      rep.checks.push_back(compare(t, "returned energy", r.energy.returned_J, "greater", 0.0, "J",
-                                   "int max(-P, 0) dt"));
-      const double p3 = rows.at(3.0).power_W, p7 = rows.at(7.0).power_W;
-      rep.checks.push_back(compare(t, "power change over the constant-voltage phase, P(7 s) - P(3 s)",
-                                   p7 - p3, "less", 0.0, "W",
-                                   "the wheels catch up with the voltage: back-EMF rises, current falls",
-                                   "when the velocity is maximum the power decreases slightly"));
-      rep.checks.push_back(equal(t, "max |heading|",
-                                 max_abs(rw, [](const Sample& s) { return s.heading_rad; }), 0.0,
-                                 1e-12, "rad", "equal inputs"));
-      rep.checks.push_back(balance(t, r));
-      rep.notes.push_back(fmt::format(
-          "trapezoid: net {:.6g} J, drawn {:.6g} J, returned {:.6g} J; peak power {:.4g} W, peak "
-          "regeneration {:.4g} W; distance {:.4g} m. The paper gives no timings for its trapezoid: "
-          "3 s / 4 s / 3 s at 12 V are ddmr's.",
-          r.energy.net_J, r.energy.drawn_J, r.energy.returned_J, r.peak.power_W,
-          r.peak.regen_power_W, r.final.x_m));
+      check_trapezoid(t, run, rows, drive, rep);
     }
     rep.runs.push_back(std::move(run));
   }
@@ -377,22 +419,7 @@ ReproduceReport reproduce(const fs::path& out_dir) {
   add_comparison(out_dir / "compare", p3dx, rep);
   if (interrupt_signal() != 0) return rep;  // an interrupted reproduce writes no checks.json
 
-  nlohmann::json j;
-  j["all_passed"] = rep.all_passed();
-  for (const Check& ch : rep.checks) {
-    j["checks"].push_back({{"test", ch.test}, {"name", ch.name}, {"computed", ch.computed},
-                           {"expected", ch.expected}, {"tolerance", ch.tolerance},
-                           {"relation", ch.relation}, {"unit", ch.unit},
-                           {"reference", ch.reference}, {"paper", ch.paper},
-                           {"pass", ch.pass}});
-  }
-  for (const ReproduceRun& run : rep.runs) {
-    j["runs"].push_back({{"name", run.name}, {"title", run.title},
-                         {"dir", run.dir.filename().string()}, {"ok", run.result.ok()},
-                         {"net_J", run.result.energy.net_J}});
-  }
-  j["notes"] = rep.notes;
-  write_file_atomic(out_dir / "checks.json", j.dump(2) + "\n");
+  write_checks_json(out_dir, rep);
   return rep;
 }
 
