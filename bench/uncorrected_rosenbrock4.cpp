@@ -74,10 +74,8 @@ UncorrectedRun simulate_uncorrected_rosenbrock4(const Scenario& scenario) {
   r.outcome = integrate_boost_rosenbrock4(sys, x, segment_bounds(scenario), set);
   r.net_J = x[slot::energy_right] + x[slot::energy_left];
   r.drawn_J = x[slot::drawn_bus];
-  // as simulate(): net - (copper + friction + mismatch + kinetic change + magnetic energy)
-  r.balance_residual_J = r.net_J - (x[slot::copper_loss] + x[slot::friction_loss] +
-                                    x[slot::conversion_mismatch] + sys.kinetic_energy(x) +
-                                    sys.magnetic_energy(x));
+  // as simulate(): the ledger's balance at the end state
+  r.balance_residual_J = sys.balance_residual(x);
   return r;
 }
 

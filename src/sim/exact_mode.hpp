@@ -80,6 +80,7 @@ struct ModeValue {
 class Mode {
  public:
   void init(const DriveModel& c, double J) {
+    model_ = &c;
     R_ = c.R;
     Ke_ = c.Ke;
     D_ = c.R * c.Bm + c.Kt * c.Ke;  // > 0
@@ -146,7 +147,9 @@ class Mode {
     } else {
       z0_ = {w0 - p0.a, 0.0};
       omega_ = {p0.a, p1.a, {1.0, 0.0}};
-      current_ = {(v0 - Ke_ * p0.a) / R_, (v1 - Ke_ * p1.a) / R_, {-Ke_ / R_, 0.0}};
+      // i = (V - K_e' w) / R on each coefficient (the motor law is linear)
+      current_ = {motor_current(*model_, v0, p0.a), motor_current(*model_, v1, p1.a),
+                  {-Ke_ / R_, 0.0}};
     }
     if (inductive_) {
       const double shift = complex_ ? mu_ : slow_;
@@ -250,6 +253,7 @@ class Mode {
   }
 
  private:
+  const DriveModel* model_ = nullptr;  // the run's model (it outlives the mode)
   double R_ = 0.0, Ke_ = 0.0, D_ = 0.0, J_ = 0.0;
   bool inductive_ = false, complex_ = false, active_ = false;
   M2 A_, Ainv_;

@@ -252,39 +252,67 @@ SimulationResult ExactRun::run() {
 
 }  // namespace exact_detail
 
-// The exact path as an allowlist: it runs only when every input it does not model is at its
-// neutral value and every active ledger term has a closed form. What it reads of the scenario:
-// robot (all of RobotParams through DriveModel), input_right / input_left (piecewise-affine
-// signals), initial pose, simulation (duration, output_interval, method, rtol, atol) and
-// supply.regen_efficiency. What it does not model, and so declines: a [motion] profile (speed
-// control), a non-zero Coriolis coefficient, any active ledger term whose `exact` is null.
+namespace exact_detail {
+namespace {
+
+/// Every rate of the modes' matrices is a finite double (no overflow of R/L or 1/J).
+bool rates_out_of_range(const DriveModel& c) {
+  const double D = c.R * c.Bm + c.Kt * c.Ke;
+  for (double J : {c.mode_inertia[0], c.mode_inertia[1]}) {
+    const double rates[] = {D / (c.R * J), c.Bm / J, c.Kt / J, c.L > 0.0 ? c.R / c.L : 0.0,
+                            c.L > 0.0 ? c.Ke / c.L : 0.0, c.L > 0.0 ? D / (J * c.L) : 0.0};
+    for (double v : rates) {
+      if (!std::isfinite(v)) return true;
+    }
+  }
+  return false;
+}
+
+/// One reason for the exact path to decline, and its test.
+struct Decline {
+  std::string_view reason;
+  bool (*applies)(const Scenario&, const DriveModel&);
+};
+
+// The exact path as an allowlist: it runs only when none of these applies. What it reads of the
+// scenario: robot (all of RobotParams, through DriveModel), input_right / input_left
+// (piecewise-affine signals), initial pose, simulation (duration, output_interval, method, rtol,
+// atol) and supply.regen_efficiency. Anything else a scenario can hold must be neutral, or be a
+// line here: a [motion] profile (speed control), a non-zero Coriolis coefficient, an active
+// ledger term without a closed form (walked from kPowerTerms, so a new term cannot bypass it),
+// and constants outside the closed form's domain.
+constexpr Decline kDeclines[] = {
+    {"the scenario is driven by a velocity profile (speed control)",
+     [](const Scenario& s, const DriveModel&) { return s.motion.has_value(); }},
+    {"planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear",
+     [](const Scenario&, const DriveModel& c) {
+       return c.dynamics == DynamicsModel::planar && c.k != 0.0;
+     }},
+    {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
+     [](const Scenario&, const DriveModel& c) { return first_term_without_exact(c) != nullptr; }},
+    {"a mode inertia is not positive",
+     [](const Scenario&, const DriveModel& c) {
+       const double J0 = c.mode_inertia[0], J1 = c.mode_inertia[1];
+       return !(J0 > 0.0) || !(J1 > 0.0) || !std::isfinite(J0) || !std::isfinite(J1);
+     }},
+    {"motor constants outside the domain of the closed form (R > 0, K_t K_e > 0, L >= 0, B_m >= 0)",
+     [](const Scenario&, const DriveModel& c) {
+       return !(c.R > 0.0) || !(c.Kt * c.Ke > 0.0) || !(c.L >= 0.0) || !(c.Bm >= 0.0);
+     }},
+    {"a time constant of the drive is out of floating-point range",
+     [](const Scenario&, const DriveModel& c) { return rates_out_of_range(c); }},
+};
+
+}  // namespace
+}  // namespace exact_detail
+
 std::string_view exact_not_applicable_reason(const Scenario& s) {
   return exact_not_applicable_reason(s, make_drive_model(s.robot));
 }
 
 std::string_view exact_not_applicable_reason(const Scenario& s, const DriveModel& c) {
-  if (s.motion) return "the scenario is driven by a velocity profile (speed control)";
-  if (c.dynamics == DynamicsModel::planar && c.k != 0.0) {
-    return "planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear";
-  }
-  if (first_term_without_exact(c) != nullptr) {
-    return "an active energy term of the ledger has no closed form (model/power_terms.hpp)";
-  }
-  const double J0 = c.mode_inertia[0], J1 = c.mode_inertia[1];
-  if (!(J0 > 0.0) || !(J1 > 0.0) || !std::isfinite(J0) || !std::isfinite(J1)) {
-    return "a mode inertia is not positive";
-  }
-  if (!(c.R > 0.0) || !(c.Kt * c.Ke > 0.0) || !(c.L >= 0.0) || !(c.Bm >= 0.0)) {
-    return "motor constants outside the domain of the closed form (R > 0, K_t K_e > 0, L >= 0, B_m >= 0)";
-  }
-  // every rate of the modes' matrices must be a finite double (no overflow of R/L or 1/J)
-  const double D = c.R * c.Bm + c.Kt * c.Ke;
-  for (double J : {J0, J1}) {
-    const double rates[] = {D / (c.R * J), c.Bm / J, c.Kt / J, c.L > 0.0 ? c.R / c.L : 0.0,
-                            c.L > 0.0 ? c.Ke / c.L : 0.0, c.L > 0.0 ? D / (J * c.L) : 0.0};
-    for (double v : rates) {
-      if (!std::isfinite(v)) return "a time constant of the drive is out of floating-point range";
-    }
+  for (const exact_detail::Decline& d : exact_detail::kDeclines) {
+    if (d.applies(s, c)) return d.reason;
   }
   return {};
 }

@@ -17,20 +17,6 @@
 namespace ddmr {
 namespace {
 
-/// E_net - (the dissipated terms' states + the stored terms at x), J: the ledger's balance at one
-/// state (docs/models.md 5).
-template <class System, std::size_t N>
-double state_balance_residual(const System& sys, const std::array<double, N>& x) {
-  const DriveModel& c = sys.model();
-  const double net = x[slot::energy_right] + x[slot::energy_left];
-  std::size_t k = slot::first_dissipated;  // the dissipated terms' states, in ledger order
-  return balance_residual(net, [&](const PowerTerm& t) {
-    if (t.kind == TermKind::dissipated) return x[k++];
-    return t.stored(c, x[slot::omega_right], x[slot::omega_left], x[slot::current_right],
-                    x[slot::current_left]);
-  });
-}
-
 /// Turns integrator states into output rows and guards the run through the run accumulator: it
 /// stops it on the stop predicate, a non-finite output value or an energy balance out of its
 /// bound. System is DriveSystem or ControlledDriveSystem; for the latter it also tracks the speed
@@ -77,7 +63,7 @@ class RunObserver final : public internal::StateObserver<N> {
       stop(IntegrationStatus::interrupted, t);
       return;
     }
-    const double residual = state_balance_residual(sys_, x);
+    const double residual = sys_.balance_residual(x);
     const double bound = bound_.relative * x[slot::drawn_bus] + bound_.absolute_J;
     if (!(std::abs(residual) <= bound)) {
       residual_ = residual;

@@ -141,6 +141,8 @@ class ControlledDriveSystem {
 
   double kinetic_energy(const ControlledStateArray& x) const { return drive_.kinetic_energy(x); }
   double magnetic_energy(const ControlledStateArray& x) const { return drive_.magnetic_energy(x); }
+  /// The ledger's balance residual at x, J (DriveSystem::balance_residual).
+  double balance_residual(const ControlledStateArray& x) const { return drive_.balance_residual(x); }
   double speed(double wR, double wL) const { return drive_.speed(wR, wL); }
   double yaw_rate(double wR, double wL) const { return drive_.yaw_rate(wR, wL); }
 

@@ -240,6 +240,19 @@ class DriveSystem {
     return ddmr::magnetic_energy(c_, x[slot::current_right], x[slot::current_left]);
   }
 
+  /// E_net - (the dissipated terms' states + the stored terms at x), J: the ledger's balance at
+  /// one state (docs/models.md 5), the residual both the step guard and the benchmarks check.
+  template <class S>
+  double balance_residual(const S& x) const {
+    const double net = x[slot::energy_right] + x[slot::energy_left];
+    std::size_t k = slot::first_dissipated;  // the dissipated terms' states, in ledger order
+    return ddmr::balance_residual(net, [&](const PowerTerm& t) {
+      if (t.kind == TermKind::dissipated) return static_cast<double>(x[k++]);
+      return t.stored(c_, x[slot::omega_right], x[slot::omega_left], x[slot::current_right],
+                      x[slot::current_left]);
+    });
+  }
+
   /// Forward speed of the axle midpoint, m/s, and yaw rate, rad/s.
   double speed(double wR, double wL) const { return body_speed(c_, wR, wL); }
   double yaw_rate(double wR, double wL) const { return body_yaw_rate(c_, wR, wL); }
