@@ -11,7 +11,11 @@ namespace {
 
 TEST(PowerTerms, KeysAreTheSummaryNamesAndUnique) {
   std::set<std::string_view> keys;
-  for (const SourceField& f : kSourceFields) EXPECT_TRUE(keys.insert(f.key).second) << f.key;
+  for (const SourceField& f : kSourceFields) {
+    EXPECT_TRUE(keys.insert(f.key).second) << f.key;
+    EXPECT_EQ(f.unit, "J");
+    EXPECT_EQ(f.balance_sign, f.key == "net_J" ? 1 : 0) << f.key;  // E_net is the supply side
+  }
   for (const PowerTerm& t : kPowerTerms) {
     EXPECT_TRUE(keys.insert(t.key).second) << t.key;
     if (!t.initial_key.empty()) {

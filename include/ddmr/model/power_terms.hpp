@@ -213,21 +213,24 @@ constexpr std::size_t dissipated_index(std::string_view id) {
 struct SourceField {
   std::string_view key;          ///< energy.<key>
   std::string_view label;        ///< a few words for figures and tables
+  std::string_view unit;         ///< "J"
+  /// +1: the supply side of the balance (E_net); 0: reported, not in the balance
+  int balance_sign;
   double EnergySummary::*field;  ///< its summary field
 };
 
 /// The source side of the ledger: what the motors take from and give back to the supply, J.
 inline constexpr std::array kSourceFields = {
-    SourceField{"net_J", "net energy", &EnergySummary::net_J},
-    SourceField{"drawn_J", "drawn from the supply", &EnergySummary::drawn_J},
-    SourceField{"returned_J", "returned to the supply", &EnergySummary::returned_J},
-    SourceField{"right_J", "net, right motor", &EnergySummary::right_J},
-    SourceField{"left_J", "net, left motor", &EnergySummary::left_J},
-    SourceField{"drawn_right_J", "drawn, right motor", &EnergySummary::drawn_right_J},
-    SourceField{"drawn_left_J", "drawn, left motor", &EnergySummary::drawn_left_J},
-    SourceField{"returned_right_J", "returned, right motor", &EnergySummary::returned_right_J},
-    SourceField{"returned_left_J", "returned, left motor", &EnergySummary::returned_left_J},
-    SourceField{"source_J", "what the source gives", &EnergySummary::source_J},
+    SourceField{"net_J", "net energy", "J", 1, &EnergySummary::net_J},
+    SourceField{"drawn_J", "drawn from the supply", "J", 0, &EnergySummary::drawn_J},
+    SourceField{"returned_J", "returned to the supply", "J", 0, &EnergySummary::returned_J},
+    SourceField{"right_J", "net, right motor", "J", 0, &EnergySummary::right_J},
+    SourceField{"left_J", "net, left motor", "J", 0, &EnergySummary::left_J},
+    SourceField{"drawn_right_J", "drawn, right motor", "J", 0, &EnergySummary::drawn_right_J},
+    SourceField{"drawn_left_J", "drawn, left motor", "J", 0, &EnergySummary::drawn_left_J},
+    SourceField{"returned_right_J", "returned, right motor", "J", 0, &EnergySummary::returned_right_J},
+    SourceField{"returned_left_J", "returned, left motor", "J", 0, &EnergySummary::returned_left_J},
+    SourceField{"source_J", "what the source gives", "J", 0, &EnergySummary::source_J},
 };
 
 /// summary.json's key of the balance residual.
