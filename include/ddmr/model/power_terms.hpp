@@ -89,7 +89,8 @@ struct PowerTerm {
   bool figure_always;              ///< shown in the figure even when 0
   int figure_rank;                 ///< position in the figure's "where it went" column
   std::string_view balance_symbol; ///< its symbol in the balance equation, e.g. "ΔE_kinetic"
-  /// -1: the term is on the consumers' side (E_net = sum of the terms); every term today is
+  /// -1: the term is on the consumers' side of the balance (E_net = sum of those terms), as every
+  /// term is today; +1 puts it on the supply side (e.g. a later battery's chemical energy)
   int balance_sign;
   double EnergySummary::*field;         ///< the summary field of its (final) value
   double EnergySummary::*initial_field; ///< stored: the field of its value at t = 0, or null
