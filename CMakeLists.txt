@@ -75,11 +75,12 @@ add_library(ddmr_numerics INTERFACE)
 add_library(ddmr::numerics ALIAS ddmr_numerics)
 target_link_libraries(ddmr_numerics INTERFACE ddmr::base Boost::headers)
 set_target_properties(ddmr_numerics PROPERTIES EXPORT_NAME numerics)
-ddmr_layer(model SOURCES src/model/params.cpp PUBLIC ddmr::numerics)
+ddmr_layer(model SOURCES src/model/params.cpp src/model/power_terms.cpp PUBLIC ddmr::numerics)
 ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
 ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp
-          src/sim/compare.cpp src/sim/batch.cpp src/sim/exact.cpp
+          src/sim/compare.cpp src/sim/batch.cpp src/sim/run.cpp src/sim/exact_run.cpp
+          src/sim/exact_scan.cpp
           src/sim/keys.cpp
           src/sim/validate.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
@@ -98,7 +99,7 @@ ddmr_layer(scenario
           src/scenario/table_csv.cpp src/scenario/toml_guard.cpp src/scenario/write.cpp
           src/scenario/keys.cpp
   PUBLIC ddmr::sim PRIVATE ddmr_toml)
-ddmr_layer(io SOURCES src/io/output.cpp
+ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
           src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp

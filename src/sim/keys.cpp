@@ -24,7 +24,7 @@ namespace {
       [](Scenario& s, double v) { FIELD = v; }
 
 double default_gain(const Scenario& s, bool proportional) {
-  const SpeedControl c = default_speed_control(make_drive_constants(s.robot), s.supply.voltage);
+  const SpeedControl c = default_speed_control(make_drive_model(s.robot), s.supply.voltage);
   return proportional ? c.kp : c.ki;
 }
 

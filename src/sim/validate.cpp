@@ -10,6 +10,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "ddmr/model/drive_model.hpp"
 #include "ddmr/numerics/integrator_types.hpp"
 
 namespace ddmr {
@@ -25,15 +26,8 @@ constexpr double kMaxPeriods = 1e6;  // periods of a repeating trapezoid (4 corn
 // constant is ~0.1 s) and, when tiny enough, makes R/L overflow: 0 is the same model, exactly.
 constexpr double kMinElectricalTimeConstant = 1e-9;
 
-/// The smallest eigenvalue of the drive's inertia (M + J_d 1): J_d + m r^2 / 2 and
-/// J_d + I r^2 / (2 b^2) (planar), J_d + m_s r^2 (per wheel).
-double drive_inertia(const RobotParams& r) {
-  const DriveConstants dc = make_drive_constants(r);
-  const double r2 = dc.r * dc.r;
-  return r.dynamics == DynamicsModel::per_wheel
-             ? dc.Jd + dc.ms * r2
-             : std::min(dc.Jd + dc.m * r2 / 2.0, dc.Jd + dc.I * r2 / (2.0 * dc.b * dc.b));
-}
+/// The smallest eigenvalue of the drive's inertia (M + J_d 1), from the one drive model.
+double drive_inertia(const RobotParams& r) { return make_drive_model(r).min_inertia(); }
 
 std::optional<ValidationIssue> check_side_mass(const Scenario& s) {
   if (!s.robot.side_mass || s.robot.dynamics == DynamicsModel::per_wheel) return std::nullopt;
