@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "ddmr/model/power_terms.hpp"
+
 namespace ddmr::plot_detail {
 
 namespace {
@@ -92,7 +94,7 @@ std::string seconds_label(double t) { return fmt::format("{:.4g} s", t); }
 struct Box {
   std::string title;
   double x, lo, hi;
-  const char* colour;
+  std::string colour;
 };
 
 }  // namespace
@@ -206,21 +208,24 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
   if (kin0 > 0.0) {
     boxes.push_back({fmt::format("kinetic energy at start {:.4g} J", kin0), 1.0, drawn, base, "#bbbbbb"});
   }
+  // "where it went": the ledger's terms in their figure order, then what went back to the supply
   struct Part {
-    const char* key;
-    const char* label;
-    const char* colour;
+    std::string key, label, colour;
     bool always;
   };
-  const Part parts[] = {{"copper_loss_J", "copper loss R i²", "#D55E00", true},
-                        {"friction_loss_J", "friction loss B ω²", "#E69F00", true},
-                        {"kinetic_final_J", "kinetic energy at the end", "#0072B2", true},
-                        {"magnetic_final_J", "magnetic energy at the end ½ L i²", "#56B4E9", false},
-                        {"conversion_mismatch_J", "K_t ≠ K_e mismatch", "#CC79A7", false},
-                        {"returned_J", "returned to the supply", "#009E73", true}};
+  std::vector<std::pair<int, Part>> ranked;
+  for (const PowerTerm& t : kPowerTerms) {
+    ranked.push_back({t.figure_rank, {std::string(t.key), std::string(t.figure_label),
+                                      std::string(t.colour), t.figure_always}});
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Part> parts;
+  for (auto& [rank, part] : ranked) parts.push_back(std::move(part));
+  parts.push_back({"returned_J", "returned to the supply", "#009E73", true});
   double top = 0.0;
   for (const Part& p : parts) {
-    const double v = e(p.key);
+    const double v = e(p.key.c_str());
     if (!p.always && !(v > 1e-12 * std::max(base, 1e-300))) continue;
     const double h = std::max(v, 0.0);
     boxes.push_back({fmt::format("{} {:.4g} J{}", p.label, v, pct(v)), 2.0, top, top + h, p.colour});

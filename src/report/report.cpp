@@ -15,6 +15,7 @@
 #include "ddmr/base/text.hpp"
 #include "ddmr/base/version.hpp"
 #include "ddmr/io/output.hpp"
+#include "ddmr/model/power_terms.hpp"
 
 namespace ddmr {
 namespace fs = std::filesystem;
@@ -180,10 +181,10 @@ std::string balance_table(const json& summary) {
   const double residual = e["balance_residual_J"].get<double>();
   const double drawn = e["drawn_J"].get<double>();
   return fmt::format(
-      "<table data-table=\"balance\"><caption>Energy balance: net = copper + friction + ΔE_kinetic "
-      "+ ΔE_magnetic</caption>\n<tr><th>residual (J)</th><th>relative to the energy drawn</th></tr>\n"
+      "<table data-table=\"balance\"><caption>Energy balance: {}</caption>\n<tr><th>residual (J)</th>"
+      "<th>relative to the energy drawn</th></tr>\n"
       "<tr><td class=\"num\">{:.4e}</td><td class=\"num\">{:.3e}</td></tr>\n</table>\n",
-      residual, drawn != 0.0 ? std::abs(residual / drawn) : 0.0);
+      html_escape(balance_equation()), residual, drawn != 0.0 ? std::abs(residual / drawn) : 0.0);
 }
 
 /// The warnings of one summary.json (simulate or compare).

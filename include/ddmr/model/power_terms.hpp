@@ -176,11 +176,11 @@ inline constexpr std::array kPowerTerms = {
               &EnergySummary::conversion_mismatch_J, nullptr, power_terms::mismatch_power,
               power_terms::mismatch_partials, power_terms::mismatch_exact, nullptr, nullptr},
     PowerTerm{"kinetic", TermKind::stored, "kinetic_final_J", "kinetic_initial_J", "J",
-              "kinetic left", "kinetic energy left", "#0072B2", true, 2, "ΔE_kinetic", -1,
+              "kinetic at the end", "kinetic energy at the end", "#0072B2", true, 2, "ΔE_kinetic", -1,
               &EnergySummary::kinetic_final_J, &EnergySummary::kinetic_initial_J, nullptr, nullptr,
               nullptr, power_terms::kinetic_stored, nullptr},
     PowerTerm{"magnetic", TermKind::stored, "magnetic_final_J", "", "J", "",
-              "magnetic energy left ½ L i²", "#56B4E9", false, 3, "ΔE_magnetic", -1,
+              "magnetic energy at the end ½ L i²", "#56B4E9", false, 3, "ΔE_magnetic", -1,
               &EnergySummary::magnetic_final_J, nullptr, nullptr, nullptr, nullptr,
               power_terms::magnetic_stored, nullptr},
 };
