@@ -4,6 +4,8 @@
 // (sim/validate.hpp) with the position of the key they name.
 //
 // (collected entries) => (Scenario)
+#include <fmt/format.h>
+
 #include <string>
 #include <vector>
 
@@ -17,6 +19,7 @@ namespace ddmr::scenario_detail {
 using text::closest;
 using text::in_quotes;
 using text::join;
+using text::num_text;
 
 namespace {
 
@@ -69,7 +72,17 @@ void resolve_motion_table(const Collected& c, Scenario& s) {
                      "a motion scenario drives the motors by speed control");
   }
   s.motion = resolve_motion(c.motion);
-  if (!c.find("simulation.duration")) s.simulation.duration = motion_end_time(s.motion->profile);
+  const double end = motion_end_time(s.motion->profile);
+  const Entry* d = c.find("simulation.duration");
+  if (d == nullptr) {
+    s.simulation.duration = end;  // the duration follows the motion
+  } else if (s.simulation.duration < end) {
+    // a run that stops before the motion's end would measure a move it never finished
+    throw InputError(d->value_pos, "simulation.duration", "shorter than the motion",
+                     fmt::format("a duration >= {} s, the end of the [motion] profile", num_text(end)),
+                     num_text(s.simulation.duration) + " s",
+                     "omit simulation.duration to run until the motion's end");
+  }
 }
 
 /// The error for a broken cross-key rule, at the position of the key that caused it.

@@ -1,5 +1,7 @@
 // The TOML writer: a resolved scenario as the TOML that load_scenario reads back to the same
-// values, every key from the registry (sim/keys.hpp) with its documentation line.
+// values, every key from the registry (sim/keys.hpp) with its documentation line. A derived key
+// that was not given (the inertias, the side mass, the gains, the duration) is written as a
+// comment showing its value and its derivation, so that editing a mass or the motion changes it.
 //
 // (Scenario) => (TOML text)
 #include <fmt/format.h>
@@ -37,6 +39,11 @@ void write_section(std::string& out, const KeySection& sec, const Scenario& s) {
     const std::string_view name = k.key.substr(dot + 1);
     if (k.kind == KeyKind::choice) {
       write_line(body, name, toml_quote(k.choices[k.get_choice(s)]), k.doc);
+    } else if (k.given && !k.given(s)) {
+      // a derived value is shown, never written back as an input: it follows the keys it comes
+      // from when they are edited
+      write_line(body, "# " + std::string(name), toml_float(k.get(s)), k.doc);
+      body += "#   derived: " + std::string(k.derivation) + "; give a value to set it\n";
     } else {
       write_line(body, name, toml_float(k.get(s)), k.doc);
     }
@@ -114,7 +121,8 @@ namespace ddmr {
 std::string scenario_to_toml(const Scenario& s) {
   using namespace scenario_detail;
   std::string out;
-  out += "# ddmr scenario, fully resolved: every value is explicit (SI units).\n";
+  out += "# ddmr scenario, fully resolved (SI units). Derived values are comments showing their\n";
+  out += "# value: they follow the keys they come from; give a value to set one.\n";
   out +=
       "# Edit any value and run it with `ddmr simulate FILE`; docs/scenario.md lists every key.\n";
   if (!s.source.empty()) out += "# Resolved from " + text::printable(s.source) + "\n";

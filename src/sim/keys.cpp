@@ -62,17 +62,33 @@ std::vector<ScenarioKey> make_registry() {
        DDMR_NUMBER(s.robot.wheel_radius)});
   add({"wheel.mass", "m_w", "kg", ">= 0", D::nonnegative, "1.48", false,
        "m_w, kg, one wheel with its motor (>= 0)", DDMR_NUMBER(s.robot.wheel_mass)});
-  add({"wheel.inertia", "I_w", "kg·m²", ">= 0", D::nonnegative, "derived", true,
-       "I_w, kg*m^2, about the axle (>= 0)",
-       DDMR_DERIVED(s.robot.wheel_inertia, derived_wheel_inertia(s.robot))});
-  add({"wheel.inertia_diameter", "I_m", "kg·m²", ">= 0", D::nonnegative, "derived", true,
-       "I_m, kg*m^2, about a diameter (>= 0)",
-       DDMR_DERIVED(s.robot.wheel_inertia_diameter, derived_wheel_inertia_diameter(s.robot))});
+  {
+    ScenarioKey w{"wheel.inertia", "I_w", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+                  "I_w, kg*m^2, about the axle (>= 0)",
+                  DDMR_DERIVED(s.robot.wheel_inertia, derived_wheel_inertia(s.robot))};
+    w.given = [](const Scenario& s) { return s.robot.wheel_inertia.has_value(); };
+    w.derivation = "m_w r^2 / 2, a uniform disc about its axle";
+    add(std::move(w));
+  }
+  {
+    ScenarioKey w{"wheel.inertia_diameter", "I_m", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+                  "I_m, kg*m^2, about a diameter (>= 0)",
+                  DDMR_DERIVED(s.robot.wheel_inertia_diameter,
+                               derived_wheel_inertia_diameter(s.robot))};
+    w.given = [](const Scenario& s) { return s.robot.wheel_inertia_diameter.has_value(); };
+    w.derivation = "m_w r^2 / 4, a uniform disc about a diameter";
+    add(std::move(w));
+  }
   add({"chassis.mass", "m_c", "kg", ">= 0", D::nonnegative, "6.04", false,
        "m_c, kg, without the wheels (>= 0)", DDMR_NUMBER(s.robot.chassis_mass)});
-  add({"chassis.inertia", "I_c", "kg·m²", ">= 0", D::nonnegative, "derived", true,
-       "I_c, kg*m^2, yaw, about its centre of mass (>= 0)",
-       DDMR_DERIVED(s.robot.chassis_inertia, derived_chassis_inertia(s.robot))});
+  {
+    ScenarioKey c{"chassis.inertia", "I_c", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+                  "I_c, kg*m^2, yaw, about its centre of mass (>= 0)",
+                  DDMR_DERIVED(s.robot.chassis_inertia, derived_chassis_inertia(s.robot))};
+    c.given = [](const Scenario& s) { return s.robot.chassis_inertia.has_value(); };
+    c.derivation = "m_c (0.44^2 + 0.38^2) / 12, the P3-DX's 0.44 m x 0.38 m box, uniform";
+    add(std::move(c));
+  }
   {
     ScenarioKey d{"chassis.com_offset", "d", "m", "any finite", D::any, "0", false,
                   "d, m, centre of mass ahead of the axle centre",
@@ -107,11 +123,25 @@ std::vector<ScenarioKey> make_registry() {
                   D::nonnegative, "derived", true, "m_s, kg, mass one drive pushes (>= 0)",
                   DDMR_DERIVED(s.robot.side_mass, derived_side_mass(s.robot))};
     m.written = [](const Scenario& s) { return s.robot.dynamics == DynamicsModel::per_wheel; };
+    m.given = [](const Scenario& s) { return s.robot.side_mass.has_value(); };
+    m.derivation = "(m_c + 2 m_w + m_p) / 2, half the robot's mass";
     add(std::move(m));
   }
   // ---- simulation
-  add({"simulation.duration", "", "s", "> 0", D::positive, "10", false, "s (> 0)",
-       DDMR_NUMBER(s.simulation.duration)});
+  {
+    ScenarioKey d{"simulation.duration", "", "s", "> 0", D::positive, "10", true, "s (> 0)",
+                  KeyKind::number, [](const Scenario& s) { return s.simulation.duration; },
+                  [](Scenario& s, double v) {
+                    s.simulation.duration = v;
+                    s.simulation.duration_given = true;
+                  }};
+    // given, or a value that is not the derived one (a scenario built in code)
+    d.given = [](const Scenario& s) {
+      return s.simulation.duration_given || s.simulation.duration != derived_duration(s);
+    };
+    d.derivation = "the end of the [motion] profile, or 10 s with [input] voltages";
+    add(std::move(d));
+  }
   add({"simulation.output_interval", "", "s", "> 0, and duration / output_interval <= 1e8 rows",
        D::positive, "0.001", false, "s between output rows (> 0)",
        DDMR_NUMBER(s.simulation.output_interval)});
@@ -159,14 +189,16 @@ std::vector<ScenarioKey> make_registry() {
     ScenarioKey g{"control.kp", "", "V per rad/s", "≥ 0", D::nonnegative, "derived", true,
                   "V per rad/s (>= 0)",
                   DDMR_DERIVED(s.control.kp, s.control.kp.value_or(default_gain(s, true)))};
-    g.written = [](const Scenario& s) { return s.control.kp.has_value(); };
+    g.given = [](const Scenario& s) { return s.control.kp.has_value(); };
+    g.derivation = "a double pole at ten times the open loop's rate (docs/scenario.md)";
     add(std::move(g));
   }
   {
     ScenarioKey g{"control.ki", "", "V per rad", "≥ 0", D::nonnegative, "derived", true,
                   "V per rad (>= 0)",
                   DDMR_DERIVED(s.control.ki, s.control.ki.value_or(default_gain(s, false)))};
-    g.written = [](const Scenario& s) { return s.control.ki.has_value(); };
+    g.given = [](const Scenario& s) { return s.control.ki.has_value(); };
+    g.derivation = "a double pole at ten times the open loop's rate (docs/scenario.md)";
     add(std::move(g));
   }
   return k;
@@ -343,6 +375,10 @@ std::optional<double> signal_level(const Signal& sig, std::string_view name) {
   const double* f = level_field(sig, name);
   if (f == nullptr) return std::nullopt;
   return *f;
+}
+
+double derived_duration(const Scenario& s) {
+  return s.motion ? motion_end_time(s.motion->profile) : SimulationSettings{}.duration;
 }
 
 bool in_domain(double v, KeyDomain d) {

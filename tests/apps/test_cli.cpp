@@ -135,7 +135,9 @@ TEST(Cli, SimulateDefaultRunWritesTheOutputs) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
-  EXPECT_EQ(j["parameters"]["simulation"]["duration"].get<double>(), 10.0);
+  // the duration was not given: it is derived (10 s with voltage inputs), so the resolved
+  // scenario shows it as a comment, not as an input (issue 10); the run lasted 10 s
+  EXPECT_FALSE(j["parameters"]["simulation"].contains("duration"));
   EXPECT_EQ(j["final"]["time_s"].get<double>(), 10.0);
 }
 

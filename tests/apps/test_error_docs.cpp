@@ -71,6 +71,10 @@ std::vector<DocCase> cases() {
                    "right = { type = \"trapezoid\", amplitude = 12.0, rising = 1.0, width = 1.0, "
                    "falling = 1.0, period = 3.0, nperiod = -1 }\n"}},
        "", "simulate bad.toml", 2},
+      {"duration shorter than the motion",
+       {{kBadToml, "[simulation]\nduration = 10.0\n[motion]\ntype = \"trapezoid\"\n"
+                   "distance = 5.0\nduration = 20.0\naccel_fraction = 0.25\n"}},
+       "", "simulate bad.toml", 2},
       {"no inertia",
        {{kBadToml, "[motor]\nrotor_inertia = 0.0\n[wheel]\nmass = 0.0\n[chassis]\nmass = 0.0\n"}},
        "", "simulate bad.toml", 2},

@@ -253,9 +253,33 @@ TEST(KeyRegistry, ParamsWritesEveryWrittenKeyWithItsDocLine) {
   for (const ScenarioKey& k : scenario_key_registry()) {
     if (k.kind == KeyKind::signal) continue;
     const std::string name(k.key.substr(k.key.find('.') + 1));
-    EXPECT_NE(toml.find("\n" + name + " "), std::string::npos) << k.key;
+    if (k.given && !k.given(s)) {
+      // derived and not given: a comment with the value and its derivation, never an input
+      EXPECT_NE(toml.find("\n# " + name + " = "), std::string::npos) << k.key;
+      EXPECT_EQ(toml.find("\n" + name + " = "), std::string::npos) << k.key;
+      EXPECT_FALSE(k.derivation.empty()) << k.key;
+      EXPECT_NE(toml.find("#   derived: " + std::string(k.derivation)), std::string::npos)
+          << k.key;
+    } else {
+      EXPECT_NE(toml.find("\n" + name + " "), std::string::npos) << k.key;
+    }
     EXPECT_NE(toml.find("# " + std::string(k.doc) + "\n"), std::string::npos) << k.key;
   }
+}
+
+TEST(KeyRegistry, DerivedKeysSayHowTheyAreDerived) {
+  // every derived key tells params whether it was given, and how it is derived when not
+  for (const ScenarioKey& k : scenario_key_registry()) {
+    if (!k.derived) continue;
+    EXPECT_NE(k.given, nullptr) << k.key;
+    EXPECT_FALSE(k.derivation.empty()) << k.key;
+  }
+  // given values are written as values, and the text reads back to them
+  Scenario s = default_scenario(presets().front());
+  s.robot.chassis_inertia = 0.5;
+  const std::string toml = scenario_to_toml(s);
+  EXPECT_NE(toml.find("\ninertia = 0.5 "), std::string::npos) << toml;
+  EXPECT_NE(toml.find("\n# inertia = 0.0066785"), std::string::npos) << toml;
 }
 
 TEST(KeyRegistry, SuggestKeyFindsTypos) {

@@ -1489,11 +1489,14 @@ TEST(ScenarioToToml, DefaultRoundTrip) {
   const Scenario d = default_scenario(p3dx());
   const Scenario back = reload(dir, d);
   expect_same_scenario(d, back);
-  // The derived inertias are written out as explicit values.
-  ASSERT_TRUE(back.robot.wheel_inertia.has_value());
-  EXPECT_EQ(*back.robot.wheel_inertia, derived_wheel_inertia(d.robot));
-  ASSERT_TRUE(back.robot.chassis_inertia.has_value());
-  EXPECT_EQ(*back.robot.chassis_inertia, derived_chassis_inertia(d.robot));
+  // The derived inertias and the duration are not written as inputs (issue 10): they read back
+  // as derived, to the same values, and follow the masses and the motion when those are edited.
+  EXPECT_FALSE(back.robot.wheel_inertia.has_value());
+  EXPECT_EQ(derived_wheel_inertia(back.robot), derived_wheel_inertia(d.robot));
+  EXPECT_FALSE(back.robot.chassis_inertia.has_value());
+  EXPECT_EQ(derived_chassis_inertia(back.robot), derived_chassis_inertia(d.robot));
+  EXPECT_FALSE(back.simulation.duration_given);
+  EXPECT_EQ(back.simulation.duration, d.simulation.duration);
   const std::string text = scenario_to_toml(d);
   EXPECT_NE(text.find("preset = \"p3dx\""), std::string::npos) << text;
   EXPECT_NE(text.find("resistance = 0.7"), std::string::npos) << text;
@@ -1544,9 +1547,12 @@ TEST(ScenarioToToml, ModifiedRoundTrip) {
   {
     const Scenario back = reload(dir, s);
     expect_same_scenario(s, back);
-    // side_mass is written (and read back) in per_wheel mode
-    ASSERT_TRUE(back.robot.side_mass.has_value());
-    EXPECT_EQ(*back.robot.side_mass, derived_side_mass(s.robot));
+    // side_mass is shown in per_wheel mode, as a derived value: it reads back derived, the same
+    EXPECT_FALSE(back.robot.side_mass.has_value());
+    EXPECT_EQ(derived_side_mass(back.robot), derived_side_mass(s.robot));
+    // a given inertia stays given
+    ASSERT_TRUE(back.robot.chassis_inertia.has_value());
+    EXPECT_EQ(*back.robot.chassis_inertia, 0.25);
   }
   s.input_right = StepSignal{12.0, -0.5, 1.5};
   s.input_left = RampSignal{6.0, 2.0, 0.0, 0.125};

@@ -61,6 +61,12 @@ struct ScenarioKey {
   std::optional<double> neutral = std::nullopt;
   /// Whether `ddmr params` writes the key for this scenario (nullptr: always).
   bool (*written)(const Scenario&) = nullptr;
+  /// Derived keys: whether this scenario's value was given rather than derived (nullptr: always
+  /// given). `ddmr params` writes a value that was not given as a comment, so that it follows the
+  /// keys it is derived from when they are edited.
+  bool (*given)(const Scenario&) = nullptr;
+  /// Derived keys: where the value comes from when not given (the formula or the assumption).
+  std::string_view derivation = {};
 };
 
 /// A [section] of a scenario file and the comment `ddmr params` writes on its header line.
@@ -122,6 +128,10 @@ bool set_signal_level(Signal& sig, std::string_view name, double v);
 
 /// The signal level of a resolved signal, or nullopt when its type has no such parameter.
 std::optional<double> signal_level(const Signal& sig, std::string_view name);
+
+/// The duration a scenario runs when none is given: the end of its motion profile, or 10 s with
+/// voltage inputs, s.
+double derived_duration(const Scenario& s);
 
 /// Whether `v` is inside `d` (finite included).
 bool in_domain(double v, KeyDomain d);

@@ -18,6 +18,9 @@ namespace ddmr {
 /// Solver and output settings.
 struct SimulationSettings {
   double duration = 10.0;          ///< s; domain (0, inf)
+  /// Whether the duration was given (file or --set); if not, it is derived: the end of the
+  /// motion profile, or 10 s with voltage inputs (derived_duration, sim/keys.hpp).
+  bool duration_given = false;
   double output_interval = 1e-3;   ///< s between output rows; domain (0, inf), <= 1e8 rows
   double rtol = 1e-8;              ///< relative tolerance; domain (0, 0.1)
   double atol = 1e-9;              ///< absolute tolerance, in each state's SI unit; domain (0, inf)
