@@ -145,13 +145,17 @@ ParamList signal_params(const Signal& sig, bool short_pulse);
 toml::table signal_table(const Signal& sig);
 /// A parameter value as TOML text.
 std::string param_text(const ParamValue& v);
+/// The text of the table file an entry names (a relative path is relative to `base`), and the
+/// path as resolved in `display`; throws "cannot open table file" at the entry's value.
+std::string read_table_text(const Entry& file, const std::string& key, const fs::path& base,
+                            std::string& display);
 /// The signal of one side from its collected keys; a table file is read relative to `base`.
 Signal resolve_signal(const std::string& side_key, const SideState& st, const fs::path& base);
 
 // ---- motion.cpp
 
-/// The [motion] table's profile from its collected keys.
-MotionSpec resolve_motion(const SideState& st);
+/// The [motion] table's profile from its collected keys; a table file is read relative to `base`.
+MotionSpec resolve_motion(const SideState& st, const fs::path& base);
 
 // ---- table_csv.cpp
 
@@ -159,6 +163,18 @@ MotionSpec resolve_motion(const SideState& st);
 std::string_view trim(std::string_view s);
 /// A two-column CSV table's points; `display` names the file in messages.
 std::vector<TablePoint> parse_csv(std::string_view text, const std::string& display);
+/// One data row of a CSV table: its values, its line and each value's column (1-based).
+struct CsvRow {
+  std::vector<double> values;
+  std::uint32_t line = 0;
+  std::vector<std::uint32_t> columns;
+};
+/// The rows of a CSV table of `names.size()` finite numbers each ('#' comments, blank lines
+/// skipped). The first line with no number is the header: optional, or required to be exactly
+/// `names` when `header_required`; `expected_header` is the "expected" of the messages.
+std::vector<CsvRow> parse_csv_rows(std::string_view text, const std::string& display,
+                                   const std::vector<std::string>& names,
+                                   const std::string& expected_header, bool header_required);
 
 // ---- toml_guard.cpp
 

@@ -64,14 +64,14 @@ void resolve_key(const ScenarioKey& k, const Collected& c, const fs::path& base,
 }
 
 /// The [motion] table, if given: its profile, and the duration it implies when none is given.
-void resolve_motion_table(const Collected& c, Scenario& s) {
+void resolve_motion_table(const Collected& c, const fs::path& base, Scenario& s) {
   if (!c.motion_given) return;
   if (c.input_given) {
     throw InputError(*c.motion_given, "motion", "cannot be given together with input",
                      "either [input] (motor voltages) or [motion] (a velocity profile)", "both",
                      "a motion scenario drives the motors by speed control");
   }
-  s.motion = resolve_motion(c.motion);
+  s.motion = resolve_motion(c.motion, base);
   const double end = motion_end_time(s.motion->profile);
   const Entry* d = c.find("simulation.duration");
   if (d == nullptr) {
@@ -139,7 +139,7 @@ Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& fil
   const fs::path base = file ? file->parent_path() : fs::path();
   for (const ScenarioKey& k : scenario_key_registry()) resolve_key(k, c, base, s);
   const double duration_before_motion = s.simulation.duration;
-  resolve_motion_table(c, s);
+  resolve_motion_table(c, base, s);
   if (auto issue = validate_scenario(s))
     throw_issue(std::move(*issue), c, file, duration_before_motion, s.simulation.output_interval);
   return s;

@@ -225,19 +225,9 @@ TableSignal resolve_table(const SignalReader& in, const fs::path& base) {
   if (points) {
     s.points = points_of(*points, in.key("points"));
   } else {
-    const std::string name = string_of(*file, in.key("file"), "a CSV file path");
-    const fs::path given(name);
-    const fs::path full = given.is_absolute() || base.empty() ? given : base / given;
-    std::string why;
-    const auto text = read_file(full, why);
-    if (!text)
-      throw InputError(file->value_pos, in.key("file"), "cannot open table file (" + why + ")",
-                       "a readable CSV file", in_quotes(name),
-                       "looked for " + printable(full.string()) +
-                           (given.is_absolute() ? ""
-                            : base.empty()      ? " (relative to the working folder)"
-                                                : " (relative to the scenario file's folder)"));
-    s.points = parse_csv(*text, full.string());
+    std::string display;
+    const std::string text = read_table_text(*file, in.key("file"), base, display);
+    s.points = parse_csv(text, display);
   }
   s.offset = in.optional("offset", 0.0);
   s.start_time = in.optional("start_time", 0.0);
@@ -245,6 +235,24 @@ TableSignal resolve_table(const SignalReader& in, const fs::path& base) {
 }
 
 }  // namespace
+
+std::string read_table_text(const Entry& file, const std::string& key, const fs::path& base,
+                            std::string& display) {
+  const std::string name = string_of(file, key, "a CSV file path");
+  const fs::path given(name);
+  const fs::path full = given.is_absolute() || base.empty() ? given : base / given;
+  std::string why;
+  const auto text = read_file(full, why);
+  if (!text)
+    throw InputError(file.value_pos, key, "cannot open table file (" + why + ")",
+                     "a readable CSV file", in_quotes(name),
+                     "looked for " + printable(full.string()) +
+                         (given.is_absolute() ? ""
+                          : base.empty()      ? " (relative to the working folder)"
+                                              : " (relative to the scenario file's folder)"));
+  display = full.string();
+  return *text;
+}
 
 Signal resolve_signal(const std::string& side_key, const SideState& st, const fs::path& base) {
   SourcePos tpos = st.table_pos;

@@ -1,5 +1,6 @@
-// Two-column CSV tables (time_s, value): '#' comments, one optional header line, every value
-// checked with its file, line and column.
+// CSV tables: two columns (time_s, value) for a table signal, or a named header and more columns
+// for a motion table; '#' comments, one header line, every value checked with its file, line and
+// column.
 //
 // (CSV text) => (table points)
 #include <fmt/format.h>
@@ -32,10 +33,11 @@ bool parse_double(std::string_view s, double& out) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
-std::vector<TablePoint> parse_csv(std::string_view text, const std::string& display) {
-  std::vector<TablePoint> pts;
-  std::vector<SourcePos> where;
-  std::vector<std::string> keys;
+std::vector<CsvRow> parse_csv_rows(std::string_view text, const std::string& display,
+                                   const std::vector<std::string>& names,
+                                   const std::string& expected_header, bool header_required) {
+  const std::size_t ncols = names.size();
+  std::vector<CsvRow> rows;
   bool seen_content = false;
   std::uint32_t line_no = 0;
   std::size_t start = 0;
@@ -62,27 +64,58 @@ std::vector<TablePoint> parse_csv(std::string_view text, const std::string& disp
       if (comma == std::string_view::npos) break;
       f0 = comma + 1;
     }
-    double vals[2] = {0.0, 0.0};
+    std::vector<double> vals(ncols, 0.0);
     bool any_number = false;
-    for (std::size_t i = 0; i < fields.size() && i < 2; ++i)
+    for (std::size_t i = 0; i < fields.size() && i < ncols; ++i)
       any_number = parse_double(fields[i].first, vals[i]) || any_number;
-    if (!seen_content && !any_number) {  // the optional header line, e.g. "time,value"
+    if (!seen_content && !any_number) {  // the header line, e.g. "time,value"
       seen_content = true;
+      if (header_required) {
+        // the header names the columns: they must be the expected ones, in order
+        bool same = fields.size() == ncols;
+        for (std::size_t i = 0; same && i < ncols; ++i) same = fields[i].first == names[i];
+        if (!same) {
+          std::string got;
+          for (std::size_t i = 0; i < fields.size(); ++i)
+            got += (i ? "," : "") + std::string(fields[i].first);
+          throw InputError(SourcePos{display, line_no, 1}, "", "unexpected column names",
+                           expected_header, in_quotes(got));
+        }
+      }
       continue;
     }
+    if (!seen_content && header_required)
+      throw InputError(SourcePos{display, line_no, 1}, "", "missing header line",
+                       "a first line naming the columns, " + expected_header, {});
     seen_content = true;
-    if (fields.size() != 2)
-      throw InputError(SourcePos{display, line_no, 1}, "", "must have 2 columns", "time,value",
+    if (fields.size() != ncols)
+      throw InputError(SourcePos{display, line_no, 1}, "",
+                       fmt::format("must have {} columns", ncols), expected_header,
                        fmt::format("{} columns", fields.size()));
-    for (std::size_t i = 0; i < 2; ++i) {
+    CsvRow row;
+    row.line = line_no;
+    for (std::size_t i = 0; i < ncols; ++i) {
       const SourcePos p{display, line_no, fields[i].second};
-      const std::string name = i == 0 ? "time" : "value";
       if (!parse_double(fields[i].first, vals[i]))
-        throw InputError(p, name, "must be a number", "a number", in_quotes(fields[i].first));
-      check_domain(vals[i], Domain::any, p, name);
+        throw InputError(p, names[i], "must be a number", "a number", in_quotes(fields[i].first));
+      check_domain(vals[i], Domain::any, p, names[i]);
+      row.columns.push_back(fields[i].second);
     }
-    pts.push_back({vals[0], vals[1]});
-    where.push_back(SourcePos{display, line_no, fields[0].second});
+    row.values = std::move(vals);
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<TablePoint> parse_csv(std::string_view text, const std::string& display) {
+  const std::vector<CsvRow> rows = parse_csv_rows(text, display, {"time", "value"}, "time,value",
+                                                  false);
+  std::vector<TablePoint> pts;
+  std::vector<SourcePos> where;
+  std::vector<std::string> keys;
+  for (const CsvRow& r : rows) {
+    pts.push_back({r.values[0], r.values[1]});
+    where.push_back(SourcePos{display, r.line, r.columns[0]});
     keys.push_back("");
   }
   check_points(pts, where, keys, SourcePos{display}, "");

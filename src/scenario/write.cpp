@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <variant>
 
 #include "ddmr/base/text.hpp"
 #include "internal.hpp"
@@ -79,6 +80,30 @@ void write_motion(std::string& out, const MotionSpec& m) {
     opt("max_speed", q->max_speed, "m/s or rad/s");
     opt("max_accel", q->max_accel, "m/s^2 or rad/s^2");
     num("start_time", q->start_time, "s");
+    return;
+  }
+  if (std::holds_alternative<SequenceMotion>(m.profile)) {
+    line("type", "\"sequence\"", "moves one after another, each from rest to rest");
+    out += "# each move: distance (m, radius for an arc) or angle (rad), duration (s) with\n";
+    out += "# accel_fraction, or max_speed with max_accel; start_time = the rest before it (s)\n";
+    out += "moves = [\n";
+    for (const TrapezoidRequest& q : m.moves) {
+      std::string t = "  { ";
+      auto add = [&](std::string_view k, double v) {
+        if (std::isnan(v)) return;
+        if (t.size() > 4) t += ", ";
+        t += fmt::format("{} = {}", k, toml_float(v));
+      };
+      add(q.path == PathKind::rotate ? "angle" : "distance", q.target);
+      if (q.path == PathKind::arc) add("radius", q.radius);
+      add("duration", q.duration);
+      add("accel_fraction", q.accel_fraction);
+      add("max_speed", q.max_speed);
+      add("max_accel", q.max_accel);
+      add("start_time", q.start_time);
+      out += t + " },\n";
+    }
+    out += "]\n";
     return;
   }
   const auto& tab = std::get<TableMotion>(m.profile);

@@ -302,11 +302,20 @@ const std::vector<TypedKeys>& motion_types() {
         {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"distance or angle"}},
       {"speed_table",
-       {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}},
-       {"points"}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"points", "", false, false, KeyDomain::any},
+        {"file", "", false, false, KeyDomain::any}},
+       {"points or file"}},
       {"wheel_table",
-       {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}},
-       {"points"}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"points", "", false, false, KeyDomain::any},
+        {"file", "", false, false, KeyDomain::any}},
+       {"points or file"}},
+      // moves = [{ distance = 2, duration = 4, accel_fraction = 0.25 }, ...], each with the
+      // trapezoid's keys (its start_time is the rest before it)
+      {"sequence",
+       {{"type", "", true, false, KeyDomain::any}, {"moves", "", true, false, KeyDomain::any}},
+       {"moves"}},
   };
   return all;
 }

@@ -54,6 +54,8 @@ struct MotionSpec {
   MotionProfile profile;
   std::optional<TrapezoidRequest> trapezoid;  ///< the request, for a trapezoid
   std::vector<std::array<double, 3>> points;  ///< the table's rows, for a table
+  /// The moves, for a sequence (type "sequence"); each start_time is the rest before the move, s.
+  std::vector<TrapezoidRequest> moves = {};
 };
 
 /// Everything one run needs.
