@@ -1,5 +1,5 @@
 // The key registry (sim/keys.hpp) against what is built from it or must agree with it: the key
-// tables of docs/scenario.md, the fuzz dictionaries, the loader's schema, NumericOverride,
+// tables of docs/scenario.md, the README's key list, the fuzz dictionaries, the loader's schema, NumericOverride,
 // `ddmr params` (scenario_to_toml) and did-you-mean.
 #include <gtest/gtest.h>
 
@@ -280,6 +280,33 @@ TEST(KeyRegistry, DerivedKeysSayHowTheyAreDerived) {
   const std::string toml = scenario_to_toml(s);
   EXPECT_NE(toml.find("\ninertia = 0.5 "), std::string::npos) << toml;
   EXPECT_NE(toml.find("\n# inertia = 0.0066785"), std::string::npos) << toml;
+}
+
+/// The README's paragraph that starts with `start`, up to the next blank line.
+std::string readme_paragraph(const std::string& start) {
+  const std::string readme = source_file("README.md");
+  const auto b = readme.find(start);
+  if (b == std::string::npos) return {};
+  const auto e = readme.find("\n\n", b);
+  return readme.substr(b, e == std::string::npos ? std::string::npos : e - b);
+}
+
+TEST(KeyRegistry, ReadmeKeyListMatchesTheRegistry) {
+  // "The keys are `motor.resistance`, ...": every registry key and every motion key, nothing else
+  const std::string para = readme_paragraph("The keys are ");
+  ASSERT_FALSE(para.empty()) << "README.md has no paragraph \"The keys are ...\"";
+  std::set<std::string> documented;
+  for (const auto& w : backticked(para)) {
+    if (w.find('.') != std::string::npos && w.front() != '"') documented.insert(w);
+  }
+  std::set<std::string> registry;
+  for (const ScenarioKey& k : scenario_key_registry()) registry.insert(std::string(k.key));
+  for (const TypedKeys& t : motion_types())
+    for (const TypedKey& k : t.keys) registry.insert("motion." + std::string(k.name));
+  for (const auto& key : registry)
+    EXPECT_TRUE(documented.count(key)) << "README.md's key list lacks `" << key << "`";
+  for (const auto& key : documented)
+    EXPECT_TRUE(registry.count(key)) << "README.md lists `" << key << "`, not a key";
 }
 
 TEST(KeyRegistry, SuggestKeyFindsTypos) {
