@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "ddmr/sim/compare.hpp"
+#include "ddmr/sim/keys.hpp"
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
 #include "ddmr/io/output.hpp"
@@ -274,7 +275,14 @@ int main(int argc, char** argv) {
 
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer("Exit codes:\n  0  success\n");
-  for (CLI::App* cmd : {sim, cmp, rep, plt, par, swp, pre}) {
+
+  std::string help_key;
+  CLI::App* hlp = app.add_subcommand(
+      "help", "print a scenario key's unit, domain, default and documentation; without KEY, "
+              "list the keys");
+  hlp->add_option("key", help_key, "a scenario key, e.g. motor.resistance");
+  hlp->footer("Exit codes:\n  0  success\n  2  an unknown key (with a did-you-mean)\n");
+  for (CLI::App* cmd : {sim, cmp, rep, plt, par, swp, pre, hlp}) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
@@ -308,6 +316,12 @@ int main(int argc, char** argv) {
     }
     if (par->parsed()) {
       std::fputs(ddmr::scenario_to_toml(load(par_args)).c_str(), stdout);
+      return ddmr::kExitOk;
+    }
+    if (hlp->parsed()) {
+      std::fputs((help_key.empty() ? ddmr::scenario_key_list() : ddmr::scenario_key_help(help_key))
+                     .c_str(),
+                 stdout);
       return ddmr::kExitOk;
     }
     if (pre->parsed()) {

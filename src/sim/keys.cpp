@@ -2,10 +2,12 @@
 #include "ddmr/base/overloaded.hpp"
 #include "ddmr/sim/keys.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 #include <variant>
 
+#include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
 #include "ddmr/sim/control.hpp"
 
@@ -428,6 +430,114 @@ const std::vector<std::string>& all_scenario_key_names() {
 
 std::string suggest_key(std::string_view name) {
   return text::closest(name, all_scenario_key_names());
+}
+
+namespace {
+
+/// A domain as the docs write it.
+std::string_view domain_words(KeyDomain d) {
+  switch (d) {
+    case KeyDomain::any: return "any finite number";
+    case KeyDomain::positive: return "> 0";
+    case KeyDomain::nonnegative: return ">= 0";
+    case KeyDomain::rtol: return "0 < rtol < 0.1";
+    case KeyDomain::unit_interval: return "[0, 1]";
+    case KeyDomain::accel_fraction: return "(0, 0.5]";
+    case KeyDomain::nonzero: return "!= 0";
+  }
+  return "";
+}
+
+/// One "  label  text" line of the help.
+std::string help_line(std::string_view label, std::string_view text) {
+  std::string l = "  " + std::string(label);
+  l.resize(12, ' ');
+  return l + std::string(text) + "\n";
+}
+
+/// The help of a registry key.
+std::string registry_key_help(const ScenarioKey& k) {
+  std::string out(k.key);
+  if (!k.symbol.empty() && k.symbol != "–") out += " (" + std::string(k.symbol) + ")";
+  out += ": " + std::string(k.doc) + "\n";
+  out += help_line("unit", k.unit);
+  std::string domain(k.domain_text);  // the docs' text, without its code marks
+  domain.erase(std::remove(domain.begin(), domain.end(), '`'), domain.end());
+  out += help_line("domain", domain);
+  const Scenario p3dx = default_scenario(presets().front());
+  std::string dflt(k.default_text);
+  if (k.kind == KeyKind::choice) {
+    dflt = text::toml_quote(k.choices[k.get_choice(p3dx)]);
+  } else if (k.get != nullptr) {
+    dflt = text::num_text(k.get(p3dx));
+  }
+  out += help_line("default", dflt + " (preset " + p3dx.preset + ")");
+  out += help_line("derived", k.derived ? "yes, when not given: " + std::string(k.derivation)
+                                        : std::string("no"));
+  if (k.kind == KeyKind::signal) {
+    std::string types;
+    for (const TypedKeys& t : signal_types()) types += (types.empty() ? "" : ", ") + std::string(t.type);
+    out += help_line("types", types + " (`ddmr help " + std::string(k.key) + ".KEY`)");
+  }
+  return out;
+}
+
+/// The help of a key of a signal or motion type: its unit, domain and the types that take it.
+std::string typed_key_help(const std::string& key, const std::vector<TypedKeys>& types,
+                           std::string_view name, std::string_view what) {
+  std::string out = key + ": a key of " + std::string(what) + "\n";
+  std::string takers, required;
+  const TypedKey* any = nullptr;
+  for (const TypedKeys& t : types) {
+    for (const TypedKey& tk : t.keys) {
+      if (tk.name != name) continue;
+      any = &tk;
+      takers += (takers.empty() ? "" : ", ") + std::string(t.type);
+      if (tk.required) required += (required.empty() ? "" : ", ") + std::string(t.type);
+    }
+  }
+  out += help_line("unit", any->unit.empty() ? "– (a string or a table)" : any->unit);
+  out += help_line("domain", domain_words(any->domain));
+  out += help_line("types", takers);
+  out += help_line("required", required.empty() ? "no" : "for " + required);
+  out += help_line("derived", "no");
+  return out;
+}
+
+}  // namespace
+
+std::string scenario_key_help(std::string_view key) {
+  if (const ScenarioKey* k = find_scenario_key(key)) return registry_key_help(*k);
+  const std::string name(key);
+  const auto dot = name.rfind('.');
+  const std::string head = dot == std::string::npos ? name : name.substr(0, dot);
+  const std::string tail = dot == std::string::npos ? "" : name.substr(dot + 1);
+  const bool known = std::find(all_scenario_key_names().begin(), all_scenario_key_names().end(),
+                               name) != all_scenario_key_names().end();
+  if (known && name == "preset")
+    return "preset: the robot the scenario starts from\n" + help_line("unit", "string") +
+           help_line("default", "\"p3dx\"") + help_line("derived", "no");
+  if (known && name == "motion")
+    return "motion: a velocity profile instead of [input], driven by speed control\n" +
+           help_line("types", "trapezoid, speed_table, wheel_table, sequence (`ddmr help motion.KEY`)");
+  if (known && head == "motion") return typed_key_help(name, motion_types(), tail, "[motion]");
+  if (known) return typed_key_help(name, signal_types(), tail, "an input signal");
+  const std::string guess = suggest_key(key);
+  throw InputError(SourcePos{"command line"}, text::printable(key), "unknown key", "", "",
+                   guess.empty() ? "`ddmr help` lists the keys" : "did you mean " + guess + "?");
+}
+
+std::string scenario_key_list() {
+  std::string out = "Scenario keys (`ddmr help KEY` for one; docs/scenario.md for all):\n";
+  for (const std::string& name : all_scenario_key_names()) {
+    std::string line = "  " + name;
+    if (const ScenarioKey* k = find_scenario_key(name)) {
+      line.resize(std::max<std::size_t>(32, line.size() + 2), ' ');
+      line += std::string(k->unit);
+    }
+    out += line + "\n";
+  }
+  return out;
 }
 
 }  // namespace ddmr

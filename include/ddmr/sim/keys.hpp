@@ -144,4 +144,12 @@ const std::vector<std::string>& all_scenario_key_names();
 /// The accepted key closest to `name` (a likely typo), or empty: for did-you-mean hints.
 std::string suggest_key(std::string_view name);
 
+/// `ddmr help KEY`: the key's unit, domain, default (the first preset's), whether it is derived
+/// (and from what) and its documentation line; for a key of a signal or motion type, the types
+/// that take it. Throws InputError ("command line: KEY: unknown key [hint: did you mean ...]").
+std::string scenario_key_help(std::string_view key);
+
+/// `ddmr help`: every accepted key, one a line, with its unit.
+std::string scenario_key_list();
+
 }  // namespace ddmr
