@@ -4,6 +4,8 @@
 // (sim/validate.hpp) with the position of the key they name.
 //
 // (collected entries) => (Scenario)
+#include <fmt/format.h>
+
 #include <string>
 #include <vector>
 
@@ -17,6 +19,7 @@ namespace ddmr::scenario_detail {
 using text::closest;
 using text::in_quotes;
 using text::join;
+using text::num_text;
 
 namespace {
 
@@ -61,15 +64,25 @@ void resolve_key(const ScenarioKey& k, const Collected& c, const fs::path& base,
 }
 
 /// The [motion] table, if given: its profile, and the duration it implies when none is given.
-void resolve_motion_table(const Collected& c, Scenario& s) {
+void resolve_motion_table(const Collected& c, const fs::path& base, Scenario& s) {
   if (!c.motion_given) return;
   if (c.input_given) {
     throw InputError(*c.motion_given, "motion", "cannot be given together with input",
                      "either [input] (motor voltages) or [motion] (a velocity profile)", "both",
                      "a motion scenario drives the motors by speed control");
   }
-  s.motion = resolve_motion(c.motion);
-  if (!c.find("simulation.duration")) s.simulation.duration = motion_end_time(s.motion->profile);
+  s.motion = resolve_motion(c.motion, base);
+  const double end = motion_end_time(s.motion->profile);
+  const Entry* d = c.find("simulation.duration");
+  if (d == nullptr) {
+    s.simulation.duration = end;  // the duration follows the motion
+  } else if (s.simulation.duration < end) {
+    // a run that stops before the motion's end would measure a move it never finished
+    throw InputError(d->value_pos, "simulation.duration", "shorter than the motion",
+                     fmt::format("a duration >= {} s, the end of the [motion] profile", num_text(end)),
+                     num_text(s.simulation.duration) + " s",
+                     "omit simulation.duration to run until the motion's end");
+  }
 }
 
 /// The error for a broken cross-key rule, at the position of the key that caused it.
@@ -126,7 +139,7 @@ Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& fil
   const fs::path base = file ? file->parent_path() : fs::path();
   for (const ScenarioKey& k : scenario_key_registry()) resolve_key(k, c, base, s);
   const double duration_before_motion = s.simulation.duration;
-  resolve_motion_table(c, s);
+  resolve_motion_table(c, base, s);
   if (auto issue = validate_scenario(s))
     throw_issue(std::move(*issue), c, file, duration_before_motion, s.simulation.output_interval);
   return s;

@@ -1,5 +1,7 @@
 // The TOML writer: a resolved scenario as the TOML that load_scenario reads back to the same
-// values, every key from the registry (sim/keys.hpp) with its documentation line.
+// values, every key from the registry (sim/keys.hpp) with its documentation line. A derived key
+// that was not given (the inertias, the side mass, the gains, the duration) is written as a
+// comment showing its value and its derivation, so that editing a mass or the motion changes it.
 //
 // (Scenario) => (TOML text)
 #include <fmt/format.h>
@@ -8,6 +10,7 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <variant>
 
 #include "ddmr/base/text.hpp"
 #include "internal.hpp"
@@ -37,6 +40,11 @@ void write_section(std::string& out, const KeySection& sec, const Scenario& s) {
     const std::string_view name = k.key.substr(dot + 1);
     if (k.kind == KeyKind::choice) {
       write_line(body, name, toml_quote(k.choices[k.get_choice(s)]), k.doc);
+    } else if (k.given && !k.given(s)) {
+      // a derived value is shown, never written back as an input: it follows the keys it comes
+      // from when they are edited
+      write_line(body, "# " + std::string(name), toml_float(k.get(s)), k.doc);
+      body += "#   derived: " + std::string(k.derivation) + "; give a value to set it\n";
     } else {
       write_line(body, name, toml_float(k.get(s)), k.doc);
     }
@@ -72,6 +80,30 @@ void write_motion(std::string& out, const MotionSpec& m) {
     opt("max_speed", q->max_speed, "m/s or rad/s");
     opt("max_accel", q->max_accel, "m/s^2 or rad/s^2");
     num("start_time", q->start_time, "s");
+    return;
+  }
+  if (std::holds_alternative<SequenceMotion>(m.profile)) {
+    line("type", "\"sequence\"", "moves one after another, each from rest to rest");
+    out += "# each move: distance (m, radius for an arc) or angle (rad), duration (s) with\n";
+    out += "# accel_fraction, or max_speed with max_accel; start_time = the rest before it (s)\n";
+    out += "moves = [\n";
+    for (const TrapezoidRequest& q : m.moves) {
+      std::string t = "  { ";
+      auto add = [&](std::string_view k, double v) {
+        if (std::isnan(v)) return;
+        if (t.size() > 4) t += ", ";
+        t += fmt::format("{} = {}", k, toml_float(v));
+      };
+      add(q.path == PathKind::rotate ? "angle" : "distance", q.target);
+      if (q.path == PathKind::arc) add("radius", q.radius);
+      add("duration", q.duration);
+      add("accel_fraction", q.accel_fraction);
+      add("max_speed", q.max_speed);
+      add("max_accel", q.max_accel);
+      add("start_time", q.start_time);
+      out += t + " },\n";
+    }
+    out += "]\n";
     return;
   }
   const auto& tab = std::get<TableMotion>(m.profile);
@@ -114,7 +146,8 @@ namespace ddmr {
 std::string scenario_to_toml(const Scenario& s) {
   using namespace scenario_detail;
   std::string out;
-  out += "# ddmr scenario, fully resolved: every value is explicit (SI units).\n";
+  out += "# ddmr scenario, fully resolved (SI units). Derived values are comments showing their\n";
+  out += "# value: they follow the keys they come from; give a value to set one.\n";
   out +=
       "# Edit any value and run it with `ddmr simulate FILE`; docs/scenario.md lists every key.\n";
   if (!s.source.empty()) out += "# Resolved from " + text::printable(s.source) + "\n";

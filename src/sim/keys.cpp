@@ -2,10 +2,12 @@
 #include "ddmr/base/overloaded.hpp"
 #include "ddmr/sim/keys.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 #include <variant>
 
+#include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
 #include "ddmr/sim/control.hpp"
 
@@ -62,17 +64,33 @@ std::vector<ScenarioKey> make_registry() {
        DDMR_NUMBER(s.robot.wheel_radius)});
   add({"wheel.mass", "m_w", "kg", ">= 0", D::nonnegative, "1.48", false,
        "m_w, kg, one wheel with its motor (>= 0)", DDMR_NUMBER(s.robot.wheel_mass)});
-  add({"wheel.inertia", "I_w", "kg·m²", ">= 0", D::nonnegative, "derived", true,
-       "I_w, kg*m^2, about the axle (>= 0)",
-       DDMR_DERIVED(s.robot.wheel_inertia, derived_wheel_inertia(s.robot))});
-  add({"wheel.inertia_diameter", "I_m", "kg·m²", ">= 0", D::nonnegative, "derived", true,
-       "I_m, kg*m^2, about a diameter (>= 0)",
-       DDMR_DERIVED(s.robot.wheel_inertia_diameter, derived_wheel_inertia_diameter(s.robot))});
+  {
+    ScenarioKey w{"wheel.inertia", "I_w", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+                  "I_w, kg*m^2, about the axle (>= 0)",
+                  DDMR_DERIVED(s.robot.wheel_inertia, derived_wheel_inertia(s.robot))};
+    w.given = [](const Scenario& s) { return s.robot.wheel_inertia.has_value(); };
+    w.derivation = "m_w r^2 / 2, a uniform disc about its axle";
+    add(std::move(w));
+  }
+  {
+    ScenarioKey w{"wheel.inertia_diameter", "I_m", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+                  "I_m, kg*m^2, about a diameter (>= 0)",
+                  DDMR_DERIVED(s.robot.wheel_inertia_diameter,
+                               derived_wheel_inertia_diameter(s.robot))};
+    w.given = [](const Scenario& s) { return s.robot.wheel_inertia_diameter.has_value(); };
+    w.derivation = "m_w r^2 / 4, a uniform disc about a diameter";
+    add(std::move(w));
+  }
   add({"chassis.mass", "m_c", "kg", ">= 0", D::nonnegative, "6.04", false,
        "m_c, kg, without the wheels (>= 0)", DDMR_NUMBER(s.robot.chassis_mass)});
-  add({"chassis.inertia", "I_c", "kg·m²", ">= 0", D::nonnegative, "derived", true,
-       "I_c, kg*m^2, yaw, about its centre of mass (>= 0)",
-       DDMR_DERIVED(s.robot.chassis_inertia, derived_chassis_inertia(s.robot))});
+  {
+    ScenarioKey c{"chassis.inertia", "I_c", "kg·m²", ">= 0", D::nonnegative, "derived", true,
+                  "I_c, kg*m^2, yaw, about its centre of mass (>= 0)",
+                  DDMR_DERIVED(s.robot.chassis_inertia, derived_chassis_inertia(s.robot))};
+    c.given = [](const Scenario& s) { return s.robot.chassis_inertia.has_value(); };
+    c.derivation = "m_c (0.44^2 + 0.38^2) / 12, the P3-DX's 0.44 m x 0.38 m box, uniform";
+    add(std::move(c));
+  }
   {
     ScenarioKey d{"chassis.com_offset", "d", "m", "any finite", D::any, "0", false,
                   "d, m, centre of mass ahead of the axle centre",
@@ -107,11 +125,25 @@ std::vector<ScenarioKey> make_registry() {
                   D::nonnegative, "derived", true, "m_s, kg, mass one drive pushes (>= 0)",
                   DDMR_DERIVED(s.robot.side_mass, derived_side_mass(s.robot))};
     m.written = [](const Scenario& s) { return s.robot.dynamics == DynamicsModel::per_wheel; };
+    m.given = [](const Scenario& s) { return s.robot.side_mass.has_value(); };
+    m.derivation = "(m_c + 2 m_w + m_p) / 2, half the robot's mass";
     add(std::move(m));
   }
   // ---- simulation
-  add({"simulation.duration", "", "s", "> 0", D::positive, "10", false, "s (> 0)",
-       DDMR_NUMBER(s.simulation.duration)});
+  {
+    ScenarioKey d{"simulation.duration", "", "s", "> 0", D::positive, "10", true, "s (> 0)",
+                  KeyKind::number, [](const Scenario& s) { return s.simulation.duration; },
+                  [](Scenario& s, double v) {
+                    s.simulation.duration = v;
+                    s.simulation.duration_given = true;
+                  }};
+    // given, or a value that is not the derived one (a scenario built in code)
+    d.given = [](const Scenario& s) {
+      return s.simulation.duration_given || s.simulation.duration != derived_duration(s);
+    };
+    d.derivation = "the end of the [motion] profile, or 10 s with [input] voltages";
+    add(std::move(d));
+  }
   add({"simulation.output_interval", "", "s", "> 0, and duration / output_interval <= 1e8 rows",
        D::positive, "0.001", false, "s between output rows (> 0)",
        DDMR_NUMBER(s.simulation.output_interval)});
@@ -159,14 +191,16 @@ std::vector<ScenarioKey> make_registry() {
     ScenarioKey g{"control.kp", "", "V per rad/s", "≥ 0", D::nonnegative, "derived", true,
                   "V per rad/s (>= 0)",
                   DDMR_DERIVED(s.control.kp, s.control.kp.value_or(default_gain(s, true)))};
-    g.written = [](const Scenario& s) { return s.control.kp.has_value(); };
+    g.given = [](const Scenario& s) { return s.control.kp.has_value(); };
+    g.derivation = "a double pole at ten times the open loop's rate (docs/scenario.md)";
     add(std::move(g));
   }
   {
     ScenarioKey g{"control.ki", "", "V per rad", "≥ 0", D::nonnegative, "derived", true,
                   "V per rad (>= 0)",
                   DDMR_DERIVED(s.control.ki, s.control.ki.value_or(default_gain(s, false)))};
-    g.written = [](const Scenario& s) { return s.control.ki.has_value(); };
+    g.given = [](const Scenario& s) { return s.control.ki.has_value(); };
+    g.derivation = "a double pole at ten times the open loop's rate (docs/scenario.md)";
     add(std::move(g));
   }
   return k;
@@ -270,11 +304,20 @@ const std::vector<TypedKeys>& motion_types() {
         {"start_time", "s", false, false, KeyDomain::nonnegative}},
        {"distance or angle"}},
       {"speed_table",
-       {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}},
-       {"points"}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"points", "", false, false, KeyDomain::any},
+        {"file", "", false, false, KeyDomain::any}},
+       {"points or file"}},
       {"wheel_table",
-       {{"type", "", true, false, KeyDomain::any}, {"points", "", true, false, KeyDomain::any}},
-       {"points"}},
+       {{"type", "", true, false, KeyDomain::any},
+        {"points", "", false, false, KeyDomain::any},
+        {"file", "", false, false, KeyDomain::any}},
+       {"points or file"}},
+      // moves = [{ distance = 2, duration = 4, accel_fraction = 0.25 }, ...], each with the
+      // trapezoid's keys (its start_time is the rest before it)
+      {"sequence",
+       {{"type", "", true, false, KeyDomain::any}, {"moves", "", true, false, KeyDomain::any}},
+       {"moves"}},
   };
   return all;
 }
@@ -345,6 +388,10 @@ std::optional<double> signal_level(const Signal& sig, std::string_view name) {
   return *f;
 }
 
+double derived_duration(const Scenario& s) {
+  return s.motion ? motion_end_time(s.motion->profile) : SimulationSettings{}.duration;
+}
+
 bool in_domain(double v, KeyDomain d) {
   if (!std::isfinite(v)) return false;
   switch (d) {
@@ -383,6 +430,114 @@ const std::vector<std::string>& all_scenario_key_names() {
 
 std::string suggest_key(std::string_view name) {
   return text::closest(name, all_scenario_key_names());
+}
+
+namespace {
+
+/// A domain as the docs write it.
+std::string_view domain_words(KeyDomain d) {
+  switch (d) {
+    case KeyDomain::any: return "any finite number";
+    case KeyDomain::positive: return "> 0";
+    case KeyDomain::nonnegative: return ">= 0";
+    case KeyDomain::rtol: return "0 < rtol < 0.1";
+    case KeyDomain::unit_interval: return "[0, 1]";
+    case KeyDomain::accel_fraction: return "(0, 0.5]";
+    case KeyDomain::nonzero: return "!= 0";
+  }
+  return "";
+}
+
+/// One "  label  text" line of the help.
+std::string help_line(std::string_view label, std::string_view text) {
+  std::string l = "  " + std::string(label);
+  l.resize(12, ' ');
+  return l + std::string(text) + "\n";
+}
+
+/// The help of a registry key.
+std::string registry_key_help(const ScenarioKey& k) {
+  std::string out(k.key);
+  if (!k.symbol.empty() && k.symbol != "–") out += " (" + std::string(k.symbol) + ")";
+  out += ": " + std::string(k.doc) + "\n";
+  out += help_line("unit", k.unit);
+  std::string domain(k.domain_text);  // the docs' text, without its code marks
+  domain.erase(std::remove(domain.begin(), domain.end(), '`'), domain.end());
+  out += help_line("domain", domain);
+  const Scenario p3dx = default_scenario(presets().front());
+  std::string dflt(k.default_text);
+  if (k.kind == KeyKind::choice) {
+    dflt = text::toml_quote(k.choices[k.get_choice(p3dx)]);
+  } else if (k.get != nullptr) {
+    dflt = text::num_text(k.get(p3dx));
+  }
+  out += help_line("default", dflt + " (preset " + p3dx.preset + ")");
+  out += help_line("derived", k.derived ? "yes, when not given: " + std::string(k.derivation)
+                                        : std::string("no"));
+  if (k.kind == KeyKind::signal) {
+    std::string types;
+    for (const TypedKeys& t : signal_types()) types += (types.empty() ? "" : ", ") + std::string(t.type);
+    out += help_line("types", types + " (`ddmr help " + std::string(k.key) + ".KEY`)");
+  }
+  return out;
+}
+
+/// The help of a key of a signal or motion type: its unit, domain and the types that take it.
+std::string typed_key_help(const std::string& key, const std::vector<TypedKeys>& types,
+                           std::string_view name, std::string_view what) {
+  std::string out = key + ": a key of " + std::string(what) + "\n";
+  std::string takers, required;
+  const TypedKey* any = nullptr;
+  for (const TypedKeys& t : types) {
+    for (const TypedKey& tk : t.keys) {
+      if (tk.name != name) continue;
+      any = &tk;
+      takers += (takers.empty() ? "" : ", ") + std::string(t.type);
+      if (tk.required) required += (required.empty() ? "" : ", ") + std::string(t.type);
+    }
+  }
+  out += help_line("unit", any->unit.empty() ? "– (a string or a table)" : any->unit);
+  out += help_line("domain", domain_words(any->domain));
+  out += help_line("types", takers);
+  out += help_line("required", required.empty() ? "no" : "for " + required);
+  out += help_line("derived", "no");
+  return out;
+}
+
+}  // namespace
+
+std::string scenario_key_help(std::string_view key) {
+  if (const ScenarioKey* k = find_scenario_key(key)) return registry_key_help(*k);
+  const std::string name(key);
+  const auto dot = name.rfind('.');
+  const std::string head = dot == std::string::npos ? name : name.substr(0, dot);
+  const std::string tail = dot == std::string::npos ? "" : name.substr(dot + 1);
+  const bool known = std::find(all_scenario_key_names().begin(), all_scenario_key_names().end(),
+                               name) != all_scenario_key_names().end();
+  if (known && name == "preset")
+    return "preset: the robot the scenario starts from\n" + help_line("unit", "string") +
+           help_line("default", "\"p3dx\"") + help_line("derived", "no");
+  if (known && name == "motion")
+    return "motion: a velocity profile instead of [input], driven by speed control\n" +
+           help_line("types", "trapezoid, speed_table, wheel_table, sequence (`ddmr help motion.KEY`)");
+  if (known && head == "motion") return typed_key_help(name, motion_types(), tail, "[motion]");
+  if (known) return typed_key_help(name, signal_types(), tail, "an input signal");
+  const std::string guess = suggest_key(key);
+  throw InputError(SourcePos{"command line"}, text::printable(key), "unknown key", "", "",
+                   guess.empty() ? "`ddmr help` lists the keys" : "did you mean " + guess + "?");
+}
+
+std::string scenario_key_list() {
+  std::string out = "Scenario keys (`ddmr help KEY` for one; docs/scenario.md for all):\n";
+  for (const std::string& name : all_scenario_key_names()) {
+    std::string line = "  " + name;
+    if (const ScenarioKey* k = find_scenario_key(name)) {
+      line.resize(std::max<std::size_t>(32, line.size() + 2), ' ');
+      line += std::string(k->unit);
+    }
+    out += line + "\n";
+  }
+  return out;
 }
 
 }  // namespace ddmr
