@@ -9,6 +9,7 @@
 
 #include <toml++/toml.h>
 
+#include "ddmr/sim/keys.hpp"
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
 #include "ddmr/model/power_terms.hpp"
@@ -59,7 +60,23 @@ nlohmann::json scenario_json(const Scenario& scenario) {
   const toml::table doc = toml::parse(scenario_to_toml(scenario));
   std::ostringstream os;
   os << toml::json_formatter{doc};
-  return nlohmann::json::parse(os.str());
+  nlohmann::json j = nlohmann::json::parse(os.str());
+  // A derived value that was not given is a comment in the TOML (so that it follows an edit of
+  // what it derives from); the run's summary still records the value the run used.
+  for (const ScenarioKey& k : scenario_key_registry()) {
+    if (!k.derived || k.get == nullptr) continue;
+    if (k.given != nullptr && k.given(scenario)) continue;
+    if (k.written != nullptr && !k.written(scenario)) continue;
+    const std::size_t dot = k.key.find('.');
+    const std::string section(k.key.substr(0, dot)), name(k.key.substr(dot + 1));
+    // into the sections the TOML holds values of (not the gains' section of derived values only)
+    if (j.contains(section) && !j[section].empty() && !j[section].contains(name))
+      j[section][name] = k.get(scenario);
+  }
+  for (auto it = j.begin(); it != j.end();) {
+    it = it->is_object() && it->empty() ? j.erase(it) : std::next(it);
+  }
+  return j;
 }
 
 nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r) {

@@ -135,10 +135,11 @@ TEST(Cli, SimulateDefaultRunWritesTheOutputs) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
-  // the duration was not given: it is derived (10 s with voltage inputs), so the resolved
-  // scenario shows it as a comment, not as an input (issue 10); the run lasted 10 s
-  EXPECT_FALSE(j["parameters"]["simulation"].contains("duration"));
+  // the duration was not given: scenario.toml shows it as a comment (it follows the motion, issue
+  // 10), while summary.json records the value the run used
+  EXPECT_EQ(j["parameters"]["simulation"]["duration"].get<double>(), 10.0);
   EXPECT_EQ(j["final"]["time_s"].get<double>(), 10.0);
+  EXPECT_NE(testing::read_file(dir / "scenario.toml").find("# duration = 10.0"), std::string::npos);
 }
 
 TEST(Cli, SetOverridesTheFile) {
