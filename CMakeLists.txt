@@ -129,7 +129,7 @@ add_executable(ddmr apps/ddmr/main.cpp apps/ddmr/command_line.cpp)
 target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep CLI11::CLI11 ddmr_warnings)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 
-# The fuzz entry points (also replayed by tests/test_fuzz_regressions.cpp) and the fuzz targets.
+# The fuzz entry points (also replayed by tests/apps/test_fuzz_regressions.cpp) and the fuzz targets.
 if(DDMR_BUILD_TESTS OR DDMR_BUILD_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -3,7 +3,7 @@
 // An entry returns normally when the input is accepted or refused with an InputError (the one
 // exception family for bad input). Anything else escapes: another exception, a crash, a sanitizer
 // report, or a broken invariant (reported through std::abort with a message on stderr). The
-// libFuzzer targets (fuzz_main.cpp) and the regression replay (tests/test_fuzz_regressions.cpp)
+// libFuzzer targets (fuzz_main.cpp) and the regression replay (tests/apps/test_fuzz_regressions.cpp)
 // call the same functions, so an input found by the fuzzer is kept and replayed as a test.
 //
 // Adding a target (e.g. for sweep files): write the entry here and in fuzz_entries.cpp, list it

@@ -42,7 +42,7 @@ for t in "$@"; do
     failed+=("$t")
     tail -n 40 "$log"
     echo "fuzz: $t FAILED; the input is in $artifacts: fix the cause, then keep the input in" \
-         "tests/fuzz/regressions/$t/ (tests/test_fuzz_regressions.cpp replays it)"
+         "tests/fuzz/regressions/$t/ (tests/apps/test_fuzz_regressions.cpp replays it)"
   fi
 done
 echo "fuzz summary:"

@@ -1,5 +1,5 @@
 // The power-term ledger: every energy term of the model declared once (docs/models.md 5,
-// docs/adding-a-term.md). The quadrature states of the forward model, the exact solver's
+// docs/design.md, "Adding a physics term"). The quadrature states of the forward model, the exact solver's
 // integrals, the energy.* fields of summary.json, the human summary, the breakdown figure, the
 // report caption and the one balance residual are all generated from kPowerTerms.
 //
