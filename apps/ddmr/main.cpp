@@ -100,7 +100,7 @@ int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet, bool
   if (!r.ok()) return report_failure(r, s.simulation.duration, out);
   std::fputs(ddmr::saturation_warning(r).c_str(), stderr);
   if (!quiet) {
-    std::fputs(ddmr::human_summary(r).c_str(), stdout);
+    std::fputs(ddmr::human_summary(r, s.supply.regen_efficiency).c_str(), stdout);
     const std::filesystem::path dir(out);
     std::printf("wrote %s, %s, %s\n", (dir / "timeseries.csv").c_str(),
                 (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());
@@ -115,7 +115,7 @@ int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet, bool 
   if (!r.ok()) return report_failure(r.full, s.simulation.duration, out);
   std::fputs(ddmr::saturation_warning(r.full).c_str(), stderr);
   if (!quiet) {
-    std::fputs(ddmr::compare_human_summary(r).c_str(), stdout);
+    std::fputs(ddmr::compare_human_summary(r, s.supply.regen_efficiency).c_str(), stdout);
     const std::filesystem::path dir(out);
     std::printf("wrote %s, %s, %s\n", (dir / "timeseries.csv").c_str(),
                 (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());

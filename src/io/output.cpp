@@ -28,6 +28,8 @@ std::string timeseries_header() {
   return h + "\n";
 }
 
+double csv_number(double v) { return v == 0.0 ? 0.0 : v; }  // -0 is written as 0
+
 CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path) : file_(path) {
   buffer_.reserve(1 << 20);
   buffer_ += timeseries_header();
@@ -38,7 +40,7 @@ void CsvTimeseriesWriter::on_sample(const Sample& s) {
   bool first = true;
   for (const SampleColumn& c : kSampleColumns) {
     if (!first) buffer_ += ',';
-    fmt::format_to(std::back_inserter(buffer_), "{}", s.*c.field);
+    fmt::format_to(std::back_inserter(buffer_), "{}", csv_number(s.*c.field));
     first = false;
   }
   buffer_ += '\n';
@@ -116,8 +118,11 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                {"regen_power_W", r.peak.regen_power_W},
                {"speed_mps", r.peak.speed_mps}};
   const IntegratorStats& st = r.solver.stats;
+  // method: what ran; stepper: the integrator that ran, or that the ODE path would have used
   j["solver"] = {{"path", r.solver.exact ? "exact" : "integrator"},
-                 {"method", std::string(integrator_method_name(r.solver.method))},
+                 {"method", r.solver.exact ? std::string("exact")
+                                           : std::string(integrator_method_name(r.solver.method))},
+                 {"stepper", std::string(integrator_method_name(r.solver.method))},
                  {"rtol", r.solver.rtol},
                  {"atol", r.solver.atol},
                  {"steps", st.steps},
@@ -146,7 +151,7 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                      {"kp", t.kp},
                      {"ki", t.ki}};
   }
-  j["source"] = scenario.source;
+  j["scenario_file"] = scenario.source;
   j["parameters"] = scenario_json(scenario);
   return j;
 }
@@ -161,13 +166,17 @@ std::string saturation_warning(const SimulationResult& r) {
                      t.final_position_error_m);
 }
 
-std::string human_summary(const SimulationResult& r) {
+std::string human_summary(const SimulationResult& r, double regen_efficiency) {
   if (!r.ok()) return fmt::format("integration failed: {}\n  hint: {}\n", r.failure_cause, r.failure_hint);
   const EnergySummary& e = r.energy;
   const IntegratorStats& st = r.solver.stats;
   std::string s;
   s += fmt::format("energy  net {:.6g} J   drawn {:.6g} J   returned {:.6g} J   (right {:.6g} J, left {:.6g} J)\n",
                    e.net_J, e.drawn_J, e.returned_J, e.right_J, e.left_J);
+  s += fmt::format("        from the source {:.6g} J: drawn - {:g} x returned "
+                   "(supply.regen_efficiency {:g}; net assumes all of the returned energy is "
+                   "recovered)\n",
+                   e.source_J, regen_efficiency, regen_efficiency);
   // the ledger's terms that have a terminal label, then the residual
   s += "losses  ";
   for (const PowerTerm& t : kPowerTerms) {
@@ -186,8 +195,8 @@ std::string human_summary(const SimulationResult& r) {
                      t.peak_reference_wheel_speed_radps, t.final_position_error_m, t.kp, t.ki);
   }
   if (r.solver.exact) {
-    s += fmt::format("solver  exact (closed form, linear dynamics): {} input intervals, {} rows\n",
-                     st.segments, r.solver.samples);
+    s += fmt::format("solver  exact (closed form, linear dynamics): {} input interval{}, {} rows\n",
+                     st.segments, st.segments == 1 ? "" : "s", r.solver.samples);
   } else {
     s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
                      integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
@@ -288,7 +297,7 @@ class CsvCompareWriter : public CompareSink {
     bool first = true;
     for (const CompareColumn& c : kCompareColumns) {
       if (!first) buffer_ += ',';
-      fmt::format_to(std::back_inserter(buffer_), "{}", c.value(r));
+      fmt::format_to(std::back_inserter(buffer_), "{}", csv_number(c.value(r)));
       first = false;
     }
     buffer_ += '\n';
@@ -336,6 +345,11 @@ nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResul
   j["models"] = {{"full", model_json(r.full_model)},
                  {"mixed", model_json(r.mixed_model)},
                  {"motor", model_json(r.motor_model)}};
+  // the mixed and motor models cost the profile as if the supply could drive it; it cannot when
+  // the full model's motors sat at the supply voltage
+  const bool unreachable = r.full.tracking && r.full.tracking->saturated();
+  j["models"]["mixed"]["profile_beyond_supply"] = unreachable;
+  j["models"]["motor"]["profile_beyond_supply"] = unreachable;
   j["differences"] = {{"mixed_minus_full", difference_json(r.mixed_model, r.full_model)},
                       {"motor_minus_full", difference_json(r.motor_model, r.full_model)},
                       {"motor_minus_mixed", difference_json(r.motor_model, r.mixed_model)}};
@@ -347,15 +361,24 @@ nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResul
   return j;
 }
 
-std::string compare_human_summary(const CompareResult& r) {
-  if (!r.ok()) return human_summary(r.full);
+std::string compare_human_summary(const CompareResult& r, double regen_efficiency) {
+  if (!r.ok()) return human_summary(r.full, regen_efficiency);
   std::string s = fmt::format("protocol {}; acceleration phase ends at {:.4g} s\n",
                               compare_protocol_name(r.protocol), r.acceleration_end_s);
+  const bool unreachable = r.full.tracking && r.full.tracking->saturated();
   s += "model   net J       drawn J     returned J  source J    peak W      acceleration J\n";
-  for (const auto& [name, m] : {std::pair{"full", &r.full_model}, std::pair{"mixed", &r.mixed_model},
-                                std::pair{"motor", &r.motor_model}}) {
-    s += fmt::format("{:<7} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.5g} {:.6g}\n", name, m->net_J,
+  for (const auto& [name, m] : {std::pair{"full", &r.full_model}, std::pair{"mixed*", &r.mixed_model},
+                                std::pair{"motor*", &r.motor_model}}) {
+    const std::string shown = unreachable ? std::string(name) : std::string(name).substr(0, 5);
+    s += fmt::format("{:<7} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.5g} {:.6g}\n", shown, m->net_J,
                      m->drawn_J, m->returned_J, m->source_J, m->peak_power_W, m->acceleration_J);
+  }
+  s += fmt::format("source J: drawn - {:g} x returned (supply.regen_efficiency); net J assumes all of "
+                   "the returned energy is recovered\n",
+                   regen_efficiency);
+  if (unreachable) {
+    s += "* the supply cannot drive this profile (the full model's motors sat at the supply "
+         "voltage): the mixed and motor energies are those of a motion the robot does not make\n";
   }
   auto pct = [](double a, double b) { return b != 0.0 ? 100.0 * (a - b) / b : 0.0; };
   s += fmt::format("mixed - full: {:+.4g} J ({:+.3g} %); motor - full: {:+.4g} J ({:+.3g} %)\n",

@@ -152,7 +152,9 @@ TEST(Cli, SetOverridesTheFile) {
   const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
   EXPECT_EQ(j["parameters"]["motor"]["inductance"].get<double>(), 1e-5);
   EXPECT_EQ(j["parameters"]["input"]["left"]["type"].get<std::string>(), "constant");
-  EXPECT_EQ(j["solver"]["method"].get<std::string>(), "rosenbrock4");
+  // linear dynamics (k = 0): the closed form ran; its stiff motor would have taken rosenbrock4
+  EXPECT_EQ(j["solver"]["method"].get<std::string>(), "exact");
+  EXPECT_EQ(j["solver"]["stepper"].get<std::string>(), "rosenbrock4");
   EXPECT_GT(j["final"]["heading_rad"].get<double>(), 0.0);  // only the right motor: turns left
 }
 

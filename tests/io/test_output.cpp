@@ -182,13 +182,13 @@ TEST(Outputs, FailedRunWritesNothingAndKeepsEarlierOutputs) {
 
 TEST(Outputs, HumanSummaryNamesTheEnergies) {
   const SimulationResult r = simulate(testing::make_scenario(ConstantSignal{12.0}, ConstantSignal{12.0}, 1.0));
-  const std::string s = human_summary(r);
+  const std::string s = human_summary(r, 1.0);
   EXPECT_NE(s.find("net"), std::string::npos);
   EXPECT_NE(s.find("drawn"), std::string::npos);
   EXPECT_NE(s.find("exact (closed form"), std::string::npos) << s;  // linear: the exact path
   Scenario turning = testing::make_scenario(ConstantSignal{12.0}, ConstantSignal{6.0}, 1.0);
   turning.robot.chassis_com_offset = 0.05;  // Coriolis: integrated
-  const std::string t = human_summary(simulate(turning));
+  const std::string t = human_summary(simulate(turning), 1.0);
   EXPECT_NE(t.find("dopri5 rtol 1e-08"), std::string::npos) << t;
   EXPECT_EQ(t.find("exact"), std::string::npos) << t;
 }

@@ -42,7 +42,7 @@ TEST(Registries, HeadersAreTheColumnNames) {
 TEST(Registries, HumanSummaryListsTheLabelledTerms) {
   const SimulationResult r =
       simulate(testing::make_scenario(ConstantSignal{12.0}, ConstantSignal{12.0}, 1.0));
-  const std::string text = human_summary(r);
+  const std::string text = human_summary(r, 1.0);
   for (const PowerTerm& t : kPowerTerms) {
     if (!t.human.empty()) {
       EXPECT_NE(text.find(std::string(t.human) + " "), std::string::npos) << t.id;

@@ -42,8 +42,9 @@ nlohmann::json scenario_json(const Scenario& scenario);
 /// or "" when they did not; the CLI prints it on stderr, even with --quiet.
 std::string saturation_warning(const SimulationResult& result);
 
-/// A few lines for the terminal: energies, final pose, peaks, solver work.
-std::string human_summary(const SimulationResult& result);
+/// A few lines for the terminal: energies (net, drawn, returned, and what the source gives with
+/// the regeneration efficiency assumed, supply.regen_efficiency), final pose, peaks, solver work.
+std::string human_summary(const SimulationResult& result, double regen_efficiency);
 
 /// Simulates and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml; each row also
 /// goes to `also` if given. On an integration failure nothing is written (earlier outputs stay as
@@ -58,8 +59,9 @@ std::string compare_header();
 /// the full run's summary and the resolved parameters.
 nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResult& result);
 
-/// A few lines for the terminal: each model's energies and the differences.
-std::string compare_human_summary(const CompareResult& result);
+/// A few lines for the terminal: each model's energies and the differences; the source column
+/// uses supply.regen_efficiency (given, for the note under the table).
+std::string compare_human_summary(const CompareResult& result, double regen_efficiency);
 
 /// Runs compare_models and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml,
 /// all or nothing, as simulate_to_dir.
