@@ -17,6 +17,7 @@
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
 #include "ddmr/io/output.hpp"
+#include "ddmr/io/output_dir.hpp"
 #include "ddmr/report/plot.hpp"
 #include "ddmr/report/report.hpp"
 #include "ddmr/paper/reproduce.hpp"
@@ -94,34 +95,89 @@ int report_failure(const ddmr::SimulationResult& r, double duration, const std::
   return ddmr::kExitFailed;
 }
 
-int run_simulate(const ScenarioArgs& a, const std::string& out, bool quiet, bool plot) {
+/// The options simulate and compare share beyond the scenario.
+struct RunArgs {
+  std::string out = "out";
+  bool quiet = false, plot = false, force = false, summary_only = false;
+};
+
+/// Above this estimated size of timeseries.csv a run needs --force (docs/errors.md, "Limits").
+constexpr double kLargeOutputBytes = 1e9;
+/// Bytes a CSV field takes on average, with its comma (measured: 13.6 B a field for simulate's
+/// 16 columns, 17 B for compare's 23); the estimate takes a little more.
+constexpr double kBytesPerField = 18.0;
+
+/// Refuses --summary-only with --plot, and a time series estimated over 1 GB without --force.
+void check_run_size(const ddmr::Scenario& s, const RunArgs& r, std::size_t columns) {
+  if (r.summary_only && r.plot) {
+    throw ddmr::InputError(ddmr::SourcePos{"command line"}, "--plot", "needs the time series",
+                           "--plot or --summary-only, not both", {},
+                           "ddmr plot DIR draws a folder written without --summary-only");
+  }
+  if (r.summary_only || r.force) return;
+  const double rows = static_cast<double>(
+      ddmr::SampleClock(s.simulation.duration, s.simulation.output_interval).count());
+  const double bytes = rows * static_cast<double>(columns) * kBytesPerField;
+  if (bytes > kLargeOutputBytes) {
+    throw ddmr::InputError(
+        ddmr::SourcePos{"command line"}, "", "the time series would be too large to write unasked",
+        "at most 1 GB without --force",
+        fmt::format("about {:.3g} GB ({:.4g} rows of {} columns)", bytes / 1e9, rows, columns),
+        "raise simulation.output_interval, use --summary-only, or --force to write it");
+  }
+}
+
+int run_simulate(const ScenarioArgs& a, const RunArgs& o) {
   const ddmr::Scenario s = load(a);
-  const ddmr::SimulationResult r = ddmr::simulate_to_dir(s, out);
-  if (!r.ok()) return report_failure(r, s.simulation.duration, out);
+  check_run_size(s, o, ddmr::kSampleColumns.size());
+  const ddmr::OutputKind before = ddmr::output_kind(o.out);
+  ddmr::claim_output_dir(o.out, ddmr::OutputKind::simulate, o.force);
+  const ddmr::SimulationResult r = ddmr::simulate_to_dir(s, o.out, nullptr, !o.summary_only);
+  if (!r.ok()) return report_failure(r, s.simulation.duration, o.out);
+  std::vector<std::string_view> written = {"summary.json", "scenario.toml"};
+  if (!o.summary_only) written.push_back("timeseries.csv");
+  ddmr::remove_stale_outputs(o.out, before, written);
   std::fputs(ddmr::saturation_warning(r).c_str(), stderr);
-  if (!quiet) {
+  if (!o.quiet) {
     std::fputs(ddmr::human_summary(r, s.supply.regen_efficiency).c_str(), stdout);
-    const std::filesystem::path dir(out);
-    std::printf("wrote %s, %s, %s\n", (dir / "timeseries.csv").c_str(),
+    const std::filesystem::path dir(o.out);
+    std::printf("wrote %s%s, %s\n", o.summary_only ? "" : ((dir / "timeseries.csv").string() + ", ").c_str(),
                 (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());
   }
-  if (plot) plot_dir(out, quiet);
+  if (o.plot) plot_dir(o.out, o.quiet);
   return ddmr::kExitOk;
 }
 
-int run_compare(const ScenarioArgs& a, const std::string& out, bool quiet, bool plot) {
+int run_compare(const ScenarioArgs& a, const RunArgs& o) {
   const ddmr::Scenario s = load(a);
-  const ddmr::CompareResult r = ddmr::compare_to_dir(s, out);
-  if (!r.ok()) return report_failure(r.full, s.simulation.duration, out);
+  check_run_size(s, o, ddmr::kCompareColumns.size());
+  const ddmr::OutputKind before = ddmr::output_kind(o.out);
+  ddmr::claim_output_dir(o.out, ddmr::OutputKind::compare, o.force);
+  const ddmr::CompareResult r = ddmr::compare_to_dir(s, o.out, !o.summary_only);
+  if (!r.ok()) return report_failure(r.full, s.simulation.duration, o.out);
+  std::vector<std::string_view> written = {"summary.json", "scenario.toml"};
+  if (!o.summary_only) written.push_back("timeseries.csv");
+  ddmr::remove_stale_outputs(o.out, before, written);
   std::fputs(ddmr::saturation_warning(r.full).c_str(), stderr);
-  if (!quiet) {
+  if (!o.quiet) {
     std::fputs(ddmr::compare_human_summary(r, s.supply.regen_efficiency).c_str(), stdout);
-    const std::filesystem::path dir(out);
-    std::printf("wrote %s, %s, %s\n", (dir / "timeseries.csv").c_str(),
+    const std::filesystem::path dir(o.out);
+    std::printf("wrote %s%s, %s\n", o.summary_only ? "" : ((dir / "timeseries.csv").string() + ", ").c_str(),
                 (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());
   }
-  if (plot) plot_dir(out, quiet);
+  if (o.plot) plot_dir(o.out, o.quiet);
   return ddmr::kExitOk;
+}
+
+/// The options of simulate and compare.
+void add_run_options(CLI::App* cmd, RunArgs& r) {
+  cmd->add_option("--out", r.out, "output folder")->capture_default_str();
+  cmd->add_flag("--quiet", r.quiet, "print nothing on success");
+  cmd->add_flag("--plot", r.plot, "also draw the figures (DIR/figures/) and DIR/report.html");
+  cmd->add_flag("--summary-only", r.summary_only,
+                "write summary.json and scenario.toml only, no timeseries.csv");
+  cmd->add_flag("--force", r.force,
+                "replace another command's outputs in the folder; write a time series over 1 GB");
 }
 
 struct SweepArgs {
@@ -147,6 +203,7 @@ int run_sweep(const SweepArgs& a) {
   std::optional<std::string> preset;
   if (!a.preset.empty()) preset = a.preset;
   const ddmr::SweepSpec spec = ddmr::load_sweep(a.file, preset, a.sets);
+  ddmr::claim_output_dir(a.out, ddmr::OutputKind::sweep, a.force);
   ddmr::SweepOptions opt;
   opt.threads = a.threads;
   opt.resume = a.resume;
@@ -183,7 +240,9 @@ int run_sweep(const SweepArgs& a) {
   return ddmr::kExitOk;
 }
 
-int run_reproduce(const std::string& out, bool quiet, bool plot) {
+int run_reproduce(const std::string& out, bool quiet, bool plot, bool force) {
+  const ddmr::OutputKind before = ddmr::output_kind(out);
+  ddmr::claim_output_dir(out, ddmr::OutputKind::reproduce, force);
   const ddmr::ReproduceReport rep = ddmr::reproduce(out);
   if (const int sig = ddmr::interrupt_signal(); sig != 0) {
     std::fprintf(stderr,
@@ -192,6 +251,8 @@ int run_reproduce(const std::string& out, bool quiet, bool plot) {
                  ddmr::signal_name(sig), out.c_str());
     return ddmr::kExitInterruptedBase + sig;
   }
+  ddmr::remove_stale_outputs(out, before, {"checks.json", "straight", "circle", "circle_planar",
+                                           "trapezoid", "compare"});
   if (!quiet) {
     std::fputs(ddmr::format_report(rep).c_str(), stdout);
     std::printf("results in %s/ (checks.json and one folder per run)\n", out.c_str());
@@ -213,35 +274,29 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   ScenarioArgs sim_args;
-  std::string sim_out = "out";
-  bool quiet = false;
+  RunArgs sim_run;
   CLI::App* sim = app.add_subcommand("simulate", "simulate a scenario; writes DIR/timeseries.csv, "
                                                  "DIR/summary.json and DIR/scenario.toml");
   add_scenario_options(sim, sim_args);
-  sim->add_option("--out", sim_out, "output folder")->capture_default_str();
-  sim->add_flag("--quiet", quiet, "print nothing on success");
-  bool sim_plot = false;
-  sim->add_flag("--plot", sim_plot, "also draw the figures (DIR/figures/) and DIR/report.html");
+  add_run_options(sim, sim_run);
   sim->footer(footer_of("  1  the integration failed: the time, the cause and a hint go to stderr\n",
                         true, true, true));
 
   ScenarioArgs cmp_args;
-  std::string cmp_out = "out";
-  bool cmp_quiet = false;
+  RunArgs cmp_run;
   CLI::App* cmp = app.add_subcommand(
       "compare", "run the full, mixed and motor energy models on the same motion (the paper's Fig. "
                  "11, 12); writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml");
   add_scenario_options(cmp, cmp_args);
-  cmp->add_option("--out", cmp_out, "output folder")->capture_default_str();
-  cmp->add_flag("--quiet", cmp_quiet, "print nothing on success");
-  bool cmp_plot = false;
-  cmp->add_flag("--plot", cmp_plot, "also draw the figures (DIR/figures/) and DIR/report.html");
+  add_run_options(cmp, cmp_run);
   cmp->footer(footer_of("  1  the full model's integration failed (time, cause and hint on stderr)\n",
                         true, true, true));
 
   std::string rep_out = "results";
   CLI::App* rep = app.add_subcommand("reproduce", "run the paper's three tests and check them");
   rep->add_option("--out", rep_out, "output folder")->capture_default_str();
+  bool rep_force = false;
+  rep->add_flag("--force", rep_force, "replace another command's outputs in the folder");
   bool rep_quiet = false;
   rep->add_flag("--quiet", rep_quiet, "print nothing unless a check fails");
   bool rep_plot = false;
@@ -327,9 +382,9 @@ int main(int argc, char** argv) {
   // SIGINT and SIGTERM stop a run cleanly: its temporary files are removed (interrupt.hpp).
   const ddmr::InterruptScope interrupts;
   try {
-    if (sim->parsed()) return run_simulate(sim_args, sim_out, quiet, sim_plot);
-    if (cmp->parsed()) return run_compare(cmp_args, cmp_out, cmp_quiet, cmp_plot);
-    if (rep->parsed()) return run_reproduce(rep_out, rep_quiet, rep_plot);
+    if (sim->parsed()) return run_simulate(sim_args, sim_run);
+    if (cmp->parsed()) return run_compare(cmp_args, cmp_run);
+    if (rep->parsed()) return run_reproduce(rep_out, rep_quiet, rep_plot, rep_force);
     if (swp->parsed()) return run_sweep(swp_args);
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);

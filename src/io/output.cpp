@@ -2,6 +2,7 @@
 #include "ddmr/io/output.hpp"
 
 #include <iterator>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -249,13 +250,23 @@ class TeeSink : public SampleSink {
 
 }  // namespace
 
-SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, SampleSink* also) {
+SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, SampleSink* also,
+                                 bool write_timeseries) {
   prepare_output_dir(dir);
-  CsvTimeseriesWriter csv(dir / "timeseries.csv");
-  TeeSink tee(csv, also);
+  std::optional<CsvTimeseriesWriter> csv;
+  if (write_timeseries) csv.emplace(dir / "timeseries.csv");
   RunOptions options;
   options.stop = &interrupt_requested;  // a SIGINT or SIGTERM stops the run (base/interrupt.hpp)
-  SimulationResult r = simulate(scenario, &tee, options);
+  // summary only: no output clock (rows at t = 0 and at the end), as a sweep's runs; a
+  // speed-controlled run keeps it, since its tracking error is measured at the rows
+  options.output_clock = write_timeseries || also != nullptr || scenario.motion.has_value();
+  SimulationResult r;
+  if (csv) {
+    TeeSink tee(*csv, also);
+    r = simulate(scenario, &tee, options);
+  } else {
+    r = simulate(scenario, also, options);
+  }
   if (r.ok()) mark_if_interrupted(r);
   if (!r.ok()) return r;  // the writer's destructor removes its temporary file
   // Prepare everything before the first rename, so a failure leaves no mixed set behind.
@@ -265,7 +276,7 @@ SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, 
   summary_file.write(summary);
   AtomicFile scenario_file(dir / "scenario.toml");
   scenario_file.write(toml);
-  csv.commit();
+  if (csv) csv->commit();
   summary_file.commit();
   scenario_file.commit();
   return r;
@@ -392,12 +403,15 @@ std::string compare_human_summary(const CompareResult& r, double regen_efficienc
   return s;
 }
 
-CompareResult compare_to_dir(const Scenario& scenario, const fs::path& dir) {
+CompareResult compare_to_dir(const Scenario& scenario, const fs::path& dir,
+                             bool write_timeseries) {
   prepare_output_dir(dir);
-  CsvCompareWriter csv(dir / "timeseries.csv");
+  std::optional<CsvCompareWriter> csv;
+  if (write_timeseries) csv.emplace(dir / "timeseries.csv");
   RunOptions options;
   options.stop = &interrupt_requested;
-  CompareResult r = compare_models(scenario, &csv, options);
+  // the mixed and motor models are costed over the rows, so the rows are computed either way
+  CompareResult r = compare_models(scenario, csv ? &*csv : nullptr, options);
   if (r.ok()) mark_if_interrupted(r.full);
   if (!r.ok()) return r;
   const std::string summary = compare_summary_json(scenario, r).dump(2) + "\n";
@@ -405,7 +419,7 @@ CompareResult compare_to_dir(const Scenario& scenario, const fs::path& dir) {
   summary_file.write(summary);
   AtomicFile scenario_file(dir / "scenario.toml");
   scenario_file.write(scenario_to_toml(scenario));
-  csv.commit();
+  if (csv) csv->commit();
   summary_file.commit();
   scenario_file.commit();
   return r;

@@ -369,3 +369,82 @@ TEST(Cli, ReproducePassesAndReportsEachCheck) {
 
 }  // namespace
 }  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+/// The names in a folder, sorted.
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(dir)) v.push_back(e.path().filename().string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+TEST(CliOutputFolders, AnotherCommandsFolderIsRefusedUnlessForcedAndNothingIsMixed) {
+  // simulate --plot, then compare --plot into the same folder: before, the second run left the
+  // first run's figures beside its own
+  testing::ScratchDir dir;
+  const std::string out = " --quiet --set simulation.duration=0.5 --out '" + dir.path().string() + "'";
+  ASSERT_EQ(ddmr("simulate --plot" + out).code, 0);
+  const std::vector<std::string> sim_figures = names_in(dir / "figures");
+  CliRun r = ddmr("compare --plot" + out);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("holds the outputs of ddmr simulate"), std::string::npos) << r.out;
+  EXPECT_EQ(names_in(dir / "figures"), sim_figures);  // refused: nothing touched
+  r = ddmr("compare --plot --force" + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  // every figure is the comparison's: the figures folder was replaced whole
+  testing::ScratchDir ref;
+  ASSERT_EQ(ddmr("compare --plot --quiet --set simulation.duration=0.5 --out '" + ref.path().string() + "'").code, 0);
+  EXPECT_EQ(names_in(dir / "figures"), names_in(ref / "figures"));
+  EXPECT_NE(names_in(dir / "figures"), sim_figures);
+}
+
+TEST(CliOutputFolders, ARerunReplacesTheEarlierRunsFiguresAndTimeSeries) {
+  testing::ScratchDir dir;
+  const std::string out = " --quiet --set simulation.duration=0.5 --out '" + dir.path().string() + "'";
+  ASSERT_EQ(ddmr("simulate --plot" + out).code, 0);
+  ASSERT_TRUE(fs::exists(dir / "figures"));
+  // the same command again, summary only: no figures and no time series of the earlier run stay
+  ASSERT_EQ(ddmr("simulate --summary-only" + out).code, 0);
+  EXPECT_EQ(names_in(dir.path()), (std::vector<std::string>{"scenario.toml", "summary.json"}));
+  // a file of the user's is left alone
+  testing::write_text(dir / "robot.toml", "preset = \"p3dx\"\n");
+  ASSERT_EQ(ddmr("simulate" + out).code, 0);
+  EXPECT_TRUE(fs::exists(dir / "robot.toml"));
+  EXPECT_TRUE(fs::exists(dir / "timeseries.csv"));
+}
+
+TEST(CliOutputFolders, SummaryOnlyGivesTheSameEnergiesWithoutATimeSeries) {
+  testing::ScratchDir a, b;
+  ASSERT_EQ(ddmr("simulate --quiet --out '" + a.path().string() + "'").code, 0);
+  ASSERT_EQ(ddmr("simulate --quiet --summary-only --out '" + b.path().string() + "'").code, 0);
+  EXPECT_FALSE(fs::exists(b / "timeseries.csv"));
+  const auto ja = nlohmann::json::parse(testing::read_file(a / "summary.json"));
+  const auto jb = nlohmann::json::parse(testing::read_file(b / "summary.json"));
+  EXPECT_EQ(ja["energy"], jb["energy"]);  // the closed form's energies do not depend on the rows
+  // the position is a quadrature between the rows (Gauss-Kronrod, docs/exact.md): other nodes,
+  // the same value to its tolerance
+  EXPECT_NEAR(jb["final"]["x_m"].get<double>(), ja["final"]["x_m"].get<double>(), 1e-12 * 8.8);
+  EXPECT_EQ(ja["final"]["wheel_speed_right_radps"], jb["final"]["wheel_speed_right_radps"]);
+  EXPECT_EQ(ja["final"]["current_left_A"], jb["final"]["current_left_A"]);
+  ASSERT_EQ(ddmr("compare --quiet --summary-only --out '" + b.path().string() + "/c'").code, 0);
+  EXPECT_FALSE(fs::exists(b / "c" / "timeseries.csv"));
+  EXPECT_TRUE(fs::exists(b / "c" / "summary.json"));
+}
+
+TEST(CliOutputFolders, ATimeSeriesOverOneGigabyteNeedsForce) {
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("simulate --set simulation.duration=4000 --out '" + dir.path().string() + "/big'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("about 1.15 GB"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "big"));
+  // summary only is small whatever the duration
+  EXPECT_EQ(ddmr("simulate --quiet --summary-only --set simulation.duration=4000 --out '" +
+                 dir.path().string() + "/big'").code,
+            0);
+}
+
+}  // namespace
+}  // namespace ddmr

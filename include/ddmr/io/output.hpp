@@ -49,8 +49,11 @@ std::string human_summary(const SimulationResult& result, double regen_efficienc
 /// Simulates and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml; each row also
 /// goes to `also` if given. On an integration failure nothing is written (earlier outputs stay as
 /// they were) and the failed result is returned.
+/// With write_timeseries false (--summary-only) no timeseries.csv is written and, but for a
+/// speed-controlled run, no output clock runs: the energies and final state are the same, the
+/// peaks are those of the solver's steps and the inputs' corners.
 SimulationResult simulate_to_dir(const Scenario& scenario, const std::filesystem::path& dir,
-                                 SampleSink* also = nullptr);
+                                 SampleSink* also = nullptr, bool write_timeseries = true);
 
 /// The header line of a comparison's timeseries.csv.
 std::string compare_header();
@@ -65,6 +68,8 @@ std::string compare_human_summary(const CompareResult& result, double regen_effi
 
 /// Runs compare_models and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml,
 /// all or nothing, as simulate_to_dir.
-CompareResult compare_to_dir(const Scenario& scenario, const std::filesystem::path& dir);
+/// With write_timeseries false no timeseries.csv is written (the rows are computed all the same).
+CompareResult compare_to_dir(const Scenario& scenario, const std::filesystem::path& dir,
+                             bool write_timeseries = true);
 
 }  // namespace ddmr

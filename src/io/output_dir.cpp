@@ -1,0 +1,84 @@
+// (folder, command) => refusal, or the stale files of an earlier run removed
+#include "ddmr/io/output_dir.hpp"
+
+#include <algorithm>
+#include <string>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+
+#include "ddmr/base/error.hpp"
+#include "ddmr/base/text.hpp"
+
+namespace ddmr {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The names a command writes into its output folder (files and folders), besides the figures
+/// folder and report.html of --plot.
+std::vector<std::string_view> output_names(OutputKind k) {
+  switch (k) {
+    case OutputKind::simulate:
+    case OutputKind::compare: return {"timeseries.csv", "summary.json", "scenario.toml"};
+    case OutputKind::reproduce:
+      return {"checks.json", "straight", "circle", "circle_planar", "trapezoid", "compare"};
+    case OutputKind::sweep: return {"sweep.csv", "sweep.csv.part", "sweep.json"};
+    case OutputKind::none: break;
+  }
+  return {};
+}
+
+bool present(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
+}  // namespace
+
+std::string_view output_kind_name(OutputKind k) {
+  switch (k) {
+    case OutputKind::simulate: return "simulate";
+    case OutputKind::compare: return "compare";
+    case OutputKind::reproduce: return "reproduce";
+    case OutputKind::sweep: return "sweep";
+    case OutputKind::none: break;
+  }
+  return "none";
+}
+
+OutputKind output_kind(const fs::path& dir) {
+  if (present(dir / "checks.json")) return OutputKind::reproduce;
+  if (present(dir / "sweep.csv") || present(dir / "sweep.csv.part") || present(dir / "sweep.json"))
+    return OutputKind::sweep;
+  if (!present(dir / "summary.json")) return OutputKind::none;
+  std::string why;
+  const auto text = text::read_file(dir / "summary.json", why);
+  if (!text) return OutputKind::simulate;
+  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  return j.is_object() && j.contains("models") ? OutputKind::compare : OutputKind::simulate;
+}
+
+void claim_output_dir(const fs::path& dir, OutputKind mine, bool force) {
+  const OutputKind there = output_kind(dir);
+  if (there == OutputKind::none || there == mine || force) return;
+  throw InputError(SourcePos{dir.string()}, "",
+                   "holds the outputs of ddmr " + std::string(output_kind_name(there)),
+                   "an empty folder, or one of ddmr " + std::string(output_kind_name(mine)),
+                   {}, "give another --out, or --force to replace them");
+}
+
+void remove_stale_outputs(const fs::path& dir, OutputKind before,
+                          const std::vector<std::string_view>& written) {
+  std::vector<std::string_view> names = output_names(before);
+  names.push_back("figures");
+  names.push_back("report.html");
+  for (const std::string_view name : names) {
+    if (std::find(written.begin(), written.end(), name) != written.end()) continue;
+    std::error_code ec;
+    fs::remove_all(dir / name, ec);  // what cannot be removed stays; nothing of the run depends on it
+  }
+}
+
+}  // namespace ddmr
