@@ -265,6 +265,8 @@ int run_reproduce(const std::string& out, bool quiet, bool plot, bool force) {
 
 }  // namespace
 
+// Longer than 80 lines because it is the list of the commands and their options (the CLI11
+// tree), then one dispatch; the work of each command is in its run_* function above.
 int main(int argc, char** argv) {
   CLI::App app{"ddmr: energy of a differential-drive mobile robot from the physics of its DC motors "
                "and its body"};
