@@ -28,20 +28,58 @@ class Rows : public SampleSink {
   std::vector<Sample> rows;
 };
 
+/// The paper's statements set beside a check, each with how ddmr's result relates to it.
+struct PaperVerdict {
+  const char* statement;
+  const char* verdict;  // "agrees", "differs", "not comparable"
+  const char* reason;
+};
+
+constexpr PaperVerdict kPaperVerdicts[] = {
+    {"the centre moves on a line with the initial orientation", "agrees", ""},
+    {"maximum speeds reached 'in about 0.03 s'", "differs",
+     "the paper's own Tables 1 and 2 give tau = J_eq R / (R B + K_t K_e) = 0.104 s"},
+    {"5 rad/s (the voltage is not given)", "not comparable",
+     "the paper gives no voltage for it; at 12 V the model reaches 13.2 rad/s"},
+    {"0.55 m/s", "differs",
+     "0.55 m/s at r = 0.095 m is 5.8 rad/s, not the 5 rad/s the paper gives with it"},
+    {"a circumference of radius equal to the distance from each wheel to the symmetry axis",
+     "agrees", ""},
+    {"during the acceleration the power increases faster in the values given by the mixed "
+     "energy model",
+     "differs",
+     "with the same parameters the mixed model is the full model solved for the voltage: their "
+     "powers agree to rounding; the paper does not say which parameters differ"},
+    {"our model shows better prediction than the motor model", "agrees", ""},
+    {"during the deceleration ... a certain amount of energy is regenerated and can be stored in "
+     "the batteries",
+     "agrees", ""},
+    {"during the deceleration the power is negative: energy is regenerated and can be stored in "
+     "the batteries",
+     "agrees", ""},
+    {"when the velocity is maximum the power decreases slightly", "agrees", ""},
+};
+
+Check with_verdict(Check c) {
+  if (c.paper.empty()) return c;
+  std::tie(c.paper_verdict, c.paper_reason) = paper_verdict(c.paper);
+  return c;
+}
+
 Check equal(std::string test, std::string name, double computed, double expected, double tol,
             std::string unit, std::string reference, std::string paper = {}) {
   Check c{std::move(test), std::move(name), computed, expected, tol, "equal", std::move(unit),
-          std::move(reference), std::move(paper), false};
+          std::move(reference), std::move(paper), false, {}, {}};
   c.pass = std::abs(computed - expected) <= tol;
-  return c;
+  return with_verdict(std::move(c));
 }
 
 Check compare(std::string test, std::string name, double computed, std::string relation,
               double bound, std::string unit, std::string reference, std::string paper = {}) {
   Check c{std::move(test), std::move(name), computed, bound, 0.0, relation, std::move(unit),
-          std::move(reference), std::move(paper), false};
+          std::move(reference), std::move(paper), false, {}, {}};
   c.pass = relation == "less" ? computed < bound : computed > bound;
-  return c;
+  return with_verdict(std::move(c));
 }
 
 Check balance(const std::string& test, const SimulationResult& r) {
@@ -358,6 +396,7 @@ void write_checks_json(const fs::path& out_dir, const ReproduceReport& rep) {
                            {"expected", ch.expected}, {"tolerance", ch.tolerance},
                            {"relation", ch.relation}, {"unit", ch.unit},
                            {"reference", ch.reference}, {"paper", ch.paper},
+                           {"paper_verdict", ch.paper_verdict}, {"paper_reason", ch.paper_reason},
                            {"pass", ch.pass}});
   }
   for (const ReproduceRun& run : rep.runs) {
@@ -441,7 +480,10 @@ std::string format_report(const ReproduceReport& rep) {
     }
     s += fmt::format("  [{}] {}: {:.10g} {} (expected {})\n", c.pass ? "PASS" : "FAIL", c.name,
                      c.computed, c.unit, expect);
-    if (!c.paper.empty()) s += fmt::format("         paper: {}\n", c.paper);
+    if (!c.paper.empty()) {
+      s += fmt::format("         paper says: {}  [{}{}]\n", c.paper, c.paper_verdict,
+                       c.paper_reason.empty() ? "" : ": " + c.paper_reason);
+    }
   }
   s += "\nNotes\n";
   for (const std::string& n : rep.notes) s += "  " + n + "\n";
@@ -449,6 +491,13 @@ std::string format_report(const ReproduceReport& rep) {
   for (const Check& c : rep.checks) passed += c.pass ? 1 : 0;
   s += fmt::format("\n{} of {} checks passed\n", passed, rep.checks.size());
   return s;
+}
+
+std::pair<std::string, std::string> paper_verdict(const std::string& statement) {
+  for (const PaperVerdict& v : kPaperVerdicts) {
+    if (statement == v.statement) return {v.verdict, v.reason};
+  }
+  return {"", ""};
 }
 
 }  // namespace ddmr

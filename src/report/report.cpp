@@ -299,11 +299,19 @@ std::string run_html(const fs::path& run_dir, const std::string& run_name, const
   return s + "</section>\n";
 }
 
+/// How the paper's statement of a check relates to ddmr's result: "differs: reason", "agrees".
+std::string paper_verdict_cell(const json& c) {
+  const std::string verdict = c.value("paper_verdict", "");
+  const std::string reason = c.value("paper_reason", "");
+  return reason.empty() ? verdict : verdict + ": " + reason;
+}
+
 /// Every check of a reproduce folder beside the paper's statement.
 std::string checks_html(const json& checks) {
   std::string s = "<table data-table=\"checks\"><caption>Checks of the paper's tests</caption>\n"
                   "<tr><th>test</th><th>check</th><th>computed</th><th>expected</th><th>unit</th>"
-                  "<th>verdict</th><th>reference</th><th>the paper says</th></tr>\n";
+                  "<th>verdict</th><th>reference</th><th>the paper says</th>"
+                  "<th>the paper's statement against ddmr</th></tr>\n";
   for (const json& c : checks.value("checks", json::array())) {
     const std::string relation = c.value("relation", "");
     const double expected = c.value("expected", 0.0);
@@ -316,11 +324,11 @@ std::string checks_html(const json& checks) {
     const bool pass = c.value("pass", false);
     s += fmt::format(
         "<tr><td>{}</td><td>{}</td><td class=\"num\">{:.10g}</td><td class=\"num\">{}</td>"
-        "<td>{}</td><td class=\"{}\">{}</td><td>{}</td><td>{}</td></tr>\n",
+        "<td>{}</td><td class=\"{}\">{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
         html_escape(c.value("test", "")), html_escape(c.value("name", "")),
         c.value("computed", 0.0), html_escape(expect), html_escape(c.value("unit", "")),
         pass ? "pass" : "fail", pass ? "PASS" : "FAIL", html_escape(c.value("reference", "")),
-        html_escape(c.value("paper", "")));
+        html_escape(c.value("paper", "")), html_escape(paper_verdict_cell(c)));
   }
   s += "</table>\n";
   const json notes = checks.value("notes", json::array());

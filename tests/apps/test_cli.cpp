@@ -362,7 +362,10 @@ TEST(Cli, ReproducePassesAndReportsEachCheck) {
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(contains(r.out, "[PASS]")) << r.out;
   EXPECT_FALSE(contains(r.out, "[FAIL]")) << r.out;
-  EXPECT_TRUE(contains(r.out, "paper:")) << r.out;
+  // the paper's statement stands apart from the PASS, with its own verdict
+  EXPECT_TRUE(contains(r.out, "paper says:")) << r.out;
+  EXPECT_TRUE(contains(r.out, "[differs: ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "[agrees]")) << r.out;
   EXPECT_TRUE(fs::exists(dir / "checks.json"));
   EXPECT_TRUE(fs::exists(dir / "trapezoid" / "timeseries.csv"));
 }

@@ -141,7 +141,9 @@ try {
             `${c.name}: ${rows.length} check rows, ${c.checks.checks.length} checks in checks.json`);
       c.checks.checks.forEach((ch, k) => {
         const r = rows[k] || [];
-        check(r[1] === ch.name && r[5] === (ch.pass ? "PASS" : "FAIL") && r[7] === ch.paper,
+        const judged = ch.paper_reason ? `${ch.paper_verdict}: ${ch.paper_reason}` : ch.paper_verdict;
+        check(r[1] === ch.name && r[5] === (ch.pass ? "PASS" : "FAIL") && r[7] === ch.paper &&
+              r[8] === judged,
               `${c.name}: check row ${k} (${ch.name}) shows its verdict and the paper's statement`);
       });
     }

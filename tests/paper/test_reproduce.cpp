@@ -34,7 +34,7 @@ TEST(Reproduce, EveryCheckPassesAndEveryRunIsWritten) {
   EXPECT_EQ(j["checks"].size(), rep.checks.size());
   const std::string text = format_report(rep);
   EXPECT_NE(text.find("PASS"), std::string::npos);
-  EXPECT_NE(text.find("paper:"), std::string::npos);
+  EXPECT_NE(text.find("paper says:"), std::string::npos);
   EXPECT_EQ(text.find("FAIL"), std::string::npos);
 }
 
@@ -102,6 +102,42 @@ TEST(Reproduce, CircleFitRecoversRadius) {
     y.push_back(-3.0 + 2.0 * std::sin(a));
   }
   EXPECT_NEAR(fit_circle_radius(x, y), 2.0, 1e-10);
+}
+
+}  // namespace
+}  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+TEST(ReproduceVerdicts, EveryPaperStatementHasItsVerdictApartFromThePass) {
+  // a PASS is against the check's reference (a closed form, a balance); the paper's statement is
+  // judged on its own: agrees, differs (with the reason) or not comparable
+  testing::ScratchDir dir;
+  const ReproduceReport rep = reproduce(dir.path());
+  std::size_t with_statement = 0;
+  for (const Check& c : rep.checks) {
+    if (c.paper.empty()) {
+      EXPECT_TRUE(c.paper_verdict.empty()) << c.name;
+      continue;
+    }
+    ++with_statement;
+    EXPECT_TRUE(c.paper_verdict == "agrees" || c.paper_verdict == "differs" ||
+                c.paper_verdict == "not comparable")
+        << "no verdict for the paper's \"" << c.paper << "\"";
+    EXPECT_EQ(c.paper_reason.empty(), c.paper_verdict == "agrees") << c.paper;
+  }
+  EXPECT_GE(with_statement, 8u);
+  // the two statements ddmr contradicts, and the one it cannot compare
+  EXPECT_EQ(paper_verdict("maximum speeds reached 'in about 0.03 s'").first, "differs");
+  EXPECT_EQ(paper_verdict("0.55 m/s").first, "differs");
+  EXPECT_EQ(paper_verdict("5 rad/s (the voltage is not given)").first, "not comparable");
+  EXPECT_EQ(paper_verdict("the centre moves on a line with the initial orientation").first, "agrees");
+  const std::string text = format_report(rep);
+  EXPECT_NE(text.find("paper says: maximum speeds reached 'in about 0.03 s'  [differs: "),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("         paper: "), std::string::npos);  // the old line, next to PASS
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ddmr/sim/compare.hpp"
@@ -25,7 +26,15 @@ struct Check {
   std::string reference;  ///< where the expected value comes from
   std::string paper;      ///< the paper's statement on this point, or empty
   bool pass = false;
+  /// How the paper's statement relates to the check, apart from PASS (which is against the
+  /// reference): "agrees", "differs" or "not comparable"; empty without a statement
+  std::string paper_verdict;
+  std::string paper_reason;  ///< why it differs or cannot be compared (empty when it agrees)
 };
+
+/// The verdict and reason of a paper statement of a check (paper_statement_verdicts in
+/// reproduce.cpp); {"", ""} for a statement with no entry, which a test refuses.
+std::pair<std::string, std::string> paper_verdict(const std::string& statement);
 
 /// One of the paper's runs: its name, scenario and outputs.
 struct ReproduceRun {
