@@ -91,3 +91,37 @@ inline void write_text(const std::filesystem::path& p, const std::string& text) 
 }
 
 }  // namespace ddmr::testing
+
+#include <sys/wait.h>
+
+#include <cstdio>
+
+namespace ddmr::testing {
+
+/// The exit code and the captured output of a command.
+struct CliRun {
+  int code = -1;
+  std::string out;
+};
+
+/// Runs a shell command and captures its standard output (add 2>&1 for stderr).
+inline CliRun run_shell(const std::string& cmd) {
+  CliRun r;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+/// Runs `ddmr ARGS` in the source folder (so examples/ paths resolve); `with_stderr` adds
+/// stderr to the captured text.
+inline CliRun run_ddmr(const std::string& args, bool with_stderr = true) {
+  return run_shell("cd '" DDMR_SOURCE_DIR "' && '" DDMR_EXE "' " + args +
+                   (with_stderr ? " 2>&1" : " 2>/dev/null"));
+}
+
+}  // namespace ddmr::testing

@@ -134,9 +134,7 @@ int run_simulate(const ScenarioArgs& a, const RunArgs& o) {
   ddmr::claim_output_dir(o.out, ddmr::OutputKind::simulate, o.force);
   const ddmr::SimulationResult r = ddmr::simulate_to_dir(s, o.out, nullptr, !o.summary_only);
   if (!r.ok()) return report_failure(r, s.simulation.duration, o.out);
-  std::vector<std::string_view> written = {"summary.json", "scenario.toml"};
-  if (!o.summary_only) written.push_back("timeseries.csv");
-  ddmr::remove_stale_outputs(o.out, before, written);
+  ddmr::remove_stale_outputs(o.out, before, ddmr::OutputKind::simulate, !o.summary_only);
   std::fputs(ddmr::saturation_warning(r).c_str(), stderr);
   if (!o.quiet) {
     std::fputs(ddmr::human_summary(r, s.supply.regen_efficiency).c_str(), stdout);
@@ -155,9 +153,7 @@ int run_compare(const ScenarioArgs& a, const RunArgs& o) {
   ddmr::claim_output_dir(o.out, ddmr::OutputKind::compare, o.force);
   const ddmr::CompareResult r = ddmr::compare_to_dir(s, o.out, !o.summary_only);
   if (!r.ok()) return report_failure(r.full, s.simulation.duration, o.out);
-  std::vector<std::string_view> written = {"summary.json", "scenario.toml"};
-  if (!o.summary_only) written.push_back("timeseries.csv");
-  ddmr::remove_stale_outputs(o.out, before, written);
+  ddmr::remove_stale_outputs(o.out, before, ddmr::OutputKind::compare, !o.summary_only);
   std::fputs(ddmr::saturation_warning(r.full).c_str(), stderr);
   if (!o.quiet) {
     std::fputs(ddmr::compare_human_summary(r, s.supply.regen_efficiency).c_str(), stdout);
@@ -251,8 +247,7 @@ int run_reproduce(const std::string& out, bool quiet, bool plot, bool force) {
                  ddmr::signal_name(sig), out.c_str());
     return ddmr::kExitInterruptedBase + sig;
   }
-  ddmr::remove_stale_outputs(out, before, {"checks.json", "straight", "circle", "circle_planar",
-                                           "trapezoid", "compare"});
+  ddmr::remove_stale_outputs(out, before, ddmr::OutputKind::reproduce);
   if (!quiet) {
     std::fputs(ddmr::format_report(rep).c_str(), stdout);
     std::printf("results in %s/ (checks.json and one folder per run)\n", out.c_str());

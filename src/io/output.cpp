@@ -4,12 +4,14 @@
 #include <iterator>
 #include <optional>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
 
+#include "ddmr/base/text.hpp"
 #include "ddmr/sim/keys.hpp"
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
@@ -29,8 +31,6 @@ std::string timeseries_header() {
   return h + "\n";
 }
 
-double csv_number(double v) { return v == 0.0 ? 0.0 : v; }  // -0 is written as 0
-
 CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path) : file_(path) {
   buffer_.reserve(1 << 20);
   buffer_ += timeseries_header();
@@ -41,7 +41,7 @@ void CsvTimeseriesWriter::on_sample(const Sample& s) {
   bool first = true;
   for (const SampleColumn& c : kSampleColumns) {
     if (!first) buffer_ += ',';
-    fmt::format_to(std::back_inserter(buffer_), "{}", csv_number(s.*c.field));
+    fmt::format_to(std::back_inserter(buffer_), "{}", text::csv_number(s.*c.field));
     first = false;
   }
   buffer_ += '\n';
@@ -308,7 +308,7 @@ class CsvCompareWriter : public CompareSink {
     bool first = true;
     for (const CompareColumn& c : kCompareColumns) {
       if (!first) buffer_ += ',';
-      fmt::format_to(std::back_inserter(buffer_), "{}", csv_number(c.value(r)));
+      fmt::format_to(std::back_inserter(buffer_), "{}", text::csv_number(c.value(r)));
       first = false;
     }
     buffer_ += '\n';
@@ -356,11 +356,8 @@ nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResul
   j["models"] = {{"full", model_json(r.full_model)},
                  {"mixed", model_json(r.mixed_model)},
                  {"motor", model_json(r.motor_model)}};
-  // the mixed and motor models cost the profile as if the supply could drive it; it cannot when
-  // the full model's motors sat at the supply voltage
-  const bool unreachable = r.full.tracking && r.full.tracking->saturated();
-  j["models"]["mixed"]["profile_beyond_supply"] = unreachable;
-  j["models"]["motor"]["profile_beyond_supply"] = unreachable;
+  j["models"]["mixed"]["profile_beyond_supply"] = r.profile_beyond_supply();
+  j["models"]["motor"]["profile_beyond_supply"] = r.profile_beyond_supply();
   j["differences"] = {{"mixed_minus_full", difference_json(r.mixed_model, r.full_model)},
                       {"motor_minus_full", difference_json(r.motor_model, r.full_model)},
                       {"motor_minus_mixed", difference_json(r.motor_model, r.mixed_model)}};
@@ -376,11 +373,13 @@ std::string compare_human_summary(const CompareResult& r, double regen_efficienc
   if (!r.ok()) return human_summary(r.full, regen_efficiency);
   std::string s = fmt::format("protocol {}; acceleration phase ends at {:.4g} s\n",
                               compare_protocol_name(r.protocol), r.acceleration_end_s);
-  const bool unreachable = r.full.tracking && r.full.tracking->saturated();
+  const bool unreachable = r.profile_beyond_supply();
   s += "model   net J       drawn J     returned J  source J    peak W      acceleration J\n";
-  for (const auto& [name, m] : {std::pair{"full", &r.full_model}, std::pair{"mixed*", &r.mixed_model},
-                                std::pair{"motor*", &r.motor_model}}) {
-    const std::string shown = unreachable ? std::string(name) : std::string(name).substr(0, 5);
+  // the mixed and motor rows of a profile the supply cannot drive carry a mark (*)
+  for (const auto& [name, m, marked] :
+       {std::tuple{"full", &r.full_model, false}, std::tuple{"mixed", &r.mixed_model, unreachable},
+        std::tuple{"motor", &r.motor_model, unreachable}}) {
+    const std::string shown = std::string(name) + (marked ? "*" : "");
     s += fmt::format("{:<7} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.6g} {:<11.5g} {:.6g}\n", shown, m->net_J,
                      m->drawn_J, m->returned_J, m->source_J, m->peak_power_W, m->acceleration_J);
   }

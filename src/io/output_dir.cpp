@@ -69,8 +69,10 @@ void claim_output_dir(const fs::path& dir, OutputKind mine, bool force) {
                    {}, "give another --out, or --force to replace them");
 }
 
-void remove_stale_outputs(const fs::path& dir, OutputKind before,
-                          const std::vector<std::string_view>& written) {
+void remove_stale_outputs(const fs::path& dir, OutputKind before, OutputKind mine,
+                          bool wrote_timeseries) {
+  std::vector<std::string_view> written = output_names(mine);
+  if (!wrote_timeseries) std::erase(written, std::string_view("timeseries.csv"));
   std::vector<std::string_view> names = output_names(before);
   names.push_back("figures");
   names.push_back("report.html");

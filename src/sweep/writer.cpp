@@ -100,7 +100,7 @@ ResultCells result_cells(const SimulationResult& r) {
         cause = fmt::format("non-finite result: {} = {}", c.name, text::num_text(v));
         break;
       }
-      fmt::format_to(std::back_inserter(cells.text), "{},", v);
+      fmt::format_to(std::back_inserter(cells.text), "{},", text::csv_number(v));
     }
     if (cause.empty()) {
       cells.saturated = r.tracking && r.tracking->saturated();

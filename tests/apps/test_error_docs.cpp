@@ -107,14 +107,9 @@ std::vector<DocCase> cases() {
 
 /// The exit code and the output of a shell command, without its trailing line breaks.
 std::pair<int, std::string> capture(const std::string& cmd) {
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  std::size_t n = 0;
-  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = p ? ::pclose(p) : -1;
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  testing::CliRun r = testing::run_shell(cmd);
+  while (!r.out.empty() && r.out.back() == '\n') r.out.pop_back();
+  return {r.code, r.out};
 }
 
 /// The tool's output (stdout and stderr) and exit code for one case, run in `dir`.

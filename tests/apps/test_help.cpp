@@ -7,27 +7,18 @@
 #include <cstdio>
 #include <string>
 
+#include "test_support.hpp"
+
 #include "ddmr/sim/keys.hpp"
 
 namespace ddmr {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
+using testing::CliRun;
 
-CliRun ddmr(const std::string& args) {
-  const std::string cmd = "'" DDMR_EXE "' " + args + " 2>&1";
-  CliRun r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+/// `ddmr ARGS`, run in the source folder (testing::run_ddmr).
+CliRun ddmr(const std::string& args, bool with_stderr = true) {
+  return testing::run_ddmr(args, with_stderr);
 }
 
 bool contains(const std::string& s, const std::string& part) {

@@ -14,24 +14,11 @@
 namespace ddmr {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout, and stderr when asked for
-};
+using testing::CliRun;
 
-/// Runs `ddmr ARGS` in the source folder; `with_stderr` adds stderr to the captured text.
+/// `ddmr ARGS`, run in the source folder (testing::run_ddmr).
 CliRun ddmr(const std::string& args, bool with_stderr = true) {
-  const std::string cmd = "cd '" DDMR_SOURCE_DIR "' && '" DDMR_EXE "' " + args +
-                          (with_stderr ? " 2>&1" : " 2>/dev/null");
-  CliRun r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing::run_ddmr(args, with_stderr);
 }
 
 std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }

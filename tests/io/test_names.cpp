@@ -7,8 +7,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <limits>
 
+#include "ddmr/base/text.hpp"
 #include "ddmr/io/output.hpp"
 #include "test_support.hpp"
 
@@ -71,6 +73,9 @@ TEST(OutputNames, NoNegativeZeroInTheCsv) {
   EXPECT_EQ(csv.find(",-0,"), std::string::npos);
   EXPECT_EQ(csv.find(",-0\n"), std::string::npos);
   EXPECT_NE(csv.find(",0,"), std::string::npos);
+  // the one helper every CSV writer (timeseries, compare, sweep) formats through
+  EXPECT_FALSE(std::signbit(text::csv_number(-0.0)));
+  EXPECT_EQ(text::csv_number(-1.5), -1.5);
 }
 
 TEST(OutputNames, HumanSummaryGivesTheSourceEnergyWithItsEfficiency) {

@@ -63,14 +63,9 @@ TEST(SweepValidation, ARowWithTooSmallAnElectricalTimeConstantIsRefusedOnBothPat
 
 /// Runs `ddmr ARGS` and returns its exit code, with stdout and stderr in `out`.
 int ddmr(const std::string& args, std::string& out) {
-  const std::string cmd = "'" DDMR_EXE "' " + args + " 2>&1";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const testing::CliRun r = testing::run_shell("'" DDMR_EXE "' " + args + " 2>&1");
+  out += r.out;
+  return r.code;
 }
 
 TEST(SweepValidation, SimulateRefusesTheSameValuesWithExitTwo) {

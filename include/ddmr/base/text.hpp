@@ -15,6 +15,10 @@ namespace ddmr::text {
 /// Shortest text that reads back to the same double ("0.7", "1e-08", "inf", "nan").
 std::string num_text(double v);
 
+/// A number as a CSV cell writes it: the double itself, with -0 written as 0 (a zero has no sign
+/// a reader should see). Every CSV writer formats through it.
+inline double csv_number(double v) { return v == 0.0 ? 0.0 : v; }
+
 /// User text for a message: control characters escaped, so that a message stays one line.
 std::string printable(std::string_view s);
 

@@ -31,11 +31,12 @@ OutputKind output_kind(const std::filesystem::path& dir);
 /// false; creates nothing.
 void claim_output_dir(const std::filesystem::path& dir, OutputKind mine, bool force);
 
-/// After a run committed its files: removes the outputs of the command that was there `before`
-/// (output_kind before the run), its figures folder and report.html, except the names in
-/// `written` (relative to dir, e.g. "summary.json"): an earlier run's figures, a time series a
-/// --summary-only rerun did not write, or (after --force) another command's files.
-void remove_stale_outputs(const std::filesystem::path& dir, OutputKind before,
-                          const std::vector<std::string_view>& written);
+/// After a run of `mine` committed its files: removes the outputs of the command that was there
+/// `before` (output_kind before the run), the figures folder and report.html, except what `mine`
+/// writes (without timeseries.csv when `wrote_timeseries` is false, as --summary-only): an
+/// earlier run's figures, a time series a summary-only rerun did not write, or (after --force)
+/// another command's files.
+void remove_stale_outputs(const std::filesystem::path& dir, OutputKind before, OutputKind mine,
+                          bool wrote_timeseries = true);
 
 }  // namespace ddmr

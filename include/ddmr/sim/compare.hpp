@@ -65,6 +65,9 @@ struct CompareResult {
                                          ///< its integrated value: the quadrature's error
   std::uint64_t rows = 0;
   bool ok() const { return full.ok(); }
+  /// True when the supply cannot drive the profile (the speed-controlled full model's motors sat
+  /// at the supply voltage): the mixed and motor energies are then those of a motion not made.
+  bool profile_beyond_supply() const { return full.tracking && full.tracking->saturated(); }
 };
 
 /// Runs the three models on the scenario's motion; rows go to `sink` if given. The full model's
