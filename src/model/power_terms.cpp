@@ -15,6 +15,7 @@ std::string balance_equation() {
   std::string s = "net =";
   bool first = true;
   for (const PowerTerm& t : kPowerTerms) {
+    if (t.balance_sign == 0) continue;  // bus side, outside E_net
     s += first ? " " : (t.balance_sign < 0 ? " + " : " - ");
     s += t.balance_symbol;
     first = false;

@@ -68,6 +68,8 @@ double number_at(const toml::node& n, const SourcePos& where, const std::string&
 double number_of(const Entry& e, const std::string& key, Domain d);
 /// The entry's string; throws "must be a string" naming `expected`.
 std::string string_of(const Entry& e, const std::string& key, const std::string& expected);
+/// The entry's boolean; throws "must be true or false".
+bool bool_of(const Entry& e, const std::string& key);
 /// The index of the entry's string among `choices`.
 std::size_t choice_of(const Entry& e, const std::string& key,
                       const std::vector<std::string>& choices,

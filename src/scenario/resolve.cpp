@@ -56,7 +56,9 @@ void resolve_key(const ScenarioKey& k, const Collected& c, const fs::path& base,
   }
   const Entry* e = c.find(key);
   if (e == nullptr) return;
-  if (k.kind == KeyKind::choice) {
+  if (k.kind == KeyKind::boolean) {
+    k.set_choice(s, bool_of(*e, key) ? 1 : 0);
+  } else if (k.kind == KeyKind::choice) {
     k.set_choice(s, choice_of(*e, key, k.choices));
   } else {
     k.set(s, number_of(*e, key, k.domain));
@@ -115,6 +117,7 @@ void resolve_motion_table(const Collected& c, const fs::path& base, Scenario& s)
       break;
     case ValidationRule::electrical_time_constant:
     case ValidationRule::dopri5_step_budget:
+    case ValidationRule::static_below_coulomb:
       where = value_pos(i.key);
       break;
     case ValidationRule::trapezoid_periods: {

@@ -111,6 +111,16 @@ void check_domain(double v, Domain d, const SourcePos& where, const std::string&
     case Domain::nonzero:
       if (v == 0.0) throw InputError(where, key, "must not be 0", "a non-zero number", num_text(v));
       break;
+    case Domain::efficiency:
+      if (!(v > 0.0 && v <= 1.0))
+        throw InputError(where, key, "must be in (0, 1]", "0 < efficiency <= 1", num_text(v),
+                         "1 is a lossless gear");
+      break;
+    case Domain::slope:
+      if (!(std::abs(v) < 1.57079632679489661923))
+        throw InputError(where, key, "must be in (-pi/2, pi/2)", "a slope in rad, |slope| < pi/2",
+                         num_text(v), "the slope is in radians: 5 degrees is 0.0873");
+      break;
   }
 }
 
@@ -136,6 +146,13 @@ std::string string_of(const Entry& e, const std::string& key, const std::string&
   const auto* s = e.node->as_string();
   if (!s) throw InputError(e.value_pos, key, "must be a string", expected, describe(*e.node));
   return s->get();
+}
+
+/// The entry's boolean (true or false).
+bool bool_of(const Entry& e, const std::string& key) {
+  const auto* b = e.node->as_boolean();
+  if (!b) throw InputError(e.value_pos, key, "must be true or false", "true or false", describe(*e.node));
+  return b->get();
 }
 
 /// The index of the entry's string among `choices`.

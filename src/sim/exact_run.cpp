@@ -289,6 +289,9 @@ constexpr Decline kDeclines[] = {
      [](const Scenario&, const DriveModel& c) {
        return c.dynamics == DynamicsModel::planar && c.k != 0.0;
      }},
+    {"the power train has modes (Coulomb or static friction, rolling resistance, gear losses, a "
+     "slope or a current limit): the ODE path locates its events",
+     [](const Scenario&, const DriveModel& c) { return c.is_hybrid(); }},
     {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
      [](const Scenario&, const DriveModel& c) { return first_term_without_exact(c) != nullptr; }},
     {"a mode inertia is not positive",

@@ -15,6 +15,7 @@ namespace ddmr {
 
 namespace {
 
+constexpr double kHalfPi = 1.57079632679489661923;
 
 // A plain number field of Scenario: get and set it as it is.
 #define DDMR_NUMBER(FIELD)                                   \
@@ -129,6 +130,96 @@ std::vector<ScenarioKey> make_registry() {
     m.derivation = "(m_c + 2 m_w + m_p) / 2, half the robot's mass";
     add(std::move(m));
   }
+  // ---- power train (docs/models.md, "The power train")
+  {
+    ScenarioKey f{"motor.coulomb_friction", "τ_c", "N·m", ">= 0", D::nonnegative, "0", false,
+                  "tau_c, N*m, Coulomb friction, motor side (>= 0)",
+                  DDMR_NUMBER(s.robot.motor.coulomb_friction)};
+    f.neutral = 0.0;
+    add(std::move(f));
+  }
+  {
+    ScenarioKey f{"motor.static_friction", "τ_s", "N·m", ">= motor.coulomb_friction",
+                  D::nonnegative, "derived", true, "tau_s, N*m, breakaway friction (>= tau_c)",
+                  DDMR_DERIVED(s.robot.motor.static_friction, derived_static_friction(s.robot))};
+    f.given = [](const Scenario& s) { return s.robot.motor.static_friction.has_value(); };
+    f.derivation = "motor.coulomb_friction: no separate breakaway";
+    add(std::move(f));
+  }
+  {
+    ScenarioKey f{"motor.stribeck_speed", "ω_s", "rad/s", ">= 0; 0 = no Stribeck curve",
+                  D::nonnegative, "0", false,
+                  "omega_s, rad/s of the motor shaft (>= 0; 0 = friction jumps from tau_s to tau_c)",
+                  DDMR_NUMBER(s.robot.motor.stribeck_speed)};
+    f.neutral = 0.0;
+    add(std::move(f));
+  }
+  {
+    ScenarioKey g{"gear.efficiency", "η_f", "–", "(0, 1]", D::efficiency, "1", false,
+                  "eta_f, motor drives the wheel, (0, 1]", DDMR_NUMBER(s.robot.gear_efficiency)};
+    g.neutral = 1.0;
+    add(std::move(g));
+  }
+  {
+    ScenarioKey g{"gear.backdrive_efficiency", "η_b", "–", "(0, 1]", D::efficiency, "derived", true,
+                  "eta_b, the wheel drives the motor, (0, 1]",
+                  DDMR_DERIVED(s.robot.gear_backdrive_efficiency,
+                               derived_backdrive_efficiency(s.robot))};
+    g.given = [](const Scenario& s) { return s.robot.gear_backdrive_efficiency.has_value(); };
+    g.derivation = "gear.efficiency, the same both ways";
+    add(std::move(g));
+  }
+  {
+    ScenarioKey w{"wheel.rolling_resistance", "C_rr", "–", ">= 0", D::nonnegative, "0", false,
+                  "C_rr, rolling force / normal force of the drive wheels (>= 0)",
+                  DDMR_NUMBER(s.robot.rolling_resistance)};
+    w.neutral = 0.0;
+    add(std::move(w));
+  }
+  add({"wheel.load_share", "f", "–", "[0, 1]", D::unit_interval, "1", false,
+       "f, share of the weight on the two drive wheels (the rest: caster), [0, 1]",
+       DDMR_NUMBER(s.robot.load_share)});
+  {
+    ScenarioKey t{"terrain.slope", "θ", "rad", "(−π/2, π/2)", D::slope, "0", false,
+                  "theta, rad, slope of the ground plane", DDMR_NUMBER(s.robot.terrain.slope)};
+    t.neutral = 0.0;
+    add(std::move(t));
+  }
+  add({"terrain.slope_heading", "ψ", "rad", "any finite", D::any, "0", false,
+       "psi, rad, direction of steepest ascent, world frame",
+       DDMR_NUMBER(s.robot.terrain.slope_heading)});
+  {
+    ScenarioKey d{"driver.resistance", "R_d", "ohm", ">= 0", D::nonnegative, "0", false,
+                  "R_d, ohm, H-bridge conduction, in series with each motor (>= 0)",
+                  DDMR_NUMBER(s.robot.driver.resistance)};
+    d.neutral = 0.0;
+    add(std::move(d));
+  }
+  {
+    ScenarioKey d{"driver.current_limit", "I_max", "A", ">= 0; 0 = none", D::nonnegative, "0",
+                  false, "I_max, A per motor (>= 0; 0 = not limited)",
+                  DDMR_NUMBER(s.robot.driver.current_limit)};
+    d.neutral = 0.0;
+    add(std::move(d));
+  }
+  {
+    ScenarioKey d{"driver.regeneration", "", "bool", "`true`, `false`", D::any, "`true`", false,
+                  "true: braking power goes back to the bus; false: a brake resistor burns it",
+                  KeyKind::boolean};
+    d.choices = {"false", "true"};
+    d.get_choice = [](const Scenario& s) -> std::size_t {
+      return s.robot.driver.regeneration ? 1 : 0;
+    };
+    d.set_choice = [](Scenario& s, std::size_t i) { s.robot.driver.regeneration = i == 1; };
+    add(std::move(d));
+  }
+  {
+    ScenarioKey e{"electronics.power", "P_e", "W", ">= 0", D::nonnegative, "0", false,
+                  "P_e, W, constant load on the bus, also at rest (>= 0)",
+                  DDMR_NUMBER(s.robot.electronics_power)};
+    e.neutral = 0.0;
+    add(std::move(e));
+  }
   // ---- simulation
   {
     ScenarioKey d{"simulation.duration", "", "s", "> 0", D::positive, "10", true, "s (> 0)",
@@ -225,6 +316,9 @@ const std::vector<KeySection>& scenario_sections() {
       {"payload", ""},
       {"geometry", ""},
       {"dynamics", ""},
+      {"terrain", "the ground plane; positions are in the plane"},
+      {"driver", "motor driver (H-bridge) between the bus and each motor"},
+      {"electronics", ""},
       {"simulation", ""},
       {"initial", "pose of the axle midpoint; the robot starts at rest"},
       {"input", "motor voltages in V; times in s"},
@@ -402,6 +496,8 @@ bool in_domain(double v, KeyDomain d) {
     case KeyDomain::unit_interval: return v >= 0.0 && v <= 1.0;
     case KeyDomain::accel_fraction: return v > 0.0 && v <= 0.5;
     case KeyDomain::nonzero: return v != 0.0;
+    case KeyDomain::efficiency: return v > 0.0 && v <= 1.0;
+    case KeyDomain::slope: return std::abs(v) < kHalfPi;
   }
   return false;
 }

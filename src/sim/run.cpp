@@ -81,12 +81,20 @@ void RunAccumulator::summarise(const Sample& last, const SourceIntegrals& src,
   // each ledger term: a dissipated term's integral, a stored term's value at the end (0 at t = 0:
   // the robot starts at rest with no current)
   for (std::size_t k = 0; k < kDissipatedTermCount; ++k) e.*kDissipatedTerms[k].field = dissipated[k];
+  auto instant = [](const Sample& q) {
+    return StoredInstant{q.wheel_speed_right_radps, q.wheel_speed_left_radps, q.current_right_A,
+                         q.current_left_A, q.x_m, q.y_m, q.heading_rad};
+  };
   for (const PowerTerm& t : kPowerTerms) {
     if (t.kind != TermKind::stored) continue;
-    e.*t.field = t.stored(c_, f.wheel_speed_right_radps, f.wheel_speed_left_radps,
-                          f.current_right_A, f.current_left_A);
-    if (t.initial_field != nullptr) e.*t.initial_field = 0.0;
+    e.*t.field = t.stored(c_, StoredInstant{f.wheel_speed_right_radps, f.wheel_speed_left_radps,
+                                            f.current_right_A, f.current_left_A, f.x_m, f.y_m,
+                                            f.heading_rad});
+    // the value at the first row (kinetic: 0, the robot starts at rest)
+    if (t.initial_field != nullptr) e.*t.initial_field = t.stored(c_, instant(start_));
   }
+  // the bus: the motors' driver, the electronics and the brake resistor
+  e.bus_J = e.net_J + e.electronics_J + e.brake_loss_J;
   // E_source = E_drawn - eta_regen E_returned
   e.source_J = e.drawn_J - regen_efficiency * e.returned_J;
   e.balance_residual_J = balance_residual(e);

@@ -199,6 +199,7 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
   x[slot::x] = x[cslot::ref_x] = scenario.initial.x;
   x[slot::y] = x[cslot::ref_y] = scenario.initial.y;
   x[slot::heading] = x[cslot::ref_heading] = scenario.initial.heading;
+  sys.set_initial_state(x);
 
   const IntegratorSettings set = integrator_settings(scenario);
   SimulationResult r = integrate_scenario(
@@ -241,6 +242,7 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunO
   x[slot::x] = scenario.initial.x;
   x[slot::y] = scenario.initial.y;
   x[slot::heading] = scenario.initial.heading;
+  sys.set_initial_state(x);
 
   return integrate_scenario(scenario, options, integrator_settings(scenario), sys, x, obs,
                             [](auto&&... a) { return internal::integrate_drive_rosenbrock4(a...); });

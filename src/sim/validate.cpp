@@ -107,11 +107,22 @@ std::optional<ValidationIssue> check_inertia(const Scenario& s) {
                          "give motor.rotor_inertia, wheel.mass or chassis.mass a value > 0"};
 }
 
+std::optional<ValidationIssue> check_static_friction(const Scenario& s) {
+  const MotorParams& m = s.robot.motor;
+  if (!m.static_friction || *m.static_friction >= m.coulomb_friction) return std::nullopt;
+  return ValidationIssue{ValidationRule::static_below_coulomb,
+                         "motor.static_friction",
+                         "below the Coulomb friction (breakaway needs at least the sliding value)",
+                         ">= motor.coulomb_friction = " + num_text(m.coulomb_friction) + " N*m",
+                         num_text(*m.static_friction) + " N*m",
+                         "omit motor.static_friction to break away at the Coulomb value"};
+}
+
 }  // namespace
 
 std::optional<ValidationIssue> validate_scenario(const Scenario& s) {
   for (auto* rule : {check_side_mass, check_rows, check_time_constant, check_dopri5_budget,
-                     check_periods, check_inertia}) {
+                     check_periods, check_inertia, check_static_friction}) {
     if (auto issue = rule(s)) return issue;
   }
   return std::nullopt;

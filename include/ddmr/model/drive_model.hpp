@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 #include "ddmr/model/params.hpp"
 
@@ -26,7 +27,9 @@ namespace ddmr {
 
 /// The constant model of one robot, built once per run by make_drive_model (immutable after).
 struct DriveModel {
-  double R = 0.0;      ///< armature resistance, ohm
+  double R = 0.0;      ///< resistance of the motor circuit R_m + R_d (motor law), ohm
+  double Rm = 0.0;     ///< armature resistance R_m (the copper loss), ohm
+  double Rd = 0.0;     ///< driver conduction resistance R_d in series (the driver loss), ohm
   double L = 0.0;      ///< armature inductance, H
   double Kt = 0.0;     ///< referred torque constant K_t' = n K_t, N*m/A
   double Ke = 0.0;     ///< referred back-EMF constant K_e' = n K_e, V*s/rad
@@ -56,8 +59,35 @@ struct DriveModel {
   /// {J_d + M11 + M12 (sum), J_d + M11 - M12 (difference)}, per wheel {J_d + m_s r^2} twice.
   double mode_inertia[2] = {0.0, 0.0};
 
+  // The power train (docs/models.md, "The power train"); each default is the paper's model.
+  double tau_c = 0.0;        ///< referred Coulomb friction n tau_c, N*m
+  double tau_s = 0.0;        ///< referred breakaway friction n tau_s, N*m
+  double stribeck = 0.0;     ///< Stribeck speed at the wheel omega_s / n, rad/s; 0: none
+  double eta_f = 1.0;        ///< gear efficiency, the motor drives the wheel
+  double eta_b = 1.0;        ///< gear efficiency, the wheel drives the motor
+  double tau_rr = 0.0;       ///< rolling-resistance torque per drive wheel r C_rr N_j, N*m
+  double g_sin = 0.0;        ///< g sin(theta), m/s^2
+  double slope_heading = 0.0;  ///< psi, rad
+  double current_limit = 0.0;  ///< I_max per motor, A; 0: none
+  bool regeneration = true;    ///< braking power returns to the bus (false: brake resistor)
+  double electronics = 0.0;    ///< P_e, W
+
   /// True if the armature inductance is modelled (the currents are then states).
   bool has_inductance() const { return L > 0.0; }
+  /// True if a wheel has a speed-independent resistance (friction or rolling): it can stick.
+  bool has_stiction() const { return tau_s > 0.0 || tau_c > 0.0 || tau_rr > 0.0; }
+  /// True if the gear loses power in either direction.
+  bool has_gear_loss() const { return eta_f < 1.0 || eta_b < 1.0; }
+  /// True if the ground slopes.
+  bool has_slope() const { return g_sin != 0.0; }
+  /// True if the driver limits the current.
+  bool has_current_limit() const { return current_limit > 0.0; }
+  /// True if a term makes the wheel dynamics piecewise (modes and events: docs/models.md).
+  bool is_hybrid() const {
+    return has_stiction() || has_gear_loss() || has_slope() || has_current_limit() ||
+           stribeck > 0.0;
+  }
+
   /// The smallest eigenvalue of the drive's inertia, kg*m^2: min(J_d + m r^2 / 2,
   /// J_d + I r^2 / (2 b^2)) planar, J_d + m_s r^2 per wheel. Not positive: no valid model.
   double min_inertia() const;
@@ -69,7 +99,9 @@ inline DriveModel make_drive_model(const RobotParams& p) {
   DriveModel c;
   const double n = p.gear_ratio;
   // Refer the motor to the wheel: K' = n K, J' = n^2 J, B' = n^2 B
-  c.R = p.motor.resistance;
+  c.Rm = p.motor.resistance;
+  c.Rd = p.driver.resistance;
+  c.R = c.Rm + c.Rd;
   c.L = p.motor.inductance;
   c.Kt = n * p.motor.torque_constant;
   c.Ke = n * p.motor.back_emf_constant;
@@ -109,6 +141,21 @@ inline DriveModel make_drive_model(const RobotParams& p) {
     c.mode_inertia[0] = c.M11 + c.M12 + c.Jd;
     c.mode_inertia[1] = c.M11 - c.M12 + c.Jd;
   }
+  // the power train: friction referred by n, rolling on N_j, gravity along the slope
+  c.tau_c = n * p.motor.coulomb_friction;
+  c.tau_s = n * derived_static_friction(p);
+  c.stribeck = p.motor.stribeck_speed / n;
+  c.eta_f = p.gear_efficiency;
+  c.eta_b = derived_backdrive_efficiency(p);
+  // N_j = f m g cos(theta) / 2 (planar), f m_s g cos(theta) (per wheel)
+  const double wheel_mass_share = c.dynamics == DynamicsModel::per_wheel ? c.ms : c.m / 2.0;
+  c.tau_rr = c.r * p.rolling_resistance * p.load_share * wheel_mass_share * kGravity_mps2 *
+             std::cos(p.terrain.slope);
+  c.g_sin = kGravity_mps2 * std::sin(p.terrain.slope);
+  c.slope_heading = p.terrain.slope_heading;
+  c.current_limit = p.driver.current_limit;
+  c.regeneration = p.driver.regeneration;
+  c.electronics = p.electronics_power;
   assert(c.R > 0.0 && c.r > 0.0 && c.b > 0.0);
   return c;
 }
@@ -211,6 +258,71 @@ inline void body_load_torques(const DriveModel& c, double wR, double wL, double 
   tau_left = off * aR + a * aL - kq * dw * wR;
   rate_right = a * jR + off * jL + kq * (ddw * wL + dw * aL);
   rate_left = off * jR + a * jL - kq * (ddw * wR + dw * aR);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The power train's laws (docs/models.md, "The power train"); wheel side, per wheel.
+// ---------------------------------------------------------------------------------------------
+
+/// Magnitude of the friction in slip at wheel speed |w| (rad/s), N*m (referred):
+/// tau_c' + (tau_s' - tau_c') exp(-(w / w_s)^2), or tau_c' without a Stribeck speed.
+inline double coulomb_magnitude(const DriveModel& c, double speed_abs) {
+  if (c.stribeck > 0.0) {
+    const double u = speed_abs / c.stribeck;
+    return c.tau_c + (c.tau_s - c.tau_c) * std::exp(-u * u);
+  }
+  return c.tau_c;
+}
+
+/// d(coulomb_magnitude)/d|w|, N*m*s/rad.
+inline double coulomb_magnitude_slope(const DriveModel& c, double speed_abs) {
+  if (!(c.stribeck > 0.0)) return 0.0;
+  const double u = speed_abs / c.stribeck;
+  return (c.tau_s - c.tau_c) * std::exp(-u * u) * (-2.0 * u / c.stribeck);
+}
+
+/// The gear's output torque at the wheel from the torque the motor delivers T_m (N*m, referred):
+/// eta_f T_m when the motor drives the wheel, T_m / eta_b when the wheel drives the motor.
+inline double gear_output(const DriveModel& c, double Tm, bool motor_drives) {
+  return motor_drives ? c.eta_f * Tm : Tm / c.eta_b;
+}
+
+/// The gear's output factor (d T_g / d T_m) in a direction.
+inline double gear_factor(const DriveModel& c, bool motor_drives) {
+  return motor_drives ? c.eta_f : 1.0 / c.eta_b;
+}
+
+/// Power the gear loses, W, from the motor's delivered torque T_m (N*m) and the wheel speed w:
+/// T_m w - T_g w, which is >= 0 in both directions of power flow.
+inline double gear_loss_power(const DriveModel& c, double Tm, double w) {
+  const double p = Tm * w;
+  return p > 0.0 ? (1.0 - c.eta_f) * p : p * (1.0 - 1.0 / c.eta_b);
+}
+
+/// Generalized gravity torques on the wheels, N*m, at heading phi (docs/models.md, "Slope"):
+/// Q_R = -g sin(theta) [m r/2 cos(phi - psi) - md r/(2b) sin(phi - psi)], Q_L likewise with +.
+inline void gravity_torques(const DriveModel& c, double phi, double& QR, double& QL) {
+  if (c.g_sin == 0.0) {
+    QR = QL = 0.0;
+    return;
+  }
+  const double cs = std::cos(phi - c.slope_heading), sn = std::sin(phi - c.slope_heading);
+  if (c.dynamics == DynamicsModel::per_wheel) {
+    QR = QL = -c.ms * c.g_sin * c.r * cs;
+    return;
+  }
+  const double along = c.m * 0.5 * c.r * cs, turn = c.md * c.q * sn;
+  QR = -c.g_sin * (along - turn);
+  QL = -c.g_sin * (along + turn);
+}
+
+/// Potential energy in the gravity of the slope, J, at pose (x, y, phi), up to a constant:
+/// g sin(theta) [m (x cos psi + y sin psi) + md cos(phi - psi)] (per wheel: 2 m_s for m, no md).
+inline double potential_energy(const DriveModel& c, double x, double y, double phi) {
+  if (c.g_sin == 0.0) return 0.0;
+  const double along = x * std::cos(c.slope_heading) + y * std::sin(c.slope_heading);
+  if (c.dynamics == DynamicsModel::per_wheel) return c.g_sin * 2.0 * c.ms * along;
+  return c.g_sin * (c.m * along + c.md * std::cos(phi - c.slope_heading));
 }
 
 /// Forward speed of the axle midpoint, m/s.

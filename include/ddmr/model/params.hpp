@@ -21,6 +21,18 @@
 //   d_p     payload forward offset from axle centre      m          payload.offset
 //   W = 2b  wheel separation (track)                     m          geometry.wheel_separation
 //   m_s     mass carried by one side (per_wheel only)    kg         dynamics.side_mass
+//   tau_c   Coulomb friction (motor side)                N*m        motor.coulomb_friction
+//   tau_s   static (breakaway) friction (motor side)     N*m        motor.static_friction
+//   omega_s Stribeck speed (motor shaft)                 rad/s      motor.stribeck_speed
+//   eta_f   gear efficiency, motor drives wheel          -          gear.efficiency
+//   eta_b   gear efficiency, wheel drives motor          -          gear.backdrive_efficiency
+//   C_rr    rolling resistance of the drive wheels       -          wheel.rolling_resistance
+//   f       weight share on the drive wheels             -          wheel.load_share
+//   theta   ground slope                                 rad        terrain.slope
+//   psi     direction of steepest ascent                 rad        terrain.slope_heading
+//   R_d     driver conduction resistance                 ohm        driver.resistance
+//   I_max   driver current limit                         A          driver.current_limit
+//   P_e     electronics load on the bus                  W          electronics.power
 #pragma once
 
 #include <optional>
@@ -44,6 +56,22 @@ struct MotorParams {
   double back_emf_constant = 0.0;  ///< K_e in V*s/rad; domain (0, inf)
   double rotor_inertia = 0.0;      ///< J_m in kg*m^2; domain [0, inf)
   double viscous_friction = 0.0;   ///< B_m in N*m*s/rad; domain [0, inf)
+  double coulomb_friction = 0.0;   ///< tau_c in N*m; domain [0, inf); 0 = none
+  std::optional<double> static_friction;  ///< tau_s (breakaway) in N*m; [tau_c, inf); default tau_c
+  double stribeck_speed = 0.0;     ///< omega_s in rad/s (motor shaft); [0, inf); 0 = no Stribeck curve
+};
+
+/// The ground plane the robot drives on (docs/models.md, "The power train").
+struct TerrainParams {
+  double slope = 0.0;          ///< theta in rad; domain (-pi/2, pi/2)
+  double slope_heading = 0.0;  ///< psi in rad, direction of steepest ascent in the world frame
+};
+
+/// The motor driver between the bus and each motor (docs/models.md, "The power train").
+struct DriverParams {
+  double resistance = 0.0;              ///< R_d in ohm, in series with each motor; [0, inf)
+  double current_limit = 0.0;           ///< I_max in A per motor; [0, inf); 0 = unlimited
+  bool regeneration = true;             ///< braking power back to the bus; false: a brake resistor
 };
 
 /// The robot as a user describes it: every value a scenario key can set.
@@ -63,7 +91,25 @@ struct RobotParams {
   double wheel_separation = 0.0;              ///< W = 2b in m; domain (0, inf)
   DynamicsModel dynamics = DynamicsModel::planar;
   std::optional<double> side_mass;            ///< m_s in kg (per_wheel); default m / 2
+  double gear_efficiency = 1.0;               ///< eta_f, motor drives the wheel; domain (0, 1]
+  std::optional<double> gear_backdrive_efficiency;  ///< eta_b, wheel drives motor; (0, 1]; default eta_f
+  double rolling_resistance = 0.0;            ///< C_rr of the drive wheels, -; domain [0, inf)
+  double load_share = 1.0;                    ///< f, share of the weight on the drive wheels; [0, 1]
+  TerrainParams terrain;                      ///< the ground (kept here: the drive model needs it)
+  DriverParams driver;
+  double electronics_power = 0.0;             ///< P_e in W on the bus, also at rest; [0, inf)
 };
+
+/// Standard gravity, m/s^2.
+inline constexpr double kGravity_mps2 = 9.80665;
+/// tau_s: the given static friction, or tau_c, in N*m (motor side).
+inline double derived_static_friction(const RobotParams& p) {
+  return p.motor.static_friction.value_or(p.motor.coulomb_friction);
+}
+/// eta_b: the given backdrive efficiency, or eta_f.
+inline double derived_backdrive_efficiency(const RobotParams& p) {
+  return p.gear_backdrive_efficiency.value_or(p.gear_efficiency);
+}
 
 /// Chassis footprint used for the default chassis yaw inertia (a uniform box), in m.
 inline constexpr double kDefaultChassisLength_m = 0.44;

@@ -9,11 +9,20 @@
 //   copper:    p = R (i_R^2 + i_L^2)
 //   viscous:   p = B_m' (w_R^2 + w_L^2)
 //   mismatch:  p = (K_e' - K_t') (i_R w_R + i_L w_L)      (0 for a consistent motor, K_t = K_e)
+//   coulomb:   p = tau_c'(|w_j|) |w_j|, summed over the wheels   (docs/models.md, "The power train")
+//   gear:      p = T_m,j w_j - T_g,j w_j >= 0, T_m = K_t' i - B_m' w - F
+//   rolling:   p = tau_rr |w_j|
+//   driver:    p = R_d (i_R^2 + i_L^2)
 //   kinetic:   E = 1/2 J_d (w_R^2 + w_L^2) + 1/2 m v^2 + 1/2 I phi'^2   (model/drive_model.hpp)
+//   potential: E = g sin(theta) [m (x cos psi + y sin psi) + md cos(phi - psi)]
 //   magnetic:  E = 1/2 L (i_R^2 + i_L^2)
+//   bus side (balance_sign 0, outside E_net): electronics p = P_e; brake p = max(-P_bus, 0)
+//   without regeneration, P_bus = P_R + P_L + P_e
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -34,12 +43,21 @@ struct EnergySummary {
   double drawn_left_J = 0.0;      ///< int max(P_L, 0) dt
   double returned_right_J = 0.0;  ///< int max(-P_R, 0) dt
   double returned_left_J = 0.0;   ///< int max(-P_L, 0) dt
-  double copper_loss_J = 0.0;     ///< int R (i_R^2 + i_L^2) dt
+  double copper_loss_J = 0.0;     ///< int R_m (i_R^2 + i_L^2) dt
   double friction_loss_J = 0.0;   ///< int B_m' (w_R^2 + w_L^2) dt
   double kinetic_initial_J = 0.0; ///< kinetic energy at t = 0 (0: the robot starts at rest)
   double kinetic_final_J = 0.0;   ///< kinetic energy at the end
   double magnetic_final_J = 0.0;  ///< 1/2 L (i_R^2 + i_L^2) at the end
   double conversion_mismatch_J = 0.0;  ///< int (K_e' - K_t') i w dt; 0 when K_t = K_e
+  double coulomb_loss_J = 0.0;    ///< int tau_c'(|w|) |w| dt, both wheels
+  double gear_loss_J = 0.0;       ///< int (T_m - T_g) w dt, both wheels
+  double rolling_loss_J = 0.0;    ///< int tau_rr |w| dt, both wheels
+  double driver_loss_J = 0.0;     ///< int R_d (i_R^2 + i_L^2) dt
+  double potential_initial_J = 0.0;  ///< potential energy at t = 0 (reference of the change)
+  double potential_final_J = 0.0;    ///< potential energy at the end
+  double electronics_J = 0.0;     ///< int P_e dt (bus side)
+  double brake_loss_J = 0.0;      ///< int max(-P_bus, 0) dt without regeneration (bus side)
+  double bus_J = 0.0;             ///< net + electronics + brake: what the bus takes from the supply
   double source_J = 0.0;          ///< drawn - regen_efficiency * returned: what the source gives
   /// net - (sum of the dissipated and stored terms of kPowerTerms): an integration check
   double balance_residual_J = 0.0;
@@ -50,6 +68,14 @@ struct DriveInstant {
   double wR = 0.0, wL = 0.0;  ///< wheel speeds, rad/s
   double iR = 0.0, iL = 0.0;  ///< currents, A
   double VR = 0.0, VL = 0.0;  ///< terminal voltages, V
+  double Pe = 0.0;            ///< the electronics load drawn now, W (0 once the supply is cut)
+};
+
+/// The state a stored term's energy is a function of (SI: rad/s, A, m, rad).
+struct StoredInstant {
+  double wR = 0.0, wL = 0.0;  ///< wheel speeds, rad/s
+  double iR = 0.0, iL = 0.0;  ///< currents, A
+  double x = 0.0, y = 0.0, heading = 0.0;  ///< pose of the axle midpoint, m, m, rad
 };
 
 /// How the currents depend on the state (for Jacobian rows): d i_j / d w_j, d i_j / d i_j (1 when
@@ -89,8 +115,8 @@ struct PowerTerm {
   bool figure_always;              ///< shown in the figure even when 0
   int figure_rank;                 ///< position in the figure's "where it went" column
   std::string_view balance_symbol; ///< its symbol in the balance equation, e.g. "ΔE_kinetic"
-  /// -1: the term is on the consumers' side of the balance (E_net = sum of those terms), as every
-  /// term is today; +1 puts it on the supply side (e.g. a later battery's chemical energy)
+  /// -1: the term is on the consumers' side of the balance (E_net = sum of those terms); 0: a
+  /// bus-side term outside E_net (electronics, brake resistor), reported and in bus_J
   int balance_sign;
   double EnergySummary::*field;         ///< the summary field of its (final) value
   double EnergySummary::*initial_field; ///< stored: the field of its value at t = 0, or null
@@ -101,8 +127,8 @@ struct PowerTerm {
   /// dissipated: its integral over an exact-solver interval from the mode quadratics, J; null:
   /// the exact solver cannot integrate it, so an active term sends the run to the ODE path
   double (*exact)(const DriveModel&, const ModeQuadratics&);
-  /// stored: its value at a state (wheel speeds, currents), J
-  double (*stored)(const DriveModel&, double wR, double wL, double iR, double iL);
+  /// stored: its value at a state, J
+  double (*stored)(const DriveModel&, const StoredInstant&);
   /// whether the term can be non-zero for this model; null: always
   bool (*active)(const DriveModel&);
 
@@ -115,16 +141,64 @@ struct PowerTerm {
 namespace power_terms {
 // Each term's physics, one block each; kPowerTerms below wires them in.
 
-// copper: p = R (i_R^2 + i_L^2)
+// copper: p = R_m (i_R^2 + i_L^2)
 inline double copper_power(const DriveModel& c, const DriveInstant& s) {
-  return c.R * (s.iR * s.iR + s.iL * s.iL);
+  return c.Rm * (s.iR * s.iR + s.iL * s.iL);
 }
 inline PowerPartials copper_partials(const DriveModel& c, const DriveInstant& s,
                                      const CurrentPartials& d) {
-  return {2.0 * c.R * s.iR * d.di_dw, 2.0 * c.R * s.iL * d.di_dw, 2.0 * c.R * s.iR * d.di_di,
-          2.0 * c.R * s.iL * d.di_di, 2.0 * c.R * (s.iR * d.diR_dt + s.iL * d.diL_dt)};
+  return {2.0 * c.Rm * s.iR * d.di_dw, 2.0 * c.Rm * s.iL * d.di_dw, 2.0 * c.Rm * s.iR * d.di_di,
+          2.0 * c.Rm * s.iL * d.di_di, 2.0 * c.Rm * (s.iR * d.diR_dt + s.iL * d.diL_dt)};
 }
-inline double copper_exact(const DriveModel& c, const ModeQuadratics& q) { return c.R * q.ii; }
+inline double copper_exact(const DriveModel& c, const ModeQuadratics& q) { return c.Rm * q.ii; }
+
+// driver: p = R_d (i_R^2 + i_L^2)
+inline double driver_power(const DriveModel& c, const DriveInstant& s) {
+  return c.Rd * (s.iR * s.iR + s.iL * s.iL);
+}
+inline PowerPartials driver_partials(const DriveModel& c, const DriveInstant& s,
+                                     const CurrentPartials& d) {
+  return {2.0 * c.Rd * s.iR * d.di_dw, 2.0 * c.Rd * s.iL * d.di_dw, 2.0 * c.Rd * s.iR * d.di_di,
+          2.0 * c.Rd * s.iL * d.di_di, 2.0 * c.Rd * (s.iR * d.diR_dt + s.iL * d.diL_dt)};
+}
+inline double driver_exact(const DriveModel& c, const ModeQuadratics& q) { return c.Rd * q.ii; }
+inline bool driver_active(const DriveModel& c) { return c.Rd > 0.0; }
+
+// Coulomb friction: p = tau_c'(|w|) |w| per wheel
+inline double coulomb_power(const DriveModel& c, const DriveInstant& s) {
+  const double aR = std::abs(s.wR), aL = std::abs(s.wL);
+  return coulomb_magnitude(c, aR) * aR + coulomb_magnitude(c, aL) * aL;
+}
+inline bool coulomb_active(const DriveModel& c) { return c.tau_c > 0.0 || c.tau_s > 0.0; }
+
+// The torque the motor delivers to the gear, T_m = K_t' i - B_m' w - sign(w) tau_c'(|w|), N*m.
+inline double delivered_torque(const DriveModel& c, double i, double w) {
+  const double F = w > 0.0 ? coulomb_magnitude(c, w) : w < 0.0 ? -coulomb_magnitude(c, -w) : 0.0;
+  return c.Kt * i - c.Bm * w - F;
+}
+// gear: p = (T_m - T_g) w per wheel, >= 0 both ways
+inline double gear_power(const DriveModel& c, const DriveInstant& s) {
+  return gear_loss_power(c, delivered_torque(c, s.iR, s.wR), s.wR) +
+         gear_loss_power(c, delivered_torque(c, s.iL, s.wL), s.wL);
+}
+inline bool gear_active(const DriveModel& c) { return c.has_gear_loss(); }
+
+// rolling resistance: p = tau_rr |w| per wheel
+inline double rolling_power(const DriveModel& c, const DriveInstant& s) {
+  return c.tau_rr * (std::abs(s.wR) + std::abs(s.wL));
+}
+inline bool rolling_active(const DriveModel& c) { return c.tau_rr > 0.0; }
+
+// electronics: p = P_e (bus side)
+inline double electronics_power(const DriveModel&, const DriveInstant& s) { return s.Pe; }
+inline bool electronics_active(const DriveModel& c) { return c.electronics > 0.0; }
+
+// brake resistor: p = max(-(P_R + P_L + P_e), 0) without regeneration (bus side)
+inline double brake_power(const DriveModel& c, const DriveInstant& s) {
+  if (c.regeneration) return 0.0;
+  return std::max(-(s.VR * s.iR + s.VL * s.iL + s.Pe), 0.0);
+}
+inline bool brake_active(const DriveModel& c) { return !c.regeneration; }
 
 // viscous friction: p = B_m' (w_R^2 + w_L^2)
 inline double friction_power(const DriveModel& c, const DriveInstant& s) {
@@ -151,12 +225,17 @@ inline double mismatch_exact(const DriveModel& c, const ModeQuadratics& q) {
 }
 
 // kinetic: E = 1/2 J_d (w_R^2 + w_L^2) + body (model/drive_model.hpp)
-inline double kinetic_stored(const DriveModel& c, double wR, double wL, double, double) {
-  return kinetic_energy(c, wR, wL);
+inline double kinetic_stored(const DriveModel& c, const StoredInstant& s) {
+  return kinetic_energy(c, s.wR, s.wL);
 }
+// potential: E = g sin(theta) [m (x cos psi + y sin psi) + md cos(phi - psi)]
+inline double potential_stored(const DriveModel& c, const StoredInstant& s) {
+  return potential_energy(c, s.x, s.y, s.heading);
+}
+inline bool potential_active(const DriveModel& c) { return c.has_slope(); }
 // magnetic: E = 1/2 L (i_R^2 + i_L^2)
-inline double magnetic_stored(const DriveModel& c, double, double, double iR, double iL) {
-  return magnetic_energy(c, iR, iL);
+inline double magnetic_stored(const DriveModel& c, const StoredInstant& s) {
+  return magnetic_energy(c, s.iR, s.iL);
 }
 
 }  // namespace power_terms
@@ -175,14 +254,44 @@ inline constexpr std::array kPowerTerms = {
               "K_t ≠ K_e mismatch", "#CC79A7", false, 4, "mismatch", -1,
               &EnergySummary::conversion_mismatch_J, nullptr, power_terms::mismatch_power,
               power_terms::mismatch_partials, power_terms::mismatch_exact, nullptr, nullptr},
+    PowerTerm{"coulomb", TermKind::dissipated, "coulomb_loss_J", "", "J", "Coulomb",
+              "Coulomb friction τ_c |ω|", "#F0E442", false, 5, "coulomb", -1,
+              &EnergySummary::coulomb_loss_J, nullptr, power_terms::coulomb_power, nullptr,
+              nullptr, nullptr, power_terms::coulomb_active},
+    PowerTerm{"gear", TermKind::dissipated, "gear_loss_J", "", "J", "gear",
+              "gear loss (1 − η) T_m ω", "#999999", false, 6, "gear", -1,
+              &EnergySummary::gear_loss_J, nullptr, power_terms::gear_power, nullptr, nullptr,
+              nullptr, power_terms::gear_active},
+    PowerTerm{"rolling", TermKind::dissipated, "rolling_loss_J", "", "J", "rolling",
+              "rolling resistance C_rr N r |ω|", "#8C564B", false, 7, "rolling", -1,
+              &EnergySummary::rolling_loss_J, nullptr, power_terms::rolling_power, nullptr,
+              nullptr, nullptr, power_terms::rolling_active},
+    PowerTerm{"driver", TermKind::dissipated, "driver_loss_J", "", "J", "driver",
+              "driver conduction R_d i²", "#7F3C8D", false, 8, "driver", -1,
+              &EnergySummary::driver_loss_J, nullptr, power_terms::driver_power,
+              power_terms::driver_partials, power_terms::driver_exact, nullptr,
+              power_terms::driver_active},
     PowerTerm{"kinetic", TermKind::stored, "kinetic_final_J", "kinetic_initial_J", "J",
               "kinetic at the end", "kinetic energy at the end", "#0072B2", true, 2, "ΔE_kinetic", -1,
               &EnergySummary::kinetic_final_J, &EnergySummary::kinetic_initial_J, nullptr, nullptr,
               nullptr, power_terms::kinetic_stored, nullptr},
+    PowerTerm{"potential", TermKind::stored, "potential_final_J", "potential_initial_J", "J",
+              "potential gained", "potential energy gained on the slope", "#009E73", false, 9,
+              "ΔE_potential", -1, &EnergySummary::potential_final_J,
+              &EnergySummary::potential_initial_J, nullptr, nullptr, nullptr,
+              power_terms::potential_stored, power_terms::potential_active},
     PowerTerm{"magnetic", TermKind::stored, "magnetic_final_J", "", "J", "",
               "magnetic energy at the end ½ L i²", "#56B4E9", false, 3, "ΔE_magnetic", -1,
               &EnergySummary::magnetic_final_J, nullptr, nullptr, nullptr, nullptr,
               power_terms::magnetic_stored, nullptr},
+    PowerTerm{"electronics", TermKind::dissipated, "electronics_J", "", "J", "electronics",
+              "electronics P_e (bus)", "#332288", false, 10, "electronics", 0,
+              &EnergySummary::electronics_J, nullptr, power_terms::electronics_power, nullptr,
+              nullptr, nullptr, power_terms::electronics_active},
+    PowerTerm{"brake", TermKind::dissipated, "brake_loss_J", "", "J", "brake",
+              "brake resistor (no regeneration)", "#AA4499", false, 11, "brake", 0,
+              &EnergySummary::brake_loss_J, nullptr, power_terms::brake_power, nullptr, nullptr,
+              nullptr, power_terms::brake_active},
 };
 
 /// Number of dissipated terms: the forward model integrates one quadrature state for each.
@@ -232,6 +341,7 @@ inline constexpr std::array kSourceFields = {
     SourceField{"returned_right_J", "returned, right motor", "J", 0, &EnergySummary::returned_right_J},
     SourceField{"returned_left_J", "returned, left motor", "J", 0, &EnergySummary::returned_left_J},
     SourceField{"source_J", "what the source gives", "J", 0, &EnergySummary::source_J},
+    SourceField{"bus_J", "through the bus: net + electronics + brake", "J", 0, &EnergySummary::bus_J},
 };
 
 /// summary.json's key of the balance residual.

@@ -10,6 +10,15 @@
 //   void step(double t, const State& x);     // after each accepted step and at each interval start
 //   IntegrationStatus stop_status() const;   // optional: not ok stops the run with that status,
 //                                            // checked after each step(); e.g. an interrupt
+// Optional System members, for a hybrid system (modes between events; detected at compile time):
+//   std::size_t event_count() const;                       // <= kMaxEvents; 0: no events
+//   void event_values(const State& x, double t, double* g) const;  // each > 0 inside the mode
+//   void begin_mode(State& x, double t, const bool* fired); // choose the mode (fired: the events
+//                                                           // that changed sign, or null at a
+//                                                           // start or corner); may set x
+// After each accepted step the event functions are evaluated; when one went from >= 0 to < 0 its
+// root is located on the step's dense output (Illinois, to 1e-13 (1 + |t|) s), the step is
+// discarded, the integration steps onto the root as onto a breakpoint, and begin_mode switches.
 //
 // Breakpoints are stepped onto, never across: every step is clamped to end on the next one, and
 // set_segment lets the system freeze the inputs that hold on the interval. Output times that fall
@@ -72,6 +81,40 @@ IntegrationStatus stop_status_of(const Observer& obs) {
   }
 }
 
+/// Whether a System has events (the optional hybrid members above).
+template <class S, class = void>
+struct HasEvents : std::false_type {};
+template <class S>
+struct HasEvents<S, std::void_t<decltype(std::declval<const S&>().event_count())>>
+    : std::true_type {};
+
+/// At most this many event functions.
+inline constexpr std::size_t kMaxEvents = 32;
+
+/// The root of g on [a, b] with g(a) >= 0 > g(b), by the Illinois variant of regula falsi, as the
+/// last point found with g >= 0 (so that the state there is still inside the mode).
+template <class G>
+double locate_root(G&& g, double a, double ga, double b, double gb, double tol) {
+  int side = 0;
+  for (int it = 0; it < 200 && b - a > tol; ++it) {
+    double m = (a * gb - b * ga) / (gb - ga);
+    if (!(m > a && m < b)) m = 0.5 * (a + b);
+    const double gm = g(m);
+    if (gm >= 0.0) {
+      a = m;
+      ga = gm;
+      if (side == -1) gb *= 0.5;
+      side = -1;
+    } else {
+      b = m;
+      gb = gm;
+      if (side == 1) ga *= 0.5;
+      side = 1;
+    }
+  }
+  return a;
+}
+
 /// The uBLAS types of rosenbrock4, as members of a template so that they are dependent names:
 /// clang checks non-dependent code in a template where it is defined, and Boost 1.74's uBLAS
 /// does not compile as C++20 (drive_integrators.hpp), so integrate_rosenbrock4 must stay
@@ -102,6 +145,15 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
     const bool last_segment = s + 2 == bounds.size();
     sys.set_segment(ta, tb);
     ++stats.segments;
+    constexpr bool kEvents = HasEvents<System>::value;
+    [[maybe_unused]] std::size_t n_events = 0;
+    [[maybe_unused]] std::array<double, kMaxEvents> g_old{}, g_new{};
+    [[maybe_unused]] std::array<bool, kMaxEvents> fired{};
+    if constexpr (kEvents) {
+      n_events = std::min(sys.event_count(), kMaxEvents);
+      sys.begin_mode(x, ta, nullptr);  // an input corner may change the mode
+      if (n_events > 0) sys.event_values(x, ta, g_old.data());
+    }
     begin(x, ta);
     obs.step(ta, x);
     // samples on the interval's start belong here (right-continuous inputs)
@@ -113,17 +165,47 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
       return out;
     }
     double t = ta;
+    double t_stop = tb;          // the breakpoint, or a located event before it
+    bool event_pending = false;  // t_stop is an event
+    int events_here = 0;         // events in a row at one time (a chattering mode choice)
+    [[maybe_unused]] State x_start = x;
     while (t < tb) {
+      if constexpr (kEvents) {
+        if (event_pending && t >= t_stop) {
+          // on the event: the next mode, then go on towards the breakpoint
+          sys.begin_mode(x, t, fired.data());
+          event_pending = false;
+          t_stop = tb;
+          ++stats.events;
+          if (++events_here > 64) {
+            out.status = IntegrationStatus::step_underflow;
+            out.time = t;
+            out.stats = stats;
+            return out;
+          }
+          sys.event_values(x, t, g_old.data());
+          begin(x, t);
+          obs.step(t, x);
+          if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
+            out.status = st;
+            out.time = t;
+            out.stats = stats;
+            return out;
+          }
+          continue;
+        }
+        x_start = x;
+      }
       if (stats.steps + stats.rejected_steps >= set.max_steps) {
         out.status = IntegrationStatus::step_budget_exceeded;
         out.time = t;
         out.stats = stats;
         return out;
       }
-      // clamp onto the breakpoint; absorb a sliver shorter than 1e-3 of a step
+      // clamp onto the breakpoint (or event); absorb a sliver shorter than 1e-3 of a step
       bool to_end = false;
-      if (t + dt * 1.001 >= tb) {
-        dt = tb - t;
+      if (t + dt * 1.001 >= t_stop) {
+        dt = t_stop - t;
         to_end = true;
       }
       const double t_old = t;
@@ -139,12 +221,65 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
         continue;
       }
       ++stats.steps;
-      if (to_end) t = tb;
+      if (to_end) t = t_stop;
       if (!all_finite(x)) {
         out.status = IntegrationStatus::non_finite_state;
         out.time = t_old;
         out.stats = stats;
         return out;
+      }
+      if constexpr (kEvents) {
+        if (n_events > 0) {
+          sys.event_values(x, t, g_new.data());
+          // the earliest sign change inside the step, on the dense output
+          const double tol = 1e-13 * (1.0 + std::abs(t));
+          double t_event = t;
+          bool found = false;
+          for (std::size_t k = 0; k < n_events; ++k) {
+            if (!(g_old[k] >= 0.0 && g_new[k] < 0.0)) continue;
+            const double tk = locate_root(
+                [&](double ts) {
+                  std::array<double, kMaxEvents> g{};
+                  dense(ts, t_old, t, x_sample);
+                  sys.event_values(x_sample, ts, g.data());
+                  return g[k];
+                },
+                t_old, g_old[k], t, g_new[k], tol);
+            if (!found || tk < t_event) t_event = tk;
+            found = true;
+          }
+          // landing on a located event: a root within the tolerance of it is that event
+          if (found && !(event_pending && t == t_stop && t_event >= t_stop - 2.0 * tol)) {
+            fired.fill(false);
+            for (std::size_t k = 0; k < n_events; ++k) {
+              if (!(g_old[k] >= 0.0 && g_new[k] < 0.0)) continue;
+              // every event whose root is within the tolerance of the earliest fires with it
+              const double tk = locate_root(
+                  [&](double ts) {
+                    std::array<double, kMaxEvents> g{};
+                    dense(ts, t_old, t, x_sample);
+                    sys.event_values(x_sample, ts, g.data());
+                    return g[k];
+                  },
+                  t_old, g_old[k], t, g_new[k], tol);
+              fired[k] = tk <= t_event + 2.0 * tol;
+            }
+            x = x_start;
+            t = t_old;
+            begin(x, t);
+            --stats.steps;
+            ++stats.rejected_steps;
+            t_stop = t_event;
+            event_pending = true;
+            dt = std::max(t_event - t_old, 0.0);
+            continue;
+          }
+          if (event_pending && t == t_stop && !found) {
+            // landed: the planned events fire here (fired holds them)
+          }
+          g_old = g_new;
+          if (t != t_stop || !event_pending) events_here = 0;
+        }
       }
       // samples inside (t_old, t), or (t_old, t] at the end of the run
       while (next < clock.count()) {

@@ -42,6 +42,7 @@ struct IntegratorStats {
   std::uint64_t rhs_evaluations = 0;       ///< calls of f(x, t)
   std::uint64_t jacobian_evaluations = 0;  ///< calls of the Jacobian
   std::uint64_t segments = 0;              ///< intervals between breakpoints
+  std::uint64_t events = 0;                ///< mode changes located (hybrid systems)
 };
 
 /// Why an integration stopped. The last three are raised by the observer (its stop_status()).

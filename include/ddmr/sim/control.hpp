@@ -95,6 +95,26 @@ class ControlledDriveSystem {
     return drive_.electrical_with(x, VR, VL);
   }
 
+  /// The drive's events (integrator.hpp, the hybrid members) with the controller's voltages.
+  std::size_t event_count() const { return drive_.event_count(); }
+  template <class S>
+  void event_values(const S& x, double t, double* g) const {
+    double VR = 0, VL = 0, eR = 0, eL = 0;
+    bool sR = false, sL = false;
+    voltages(x, t, VR, VL, sR, sL, eR, eL);
+    drive_.event_values_with(x, VR, VL, g);
+  }
+  template <class S>
+  void begin_mode(S& x, double t, const bool* fired) {
+    double VR = 0, VL = 0, eR = 0, eL = 0;
+    bool sR = false, sL = false;
+    voltages(x, t, VR, VL, sR, sL, eR, eL);
+    drive_.begin_mode_with(x, VR, VL, fired);
+  }
+  /// Sets the start the stored terms are measured from (DriveSystem::set_initial_state).
+  template <class S>
+  void set_initial_state(const S& x) { drive_.set_initial_state(x); }
+
   /// x' = f(x, t).
   template <class S, class D>
   void operator()(const S& x, D& dxdt, double t) const {

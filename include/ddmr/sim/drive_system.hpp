@@ -27,6 +27,7 @@
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/power_terms.hpp"
 #include "ddmr/inputs/signal.hpp"
+#include "ddmr/sim/drive_modes.hpp"
 
 namespace ddmr {
 
@@ -85,8 +86,49 @@ struct Electrical {
 class DriveSystem {
  public:
   DriveSystem(const DriveModel& c, const Signal& right, const Signal& left)
-      : c_(c), right_(right), left_(left) {
+      : c_(c), right_(right), left_(left), hybrid_(c.is_hybrid()),
+        fd_jacobian_(c.is_hybrid() || !c.regeneration) {
     set_segment(0.0, 0.0);
+  }
+
+  /// True if the power train has modes (docs/models.md, "Events"): the integrator then locates
+  /// the events and asks for the next mode.
+  bool hybrid() const { return hybrid_; }
+  /// The mode in force (stick and slip, gear direction, current limit of each wheel).
+  const DriveMode& mode() const { return mode_; }
+
+  /// Number of event functions (0 for a drive without modes).
+  std::size_t event_count() const { return hybrid_ ? kDriveEventCount : 0; }
+
+  /// The event functions of the mode at state x, time t, with the requested voltages VR, VL.
+  template <class S>
+  void event_values_with(const S& x, double VR, double VL, double* g) const {
+    const DriveInputs in = inputs_of(x, VR, VL);
+    drive_event_values(c_, mode_, in, evaluate_drive(c_, mode_, in), g);
+  }
+  template <class S>
+  void event_values(const S& x, double t, double* g) const {
+    event_values_with(x, piece_right_.at(t), piece_left_.at(t), g);
+  }
+
+  /// Chooses the mode at x (requested voltages VR, VL) after the events `fired` (null: a start or
+  /// an input corner), setting the state exactly where the mode says (a wheel at rest, a current
+  /// at the limit).
+  template <class S>
+  void begin_mode_with(S& x, double VR, double VL, const bool* fired) {
+    if (!hybrid_) return;
+    DriveInputs in = inputs_of(x, VR, VL);
+    mode_ = select_mode(c_, mode_, in, fired);
+    x[slot::omega_right] = in.w[0];
+    x[slot::omega_left] = in.w[1];
+    if (has_inductance()) {
+      x[slot::current_right] = in.i[0];
+      x[slot::current_left] = in.i[1];
+    }
+  }
+  template <class S>
+  void begin_mode(S& x, double t, const bool* fired) {
+    begin_mode_with(x, piece_right_.at(t), piece_left_.at(t), fired);
   }
 
   /// The drive model the system was built with.
@@ -111,6 +153,17 @@ class DriveSystem {
   /// Currents for the given motor voltages (V): the current states, or i = (V - K_e' w) / R.
   template <class S>
   Electrical electrical_with(const S& x, double VR, double VL) const {
+    if (hybrid_) {
+      const DriveInputs in = inputs_of(x, VR, VL);
+      Electrical e;
+      const WheelDrive dR = wheel_drive(c_, mode_.wheel[0], VR, in.w[0], in.i[0]);
+      const WheelDrive dL = wheel_drive(c_, mode_.wheel[1], VL, in.w[1], in.i[1]);
+      e.voltage_right = dR.V;
+      e.voltage_left = dL.V;
+      e.current_right = dR.i;
+      e.current_left = dL.i;
+      return e;
+    }
     Electrical e;
     e.voltage_right = VR;
     e.voltage_left = VL;
@@ -142,6 +195,10 @@ class DriveSystem {
   /// the energy quadratures. Used by the speed controller, which sets the voltages itself.
   template <class S, class D>
   void derivatives(const S& x, D& dxdt, double VR, double VL) const {
+    if (hybrid_) {
+      hybrid_derivatives(x, dxdt, VR, VL);
+      return;
+    }
     const double wR = x[slot::omega_right], wL = x[slot::omega_left];
     const Electrical e = electrical_with(x, VR, VL);
     const double iR = e.current_right, iL = e.current_left;
@@ -171,7 +228,36 @@ class DriveSystem {
     dxdt[slot::drawn_right] = std::max(PR, 0.0);
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
     // p_k of each dissipated ledger term
-    const DriveInstant s{wR, wL, iR, iL, VR, VL};
+    const DriveInstant s{wR, wL, iR, iL, VR, VL, c_.electronics};
+    for_each_dissipated([&](auto k) {
+      dxdt[slot::first_dissipated + k] = kDissipatedTerms[k].power(c_, s);
+    });
+  }
+
+  /// x' in the mode in force (docs/models.md, "The power train"): the same outputs as
+  /// derivatives, from the modes' laws (drive_modes.hpp).
+  template <class S, class D>
+  void hybrid_derivatives(const S& x, D& dxdt, double VR, double VL) const {
+    const DriveInputs in = inputs_of(x, VR, VL);
+    const DriveEval e = evaluate_drive(c_, mode_, in);
+    const double wR = in.w[0], wL = in.w[1];
+    dxdt[slot::omega_right] = e.a[0];
+    dxdt[slot::omega_left] = e.a[1];
+    const double v = body_speed(c_, wR, wL);
+    const double phi = x[slot::heading];
+    dxdt[slot::x] = v * std::cos(phi);
+    dxdt[slot::y] = v * std::sin(phi);
+    dxdt[slot::heading] = body_yaw_rate(c_, wR, wL);
+    dxdt[slot::current_right] = has_inductance() ? e.d[0].didt : 0.0;
+    dxdt[slot::current_left] = has_inductance() ? e.d[1].didt : 0.0;
+    const double iR = e.d[0].i, iL = e.d[1].i;
+    const double PR = e.d[0].V * iR, PL = e.d[1].V * iL;
+    dxdt[slot::energy_right] = PR;
+    dxdt[slot::energy_left] = PL;
+    dxdt[slot::drawn_bus] = std::max(PR + PL, 0.0);
+    dxdt[slot::drawn_right] = std::max(PR, 0.0);
+    dxdt[slot::drawn_left] = std::max(PL, 0.0);
+    const DriveInstant s{wR, wL, iR, iL, e.d[0].V, e.d[1].V, c_.electronics};
     for_each_dissipated([&](auto k) {
       dxdt[slot::first_dissipated + k] = kDissipatedTerms[k].power(c_, s);
     });
@@ -181,6 +267,10 @@ class DriveSystem {
   template <class S, class M, class D>
   void jacobian(const S& x, M& J, double t, D& dfdt) const {
     constexpr std::size_t n = kStateSize;
+    if (fd_jacobian_) {
+      fd_jacobian(x, J, t, dfdt);
+      return;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       dfdt[i] = 0.0;
       for (std::size_t j = 0; j < n; ++j) J(i, j) = 0.0;
@@ -227,6 +317,35 @@ class DriveSystem {
     quadrature_rows(J, dfdt, e, wR, wL, CurrentPartials{di_dw, di_di, diR_dt, diL_dt});
   }
 
+  /// J and df/dt by central differences over the motion states (the quadratures' columns are 0:
+  /// no right-hand side depends on them), for the modes of the power train. The mode is frozen,
+  /// so f is smooth where it is differenced; the step 1e-7 (1 + |x_j|) keeps the truncation and
+  /// rounding errors near 1e-10 relative, far below what changes a Rosenbrock step.
+  template <class S, class M, class D>
+  void fd_jacobian(const S& x, M& J, double t, D& dfdt) const {
+    constexpr std::size_t n = kStateSize;
+    StateArray xp{}, fp{}, fm{};
+    for (std::size_t i = 0; i < n; ++i) xp[i] = x[i];
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) J(i, j) = 0.0;
+    for (std::size_t j : {std::size_t(slot::omega_right), std::size_t(slot::omega_left),
+                          std::size_t(slot::x), std::size_t(slot::y), std::size_t(slot::heading),
+                          std::size_t(slot::current_right), std::size_t(slot::current_left)}) {
+      const double h = 1e-7 * (1.0 + std::abs(xp[j]));
+      const double keep = xp[j];
+      xp[j] = keep + h;
+      (*this)(xp, fp, t);
+      xp[j] = keep - h;
+      (*this)(xp, fm, t);
+      xp[j] = keep;
+      for (std::size_t i = 0; i < n; ++i) J(i, j) = (fp[i] - fm[i]) / (2.0 * h);
+    }
+    const double ht = 1e-7 * (1.0 + std::abs(t));
+    (*this)(xp, fp, t + ht);
+    (*this)(xp, fm, t - ht);
+    for (std::size_t i = 0; i < n; ++i) dfdt[i] = (fp[i] - fm[i]) / (2.0 * ht);
+  }
+
   /// Kinetic energy of the robot and drives, J (docs/models.md section 5).
   template <class S>
   double kinetic_energy(const S& x) const {
@@ -248,9 +367,28 @@ class DriveSystem {
     std::size_t k = slot::first_dissipated;  // the dissipated terms' states, in ledger order
     return ddmr::balance_residual(net, [&](const PowerTerm& t) {
       if (t.kind == TermKind::dissipated) return static_cast<double>(x[k++]);
-      return t.stored(c_, x[slot::omega_right], x[slot::omega_left], x[slot::current_right],
-                      x[slot::current_left]);
+      const double change = t.stored(c_, stored_instant(x));
+      return t.initial_field != nullptr ? change - initial_stored(t) : change;
     });
+  }
+
+  /// The state a stored term sees.
+  template <class S>
+  StoredInstant stored_instant(const S& x) const {
+    return {x[slot::omega_right], x[slot::omega_left],   x[slot::current_right],
+            x[slot::current_left], x[slot::x],           x[slot::y],
+            x[slot::heading]};
+  }
+
+  /// Sets the initial state the stored terms' changes are measured from (the potential energy
+  /// at the start pose); call before integrating.
+  template <class S>
+  void set_initial_state(const S& x) {
+    initial_potential_ = potential_energy(c_, x[slot::x], x[slot::y], x[slot::heading]);
+  }
+  /// A stored term's value at the start, J.
+  double initial_stored(const PowerTerm& t) const {
+    return t.id == "potential" ? initial_potential_ : 0.0;
   }
 
   /// Forward speed of the axle midpoint, m/s, and yaw rate, rad/s.
@@ -324,8 +462,11 @@ class DriveSystem {
     // each dissipated ledger term's row
     const DriveInstant s{wR, wL, iR, iL, VR, VL};
     for_each_dissipated([&](auto k) {
-      const PowerPartials g = kDissipatedTerms[k].partials(c_, s, dp);
       const std::size_t row = slot::first_dissipated + k;
+      // a term without closed partials is constant here (electronics) or inactive: the others
+      // take the difference Jacobian (fd_jacobian_)
+      if (kDissipatedTerms[k].partials == nullptr) return;
+      const PowerPartials g = kDissipatedTerms[k].partials(c_, s, dp);
       J(row, slot::omega_right) = g.wR;
       J(row, slot::omega_left) = g.wL;
       J(row, ciR) = g.iR;
@@ -334,9 +475,23 @@ class DriveSystem {
     });
   }
 
+  template <class S>
+  DriveInputs inputs_of(const S& x, double VR, double VL) const {
+    DriveInputs in;
+    in.V = {VR, VL};
+    in.w = {x[slot::omega_right], x[slot::omega_left]};
+    in.i = {x[slot::current_right], x[slot::current_left]};
+    in.heading = x[slot::heading];
+    return in;
+  }
+
   DriveModel c_;
   Signal right_, left_;
   AffinePiece piece_right_, piece_left_;
+  bool hybrid_ = false;       ///< c_.is_hybrid(): modes and events
+  bool fd_jacobian_ = false;  ///< the Jacobian by differences (a term without closed partials)
+  DriveMode mode_{};
+  double initial_potential_ = 0.0;
 };
 
 }  // namespace ddmr

@@ -219,6 +219,10 @@ class RunAccumulator {
   /// Takes a row into the peaks; false (and nothing tracked) if a column is not finite.
   bool guard_and_track(const Sample& s) {
     if (!row_finite(s)) return false;
+    if (!started_) {  // the first row is the start the stored terms' changes are measured from
+      start_ = s;
+      started_ = true;
+    }
     track(s.current_right_A, s.current_left_A, s.power_W, s.speed_mps);
     return true;
   }
@@ -247,6 +251,8 @@ class RunAccumulator {
  private:
   DriveModel c_;
   Peaks peaks_;
+  Sample start_{};
+  bool started_ = false;
 };
 
 }  // namespace ddmr

@@ -21,6 +21,7 @@ enum class ValidationRule {
   dopri5_step_budget,         ///< dopri5 on a stiff motor: duration R / (3.3 L) > 1e8 steps
   trapezoid_periods,          ///< a repeating trapezoid with > 1e6 periods in the run
   drive_inertia,              ///< the smallest eigenvalue of the drive's inertia is <= 0
+  static_below_coulomb,       ///< motor.static_friction < motor.coulomb_friction
 };
 
 /// A broken rule, in the parts of the bad-input message format (docs/errors.md).
