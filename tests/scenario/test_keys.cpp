@@ -208,7 +208,7 @@ TEST(KeyRegistry, SchemaAndScenarioKeysComeFromIt) {
     if (k.kind == KeyKind::signal) continue;
     const std::string key(k.key);
     std::string value;
-    if (k.kind == KeyKind::choice) {
+    if (k.kind == KeyKind::choice || k.kind == KeyKind::boolean) {
       value = k.choices.back();
     } else {
       value = text::num_text(k.get(default_scenario(presets().front())));

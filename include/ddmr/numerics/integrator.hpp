@@ -39,6 +39,8 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
+#include <cstdio>
+#include <cstdlib>
 
 #include <boost/numeric/odeint.hpp>
 
@@ -263,6 +265,11 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
                   },
                   t_old, g_old[k], t, g_new[k], tol);
               fired[k] = tk <= t_event + 2.0 * tol;
+            }
+            if (std::getenv("DDMR_DEBUG_EVENTS")) {
+              std::fprintf(stderr, "event at %.17g (step %.17g..%.17g) fired:", t_event, t_old, t);
+              for (std::size_t k = 0; k < n_events; ++k) if (fired[k]) std::fprintf(stderr, " %zu(%g->%g)", k, g_old[k], g_new[k]);
+              std::fprintf(stderr, "\n");
             }
             x = x_start;
             t = t_old;

@@ -212,6 +212,7 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
                              const bool* fired) {
   DriveMode m = prev;
   std::array<bool, 2> at_rest{false, false}, may_stick{false, false};
+  std::array<int, 2> forced{0, 0};  // the direction a wheel broke away in (its event fired)
   for (std::size_t j = 0; j < 2; ++j) {
     WheelMode& wm = m.wheel[j];
     const WheelMode& pm = prev.wheel[j];
@@ -239,6 +240,7 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
     // stick and slip
     const bool stopped = has(ev_stop);
     const bool broke = has(ev_break_fwd) || has(ev_break_back);
+    if (broke) forced[j] = has(ev_break_fwd) ? 1 : -1;
     if (c.has_stiction()) {
       if (stopped || in.w[j] == 0.0 || (pm.stuck && !broke) || broke) {
         in.w[j] = 0.0;
@@ -278,6 +280,11 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
       o[n++] = 2;  // as it is
       return n;
     }
+    if (forced[j] != 0) {
+      // it broke away: the acceleration is 0 at the event and grows in that direction
+      o[n++] = forced[j];
+      return n;
+    }
     if (may_stick[j]) o[n++] = 0;
     o[n++] = 1;
     o[n++] = -1;
@@ -302,7 +309,7 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
       const DriveEval e = evaluate_drive(c, t, in);
       bool ok = true;
       for (std::size_t j = 0; j < 2 && ok; ++j) {
-        if (pick[j] == 2) continue;
+        if (pick[j] == 2 || forced[j] != 0) continue;
         if (pick[j] == 0) {
           ok = breakaway_acceleration(c, t, j, +1, in, e) <= 0.0 &&
                breakaway_acceleration(c, t, j, -1, in, e) >= 0.0;
