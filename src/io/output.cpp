@@ -178,10 +178,19 @@ std::string human_summary(const SimulationResult& r, double regen_efficiency) {
                    "(supply.regen_efficiency {:g}; net assumes all of the returned energy is "
                    "recovered)\n",
                    e.source_J, regen_efficiency, regen_efficiency);
+  if (e.bus_J != e.net_J) {
+    s += fmt::format("        bus {:.6g} J = net + electronics {:.6g} J + brake resistor {:.6g} J\n",
+                     e.bus_J, e.electronics_J, e.brake_loss_J);
+  }
   // the ledger's terms that have a terminal label, then the residual
   s += "losses  ";
   for (const PowerTerm& t : kPowerTerms) {
-    if (!t.human.empty()) s += fmt::format("{} {:.6g} J   ", t.human, e.*t.field);
+    if (t.human.empty()) continue;
+    // a stored term's change; the power train's terms only where they are not 0
+    const double v = t.initial_field != nullptr && t.id != "kinetic"
+                         ? e.*t.field - e.*t.initial_field
+                         : e.*t.field;
+    if (t.figure_always || v != 0.0) s += fmt::format("{} {:.6g} J   ", t.human, v);
   }
   s += fmt::format("balance residual {:.3g} J\n", e.balance_residual_J);
   s += fmt::format("final   t {:.6g} s   x {:.6g} m   y {:.6g} m   heading {:.6g} rad   speed {:.6g} m/s\n",

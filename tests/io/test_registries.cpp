@@ -40,15 +40,30 @@ TEST(Registries, HeadersAreTheColumnNames) {
 }
 
 TEST(Registries, HumanSummaryListsTheLabelledTerms) {
-  const SimulationResult r =
-      simulate(testing::make_scenario(ConstantSignal{12.0}, ConstantSignal{12.0}, 1.0));
-  const std::string text = human_summary(r, 1.0);
+  // the paper's model shows its terms; a term of the power train shows where it is not 0
+  Scenario s = testing::make_scenario(ConstantSignal{12.0}, ConstantSignal{-12.0}, 1.0);
+  const std::string paper = human_summary(simulate(s), 1.0);
+  s.robot.motor.coulomb_friction = 0.02;
+  s.robot.gear_efficiency = 0.9;
+  s.robot.rolling_resistance = 0.01;
+  s.robot.driver.resistance = 0.1;
+  s.robot.driver.regeneration = false;
+  s.robot.electronics_power = 2.0;
+  s.robot.terrain.slope = 0.1;
+  s.robot.terrain.slope_heading = 1.0;  // a turn in place on a slope moves the centre of mass
+  s.robot.chassis_com_offset = 0.05;
+  const std::string all = human_summary(simulate(s), 1.0);
   for (const PowerTerm& t : kPowerTerms) {
-    if (!t.human.empty()) {
-      EXPECT_NE(text.find(std::string(t.human) + " "), std::string::npos) << t.id;
+    if (t.human.empty()) continue;
+    if (t.figure_always) {
+      EXPECT_NE(paper.find(std::string(t.human) + " "), std::string::npos) << t.id;
+    } else if (t.id != "brake") {  // the turn never brakes
+      EXPECT_EQ(paper.find(std::string(t.human) + " "), std::string::npos) << t.id;
     }
+    if (t.id != "brake") EXPECT_NE(all.find(std::string(t.human) + " "), std::string::npos) << t.id << "\n" << all;
   }
-  EXPECT_NE(text.find("losses  copper "), std::string::npos);
+  EXPECT_NE(paper.find("losses  copper "), std::string::npos);
+  EXPECT_NE(all.find("bus "), std::string::npos) << all;
 }
 
 }  // namespace

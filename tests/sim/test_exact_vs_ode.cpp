@@ -58,6 +58,26 @@ const std::map<std::string, Move>& moves() {
       {"geometry.wheel_separation", {times(1.3)}},
       {"dynamics.side_mass",
        {times(1.3), [](Scenario& s) { s.robot.dynamics = DynamicsModel::per_wheel; }}},
+      // the power train: its modes send every run to the ODE path, except the driver's series
+      // resistance (linear: solved in closed form and compared)
+      {"motor.coulomb_friction", {to(0.05)}},
+      {"motor.static_friction",
+       {to(0.08), [](Scenario& s) { s.robot.motor.coulomb_friction = 0.05; }}},
+      {"motor.stribeck_speed",
+       {to(1.0),
+        [](Scenario& s) {
+          s.robot.motor.coulomb_friction = 0.05;
+          s.robot.motor.static_friction = 0.08;
+        }}},
+      {"gear.efficiency", {to(0.8)}},
+      {"gear.backdrive_efficiency", {to(0.7)}},
+      {"wheel.rolling_resistance", {to(0.02)}},
+      {"wheel.load_share", {to(0.7), [](Scenario& s) { s.robot.rolling_resistance = 0.02; }}},
+      {"terrain.slope", {to(0.05)}},
+      {"terrain.slope_heading", {plus(0.3), [](Scenario& s) { s.robot.terrain.slope = 0.05; }}},
+      {"driver.resistance", {to(0.2)}},
+      {"driver.current_limit", {to(2.0)}},
+      {"electronics.power", {to(5.0)}},
       {"simulation.duration", {times(1.3)}},
       {"simulation.output_interval", {times(1.3)}},
       {"simulation.rtol", {times(1.3)}},  // the exact side only: the ODE side runs at 1e-12
@@ -159,9 +179,16 @@ TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgrees) {
     ++covered;
   }
   EXPECT_EQ(covered, moves().size()) << "a case here names no registry key";
-  // only a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md);
+  // a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md), the
+  // power train's modes and the electronics load (no closed form yet) send a run to the ODE path;
   // every other key is solved in closed form and compared above
-  EXPECT_EQ(declined, (std::set<std::string>{"chassis.com_offset", "payload.offset"}));
+  EXPECT_EQ(declined,
+            (std::set<std::string>{"chassis.com_offset", "payload.offset", "motor.coulomb_friction",
+                                   "motor.static_friction", "motor.stribeck_speed",
+                                   "gear.efficiency", "gear.backdrive_efficiency",
+                                   "wheel.rolling_resistance", "wheel.load_share", "terrain.slope",
+                                   "terrain.slope_heading", "driver.current_limit",
+                                   "electronics.power"}));
 }
 
 TEST(ExactVsOde, EverySignalLevelKeyDeclinesOrAgrees) {
