@@ -39,8 +39,6 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
-#include <cstdio>
-#include <cstdlib>
 
 #include <boost/numeric/odeint.hpp>
 
@@ -266,11 +264,6 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
                   t_old, g_old[k], t, g_new[k], tol);
               fired[k] = tk <= t_event + 2.0 * tol;
             }
-            if (std::getenv("DDMR_DEBUG_EVENTS")) {
-              std::fprintf(stderr, "event at %.17g (step %.17g..%.17g) fired:", t_event, t_old, t);
-              for (std::size_t k = 0; k < n_events; ++k) if (fired[k]) std::fprintf(stderr, " %zu(%g->%g)", k, g_old[k], g_new[k]);
-              std::fprintf(stderr, "\n");
-            }
             x = x_start;
             t = t_old;
             begin(x, t);
@@ -280,9 +273,6 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
             event_pending = true;
             dt = std::max(t_event - t_old, 0.0);
             continue;
-          }
-          if (event_pending && t == t_stop && !found) {
-            // landed: the planned events fire here (fired holds them)
           }
           g_old = g_new;
           if (t != t_stop || !event_pending) events_here = 0;
