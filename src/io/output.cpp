@@ -131,6 +131,7 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                  {"rhs_evaluations", st.rhs_evaluations},
                  {"jacobian_evaluations", st.jacobian_evaluations},
                  {"segments", st.segments},
+                 {"events", st.events},
                  {"samples", r.solver.samples}};
   j["derived"] = {{"total_mass_kg", c.m},
                   {"yaw_inertia_kgm2", c.I},
@@ -152,15 +153,28 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                      {"kp", t.kp},
                      {"ki", t.ki}};
   }
+  if (r.power_train) {
+    j["power_train"] = {{"current_limited_s", r.power_train->current_limited_s},
+                        {"current_limited", r.power_train->limited()},
+                        {"events", r.power_train->events}};
+  }
   j["scenario_file"] = scenario.source;
   j["parameters"] = scenario_json(scenario);
   return j;
 }
 
 std::string saturation_warning(const SimulationResult& r) {
-  if (!r.tracking || !r.tracking->saturated()) return {};
+  std::string limit;
+  if (r.power_train && r.power_train->limited()) {
+    limit = fmt::format("warning: the driver held a motor current at driver.current_limit for "
+                        "{:.4g} s: the motors gave less torque than the inputs ask, and the "
+                        "energies are those of the motion the robot made\n",
+                        r.power_train->current_limited_s);
+  }
+  if (!r.tracking || !r.tracking->saturated()) return limit;
   const TrackingReport& t = *r.tracking;
-  return fmt::format("warning: the motors sat at the supply voltage ({:g} V) for {:.4g} s: the "
+  return limit +
+         fmt::format("warning: the motors sat at the supply voltage ({:g} V) for {:.4g} s: the "
                      "profile asks more than the supply gives, so the robot does not follow it "
                      "(max wheel-speed error {:.3g} rad/s, final position error {:.3g} m)\n",
                      t.supply_voltage, t.saturated_time_s, t.max_wheel_speed_error_radps,

@@ -206,6 +206,15 @@ std::vector<RunWarning> warnings_of(const json& file_summary) {
                                fmt::format("{:.3g}", number("/tracking/max_wheel_speed_error_radps").value_or(0.0)),
                                fmt::format("{:.3g}", number("/tracking/final_position_error_m").value_or(0.0)))});
   }
+  // the driver's current limit held a motor: less torque than asked
+  const std::optional<double> limited = number("/power_train/current_limited_s");
+  if (limited && *limited > 0.0) {
+    out.push_back({"current_limit",
+                   fmt::format("The driver held a motor current at driver.current_limit for {} s: the "
+                               "motors gave less torque than the inputs ask. The energies are those "
+                               "of the motion the robot made.",
+                               fmt::format("{:.4g}", *limited))});
+  }
   // an unachievable profile: its top wheel speed is above the no-load speed V / K_e, which no
   // controller reaches at this supply (friction and load only lower it)
   const std::optional<double> peak = number("/tracking/peak_reference_wheel_speed_radps");

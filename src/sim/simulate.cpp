@@ -141,6 +141,12 @@ void summarise(const std::array<double, N>& x, double t_end, const Observer& obs
   std::array<double, kDissipatedTermCount> dissipated{};
   for (std::size_t k = 0; k < kDissipatedTermCount; ++k) dissipated[k] = x[slot::first_dissipated + k];
   obs.accumulator().summarise(obs.make_sample(t_end, x), src, dissipated, regen_efficiency, r);
+  if (obs.accumulator().model().is_hybrid()) {
+    PowerTrainReport pt;
+    pt.current_limited_s = x[slot::limited_time];
+    pt.events = r.solver.stats.events;
+    r.power_train = pt;
+  }
 }
 
 IntegratorSettings integrator_settings(const Scenario& scenario) {

@@ -38,8 +38,9 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& re
 /// The resolved scenario as JSON (the same keys as the TOML scenario).
 nlohmann::json scenario_json(const Scenario& scenario);
 
-/// The warning for a speed-controlled run whose motors saturated (the profile is not reachable),
-/// or "" when they did not; the CLI prints it on stderr, even with --quiet.
+/// The warnings of a run that did not do what its inputs ask: the driver's current limit held a
+/// motor, or a speed-controlled run's motors saturated (the profile is not reachable); "" when
+/// neither. The CLI prints them on stderr, even with --quiet.
 std::string saturation_warning(const SimulationResult& result);
 
 /// A few lines for the terminal: energies (net, drawn, returned, and what the source gives with

@@ -47,6 +47,7 @@ enum : std::size_t {
   drawn_bus,         ///< int max(P_R + P_L, 0) dt, J
   drawn_right,       ///< int max(P_R, 0) dt, J
   drawn_left,        ///< int max(P_L, 0) dt, J
+  limited_time,      ///< time either driver held its current at the limit, s
   first_dissipated,  ///< int p_k dt of kDissipatedTerms[k] at first_dissipated + k, J
   count = first_dissipated + kDissipatedTermCount
 };
@@ -227,6 +228,7 @@ class DriveSystem {
     dxdt[slot::drawn_bus] = std::max(PR + PL, 0.0);
     dxdt[slot::drawn_right] = std::max(PR, 0.0);
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
+    dxdt[slot::limited_time] = 0.0;
     // p_k of each dissipated ledger term
     const DriveInstant s{wR, wL, iR, iL, VR, VL, c_.electronics};
     for_each_dissipated([&](auto k) {
@@ -257,6 +259,7 @@ class DriveSystem {
     dxdt[slot::drawn_bus] = std::max(PR + PL, 0.0);
     dxdt[slot::drawn_right] = std::max(PR, 0.0);
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
+    dxdt[slot::limited_time] = mode_.wheel[0].clip != 0 || mode_.wheel[1].clip != 0 ? 1.0 : 0.0;
     const DriveInstant s{wR, wL, iR, iL, e.d[0].V, e.d[1].V, c_.electronics};
     for_each_dissipated([&](auto k) {
       dxdt[slot::first_dissipated + k] = kDissipatedTerms[k].power(c_, s);

@@ -139,6 +139,13 @@ struct TrackingReport {
   bool saturated() const { return saturated_time_s > 0.0; }
 };
 
+/// What the power train's modes did in a run (docs/models.md, "The power train").
+struct PowerTrainReport {
+  double current_limited_s = 0.0;  ///< time either driver held its current at driver.current_limit
+  std::uint64_t events = 0;        ///< mode changes located (stick, slip, gear, current limit)
+  bool limited() const { return current_limited_s > 0.0; }
+};
+
 /// Outcome of a run: ok, or the integration failure with time, cause and hint.
 struct SimulationResult {
   IntegrationStatus status = IntegrationStatus::ok;
@@ -150,6 +157,7 @@ struct SimulationResult {
   Peaks peak;
   SolverReport solver;
   std::optional<TrackingReport> tracking;  ///< for a motion scenario (speed control)
+  std::optional<PowerTrainReport> power_train;  ///< for a drive with modes (DriveModel::is_hybrid)
   bool ok() const { return status == IntegrationStatus::ok; }
 };
 
@@ -236,6 +244,8 @@ class RunAccumulator {
     peaks_.speed_mps = std::max(peaks_.speed_mps, std::abs(v));
   }
   const Peaks& peaks() const { return peaks_; }
+  /// The drive model of the run.
+  const DriveModel& model() const { return c_; }
 
   /// Fills r.final from the last row, and r.energy from the source integrals, the dissipated
   /// terms' integrals (kDissipatedTerms order, J) and the ledger's stored terms at the last row.
