@@ -75,7 +75,8 @@ add_library(ddmr_numerics INTERFACE)
 add_library(ddmr::numerics ALIAS ddmr_numerics)
 target_link_libraries(ddmr_numerics INTERFACE ddmr::base Boost::headers)
 set_target_properties(ddmr_numerics PROPERTIES EXPORT_NAME numerics)
-ddmr_layer(model SOURCES src/model/params.cpp src/model/power_terms.cpp PUBLIC ddmr::numerics)
+ddmr_layer(model SOURCES src/model/params.cpp src/model/power_terms.cpp src/model/battery.cpp
+  PUBLIC ddmr::numerics)
 ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
 ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp

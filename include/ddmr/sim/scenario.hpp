@@ -10,6 +10,7 @@
 
 #include "ddmr/inputs/profile.hpp"
 #include "ddmr/inputs/signal.hpp"
+#include "ddmr/model/battery.hpp"
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/numerics/integrator_types.hpp"
@@ -69,6 +70,7 @@ struct Scenario {
   Signal input_left;   ///< left motor voltage, V
   std::optional<MotionSpec> motion;  ///< a velocity profile instead of voltages (speed control)
   SupplySettings supply;
+  std::optional<BatteryParams> battery;  ///< [battery]: absent = an ideal supply
   ControlSettings control;
   std::string source;  ///< the scenario file as given, or empty
 };
