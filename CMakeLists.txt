@@ -98,6 +98,7 @@ ddmr_layer(scenario
   SOURCES src/scenario/load.cpp src/scenario/collect.cpp src/scenario/resolve.cpp
           src/scenario/values.cpp src/scenario/signals.cpp src/scenario/motion.cpp
           src/scenario/table_csv.cpp src/scenario/toml_guard.cpp src/scenario/write.cpp
+          src/scenario/battery.cpp
           src/scenario/keys.cpp
   PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp

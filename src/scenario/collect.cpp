@@ -92,6 +92,7 @@ void Collected::walk(const toml::table& root, bool from_set) {
       continue;
     }
     if (name == "input") input_given = pos_of(k->source());
+    if (name == "battery" && !battery_given) battery_given = pos_of(k->source());
     const std::vector<std::string>* sec = section_keys(name);
     if (!sec) throw_unknown_key(pos_of(k->source()), "", name, top_level_keys());
     const toml::table* t = n->as_table();

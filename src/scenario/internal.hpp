@@ -8,6 +8,7 @@
 // motion.cpp    the [motion] table
 // table_csv.cpp the two-column CSV tables
 // toml_guard.cpp the characters toml++ must not see
+// battery.cpp   the [battery] section: read as a whole, checked with positions, written back
 // write.cpp     scenario_to_toml
 // keys.cpp      the schema from the key registry (sim/keys.hpp), NumericOverride, scenario_keys
 #pragma once
@@ -96,6 +97,7 @@ struct Collected {
   SideState right, left;
   SideState motion;                                    ///< the [motion] table's keys, if any
   std::optional<SourcePos> input_given, motion_given;  ///< where the user wrote each
+  std::optional<SourcePos> battery_given;  ///< where [battery] (or a battery.* key) was written
 
   SideState& side(std::string_view name) { return name == "right" ? right : left; }
   /// Walks one document. `from_set`: the document is a --set, whose signal keys add to the
@@ -156,6 +158,20 @@ Signal resolve_signal(const std::string& side_key, const SideState& st, const fs
 
 /// The [motion] table's profile from its collected keys; a table file is read relative to `base`.
 MotionSpec resolve_motion(const SideState& st, const fs::path& base);
+
+// ---- battery.cpp
+
+/// The [battery] section from its collected keys, checked (validate_battery) with the position of
+/// the value each message names; nullopt when the scenario has no battery.
+std::optional<BatteryParams> resolve_battery(const Collected& c);
+/// Writes the [battery] section of a scenario that has a battery (nothing otherwise).
+void write_battery(std::string& out, const Scenario& s);
+
+// ---- write.cpp
+
+/// Writes "key = value" with its comment aligned at column 31 (or two blanks after the value).
+void write_line(std::string& out, std::string_view key, const std::string& value,
+                std::string_view comment);
 
 // ---- table_csv.cpp
 

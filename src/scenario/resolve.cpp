@@ -54,6 +54,7 @@ void resolve_key(const ScenarioKey& k, const Collected& c, const fs::path& base,
     (right ? s.input_right : s.input_left) = resolve_signal(key, right ? c.right : c.left, base);
     return;
   }
+  if (k.key.substr(0, k.key.find('.')) == "battery") return;  // read as a whole: resolve_battery
   const Entry* e = c.find(key);
   if (e == nullptr) return;
   if (k.kind == KeyKind::choice) {
@@ -123,6 +124,9 @@ void resolve_motion_table(const Collected& c, const fs::path& base, Scenario& s)
       where = e ? e->value_pos : st.table_pos;
       break;
     }
+    case ValidationRule::battery:  // resolve_battery has checked it with positions already
+      where = c.battery_given ? *c.battery_given : SourcePos{};
+      break;
     case ValidationRule::drive_inertia:
       where = SourcePos{file ? file->string() : std::string("--set"), 0, 0};
       break;
@@ -138,6 +142,7 @@ Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& fil
   s.source = file ? file->string() : std::string();
   const fs::path base = file ? file->parent_path() : fs::path();
   for (const ScenarioKey& k : scenario_key_registry()) resolve_key(k, c, base, s);
+  s.battery = resolve_battery(c);
   const double duration_before_motion = s.simulation.duration;
   resolve_motion_table(c, base, s);
   if (auto issue = validate_scenario(s))

@@ -111,6 +111,15 @@ void check_domain(double v, Domain d, const SourcePos& where, const std::string&
     case Domain::nonzero:
       if (v == 0.0) throw InputError(where, key, "must not be 0", "a non-zero number", num_text(v));
       break;
+    case Domain::efficiency:
+      if (!(v > 0.0 && v <= 1.0))
+        throw InputError(where, key, "must be in (0, 1]", "0 < value <= 1", num_text(v));
+      break;
+    case Domain::count:
+      if (!in_domain(v, d))
+        throw InputError(where, key, "must be an integer in [1, 10000]", "an integer in [1, 10000]",
+                         num_text(v));
+      break;
   }
 }
 

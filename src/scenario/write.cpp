@@ -17,8 +17,6 @@
 
 namespace ddmr::scenario_detail {
 
-namespace {
-
 /// Writes "key = value" with its comment aligned at column 31 (or two blanks after the value).
 void write_line(std::string& out, std::string_view key, const std::string& value,
                 std::string_view comment) {
@@ -30,6 +28,8 @@ void write_line(std::string& out, std::string_view key, const std::string& value
   }
   out += kv + "\n";
 }
+
+namespace {
 
 /// The [section] of `s` with the registry's keys that this scenario writes; nothing when none is.
 void write_section(std::string& out, const KeySection& sec, const Scenario& s) {
@@ -155,7 +155,11 @@ std::string scenario_to_toml(const Scenario& s) {
   write_line(out, "preset", toml_quote(s.preset), "robot the values below started from");
   // the sections in registry order; the inputs (or the motion that replaces them) come last
   for (const KeySection& sec : scenario_sections()) {
-    if (sec.name != "input") write_section(out, sec, s);
+    if (sec.name == "battery") {
+      write_battery(out, s);
+    } else if (sec.name != "input") {
+      write_section(out, sec, s);
+    }
   }
   if (s.motion) {
     write_motion(out, *s.motion);

@@ -285,6 +285,7 @@ struct Decline {
 constexpr Decline kDeclines[] = {
     {"the scenario is driven by a velocity profile (speed control)",
      [](const Scenario& s, const DriveModel&) { return s.motion.has_value(); }},
+    {"a battery", [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }},
     {"planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear",
      [](const Scenario&, const DriveModel& c) {
        return c.dynamics == DynamicsModel::planar && c.k != 0.0;

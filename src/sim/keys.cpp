@@ -25,6 +25,18 @@ namespace {
   KeyKind::optional_number, [](const Scenario& s) { return DERIVED; }, \
       [](Scenario& s, double v) { FIELD = v; }
 
+/// The scenario's battery, or the defaults of BatteryParams when it has none.
+const BatteryParams& bat(const Scenario& s) {
+  static const BatteryParams none{};
+  return s.battery ? *s.battery : none;
+}
+
+/// The scenario's battery, made (with the defaults of BatteryParams) if it has none.
+BatteryParams& battery_of(Scenario& s) {
+  if (!s.battery) s.battery.emplace();
+  return *s.battery;
+}
+
 double default_gain(const Scenario& s, bool proportional) {
   const SpeedControl c = default_speed_control(make_drive_model(s.robot), s.supply.voltage);
   return proportional ? c.kp : c.ki;
@@ -187,6 +199,72 @@ std::vector<ScenarioKey> make_registry() {
   add({"supply.regen_efficiency", "", "–", "[0, 1]", D::unit_interval, "1", false,
        "share of the returned energy the source takes back, [0, 1]",
        DDMR_NUMBER(s.supply.regen_efficiency)});
+  // ---- battery (docs/scenario.md "Battery"; [battery] is read as a whole by
+  // src/scenario/battery.cpp and checked by validate_battery). Per-cell values; absent = ideal supply.
+  {
+    auto has = [](const Scenario& s) { return s.battery.has_value(); };
+#define DDMR_BATTERY(FIELD)                                                          \
+  KeyKind::number, [](const Scenario& s) { return bat(s).FIELD; }, \
+      [](Scenario& s, double v) { battery_of(s).FIELD = v; }
+// an integer field (the domain, an integer in [1, 10000], is checked by the caller)
+#define DDMR_BATTERY_INT(FIELD)                                                      \
+  KeyKind::number, [](const Scenario& s) { return static_cast<double>(bat(s).FIELD); }, \
+      [](Scenario& s, double v) { battery_of(s).FIELD = static_cast<int>(v); }
+#define DDMR_BATTERY_OPT(FIELD)                                                   \
+  KeyKind::number, [](const Scenario& s) { return bat(s).FIELD.value_or(0.0); }, \
+      [](Scenario& s, double v) { battery_of(s).FIELD = v; }
+    auto battery_key = [&](ScenarioKey key, bool (*written)(const Scenario&)) {
+      key.written = written;
+      add(std::move(key));
+    };
+    battery_key({"battery.capacity", "Q", "Ah", "> 0", D::positive, "required", false,
+                 "Q, Ah per cell (> 0)", DDMR_BATTERY(capacity_Ah)},
+                has);
+    battery_key({"battery.initial_soc", "s_0", "–", "[0, 1]", D::unit_interval, "1", false,
+                 "state of charge at the start, [0, 1]", DDMR_BATTERY(initial_soc)},
+                has);
+    battery_key({"battery.ocv", "OCV", "V", "`soc` from 0 to 1, increasing; `voltage` > 0, non-decreasing",
+                 D::any, "none", false,
+                 "OCV(soc) per cell: { soc, voltage = V }, linear between points",
+                 KeyKind::table_list},
+                [](const Scenario& s) { return s.battery && !s.battery->ocv.empty(); });
+    battery_key({"battery.ocv_full", "", "V", "> 0, >= ocv_empty", D::positive, "none", false,
+                 "V per cell at soc = 1 (linear OCV, with ocv_empty)", DDMR_BATTERY_OPT(ocv_full)},
+                [](const Scenario& s) { return s.battery && s.battery->ocv_full.has_value(); });
+    battery_key({"battery.ocv_empty", "", "V", "> 0", D::positive, "none", false,
+                 "V per cell at soc = 0 (linear OCV, with ocv_full)", DDMR_BATTERY_OPT(ocv_empty)},
+                [](const Scenario& s) { return s.battery && s.battery->ocv_empty.has_value(); });
+    battery_key({"battery.resistance", "R_0", "ohm", ">= 0", D::nonnegative, "0", false,
+                 "R0, ohm per cell, in series (>= 0)", DDMR_BATTERY(resistance)},
+                has);
+    battery_key({"battery.rc", "R_k, C_k", "ohm, F", "at most 3 pairs; each value > 0", D::any,
+                 "none", false, "Thevenin pairs per cell: { resistance = ohm, capacitance = F }",
+                 KeyKind::table_list},
+                [](const Scenario& s) { return s.battery && !s.battery->rc.empty(); });
+    battery_key({"battery.cutoff_voltage", "V_cut", "V", ">= 0, below the OCV at initial_soc",
+                 D::nonnegative, "0", false, "V per cell, the supply ends at or below it (0 = none)",
+                 DDMR_BATTERY(cutoff_voltage)},
+                has);
+    battery_key({"battery.cells_series", "N_s", "–", "integer in [1, 10000]", D::count, "1", false,
+                 "N_s, cells in series: OCV, cutoff x N_s", DDMR_BATTERY_INT(cells_series)},
+                has);
+    battery_key({"battery.cells_parallel", "N_p", "–", "integer in [1, 10000]", D::count, "1",
+                 false, "N_p, strings in parallel: capacity x N_p", DDMR_BATTERY_INT(cells_parallel)},
+                has);
+    battery_key({"battery.charge_efficiency", "η_c", "–", "(0, 1]", D::efficiency, "1", false,
+                 "coulombic efficiency on charge, (0, 1]", DDMR_BATTERY(charge_efficiency)},
+                has);
+    battery_key({"battery.max_charge_current", "I_max", "A", "> 0", D::positive, "none", false,
+                 "A per cell; regeneration above it goes to the brake resistor",
+                 DDMR_BATTERY_OPT(max_charge_current)},
+                [](const Scenario& s) {
+                  return s.battery && s.battery->max_charge_current.has_value();
+                });
+#undef DDMR_BATTERY
+#undef DDMR_BATTERY_OPT
+#undef DDMR_BATTERY_INT
+  }
+  // ---- speed control
   {
     ScenarioKey g{"control.kp", "", "V per rad/s", "≥ 0", D::nonnegative, "derived", true,
                   "V per rad/s (>= 0)",
@@ -229,6 +307,7 @@ const std::vector<KeySection>& scenario_sections() {
       {"initial", "pose of the axle midpoint; the robot starts at rest"},
       {"input", "motor voltages in V; times in s"},
       {"supply", ""},
+      {"battery", "per cell; the stack is cells_series x cells_parallel cells"},
       {"control", "PI speed controller (motion scenarios); omitted gains are derived"},
   };
   return all;
@@ -402,6 +481,8 @@ bool in_domain(double v, KeyDomain d) {
     case KeyDomain::unit_interval: return v >= 0.0 && v <= 1.0;
     case KeyDomain::accel_fraction: return v > 0.0 && v <= 0.5;
     case KeyDomain::nonzero: return v != 0.0;
+    case KeyDomain::efficiency: return v > 0.0 && v <= 1.0;
+    case KeyDomain::count: return v >= 1.0 && v <= 10000.0 && v == std::floor(v);
   }
   return false;
 }
@@ -444,6 +525,8 @@ std::string_view domain_words(KeyDomain d) {
     case KeyDomain::unit_interval: return "[0, 1]";
     case KeyDomain::accel_fraction: return "(0, 0.5]";
     case KeyDomain::nonzero: return "!= 0";
+    case KeyDomain::efficiency: return "(0, 1]";
+    case KeyDomain::count: return "an integer in [1, 10000]";
   }
   return "";
 }
@@ -468,7 +551,8 @@ std::string registry_key_help(const ScenarioKey& k) {
   std::string dflt(k.default_text);
   if (k.kind == KeyKind::choice) {
     dflt = text::toml_quote(k.choices[k.get_choice(p3dx)]);
-  } else if (k.get != nullptr) {
+  } else if (k.get != nullptr && (k.written == nullptr || k.written(p3dx) ||
+                                   k.key.substr(0, k.key.find('.')) != "battery")) {
     dflt = text::num_text(k.get(p3dx));
   }
   out += help_line("default", dflt + " (preset " + p3dx.preset + ")");

@@ -5,12 +5,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <utility>
 #include <variant>
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "ddmr/model/battery.hpp"
 #include "ddmr/model/drive_model.hpp"
+#include "ddmr/sim/keys.hpp"
 #include "ddmr/numerics/integrator_types.hpp"
 
 namespace ddmr {
@@ -107,11 +110,137 @@ std::optional<ValidationIssue> check_inertia(const Scenario& s) {
                          "give motor.rotor_inertia, wheel.mass or chassis.mass a value > 0"};
 }
 
+std::optional<ValidationIssue> check_battery(const Scenario& s) {
+  return s.battery ? validate_battery(*s.battery) : std::nullopt;
+}
+
+/// A battery value outside its domain (the words of the loader's check_domain).
+std::optional<ValidationIssue> battery_domain(const std::string& key, double v, KeyDomain d) {
+  if (in_domain(v, d)) return std::nullopt;
+  auto issue = [&](std::string problem, std::string expected) {
+    return ValidationIssue{ValidationRule::battery, key, std::move(problem), std::move(expected),
+                           num_text(v), ""};
+  };
+  if (!std::isfinite(v)) return issue("must be finite", "a finite number");
+  switch (d) {
+    case KeyDomain::positive: return issue("must be > 0", "> 0");
+    case KeyDomain::nonnegative: return issue("must be >= 0", ">= 0");
+    case KeyDomain::unit_interval: return issue("must be in [0, 1]", "0 <= value <= 1");
+    case KeyDomain::efficiency: return issue("must be in (0, 1]", "0 < value <= 1");
+    case KeyDomain::count:
+      return issue("must be an integer in [1, 10000]", "an integer in [1, 10000]");
+    default: return issue("out of its domain", "a value in its domain");
+  }
+}
+
+const char* const kOcvForms =
+    "either battery.ocv (a table) or battery.ocv_full with battery.ocv_empty (linear)";
+
+/// The OCV: exactly one form, and the table's or the line's own rules.
+std::optional<ValidationIssue> check_ocv(const BatteryParams& b) {
+  const auto issue = [](std::string key, std::string problem, std::string expected,
+                        std::string got, std::string hint = "") {
+    return ValidationIssue{ValidationRule::battery, std::move(key), std::move(problem),
+                           std::move(expected), std::move(got), std::move(hint)};
+  };
+  const bool linear = b.ocv_full || b.ocv_empty;
+  if (!b.ocv.empty() && linear)
+    return issue("battery.ocv", "given together with a linear OCV", kOcvForms,
+                 b.ocv_full ? "both battery.ocv and battery.ocv_full" : "both battery.ocv and battery.ocv_empty");
+  if (b.ocv.empty() && !linear)
+    return issue("battery.ocv", "missing: the battery has no open-circuit voltage", kOcvForms,
+                 "neither", "a linear OCV is ocv_full = 12.7, ocv_empty = 11.5 (V per cell)");
+  if (linear) {
+    if (!b.ocv_full)
+      return issue("battery.ocv_full", "missing: a linear OCV needs both ends",
+                   "battery.ocv_full with battery.ocv_empty", "only battery.ocv_empty");
+    if (!b.ocv_empty)
+      return issue("battery.ocv_empty", "missing: a linear OCV needs both ends",
+                   "battery.ocv_empty with battery.ocv_full", "only battery.ocv_full");
+    if (auto i = battery_domain("battery.ocv_empty", *b.ocv_empty, KeyDomain::positive)) return i;
+    if (auto i = battery_domain("battery.ocv_full", *b.ocv_full, KeyDomain::positive)) return i;
+    if (!(*b.ocv_full >= *b.ocv_empty))
+      return issue("battery.ocv_full", "below battery.ocv_empty",
+                   ">= battery.ocv_empty = " + num_text(*b.ocv_empty) + " V", num_text(*b.ocv_full));
+    return std::nullopt;
+  }
+  if (b.ocv.size() < 2)
+    return issue("battery.ocv", "needs at least two points (soc = 0 and soc = 1)",
+                 "a table covering soc from 0 to 1", fmt::format("{} point", b.ocv.size()));
+  for (std::size_t i = 0; i < b.ocv.size(); ++i) {
+    const std::string at = fmt::format("battery.ocv[{}]", i);
+    const OcvPoint& q = b.ocv[i];
+    if (auto e = battery_domain(at + ".soc", q.soc, KeyDomain::unit_interval)) return e;
+    if (auto e = battery_domain(at + ".voltage", q.voltage, KeyDomain::positive)) return e;
+    if (i == 0 && q.soc != 0.0)
+      return issue(at + ".soc", "the table must start at soc = 0", "0 (the table covers [0, 1])",
+                   num_text(q.soc));
+    if (i > 0 && !(q.soc > b.ocv[i - 1].soc))
+      return issue(at + ".soc", "soc not increasing",
+                   "a soc > " + num_text(b.ocv[i - 1].soc) + " (soc strictly increasing)",
+                   num_text(q.soc));
+    if (i > 0 && !(q.voltage >= b.ocv[i - 1].voltage))
+      return issue(at + ".voltage", "voltage decreasing",
+                   "a voltage >= " + num_text(b.ocv[i - 1].voltage) + " (OCV non-decreasing in soc)",
+                   num_text(q.voltage));
+  }
+  if (b.ocv.back().soc != 1.0)
+    return issue(fmt::format("battery.ocv[{}].soc", b.ocv.size() - 1),
+                 "the table must end at soc = 1", "1 (the table covers [0, 1])",
+                 num_text(b.ocv.back().soc));
+  return std::nullopt;
+}
+
 }  // namespace
+
+std::optional<ValidationIssue> validate_battery(const BatteryParams& b) {
+  using D = KeyDomain;
+  for (const auto& [key, v, d] :
+       {std::tuple{"battery.capacity", b.capacity_Ah, D::positive},
+        std::tuple{"battery.initial_soc", b.initial_soc, D::unit_interval},
+        std::tuple{"battery.resistance", b.resistance, D::nonnegative},
+        std::tuple{"battery.cutoff_voltage", b.cutoff_voltage, D::nonnegative},
+        std::tuple{"battery.cells_series", static_cast<double>(b.cells_series), D::count},
+        std::tuple{"battery.cells_parallel", static_cast<double>(b.cells_parallel), D::count},
+        std::tuple{"battery.charge_efficiency", b.charge_efficiency, D::efficiency}}) {
+    if (auto issue = battery_domain(key, v, d)) return issue;
+  }
+  if (b.max_charge_current) {
+    if (auto i = battery_domain("battery.max_charge_current", *b.max_charge_current, D::positive))
+      return i;
+  }
+  if (auto issue = check_ocv(b)) return issue;
+  if (b.rc.size() > kMaxRcPairs)
+    return ValidationIssue{ValidationRule::battery,
+                           fmt::format("battery.rc[{}]", kMaxRcPairs),
+                           "too many RC pairs",
+                           fmt::format("at most {} RC pairs", kMaxRcPairs),
+                           fmt::format("{} pairs", b.rc.size()),
+                           "three pairs fit time constants from seconds to hours"};
+  for (std::size_t k = 0; k < b.rc.size(); ++k) {
+    const std::string at = fmt::format("battery.rc[{}]", k);
+    if (auto i = battery_domain(at + ".resistance", b.rc[k].resistance, D::positive)) return i;
+    if (auto i = battery_domain(at + ".capacitance", b.rc[k].capacitance, D::positive)) return i;
+  }
+  // the cutoff (per cell) below the OCV per cell at s0
+  const BatteryModel m = make_battery_model(b);
+  const double v0 = ocv(m, b.initial_soc) / b.cells_series;
+  if (b.cutoff_voltage > 0.0 && !(b.cutoff_voltage < v0))
+    return ValidationIssue{
+        ValidationRule::battery,
+        "battery.cutoff_voltage",
+        "at or above the open-circuit voltage at the initial state of charge",
+        fmt::format("< {} V, the OCV per cell at initial_soc = {}", num_text(v0),
+                    num_text(b.initial_soc)),
+        num_text(b.cutoff_voltage),
+        "the battery would be cut off before it supplies anything: lower "
+        "battery.cutoff_voltage or raise battery.initial_soc"};
+  return std::nullopt;
+}
 
 std::optional<ValidationIssue> validate_scenario(const Scenario& s) {
   for (auto* rule : {check_side_mass, check_rows, check_time_constant, check_dopri5_budget,
-                     check_periods, check_inertia}) {
+                     check_periods, check_inertia, check_battery}) {
     if (auto issue = rule(s)) return issue;
   }
   return std::nullopt;

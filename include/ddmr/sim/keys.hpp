@@ -26,6 +26,8 @@ enum class KeyDomain {
   unit_interval,   ///< [0, 1]
   accel_fraction,  ///< (0, 0.5]
   nonzero,         ///< != 0
+  efficiency,      ///< (0, 1]
+  count,           ///< an integer in [1, 10000] (cells of a battery stack)
 };
 
 /// What a key holds.
@@ -34,6 +36,7 @@ enum class KeyKind {
   optional_number,  ///< a double that is derived from other keys when not given
   choice,           ///< one string of `choices`
   signal,           ///< an input signal table (input.right, input.left): see signal_types()
+  table_list,       ///< an array of inline tables read by its section (battery.ocv, battery.rc)
 };
 
 /// One scenario key. Text fields are the words docs/scenario.md uses.

@@ -21,6 +21,7 @@ enum class ValidationRule {
   dopri5_step_budget,         ///< dopri5 on a stiff motor: duration R / (3.3 L) > 1e8 steps
   trapezoid_periods,          ///< a repeating trapezoid with > 1e6 periods in the run
   drive_inertia,              ///< the smallest eigenvalue of the drive's inertia is <= 0
+  battery,                    ///< a [battery] value or rule (validate_battery); key names it
 };
 
 /// A broken rule, in the parts of the bad-input message format (docs/errors.md).
@@ -37,6 +38,12 @@ struct ValidationIssue {
 /// The single-key domains (motor.resistance > 0, ...) are the loader's: a Scenario built in code
 /// is expected to respect them.
 std::optional<ValidationIssue> validate_scenario(const Scenario& s);
+
+/// Checks a battery as a whole: every value's domain (finite included), exactly one OCV form
+/// (a table covering [0, 1] with soc strictly increasing and voltage non-decreasing and > 0, or
+/// ocv_full >= ocv_empty > 0), at most kMaxRcPairs RC pairs, and a cutoff below the OCV at the
+/// initial state of charge. The key of the issue names the value, e.g. "battery.ocv[2].soc".
+std::optional<ValidationIssue> validate_battery(const BatteryParams& b);
 
 /// The issue as one message without a position: "key: problem; expected ..., got ... [hint: ...]".
 std::string validation_message(const ValidationIssue& issue);
