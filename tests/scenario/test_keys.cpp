@@ -198,6 +198,29 @@ TEST(KeyRegistry, FuzzDictionariesHoldEveryKey) {
   }
 }
 
+bool is_battery_key(std::string_view key) { return key.rfind("battery.", 0) == 0; }
+
+/// A --set that gives the scenario a battery, so that one battery key can then be set alone.
+/// ocv_empty is low so that 0.25 is a valid value of every battery number key.
+const char* const kBatterySet = "battery={ capacity = 2.0, ocv_full = 4.2, ocv_empty = 0.2 }";
+
+/// A battery with every optional value given (a table OCV is the other form).
+BatteryParams full_battery() {
+  BatteryParams b;
+  b.capacity_Ah = 2.0;
+  b.initial_soc = 0.9;
+  b.ocv_full = 4.2;
+  b.ocv_empty = 3.0;
+  b.resistance = 0.05;
+  b.rc = {{0.02, 1500.0}};
+  b.cutoff_voltage = 3.1;
+  b.cells_series = 3;
+  b.cells_parallel = 2;
+  b.charge_efficiency = 0.98;
+  b.max_charge_current = 2.0;
+  return b;
+}
+
 TEST(KeyRegistry, SchemaAndScenarioKeysComeFromIt) {
   std::vector<std::string> expected = {"preset"};
   for (const ScenarioKey& k : scenario_key_registry()) expected.emplace_back(k.key);
@@ -208,13 +231,22 @@ TEST(KeyRegistry, SchemaAndScenarioKeysComeFromIt) {
     if (k.kind == KeyKind::signal) continue;
     const std::string key(k.key);
     std::string value;
+    Scenario with_battery = default_scenario(presets().front());
+    with_battery.battery = full_battery();
     if (k.kind == KeyKind::choice) {
       value = k.choices.back();
+    } else if (key == "battery.ocv") {
+      value = "[{ soc = 0, voltage = 3.0 }, { soc = 1, voltage = 4.2 }]";
+    } else if (key == "battery.rc") {
+      value = "[{ resistance = 0.01, capacitance = 2000.0 }]";
     } else {
-      value = text::num_text(k.get(default_scenario(presets().front())));
+      value = text::num_text(k.get(is_battery_key(key) ? with_battery
+                                                       : default_scenario(presets().front())));
     }
     std::vector<std::string> sets = {key + "=" + value};
     if (key == "dynamics.side_mass") sets.insert(sets.begin(), "dynamics.model=per_wheel");
+    if (key == "battery.ocv") sets.insert(sets.begin(), "battery.capacity=2");
+    if (is_battery_key(key) && key != "battery.ocv") sets.insert(sets.begin(), kBatterySet);
     EXPECT_NO_THROW((void)load_scenario(std::nullopt, std::nullopt, sets)) << key;
   }
 }
@@ -226,13 +258,13 @@ TEST(KeyRegistry, NumericOverrideSetsEveryNumberKey) {
     ASSERT_TRUE(f.has_value()) << k.key;
     EXPECT_EQ(std::string(f->key()), k.key);
     Scenario s = default_scenario(presets().front());
-    const double v = k.domain == KeyDomain::rtol ? 0.05 : 0.25;
+    const double v = k.domain == KeyDomain::rtol ? 0.05 : k.domain == KeyDomain::count ? 2.0 : 0.25;
     f->apply(s, v);
     EXPECT_EQ(k.get(s), v) << k.key;
     // the loader agrees with the override
-    std::vector<std::string> sets = {std::string(k.key) + "=0.25"};
-    if (k.key == "simulation.rtol") sets = {"simulation.rtol=0.05"};
+    std::vector<std::string> sets = {std::string(k.key) + "=" + text::num_text(v)};
     if (k.key == "dynamics.side_mass") sets.insert(sets.begin(), "dynamics.model=per_wheel");
+    if (is_battery_key(k.key)) sets.insert(sets.begin(), kBatterySet);
     const Scenario loaded = load_scenario(std::nullopt, std::nullopt, sets);
     EXPECT_EQ(k.get(loaded), v) << k.key;
   }
@@ -249,9 +281,14 @@ TEST(KeyRegistry, ParamsWritesEveryWrittenKeyWithItsDocLine) {
   s.robot.dynamics = DynamicsModel::per_wheel;
   s.control.kp = 2.0;
   s.control.ki = 3.0;
+  s.battery = full_battery();  // every battery key but the OCV table, the other form
   const std::string toml = scenario_to_toml(s);
   for (const ScenarioKey& k : scenario_key_registry()) {
     if (k.kind == KeyKind::signal) continue;
+    if (k.key == "battery.ocv") {
+      EXPECT_FALSE(k.written(s));
+      continue;
+    }
     const std::string name(k.key.substr(k.key.find('.') + 1));
     if (k.given && !k.given(s)) {
       // derived and not given: a comment with the value and its derivation, never an input

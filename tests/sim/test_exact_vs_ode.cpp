@@ -35,6 +35,20 @@ auto to(double x) {
   return [x](double) { return x; };
 }
 
+/// A valid battery for the battery keys' moves (a 3-cell pack, linear OCV, one RC pair).
+void give_battery(Scenario& s) {
+  BatteryParams b;
+  b.capacity_Ah = 7.2;
+  b.ocv_full = 4.2;
+  b.ocv_empty = 3.0;
+  b.resistance = 0.02;
+  b.rc = {{0.01, 2000.0}};
+  b.cutoff_voltage = 3.1;
+  b.cells_series = 3;
+  b.max_charge_current = 5.0;
+  s.battery = b;
+}
+
 /// Every registry number key. Factors keep the run valid and inside the key's domain.
 const std::map<std::string, Move>& moves() {
   static const std::map<std::string, Move> m = {
@@ -67,6 +81,17 @@ const std::map<std::string, Move>& moves() {
       {"initial.heading", {plus(0.3)}},
       {"supply.voltage", {times(1.3)}},
       {"supply.regen_efficiency", {to(0.7)}},
+      // with a battery the exact path declines (it has no closed form for the coupled battery)
+      {"battery.capacity", {times(1.3), give_battery}},
+      {"battery.initial_soc", {to(0.8), give_battery}},
+      {"battery.ocv_full", {plus(0.1), give_battery}},
+      {"battery.ocv_empty", {plus(0.1), give_battery}},
+      {"battery.resistance", {plus(0.01), give_battery}},
+      {"battery.cutoff_voltage", {plus(0.1), give_battery}},
+      {"battery.cells_series", {plus(1.0), give_battery}},
+      {"battery.cells_parallel", {plus(1.0), give_battery}},
+      {"battery.charge_efficiency", {to(0.9), give_battery}},
+      {"battery.max_charge_current", {times(1.3), give_battery}},
       {"control.kp", {times(1.3)}},
       {"control.ki", {times(1.3)}},
   };
@@ -140,6 +165,13 @@ TEST(ExactVsOde, TheMoveOfEveryKeyChangesTheScenario) {
   }
 }
 
+TEST(ExactVsOde, ABatteryDeclines) {
+  Scenario s = paper();
+  give_battery(s);
+  EXPECT_FALSE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
+  EXPECT_EQ(exact_not_applicable_reason(s), "a battery");
+}
+
 TEST(ExactVsOde, TheBaseRunAgrees) {
   EXPECT_TRUE(expect_exact_declines_or_agrees(paper(), "the paper run")) << "exact must run";
 }
@@ -159,9 +191,13 @@ TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgrees) {
     ++covered;
   }
   EXPECT_EQ(covered, moves().size()) << "a case here names no registry key";
-  // only a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md);
-  // every other key is solved in closed form and compared above
-  EXPECT_EQ(declined, (std::set<std::string>{"chassis.com_offset", "payload.offset"}));
+  // only a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md),
+  // and a battery is not on the exact path; every other key is solved in closed form and
+  // compared above
+  std::set<std::string> expected = {"chassis.com_offset", "payload.offset"};
+  for (const auto& [key, move] : moves())
+    if (key.rfind("battery.", 0) == 0) expected.insert(key);
+  EXPECT_EQ(declined, expected);
 }
 
 TEST(ExactVsOde, EverySignalLevelKeyDeclinesOrAgrees) {
