@@ -78,6 +78,30 @@ std::vector<DocCase> cases() {
       {"no inertia",
        {{kBadToml, "[motor]\nrotor_inertia = 0.0\n[wheel]\nmass = 0.0\n[chassis]\nmass = 0.0\n"}},
        "", "simulate bad.toml", 2},
+      {"battery: both OCV forms",
+       {{kBadToml, "[battery]\ncapacity = 2.0\nocv_full = 4.2\nocv_empty = 3.0\n"
+                   "ocv = [{ soc = 0.0, voltage = 3.0 }, { soc = 1.0, voltage = 4.2 }]\n"}},
+       "", "simulate bad.toml", 2},
+      {"battery: no OCV form", {}, "", "simulate --set battery.capacity=2", 2},
+      {"battery: OCV table not increasing",
+       {{kBadToml, "[battery]\ncapacity = 2.0\nocv = [{ soc = 0.0, voltage = 3.0 }, "
+                   "{ soc = 0.5, voltage = 3.7 }, { soc = 0.3, voltage = 3.8 }, "
+                   "{ soc = 1.0, voltage = 4.2 }]\n"}},
+       "", "simulate bad.toml", 2},
+      {"battery: OCV table not covering [0, 1]",
+       {{kBadToml, "[battery]\ncapacity = 2.0\nocv = [{ soc = 0.0, voltage = 3.0 }, "
+                   "{ soc = 0.9, voltage = 4.2 }]\n"}},
+       "", "simulate bad.toml", 2},
+      {"battery: cutoff above the OCV",
+       {{kBadToml, "[battery]\ncapacity = 2.0\nocv_full = 4.2\nocv_empty = 3.0\n"
+                   "initial_soc = 0.5\ncutoff_voltage = 3.7\n"}},
+       "", "simulate bad.toml", 2},
+      {"battery: too many RC pairs",
+       {{kBadToml, "[battery]\ncapacity = 2.0\nocv_full = 4.2\nocv_empty = 3.0\n"
+                   "rc = [{ resistance = 0.1, capacitance = 10 }, { resistance = 0.1, "
+                   "capacitance = 10 }, { resistance = 0.1, capacitance = 10 }, "
+                   "{ resistance = 0.1, capacitance = 10 }]\n"}},
+       "", "simulate bad.toml", 2},
       {"missing file", {}, "", "simulate missing.toml", 2},
       {"unknown preset", {}, "", "simulate --preset x", 2},
       {"output folder", {{"file", "x"}}, "", "simulate --out file/x", 2},
