@@ -73,8 +73,8 @@ BatteryModel make_battery_model(const BatteryParams& p) {
   m.Q_As = 3600.0 * p.capacity_Ah * np;
   m.cutoff_V = p.cutoff_voltage * ns;
   m.eta_c = p.charge_efficiency;
-  m.max_charge_A = p.max_charge_current ? *p.max_charge_current * np
-                                        : std::numeric_limits<double>::infinity();
+  m.max_charge_A =
+      p.max_charge_current ? *p.max_charge_current * np : std::numeric_limits<double>::infinity();
   m.initial_soc = p.initial_soc;
   m.cells_series = p.cells_series;
   m.cells_parallel = p.cells_parallel;
@@ -113,7 +113,8 @@ BatteryOperatingPoint battery_operating_point(const BatteryModel& m, const Batte
   }
   op.current_A = P == 0.0 ? 0.0 : 2.0 * P / den;
   if (op.current_A < -m.max_charge_A) {
-    // charging above the limit: I = -I_max; the battery absorbs V_t(-I_max) I_max, the brake the rest
+    // charging above the limit: I = -I_max; the battery absorbs V_t(-I_max) I_max, the brake the
+    // rest
     op.status = BatteryDelivery::charge_limited;
     op.current_A = -m.max_charge_A;
     op.terminal_V = E - m.R0 * op.current_A;

@@ -43,7 +43,8 @@ std::vector<std::pair<double, double>> rows_of(const Entry& e, const std::string
                                                const RowSchema& schema, Positions& where) {
   const toml::array* a = e.node->as_array();
   const std::string expected = std::string(schema.example);
-  if (!a) throw InputError(e.value_pos, key, "must be an array of tables", expected, describe(*e.node));
+  if (!a)
+    throw InputError(e.value_pos, key, "must be an array of tables", expected, describe(*e.node));
   where[key] = e.value_pos;
   std::vector<std::pair<double, double>> rows;
   const std::vector<std::string> names = {schema.first, schema.second};

@@ -25,6 +25,18 @@ namespace {
   KeyKind::optional_number, [](const Scenario& s) { return DERIVED; }, \
       [](Scenario& s, double v) { FIELD = v; }
 
+// A field of the scenario's battery: get it (BatteryParams' default without a battery), set it
+// (making the battery if there is none). _INT for a count, _OPT for an optional value.
+#define DDMR_BATTERY(FIELD)                                           \
+  KeyKind::number, [](const Scenario& s) { return bat(s).FIELD; }, \
+      [](Scenario& s, double v) { battery_of(s).FIELD = v; }
+#define DDMR_BATTERY_INT(FIELD)                                                              \
+  KeyKind::number, [](const Scenario& s) { return static_cast<double>(bat(s).FIELD); }, \
+      [](Scenario& s, double v) { battery_of(s).FIELD = static_cast<int>(v); }
+#define DDMR_BATTERY_OPT(FIELD)                                                        \
+  KeyKind::number, [](const Scenario& s) { return bat(s).FIELD.value_or(0.0); }, \
+      [](Scenario& s, double v) { battery_of(s).FIELD = v; }
+
 /// The scenario's battery, or the defaults of BatteryParams when it has none.
 const BatteryParams& bat(const Scenario& s) {
   static const BatteryParams none{};
@@ -200,19 +212,10 @@ std::vector<ScenarioKey> make_registry() {
        "share of the returned energy the source takes back, [0, 1]",
        DDMR_NUMBER(s.supply.regen_efficiency)});
   // ---- battery (docs/scenario.md "Battery"; [battery] is read as a whole by
-  // src/scenario/battery.cpp and checked by validate_battery). Per-cell values; absent = ideal supply.
+  // src/scenario/battery.cpp and checked by validate_battery). Per-cell values; absent: an ideal
+  // supply.
   {
     auto has = [](const Scenario& s) { return s.battery.has_value(); };
-#define DDMR_BATTERY(FIELD)                                                          \
-  KeyKind::number, [](const Scenario& s) { return bat(s).FIELD; }, \
-      [](Scenario& s, double v) { battery_of(s).FIELD = v; }
-// an integer field (the domain, an integer in [1, 10000], is checked by the caller)
-#define DDMR_BATTERY_INT(FIELD)                                                      \
-  KeyKind::number, [](const Scenario& s) { return static_cast<double>(bat(s).FIELD); }, \
-      [](Scenario& s, double v) { battery_of(s).FIELD = static_cast<int>(v); }
-#define DDMR_BATTERY_OPT(FIELD)                                                   \
-  KeyKind::number, [](const Scenario& s) { return bat(s).FIELD.value_or(0.0); }, \
-      [](Scenario& s, double v) { battery_of(s).FIELD = v; }
     auto battery_key = [&](ScenarioKey key, bool (*written)(const Scenario&)) {
       key.written = written;
       add(std::move(key));
@@ -223,8 +226,9 @@ std::vector<ScenarioKey> make_registry() {
     battery_key({"battery.initial_soc", "s_0", "–", "[0, 1]", D::unit_interval, "1", false,
                  "state of charge at the start, [0, 1]", DDMR_BATTERY(initial_soc)},
                 has);
-    battery_key({"battery.ocv", "OCV", "V", "`soc` from 0 to 1, increasing; `voltage` > 0, non-decreasing",
-                 D::any, "none", false,
+    battery_key({"battery.ocv", "OCV", "V",
+                 "`soc` from 0 to 1, increasing; `voltage` > 0, non-decreasing", D::any, "none",
+                 false,
                  "OCV(soc) per cell: { soc, voltage = V }, linear between points",
                  KeyKind::table_list},
                 [](const Scenario& s) { return s.battery && !s.battery->ocv.empty(); });
@@ -242,14 +246,16 @@ std::vector<ScenarioKey> make_registry() {
                  KeyKind::table_list},
                 [](const Scenario& s) { return s.battery && !s.battery->rc.empty(); });
     battery_key({"battery.cutoff_voltage", "V_cut", "V", ">= 0, below the OCV at initial_soc",
-                 D::nonnegative, "0", false, "V per cell, the supply ends at or below it (0 = none)",
+                 D::nonnegative, "0", false,
+                 "V per cell, the supply ends at or below it (0 = none)",
                  DDMR_BATTERY(cutoff_voltage)},
                 has);
-    battery_key({"battery.cells_series", "N_s", "–", "integer in [1, 10000]", D::count, "1", false,
-                 "N_s, cells in series: OCV, cutoff x N_s", DDMR_BATTERY_INT(cells_series)},
+    battery_key({"battery.cells_series", "N_s", "–", "integer in [1, 10000]", D::count, "1",
+                 false, "N_s, cells in series: OCV, cutoff x N_s", DDMR_BATTERY_INT(cells_series)},
                 has);
     battery_key({"battery.cells_parallel", "N_p", "–", "integer in [1, 10000]", D::count, "1",
-                 false, "N_p, strings in parallel: capacity x N_p", DDMR_BATTERY_INT(cells_parallel)},
+                 false, "N_p, strings in parallel: capacity x N_p",
+                 DDMR_BATTERY_INT(cells_parallel)},
                 has);
     battery_key({"battery.charge_efficiency", "η_c", "–", "(0, 1]", D::efficiency, "1", false,
                  "coulombic efficiency on charge, (0, 1]", DDMR_BATTERY(charge_efficiency)},
@@ -260,9 +266,6 @@ std::vector<ScenarioKey> make_registry() {
                 [](const Scenario& s) {
                   return s.battery && s.battery->max_charge_current.has_value();
                 });
-#undef DDMR_BATTERY
-#undef DDMR_BATTERY_OPT
-#undef DDMR_BATTERY_INT
   }
   // ---- speed control
   {
@@ -286,6 +289,9 @@ std::vector<ScenarioKey> make_registry() {
 
 #undef DDMR_NUMBER
 #undef DDMR_DERIVED
+#undef DDMR_BATTERY
+#undef DDMR_BATTERY_INT
+#undef DDMR_BATTERY_OPT
 
 }  // namespace
 

@@ -146,7 +146,8 @@ std::optional<ValidationIssue> check_ocv(const BatteryParams& b) {
   const bool linear = b.ocv_full || b.ocv_empty;
   if (!b.ocv.empty() && linear)
     return issue("battery.ocv", "given together with a linear OCV", kOcvForms,
-                 b.ocv_full ? "both battery.ocv and battery.ocv_full" : "both battery.ocv and battery.ocv_empty");
+                 b.ocv_full ? "both battery.ocv and battery.ocv_full"
+                            : "both battery.ocv and battery.ocv_empty");
   if (b.ocv.empty() && !linear)
     return issue("battery.ocv", "missing: the battery has no open-circuit voltage", kOcvForms,
                  "neither", "a linear OCV is ocv_full = 12.7, ocv_empty = 11.5 (V per cell)");
@@ -161,7 +162,8 @@ std::optional<ValidationIssue> check_ocv(const BatteryParams& b) {
     if (auto i = battery_domain("battery.ocv_full", *b.ocv_full, KeyDomain::positive)) return i;
     if (!(*b.ocv_full >= *b.ocv_empty))
       return issue("battery.ocv_full", "below battery.ocv_empty",
-                   ">= battery.ocv_empty = " + num_text(*b.ocv_empty) + " V", num_text(*b.ocv_full));
+                   ">= battery.ocv_empty = " + num_text(*b.ocv_empty) + " V",
+                   num_text(*b.ocv_full));
     return std::nullopt;
   }
   if (b.ocv.size() < 2)
@@ -181,7 +183,8 @@ std::optional<ValidationIssue> check_ocv(const BatteryParams& b) {
                    num_text(q.soc));
     if (i > 0 && !(q.voltage >= b.ocv[i - 1].voltage))
       return issue(at + ".voltage", "voltage decreasing",
-                   "a voltage >= " + num_text(b.ocv[i - 1].voltage) + " (OCV non-decreasing in soc)",
+                   "a voltage >= " + num_text(b.ocv[i - 1].voltage) +
+                       " (OCV non-decreasing in soc)",
                    num_text(q.voltage));
   }
   if (b.ocv.back().soc != 1.0)

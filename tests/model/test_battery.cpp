@@ -64,7 +64,8 @@ void rk4_step(X& x, double t, double h, F&& f) {
   f(y, k3, t + h / 2);
   y = axpy(x, h, k3);
   f(y, k4, t + h);
-  for (std::size_t i = 0; i < x.size(); ++i) x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    x[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
 TEST(Battery, WpilibParityFlatOcvAndR0) {
@@ -82,7 +83,8 @@ TEST(Battery, WpilibParityFlatOcvAndR0) {
   }
   // R0 = 0: I = P / E exactly
   const BatteryModel ideal = make_battery_model(linear_cell(12.0, 12.0, 0.0));
-  const BatteryOperatingPoint op = battery_operating_point(ideal, initial_battery_state(ideal), 60.0);
+  const BatteryOperatingPoint op =
+      battery_operating_point(ideal, initial_battery_state(ideal), 60.0);
   EXPECT_DOUBLE_EQ(op.current_A, 5.0);
   EXPECT_DOUBLE_EQ(op.terminal_V, 12.0);
   // on charge too (negative P): the smaller-magnitude root, still V_t I = P
@@ -118,7 +120,8 @@ TEST(Battery, RcStepReaches632PercentAtTau) {
   Vec x = {1.0, 0.0, 0.0, 0.0};
   const int n = 2000;
   for (int i = 0; i < n; ++i)
-    rk4_step(x, i * tau / n, tau / n, [&](const Vec& y, Vec& dy, double) { rates_into(m, y, dI, dy); });
+    rk4_step(x, i * tau / n, tau / n,
+             [&](const Vec& y, Vec& dy, double) { rates_into(m, y, dI, dy); });
   const double R1dI = 0.015 * dI;
   EXPECT_NEAR(x[1], (1.0 - std::exp(-1.0)) * R1dI, 1e-9 * R1dI);
   EXPECT_NEAR(x[1] / R1dI, 0.632, 0.0005);
@@ -127,9 +130,10 @@ TEST(Battery, RcStepReaches632PercentAtTau) {
   EXPECT_NEAR(x[0], 1.0 - dI * tau / m.Q_As, 1e-12);
   // terminal voltage after the step: OCV - R0 dI - v
   const BatteryState st = state_of(x);
-  EXPECT_NEAR(ocv(m, st.soc) - 0.01 * dI - st.v[0],
-              battery_operating_point(m, st, (ocv(m, st.soc) - 0.01 * dI - st.v[0]) * dI).terminal_V,
-              1e-12 * 12.0);
+  EXPECT_NEAR(
+      ocv(m, st.soc) - 0.01 * dI - st.v[0],
+      battery_operating_point(m, st, (ocv(m, st.soc) - 0.01 * dI - st.v[0]) * dI).terminal_V,
+      1e-12 * 12.0);
 }
 
 /// Integrates a constant-power discharge with dopri5 (dense output, rtol = atol = 1e-12) and
@@ -179,8 +183,8 @@ TEST(Battery, ConstantPowerToCutoffR0ZeroIsClosedForm) {
 
 /// Composite 5-point Gauss-Legendre of f over [a, b] in n panels.
 double gauss(const std::function<double(double)>& f, double a, double b, int n) {
-  static const double xg[5] = {0.0, -0.5384693101056831, 0.5384693101056831,
-                               -0.9061798459386640, 0.9061798459386640};
+  static const double xg[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+                               0.9061798459386640};
   static const double wg[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
                                0.2369268850561891, 0.2369268850561891};
   double acc = 0.0;
@@ -284,8 +288,9 @@ TEST(Battery, EnergyChainClosesPointwiseAndOverARun) {
     const BatteryState st{x[0], {x[1], x[2], x[3]}};
     const BatteryOperatingPoint op = battery_operating_point(m, st, P);
     const BatteryRates r = battery_rates(m, st, op.current_A);
-    dx = {r.soc_rate, r.v_rate[0],   r.v_rate[1], r.v_rate[2],        r.chemical_W,
-          op.terminal_V * op.current_A, r.r0_loss_W, r.rc_loss_W, r.coulombic_loss_W};
+    dx = {r.soc_rate,  r.v_rate[0],  r.v_rate[1],
+          r.v_rate[2], r.chemical_W, op.terminal_V * op.current_A,
+          r.r0_loss_W, r.rc_loss_W,  r.coulombic_loss_W};
   };
   X x{0.9, 0.0, 0.0, 0.0, 0, 0, 0, 0, 0};
   odeint::integrate_adaptive(odeint::make_controlled(1e-12, 1e-12, odeint::runge_kutta_dopri5<X>()),
@@ -347,7 +352,8 @@ TEST(Battery, StackEqualsItsCellsSimulatedAsOne) {
     EXPECT_NEAR(s.soc, c.soc, 1e-12);
     EXPECT_NEAR(s.v[0], 4.0 * c.v[0], 1e-12);
     EXPECT_NEAR(s.v[1], 4.0 * c.v[1], 1e-12);
-    const BatteryRates rc = battery_rates(mc, c, oc.current_A), rs = battery_rates(ms, s, os.current_A);
+    const BatteryRates rc = battery_rates(mc, c, oc.current_A),
+                       rs = battery_rates(ms, s, os.current_A);
     EXPECT_NEAR(rs.r0_loss_W, n * rc.r0_loss_W, 1e-12 * 10.0);
     EXPECT_NEAR(rs.rc_loss_W, n * rc.rc_loss_W, 1e-12 * 10.0);
     EXPECT_NEAR(rs.chemical_W, n * rc.chemical_W, 1e-12 * 100.0);
@@ -400,7 +406,8 @@ TEST(Battery, BeyondMaxPowerIsAStatus) {
   BatteryParams p = linear_cell(12.0, 12.0, 0.0);
   p.rc = {{0.1, 10.0}};
   const BatteryModel ideal = make_battery_model(p);
-  const BatteryOperatingPoint none = battery_operating_point(ideal, BatteryState{1.0, {12.5}}, 10.0);
+  const BatteryOperatingPoint none =
+      battery_operating_point(ideal, BatteryState{1.0, {12.5}}, 10.0);
   EXPECT_EQ(none.status, BatteryDelivery::beyond_max_power);
   EXPECT_EQ(none.current_A, 0.0);
 }
@@ -428,7 +435,9 @@ TEST(Battery, CurrentPartialsMatchFiniteDifferences) {
   for (const double P : {-30.0, 5.0, 60.0}) {
     const BatteryState x{0.63, {0.03, -0.01}};
     const BatteryCurrentPartials d = battery_current_partials(m, x, P);
-    auto I = [&](const BatteryState& y, double q) { return battery_operating_point(m, y, q).current_A; };
+    auto I = [&](const BatteryState& y, double q) {
+      return battery_operating_point(m, y, q).current_A;
+    };
     const double hp = 1e-3, hs = 1e-5, hv = 1e-5;
     EXPECT_NEAR(d.dI_dP, (I(x, P + hp) - I(x, P - hp)) / (2 * hp), 1e-7 * std::abs(d.dI_dP)) << P;
     BatteryState a = x, b = x;

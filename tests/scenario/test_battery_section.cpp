@@ -1,5 +1,5 @@
-// Tests of src/scenario/battery.cpp (named apart from tests/model/test_battery.cpp: one target each):
-// value refused with its position and key, and the scenario_to_toml round trip.
+// Tests of src/scenario/battery.cpp (named apart from tests/model/test_battery.cpp: one target
+// each): value refused with its position and key, and the scenario_to_toml round trip.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -72,9 +72,11 @@ TEST(BatteryScenario, ReadsEveryKeyWithItsDefaults) {
       "[battery]\n"
       "capacity = 2.5\n"
       "initial_soc = 0.8\n"
-      "ocv = [{ soc = 0, voltage = 3.0 }, { soc = 0.5, voltage = 3.7 }, { soc = 1, voltage = 4.2 }]\n"
+      "ocv = [{ soc = 0, voltage = 3.0 }, { soc = 0.5, voltage = 3.7 }, { soc = 1, voltage = 4.2 "
+      "}]\n"
       "resistance = 0.05\n"
-      "rc = [{ resistance = 0.02, capacitance = 1500 }, { resistance = 0.01, capacitance = 40.0 }]\n"
+      "rc = [{ resistance = 0.02, capacitance = 1500 }, { resistance = 0.01, capacitance = 40.0 "
+      "}]\n"
       "cutoff_voltage = 3.2\n"
       "cells_series = 3\n"
       "cells_parallel = 2\n"
@@ -98,12 +100,13 @@ TEST(BatteryScenario, ReadsEveryKeyWithItsDefaults) {
 
 TEST(BatteryScenario, BadValuesAreLocated) {
   struct Case {
-    std::string extra;     // appended to kLinear (line 5 onwards)
-    std::string message;   // the whole message
+    std::string extra;    // appended to kLinear (line 5 onwards)
+    std::string message;  // the whole message
   };
   const std::vector<Case> cases = {
       {"charge_efficiency = 1.5\n",
-       "s.toml:5:21: battery.charge_efficiency: must be in (0, 1]; expected 0 < value <= 1, got 1.5"},
+       "s.toml:5:21: battery.charge_efficiency: must be in (0, 1]; expected 0 < value <= 1, got "
+       "1.5"},
       {"charge_efficiency = 0\n",
        "s.toml:5:21: battery.charge_efficiency: must be in (0, 1]; expected 0 < value <= 1, got 0"},
       {"initial_soc = 1.01\n",
@@ -113,9 +116,11 @@ TEST(BatteryScenario, BadValuesAreLocated) {
       {"resistance = inf\n",
        "s.toml:5:14: battery.resistance: must be finite; expected a finite number, got inf"},
       {"max_charge_current = nan\n",
-       "s.toml:5:22: battery.max_charge_current: must be finite; expected a finite number, got nan"},
+       "s.toml:5:22: battery.max_charge_current: must be finite; expected a finite number, got "
+       "nan"},
       {"resistance = \"low\"\n",
-       "s.toml:5:14: battery.resistance: must be a number; expected a number, got a string \"low\""},
+       "s.toml:5:14: battery.resistance: must be a number; expected a number, got a string "
+       "\"low\""},
       {"cells_series = 2.5\n",
        "s.toml:5:16: battery.cells_series: must be an integer; expected an integer in [1, 10000], "
        "got 2.5"},
@@ -125,12 +130,15 @@ TEST(BatteryScenario, BadValuesAreLocated) {
       {"cutoff_voltage = 4.2\n",
        "s.toml:5:18: battery.cutoff_voltage: at or above the open-circuit voltage at the initial "
        "state of charge; expected < 4.2 V, the OCV per cell at initial_soc = 1, got 4.2 [hint: the "
-       "battery would be cut off before it supplies anything: lower battery.cutoff_voltage or raise "
+       "battery would be cut off before it supplies anything: lower battery.cutoff_voltage or "
+       "raise "
        "battery.initial_soc]"},
       {"initial_soc = 0.5\ncutoff_voltage = 3.7\n",
        "s.toml:6:18: battery.cutoff_voltage: at or above the open-circuit voltage at the initial "
-       "state of charge; expected < 3.6 V, the OCV per cell at initial_soc = 0.5, got 3.7 [hint: the "
-       "battery would be cut off before it supplies anything: lower battery.cutoff_voltage or raise "
+       "state of charge; expected < 3.6 V, the OCV per cell at initial_soc = 0.5, got 3.7 [hint: "
+       "the "
+       "battery would be cut off before it supplies anything: lower battery.cutoff_voltage or "
+       "raise "
        "battery.initial_soc]"},
       {"ocv = [{ soc = 0, voltage = 3.0 }, { soc = 1, voltage = 4.2 }]\n",
        "s.toml:5:7: battery.ocv: given together with a linear OCV; expected either battery.ocv (a "
@@ -143,9 +151,11 @@ TEST(BatteryScenario, BadValuesAreLocated) {
       {"rc = [{ resistance = 0.1, capacitance = 0 }]\n",
        "s.toml:5:41: battery.rc[0].capacitance: must be > 0; expected > 0, got 0"},
       {"rc = [{ resistance = 0.1, capacitance = 10, inductance = 1 }]\n",
-       "s.toml:5:45: battery.rc[0].inductance: unknown key; expected one of resistance, capacitance"},
+       "s.toml:5:45: battery.rc[0].inductance: unknown key; expected one of resistance, "
+       "capacitance"},
       {"rc = [0.1, 10]\n",
-       "s.toml:5:7: battery.rc[0]: must be a table; expected { resistance = ..., capacitance = ... }, "
+       "s.toml:5:7: battery.rc[0]: must be a table; expected { resistance = ..., capacitance = ... "
+       "}, "
        "got 0.1"},
       {"rc = { resistance = 0.1, capacitance = 10 }\n",
        "s.toml:5:6: battery.rc: must be an array of tables; expected an array such as "
@@ -158,7 +168,8 @@ TEST(BatteryScenario, BadValuesAreLocated) {
        "ocv_full, ocv_empty, resistance, rc, cutoff_voltage, cells_series, cells_parallel, "
        "charge_efficiency, max_charge_current"},
       {"cutof_voltage = 3\n",
-       "s.toml:5:1: battery.cutof_voltage: unknown key [hint: did you mean battery.cutoff_voltage?]"},
+       "s.toml:5:1: battery.cutof_voltage: unknown key [hint: did you mean "
+       "battery.cutoff_voltage?]"},
   };
   for (const Case& c : cases) EXPECT_EQ(error_of(kLinear + c.extra), c.message) << c.extra;
 }
@@ -193,7 +204,8 @@ TEST(BatteryScenario, OcvTablesAreLocated) {
       {"ocv = [{ soc = 0.0, volts = 3.0 }, { soc = 1.0, voltage = 4.2 }]\n",
        "s.toml:3:21: battery.ocv[0].volts: unknown key; expected one of soc, voltage"},
       {"ocv = [{ soc = 0.0, voltag = 3.0 }, { soc = 1.0, voltage = 4.2 }]\n",
-       "s.toml:3:21: battery.ocv[0].voltag: unknown key [hint: did you mean battery.ocv[0].voltage?]"},
+       "s.toml:3:21: battery.ocv[0].voltag: unknown key [hint: did you mean "
+       "battery.ocv[0].voltage?]"},
       {"ocv = [[0.0, 3.0], [1.0, 4.2]]\n",
        "s.toml:3:8: battery.ocv[0]: must be a table; expected { soc = ..., voltage = ... }, got an "
        "array"},
@@ -235,9 +247,10 @@ TEST(BatteryScenario, ValidateBatteryRefusesABatteryBuiltInCode) {
   const auto issue = validate_scenario(s);
   ASSERT_TRUE(issue.has_value());
   EXPECT_EQ(issue->rule, ValidationRule::battery);
-  EXPECT_EQ(validation_message(*issue),
-            "battery.rc[3]: too many RC pairs; expected at most 3 RC pairs, got 4 pairs [hint: three "
-            "pairs fit time constants from seconds to hours]");
+  EXPECT_EQ(
+      validation_message(*issue),
+      "battery.rc[3]: too many RC pairs; expected at most 3 RC pairs, got 4 pairs [hint: three "
+      "pairs fit time constants from seconds to hours]");
   s.battery->rc.clear();
   s.battery->charge_efficiency = 0.0;
   ASSERT_TRUE(validate_scenario(s).has_value());
@@ -280,8 +293,8 @@ TEST(BatteryScenario, RoundTripsThroughParams) {
 }
 
 TEST(BatteryScenario, TheExampleLoads) {
-  const Scenario s = load_scenario(fs::path(DDMR_SOURCE_DIR) / "examples" / "battery_p3dx.toml",
-                                   std::nullopt, {});
+  const Scenario s =
+      load_scenario(fs::path(DDMR_SOURCE_DIR) / "examples" / "battery_p3dx.toml", std::nullopt, {});
   ASSERT_TRUE(s.battery.has_value());
   EXPECT_FALSE(validate_scenario(s).has_value());
   EXPECT_EQ(s.battery->cells_parallel, 3);

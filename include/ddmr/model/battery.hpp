@@ -59,14 +59,14 @@ struct BatteryParams {
   /// OCV table: soc strictly increasing from 0 to 1, voltage non-decreasing and > 0 (V per cell);
   /// empty for the linear form.
   std::vector<OcvPoint> ocv;
-  std::optional<double> ocv_full;   ///< linear OCV: V per cell at s = 1; >= ocv_empty
-  std::optional<double> ocv_empty;  ///< linear OCV: V per cell at s = 0; > 0
-  double resistance = 0.0;          ///< R0, ohm per cell; [0, inf)
-  std::vector<RcPair> rc;           ///< Thevenin pairs, at most kMaxRcPairs
-  double cutoff_voltage = 0.0;      ///< V per cell; [0, OCV(s0)); 0 = none
-  int cells_series = 1;             ///< N_s; >= 1
-  int cells_parallel = 1;           ///< N_p; >= 1
-  double charge_efficiency = 1.0;   ///< eta_c, coulombic, applied on charge; (0, 1]
+  std::optional<double> ocv_full;            ///< linear OCV: V per cell at s = 1; >= ocv_empty
+  std::optional<double> ocv_empty;           ///< linear OCV: V per cell at s = 0; > 0
+  double resistance = 0.0;                   ///< R0, ohm per cell; [0, inf)
+  std::vector<RcPair> rc;                    ///< Thevenin pairs, at most kMaxRcPairs
+  double cutoff_voltage = 0.0;               ///< V per cell; [0, OCV(s0)); 0 = none
+  int cells_series = 1;                      ///< N_s; >= 1
+  int cells_parallel = 1;                    ///< N_p; >= 1
+  double charge_efficiency = 1.0;            ///< eta_c, coulombic, applied on charge; (0, 1]
   std::optional<double> max_charge_current;  ///< A per cell; (0, inf); absent = unlimited
 
   bool operator==(const BatteryParams&) const = default;
@@ -82,13 +82,13 @@ struct BatteryModel {
   std::array<double, kMaxRcPairs> R{};    ///< RC pair resistances, ohm
   std::array<double, kMaxRcPairs> C{};    ///< RC pair capacitances, F
   std::array<double, kMaxRcPairs> tau{};  ///< RC time constants R_k C_k, s (unchanged by stacking)
-  double Q_As = 0.0;            ///< capacity, A*s (coulombs)
-  double cutoff_V = 0.0;        ///< cutoff voltage of the stack, V; 0 = none
-  double eta_c = 1.0;           ///< coulombic efficiency on charge
-  double max_charge_A = 0.0;    ///< the largest charge current, A; +inf when unlimited
-  double initial_soc = 1.0;     ///< s0
-  int cells_series = 1;         ///< N_s
-  int cells_parallel = 1;       ///< N_p
+  double Q_As = 0.0;                      ///< capacity, A*s (coulombs)
+  double cutoff_V = 0.0;                  ///< cutoff voltage of the stack, V; 0 = none
+  double eta_c = 1.0;                     ///< coulombic efficiency on charge
+  double max_charge_A = 0.0;              ///< the largest charge current, A; +inf when unlimited
+  double initial_soc = 1.0;               ///< s0
+  int cells_series = 1;                   ///< N_s
+  int cells_parallel = 1;                 ///< N_p
 };
 
 /// Scales the per-cell values to the stack (Modelica.Electrical.Batteries): OCV and cutoff x N_s,
@@ -120,11 +120,11 @@ enum class BatteryDelivery {
 
 /// The battery's answer to a bus power request.
 struct BatteryOperatingPoint {
-  double current_A = 0.0;        ///< I, A, > 0 discharge
-  double terminal_V = 0.0;       ///< V_t = E - R0 I, V
-  double accepted_power_W = 0.0; ///< V_t I, W, > 0 discharge (what the battery really gives)
-  double brake_power_W = 0.0;    ///< >= 0: regenerated power the battery cannot take, burnt in
-                                 ///< the brake resistor; bus power = accepted - brake
+  double current_A = 0.0;         ///< I, A, > 0 discharge
+  double terminal_V = 0.0;        ///< V_t = E - R0 I, V
+  double accepted_power_W = 0.0;  ///< V_t I, W, > 0 discharge (what the battery really gives)
+  double brake_power_W = 0.0;     ///< >= 0: regenerated power the battery cannot take, burnt in
+                                  ///< the brake resistor; bus power = accepted - brake
   BatteryDelivery status = BatteryDelivery::ok;
 };
 
@@ -137,10 +137,10 @@ BatteryOperatingPoint battery_operating_point(const BatteryModel& m, const Batte
 struct BatteryRates {
   double soc_rate = 0.0;                     ///< s', 1/s
   std::array<double, kMaxRcPairs> v_rate{};  ///< v_k', V/s
-  double chemical_W = 0.0;        ///< p_chem = OCV(s) I_chem, W (< 0 while charging)
-  double r0_loss_W = 0.0;         ///< R0 I^2, W
-  double rc_loss_W = 0.0;         ///< sum v_k^2 / R_k, W
-  double coulombic_loss_W = 0.0;  ///< (1 - eta_c) OCV |I| while charging, W
+  double chemical_W = 0.0;                   ///< p_chem = OCV(s) I_chem, W (< 0 while charging)
+  double r0_loss_W = 0.0;                    ///< R0 I^2, W
+  double rc_loss_W = 0.0;                    ///< sum v_k^2 / R_k, W
+  double coulombic_loss_W = 0.0;             ///< (1 - eta_c) OCV |I| while charging, W
   double rc_stored_rate_W = 0.0;  ///< d/dt sum C_k v_k^2 / 2 = sum v_k (I - v_k / R_k), W
 };
 
