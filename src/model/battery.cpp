@@ -181,4 +181,26 @@ BatteryCurrentPartials battery_current_partials(const BatteryModel& m, const Bat
   return d;
 }
 
+BatteryRatesJacobian battery_rates_jacobian(const BatteryModel& m, const BatteryState& x,
+                                            double P) {
+  BatteryRatesJacobian J;
+  const BatteryOperatingPoint op = battery_operating_point(m, x, P);
+  const BatteryCurrentPartials d = battery_current_partials(m, x, P);
+  // dI/dx_j, dI/dP (0 when the current does not follow P)
+  std::array<double, 1 + kMaxRcPairs> dI{};
+  dI[0] = d.dI_dsoc;
+  for (std::size_t k = 0; k < m.pairs; ++k) dI[1 + k] = d.dI_dv[k];
+  // s' = -I_chem / Q:  ds'/dx = -(dI_chem/dI) dI/dx / Q
+  const double chem = op.current_A >= 0.0 ? 1.0 : m.eta_c;
+  for (std::size_t j = 0; j <= m.pairs; ++j) J.dx[0][j] = -chem * dI[j] / m.Q_As;
+  J.dP[0] = -chem * d.dI_dP / m.Q_As;
+  // v_k' = (I - v_k / R_k) / C_k:  dv_k'/dx_j = dI/dx_j / C_k - [j = 1 + k] / (R_k C_k)
+  for (std::size_t k = 0; k < m.pairs; ++k) {
+    for (std::size_t j = 0; j <= m.pairs; ++j) J.dx[1 + k][j] = dI[j] / m.C[k];
+    J.dx[1 + k][1 + k] -= 1.0 / m.tau[k];
+    J.dP[1 + k] = d.dI_dP / m.C[k];
+  }
+  return J;
+}
+
 }  // namespace ddmr

@@ -462,5 +462,47 @@ TEST(Battery, CurrentPartialsMatchFiniteDifferences) {
   EXPECT_EQ(z.dI_dsoc, 0.0);
 }
 
+TEST(Battery, RatesJacobianMatchesFiniteDifferences) {
+  // the same differences as above, of x' = f(x, P) through battery_operating_point; 1e-6 of the
+  // row's largest entry (the entries span many orders: 1/Q ~ 1e-5, 1/tau ~ 1)
+  BatteryParams p = liion_cell();
+  p.rc = {{0.02, 1500.0}, {0.01, 50.0}, {0.002, 5.0}};
+  p.charge_efficiency = 0.9;
+  p.cells_parallel = 2;
+  const BatteryModel m = make_battery_model(p);
+  auto f = [&](const BatteryState& y, double P) {
+    const BatteryRates r = battery_rates(m, y, battery_operating_point(m, y, P).current_A);
+    return std::array<double, 4>{r.soc_rate, r.v_rate[0], r.v_rate[1], r.v_rate[2]};
+  };
+  for (const double P : {-8.0, 12.0}) {  // charge (eta_c) and discharge
+    const BatteryState x{0.4, {0.02, -0.01, 0.004}};
+    const BatteryRatesJacobian J = battery_rates_jacobian(m, x, P);
+    for (std::size_t j = 0; j < 5; ++j) {
+      BatteryState a = x, b = x;
+      double qa = P, qb = P, h = 1e-5;
+      if (j == 0) {
+        a.soc += h;
+        b.soc -= h;
+      } else if (j < 4) {
+        a.v[j - 1] += h;
+        b.v[j - 1] -= h;
+      } else {
+        h = 1e-3;
+        qa += h;
+        qb -= h;
+      }
+      const auto fa = f(a, qa), fb = f(b, qb);
+      for (std::size_t i = 0; i < 4; ++i) {
+        const double fd = (fa[i] - fb[i]) / (2 * h);
+        const double an = j < 4 ? J.dx[i][j] : J.dP[i];
+        double scale = 0.0;
+        for (std::size_t c = 0; c < 4; ++c) scale = std::max(scale, std::abs(J.dx[i][c]));
+        scale = std::max(scale, std::abs(J.dP[i]));
+        EXPECT_NEAR(an, fd, 1e-6 * scale) << "P " << P << " row " << i << " column " << j;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ddmr

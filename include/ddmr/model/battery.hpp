@@ -169,4 +169,18 @@ struct BatteryCurrentPartials {
 BatteryCurrentPartials battery_current_partials(const BatteryModel& m, const BatteryState& x,
                                                 double bus_power_W);
 
+/// The Jacobian of the battery's state rates at a constant bus power, for a stiff stepper:
+/// x = (s, v_0, ..., v_{K-1}), x' = f(x, P) with the current of battery_operating_point.
+struct BatteryRatesJacobian {
+  /// d x'_i / d x_j: row i, column j; index 0 is s, 1 + k is v_k (rows and columns beyond the
+  /// model's pairs are 0).
+  std::array<std::array<double, 1 + kMaxRcPairs>, 1 + kMaxRcPairs> dx{};
+  std::array<double, 1 + kMaxRcPairs> dP{};  ///< d x'_i / d P
+};
+
+/// s' = -I_chem(I) / Q, v_k' = (I - v_k / R_k) / C_k with I = I(s, v, P): chain rule through
+/// battery_current_partials (dI_chem/dI = 1 on discharge, eta_c on charge).
+BatteryRatesJacobian battery_rates_jacobian(const BatteryModel& m, const BatteryState& x,
+                                            double bus_power_W);
+
 }  // namespace ddmr
