@@ -113,13 +113,17 @@ void check_domain(double v, Domain d, const SourcePos& where, const std::string&
       break;
     case Domain::efficiency:
       if (!(v > 0.0 && v <= 1.0))
-        throw InputError(where, key, "must be in (0, 1]", "0 < efficiency <= 1", num_text(v),
-                         "1 is a lossless gear");
+        throw InputError(where, key, "must be in (0, 1]", "0 < value <= 1", num_text(v));
       break;
     case Domain::slope:
       if (!(std::abs(v) < 1.57079632679489661923))
         throw InputError(where, key, "must be in (-pi/2, pi/2)", "a slope in rad, |slope| < pi/2",
                          num_text(v), "the slope is in radians: 5 degrees is 0.0873");
+      break;
+    case Domain::count:
+      if (!in_domain(v, d))
+        throw InputError(where, key, "must be an integer in [1, 10000]", "an integer in [1, 10000]",
+                         num_text(v));
       break;
   }
 }

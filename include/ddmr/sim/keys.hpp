@@ -28,6 +28,7 @@ enum class KeyDomain {
   nonzero,         ///< != 0
   efficiency,      ///< (0, 1]
   slope,           ///< (-pi/2, pi/2)
+  count,           ///< an integer in [1, 10000] (cells of a battery stack)
 };
 
 /// What a key holds.
@@ -37,6 +38,7 @@ enum class KeyKind {
   choice,           ///< one string of `choices`
   signal,           ///< an input signal table (input.right, input.left): see signal_types()
   boolean,          ///< true or false; get_choice/set_choice with choices {"false", "true"}
+  table_list,       ///< an array of inline tables read by its section (battery.ocv, battery.rc)
 };
 
 /// One scenario key. Text fields are the words docs/scenario.md uses.
