@@ -22,18 +22,25 @@
 namespace ddmr {
 namespace fs = std::filesystem;
 
-std::string timeseries_header() {
+std::string timeseries_header(bool with_battery) {
   std::string h;
   for (const SampleColumn& c : kSampleColumns) {
     if (!h.empty()) h += ',';
     h += c.name;
   }
+  if (with_battery) {
+    for (const SampleColumn& c : kBatteryColumns) {
+      h += ',';
+      h += c.name;
+    }
+  }
   return h + "\n";
 }
 
-CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path) : file_(path) {
+CsvTimeseriesWriter::CsvTimeseriesWriter(const fs::path& path, bool with_battery)
+    : file_(path), with_battery_(with_battery) {
   buffer_.reserve(1 << 20);
-  buffer_ += timeseries_header();
+  buffer_ += timeseries_header(with_battery);
 }
 
 void CsvTimeseriesWriter::on_sample(const Sample& s) {
@@ -43,6 +50,10 @@ void CsvTimeseriesWriter::on_sample(const Sample& s) {
     if (!first) buffer_ += ',';
     fmt::format_to(std::back_inserter(buffer_), "{}", text::csv_number(s.*c.field));
     first = false;
+  }
+  if (with_battery_) {
+    for (const SampleColumn& c : kBatteryColumns)
+      fmt::format_to(std::back_inserter(buffer_), ",{}", text::csv_number(s.*c.field));
   }
   buffer_ += '\n';
   if (buffer_.size() > (1u << 20)) flush_buffer();
@@ -153,6 +164,25 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                      {"kp", t.kp},
                      {"ki", t.ki}};
   }
+  if (r.battery) {
+    const BatteryReport& b = *r.battery;
+    j["battery"] = {{"initial_soc", b.initial_soc},
+                    {"soc_final", b.soc_final},
+                    {"charge_Ah", b.charge_Ah},
+                    {"chemical_energy_J", b.chemical_energy_J},
+                    {"terminal_energy_J", b.terminal_energy_J},
+                    {"loss_J", b.loss_J},
+                    {"r0_loss_J", b.r0_loss_J},
+                    {"rc_loss_J", b.rc_loss_J},
+                    {"coulombic_loss_J", b.coulombic_loss_J},
+                    {"rc_stored_J", b.rc_stored_J},
+                    {"charge_limited_J", b.charge_limited_J},
+                    {"min_voltage_V", b.min_voltage_V},
+                    {"cutoff_time_s", b.cutoff_time_s ? nlohmann::json(*b.cutoff_time_s)
+                                                      : nlohmann::json(nullptr)},
+                    {"balance_residual_J", b.balance_residual_J},
+                    {"bus_residual_J", b.bus_residual_J}};
+  }
   if (r.power_train) {
     j["power_train"] = {{"current_limited_s", r.power_train->current_limited_s},
                         {"current_limited", r.power_train->limited()},
@@ -207,6 +237,14 @@ std::string human_summary(const SimulationResult& r, double regen_efficiency) {
     if (t.figure_always || v != 0.0) s += fmt::format("{} {:.6g} J   ", t.human, v);
   }
   s += fmt::format("balance residual {:.3g} J\n", e.balance_residual_J);
+  if (r.battery) {
+    const BatteryReport& b = *r.battery;
+    s += fmt::format("battery soc {:.6g} -> {:.6g}   {:.6g} Ah   chemical {:.6g} J   loss {:.6g} J   "
+                     "min {:.6g} V   cutoff {}\n",
+                     b.initial_soc, b.soc_final, b.charge_Ah, b.chemical_energy_J, b.loss_J,
+                     b.min_voltage_V,
+                     b.cutoff_time_s ? fmt::format("at {:.6g} s", *b.cutoff_time_s) : "none");
+  }
   s += fmt::format("final   t {:.6g} s   x {:.6g} m   y {:.6g} m   heading {:.6g} rad   speed {:.6g} m/s\n",
                    r.final.time_s, r.final.x_m, r.final.y_m, r.final.heading_rad, r.final.speed_mps);
   s += fmt::format("peak    current {:.6g} A   power {:.6g} W   regeneration {:.6g} W\n",
@@ -277,7 +315,7 @@ SimulationResult simulate_to_dir(const Scenario& scenario, const fs::path& dir, 
                                  bool write_timeseries) {
   prepare_output_dir(dir);
   std::optional<CsvTimeseriesWriter> csv;
-  if (write_timeseries) csv.emplace(dir / "timeseries.csv");
+  if (write_timeseries) csv.emplace(dir / "timeseries.csv", scenario.battery.has_value());
   RunOptions options;
   options.stop = &interrupt_requested;  // a SIGINT or SIGTERM stops the run (base/interrupt.hpp)
   // summary only: no output clock (rows at t = 0 and at the end), as a sweep's runs; a

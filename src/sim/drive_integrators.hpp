@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ddmr/sim/control.hpp"
+#include "ddmr/sim/powered_system.hpp"
 #include "ddmr/numerics/integrator_types.hpp"
 #include "ddmr/sim/drive_system.hpp"
 
@@ -31,6 +32,20 @@ IntegrationOutcome integrate_drive_rosenbrock4(DriveSystem& sys, StateArray& x,
                                                double output_interval,
                                                const IntegratorSettings& set,
                                                StateObserver<kStateSize>& obs);
+
+/// integrate_rosenbrock4 for the drive powered by a battery (compiled as C++17).
+IntegrationOutcome integrate_powered_rosenbrock4(
+    PoweredSystem<DriveSystem, kStateSize>& sys,
+    std::array<double, PoweredSystem<DriveSystem, kStateSize>::kSize>& x,
+    const std::vector<double>& bounds, double output_interval, const IntegratorSettings& set,
+    StateObserver<PoweredSystem<DriveSystem, kStateSize>::kSize>& obs);
+
+/// integrate_rosenbrock4 for the speed-controlled drive powered by a battery (C++17).
+IntegrationOutcome integrate_powered_controlled_rosenbrock4(
+    PoweredSystem<ControlledDriveSystem, kControlledStateSize>& sys,
+    std::array<double, PoweredSystem<ControlledDriveSystem, kControlledStateSize>::kSize>& x,
+    const std::vector<double>& bounds, double output_interval, const IntegratorSettings& set,
+    StateObserver<PoweredSystem<ControlledDriveSystem, kControlledStateSize>::kSize>& obs);
 
 /// integrate_rosenbrock4 for the speed-controlled drive model (compiled as C++17).
 IntegrationOutcome integrate_controlled_rosenbrock4(ControlledDriveSystem& sys,

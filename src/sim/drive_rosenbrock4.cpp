@@ -22,4 +22,20 @@ IntegrationOutcome integrate_controlled_rosenbrock4(ControlledDriveSystem& sys,
   return integrate_rosenbrock4(sys, x, bounds, output_interval, set, obs);
 }
 
+IntegrationOutcome integrate_powered_rosenbrock4(
+    PoweredSystem<DriveSystem, kStateSize>& sys,
+    std::array<double, PoweredSystem<DriveSystem, kStateSize>::kSize>& x,
+    const std::vector<double>& bounds, double output_interval, const IntegratorSettings& set,
+    StateObserver<PoweredSystem<DriveSystem, kStateSize>::kSize>& obs) {
+  return integrate_rosenbrock4(sys, x, bounds, output_interval, set, obs);
+}
+
+IntegrationOutcome integrate_powered_controlled_rosenbrock4(
+    PoweredSystem<ControlledDriveSystem, kControlledStateSize>& sys,
+    std::array<double, PoweredSystem<ControlledDriveSystem, kControlledStateSize>::kSize>& x,
+    const std::vector<double>& bounds, double output_interval, const IntegratorSettings& set,
+    StateObserver<PoweredSystem<ControlledDriveSystem, kControlledStateSize>::kSize>& obs) {
+  return integrate_rosenbrock4(sys, x, bounds, output_interval, set, obs);
+}
+
 }  // namespace ddmr::internal

@@ -286,6 +286,15 @@ std::vector<ScenarioKey> make_registry() {
     };
     add(std::move(m));
   }
+  {
+    ScenarioKey b{"simulation.stop_at_cutoff", "", "bool", "`true`, `false`", D::any, "`false`",
+                  false, "true: the run ends when the battery reaches its cutoff or is empty",
+                  KeyKind::boolean};
+    b.choices = {"false", "true"};
+    b.get_choice = [](const Scenario& s) -> std::size_t { return s.simulation.stop_at_cutoff ? 1 : 0; };
+    b.set_choice = [](Scenario& s, std::size_t i) { s.simulation.stop_at_cutoff = i == 1; };
+    add(std::move(b));
+  }
   // ---- initial pose
   add({"initial.x", "", "m", "any finite", D::any, "0", false, "m", DDMR_NUMBER(s.initial.x)});
   add({"initial.y", "", "m", "any finite", D::any, "0", false, "m", DDMR_NUMBER(s.initial.y)});

@@ -19,11 +19,17 @@ const SampleColumn* find_sample_column(std::string_view name) {
   for (const SampleColumn& c : kSampleColumns) {
     if (c.name == name) return &c;
   }
+  for (const SampleColumn& c : kBatteryColumns) {
+    if (c.name == name) return &c;
+  }
   return nullptr;
 }
 
 bool row_finite(const Sample& s) {
   for (const SampleColumn& c : kSampleColumns) {
+    if (!std::isfinite(s.*c.field)) return false;
+  }
+  for (const SampleColumn& c : kBatteryColumns) {
     if (!std::isfinite(s.*c.field)) return false;
   }
   return true;

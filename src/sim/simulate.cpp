@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -12,11 +13,30 @@
 #include "ddmr/sim/exact.hpp"
 #include "ddmr/numerics/integrator.hpp"
 #include "ddmr/sim/drive_system.hpp"
+#include "ddmr/sim/powered_system.hpp"
 #include "ddmr/sim/validate.hpp"
 #include "drive_integrators.hpp"
 
 namespace ddmr {
 namespace {
+
+/// Whether System is a PoweredSystem (a battery supplies it).
+template <class System>
+struct IsPowered : std::false_type {};
+template <class Inner, std::size_t N>
+struct IsPowered<PoweredSystem<Inner, N>> : std::true_type {};
+
+/// The speed-controlled system inside System, or null.
+template <class System>
+const ControlledDriveSystem* controlled_of(const System& sys) {
+  if constexpr (std::is_same_v<System, ControlledDriveSystem>) {
+    return &sys;
+  } else if constexpr (IsPowered<System>::value) {
+    return controlled_of(sys.inner());
+  } else {
+    return nullptr;
+  }
+}
 
 /// Turns integrator states into output rows and guards the run through the run accumulator: it
 /// stops it on the stop predicate, a non-finite output value or an energy balance out of its
@@ -31,13 +51,14 @@ class RunObserver final : public internal::StateObserver<N> {
   void sample(double t, const std::array<double, N>& x) override {
     if (stop_ != IntegrationStatus::ok) return;
     const Sample s = make_sample(t, x);
+    track_battery(s);
     if (!acc_.guard_and_track(s)) {  // never hand a non-finite row to a sink
       stop(IntegrationStatus::non_finite_output, t);
       return;
     }
     ++samples_;
-    if constexpr (std::is_same_v<System, ControlledDriveSystem>) {
-      const WheelMotion ref = sys_.reference(t);
+    if (const ControlledDriveSystem* ctl = controlled_of(sys_)) {
+      const WheelMotion ref = ctl->reference(t);
       for (double e : {ref.w_right - s.wheel_speed_right_radps, ref.w_left - s.wheel_speed_left_radps}) {
         max_error_ = std::max(max_error_, std::abs(e));
         sum_sq_error_ += e * e;
@@ -56,6 +77,7 @@ class RunObserver final : public internal::StateObserver<N> {
   void step(double t, const std::array<double, N>& x) override {
     if (stop_ != IntegrationStatus::ok) return;
     const Sample s = make_sample(t, x);
+    track_battery(s);
     if (!acc_.guard_and_track(s)) {  // the peaks (summary.json) come from the steps too
       stop(IntegrationStatus::non_finite_output, t);
       return;
@@ -79,6 +101,7 @@ class RunObserver final : public internal::StateObserver<N> {
   double residual_bound() const { return residual_bound_; }
 
   const RunAccumulator& accumulator() const { return acc_; }
+  const System& system() const { return sys_; }
   std::uint64_t samples() const { return samples_; }
   double max_error() const { return max_error_; }
   double rms_error() const {
@@ -88,13 +111,28 @@ class RunObserver final : public internal::StateObserver<N> {
   Sample make_sample(double t, const std::array<double, N>& x) const {
     const Electrical e = sys_.electrical(x, t);
     const double wR = x[slot::omega_right], wL = x[slot::omega_left];
-    return ddmr::make_sample(sys_.model(), t, x[slot::x], x[slot::y], x[slot::heading],
-                             sys_.speed(wR, wL), wR, wL, e.voltage_right, e.voltage_left,
-                             e.current_right, e.current_left, e.power_right(), e.power_left(),
-                             x[slot::energy_right] + x[slot::energy_left]);
+    Sample s = ddmr::make_sample(sys_.model(), t, x[slot::x], x[slot::y], x[slot::heading],
+                                 sys_.speed(wR, wL), wR, wL, e.voltage_right, e.voltage_left,
+                                 e.current_right, e.current_left, e.power_right(),
+                                 e.power_left(), x[slot::energy_right] + x[slot::energy_left]);
+    if constexpr (IsPowered<System>::value) {
+      const BusPoint p = sys_.bus(x, t);
+      s.battery_voltage_V = sys_.cut_off() ? 0.0 : p.terminal_V;
+      s.battery_current_A = sys_.cut_off() ? 0.0 : p.current_A;
+      s.soc = x[System::kOffset + bslot::soc];
+    }
+    return s;
   }
 
+  /// The lowest terminal voltage seen at the steps and rows while the battery supplied, V.
+  double min_terminal_voltage() const { return min_terminal_V_; }
+
  private:
+  void track_battery(const Sample& s) {
+    if constexpr (IsPowered<System>::value) {
+      if (!sys_.cut_off()) min_terminal_V_ = std::min(min_terminal_V_, s.battery_voltage_V);
+    }
+  }
   void stop(IntegrationStatus why, double t) {
     stop_ = why;
     stop_time_ = t;
@@ -109,6 +147,7 @@ class RunObserver final : public internal::StateObserver<N> {
   double stop_time_ = 0.0, residual_ = 0.0, residual_bound_ = 0.0;
   std::uint64_t samples_ = 0;
   double max_error_ = 0.0, sum_sq_error_ = 0.0;
+  double min_terminal_V_ = std::numeric_limits<double>::infinity();
 };
 
 /// Fills the failure's time, cause and hint; the observer knows the exact time of its own stops.
@@ -141,6 +180,33 @@ void summarise(const std::array<double, N>& x, double t_end, const Observer& obs
   std::array<double, kDissipatedTermCount> dissipated{};
   for (std::size_t k = 0; k < kDissipatedTermCount; ++k) dissipated[k] = x[slot::first_dissipated + k];
   obs.accumulator().summarise(obs.make_sample(t_end, x), src, dissipated, regen_efficiency, r);
+  if constexpr (IsPowered<System>::value) {
+    const System& sys = obs.system();
+    constexpr std::size_t o = System::kOffset;
+    BatteryReport b;
+    b.initial_soc = sys.battery().initial_soc;
+    b.soc_final = x[o + bslot::soc];
+    b.charge_Ah = x[o + bslot::charge] / 3600.0;
+    b.chemical_energy_J = x[o + bslot::chemical];
+    b.terminal_energy_J = x[o + bslot::terminal];
+    b.r0_loss_J = x[o + bslot::r0_loss];
+    b.rc_loss_J = x[o + bslot::rc_loss];
+    b.coulombic_loss_J = x[o + bslot::coulombic_loss];
+    b.rc_stored_J = rc_stored_energy(sys.battery(), sys.battery_state(x));
+    b.loss_J = b.r0_loss_J + b.rc_loss_J + b.coulombic_loss_J;
+    b.charge_limited_J = x[o + bslot::charge_brake];
+    b.min_voltage_V = obs.min_terminal_voltage();
+    if (sys.cut_off()) b.cutoff_time_s = sys.cutoff_time();
+    // chemical = terminal + R0 + RC + coulombic + stored in the RC pairs
+    b.balance_residual_J = b.chemical_energy_J - (b.terminal_energy_J + b.loss_J + b.rc_stored_J);
+    // what the battery could not take goes to the brake resistor, on the bus side
+    EnergySummary& e = r.energy;
+    e.brake_loss_J += b.charge_limited_J;
+    e.bus_J = e.net_J + e.electronics_J + e.brake_loss_J;
+    // the terminal energy against the bus's own integrals: the loop V_t I = P
+    b.bus_residual_J = b.terminal_energy_J - e.bus_J;
+    r.battery = b;
+  }
   if (obs.accumulator().model().is_hybrid()) {
     PowerTrainReport pt;
     pt.current_limited_s = x[slot::limited_time];
@@ -226,10 +292,63 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
   return r;
 }
 
+/// A run with a [battery]: the drive (open loop or speed-controlled) powered by it.
+SimulationResult simulate_powered(const Scenario& scenario, SampleSink* sink,
+                                  const RunOptions& options) {
+  const DriveModel c = make_drive_model(scenario.robot);
+  const BatteryModel bm = make_battery_model(*scenario.battery);
+  const bool stop = scenario.simulation.stop_at_cutoff;
+  const IntegratorSettings set = integrator_settings(scenario);
+  if (!scenario.motion) {
+    using System = PoweredSystem<DriveSystem, kStateSize>;
+    System sys(DriveSystem(c, scenario.input_right, scenario.input_left), bm, stop);
+    RunObserver<System, System::kSize> obs(sys, sink, balance_bound(scenario.simulation),
+                                           options.stop);
+    System::State x{};
+    x[slot::x] = scenario.initial.x;
+    x[slot::y] = scenario.initial.y;
+    x[slot::heading] = scenario.initial.heading;
+    sys.set_initial_state(x);
+    return integrate_scenario(scenario, options, set, sys, x, obs, [](auto&&... a) {
+      return internal::integrate_powered_rosenbrock4(a...);
+    });
+  }
+  SpeedControl ctl = default_speed_control(c, scenario.supply.voltage);
+  if (scenario.control.kp) ctl.kp = *scenario.control.kp;
+  if (scenario.control.ki) ctl.ki = *scenario.control.ki;
+  const MotionProfile& profile = scenario.motion->profile;
+  using System = PoweredSystem<ControlledDriveSystem, kControlledStateSize>;
+  System sys(ControlledDriveSystem(c, profile, ctl), bm, stop);
+  RunObserver<System, System::kSize> obs(sys, sink, balance_bound(scenario.simulation),
+                                         options.stop);
+  System::State x{};
+  x[slot::x] = x[cslot::ref_x] = scenario.initial.x;
+  x[slot::y] = x[cslot::ref_y] = scenario.initial.y;
+  x[slot::heading] = x[cslot::ref_heading] = scenario.initial.heading;
+  sys.set_initial_state(x);
+  SimulationResult r = integrate_scenario(scenario, options, set, sys, x, obs, [](auto&&... a) {
+    return internal::integrate_powered_controlled_rosenbrock4(a...);
+  });
+  if (!r.ok()) return r;
+  TrackingReport tr;
+  tr.max_wheel_speed_error_radps = obs.max_error();
+  tr.rms_wheel_speed_error_radps = obs.rms_error();
+  tr.final_position_error_m = std::hypot(x[slot::x] - x[cslot::ref_x], x[slot::y] - x[cslot::ref_y]);
+  tr.final_heading_error_rad = x[slot::heading] - x[cslot::ref_heading];
+  tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile, c.r, c.b);
+  tr.saturated_time_s = x[cslot::saturated_time];
+  tr.kp = ctl.kp;
+  tr.ki = ctl.ki;
+  tr.supply_voltage = ctl.supply_voltage;
+  r.tracking = tr;
+  return r;
+}
+
 }  // namespace
 
 SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunOptions& options) {
   if (const auto issue = validate_scenario(scenario)) return invalid_input_result(*issue);
+  if (scenario.battery) return simulate_powered(scenario, sink, options);
   if (scenario.motion) return simulate_controlled(scenario, sink, options);
   const DriveModel c = make_drive_model(scenario.robot);  // once per run, for either path
   // Linear wheel dynamics (k = 0 or per wheel) and only terms with a closed form: the exact

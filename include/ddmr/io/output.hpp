@@ -17,12 +17,13 @@
 namespace ddmr {
 
 /// The header line of timeseries.csv (kSampleColumns' names, with units).
-std::string timeseries_header();
+std::string timeseries_header(bool with_battery = false);
 
 /// Streams output rows into DIR/timeseries.csv; the file appears on commit().
 class CsvTimeseriesWriter : public SampleSink {
  public:
-  explicit CsvTimeseriesWriter(const std::filesystem::path& path);
+  /// with_battery: the battery columns (kBatteryColumns) after the others.
+  explicit CsvTimeseriesWriter(const std::filesystem::path& path, bool with_battery = false);
   void on_sample(const Sample& s) override;
   void commit();
 
@@ -30,6 +31,7 @@ class CsvTimeseriesWriter : public SampleSink {
   void flush_buffer();
   AtomicFile file_;
   std::string buffer_;
+  bool with_battery_ = false;
 };
 
 /// summary.json of a run: energy, final, peak, solver, status and the resolved parameters.

@@ -13,6 +13,7 @@
 // Optional System members, for a hybrid system (modes between events; detected at compile time):
 //   std::size_t event_count() const;                       // <= kMaxEvents; 0: no events
 //   void event_values(const State& x, double t, double* g) const;  // each > 0 inside the mode
+//   bool finished() const;                                  // optional: true ends the run (ok)
 //   void begin_mode(State& x, double t, const bool* fired); // choose the mode (fired: the events
 //                                                           // that changed sign, or null at a
 //                                                           // start or corner); may set x
@@ -86,6 +87,13 @@ template <class S, class = void>
 struct HasEvents : std::false_type {};
 template <class S>
 struct HasEvents<S, std::void_t<decltype(std::declval<const S&>().event_count())>>
+    : std::true_type {};
+
+/// Whether a System can end the run early (bool finished() const: e.g. a battery's cutoff).
+template <class S, class = void>
+struct HasFinished : std::false_type {};
+template <class S>
+struct HasFinished<S, std::void_t<decltype(std::declval<const S&>().finished())>>
     : std::true_type {};
 
 /// At most this many event functions.
@@ -186,6 +194,14 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
           sys.event_values(x, t, g_old.data());
           begin(x, t);
           obs.step(t, x);
+          if constexpr (HasFinished<System>::value) {
+            if (sys.finished()) {  // the system ends the run here (a sample marks the end)
+              obs.sample(t, x);
+              out.time = t;
+              out.stats = stats;
+              return out;
+            }
+          }
           if (const IntegrationStatus st = stop_status_of(obs); st != IntegrationStatus::ok) {
             out.status = st;
             out.time = t;

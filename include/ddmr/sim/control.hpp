@@ -68,16 +68,31 @@ class ControlledDriveSystem {
     return wheel_motion(profile_, t, c.r, c.b);
   }
 
-  /// The controller's voltages and whether each is saturated, at state x and time t.
+  /// The controller's output before the supply limits it: u = V_ff + k_p e + k_i z, V, and the
+  /// wheel-speed errors e (rad/s).
   template <class S>
-  void voltages(const S& x, double t, double& VR, double& VL, bool& satR, bool& satL,
-                double& eR, double& eL) const {
+  void requested(const S& x, double t, double& uR, double& uL, double& eR, double& eL) const {
     const WheelMotion ref = reference(t);
     const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, drive_.constants(), ref);
     eR = ref.w_right - x[slot::omega_right];
     eL = ref.w_left - x[slot::omega_left];
-    const double uR = ff.e.voltage_right + ctl_.kp * eR + ctl_.ki * x[cslot::integral_right];
-    const double uL = ff.e.voltage_left + ctl_.kp * eL + ctl_.ki * x[cslot::integral_left];
+    uR = ff.e.voltage_right + ctl_.kp * eR + ctl_.ki * x[cslot::integral_right];
+    uL = ff.e.voltage_left + ctl_.kp * eL + ctl_.ki * x[cslot::integral_left];
+  }
+  /// The same without the errors (the interface a supply that limits the voltages calls).
+  template <class S>
+  void requested_voltages(const S& x, double t, double& uR, double& uL) const {
+    double eR = 0, eL = 0;
+    requested(x, t, uR, uL, eR, eL);
+  }
+
+  /// The controller's voltages and whether each is saturated, at state x and time t, with the
+  /// supply voltage as the limit.
+  template <class S>
+  void voltages(const S& x, double t, double& VR, double& VL, bool& satR, bool& satL,
+                double& eR, double& eL) const {
+    double uR = 0, uL = 0;
+    requested(x, t, uR, uL, eR, eL);
     const double Vs = ctl_.supply_voltage;
     VR = std::clamp(uR, -Vs, Vs);
     VL = std::clamp(uL, -Vs, Vs);
@@ -93,6 +108,30 @@ class ControlledDriveSystem {
     bool sR = false, sL = false;
     voltages(x, t, VR, VL, sR, sL, eR, eL);
     return drive_.electrical_with(x, VR, VL);
+  }
+  /// Currents for the applied voltages (V).
+  template <class S>
+  Electrical electrical_with(const S& x, double VR, double VL) const {
+    return drive_.electrical_with(x, VR, VL);
+  }
+
+  /// x' = f(x, t).
+  template <class S, class D>
+  void operator()(const S& x, D& dxdt, double t) const {
+    double uR = 0, uL = 0, eR = 0, eL = 0;
+    requested(x, t, uR, uL, eR, eL);
+    const double Vs = ctl_.supply_voltage;
+    rates(x, dxdt, t, std::clamp(uR, -Vs, Vs), std::clamp(uL, -Vs, Vs), uR, uL, eR, eL, Vs);
+  }
+
+  /// x' with the voltages a limiting supply applies (V) and its limit (V): the battery's
+  /// terminal voltage instead of supply.voltage (docs/models.md, "Battery").
+  template <class S, class D>
+  void derivatives_applied(const S& x, D& dxdt, double t, double VR, double VL,
+                           double limit) const {
+    double uR = 0, uL = 0, eR = 0, eL = 0;
+    requested(x, t, uR, uL, eR, eL);
+    rates(x, dxdt, t, VR, VL, uR, uL, eR, eL, limit);
   }
 
   /// The drive's events (integrator.hpp, the hybrid members) with the controller's voltages.
@@ -111,21 +150,33 @@ class ControlledDriveSystem {
     voltages(x, t, VR, VL, sR, sL, eR, eL);
     drive_.begin_mode_with(x, VR, VL, fired);
   }
+  /// The event functions with the voltages a limiting supply applies (V).
+  template <class S>
+  void event_values_with(const S& x, double VR, double VL, double* g) const {
+    drive_.event_values_with(x, VR, VL, g);
+  }
+  template <class S>
+  void begin_mode_with(S& x, double VR, double VL, const bool* fired) {
+    drive_.begin_mode_with(x, VR, VL, fired);
+  }
+  /// Switches the electronics load (DriveSystem::set_electronics_on).
+  void set_electronics_on(bool on) { drive_.set_electronics_on(on); }
   /// Sets the start the stored terms are measured from (DriveSystem::set_initial_state).
   template <class S>
   void set_initial_state(const S& x) { drive_.set_initial_state(x); }
 
-  /// x' = f(x, t).
+  /// The rates for applied voltages VR, VL (V), the controller's request u and errors e, and the
+  /// voltage limit: the drive, the integrals with anti-windup, the saturated time, the reference.
   template <class S, class D>
-  void operator()(const S& x, D& dxdt, double t) const {
-    double VR = 0, VL = 0, eR = 0, eL = 0;
-    bool sR = false, sL = false;
-    voltages(x, t, VR, VL, sR, sL, eR, eL);
+  void rates(const S& x, D& dxdt, double t, double VR, double VL, double uR, double uL,
+             double eR, double eL, double limit) const {
     drive_.derivatives(x, dxdt, VR, VL);
+    // anti-windup: stop integrating when saturated and the error drives further into saturation
+    const bool sR = std::abs(uR) > limit && eR * uR > 0.0;
+    const bool sL = std::abs(uL) > limit && eL * uL > 0.0;
     dxdt[cslot::integral_right] = sR ? 0.0 : eR;
     dxdt[cslot::integral_left] = sL ? 0.0 : eL;
-    const double Vs = ctl_.supply_voltage;
-    dxdt[cslot::saturated_time] = (std::abs(VR) >= Vs || std::abs(VL) >= Vs) ? 1.0 : 0.0;
+    dxdt[cslot::saturated_time] = (std::abs(VR) >= limit || std::abs(VL) >= limit) ? 1.0 : 0.0;
     // the reference pose follows the reference wheel speeds
     const WheelMotion ref = reference(t);
     const DriveModel& c = drive_.constants();
@@ -159,10 +210,13 @@ class ControlledDriveSystem {
     for (std::size_t i = 0; i < n; ++i) dfdt[i] = (fp[i] - fm[i]) / (2.0 * ht);
   }
 
-  double kinetic_energy(const ControlledStateArray& x) const { return drive_.kinetic_energy(x); }
-  double magnetic_energy(const ControlledStateArray& x) const { return drive_.magnetic_energy(x); }
+  template <class S>
+  double kinetic_energy(const S& x) const { return drive_.kinetic_energy(x); }
+  template <class S>
+  double magnetic_energy(const S& x) const { return drive_.magnetic_energy(x); }
   /// The ledger's balance residual at x, J (DriveSystem::balance_residual).
-  double balance_residual(const ControlledStateArray& x) const { return drive_.balance_residual(x); }
+  template <class S>
+  double balance_residual(const S& x) const { return drive_.balance_residual(x); }
   double speed(double wR, double wL) const { return drive_.speed(wR, wL); }
   double yaw_rate(double wR, double wL) const { return drive_.yaw_rate(wR, wL); }
 

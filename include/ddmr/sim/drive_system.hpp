@@ -98,6 +98,23 @@ class DriveSystem {
   /// The mode in force (stick and slip, gear direction, current limit of each wheel).
   const DriveMode& mode() const { return mode_; }
 
+  /// The electronics load drawn now, W.
+  double electronics_power() const { return electronics_W_; }
+  /// Switches the electronics load off (the supply is cut) or back on.
+  void set_electronics_on(bool on) { electronics_W_ = on ? c_.electronics : 0.0; }
+
+  /// The requested motor voltages at time t (the input signals), V.
+  template <class S>
+  void requested_voltages(const S&, double t, double& VR, double& VL) const {
+    VR = piece_right_.at(t);
+    VL = piece_left_.at(t);
+  }
+  /// x' with the motor voltages the driver applies (V), for a supply that limits them.
+  template <class S, class D>
+  void derivatives_applied(const S& x, D& dxdt, double, double VR, double VL, double) const {
+    derivatives(x, dxdt, VR, VL);
+  }
+
   /// Number of event functions (0 for a drive without modes).
   std::size_t event_count() const { return hybrid_ ? kDriveEventCount : 0; }
 
@@ -230,7 +247,7 @@ class DriveSystem {
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
     dxdt[slot::limited_time] = 0.0;
     // p_k of each dissipated ledger term
-    const DriveInstant s{wR, wL, iR, iL, VR, VL, c_.electronics};
+    const DriveInstant s{wR, wL, iR, iL, VR, VL, electronics_W_};
     for_each_dissipated([&](auto k) {
       dxdt[slot::first_dissipated + k] = kDissipatedTerms[k].power(c_, s);
     });
@@ -260,7 +277,7 @@ class DriveSystem {
     dxdt[slot::drawn_right] = std::max(PR, 0.0);
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
     dxdt[slot::limited_time] = mode_.wheel[0].clip != 0 || mode_.wheel[1].clip != 0 ? 1.0 : 0.0;
-    const DriveInstant s{wR, wL, iR, iL, e.d[0].V, e.d[1].V, c_.electronics};
+    const DriveInstant s{wR, wL, iR, iL, e.d[0].V, e.d[1].V, electronics_W_};
     for_each_dissipated([&](auto k) {
       dxdt[slot::first_dissipated + k] = kDissipatedTerms[k].power(c_, s);
     });
@@ -495,6 +512,7 @@ class DriveSystem {
   bool fd_jacobian_ = false;  ///< the Jacobian by differences (a term without closed partials)
   DriveMode mode_{};
   double initial_potential_ = 0.0;
+  double electronics_W_ = c_.electronics;  ///< the electronics load now (0 once the supply is cut)
 };
 
 }  // namespace ddmr

@@ -42,6 +42,9 @@ struct Sample {
   double power_left_W = 0.0;
   double power_W = 0.0;
   double energy_J = 0.0;
+  double battery_voltage_V = 0.0;  ///< terminal voltage V_t (a run with a battery)
+  double battery_current_A = 0.0;  ///< battery current I, > 0 discharge (a run with a battery)
+  double soc = 0.0;                ///< state of charge (a run with a battery)
 };
 
 /// One column of timeseries.csv: its header name (unit in the name), unit and field of Sample.
@@ -71,6 +74,13 @@ inline constexpr std::array kSampleColumns = {
     SampleColumn{"power_left_W", "W", &Sample::power_left_W},
     SampleColumn{"power_W", "W", &Sample::power_W},
     SampleColumn{"energy_J", "J", &Sample::energy_J},
+};
+
+/// The columns timeseries.csv adds after kSampleColumns for a run with a battery.
+inline constexpr std::array kBatteryColumns = {
+    SampleColumn{"battery_voltage_V", "V", &Sample::battery_voltage_V},
+    SampleColumn{"battery_current_A", "A", &Sample::battery_current_A},
+    SampleColumn{"soc", "–", &Sample::soc},
 };
 
 /// The column of that header name, or nullptr (for plots and readers of timeseries.csv).
@@ -146,6 +156,27 @@ struct PowerTrainReport {
   bool limited() const { return current_limited_s > 0.0; }
 };
 
+/// The battery over a run (docs/models.md, "Battery"); summary.json battery.*.
+struct BatteryReport {
+  double initial_soc = 0.0;         ///< s at the start
+  double soc_final = 0.0;           ///< s at the end
+  double charge_Ah = 0.0;           ///< int I dt / 3600, > 0 discharged
+  double chemical_energy_J = 0.0;   ///< int OCV I_chem dt
+  double terminal_energy_J = 0.0;   ///< int V_t I dt
+  double r0_loss_J = 0.0;           ///< int R0 I^2 dt
+  double rc_loss_J = 0.0;           ///< int sum v_k^2 / R_k dt
+  double coulombic_loss_J = 0.0;    ///< int (1 - eta_c) OCV |I| dt on charge
+  double rc_stored_J = 0.0;         ///< sum 1/2 C_k v_k^2 at the end (0 at the start)
+  double loss_J = 0.0;              ///< r0 + rc + coulombic
+  double charge_limited_J = 0.0;    ///< regenerated energy the battery could not take (brake)
+  double min_voltage_V = 0.0;       ///< the lowest terminal voltage at the steps and rows
+  std::optional<double> cutoff_time_s;  ///< when V_t reached the cutoff or s reached 0
+  /// chemical - (terminal + losses + rc_stored): the battery's own energy check, J
+  double balance_residual_J = 0.0;
+  /// terminal - bus: the loop V_t I = P closed against the drive's own integrals, J
+  double bus_residual_J = 0.0;
+};
+
 /// Outcome of a run: ok, or the integration failure with time, cause and hint.
 struct SimulationResult {
   IntegrationStatus status = IntegrationStatus::ok;
@@ -158,6 +189,7 @@ struct SimulationResult {
   SolverReport solver;
   std::optional<TrackingReport> tracking;  ///< for a motion scenario (speed control)
   std::optional<PowerTrainReport> power_train;  ///< for a drive with modes (DriveModel::is_hybrid)
+  std::optional<BatteryReport> battery;         ///< for a run with a [battery]
   bool ok() const { return status == IntegrationStatus::ok; }
 };
 

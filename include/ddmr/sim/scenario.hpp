@@ -27,6 +27,9 @@ struct SimulationSettings {
   double rtol = 1e-8;              ///< relative tolerance; domain (0, 0.1)
   double atol = 1e-9;              ///< absolute tolerance, in each state's SI unit; domain (0, inf)
   IntegratorMethod method = IntegratorMethod::automatic;
+  /// End the run when the battery reaches its cutoff (or is empty), instead of running on with
+  /// the supply cut (docs/models.md, "Battery").
+  bool stop_at_cutoff = false;
   /// Energy balance bound relative to the energy drawn; 0 = the default, max(1e-6, rtol)
   /// (simulate.hpp, balance_bound). Library only: not a scenario key.
   double balance_relative = 0.0;
