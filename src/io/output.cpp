@@ -164,6 +164,7 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                      {"kp", t.kp},
                      {"ki", t.ki}};
   }
+  if (r.distance_m) j["final"]["distance_m"] = *r.distance_m;
   if (r.battery) {
     const BatteryReport& b = *r.battery;
     j["battery"] = {{"initial_soc", b.initial_soc},

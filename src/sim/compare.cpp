@@ -1,4 +1,5 @@
 #include "ddmr/sim/compare.hpp"
+#include "ddmr/sim/validate.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -176,6 +177,16 @@ class CompareRunner : public SampleSink {
 
 CompareResult compare_models(const Scenario& scenario, CompareSink* sink,
                              const RunOptions& options) {
+  if (scenario.battery) {
+    // the mixed and motor models give the voltage an ideal supply would apply; on a battery the
+    // driver applies at most V_t, which they cannot know
+    CompareResult refused;
+    refused.full = invalid_input_result(ValidationIssue{
+        ValidationRule::battery, "battery", "ddmr compare's mixed and motor models assume an ideal supply",
+        "a scenario without [battery]", "a [battery] section",
+        "run ddmr simulate for the robot on its battery"});
+    return refused;
+  }
   CompareRunner runner(scenario, sink);
   SimulationResult full = simulate(scenario, &runner, options);
   return runner.finish(std::move(full));

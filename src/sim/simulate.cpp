@@ -180,6 +180,7 @@ void summarise(const std::array<double, N>& x, double t_end, const Observer& obs
   std::array<double, kDissipatedTermCount> dissipated{};
   for (std::size_t k = 0; k < kDissipatedTermCount; ++k) dissipated[k] = x[slot::first_dissipated + k];
   obs.accumulator().summarise(obs.make_sample(t_end, x), src, dissipated, regen_efficiency, r);
+  r.distance_m = x[slot::distance];
   if constexpr (IsPowered<System>::value) {
     const System& sys = obs.system();
     constexpr std::size_t o = System::kOffset;

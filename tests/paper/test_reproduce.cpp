@@ -85,8 +85,14 @@ TEST(Reproduce, EveryExampleRunsWithBalancedEnergy) {
       }
     }
     // and the three models agree where they must: mixed = full for the same motion (the rows'
-    // quadrature of a smooth power at 1 ms: 1e-5 relative covers it)
+    // quadrature of a smooth power at 1 ms: 1e-5 relative covers it), on the paper's physics
+    // (the mixed and motor models leave out the power train; compare refuses a battery)
     const CompareResult c = compare_models(s);
+    if (s.battery) {
+      EXPECT_EQ(c.full.status, IntegrationStatus::invalid_input) << entry.path();
+      continue;
+    }
+    if (make_drive_model(s.robot).is_hybrid() || s.robot.electronics_power > 0.0) continue;
     ASSERT_TRUE(c.ok()) << entry.path();
     EXPECT_NEAR(c.mixed_model.net_J, c.full_model.net_J, 1e-5 * c.full_model.drawn_J) << entry.path();
     EXPECT_LT(c.motor_model.acceleration_J, c.mixed_model.acceleration_J) << entry.path();

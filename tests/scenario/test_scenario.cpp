@@ -355,6 +355,7 @@ TEST(ScenarioDefaults, ScenarioKeys) {
       "simulation.rtol",
       "simulation.atol",
       "simulation.method",
+      "simulation.stop_at_cutoff",
       "initial.x",
       "initial.y",
       "initial.heading",

@@ -17,15 +17,18 @@ namespace {
 
 TEST(Run, RowGuardCoversEveryColumn) {
   std::set<std::string_view> names;
-  for (const SampleColumn& c : kSampleColumns) {
+  auto check = [&](const SampleColumn& c) {
     EXPECT_TRUE(names.insert(c.name).second) << c.name;
     Sample s;
     EXPECT_TRUE(row_finite(s));
     s.*c.field = std::numeric_limits<double>::quiet_NaN();
     EXPECT_FALSE(row_finite(s)) << c.name;
     EXPECT_EQ(find_sample_column(c.name), &c);
-  }
-  EXPECT_EQ(sizeof(Sample), kSampleColumns.size() * sizeof(double));  // no member left out
+  };
+  for (const SampleColumn& c : kSampleColumns) check(c);
+  for (const SampleColumn& c : kBatteryColumns) check(c);  // a run with a battery writes them
+  // no member left out
+  EXPECT_EQ(sizeof(Sample), (kSampleColumns.size() + kBatteryColumns.size()) * sizeof(double));
   EXPECT_EQ(find_sample_column("nope"), nullptr);
 }
 

@@ -48,6 +48,7 @@ enum : std::size_t {
   drawn_right,       ///< int max(P_R, 0) dt, J
   drawn_left,        ///< int max(P_L, 0) dt, J
   limited_time,      ///< time either driver held its current at the limit, s
+  distance,          ///< path length of the axle midpoint, int |v| dt, m
   first_dissipated,  ///< int p_k dt of kDissipatedTerms[k] at first_dissipated + k, J
   count = first_dissipated + kDissipatedTermCount
 };
@@ -246,6 +247,7 @@ class DriveSystem {
     dxdt[slot::drawn_right] = std::max(PR, 0.0);
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
     dxdt[slot::limited_time] = 0.0;
+    dxdt[slot::distance] = std::abs(v);
     // p_k of each dissipated ledger term
     const DriveInstant s{wR, wL, iR, iL, VR, VL, electronics_W_};
     for_each_dissipated([&](auto k) {
@@ -277,6 +279,7 @@ class DriveSystem {
     dxdt[slot::drawn_right] = std::max(PR, 0.0);
     dxdt[slot::drawn_left] = std::max(PL, 0.0);
     dxdt[slot::limited_time] = mode_.wheel[0].clip != 0 || mode_.wheel[1].clip != 0 ? 1.0 : 0.0;
+    dxdt[slot::distance] = std::abs(v);
     const DriveInstant s{wR, wL, iR, iL, e.d[0].V, e.d[1].V, electronics_W_};
     for_each_dissipated([&](auto k) {
       dxdt[slot::first_dissipated + k] = kDissipatedTerms[k].power(c_, s);

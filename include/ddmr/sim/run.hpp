@@ -190,6 +190,9 @@ struct SimulationResult {
   std::optional<TrackingReport> tracking;  ///< for a motion scenario (speed control)
   std::optional<PowerTrainReport> power_train;  ///< for a drive with modes (DriveModel::is_hybrid)
   std::optional<BatteryReport> battery;         ///< for a run with a [battery]
+  /// Path length of the axle midpoint, int |v| dt, m (the ODE path integrates it; the exact path
+  /// leaves it unset)
+  std::optional<double> distance_m;
   bool ok() const { return status == IntegrationStatus::ok; }
 };
 
