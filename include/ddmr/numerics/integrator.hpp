@@ -271,6 +271,7 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
               for (std::size_t k = 0; k < n_events; ++k) if (fired[k]) std::fprintf(stderr, " %zu(%g->%g)", k, g_old[k], g_new[k]);
               std::fprintf(stderr, "\n");
             }
+            const double dt_done = t - t_old;
             x = x_start;
             t = t_old;
             begin(x, t);
@@ -278,7 +279,9 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
             ++stats.rejected_steps;
             t_stop = t_event;
             event_pending = true;
-            dt = std::max(t_event - t_old, 0.0);
+            // step onto the event; an event where the step began needs no step, and the step
+            // after it keeps the discarded step's size (0 would never advance)
+            dt = t_event > t_old ? t_event - t_old : dt_done;
             continue;
           }
           if (event_pending && t == t_stop && !found) {
