@@ -292,33 +292,59 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
   };
   int oR[3], oL[3];
   const int nR = options(0, oR), nL = options(1, oL);
+  // the mode of a combination (2: as it is, 0: stuck, +-1: slip that way) and its consistency
+  auto build = [&](const int* pick) {
+    DriveMode t = m;
+    for (std::size_t j = 0; j < 2; ++j) {
+      if (pick[j] == 2) continue;
+      WheelMode& wm = t.wheel[j];
+      wm.stuck = pick[j] == 0;
+      wm.sigma = pick[j] == 0 ? 1 : pick[j];
+      if (!wm.stuck) {
+        const WheelDrive d = wheel_drive(c, wm, in.V[j], 0.0, in.i[j]);
+        wm.motor_drives = d.Tm * wm.sigma >= 0.0;
+      }
+    }
+    return t;
+  };
+  auto consistent = [&](const int* pick, const DriveMode& t) {
+    const DriveEval e = evaluate_drive(c, t, in);
+    bool ok = true;
+    for (std::size_t j = 0; j < 2 && ok; ++j) {
+      if (pick[j] == 2 || forced[j] != 0) continue;
+      if (pick[j] == 0) {
+        ok = breakaway_acceleration(c, t, j, +1, in, e) <= 0.0 &&
+             breakaway_acceleration(c, t, j, -1, in, e) >= 0.0;
+      } else {
+        const double sa = pick[j] * e.a[j];
+        ok = c.has_stiction() ? sa > 0.0 : sa >= 0.0;
+      }
+    }
+    return ok;
+  };
+  // First the combination in which each wheel at rest that may stick breaks away as Karnopp's
+  // test says with every such wheel held: with static above Coulomb friction and M12 > 0 a wheel
+  // slipping alone can make the other's hold consistent too, and the order below would then hold
+  // the right wheel and pivot a robot whose wheels have the same input.
+  {
+    int held[2], guess[2];
+    for (std::size_t j = 0; j < 2; ++j) held[j] = may_stick[j] ? 0 : (j == 0 ? oR[0] : oL[0]);
+    const DriveMode th = build(held);
+    const DriveEval eh = evaluate_drive(c, th, in);
+    for (std::size_t j = 0; j < 2; ++j) {
+      guess[j] = held[j];
+      if (held[j] != 0) continue;
+      if (breakaway_acceleration(c, th, j, +1, in, eh) > 0.0) guess[j] = 1;
+      else if (breakaway_acceleration(c, th, j, -1, in, eh) < 0.0) guess[j] = -1;
+    }
+    const DriveMode tg = build(guess);
+    if (consistent(guess, tg)) return tg;
+  }
   for (int a = 0; a < nR; ++a) {
     for (int b = 0; b < nL; ++b) {
-      DriveMode t = m;
       const int pick[2] = {oR[a], oL[b]};
-      for (std::size_t j = 0; j < 2; ++j) {
-        if (pick[j] == 2) continue;
-        WheelMode& wm = t.wheel[j];
-        wm.stuck = pick[j] == 0;
-        wm.sigma = pick[j] == 0 ? 1 : pick[j];
-        if (!wm.stuck) {
-          const WheelDrive d = wheel_drive(c, wm, in.V[j], 0.0, in.i[j]);
-          wm.motor_drives = d.Tm * wm.sigma >= 0.0;
-        }
-      }
-      const DriveEval e = evaluate_drive(c, t, in);
-      bool ok = true;
-      for (std::size_t j = 0; j < 2 && ok; ++j) {
-        if (pick[j] == 2 || forced[j] != 0) continue;
-        if (pick[j] == 0) {
-          ok = breakaway_acceleration(c, t, j, +1, in, e) <= 0.0 &&
-               breakaway_acceleration(c, t, j, -1, in, e) >= 0.0;
-        } else {
-          const double sa = pick[j] * e.a[j];
-          ok = c.has_stiction() ? sa > 0.0 : sa >= 0.0;
-        }
-      }
-      if (ok) return t;
+      const DriveMode t = build(pick);
+      if (consistent(pick, t)) return t;
     }
   }
   // no consistent combination (not expected: a^+ <= a^-); hold what can stick
