@@ -65,8 +65,12 @@ inline double limited_current(const DriveModel& c, double V, double w, int clip)
 
 /// One wheel's motor, driver and gear in its mode, with the requested voltage V (V), the wheel
 /// speed w (rad/s) and the current state i_state (A, used when L > 0).
-inline WheelDrive wheel_drive(const DriveModel& c, const WheelMode& m, double V, double w,
+inline WheelDrive wheel_drive(const DriveModel& c, const WheelMode& m, double V, double w_state,
                               double i_state) {
+  // a stuck wheel is at rest exactly (select_mode set w = 0): its laws see 0, not the state, so
+  // the mode's right-hand side does not depend on the frozen speed (else a Rosenbrock stage's
+  // pivoting on -K_e'/L carries rounding into w' = 0 and the wheel creeps)
+  const double w = m.stuck ? 0.0 : w_state;
   WheelDrive d;
   if (c.has_inductance()) {
     d.i = i_state;
@@ -146,7 +150,8 @@ inline DriveEval evaluate_drive(const DriveModel& c, const DriveMode& m, const D
     e.d[j] = wheel_drive(c, m.wheel[j], in.V[j], in.w[j], in.i[j]);
     e.tau[j] = m.wheel[j].stuck ? 0.0 : slip_torque(c, m.wheel[j], e.d[j], e.Q[j]);
   }
-  mode_accelerations(c, m, in.w[0], in.w[1], e.tau[0], e.tau[1], e.a[0], e.a[1]);
+  const double wR = m.wheel[0].stuck ? 0.0 : in.w[0], wL = m.wheel[1].stuck ? 0.0 : in.w[1];
+  mode_accelerations(c, m, wR, wL, e.tau[0], e.tau[1], e.a[0], e.a[1]);
   return e;
 }
 
