@@ -232,7 +232,9 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
       }
       if constexpr (kEvents) {
         if (n_events > 0) {
-          sys.event_values(x, t, g_new.data());
+          // at the interval's end the inputs' left limit: they are right-continuous, and the
+          // next interval's value (a controller's reference after a corner) is not this mode's
+          sys.event_values(x, t == tb ? std::nextafter(tb, t_old) : t, g_new.data());
           // the earliest sign change inside the step, on the dense output
           const double tol = 1e-13 * (1.0 + std::abs(t));
           double t_event = t;
