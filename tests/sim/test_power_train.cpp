@@ -13,10 +13,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "ddmr/inputs/profile.hpp"
 #include "ddmr/model/drive_model.hpp"
 #include "test_support.hpp"
 
@@ -362,6 +364,111 @@ TEST(PowerTrain, StoppingTimeAfterVoltageRemoved) {
     std::printf("[3] %s: t_stop %.12f s, max |w - closed form| %.3g rad/s, events %llu\n",
                 name(dyn), t_stop, max_err,
                 static_cast<unsigned long long>(r.solver.stats.events));
+  }
+}
+
+// A reversal: V steps from +V0 to -V0 at t0. The wheel slows (J w' = -a w - c1, c1 = K_t' V0/R +
+// tau_c' + tau_rr) to rest at t_z = t0 + (J/a) ln(1 + a w0/c1), where the hold fails at once
+// (K_t' V0/R > tau_s'): it breaks away backward and J w' = -a w - c2, c2 = K_t' V0/R - tau_c' -
+// tau_rr, w = (c2/a)(e^{-a (t - t_z)/J} - 1).
+TEST(PowerTrain, ReversalThroughRestWithoutDwell) {
+  const double V0 = 12.0, t0 = 4.0;
+  for (DynamicsModel dyn : kBoth) {
+    const StepSignal step{-2.0 * V0, V0, t0};
+    Scenario sc = tight(step, step, t0 + 3.0, dyn);
+    sc.simulation.output_interval = 1e-4;
+    sc.robot.motor.coulomb_friction = 0.5;
+    sc.robot.motor.static_friction = 0.6;
+    sc.robot.rolling_resistance = 0.02;
+    CollectSink sink;
+    const SimulationResult r = simulate(sc, &sink);
+    ASSERT_TRUE(r.ok()) << r.failure_cause;
+    const Ref f = ref_of(sc.robot);
+    const double J = f.J(dyn), a = f.a();
+    const double w0 = (f.Kt * V0 / f.R - f.tau_c - f.tau_rr) / a;
+    const double c1 = f.Kt * V0 / f.R + f.tau_c + f.tau_rr, c2 = f.Kt * V0 / f.R - f.tau_c - f.tau_rr;
+    const double tz = t0 + J / a * std::log(1.0 + a * w0 / c1);
+    double err = 0.0;
+    for (const Sample& s : sink.rows) {
+      if (s.time_s < t0) continue;
+      const double t = s.time_s;
+      const double w = t < tz ? (w0 + c1 / a) * std::exp(-a * (t - t0) / J) - c1 / a
+                              : (c2 / a) * (std::exp(-a * (t - tz) / J) - 1.0);
+      err = std::max(err, std::abs(s.wheel_speed_right_radps - w));
+      if (t > tz + 1e-6) {
+        ASSERT_LT(s.wheel_speed_right_radps, 0.0) << name(dyn) << " t=" << t;
+      }
+      if (t < tz - 1e-6) {
+        ASSERT_GT(s.wheel_speed_right_radps, 0.0) << name(dyn) << " t=" << t;
+      }
+    }
+    // rtol 1e-12; the reversal is an event located to 1e-13 s (w' ~ 130 rad/s^2 there: 1e-11)
+    EXPECT_LT(err, 1e-9 * w0) << name(dyn);
+    // the stop and the breakaway at the same instant, nothing else
+    EXPECT_LE(r.solver.stats.events, 4u) << name(dyn);
+    EXPECT_NEAR(r.final.wheel_speed_right_radps, -c2 / a, 1e-9 * w0) << name(dyn);
+    EXPECT_LE(std::abs(r.energy.balance_residual_J), 1e-9 * r.energy.drawn_J) << name(dyn);
+    std::printf("[3r] %s: t_z %.12f s, max |w - closed form| %.3g, events %llu\n", name(dyn), tz,
+                err, static_cast<unsigned long long>(r.solver.stats.events));
+  }
+}
+
+// Parked on a slope, motors off, heading up it: gravity pulls each wheel back with G = m r/2 g
+// sin(theta) (planar), and the hold can give tau_s'/eta_b + tau_rr (backward slip drives the motor
+// through the gear). Just below the slope theta* where they balance the robot stays exactly still;
+// just above it rolls back, and settles where (tau_c' - a w)/eta_b + tau_rr = G (w < 0).
+TEST(PowerTrain, ParkedOnSlopeHoldsUpToBreakaway) {
+  for (DynamicsModel dyn : kBoth) {
+    auto base = [&](double theta) {
+      Scenario sc = tight(ConstantSignal{0.0}, ConstantSignal{0.0}, 5.0, dyn);
+      RobotParams& p = sc.robot;
+      p.motor.coulomb_friction = 0.2;
+      p.motor.static_friction = 0.3;
+      p.gear_efficiency = 0.9;
+      p.gear_backdrive_efficiency = 0.7;
+      p.rolling_resistance = 0.02;
+      p.terrain.slope = theta;
+      p.terrain.slope_heading = 0.0;
+      sc.initial = {0.5, 0.25, 0.0};
+      return sc;
+    };
+    // theta*: G(theta) = tau_s'/eta_b + tau_rr(theta), by bisection on [0, 1] rad
+    double lo = 0.0, hi = 1.0;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const Ref f = ref_of(base(mid).robot);
+      (f.grade > f.tau_s / f.eta_b + f.tau_rr ? hi : lo) = mid;
+    }
+    const double theta_star = 0.5 * (lo + hi);
+    for (double factor : {0.999, 1.001}) {
+      const Scenario sc = base(factor * theta_star);
+      CollectSink sink;
+      const SimulationResult r = simulate(sc, &sink);
+      ASSERT_TRUE(r.ok()) << r.failure_cause;
+      const std::string at = std::string(name(dyn)) + " " + std::to_string(factor) + " theta*";
+      if (factor < 1.0) {
+        for (const Sample& s : sink.rows) {
+          ASSERT_EQ(s.wheel_speed_right_radps, 0.0) << at << " t=" << s.time_s;
+          ASSERT_EQ(s.wheel_speed_left_radps, 0.0) << at << " t=" << s.time_s;
+          ASSERT_EQ(s.x_m, 0.5) << at;
+          ASSERT_EQ(s.y_m, 0.25) << at;
+        }
+        EXPECT_EQ(r.energy.potential_final_J, r.energy.potential_initial_J) << at;
+        EXPECT_EQ(r.energy.net_J, 0.0) << at;
+      } else {
+        const Ref f = ref_of(sc.robot);
+        const double w = (f.tau_c - f.eta_b * (f.grade - f.tau_rr)) / f.a();
+        ASSERT_LT(w, 0.0);
+        // 5 s is 40 time constants; rtol 1e-12
+        EXPECT_NEAR(r.final.wheel_speed_right_radps, w, 1e-9 * std::abs(w)) << at;
+        EXPECT_LT(r.final.x_m, 0.5) << at;
+        EXPECT_LE(std::abs(r.energy.balance_residual_J),
+                  1e-9 * (r.energy.potential_initial_J - r.energy.potential_final_J))
+            << at;
+      }
+      std::printf("[3p] %s: theta* %.12f rad, final w %.6g\n", at.c_str(), theta_star,
+                  r.final.wheel_speed_right_radps);
+    }
   }
 }
 
@@ -821,6 +928,60 @@ TEST(PowerTrain, BalanceClosesForEachTermAloneAndAllTogether) {
                     static_cast<unsigned long long>(r.solver.stats.events), r.peak.current_A);
       }
     }
+  }
+}
+
+// A speed-controlled run (examples/motion_sequence.toml's four moves) with each friction-like
+// key: the controller's feedforward jumps at the profile's corners, which are breakpoints. The
+// events at a corner belong to the next interval (its start chooses the mode again); before the
+// fix the break-away event of a wheel at rest was read at the corner's right side, located at
+// the last step's start (6.5 s) and fired there again and again: step_underflow.
+TEST(PowerTrain, SpeedControlledSequenceWithFrictionRuns) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto move = [&](PathKind k, double target, double radius, double duration, double frac,
+                  double vmax, double amax, double start) {
+    TrapezoidRequest q;
+    q.path = k;
+    q.target = target;
+    q.radius = radius;
+    q.duration = duration;
+    q.accel_fraction = frac;
+    q.max_speed = vmax;
+    q.max_accel = amax;
+    q.start_time = start;
+    return q;
+  };
+  const std::vector<TrapezoidRequest> moves = {
+      move(PathKind::straight, 2.0, 0.0, 4.0, 0.25, nan, nan, 0.0),
+      move(PathKind::rotate, kPi / 2.0, 0.0, 2.0, 0.3, nan, nan, 0.5),
+      move(PathKind::arc, 1.0, 1.0, 2.0, 0.25, nan, nan, 0.0),
+      move(PathKind::rotate, kPi, 0.0, nan, nan, 2.0, 4.0, 0.5),
+  };
+  const MotionProfile profile = make_sequence_motion(moves);
+  const std::vector<std::function<void(RobotParams&)>> keys = {
+      [](RobotParams& p) { p.motor.coulomb_friction = 0.3; },
+      [](RobotParams& p) {
+        p.motor.coulomb_friction = 0.3;
+        p.motor.static_friction = 0.4;
+      },
+      [](RobotParams& p) { p.rolling_resistance = 0.03; },
+      [](RobotParams& p) { p.driver.current_limit = 1.0; },
+  };
+  for (const auto& set : keys) {
+    Scenario sc;
+    sc.robot = testing::p3dx();
+    sc.motion = MotionSpec{profile, std::nullopt, {}};
+    sc.simulation.duration = motion_end_time(profile);
+    set(sc.robot);
+    const SimulationResult r = simulate(sc);
+    ASSERT_TRUE(r.ok()) << r.failure_cause;
+    // default rtol 1e-8: the step guard's own bound is 1e-6 of the drawn energy; the runs close
+    // to ~1e-12
+    EXPECT_LE(std::abs(r.energy.balance_residual_J), 1e-9 * r.energy.drawn_J);
+    ASSERT_TRUE(r.tracking.has_value());
+    std::printf("[c] final position error %.3g m, residual/drawn %.3g\n",
+                r.tracking->final_position_error_m,
+                std::abs(r.energy.balance_residual_J) / r.energy.drawn_J);
   }
 }
 
