@@ -785,6 +785,47 @@ TEST(PowerTrain, CurrentLimit) {
   }
 }
 
+// The limit in the other direction: after 1 s at +12 V the request steps to -12 V; the current
+// requested is about -(12 + K_e' w)/R = -29 A, held at -I_max while the wheel brakes, passes
+// through rest (a stop and a backward break-away with the current still held) and speeds up
+// backward, until the back-EMF lets the request below the limit again.
+TEST(PowerTrain, CurrentLimitWhileReversing) {
+  const double Imax = 5.0;
+  for (DynamicsModel dyn : kBoth) {
+    for (double L : {0.0, 0.66e-3}) {
+      const IntegratorMethod m = L > 0.0 ? IntegratorMethod::rosenbrock4 : IntegratorMethod::dopri5;
+      const StepSignal step{-24.0, 12.0, 1.0};
+      Scenario sc = tight(step, step, 2.5, dyn, m);
+      sc.simulation.output_interval = 1e-4;
+      sc.robot.motor.inductance = L;
+      sc.robot.motor.coulomb_friction = 0.2;
+      sc.robot.motor.static_friction = 0.3;
+      sc.robot.driver.current_limit = Imax;
+      CollectSink sink;
+      const SimulationResult r = simulate(sc, &sink);
+      ASSERT_TRUE(r.ok()) << r.failure_cause;
+      const std::string at = std::string(name(dyn)) + " L=" + std::to_string(L);
+      double over = 0.0;
+      std::size_t held_neg = 0;
+      bool crossed = false;
+      for (const Sample& s : sink.rows) {
+        for (double i : {s.current_right_A, s.current_left_A}) over = std::max(over, std::abs(i) - Imax);
+        if (s.current_right_A == -Imax) ++held_neg;
+        crossed = crossed || (s.time_s > 1.0 && s.wheel_speed_right_radps < 0.0);
+      }
+      // as CurrentLimit: exact at L = 0, a few ulp of the Rosenbrock stage solve at L > 0
+      EXPECT_LE(over, 1e-12) << at;
+      EXPECT_GT(held_neg, 1000u) << at;  // the braking and the backward start, at -I_max
+      EXPECT_TRUE(crossed) << at;
+      EXPECT_LE(std::abs(r.energy.balance_residual_J), 1e-9 * r.energy.drawn_J) << at;
+      std::printf("[7r] %s: over %.3g A, rows at -I %zu, events %llu, residual/drawn %.3g\n",
+                  at.c_str(), over, held_neg,
+                  static_cast<unsigned long long>(r.solver.stats.events),
+                  std::abs(r.energy.balance_residual_J) / r.energy.drawn_J);
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 8. Without regeneration the brake resistor burns max(-(P_R + P_L + P_e), 0).
 // ---------------------------------------------------------------------------------------------
