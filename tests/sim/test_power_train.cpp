@@ -1026,6 +1026,52 @@ TEST(PowerTrain, SpeedControlledSequenceWithFrictionRuns) {
   }
 }
 
+// The keys that keep the wheel dynamics linear (driver resistance, electronics, no regeneration)
+// leave `auto` free to take the exact path where its ledger integrates them (the driver loss), or
+// send the run to the ODE path (electronics, brake): either way the energies agree with dopri5
+// at rtol 1e-12.
+TEST(PowerTrain, LinearKeysAgreeBetweenAutoAndDopri5) {
+  const std::vector<std::pair<const char*, std::function<void(RobotParams&)>>> keys = {
+      {"driver.resistance", [](RobotParams& p) { p.driver.resistance = 0.1; }},
+      {"electronics.power", [](RobotParams& p) { p.electronics_power = 5.0; }},
+      {"driver.regeneration", [](RobotParams& p) { p.driver.regeneration = false; }},
+      {"all three",
+       [](RobotParams& p) {
+         p.driver.resistance = 0.1;
+         p.electronics_power = 5.0;
+         p.driver.regeneration = false;
+       }},
+  };
+  for (DynamicsModel dyn : kBoth) {
+    for (const auto& [key, set] : keys) {
+      Scenario a = make_scenario(paper_trapezoid(), paper_trapezoid());
+      a.robot.dynamics = dyn;
+      set(a.robot);
+      Scenario b = tight(paper_trapezoid(), paper_trapezoid(), 10.0, dyn);
+      set(b.robot);
+      const SimulationResult ra = simulate(a), rb = simulate(b);
+      const std::string at = std::string(name(dyn)) + " " + key;
+      ASSERT_TRUE(ra.ok() && rb.ok()) << at << ra.failure_cause << rb.failure_cause;
+      // auto: the exact path (to rounding) or dopri5 at the default rtol 1e-8, whose global
+      // error on this run is below 1e-7 of the energy (test_simulate's closed forms)
+      const double tol = 1e-7 * rb.energy.drawn_J;
+      for (double EnergySummary::*k :
+           {&EnergySummary::net_J, &EnergySummary::copper_loss_J, &EnergySummary::driver_loss_J,
+            &EnergySummary::electronics_J, &EnergySummary::brake_loss_J, &EnergySummary::bus_J}) {
+        EXPECT_NEAR(ra.energy.*k, rb.energy.*k, tol) << at;
+      }
+      // drawn_J integrates max(P_R + P_L, 0) across its kink without an event: on the ODE path
+      // at rtol 1e-8 it is off by 1.4e-7 of itself (measured, 1.2e-5 J; the same before the
+      // power train), hence 1e-6 here
+      EXPECT_NEAR(ra.energy.drawn_J, rb.energy.drawn_J, 1e-6 * rb.energy.drawn_J) << at;
+      EXPECT_LE(std::abs(ra.energy.balance_residual_J), 1e-6 * ra.energy.drawn_J) << at;
+      std::printf("[x] %s: auto %s, net %.9f vs %.9f, bus %.9f vs %.9f\n", at.c_str(),
+                  ra.solver.exact ? "exact" : "ode", ra.energy.net_J, rb.energy.net_J,
+                  ra.energy.bus_J, rb.energy.bus_J);
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 10. Neutral values: every new key at its neutral value gives today's results exactly.
 // ---------------------------------------------------------------------------------------------
