@@ -272,7 +272,11 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
     WheelMode& wm = m.wheel[j];
     const WheelDrive d = wheel_drive(c, wm, in.V[j], in.w[j], in.i[j]);
     if (fired != nullptr && fired[j * ev_per_wheel + ev_gear] && c.has_gear_loss()) {
-      wm.motor_drives = !prev.wheel[j].motor_drives;
+      // sigma T_m changed sign: the direction of power flow reverses, unless the slip direction
+      // reversed at the same event too (a stop at T_m = 0, e.g. from rest at 0 V): then T_m w
+      // keeps its sign relative to the new sigma and the direction stays
+      const WheelMode& pw = prev.wheel[j];
+      wm.motor_drives = wm.sigma == pw.sigma ? !pw.motor_drives : pw.motor_drives;
     } else {
       wm.motor_drives = d.Tm * wm.sigma >= 0.0;
     }
