@@ -295,8 +295,14 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
       return n;
     }
     if (may_stick[j]) o[n++] = 0;
-    o[n++] = 1;
-    o[n++] = -1;
+    // without stiction, a gear event of a wheel at rest (sigma T_m left 0 the wrong way, all
+    // torques 0 at the state, so the acceleration test cannot tell the directions apart) says it
+    // leaves against the direction it had: that one first, else the same mode is chosen again
+    // at the same time, and again
+    const bool turned = !c.has_stiction() && fired != nullptr && fired[j * ev_per_wheel + ev_gear];
+    const int first = turned ? -prev.wheel[j].sigma : 1;
+    o[n++] = first;
+    o[n++] = -first;
     return n;
   };
   int oR[3], oL[3];
