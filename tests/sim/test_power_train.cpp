@@ -972,6 +972,34 @@ TEST(PowerTrain, BalanceClosesForEachTermAloneAndAllTogether) {
   }
 }
 
+// The same balance while turning and reversing: the left motor at -0.5 x the right trapezoid (a
+// spin about a point between the wheels, both wheels through rest at the start and the end, the
+// Coriolis coupling of the planar body with d = 0.03 m in play).
+TEST(PowerTrain, BalanceClosesWhileTurning) {
+  TrapezoidSignal left = std::get<TrapezoidSignal>(paper_trapezoid());
+  left.amplitude = -6.0;
+  for (DynamicsModel dyn : kBoth) {
+    for (double L : {0.0, 0.66e-3}) {
+      const IntegratorMethod m = L > 0.0 ? IntegratorMethod::rosenbrock4 : IntegratorMethod::dopri5;
+      for (const KeyCase& k : key_cases()) {
+        Scenario sc = tight(paper_trapezoid(), left, 10.0, dyn, m);
+        sc.robot.motor.inductance = L;
+        sc.robot.chassis_com_offset = 0.03;
+        k.set(sc.robot);
+        const SimulationResult r = simulate(sc);
+        const std::string at = std::string(name(dyn)) + " L=" + std::to_string(L) + " " + k.key;
+        ASSERT_TRUE(r.ok()) << at << ": " << r.failure_cause;
+        // as BalanceClosesForEachTermAloneAndAllTogether
+        EXPECT_LE(std::abs(r.energy.balance_residual_J), 1e-9 * r.energy.drawn_J) << at;
+        EXPECT_GT(std::abs(r.final.heading_rad), 0.1) << at;  // it turned
+        std::printf("[9t] %-50s residual/drawn %.3g, events %llu\n", at.c_str(),
+                    std::abs(r.energy.balance_residual_J) / r.energy.drawn_J,
+                    static_cast<unsigned long long>(r.solver.stats.events));
+      }
+    }
+  }
+}
+
 // A speed-controlled run (examples/motion_sequence.toml's four moves) with each friction-like
 // key: the controller's feedforward jumps at the profile's corners, which are breakpoints. The
 // events at a corner belong to the next interval (its start chooses the mode again); before the
