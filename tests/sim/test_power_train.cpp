@@ -472,6 +472,26 @@ TEST(PowerTrain, ParkedOnSlopeHoldsUpToBreakaway) {
   }
 }
 
+// docs/models.md, "Slope": E_pot = g sin(theta) [m ((x - x0) cos psi + (y - y0) sin psi) +
+// m d_m (cos(phi - psi) - cos(phi0 - psi))], "energy.potential_final_J, 0 at the start". A robot
+// held at rest on the slope (off the origin, heading across it, chassis ahead of the axle) gains
+// nothing: the terminal summary's "potential gained" is energy.potential_final_J.
+TEST(PowerTrain, PotentialEnergyIsZeroAtTheStart) {
+  for (DynamicsModel dyn : kBoth) {
+    Scenario sc = tight(ConstantSignal{0.5}, ConstantSignal{0.5}, 1.0, dyn);
+    sc.robot.terrain.slope = 0.1;
+    sc.robot.terrain.slope_heading = 0.4;
+    sc.robot.chassis_com_offset = 0.05;
+    sc.robot.motor.static_friction = 2.0;
+    sc.initial = {0.7, -0.3, 1.1};
+    const SimulationResult r = simulate(sc);
+    ASSERT_TRUE(r.ok()) << r.failure_cause;
+    ASSERT_EQ(r.final.x_m, 0.7);  // held
+    EXPECT_EQ(r.energy.potential_initial_J, 0.0) << name(dyn);
+    EXPECT_EQ(r.energy.potential_final_J, 0.0) << name(dyn);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 4. The gear in both directions, at steady states:
 //  driving (flat, V > 0): T_g = tau_rr, T_m = tau_rr/eta_f; the wheel receives T_g w = eta_f T_m w
