@@ -728,6 +728,17 @@ TEST(PowerTrain, PivotAboutStuckWheel) {
     EXPECT_LT(err_xy, 1e-8) << "d=" << d;
     EXPECT_GT(sink.rows.back().heading_rad - phi0, 5.0);  // most of a turn round
     EXPECT_LE(std::abs(r.energy.balance_residual_J), 1e-9 * r.energy.drawn_J);
+    // the mirror image (left driven, right held) turns the other way about the right wheel
+    Scenario mirror = sc;
+    mirror.input_right = ConstantSignal{0.0};
+    mirror.input_left = ConstantSignal{V};
+    const SimulationResult rm = simulate(mirror);
+    ASSERT_TRUE(rm.ok()) << rm.failure_cause;
+    EXPECT_EQ(rm.final.wheel_speed_right_radps, 0.0) << "d=" << d;
+    // the same equations with the wheels swapped: rounding only
+    EXPECT_NEAR(rm.final.wheel_speed_left_radps, r.final.wheel_speed_right_radps, 1e-12 * wss)
+        << "d=" << d;
+    EXPECT_NEAR(rm.final.heading_rad - phi0, -(r.final.heading_rad - phi0), 1e-10) << "d=" << d;
     std::printf("[6] d=%g: err w %.3g, phi %.3g, contact %.3g, xy %.3g\n", d, err_w, err_phi, err_c,
                 err_xy);
   }
