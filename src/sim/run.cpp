@@ -87,17 +87,21 @@ void RunAccumulator::summarise(const Sample& last, const SourceIntegrals& src,
   // each ledger term: a dissipated term's integral, a stored term's value at the end (0 at t = 0:
   // the robot starts at rest with no current)
   for (std::size_t k = 0; k < kDissipatedTermCount; ++k) e.*kDissipatedTerms[k].field = dissipated[k];
-  auto instant = [](const Sample& q) {
-    return StoredInstant{q.wheel_speed_right_radps, q.wheel_speed_left_radps, q.current_right_A,
-                         q.current_left_A, q.x_m, q.y_m, q.heading_rad};
-  };
   for (const PowerTerm& t : kPowerTerms) {
     if (t.kind != TermKind::stored) continue;
+    // at the last row, measured from the first (the potential's reference is the start pose)
     e.*t.field = t.stored(c_, StoredInstant{f.wheel_speed_right_radps, f.wheel_speed_left_radps,
                                             f.current_right_A, f.current_left_A, f.x_m, f.y_m,
-                                            f.heading_rad});
-    // the value at the first row (kinetic: 0, the robot starts at rest)
-    if (t.initial_field != nullptr) e.*t.initial_field = t.stored(c_, instant(start_));
+                                            f.heading_rad, start_.x_m, start_.y_m,
+                                            start_.heading_rad});
+    // the value at the first row (kinetic: 0, the robot starts at rest; potential: 0 by its
+    // reference)
+    if (t.initial_field != nullptr) {
+      e.*t.initial_field = t.stored(
+          c_, StoredInstant{start_.wheel_speed_right_radps, start_.wheel_speed_left_radps,
+                            start_.current_right_A, start_.current_left_A, start_.x_m, start_.y_m,
+                            start_.heading_rad, start_.x_m, start_.y_m, start_.heading_rad});
+    }
   }
   // the bus: the motors' driver, the electronics and the brake resistor
   e.bus_J = e.net_J + e.electronics_J + e.brake_loss_J;

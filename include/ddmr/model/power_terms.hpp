@@ -14,7 +14,8 @@
 //   rolling:   p = tau_rr |w_j|
 //   driver:    p = R_d (i_R^2 + i_L^2)
 //   kinetic:   E = 1/2 J_d (w_R^2 + w_L^2) + 1/2 m v^2 + 1/2 I phi'^2   (model/drive_model.hpp)
-//   potential: E = g sin(theta) [m (x cos psi + y sin psi) + md cos(phi - psi)]
+//   potential: E = g sin(theta) [m (x cos psi + y sin psi) + md cos(phi - psi)] - (the same at
+//              the start pose): what the robot gained on the slope
 //   magnetic:  E = 1/2 L (i_R^2 + i_L^2)
 //   bus side (balance_sign 0, outside E_net): electronics p = P_e; brake p = max(-P_bus, 0)
 //   without regeneration, P_bus = P_R + P_L + P_e
@@ -76,6 +77,7 @@ struct StoredInstant {
   double wR = 0.0, wL = 0.0;  ///< wheel speeds, rad/s
   double iR = 0.0, iL = 0.0;  ///< currents, A
   double x = 0.0, y = 0.0, heading = 0.0;  ///< pose of the axle midpoint, m, m, rad
+  double x0 = 0.0, y0 = 0.0, heading0 = 0.0;  ///< the pose at the start, m, m, rad
 };
 
 /// How the currents depend on the state (for Jacobian rows): d i_j / d w_j, d i_j / d i_j (1 when
@@ -228,9 +230,9 @@ inline double mismatch_exact(const DriveModel& c, const ModeQuadratics& q) {
 inline double kinetic_stored(const DriveModel& c, const StoredInstant& s) {
   return kinetic_energy(c, s.wR, s.wL);
 }
-// potential: E = g sin(theta) [m (x cos psi + y sin psi) + md cos(phi - psi)]
+// potential: E = g sin(theta) [m (x cos psi + y sin psi) + md cos(phi - psi)], from the start
 inline double potential_stored(const DriveModel& c, const StoredInstant& s) {
-  return potential_energy(c, s.x, s.y, s.heading);
+  return potential_energy(c, s.x, s.y, s.heading) - potential_energy(c, s.x0, s.y0, s.heading0);
 }
 inline bool potential_active(const DriveModel& c) { return c.has_slope(); }
 // magnetic: E = 1/2 L (i_R^2 + i_L^2)

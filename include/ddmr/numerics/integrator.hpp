@@ -246,7 +246,9 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
       }
       if constexpr (kEvents) {
         if (n_events > 0) {
-          sys.event_values(x, t, g_new.data());
+          // at the interval's end the inputs' left limit: they are right-continuous, and the
+          // next interval's value (a controller's reference after a corner) is not this mode's
+          sys.event_values(x, t == tb ? std::nextafter(tb, t_old) : t, g_new.data());
           // the earliest sign change inside the step, on the dense output
           const double tol = 1e-13 * (1.0 + std::abs(t));
           double t_event = t;
@@ -280,6 +282,7 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
                   t_old, g_old[k], t, g_new[k], tol);
               fired[k] = tk <= t_event + 2.0 * tol;
             }
+            const double dt_done = t - t_old;
             x = x_start;
             t = t_old;
             begin(x, t);
@@ -287,7 +290,9 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
             ++stats.rejected_steps;
             t_stop = t_event;
             event_pending = true;
-            dt = std::max(t_event - t_old, 0.0);
+            // step onto the event; an event where the step began needs no step, and the step
+            // after it keeps the discarded step's size (0 would never advance)
+            dt = t_event > t_old ? t_event - t_old : dt_done;
             continue;
           }
           g_old = g_new;

@@ -65,8 +65,12 @@ inline double limited_current(const DriveModel& c, double V, double w, int clip)
 
 /// One wheel's motor, driver and gear in its mode, with the requested voltage V (V), the wheel
 /// speed w (rad/s) and the current state i_state (A, used when L > 0).
-inline WheelDrive wheel_drive(const DriveModel& c, const WheelMode& m, double V, double w,
+inline WheelDrive wheel_drive(const DriveModel& c, const WheelMode& m, double V, double w_state,
                               double i_state) {
+  // a stuck wheel is at rest exactly (select_mode set w = 0): its laws see 0, not the state, so
+  // the mode's right-hand side does not depend on the frozen speed (else a Rosenbrock stage's
+  // pivoting on -K_e'/L carries rounding into w' = 0 and the wheel creeps)
+  const double w = m.stuck ? 0.0 : w_state;
   WheelDrive d;
   if (c.has_inductance()) {
     d.i = i_state;
@@ -146,7 +150,8 @@ inline DriveEval evaluate_drive(const DriveModel& c, const DriveMode& m, const D
     e.d[j] = wheel_drive(c, m.wheel[j], in.V[j], in.w[j], in.i[j]);
     e.tau[j] = m.wheel[j].stuck ? 0.0 : slip_torque(c, m.wheel[j], e.d[j], e.Q[j]);
   }
-  mode_accelerations(c, m, in.w[0], in.w[1], e.tau[0], e.tau[1], e.a[0], e.a[1]);
+  const double wR = m.wheel[0].stuck ? 0.0 : in.w[0], wL = m.wheel[1].stuck ? 0.0 : in.w[1];
+  mode_accelerations(c, m, wR, wL, e.tau[0], e.tau[1], e.a[0], e.a[1]);
   return e;
 }
 
@@ -267,7 +272,11 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
     WheelMode& wm = m.wheel[j];
     const WheelDrive d = wheel_drive(c, wm, in.V[j], in.w[j], in.i[j]);
     if (fired != nullptr && fired[j * ev_per_wheel + ev_gear] && c.has_gear_loss()) {
-      wm.motor_drives = !prev.wheel[j].motor_drives;
+      // sigma T_m changed sign: the direction of power flow reverses, unless the slip direction
+      // reversed at the same event too (a stop at T_m = 0, e.g. from rest at 0 V): then T_m w
+      // keeps its sign relative to the new sigma and the direction stays
+      const WheelMode& pw = prev.wheel[j];
+      wm.motor_drives = wm.sigma == pw.sigma ? !pw.motor_drives : pw.motor_drives;
     } else {
       wm.motor_drives = d.Tm * wm.sigma >= 0.0;
     }
@@ -286,39 +295,71 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
       return n;
     }
     if (may_stick[j]) o[n++] = 0;
-    o[n++] = 1;
-    o[n++] = -1;
+    // without stiction, a gear event of a wheel at rest (sigma T_m left 0 the wrong way, all
+    // torques 0 at the state, so the acceleration test cannot tell the directions apart) says it
+    // leaves against the direction it had: that one first, else the same mode is chosen again
+    // at the same time, and again
+    const bool turned = !c.has_stiction() && fired != nullptr && fired[j * ev_per_wheel + ev_gear];
+    const int first = turned ? -prev.wheel[j].sigma : 1;
+    o[n++] = first;
+    o[n++] = -first;
     return n;
   };
   int oR[3], oL[3];
   const int nR = options(0, oR), nL = options(1, oL);
+  // the mode of a combination (2: as it is, 0: stuck, +-1: slip that way) and its consistency
+  auto build = [&](const int* pick) {
+    DriveMode t = m;
+    for (std::size_t j = 0; j < 2; ++j) {
+      if (pick[j] == 2) continue;
+      WheelMode& wm = t.wheel[j];
+      wm.stuck = pick[j] == 0;
+      wm.sigma = pick[j] == 0 ? 1 : pick[j];
+      if (!wm.stuck) {
+        const WheelDrive d = wheel_drive(c, wm, in.V[j], 0.0, in.i[j]);
+        wm.motor_drives = d.Tm * wm.sigma >= 0.0;
+      }
+    }
+    return t;
+  };
+  auto consistent = [&](const int* pick, const DriveMode& t) {
+    const DriveEval e = evaluate_drive(c, t, in);
+    bool ok = true;
+    for (std::size_t j = 0; j < 2 && ok; ++j) {
+      if (pick[j] == 2 || forced[j] != 0) continue;
+      if (pick[j] == 0) {
+        ok = breakaway_acceleration(c, t, j, +1, in, e) <= 0.0 &&
+             breakaway_acceleration(c, t, j, -1, in, e) >= 0.0;
+      } else {
+        const double sa = pick[j] * e.a[j];
+        ok = c.has_stiction() ? sa > 0.0 : sa >= 0.0;
+      }
+    }
+    return ok;
+  };
+  // First the combination in which each wheel at rest that may stick breaks away as Karnopp's
+  // test says with every such wheel held: with static above Coulomb friction and M12 > 0 a wheel
+  // slipping alone can make the other's hold consistent too, and the order below would then hold
+  // the right wheel and pivot a robot whose wheels have the same input.
+  {
+    int held[2], guess[2];
+    for (std::size_t j = 0; j < 2; ++j) held[j] = may_stick[j] ? 0 : (j == 0 ? oR[0] : oL[0]);
+    const DriveMode th = build(held);
+    const DriveEval eh = evaluate_drive(c, th, in);
+    for (std::size_t j = 0; j < 2; ++j) {
+      guess[j] = held[j];
+      if (held[j] != 0) continue;
+      if (breakaway_acceleration(c, th, j, +1, in, eh) > 0.0) guess[j] = 1;
+      else if (breakaway_acceleration(c, th, j, -1, in, eh) < 0.0) guess[j] = -1;
+    }
+    const DriveMode tg = build(guess);
+    if (consistent(guess, tg)) return tg;
+  }
   for (int a = 0; a < nR; ++a) {
     for (int b = 0; b < nL; ++b) {
-      DriveMode t = m;
       const int pick[2] = {oR[a], oL[b]};
-      for (std::size_t j = 0; j < 2; ++j) {
-        if (pick[j] == 2) continue;
-        WheelMode& wm = t.wheel[j];
-        wm.stuck = pick[j] == 0;
-        wm.sigma = pick[j] == 0 ? 1 : pick[j];
-        if (!wm.stuck) {
-          const WheelDrive d = wheel_drive(c, wm, in.V[j], 0.0, in.i[j]);
-          wm.motor_drives = d.Tm * wm.sigma >= 0.0;
-        }
-      }
-      const DriveEval e = evaluate_drive(c, t, in);
-      bool ok = true;
-      for (std::size_t j = 0; j < 2 && ok; ++j) {
-        if (pick[j] == 2 || forced[j] != 0) continue;
-        if (pick[j] == 0) {
-          ok = breakaway_acceleration(c, t, j, +1, in, e) <= 0.0 &&
-               breakaway_acceleration(c, t, j, -1, in, e) >= 0.0;
-        } else {
-          const double sa = pick[j] * e.a[j];
-          ok = c.has_stiction() ? sa > 0.0 : sa >= 0.0;
-        }
-      }
-      if (ok) return t;
+      const DriveMode t = build(pick);
+      if (consistent(pick, t)) return t;
     }
   }
   // no consistent combination (not expected: a^+ <= a^-); hold what can stick

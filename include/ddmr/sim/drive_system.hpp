@@ -328,6 +328,9 @@ class DriveSystem {
     J(slot::y, slot::heading) = v * cphi;
     J(slot::heading, slot::omega_right) = c_.q;
     J(slot::heading, slot::omega_left) = -c_.q;
+    // path length: d|v|/dw_j = sign(v) r / 2
+    const double sv = v > 0.0 ? 1.0 : v < 0.0 ? -1.0 : 0.0;
+    J(slot::distance, slot::omega_right) = J(slot::distance, slot::omega_left) = 0.5 * c_.r * sv;
 
     // Electrical states.
     if (ind) {
@@ -390,28 +393,26 @@ class DriveSystem {
     std::size_t k = slot::first_dissipated;  // the dissipated terms' states, in ledger order
     return ddmr::balance_residual(net, [&](const PowerTerm& t) {
       if (t.kind == TermKind::dissipated) return static_cast<double>(x[k++]);
-      const double change = t.stored(c_, stored_instant(x));
-      return t.initial_field != nullptr ? change - initial_stored(t) : change;
+      return t.stored(c_, stored_instant(x));  // 0 at the start for every stored term
     });
   }
 
   /// The state a stored term sees.
   template <class S>
   StoredInstant stored_instant(const S& x) const {
-    return {x[slot::omega_right], x[slot::omega_left],   x[slot::current_right],
-            x[slot::current_left], x[slot::x],           x[slot::y],
-            x[slot::heading]};
+    return {x[slot::omega_right], x[slot::omega_left], x[slot::current_right],
+            x[slot::current_left],  x[slot::x],          x[slot::y],
+            x[slot::heading],       start_x_,            start_y_,
+            start_heading_};
   }
 
   /// Sets the initial state the stored terms' changes are measured from (the potential energy
   /// at the start pose); call before integrating.
   template <class S>
   void set_initial_state(const S& x) {
-    initial_potential_ = potential_energy(c_, x[slot::x], x[slot::y], x[slot::heading]);
-  }
-  /// A stored term's value at the start, J.
-  double initial_stored(const PowerTerm& t) const {
-    return t.id == "potential" ? initial_potential_ : 0.0;
+    start_x_ = x[slot::x];
+    start_y_ = x[slot::y];
+    start_heading_ = x[slot::heading];
   }
 
   /// Forward speed of the axle midpoint, m/s, and yaw rate, rad/s.
@@ -514,7 +515,7 @@ class DriveSystem {
   bool hybrid_ = false;       ///< c_.is_hybrid(): modes and events
   bool fd_jacobian_ = false;  ///< the Jacobian by differences (a term without closed partials)
   DriveMode mode_{};
-  double initial_potential_ = 0.0;
+  double start_x_ = 0.0, start_y_ = 0.0, start_heading_ = 0.0;  ///< the start pose
   double electronics_W_ = c_.electronics;  ///< the electronics load now (0 once the supply is cut)
 };
 
