@@ -1,5 +1,5 @@
-// Internal: one linear mode of the exact solver (docs/exact.md): J w' = K_t' i - B_m' w,
-// L i' = V - R i - K_e' w, its matrix exponential, particular solutions and closed-form integrals.
+// Internal: one linear mode of the exact solver (docs/exact.md): J w' = g (K_t' i - B_m' w) + f
+// (or w = 0 held), L i' = V - R i - K_e' w, its matrix exponential, particular solutions and closed-form integrals.
 //
 // (DriveModel, mode inertia J, state and affine input of an interval) => (w, i and their integrals)
 #pragma once
@@ -79,18 +79,32 @@ struct ModeValue {
 /// (particular solution and z0) at each interval.
 class Mode {
  public:
-  void init(const DriveModel& c, double J) {
+  /// The mode of inertia J with gear factor g (eta_f or 1/eta_b: J w' = g (K_t' i - B_m' w) + f),
+  /// or held at rest (stuck: w = 0, L i' = V - R i, or i = V / R when L = 0).
+  void init(const DriveModel& c, double J, double g = 1.0, bool stuck = false) {
     model_ = &c;
     R_ = c.R;
     Ke_ = c.Ke;
     D_ = c.R * c.Bm + c.Kt * c.Ke;  // > 0
     J_ = J;
+    gear_ = g;
+    stuck_ = stuck;
     inductive_ = c.L > 0.0;
+    const double gD = g * D_;
     if (inductive_) {
-      // A = [[-B/J, K_t/J], [-K_e/L, -R/L]], A^-1 = [[-R J, -K_t L], [K_e J, -B L]] / D
-      A_ = {-c.Bm / J, c.Kt / J, -c.Ke / c.L, -c.R / c.L};
-      Ainv_ = {-c.R * J / D_, -c.Kt * c.L / D_, c.Ke * J / D_, -c.Bm * c.L / D_};
-      g_ = {c.Kt / D_, c.Bm / D_};  // A^-1 b = -g: steady state per volt
+      if (stuck) {
+        // w = 0 stays 0 (its row w' = -(R/L) w from w = 0); L i' = V - R i
+        A_ = {-c.R / c.L, 0.0, 0.0, -c.R / c.L};
+        Ainv_ = {-c.L / c.R, 0.0, 0.0, -c.L / c.R};
+        g_ = {0.0, 1.0 / c.R};
+        ef_ = {0.0, 0.0};
+      } else {
+        // A = [[-g B/J, g K_t/J], [-K_e/L, -R/L]], A^-1 = [[-R J/(g D), -K_t L/D], [K_e J/(g D), -B L/D]]
+        A_ = {-g * c.Bm / J, g * c.Kt / J, -c.Ke / c.L, -c.R / c.L};
+        Ainv_ = {-c.R * J / gD, -c.Kt * c.L / D_, c.Ke * J / gD, -c.Bm * c.L / D_};
+        g_ = {c.Kt / D_, c.Bm / D_};  // -A^-1 b: steady state per volt (independent of g)
+        ef_ = {c.R / gD, -c.Ke / gD};  // -A^-1 (1/J, 0): steady state per N*m of forcing
+      }
       const double mu = 0.5 * (A_.a11 + A_.a22);
       const double half_diff = 0.5 * (A_.a11 - A_.a22);
       const double disc = half_diff * half_diff + A_.a12 * A_.a21;
@@ -119,27 +133,32 @@ class Mode {
       lyap_[1] = {x2[0], x2[1], x2[2]};
       lyap_[2] = {x3[0], x3[1], x3[2]};
     } else {
-      // w' = -alpha w + (K_t / (R J)) V, alpha = D / (R J)
-      A_ = {-D_ / (c.R * J), 0.0, 0.0, 0.0};
-      Ainv_ = {-c.R * J / D_, 0.0, 0.0, 0.0};
-      g_ = {c.Kt / D_, 0.0};
+      // w' = -alpha w + (g K_t / (R J)) V + f / J, alpha = g D / (R J); stuck: w = 0 from w = 0
+      // (the rate is kept for the scan grid; nothing decays)
+      A_ = {-gD / (c.R * J), 0.0, 0.0, 0.0};
+      Ainv_ = {-c.R * J / gD, 0.0, 0.0, 0.0};
+      g_ = stuck ? V2{} : V2{c.Kt / D_, 0.0};
+      ef_ = stuck ? V2{} : V2{c.R / gD, 0.0};
       complex_ = false;
-      rate_max_ = rate_min_ = D_ / (c.R * J);
+      rate_max_ = rate_min_ = gD / (c.R * J);
       lyap_[0] = {0.5 / A_.a11, 0.0, 0.0};
       lyap_[1] = lyap_[2] = {};
     }
   }
 
-  /// Starts an interval from speed w0 and current i0 (ignored when L = 0) with input v0 + v1 tau.
-  void begin(double w0, double i0, double v0, double v1) {
+  /// Starts an interval from speed w0 and current i0 (ignored when L = 0) with input v0 + v1 tau
+  /// and the constant forcing torque f (N*m: friction and rolling resistance of the mode; 0 when
+  /// stuck, and w0 must then be 0).
+  void begin(double w0, double i0, double v0, double v1, double f = 0.0) {
     w0_ = w0;
     i0_ = i0;
     v0_ = v0;
     v1_ = v1;
-    active_ = !(w0 == 0.0 && (!inductive_ || i0 == 0.0) && v0 == 0.0 && v1 == 0.0);
-    // affine particular solution p0 + p1 tau: p1 = g v1, p0 = A^-1 p1 + g v0
+    f_ = stuck_ ? 0.0 : f;
+    active_ = !(w0 == 0.0 && (!inductive_ || i0 == 0.0) && v0 == 0.0 && v1 == 0.0 && f_ == 0.0);
+    // affine particular solution p0 + p1 tau: p1 = g v1, p0 = A^-1 p1 + g v0 + e f
     const V2 p1 = v1 * g_;
-    const V2 p0 = Ainv_ * p1 + v0 * g_;
+    const V2 p0 = Ainv_ * p1 + v0 * g_ + f_ * ef_;
     if (inductive_) {
       z0_ = V2{w0, i0} - p0;
       omega_ = {p0.a, p1.a, {1.0, 0.0}};
@@ -239,6 +258,8 @@ class Mode {
   }
 
   bool active() const { return active_; }
+  bool stuck() const { return stuck_; }
+  double gear() const { return gear_; }
   bool inductive() const { return inductive_; }
   bool is_complex() const { return complex_; }
   double nu() const { return nu_; }
@@ -249,18 +270,19 @@ class Mode {
   const Lin& current() const { return current_; }
   /// Same interval data as another mode of the same inertia (then their difference is 0).
   bool same_interval(const Mode& o) const {
-    return J_ == o.J_ && w0_ == o.w0_ && i0_ == o.i0_ && v0_ == o.v0_ && v1_ == o.v1_;
+    return J_ == o.J_ && gear_ == o.gear_ && stuck_ == o.stuck_ && w0_ == o.w0_ && i0_ == o.i0_ &&
+           v0_ == o.v0_ && v1_ == o.v1_ && f_ == o.f_;
   }
 
  private:
   const DriveModel* model_ = nullptr;  // the run's model (it outlives the mode)
-  double R_ = 0.0, Ke_ = 0.0, D_ = 0.0, J_ = 0.0;
-  bool inductive_ = false, complex_ = false, active_ = false;
+  double R_ = 0.0, Ke_ = 0.0, D_ = 0.0, J_ = 0.0, gear_ = 1.0;
+  bool inductive_ = false, complex_ = false, active_ = false, stuck_ = false;
   M2 A_, Ainv_;
-  V2 g_;
+  V2 g_, ef_;
   double slow_ = 0.0, fast_ = 0.0, mu_ = 0.0, nu_ = 0.0, rate_max_ = 0.0, rate_min_ = 0.0;
   std::array<Sym, 3> lyap_{};
-  double w0_ = 0.0, i0_ = 0.0, v0_ = 0.0, v1_ = 0.0;
+  double w0_ = 0.0, i0_ = 0.0, v0_ = 0.0, v1_ = 0.0, f_ = 0.0;
   V2 z0_, az0_;
   Lin omega_, current_;
 };

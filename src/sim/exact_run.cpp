@@ -36,8 +36,12 @@ ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
     T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
     U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
   }
+  hybrid_ = c_.is_hybrid();
   for (int m = 0; m < 2; ++m) {
-    mode_[m].init(c_, c_.mode_inertia[m]);
+    variants_[m][0].init(c_, c_.mode_inertia[m], gear_factor(c_, true));
+    variants_[m][1].init(c_, c_.mode_inertia[m], gear_factor(c_, false));
+    variants_[m][2].init(c_, c_.mode_inertia[m], 1.0, true);
+    mode_[m] = variants_[m][0];
     weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
     speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
     yaw_coef_[m] = q_ * (T_[0][m] - T_[1][m]);
@@ -51,17 +55,33 @@ SimulationResult& ExactRun::failed(SimulationResult& r, double t, IntegrationSta
   return r;
 }
 
-// Each mode starts from the wheel state at ta with the interval's affine inputs.
+// Each mode starts from the wheel state at ta with the interval's affine inputs, in the variant
+// of the power train's mode dm_ (gear factor or stuck) with its constant forcing.
 void ExactRun::begin_interval(double ta, double tb) {
   const bool inductive = c_.has_inductance();
   pr_ = signal_piece(s_.input_right, ta, tb);
   pl_ = signal_piece(s_.input_left, ta, tb);
+  // each wheel's constant torque in its mode: -g sigma tau_c' - sigma tau_rr (0 stuck)
+  std::array<double, 2> force{};
+  for (int j = 0; j < 2; ++j) {
+    const WheelMode& wm = dm_.wheel[j];
+    if (wm.stuck) continue;
+    force[j] = -wm.sigma * (gear_factor(c_, wm.motor_drives) * c_.tau_c + c_.tau_rr);
+  }
   for (int m = 0; m < 2; ++m) {
+    // per wheel, mode m is wheel m; planar, both wheels share the variant (mode_supported)
+    const WheelMode& wm = dm_.wheel[c_.dynamics == DynamicsModel::per_wheel ? m : 0];
+    mode_[m] = variants_[m][wm.stuck ? 2 : wm.motor_drives ? 0 : 1];
     const double w = U_[m][0] * wR_ + U_[m][1] * wL_;
     const double i = inductive ? U_[m][0] * iR_ + U_[m][1] * iL_ : 0.0;
     const double v0 = U_[m][0] * pr_.value + U_[m][1] * pl_.value;
     const double v1 = U_[m][0] * pr_.slope + U_[m][1] * pl_.slope;
-    mode_[m].begin(w, i, v0, v1);
+    const double f = U_[m][0] * force[0] + U_[m][1] * force[1];
+    mode_[m].begin(w, i, v0, v1, f);
+    sigma_coef_[m] = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      if (!dm_.wheel[j].stuck) sigma_coef_[m] += dm_.wheel[j].sigma * T_[j][m];
+    }
   }
   yaw_zero_ = true;
   for (int m = 0; m < 2; ++m) {
@@ -174,13 +194,59 @@ void ExactRun::integrate_energies(double h, const Point& pend) {
     const V2 ha = md.z0(), hb = pend.h[m];
     md.h_integrals(0.0, ha, h, hb, H0, H1);
     // int i^2, int i w, int w^2 of the mode, weighted by its share of the two wheels
+    // int i^2, int i w, int w^2 of the mode, weighted by its share of the two wheels; int |w_j|
+    // through the wheels' directions of slip; the mode's gear factor
     const ModeQuadratics q{
         weight_[m] * md.product(md.current(), md.current(), 0.0, ha, h, hb, H0, H1),
         weight_[m] * md.product(md.current(), md.omega(), 0.0, ha, h, hb, H0, H1),
-        weight_[m] * md.product(md.omega(), md.omega(), 0.0, ha, h, hb, H0, H1)};
+        weight_[m] * md.product(md.omega(), md.omega(), 0.0, ha, h, hb, H0, H1),
+        md.stuck() ? 0.0 : sigma_coef_[m] * md.omega_integral(h, hb), md.gear(), 0.0};
     for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
       // an active term without a closed form never gets here (exact_not_applicable_reason)
       if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, q);
+    }
+  }
+  // the interval's duration, once (constant bus-side loads)
+  ModeQuadratics qt;
+  qt.duration = h;
+  for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
+    if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, qt);
+  }
+}
+
+// The closed form covers a mode of the planar body only if both wheels share the variant: both
+// stuck, or both slipping with the same gear factor (then the sum and difference decouple).
+bool ExactRun::mode_supported(const DriveMode& m) const {
+  for (const WheelMode& w : m.wheel) {
+    if (w.clip != 0) return false;
+  }
+  if (c_.dynamics == DynamicsModel::per_wheel) return true;
+  const WheelMode &a = m.wheel[0], &b = m.wheel[1];
+  if (a.stuck != b.stuck) return false;
+  return a.stuck || gear_factor(c_, a.motor_drives) == gear_factor(c_, b.motor_drives);
+}
+
+// The event functions of dm_ (drive_modes.hpp, drive_event_values), as linear forms of the wheel
+// speed and current: stop sigma w; gear +-sigma T_m = +-sigma (K_t' i - B_m' w - sigma tau_c');
+// breakaway forward tau_s' + tau_rr / eta_f - K_t' i (the sign of -a^+), backward
+// K_t' i + tau_s' + tau_rr / eta_f (the sign of a^-): a stuck wheel's a^sigma has the sign of
+// g (K_t' i - sigma tau_s') - sigma tau_rr, which changes where sigma K_t' i = tau_s' + tau_rr/eta_f.
+void ExactRun::set_events() {
+  n_ev_ = 0;
+  if (!hybrid_) return;
+  for (int j = 0; j < 2; ++j) {
+    const WheelMode& wm = dm_.wheel[j];
+    const std::size_t base = static_cast<std::size_t>(j) * ev_per_wheel;
+    if (wm.stuck) {
+      const double thr = c_.tau_s + c_.tau_rr / c_.eta_f;
+      ev_[n_ev_++] = {base + ev_break_fwd, j, thr, 0.0, -c_.Kt};
+      ev_[n_ev_++] = {base + ev_break_back, j, thr, 0.0, c_.Kt};
+      continue;
+    }
+    if (c_.has_stiction() || c_.has_gear_loss()) ev_[n_ev_++] = {base + ev_stop, j, 0.0, 1.0 * wm.sigma, 0.0};
+    if (c_.has_gear_loss()) {
+      const double sg = (wm.motor_drives ? 1.0 : -1.0) * wm.sigma;
+      ev_[n_ev_++] = {base + ev_gear, j, -sg * wm.sigma * c_.tau_c, -sg * c_.Bm, sg * c_.Kt};
     }
   }
 }
@@ -208,7 +274,7 @@ void ExactRun::finish(const SampleClock& clock, std::size_t intervals, double t_
   acc_.summarise(last, src, dissipated_, s_.supply.regen_efficiency, r);
 }
 
-SimulationResult ExactRun::run() {
+std::optional<SimulationResult> ExactRun::run() {
   thread_local std::vector<double> bps, bounds, nodes;
   segment_bounds(s_, bounds, bps);  // reused buffers: no allocation once warm
   nodes_ = &nodes;
@@ -225,29 +291,76 @@ SimulationResult ExactRun::run() {
   y_a_ = s_.initial.y;
   phi_a_ = s_.initial.heading;
   Point pend;
-  for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
-    const double ta = bounds[k], tb = bounds[k + 1], h = tb - ta;
-    if (stop_ != nullptr && stop_()) return failed(r, ta, IntegrationStatus::interrupted);
-    begin_interval(ta, tb);
-    scan(h, nodes, pend);
-    if (sink_ != nullptr) {
-      if (!emit_samples(ta, tb, k + 2 == bounds.size(), clock, r)) return r;
-    } else {
-      pose_advance(0.0, h, x_a_, y_a_);
+  std::array<bool, kDriveEventCount> fired{};
+  // the power train's mode at a state: select_mode's rule (drive_modes.hpp), as the ODE path
+  auto choose = [this](double t, const bool* f) {
+    DriveInputs in;
+    in.V = {pr_.at(t), pl_.at(t)};
+    in.w = {wR_, wL_};
+    in.i = {iR_, iL_};
+    in.heading = phi_a_;
+    dm_ = select_mode(c_, dm_, in, f);
+    wR_ = in.w[0];
+    wL_ = in.w[1];
+    if (c_.has_inductance()) {
+      iR_ = in.i[0];
+      iL_ = in.i[1];
     }
-    integrate_energies(h, pend);
-    phi_a_ = heading_at(h, pend);
-    // the wheel state at the end of the interval
-    wR_ = T_[0][0] * pend.mode[0].w + T_[0][1] * pend.mode[1].w;
-    wL_ = T_[1][0] * pend.mode[0].w + T_[1][1] * pend.mode[1].w;
-    iR_ = pend.f[fn_current_right];
-    iL_ = pend.f[fn_current_left];
-    bool finite = all_finite({wR_, wL_, iR_, iL_, x_a_, y_a_, phi_a_, energy_a_, drawn_[fn_power],
-                              returned_[fn_power], acc_.peaks().current_A, acc_.peaks().power_W});
-    for (double e : dissipated_) finite = finite && std::isfinite(e);
-    if (!finite) return failed(r, ta);
+    return mode_supported(dm_);
+  };
+  for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
+    const double tb = bounds[k + 1];
+    double ta = bounds[k];
+    const bool last_interval = k + 2 == bounds.size();
+    if (stop_ != nullptr && stop_()) return failed(r, ta, IntegrationStatus::interrupted);
+    if (hybrid_) {
+      pr_ = signal_piece(s_.input_right, ta, tb);
+      pl_ = signal_piece(s_.input_left, ta, tb);
+      if (!choose(ta, nullptr)) return std::nullopt;  // an input corner may change the mode
+    }
+    int events_here = 0;
+    while (true) {
+      begin_interval(ta, tb);
+      set_events();
+      double h = tb - ta;
+      bool event = false;
+      if (n_ev_ > 0) {
+        double te = h;
+        if (find_event(h, nodes, te, fired)) {
+          h = te;
+          event = true;
+        }
+      }
+      scan(h, nodes, pend);
+      const double te = event ? ta + h : tb;
+      if (sink_ != nullptr) {
+        if (!emit_samples(ta, te, last_interval && !event, clock, r)) return r;
+      } else {
+        pose_advance(0.0, h, x_a_, y_a_);
+      }
+      integrate_energies(h, pend);
+      phi_a_ = heading_at(h, pend);
+      // the wheel state at the end of the interval (or at the event)
+      wR_ = T_[0][0] * pend.mode[0].w + T_[0][1] * pend.mode[1].w;
+      wL_ = T_[1][0] * pend.mode[0].w + T_[1][1] * pend.mode[1].w;
+      iR_ = pend.f[fn_current_right];
+      iL_ = pend.f[fn_current_left];
+      bool finite = all_finite({wR_, wL_, iR_, iL_, x_a_, y_a_, phi_a_, energy_a_,
+                                drawn_[fn_power], returned_[fn_power], acc_.peaks().current_A,
+                                acc_.peaks().power_W});
+      for (double e : dissipated_) finite = finite && std::isfinite(e);
+      if (!finite) return failed(r, ta);
+      if (!event) break;
+      // on the event: the next mode, chosen on the state there
+      ++events_;
+      events_here = h > 1e-12 ? 0 : events_here + 1;
+      if (events_here > 64) return std::nullopt;  // a chattering mode choice: the ODE path
+      if (!choose(te, fired.data())) return std::nullopt;
+      ta = te;
+    }
   }
   finish(clock, bounds.size() - 1, t_end, r);
+  r.solver.stats.events = events_;
   return r;
 }
 
@@ -289,9 +402,12 @@ constexpr Decline kDeclines[] = {
      [](const Scenario&, const DriveModel& c) {
        return c.dynamics == DynamicsModel::planar && c.k != 0.0;
      }},
-    {"the power train has modes (Coulomb or static friction, rolling resistance, gear losses, a "
-     "slope or a current limit): the ODE path locates its events",
-     [](const Scenario&, const DriveModel& c) { return c.is_hybrid(); }},
+    {"a Stribeck friction curve (motor.stribeck_speed) is not piecewise linear",
+     [](const Scenario&, const DriveModel& c) { return c.stribeck > 0.0; }},
+    {"a slope (terrain.slope): gravity depends on the heading; the closed form does not cover it",
+     [](const Scenario&, const DriveModel& c) { return c.has_slope(); }},
+    {"the driver's current limit (driver.current_limit): its modes are not in the closed form",
+     [](const Scenario&, const DriveModel& c) { return c.has_current_limit(); }},
     {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
      [](const Scenario&, const DriveModel& c) { return first_term_without_exact(c) != nullptr; }},
     {"a mode inertia is not positive",
@@ -332,6 +448,13 @@ std::optional<SimulationResult> simulate_exact(const Scenario& s, SampleSink* si
 std::optional<SimulationResult> simulate_exact(const Scenario& s, const DriveModel& c,
                                                SampleSink* sink, const RunOptions& options) {
   if (!exact_not_applicable_reason(s, c).empty()) return std::nullopt;
+  if (sink != nullptr && c.is_hybrid()) {
+    // the power train may enter a mode the closed form does not cover (a stuck wheel beside a
+    // slipping one on the planar body, different gear factors, chattering): find out on a
+    // summary-only run first, so that no row reaches the sink of a run the ODE path then redoes
+    exact_detail::ExactRun dry(s, c, nullptr, RunOptions{.output_clock = false, .stop = options.stop});
+    if (!dry.run()) return std::nullopt;
+  }
   exact_detail::ExactRun run(s, c, sink, options);
   return run.run();
 }

@@ -7,11 +7,13 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "ddmr/inputs/signal.hpp"
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/power_terms.hpp"
+#include "ddmr/sim/drive_modes.hpp"
 #include "ddmr/sim/run.hpp"
 #include "exact_mode.hpp"
 
@@ -28,16 +30,34 @@ struct Point {
   std::array<double, fn_count> f{}, d{}, dd{};
 };
 
+/// One event function of the power train's mode on the closed form (docs/exact.md, "Events"):
+/// y = k0 + kw w_j + ki i_j of wheel j, > 0 inside the mode, with the sign of drive_modes.hpp's
+/// function `index` (0 .. kDriveEventCount).
+struct EventFn {
+  std::size_t index = 0;
+  int wheel = 0;
+  double k0 = 0.0, kw = 0.0, ki = 0.0;
+};
+
 /// The whole solver state of one run.
 class ExactRun {
  public:
   ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options);
 
-  SimulationResult run();
+  /// The result, or nullopt if the power train entered a mode the closed form does not cover
+  /// (docs/exact.md: a stuck wheel beside a slipping one, or different gear factors, on the
+  /// planar body; a chattering mode choice).
+  std::optional<SimulationResult> run();
 
  private:
   // the run loop (exact_run.cpp)
   void begin_interval(double ta, double tb);
+  bool mode_supported(const DriveMode& m) const;
+  void set_events();
+  /// The first event on (0, h] of the current interval: its time and which functions fire.
+  bool find_event(double h, std::vector<double>& nodes, double& t_event,
+                  std::array<bool, kDriveEventCount>& fired);
+  double event_value(const EventFn& e, const Point& p, double* d, double* dd) const;
   void scan(double h, std::vector<double>& nodes, Point& pend);
   bool emit_samples(double ta, double tb, bool last, const SampleClock& clock,
                     SimulationResult& r);
@@ -70,6 +90,15 @@ class ExactRun {
   double q_ = 0.0;
   std::array<std::array<double, 2>, 2> T_{}, U_{};
   std::array<Mode, 2> mode_;
+  // the power train: the mode in force, each mode's variants (0: gear factor eta_f, 1: 1/eta_b,
+  // 2: stuck), the wheels' sigma per mode (int sum_j |w_j| = sum_m sigma_coef_m int w_m)
+  bool hybrid_ = false;
+  DriveMode dm_{};
+  std::array<std::array<Mode, 3>, 2> variants_{};
+  std::array<double, 2> sigma_coef_{};
+  std::array<EventFn, kDriveEventCount> ev_{};
+  std::size_t n_ev_ = 0;
+  std::size_t events_ = 0;
   std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
   // the current interval
   AffinePiece pr_, pl_;

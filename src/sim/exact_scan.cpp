@@ -218,6 +218,95 @@ void ExactRun::scan_interval(const Point& a, const Point& b) {
   }
 }
 
+// y = k0 + kw w_j + ki i_j and its first two time derivatives at p.
+double ExactRun::event_value(const EventFn& e, const Point& p, double* d, double* dd) const {
+  const int j = e.wheel;
+  const ModeValue &a = p.mode[0], &b = p.mode[1];
+  const double tj0 = T_[j][0], tj1 = T_[j][1];
+  const int fi = j == 0 ? fn_current_right : fn_current_left;
+  if (d != nullptr) *d = e.kw * (tj0 * a.dw + tj1 * b.dw) + e.ki * p.d[fi];
+  if (dd != nullptr) *dd = e.kw * (tj0 * a.ddw + tj1 * b.ddw) + e.ki * p.dd[fi];
+  return e.k0 + e.kw * (tj0 * a.w + tj1 * b.w) + e.ki * p.f[fi];
+}
+
+// The first event of the mode on (0, h]: as the ODE path's rule (integrator.hpp), a function
+// fires where it goes from >= 0 to < 0. Each function is followed on the scan nodes of the
+// interval; a sign change between two nodes brackets a root, and a minimum between two
+// non-negative nodes (a sign change of y') is located and, if it is below 0, brackets one. The
+// roots are refined by bracketed Newton on the closed form to 1e-13 s; every function whose root
+// lies within 2e-13 s of the earliest fires with it (mirrored wheels fire together).
+bool ExactRun::find_event(double h, std::vector<double>& nodes, double& t_event,
+                          std::array<bool, kDriveEventCount>& fired) {
+  grid(h, nodes);
+  Point pa, pb, pc, pr;
+  Point* a = &pa;
+  Point* b = &pb;
+  eval(0.0, *a);
+  std::array<double, kDriveEventCount> ga{}, da{};
+  std::array<bool, kDriveEventCount> armed{};
+  for (std::size_t k = 0; k < n_ev_; ++k) {
+    ga[k] = event_value(ev_[k], *a, &da[k], nullptr);
+    armed[k] = ga[k] >= 0.0;
+  }
+  auto ev = [this](double t, Point& p) { eval(t, p); };
+  std::array<double, kDriveEventCount> root_at{};
+  for (std::size_t n = 1; n < nodes.size(); ++n) {
+    eval(nodes[n], *b);
+    bool any = false;
+    double earliest = 0.0;
+    for (std::size_t k = 0; k < n_ev_; ++k) {
+      root_at[k] = -1.0;
+      double db = 0.0;
+      const double gb = event_value(ev_[k], *b, &db, nullptr);
+      if (!armed[k]) {
+        armed[k] = gb >= 0.0;
+        ga[k] = gb;
+        da[k] = db;
+        continue;
+      }
+      const EventFn& e = ev_[k];
+      auto value = [this, &e](const Point& p) { return event_value(e, p, nullptr, nullptr); };
+      auto slope = [this, &e](const Point& p) {
+        double d = 0.0;
+        event_value(e, p, &d, nullptr);
+        return d;
+      };
+      auto curvature = [this, &e](const Point& p) {
+        double dd = 0.0;
+        event_value(e, p, nullptr, &dd);
+        return dd;
+      };
+      const double span = b->tau - a->tau;
+      const double rel = std::min(1e-10, 1e-13 / std::max(span, 1e-300));
+      double tk = -1.0;
+      if (gb < 0.0) {
+        tk = bracketed_newton(*a, *b, rel, ev, value, slope, pr);
+      } else if (ga[k] > 0.0 && da[k] < 0.0 && db > 0.0) {
+        // a dip between the nodes: the minimum, and a root before it if it is below 0
+        bracketed_newton(*a, *b, 1e-12, ev, slope, curvature, pc);
+        if (value(pc) < 0.0) tk = bracketed_newton(*a, pc, rel, ev, value, slope, pr);
+      }
+      if (tk >= 0.0) {
+        root_at[k] = tk;
+        earliest = any ? std::min(earliest, tk) : tk;
+        any = true;
+      }
+      ga[k] = gb;
+      da[k] = db;
+    }
+    if (any) {
+      fired.fill(false);
+      for (std::size_t k = 0; k < n_ev_; ++k) {
+        if (root_at[k] >= 0.0 && root_at[k] <= earliest + 2e-13) fired[ev_[k].index] = true;
+      }
+      t_event = earliest;
+      return true;
+    }
+    std::swap(a, b);
+  }
+  return false;
+}
+
 double ExactRun::heading_at(double tau, const Point& p) const {
   double phi = phi_a_;
   for (int m = 0; m < 2; ++m) {

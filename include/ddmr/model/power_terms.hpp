@@ -89,10 +89,17 @@ struct PowerPartials {
   double wR = 0.0, wL = 0.0, iR = 0.0, iL = 0.0, t = 0.0;
 };
 
-/// The closed-form integrals of one exact-solver mode over an interval, each already multiplied
-/// by the mode's weight: int i^2, int i w and int w^2 (units A^2 s, A rad, rad^2/s).
+/// The closed-form integrals of one exact-solver mode over an interval between events, each
+/// already summed over the wheels the mode moves: int i^2, int i w and int w^2 (units A^2 s,
+/// A rad, rad^2/s), w_abs = int sum_j |w_j| (rad; |w_j| = sigma_j w_j in slip, 0 stuck), the
+/// mode's gear factor g (eta_f or 1 / eta_b, shared by the wheels it moves) and the duration (s).
+/// The solver passes each mode with duration 0, and the interval once more with only its duration
+/// set (the bus-side constant loads), so that every term is counted once.
 struct ModeQuadratics {
   double ii = 0.0, iw = 0.0, ww = 0.0;
+  double w_abs = 0.0;
+  double gear_factor = 1.0;
+  double duration = 0.0;
 };
 
 /// Where a term sits in the balance.
@@ -170,6 +177,10 @@ inline double coulomb_power(const DriveModel& c, const DriveInstant& s) {
   return coulomb_magnitude(c, aR) * aR + coulomb_magnitude(c, aL) * aL;
 }
 inline bool coulomb_active(const DriveModel& c) { return c.tau_c > 0.0 || c.tau_s > 0.0; }
+// exact (no Stribeck curve: the exact path declines it): tau_c' int sum_j |w_j|
+inline double coulomb_exact(const DriveModel& c, const ModeQuadratics& q) {
+  return c.tau_c * q.w_abs;
+}
 
 // The torque the motor delivers to the gear, T_m = K_t' i - B_m' w - sign(w) tau_c'(|w|), N*m.
 inline double delivered_torque(const DriveModel& c, double i, double w) {
@@ -182,16 +193,29 @@ inline double gear_power(const DriveModel& c, const DriveInstant& s) {
          gear_loss_power(c, delivered_torque(c, s.iL, s.wL), s.wL);
 }
 inline bool gear_active(const DriveModel& c) { return c.has_gear_loss(); }
+// exact: (1 - g) int T_m w, int T_m w = K_t' int i w - B_m' int w^2 - tau_c' int |w| (in a mode the
+// sign of T_m w, hence g, is fixed)
+inline double gear_exact(const DriveModel& c, const ModeQuadratics& q) {
+  return (1.0 - q.gear_factor) * (c.Kt * q.iw - c.Bm * q.ww - c.tau_c * q.w_abs);
+}
 
 // rolling resistance: p = tau_rr |w| per wheel
 inline double rolling_power(const DriveModel& c, const DriveInstant& s) {
   return c.tau_rr * (std::abs(s.wR) + std::abs(s.wL));
 }
 inline bool rolling_active(const DriveModel& c) { return c.tau_rr > 0.0; }
+// exact: tau_rr int sum_j |w_j|
+inline double rolling_exact(const DriveModel& c, const ModeQuadratics& q) {
+  return c.tau_rr * q.w_abs;
+}
 
 // electronics: p = P_e (bus side)
 inline double electronics_power(const DriveModel&, const DriveInstant& s) { return s.Pe; }
 inline bool electronics_active(const DriveModel& c) { return c.electronics > 0.0; }
+// exact: P_e times the duration (the ideal supply is never cut)
+inline double electronics_exact(const DriveModel& c, const ModeQuadratics& q) {
+  return c.electronics * q.duration;
+}
 
 // brake resistor: p = max(-(P_R + P_L + P_e), 0) without regeneration (bus side)
 inline double brake_power(const DriveModel& c, const DriveInstant& s) {
@@ -257,15 +281,15 @@ inline constexpr std::array kPowerTerms = {
     PowerTerm{"coulomb", TermKind::dissipated, "coulomb_loss_J", "", "J", "Coulomb",
               "Coulomb friction τ_c |ω|", "#F0E442", false, 5, "coulomb", -1,
               &EnergySummary::coulomb_loss_J, nullptr, power_terms::coulomb_power, nullptr,
-              nullptr, nullptr, power_terms::coulomb_active},
+              power_terms::coulomb_exact, nullptr, power_terms::coulomb_active},
     PowerTerm{"gear", TermKind::dissipated, "gear_loss_J", "", "J", "gear",
               "gear loss (1 − η) T_m ω", "#999999", false, 6, "gear", -1,
-              &EnergySummary::gear_loss_J, nullptr, power_terms::gear_power, nullptr, nullptr,
-              nullptr, power_terms::gear_active},
+              &EnergySummary::gear_loss_J, nullptr, power_terms::gear_power, nullptr,
+              power_terms::gear_exact, nullptr, power_terms::gear_active},
     PowerTerm{"rolling", TermKind::dissipated, "rolling_loss_J", "", "J", "rolling",
               "rolling resistance C_rr N r |ω|", "#8C564B", false, 7, "rolling", -1,
               &EnergySummary::rolling_loss_J, nullptr, power_terms::rolling_power, nullptr,
-              nullptr, nullptr, power_terms::rolling_active},
+              power_terms::rolling_exact, nullptr, power_terms::rolling_active},
     PowerTerm{"driver", TermKind::dissipated, "driver_loss_J", "", "J", "driver",
               "driver conduction R_d i²", "#7F3C8D", false, 8, "driver", -1,
               &EnergySummary::driver_loss_J, nullptr, power_terms::driver_power,
@@ -287,7 +311,7 @@ inline constexpr std::array kPowerTerms = {
     PowerTerm{"electronics", TermKind::dissipated, "electronics_J", "", "J", "electronics",
               "electronics P_e (bus)", "#332288", false, 10, "electronics", 0,
               &EnergySummary::electronics_J, nullptr, power_terms::electronics_power, nullptr,
-              nullptr, nullptr, power_terms::electronics_active},
+              power_terms::electronics_exact, nullptr, power_terms::electronics_active},
     PowerTerm{"brake", TermKind::dissipated, "brake_loss_J", "", "J", "brake",
               "brake resistor (no regeneration)", "#AA4499", false, 11, "brake", 0,
               &EnergySummary::brake_loss_J, nullptr, power_terms::brake_power, nullptr, nullptr,
