@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <set>
@@ -58,8 +60,8 @@ const std::map<std::string, Move>& moves() {
       {"geometry.wheel_separation", {times(1.3)}},
       {"dynamics.side_mass",
        {times(1.3), [](Scenario& s) { s.robot.dynamics = DynamicsModel::per_wheel; }}},
-      // the power train: its modes send every run to the ODE path, except the driver's series
-      // resistance (linear: solved in closed form and compared)
+      // the power train: piecewise linear between events (solved in closed form and compared),
+      // except the Stribeck curve, a slope and the current limit (declined)
       {"motor.coulomb_friction", {to(0.05)}},
       {"motor.static_friction",
        {to(0.08), [](Scenario& s) { s.robot.motor.coulomb_friction = 0.05; }}},
@@ -116,9 +118,14 @@ const std::map<std::string, Move>& level_moves() {
 
 /// The ODE run of the same scenario: dopri5, or rosenbrock4 for an inductive motor, at tight
 /// tolerances so that its error (~1e-11 of the energy) is far below the 1e-8 compared.
+/// With a gear loss, rosenbrock4 too: on the paper trapezoid T_m = K_t' i - B_m' w decays to 0 on
+/// the hold (the viscous friction is before the gear), the gear's event function hovers at
+/// rounding level, and dopri5 at rtol 1e-12 stalls there (an ODE-path issue, docs/exact.md).
 SimulationResult ode(Scenario s) {
-  s.simulation.method =
-      s.robot.motor.inductance > 0.0 ? IntegratorMethod::rosenbrock4 : IntegratorMethod::dopri5;
+  const DriveModel c = make_drive_model(s.robot);
+  s.simulation.method = s.robot.motor.inductance > 0.0 || c.has_gear_loss()
+                            ? IntegratorMethod::rosenbrock4
+                            : IntegratorMethod::dopri5;
   s.simulation.rtol = 1e-12;
   s.simulation.atol = 1e-12;
   return simulate(s, nullptr, RunOptions{.output_clock = false});
@@ -133,6 +140,13 @@ bool expect_exact_declines_or_agrees(const Scenario& s, const std::string& what)
   EXPECT_TRUE(exact->ok()) << what << ": " << exact->failure_cause;
   const SimulationResult r = ode(s);
   EXPECT_TRUE(r.ok()) << what << ": " << r.failure_cause;
+  if (std::getenv("DDMR_EXACT_VERBOSE") != nullptr) {
+    std::printf("%s: events exact %llu ode %llu, drawn diff %.2e, net diff %.2e of drawn\n",
+                what.c_str(), static_cast<unsigned long long>(exact->solver.stats.events),
+                static_cast<unsigned long long>(r.solver.stats.events),
+                (exact->energy.drawn_J - r.energy.drawn_J) / r.energy.drawn_J,
+                (exact->energy.net_J - r.energy.net_J) / r.energy.drawn_J);
+  }
   EXPECT_GT(r.solver.stats.steps, 100u) << what << ": the ODE side must have integrated";
   EXPECT_GT(r.energy.drawn_J, 1.0) << what;
   const double tol = 1e-8 * r.energy.drawn_J;
@@ -179,16 +193,14 @@ TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgrees) {
     ++covered;
   }
   EXPECT_EQ(covered, moves().size()) << "a case here names no registry key";
-  // a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md), the
-  // power train's modes and the electronics load (no closed form yet) send a run to the ODE path;
-  // every other key is solved in closed form and compared above
+  // a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md); a
+  // Stribeck curve (not piecewise linear), a slope (gravity turns with the heading) and the
+  // current limit send a run to the ODE path; every other key, the power train's piecewise-linear
+  // modes included, is solved in closed form and compared above
   EXPECT_EQ(declined,
-            (std::set<std::string>{"chassis.com_offset", "payload.offset", "motor.coulomb_friction",
-                                   "motor.static_friction", "motor.stribeck_speed",
-                                   "gear.efficiency", "gear.backdrive_efficiency",
-                                   "wheel.rolling_resistance", "wheel.load_share", "terrain.slope",
-                                   "terrain.slope_heading", "driver.current_limit",
-                                   "electronics.power"}));
+            (std::set<std::string>{"chassis.com_offset", "payload.offset", "motor.stribeck_speed",
+                                   "terrain.slope", "terrain.slope_heading",
+                                   "driver.current_limit"}));
 }
 
 TEST(ExactVsOde, EverySignalLevelKeyDeclinesOrAgrees) {
