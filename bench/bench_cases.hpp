@@ -51,6 +51,21 @@ inline Scenario trapezoid_scenario(double inductance_H) {
   return s;
 }
 
+/// The paper trapezoid with the power train's piecewise-linear terms (issue 11, item 9): Coulomb
+/// friction, gear efficiency 0.8 forward and 0.6 backdriven, rolling resistance 0.02, a 0.1 ohm
+/// driver and a 5 W electronics load. Between events the drive is linear: the exact path solves
+/// it in closed form (docs/exact.md, "The power train").
+inline Scenario power_train_scenario(double inductance_H) {
+  Scenario s = trapezoid_scenario(inductance_H);
+  s.robot.motor.coulomb_friction = 0.01;
+  s.robot.gear_efficiency = 0.8;
+  s.robot.gear_backdrive_efficiency = 0.6;
+  s.robot.rolling_resistance = 0.02;
+  s.robot.driver.resistance = 0.1;
+  s.robot.electronics_power = 5.0;
+  return s;
+}
+
 /// 12 V on the right motor, 0 V on the left, 10 s, chassis CoM 5 cm ahead of the axle: the robot
 /// turns, so the Coriolis coupling k phi' w is active (a nonlinear, autonomous system).
 inline Scenario coriolis_scenario(double inductance_H) {

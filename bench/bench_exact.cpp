@@ -1,12 +1,18 @@
 // Wall time of the closed-form path (ddmr::simulate_exact, summary only, no sink) on the paper
 // trapezoid, beside the ODE path (ddmr::simulate with dopri5, the method `auto` picks for these
 // cases) on the same scenario, so that one run of the benchmark gives the ratio.
+// "exact_power_train/*": the same with the power train's piecewise-linear terms (Coulomb, gear,
+// rolling, driver, electronics; bench_cases.hpp), beside the ODE path of the same scenario with
+// the method the integrator path resolves to (what simulate ran before the exact path covered it),
+// and a batch of such runs (simulate_batch, 2 threads) in runs per second.
 #include <optional>
+#include <vector>
 #include <string>
 
 #include <benchmark/benchmark.h>
 
 #include "bench_cases.hpp"
+#include "ddmr/sim/batch.hpp"
 #include "ddmr/sim/exact.hpp"
 #include "ddmr/sim/simulate.hpp"
 
@@ -63,5 +69,89 @@ BENCHMARK_CAPTURE(bm_exact_turning, exact/turning_12V_0V/L=0.66mH, ddmr::bench::
 BENCHMARK_CAPTURE(bm_ode, exact_vs/ode_dopri5/trapezoid/L=0, 0.0)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(bm_ode, exact_vs/ode_dopri5/trapezoid/L=0.66mH, ddmr::bench::kPaperInductance_H)
     ->Unit(benchmark::kMicrosecond);
+
+/// The power-train run, summary only, through the exact path.
+void bm_exact_power_train(benchmark::State& state, double inductance_H) {
+  ddmr::Scenario s = ddmr::bench::power_train_scenario(inductance_H);
+  s.simulation.output_interval = s.simulation.duration;
+  std::optional<ddmr::SimulationResult> r;
+  for (auto _ : state) {
+    r = ddmr::simulate_exact(s, nullptr, ddmr::RunOptions{.output_clock = false});
+    benchmark::DoNotOptimize(r->energy.net_J);
+  }
+  if (!r) {
+    state.SkipWithError("not applicable");
+    return;
+  }
+  state.counters["events"] = static_cast<double>(r->solver.stats.events);
+}
+
+/// The same scenario on the ODE path, with the method `auto` resolves to for the integrator.
+void bm_ode_power_train(benchmark::State& state, double inductance_H) {
+  ddmr::Scenario s = ddmr::bench::power_train_scenario(inductance_H);
+  s.simulation.method = ddmr::resolve_method(ddmr::IntegratorMethod::automatic, s.robot,
+                                             s.simulation.duration);
+  ddmr::SimulationResult r;
+  for (auto _ : state) {
+    r = ddmr::simulate(s, nullptr, ddmr::RunOptions{.output_clock = false});
+    benchmark::DoNotOptimize(r.energy.net_J);
+  }
+  if (!r.ok()) state.SkipWithError(r.failure_cause.c_str());
+  state.counters["steps"] = static_cast<double>(r.solver.stats.steps);
+  state.counters["events"] = static_cast<double>(r.solver.stats.events);
+}
+
+/// A sweep of power-train runs (payload 0 to 20 kg, 1,000 runs) through simulate_batch on
+/// state.range(0) threads; `ode` forces the integrator's method (as above). items_per_second is
+/// runs per second (wall time).
+void bm_batch_power_train(benchmark::State& state, double inductance_H, bool ode) {
+  constexpr int kRuns = 1000;
+  std::vector<ddmr::Scenario> scenarios(kRuns, ddmr::bench::power_train_scenario(inductance_H));
+  for (int k = 0; k < kRuns; ++k) {
+    ddmr::Scenario& s = scenarios[static_cast<std::size_t>(k)];
+    s.robot.payload_mass = 20.0 * k / (kRuns - 1);
+    if (ode) {
+      s.simulation.method = ddmr::resolve_method(ddmr::IntegratorMethod::automatic, s.robot,
+                                                 s.simulation.duration);
+    }
+  }
+  std::vector<ddmr::SimulationResult> results(kRuns);
+  const unsigned threads = static_cast<unsigned>(state.range(0));
+  for (auto _ : state) {
+    ddmr::simulate_batch(scenarios, results, threads);
+    benchmark::DoNotOptimize(results.back().energy.net_J);
+  }
+  for (const ddmr::SimulationResult& r : results) {
+    if (!r.ok() || r.solver.exact == ode) {
+      state.SkipWithError("a run failed or took the other path");
+      break;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * kRuns);
+}
+
+BENCHMARK_CAPTURE(bm_exact_power_train, exact_power_train/exact/L=0, 0.0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_exact_power_train, exact_power_train/exact/L=0.66mH,
+                  ddmr::bench::kPaperInductance_H)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_ode_power_train, exact_power_train/ode/L=0, 0.0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_ode_power_train, exact_power_train/ode/L=0.66mH,
+                  ddmr::bench::kPaperInductance_H)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_batch_power_train, exact_power_train/batch_exact/L=0, 0.0, false)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(bm_batch_power_train, exact_power_train/batch_exact/L=0.66mH,
+                  ddmr::bench::kPaperInductance_H, false)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(bm_batch_power_train, exact_power_train/batch_ode/L=0, 0.0, true)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
