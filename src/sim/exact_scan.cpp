@@ -250,8 +250,22 @@ bool ExactRun::find_event(double h, std::vector<double>& nodes, double& t_event,
   }
   auto ev = [this](double t, Point& p) { eval(t, p); };
   std::array<double, kDriveEventCount> root_at{};
+  // as the scan: nodes at a repeated spacing are propagated by e^{A dt} (detection only; every
+  // root and minimum is refined on points evaluated directly)
+  std::array<M2, 2> prop{};
+  double prop_dt = -1.0;
   for (std::size_t n = 1; n < nodes.size(); ++n) {
-    eval(nodes[n], *b);
+    const double dt = nodes[n] - nodes[n - 1];
+    if (n + 1 < nodes.size() && n > 1 &&
+        std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
+      if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
+        for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
+        prop_dt = dt;
+      }
+      step_from(*a, nodes[n], prop, *b);
+    } else {
+      eval(nodes[n], *b);
+    }
     bool any = false;
     double earliest = 0.0;
     for (std::size_t k = 0; k < n_ev_; ++k) {
