@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <string>
 #include <vector>
 
+#include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/power_terms.hpp"
 #include "ddmr/sim/exact.hpp"
 #include "ddmr/sim/simulate.hpp"
@@ -153,6 +155,169 @@ TEST_P(ExactPowerTrain, EverySummaryFieldMatchesTheTightOdeRun) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, ExactPowerTrain, ::testing::ValuesIn(cases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
+
+/// A straight run of the P3-DX at a constant voltage with Coulomb friction and rolling resistance,
+/// no gear loss (eta = 1), L = 0.
+Scenario coulomb_straight(double V, double duration) {
+  Scenario s = make_scenario(ConstantSignal{V}, ConstantSignal{V}, duration);
+  s.robot.motor.coulomb_friction = 0.01;
+  s.robot.rolling_resistance = 0.02;
+  return s;
+}
+
+TEST(ExactPowerTrainClosedForm, SteadyStateWithCoulombFriction) {
+  // K_t' (V - K_e' w)/R - B_m' w - tau_c' - tau_rr / eta_f = 0 at the steady state
+  Scenario s = coulomb_straight(12.0, 40.0);
+  s.robot.gear_efficiency = 0.8;
+  const DriveModel c = make_drive_model(s.robot);
+  const double w_ss = (c.Kt * 12.0 / c.R - c.tau_c - c.tau_rr / c.eta_f) / (c.Bm + c.Kt * c.Ke / c.R);
+  const auto r = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+  ASSERT_TRUE(r && r->ok());
+  EXPECT_NEAR(r->final.wheel_speed_right_radps, w_ss, 1e-12 * w_ss);
+  EXPECT_NEAR(r->final.wheel_speed_left_radps, w_ss, 1e-12 * w_ss);
+}
+
+TEST(ExactPowerTrainClosedForm, BreakawayVoltageKeepsTheRobotExactlyStill) {
+  // L = 0 at rest: i = V / R; it breaks away where K_t' V / R = tau_s' + tau_rr / eta_f
+  Scenario s = coulomb_straight(0.0, 3.0);
+  s.robot.motor.static_friction = 0.02;
+  s.robot.gear_efficiency = 0.8;
+  const DriveModel c = make_drive_model(s.robot);
+  const double V_break = c.R * (c.tau_s + c.tau_rr / c.eta_f) / c.Kt;
+  for (const double f : {1.0 - 1e-9, 1.0 + 1e-6}) {
+    s.input_right = ConstantSignal{V_break * f};
+    s.input_left = ConstantSignal{V_break * f};
+    const auto r = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+    ASSERT_TRUE(r && r->ok());
+    if (f < 1.0) {
+      EXPECT_EQ(r->final.wheel_speed_right_radps, 0.0);
+      EXPECT_EQ(r->final.x_m, 0.0);
+      EXPECT_EQ(r->energy.kinetic_final_J, 0.0);
+      EXPECT_EQ(r->solver.stats.events, 0u);
+    } else {
+      EXPECT_GT(r->final.wheel_speed_right_radps, 0.0);
+      EXPECT_GT(r->final.x_m, 0.0);  // slipping from the start (select_mode's stick test fails)
+    }
+  }
+}
+
+TEST(ExactPowerTrainClosedForm, StoppingTimeAfterTheVoltageIsRemoved) {
+  // 12 V until t1 (steady by then), 0 V after: J_s w_s' = -a w_s - 2 (tau_c' + tau_rr),
+  // a = B_m' + K_t' K_e' / R, so w_s = (w0 + 2c/a) e^{-a t / J_s} - 2c/a stops at
+  // t_s = (J_s / a) ln(1 + a w0 / (2c))
+  const double t1 = 40.0;
+  Scenario s = coulomb_straight(12.0, t1);
+  s.input_right = StepSignal{-12.0, 12.0, t1};
+  s.input_left = StepSignal{-12.0, 12.0, t1};
+  const DriveModel c = make_drive_model(s.robot);
+  const double a = c.Bm + c.Kt * c.Ke / c.R, cc = c.tau_c + c.tau_rr, J = c.mode_inertia[0];
+  const double w0 = 2.0 * (c.Kt * 12.0 / c.R - cc) / a;  // w_s at the steady state
+  const double ts = J / a * std::log1p(a * w0 / (2.0 * cc));
+  auto run_until = [&](double t_end) {
+    s.simulation.duration = t_end;
+    const auto r = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+    EXPECT_TRUE(r && r->ok());
+    return *r;
+  };
+  const SimulationResult half = run_until(t1 + 0.5 * ts);
+  const double w_half = (w0 + 2.0 * cc / a) * std::exp(-a * 0.5 * ts / J) - 2.0 * cc / a;
+  EXPECT_NEAR(half.final.wheel_speed_right_radps, 0.5 * w_half, 1e-12 * w0);
+  const SimulationResult before = run_until(t1 + ts - 1e-9);
+  EXPECT_GT(before.final.wheel_speed_right_radps, 0.0);
+  EXPECT_LT(before.final.wheel_speed_right_radps, 1e-7);
+  const SimulationResult after = run_until(t1 + ts + 1e-9);
+  EXPECT_EQ(after.final.wheel_speed_right_radps, 0.0);  // stuck: exactly at rest
+  EXPECT_EQ(after.final.wheel_speed_left_radps, 0.0);
+  EXPECT_EQ(after.solver.stats.events, 1u);
+}
+
+TEST(ExactPowerTrainClosedForm, GearLossIsOneMinusEtaOfTheMotorsPowerBothWays) {
+  // motoring on the rise, backdriven after the voltage drops: gear loss = (1 - g) int T_m w,
+  // with the ODE path's integral of the same power (rtol 1e-12) as the check
+  Scenario s = make_scenario(StepSignal{-12.0, 12.0, 3.0}, StepSignal{-12.0, 12.0, 3.0}, 4.0);
+  s.robot.gear_efficiency = 0.9;
+  s.robot.gear_backdrive_efficiency = 0.5;
+  const auto r = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+  ASSERT_TRUE(r && r->ok());
+  const SimulationResult o = ode(s);
+  ASSERT_TRUE(o.ok());
+  EXPECT_GT(r->energy.gear_loss_J, 0.0);
+  EXPECT_NEAR(r->energy.gear_loss_J, o.energy.gear_loss_J, 1e-9 * o.energy.drawn_J);
+  EXPECT_LE(std::abs(r->energy.balance_residual_J), 1e-12 * r->energy.drawn_J);
+}
+
+TEST(ExactPowerTrainDeclines, EachCaseItDoesNotCoverHasItsReason) {
+  auto reason = [](const Scenario& s) { return std::string(exact_not_applicable_reason(s)); };
+  Scenario s = power_train(0.0);
+  ASSERT_EQ(reason(s), "");
+  Scenario st = s;
+  st.robot.motor.static_friction = 0.02;
+  st.robot.motor.stribeck_speed = 1.0;
+  EXPECT_NE(reason(st).find("Stribeck"), std::string::npos);
+  Scenario sl = s;
+  sl.robot.terrain.slope = 0.05;
+  EXPECT_NE(reason(sl).find("slope"), std::string::npos);
+  Scenario cl = s;
+  cl.robot.driver.current_limit = 2.0;
+  EXPECT_NE(reason(cl).find("current limit"), std::string::npos);
+  Scenario br = s;
+  br.robot.driver.regeneration = false;  // the brake resistor: no closed form yet
+  EXPECT_NE(reason(br).find("closed form"), std::string::npos);
+  for (const Scenario& d : {st, sl, cl, br}) {
+    EXPECT_FALSE(simulate_exact(d).has_value());
+    EXPECT_TRUE(simulate(d).ok());  // the ODE path runs it
+  }
+}
+
+TEST(ExactPowerTrainDeclines, AStuckWheelBesideASlippingOneOnThePlanarBody) {
+  // one motor driven, the other at 0 V: the idle wheel stays stuck while the driven one slips,
+  // which couples the modes; the run is declined as it happens, with or without a sink, and the
+  // ODE path gives the result
+  Scenario s = power_train(0.0);
+  s.robot.motor.static_friction = 0.03;
+  s.input_left = ConstantSignal{0.0};
+  EXPECT_TRUE(exact_applicable(s));  // no static reason ...
+  EXPECT_FALSE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
+  CollectSink sink;
+  EXPECT_FALSE(simulate_exact(s, &sink).has_value());  // ... and no row reached the sink
+  EXPECT_TRUE(sink.rows.empty());
+  const SimulationResult r = simulate(s, nullptr);
+  EXPECT_TRUE(r.ok());
+  EXPECT_FALSE(r.solver.exact);
+  // per wheel the same inputs decouple: solved in closed form
+  s.robot.dynamics = DynamicsModel::per_wheel;
+  EXPECT_TRUE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
+}
+
+TEST(ExactPowerTrainRows, RowsMatchTheOdeRows) {
+  // with a sink: every row of a 10 ms clock agrees with the tight ODE run's rows
+  for (double L : {0.0, kPaperL}) {
+    Scenario s = power_train(L);
+    s.robot.motor.static_friction = 0.02;
+    s.simulation.duration = 12.0;
+    s.simulation.output_interval = 0.01;
+    CollectSink ex_rows, ode_rows;
+    const auto r = simulate_exact(s, &ex_rows);
+    ASSERT_TRUE(r && r->ok());
+    Scenario so = s;
+    so.simulation.method = L > 0.0 ? IntegratorMethod::rosenbrock4 : IntegratorMethod::dopri5;
+    so.simulation.rtol = 1e-12;
+    so.simulation.atol = 1e-12;
+    ASSERT_TRUE(simulate(so, &ode_rows).ok());
+    ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
+    double worst_w = 0.0, worst_i = 0.0, worst_x = 0.0;
+    for (std::size_t k = 0; k < ex_rows.rows.size(); ++k) {
+      const Sample &a = ex_rows.rows[k], &b = ode_rows.rows[k];
+      ASSERT_EQ(a.time_s, b.time_s);
+      worst_w = std::max(worst_w, std::abs(a.wheel_speed_right_radps - b.wheel_speed_right_radps));
+      worst_i = std::max(worst_i, std::abs(a.current_right_A - b.current_right_A));
+      worst_x = std::max(worst_x, std::abs(a.x_m - b.x_m));
+    }
+    EXPECT_LT(worst_w, 1e-8) << L;
+    EXPECT_LT(worst_i, 1e-7) << L;
+    EXPECT_LT(worst_x, 1e-9) << L;
+  }
+}
 
 }  // namespace
 }  // namespace ddmr
