@@ -37,6 +37,7 @@ ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
     U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
   }
   hybrid_ = c_.is_hybrid();
+  brake_ = !c_.regeneration;
   for (int m = 0; m < 2; ++m) {
     variants_[m][0].init(c_, c_.mode_inertia[m], gear_factor(c_, true));
     variants_[m][1].init(c_, c_.mode_inertia[m], gear_factor(c_, false));
@@ -105,6 +106,8 @@ void ExactRun::scan(double h, std::vector<double>& nodes, Point& pend) {
   eval(0.0, *left);
   track_peaks(*left);
   for (int fn = 0; fn <= fn_power; ++fn) last_cut_[fn] = *left;
+  last_bus_cut_ = *left;
+  brake_interval_ = 0.0;
   // Interior nodes at a repeated spacing are propagated by e^{A dt} (a 2 x 2 product instead of
   // exponentials); the end node is evaluated directly, as are all refined points.
   std::array<M2, 2> prop{};
@@ -127,6 +130,7 @@ void ExactRun::scan(double h, std::vector<double>& nodes, Point& pend) {
   }
   pend = *left;
   for (int fn = 0; fn <= (mirrored_ ? 0 : fn_power); ++fn) cut(fn, pend);
+  if (brake_) cut(fn_bus, pend);
 }
 
 // The rows on [ta, tb) (and tb itself at the end of the run); advances the pose to tb. False if
@@ -206,9 +210,10 @@ void ExactRun::integrate_energies(double h, const Point& pend) {
       if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, q);
     }
   }
-  // the interval's duration, once (constant bus-side loads)
+  // the interval's duration and the bus's negative part, once (the bus-side terms)
   ModeQuadratics qt;
   qt.duration = h;
+  qt.bus_returned = brake_interval_;
   for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
     if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, qt);
   }

@@ -19,8 +19,12 @@
 
 namespace ddmr::exact_detail {
 
-/// The scanned functions of time: 0 P_R, 1 P_L, 2 P (bus), 3 i_R, 4 i_L, 5 v.
-enum Fn { fn_power_right, fn_power_left, fn_power, fn_current_right, fn_current_left, fn_speed, fn_count };
+/// The scanned functions of time: 0 P_R, 1 P_L, 2 P (bus), 3 i_R, 4 i_L, 5 v, 6 P + P_e (the bus
+/// with the electronics: its negative part is the brake resistor's, scanned without regeneration).
+enum Fn {
+  fn_power_right, fn_power_left, fn_power, fn_current_right, fn_current_left, fn_speed, fn_bus,
+  fn_count
+};
 
 /// Everything at one time of an interval.
 struct Point {
@@ -107,6 +111,9 @@ class ExactRun {
   const std::vector<double>* nodes_ = nullptr;  // scan nodes of the current interval
   double phi_a_ = 0.0, x_a_ = 0.0, y_a_ = 0.0, energy_a_ = 0.0;
   std::array<Point, 3> last_cut_{};  // per root function: the start of the current piece
+  Point last_bus_cut_{};             // the same for P + P_e
+  bool brake_ = false;               // no regeneration: the brake resistor burns -(P + P_e) > 0
+  double brake_interval_ = 0.0;      // int max(-(P + P_e), 0) over the current interval, J
   std::array<Point, 2> scratch_{};   // refined points (kept here: a Point is ~300 bytes to clear)
   // wheel state at the start of the interval, next row to emit
   double wR_ = 0.0, wL_ = 0.0, iR_ = 0.0, iL_ = 0.0;

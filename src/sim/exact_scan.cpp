@@ -92,6 +92,9 @@ void ExactRun::fill(Point& p) const {
   p.f[fn_current_left] = iL;
   p.d[fn_current_left] = diL;
   p.dd[fn_current_left] = ddiL;
+  p.f[fn_bus] = p.f[fn_power] + c_.electronics;
+  p.d[fn_bus] = p.d[fn_power];
+  p.dd[fn_bus] = p.dd[fn_power];
   p.f[fn_speed] = speed_coef_[0] * a.w + speed_coef_[1] * b.w;
   p.d[fn_speed] = speed_coef_[0] * a.dw + speed_coef_[1] * b.dw;
   p.dd[fn_speed] = speed_coef_[0] * a.ddw + speed_coef_[1] * b.ddw;
@@ -168,6 +171,14 @@ double ExactRun::power_integral(int fn, const Point& a, const Point& b) const {
 // With mirrored sides (left = right on the interval) only the right motor is scanned, and its
 // pieces count for the left motor and twice for the bus.
 void ExactRun::cut(int fn, const Point& at) {
+  if (fn == fn_bus) {
+    // int (P + P_e) over the piece; its negative part goes to the brake resistor
+    const double e = power_integral(fn_power, last_bus_cut_, at) +
+                     c_.electronics * (at.tau - last_bus_cut_.tau);
+    if (e < 0.0) brake_interval_ -= e;
+    last_bus_cut_ = at;
+    return;
+  }
   const double e = power_integral(fn, last_cut_[fn], at);
   double* acc = e > 0.0 ? drawn_ : returned_;
   const double mag = std::abs(e);
@@ -189,7 +200,8 @@ void ExactRun::scan_interval(const Point& a, const Point& b) {
   auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
   for (int fn = 0; fn < fn_count; ++fn) {
     if (mirrored_ && (fn == fn_power_left || fn == fn_power || fn == fn_current_left)) continue;
-    const bool is_power = fn <= fn_power;
+    if (fn == fn_bus && !brake_) continue;
+    const bool is_power = fn <= fn_power || fn == fn_bus;
     const double dscale = std::max(std::abs(a.d[fn]), std::abs(b.d[fn]));
     const int sda = sign(a.d[fn], dscale), sdb = sign(b.d[fn], dscale);
     const bool has_critical = sda * sdb < 0;

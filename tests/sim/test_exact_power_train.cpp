@@ -104,6 +104,15 @@ std::vector<Case> cases() {
       s.simulation.duration = 7.0;
       out.push_back({"spin_in_place" + sfx, s});
     }
+    {
+      // no regeneration: the brake resistor takes the bus's negative part, P + P_e < 0
+      Scenario s = power_train(L);
+      s.robot.driver.regeneration = false;
+      s.input_right = StepSignal{-10.0, 12.0, 4.0};
+      s.input_left = StepSignal{-10.0, 12.0, 4.0};
+      s.simulation.duration = 6.0;
+      out.push_back({"brake_resistor" + sfx, s});
+    }
   }
   return out;
 }
@@ -119,6 +128,9 @@ TEST_P(ExactPowerTrain, EverySummaryFieldMatchesTheTightOdeRun) {
   const SimulationResult o = ode(s);
   ASSERT_TRUE(o.ok()) << o.failure_cause;
   EXPECT_GT(o.solver.stats.events, 0u);
+  if (!s.robot.driver.regeneration) {
+    EXPECT_GT(o.energy.brake_loss_J, 1.0);
+  }
   EXPECT_GT(ex->solver.stats.events, 0u);
   const double drawn = o.energy.drawn_J;
   const double tol = 1e-8 * drawn;
@@ -135,12 +147,12 @@ TEST_P(ExactPowerTrain, EverySummaryFieldMatchesTheTightOdeRun) {
   for (const PowerTerm& t : kPowerTerms) check(ex->energy.*t.field, o.energy.*t.field, t.key);
   if (std::getenv("DDMR_EXACT_VERBOSE") != nullptr) {
     std::printf("%s: drawn %.6f J, events exact %llu ode %llu, coulomb %.4f gear %.4f rolling %.4f "
-                "electronics %.4f driver %.4f, worst %.2e (%s), residual %.1e\n",
+                "electronics %.4f driver %.4f brake %.4f, worst %.2e (%s), residual %.1e\n",
                 GetParam().name.c_str(), drawn,
                 static_cast<unsigned long long>(ex->solver.stats.events),
                 static_cast<unsigned long long>(o.solver.stats.events), ex->energy.coulomb_loss_J,
                 ex->energy.gear_loss_J, ex->energy.rolling_loss_J, ex->energy.electronics_J,
-                ex->energy.driver_loss_J, worst, worst_key.c_str(),
+                ex->energy.driver_loss_J, ex->energy.brake_loss_J, worst, worst_key.c_str(),
                 ex->energy.balance_residual_J / drawn);
   }
   EXPECT_LE(std::abs(ex->energy.balance_residual_J), 1e-9 * drawn);
@@ -260,10 +272,7 @@ TEST(ExactPowerTrainDeclines, EachCaseItDoesNotCoverHasItsReason) {
   Scenario cl = s;
   cl.robot.driver.current_limit = 2.0;
   EXPECT_NE(reason(cl).find("current limit"), std::string::npos);
-  Scenario br = s;
-  br.robot.driver.regeneration = false;  // the brake resistor: no closed form yet
-  EXPECT_NE(reason(br).find("closed form"), std::string::npos);
-  for (const Scenario& d : {st, sl, cl, br}) {
+  for (const Scenario& d : {st, sl, cl}) {
     EXPECT_FALSE(simulate_exact(d).has_value());
     EXPECT_TRUE(simulate(d).ok());  // the ODE path runs it
   }

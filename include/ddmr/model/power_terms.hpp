@@ -92,14 +92,16 @@ struct PowerPartials {
 /// The closed-form integrals of one exact-solver mode over an interval between events, each
 /// already summed over the wheels the mode moves: int i^2, int i w and int w^2 (units A^2 s,
 /// A rad, rad^2/s), w_abs = int sum_j |w_j| (rad; |w_j| = sigma_j w_j in slip, 0 stuck), the
-/// mode's gear factor g (eta_f or 1 / eta_b, shared by the wheels it moves) and the duration (s).
-/// The solver passes each mode with duration 0, and the interval once more with only its duration
-/// set (the bus-side constant loads), so that every term is counted once.
+/// mode's gear factor g (eta_f or 1 / eta_b, shared by the wheels it moves), the duration (s) and
+/// bus_returned = int max(-(P_R + P_L + P_e), 0) (J, from the scan of the bus's sign changes).
+/// The solver passes each mode with duration and bus_returned 0, and the interval once more with
+/// only those two set (the bus-side terms), so that every term is counted once.
 struct ModeQuadratics {
   double ii = 0.0, iw = 0.0, ww = 0.0;
   double w_abs = 0.0;
   double gear_factor = 1.0;
   double duration = 0.0;
+  double bus_returned = 0.0;
 };
 
 /// Where a term sits in the balance.
@@ -223,6 +225,10 @@ inline double brake_power(const DriveModel& c, const DriveInstant& s) {
   return std::max(-(s.VR * s.iR + s.VL * s.iL + s.Pe), 0.0);
 }
 inline bool brake_active(const DriveModel& c) { return !c.regeneration; }
+// exact: the negative part of P_bus + P_e, integrated piece by piece between its sign changes
+inline double brake_exact(const DriveModel& c, const ModeQuadratics& q) {
+  return c.regeneration ? 0.0 : q.bus_returned;
+}
 
 // viscous friction: p = B_m' (w_R^2 + w_L^2)
 inline double friction_power(const DriveModel& c, const DriveInstant& s) {
@@ -314,8 +320,8 @@ inline constexpr std::array kPowerTerms = {
               power_terms::electronics_exact, nullptr, power_terms::electronics_active},
     PowerTerm{"brake", TermKind::dissipated, "brake_loss_J", "", "J", "brake",
               "brake resistor (no regeneration)", "#AA4499", false, 11, "brake", 0,
-              &EnergySummary::brake_loss_J, nullptr, power_terms::brake_power, nullptr, nullptr,
-              nullptr, power_terms::brake_active},
+              &EnergySummary::brake_loss_J, nullptr, power_terms::brake_power, nullptr,
+              power_terms::brake_exact, nullptr, power_terms::brake_active},
 };
 
 /// Number of dissipated terms: the forward model integrates one quadrature state for each.
