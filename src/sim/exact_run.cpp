@@ -62,12 +62,15 @@ void ExactRun::begin_interval(double ta, double tb) {
   const bool inductive = c_.has_inductance();
   pr_ = signal_piece(s_.input_right, ta, tb);
   pl_ = signal_piece(s_.input_left, ta, tb);
-  // each wheel's constant torque in its mode: -g sigma tau_c' - sigma tau_rr (0 stuck)
+  // each wheel's constant torque in its mode: -g sigma tau_c' - sigma tau_rr + Q_j (0 stuck);
+  // gravity Q_j is constant while the heading is (a slope with a turning motion is declined in
+  // run(): yaw_zero_ below)
+  gravity_torques(c_, phi_a_, grav_[0], grav_[1]);
   std::array<double, 2> force{};
   for (int j = 0; j < 2; ++j) {
     const WheelMode& wm = dm_.wheel[j];
     if (wm.stuck) continue;
-    force[j] = -wm.sigma * (gear_factor(c_, wm.motor_drives) * c_.tau_c + c_.tau_rr);
+    force[j] = -wm.sigma * (gear_factor(c_, wm.motor_drives) * c_.tau_c + c_.tau_rr) + grav_[j];
   }
   for (int m = 0; m < 2; ++m) {
     // per wheel, mode m is wheel m; planar, both wheels share the variant (mode_supported)
@@ -243,9 +246,14 @@ void ExactRun::set_events() {
     const WheelMode& wm = dm_.wheel[j];
     const std::size_t base = static_cast<std::size_t>(j) * ev_per_wheel;
     if (wm.stuck) {
-      const double thr = c_.tau_s + c_.tau_rr / c_.eta_f;
-      ev_[n_ev_++] = {base + ev_break_fwd, j, thr, 0.0, -c_.Kt};
-      ev_[n_ev_++] = {base + ev_break_back, j, thr, 0.0, c_.Kt};
+      // with gravity Q: a^+ > 0 where K_t' i - tau_s' > X / eta_f (X = tau_rr - Q > 0) or
+      // > X eta_b (X <= 0: the gear is backdriven below tau_s'); a^- > 0 where K_t' i + tau_s' >
+      // -Y / eta_f (Y = tau_rr + Q > 0) or > -Y eta_b (Y <= 0)
+      const double X = c_.tau_rr - grav_[j], Y = c_.tau_rr + grav_[j];
+      const double fwd = c_.tau_s + (X > 0.0 ? X / c_.eta_f : X * c_.eta_b);
+      const double back = c_.tau_s + (Y > 0.0 ? Y / c_.eta_f : Y * c_.eta_b);
+      ev_[n_ev_++] = {base + ev_break_fwd, j, fwd, 0.0, -c_.Kt};
+      ev_[n_ev_++] = {base + ev_break_back, j, back, 0.0, c_.Kt};
       continue;
     }
     if (c_.has_stiction() || c_.has_gear_loss()) ev_[n_ev_++] = {base + ev_stop, j, 0.0, 1.0 * wm.sigma, 0.0};
@@ -326,6 +334,8 @@ std::optional<SimulationResult> ExactRun::run() {
     int events_here = 0;
     while (true) {
       begin_interval(ta, tb);
+      // gravity turns with the heading: only a run without yaw keeps it constant
+      if (c_.has_slope() && !yaw_zero_) return std::nullopt;
       set_events();
       double h = tb - ta;
       bool event = false;
@@ -409,8 +419,6 @@ constexpr Decline kDeclines[] = {
      }},
     {"a Stribeck friction curve (motor.stribeck_speed) is not piecewise linear",
      [](const Scenario&, const DriveModel& c) { return c.stribeck > 0.0; }},
-    {"a slope (terrain.slope): gravity depends on the heading; the closed form does not cover it",
-     [](const Scenario&, const DriveModel& c) { return c.has_slope(); }},
     {"the driver's current limit (driver.current_limit): its modes are not in the closed form",
      [](const Scenario&, const DriveModel& c) { return c.has_current_limit(); }},
     {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
@@ -453,9 +461,10 @@ std::optional<SimulationResult> simulate_exact(const Scenario& s, SampleSink* si
 std::optional<SimulationResult> simulate_exact(const Scenario& s, const DriveModel& c,
                                                SampleSink* sink, const RunOptions& options) {
   if (!exact_not_applicable_reason(s, c).empty()) return std::nullopt;
-  if (sink != nullptr && c.is_hybrid()) {
+  if (sink != nullptr && (c.is_hybrid() || c.has_slope())) {
     // the power train may enter a mode the closed form does not cover (a stuck wheel beside a
-    // slipping one on the planar body, different gear factors, chattering): find out on a
+    // slipping one on the planar body, different gear factors, a slope with a turning motion,
+    // chattering): find out on a
     // summary-only run first, so that no row reaches the sink of a run the ODE path then redoes
     exact_detail::ExactRun dry(s, c, nullptr, RunOptions{.output_clock = false, .stop = options.stop});
     if (!dry.run()) return std::nullopt;

@@ -105,6 +105,28 @@ std::vector<Case> cases() {
       out.push_back({"spin_in_place" + sfx, s});
     }
     {
+      // climbing a slope along its steepest ascent, straight: gravity constant, potential stored
+      Scenario s = power_train(L);
+      s.robot.motor.static_friction = 0.02;
+      s.robot.terrain.slope = 0.05;
+      s.robot.terrain.slope_heading = 0.3;
+      s.initial.heading = 0.3;
+      s.simulation.duration = 12.0;
+      out.push_back({"climb" + sfx, s});
+    }
+    {
+      // on a steeper slope at rest with 0 V: held by the static friction, then pushed up and
+      // released, it rolls back down (a breakaway backward under gravity, backdriving the gear)
+      Scenario s = power_train(L);
+      s.robot.motor.static_friction = 0.05;
+      s.robot.terrain.slope = 0.08;
+      s.input_right = trapezoid(12.0, 1.0, 1.0, 1.0, 0.0, 1.0);
+      s.input_left = trapezoid(12.0, 1.0, 1.0, 1.0, 0.0, 1.0);
+      s.simulation.duration = 8.0;
+      s.robot.dynamics = DynamicsModel::per_wheel;
+      out.push_back({"roll_back_per_wheel" + sfx, s});
+    }
+    {
       // no regeneration: the brake resistor takes the bus's negative part, P + P_e < 0
       Scenario s = power_train(L);
       s.robot.driver.regeneration = false;
@@ -128,6 +150,9 @@ TEST_P(ExactPowerTrain, EverySummaryFieldMatchesTheTightOdeRun) {
   const SimulationResult o = ode(s);
   ASSERT_TRUE(o.ok()) << o.failure_cause;
   EXPECT_GT(o.solver.stats.events, 0u);
+  if (GetParam().name.starts_with("roll_back")) {
+    EXPECT_LT(o.final.wheel_speed_right_radps, 0.0);  // it does roll back down
+  }
   if (!s.robot.driver.regeneration) {
     EXPECT_GT(o.energy.brake_loss_J, 1.0);
   }
@@ -266,13 +291,10 @@ TEST(ExactPowerTrainDeclines, EachCaseItDoesNotCoverHasItsReason) {
   st.robot.motor.static_friction = 0.02;
   st.robot.motor.stribeck_speed = 1.0;
   EXPECT_NE(reason(st).find("Stribeck"), std::string::npos);
-  Scenario sl = s;
-  sl.robot.terrain.slope = 0.05;
-  EXPECT_NE(reason(sl).find("slope"), std::string::npos);
   Scenario cl = s;
   cl.robot.driver.current_limit = 2.0;
   EXPECT_NE(reason(cl).find("current limit"), std::string::npos);
-  for (const Scenario& d : {st, sl, cl}) {
+  for (const Scenario& d : {st, cl}) {
     EXPECT_FALSE(simulate_exact(d).has_value());
     EXPECT_TRUE(simulate(d).ok());  // the ODE path runs it
   }
@@ -296,6 +318,17 @@ TEST(ExactPowerTrainDeclines, AStuckWheelBesideASlippingOneOnThePlanarBody) {
   // per wheel the same inputs decouple: solved in closed form
   s.robot.dynamics = DynamicsModel::per_wheel;
   EXPECT_TRUE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
+}
+
+TEST(ExactPowerTrainDeclines, ASlopeWithATurningMotion) {
+  // gravity then changes with the heading: declined as it happens (no static reason)
+  Scenario s = power_train(0.0);
+  s.robot.terrain.slope = 0.05;
+  s.input_left = trapezoid(6.0, 3.0, 4.0, 3.0);
+  EXPECT_TRUE(exact_applicable(s));
+  EXPECT_FALSE(simulate_exact(s).has_value());
+  s.input_left = s.input_right;  // straight: solved
+  EXPECT_TRUE(simulate_exact(s).has_value());
 }
 
 TEST(ExactPowerTrainRows, RowsMatchTheOdeRows) {
