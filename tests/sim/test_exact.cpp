@@ -507,13 +507,24 @@ TEST(ExactHotPath, SummaryOnlyRunsDoNotAllocate) {
       make_scenario(paper_trapezoid(), paper_trapezoid()),
       make_scenario(trapezoid(12.0, 2.0, 3.0, 2.5), trapezoid(8.0, 1.0, 2.0, 4.0, -2.0, 0.5))};
   for (Scenario s : cases) {
-    s.robot.motor.inductance = kPaperL;
-    ASSERT_TRUE(simulate_exact(s).has_value());
-    const long before = g_allocations.load();
-    double sum = 0.0;
-    for (int k = 0; k < 10; ++k) sum += simulate_exact(s)->energy.net_J;
-    EXPECT_EQ(g_allocations.load() - before, 0);
-    EXPECT_GT(sum, 0.0);
+    for (const bool power_train : {false, true}) {
+      s.robot.motor.inductance = kPaperL;
+      if (power_train) {
+        // the power train's modes and events (docs/exact.md, "The power train") too
+        s.robot.motor.coulomb_friction = 0.01;
+        s.robot.motor.static_friction = 0.02;
+        s.robot.gear_efficiency = 0.8;
+        s.robot.gear_backdrive_efficiency = 0.6;
+        s.robot.rolling_resistance = 0.02;
+        s.robot.dynamics = DynamicsModel::per_wheel;
+      }
+      ASSERT_TRUE(simulate_exact(s).has_value());
+      const long before = g_allocations.load();
+      double sum = 0.0;
+      for (int k = 0; k < 10; ++k) sum += simulate_exact(s)->energy.net_J;
+      EXPECT_EQ(g_allocations.load() - before, 0);
+      EXPECT_GT(sum, 0.0);
+    }
   }
 }
 
