@@ -86,11 +86,15 @@ void bm_exact_power_train(benchmark::State& state, double inductance_H) {
   state.counters["events"] = static_cast<double>(r->solver.stats.events);
 }
 
-/// The same scenario on the ODE path, with the method `auto` resolves to for the integrator.
-void bm_ode_power_train(benchmark::State& state, double inductance_H) {
+/// The same scenario on the ODE path: `method` forced, or (automatic) the method `auto` resolves
+/// to for the integrator.
+void bm_ode_power_train(benchmark::State& state, double inductance_H,
+                        ddmr::IntegratorMethod method) {
   ddmr::Scenario s = ddmr::bench::power_train_scenario(inductance_H);
-  s.simulation.method = ddmr::resolve_method(ddmr::IntegratorMethod::automatic, s.robot,
-                                             s.simulation.duration);
+  s.simulation.method =
+      method != ddmr::IntegratorMethod::automatic
+          ? method
+          : ddmr::resolve_method(method, s.robot, s.simulation.duration);
   ddmr::SimulationResult r;
   for (auto _ : state) {
     r = ddmr::simulate(s, nullptr, ddmr::RunOptions{.output_clock = false});
@@ -135,10 +139,14 @@ BENCHMARK_CAPTURE(bm_exact_power_train, exact_power_train/exact/L=0, 0.0)
 BENCHMARK_CAPTURE(bm_exact_power_train, exact_power_train/exact/L=0.66mH,
                   ddmr::bench::kPaperInductance_H)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(bm_ode_power_train, exact_power_train/ode/L=0, 0.0)
+BENCHMARK_CAPTURE(bm_ode_power_train, exact_power_train/ode_auto/L=0, 0.0,
+                  ddmr::IntegratorMethod::automatic)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(bm_ode_power_train, exact_power_train/ode/L=0.66mH,
-                  ddmr::bench::kPaperInductance_H)
+BENCHMARK_CAPTURE(bm_ode_power_train, exact_power_train/ode_auto/L=0.66mH,
+                  ddmr::bench::kPaperInductance_H, ddmr::IntegratorMethod::automatic)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_ode_power_train, exact_power_train/ode_rosenbrock4/L=0.66mH,
+                  ddmr::bench::kPaperInductance_H, ddmr::IntegratorMethod::rosenbrock4)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(bm_batch_power_train, exact_power_train/batch_exact/L=0, 0.0, false)
     ->Arg(2)
