@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <algorithm>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -329,6 +330,85 @@ TEST(ExactPowerTrainDeclines, ASlopeWithATurningMotion) {
   EXPECT_FALSE(simulate_exact(s).has_value());
   s.input_left = s.input_right;  // straight: solved
   EXPECT_TRUE(simulate_exact(s).has_value());
+}
+
+
+/// A random table of `n` points of +-amp volts over [0, duration).
+TableSignal random_table(std::mt19937& rng, int n, double amp, double duration) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  TableSignal t;
+  for (int k = 0; k < n; ++k) t.points.push_back({duration * k / n, amp * u(rng)});
+  return t;
+}
+
+TEST(ExactPowerTrainSeeded, RandomInputsAndPowerTrainsAgreeOrDecline) {
+  // random tables (sign changes, stops, reversals, sticking, gear switches), random power-train
+  // constants; planar with the same input on both motors (always decoupled) or per wheel with two
+  // inputs; the exact path either declines or agrees with the ODE path to 1e-8 of the energy
+  // drawn on every energy field
+  const int count = std::getenv("DDMR_EXACT_SEEDS") != nullptr ? std::atoi(std::getenv("DDMR_EXACT_SEEDS")) : 24;
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int ran = 0, ode_failures = 0;
+  for (int k = 0; k < count; ++k) {
+    const bool per_wheel = k % 2 == 1;
+    const double L = (k / 2) % 3 == 0 ? 0.0 : (k / 2) % 3 == 1 ? kPaperL : 5e-3;
+    const double duration = 4.0 + 4.0 * u(rng);
+    const TableSignal right = random_table(rng, 3 + static_cast<int>(6 * u(rng)), 14.0, duration);
+    const TableSignal left =
+        per_wheel ? random_table(rng, 3 + static_cast<int>(6 * u(rng)), 14.0, duration) : right;
+    Scenario s = make_scenario(right, left, duration);
+    s.robot.motor.inductance = L;
+    if (per_wheel) s.robot.dynamics = DynamicsModel::per_wheel;
+    s.robot.motor.coulomb_friction = u(rng) < 0.8 ? 0.03 * u(rng) : 0.0;
+    s.robot.motor.static_friction = s.robot.motor.coulomb_friction * (1.0 + u(rng));
+    s.robot.gear_efficiency = u(rng) < 0.8 ? 0.5 + 0.5 * u(rng) : 1.0;
+    s.robot.gear_backdrive_efficiency = u(rng) < 0.5 ? 0.4 + 0.6 * u(rng) : s.robot.gear_efficiency;
+    s.robot.rolling_resistance = u(rng) < 0.7 ? 0.05 * u(rng) : 0.0;
+    s.robot.driver.resistance = 0.2 * u(rng);
+    s.robot.electronics_power = 10.0 * u(rng);
+    s.robot.driver.regeneration = u(rng) < 0.7;
+    if (u(rng) < 0.3) s.robot.terrain.slope = 0.1 * (u(rng) - 0.5);
+    const std::string what = "seed case " + std::to_string(k);
+    const auto ex = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+    if (!ex) continue;
+    ++ran;
+    ASSERT_TRUE(ex->ok()) << what << ": " << ex->failure_cause;
+    const SimulationResult o = ode(s);
+    if (std::getenv("DDMR_EXACT_VERBOSE") != nullptr && !o.ok()) {
+      std::printf("%s: ODE failed (%s); exact events %llu; tau_c %.4g tau_s %.4g eta %.3g/%.3g "
+                  "C_rr %.3g slope %.3g regen %d; right table:",
+                  what.c_str(), o.failure_cause.c_str(),
+                  static_cast<unsigned long long>(ex->solver.stats.events),
+                  s.robot.motor.coulomb_friction, *s.robot.motor.static_friction,
+                  s.robot.gear_efficiency, *s.robot.gear_backdrive_efficiency,
+                  s.robot.rolling_resistance, s.robot.terrain.slope,
+                  static_cast<int>(s.robot.driver.regeneration));
+      for (const TablePoint& p : right.points) std::printf(" (%.3f, %.3f)", p.time, p.value);
+      std::printf("\n");
+    }
+    if (!o.ok()) {
+      // an ODE-path failure (e.g. a gear loss without stiction from rest with L > 0: the gear's
+      // and the stop's event functions both start at exactly 0 and the integrator's mode choice
+      // chatters at t = 0, step size underflow): no reference to compare with
+      ++ode_failures;
+      continue;
+    }
+    const double tol = 1e-8 * std::max(o.energy.drawn_J, 1.0);
+    for (const SourceField& f : kSourceFields) {
+      EXPECT_NEAR(ex->energy.*f.field, o.energy.*f.field, tol) << what << " " << f.key;
+    }
+    for (const PowerTerm& t : kPowerTerms) {
+      EXPECT_NEAR(ex->energy.*t.field, o.energy.*t.field, tol) << what << " " << t.key;
+    }
+    EXPECT_LE(std::abs(ex->energy.balance_residual_J), 1e-9 * std::max(o.energy.drawn_J, 1.0))
+        << what;
+    EXPECT_EQ(ex->solver.stats.events, o.solver.stats.events) << what;
+    EXPECT_NEAR(ex->final.x_m, o.final.x_m, 1e-8) << what;
+    EXPECT_NEAR(ex->final.heading_rad, o.final.heading_rad, 1e-8) << what;
+  }
+  EXPECT_GE(ran, count / 2) << "most random cases must take the exact path";
+  EXPECT_LE(ode_failures, count / 50 + 1);
 }
 
 TEST(ExactPowerTrainRows, RowsMatchTheOdeRows) {
