@@ -81,7 +81,9 @@ class Mode {
  public:
   /// The mode of inertia J with gear factor g (eta_f or 1/eta_b: J w' = g (K_t' i - B_m' w) + f),
   /// or held at rest (stuck: w = 0, L i' = V - R i, or i = V / R when L = 0).
-  void init(const DriveModel& c, double J, double g = 1.0, bool stuck = false) {
+  /// held: the current is held at the driver's limit (begin's i0), the speed alone is the state:
+  /// J w' = -g B_m' w + f (f includes g K_t' i0); needs B_m' > 0.
+  void init(const DriveModel& c, double J, double g = 1.0, bool stuck = false, bool held = false) {
     model_ = &c;
     R_ = c.R;
     Ke_ = c.Ke;
@@ -89,8 +91,21 @@ class Mode {
     J_ = J;
     gear_ = g;
     stuck_ = stuck;
-    inductive_ = c.L > 0.0;
+    held_ = held;
+    inductive_ = c.L > 0.0 && !held;
     const double gD = g * D_;
+    if (held) {
+      // w' = -(g B/J) w + f / J, i = i0: a first-order mode without input voltage
+      A_ = {-g * c.Bm / J, 0.0, 0.0, 0.0};
+      Ainv_ = {-J / (g * c.Bm), 0.0, 0.0, 0.0};
+      g_ = {};
+      ef_ = {1.0 / (g * c.Bm), 0.0};
+      complex_ = false;
+      rate_max_ = rate_min_ = g * c.Bm / J;
+      lyap_[0] = {0.5 / A_.a11, 0.0, 0.0};
+      lyap_[1] = lyap_[2] = {};
+      return;
+    }
     if (inductive_) {
       if (stuck) {
         // w = 0 stays 0 (its row w' = -(R/L) w from w = 0); L i' = V - R i
@@ -159,7 +174,12 @@ class Mode {
     // affine particular solution p0 + p1 tau: p1 = g v1, p0 = A^-1 p1 + g v0 + e f
     const V2 p1 = v1 * g_;
     const V2 p0 = Ainv_ * p1 + v0 * g_ + f_ * ef_;
-    if (inductive_) {
+    if (held_) {
+      active_ = true;
+      z0_ = {w0 - p0.a, 0.0};
+      omega_ = {p0.a, 0.0, {1.0, 0.0}};
+      current_ = {i0, 0.0, {0.0, 0.0}};
+    } else if (inductive_) {
       z0_ = V2{w0, i0} - p0;
       omega_ = {p0.a, p1.a, {1.0, 0.0}};
       current_ = {p0.b, p1.b, {0.0, 1.0}};
@@ -259,6 +279,7 @@ class Mode {
 
   bool active() const { return active_; }
   bool stuck() const { return stuck_; }
+  bool held() const { return held_; }
   double gear() const { return gear_; }
   bool inductive() const { return inductive_; }
   bool is_complex() const { return complex_; }
@@ -270,14 +291,15 @@ class Mode {
   const Lin& current() const { return current_; }
   /// Same interval data as another mode of the same inertia (then their difference is 0).
   bool same_interval(const Mode& o) const {
-    return J_ == o.J_ && gear_ == o.gear_ && stuck_ == o.stuck_ && w0_ == o.w0_ && i0_ == o.i0_ &&
+    return J_ == o.J_ && gear_ == o.gear_ && stuck_ == o.stuck_ && held_ == o.held_ &&
+           w0_ == o.w0_ && i0_ == o.i0_ &&
            v0_ == o.v0_ && v1_ == o.v1_ && f_ == o.f_;
   }
 
  private:
   const DriveModel* model_ = nullptr;  // the run's model (it outlives the mode)
   double R_ = 0.0, Ke_ = 0.0, D_ = 0.0, J_ = 0.0, gear_ = 1.0;
-  bool inductive_ = false, complex_ = false, active_ = false, stuck_ = false;
+  bool inductive_ = false, complex_ = false, active_ = false, stuck_ = false, held_ = false;
   M2 A_, Ainv_;
   V2 g_, ef_;
   double slow_ = 0.0, fast_ = 0.0, mu_ = 0.0, nu_ = 0.0, rate_max_ = 0.0, rate_min_ = 0.0;

@@ -42,6 +42,10 @@ ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
     variants_[m][0].init(c_, c_.mode_inertia[m], gear_factor(c_, true));
     variants_[m][1].init(c_, c_.mode_inertia[m], gear_factor(c_, false));
     variants_[m][2].init(c_, c_.mode_inertia[m], 1.0, true);
+    if (c_.has_current_limit() && c_.Bm > 0.0) {
+      variants_[m][3].init(c_, c_.mode_inertia[m], gear_factor(c_, true), false, true);
+      variants_[m][4].init(c_, c_.mode_inertia[m], gear_factor(c_, false), false, true);
+    }
     mode_[m] = variants_[m][0];
     weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
     speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
@@ -72,15 +76,31 @@ void ExactRun::begin_interval(double ta, double tb) {
     if (wm.stuck) continue;
     force[j] = -wm.sigma * (gear_factor(c_, wm.motor_drives) * c_.tau_c + c_.tau_rr) + grav_[j];
   }
+  for (int j = 0; j < 2; ++j) {
+    held_[j] = dm_.wheel[j].clip != 0;
+    i_held_[j] = held_[j] ? dm_.wheel[j].clip * c_.current_limit : 0.0;
+  }
   for (int m = 0; m < 2; ++m) {
     // per wheel, mode m is wheel m; planar, both wheels share the variant (mode_supported)
     const WheelMode& wm = dm_.wheel[c_.dynamics == DynamicsModel::per_wheel ? m : 0];
-    mode_[m] = variants_[m][wm.stuck ? 2 : wm.motor_drives ? 0 : 1];
+    const bool held = wm.clip != 0;
+    mode_[m] = variants_[m][wm.stuck ? 2 : (held ? 3 : 0) + (wm.motor_drives ? 0 : 1)];
     const double w = U_[m][0] * wR_ + U_[m][1] * wL_;
-    const double i = inductive ? U_[m][0] * iR_ + U_[m][1] * iL_ : 0.0;
-    const double v0 = U_[m][0] * pr_.value + U_[m][1] * pl_.value;
-    const double v1 = U_[m][0] * pr_.slope + U_[m][1] * pl_.slope;
-    const double f = U_[m][0] * force[0] + U_[m][1] * force[1];
+    double i = inductive ? U_[m][0] * iR_ + U_[m][1] * iL_ : 0.0;
+    double v0 = U_[m][0] * pr_.value + U_[m][1] * pl_.value;
+    double v1 = U_[m][0] * pr_.slope + U_[m][1] * pl_.slope;
+    double f = U_[m][0] * force[0] + U_[m][1] * force[1];
+    if (held) {
+      // the mode's current is held: i = U (clip I); stuck, the electrical row then stays at
+      // i (V = R i); slipping, the held current drives the wheel as a constant g K_t' i
+      i = U_[m][0] * i_held_[0] + U_[m][1] * i_held_[1];
+      if (wm.stuck) {
+        v0 = c_.R * i;
+        v1 = 0.0;
+      } else {
+        f += mode_[m].gear() * c_.Kt * i;
+      }
+    }
     mode_[m].begin(w, i, v0, v1, f);
     sigma_coef_[m] = 0.0;
     for (int j = 0; j < 2; ++j) {
@@ -161,8 +181,10 @@ bool ExactRun::emit_samples(double ta, double tb, bool last, const SampleClock& 
       jl += T_[1][m] * p.mode[m].ddw;
     }
     const Sample smp = make_sample(
-        c_, ts, xs, ys, heading_at(tau, p), p.f[fn_speed], wr, wl, pr_.at(ta + tau),
-        pl_.at(ta + tau), p.f[fn_current_right], p.f[fn_current_left], p.f[fn_power_right],
+        c_, ts, xs, ys, heading_at(tau, p), p.f[fn_speed], wr, wl,
+        held_[0] ? c_.R * i_held_[0] + c_.Ke * wr : pr_.at(ta + tau),
+        held_[1] ? c_.R * i_held_[1] + c_.Ke * wl : pl_.at(ta + tau), p.f[fn_current_right],
+        p.f[fn_current_left], p.f[fn_power_right],
         p.f[fn_power_left], energy_a_ + power_integral(fn_power, p0, p));
     if (!row_finite(smp)) {
       failed(r, ts);
@@ -225,12 +247,11 @@ void ExactRun::integrate_energies(double h, const Point& pend) {
 // The closed form covers a mode of the planar body only if both wheels share the variant: both
 // stuck, or both slipping with the same gear factor (then the sum and difference decouple).
 bool ExactRun::mode_supported(const DriveMode& m) const {
-  for (const WheelMode& w : m.wheel) {
-    if (w.clip != 0) return false;
-  }
   if (c_.dynamics == DynamicsModel::per_wheel) return true;
   const WheelMode &a = m.wheel[0], &b = m.wheel[1];
   if (a.stuck != b.stuck) return false;
+  // both currents held at the limit or both free (one held beside one free couples the modes)
+  if ((a.clip != 0) != (b.clip != 0)) return false;
   return a.stuck || gear_factor(c_, a.motor_drives) == gear_factor(c_, b.motor_drives);
 }
 
@@ -245,6 +266,19 @@ void ExactRun::set_events() {
   for (int j = 0; j < 2; ++j) {
     const WheelMode& wm = dm_.wheel[j];
     const std::size_t base = static_cast<std::size_t>(j) * ev_per_wheel;
+    if (c_.has_current_limit()) {
+      // drive_event_values: free, I - i and I + i; held (L > 0), clip (V - R clip I - K_e' w);
+      // held (L = 0), clip (V - K_e' w) / R - I
+      const double I = c_.current_limit;
+      if (wm.clip == 0) {
+        ev_[n_ev_++] = {base + ev_clip_a, j, I, 0.0, -1.0, 0.0};
+        ev_[n_ev_++] = {base + ev_clip_b, j, I, 0.0, 1.0, 0.0};
+      } else if (c_.has_inductance()) {
+        ev_[n_ev_++] = {base + ev_clip_a, j, -c_.R * I, -wm.clip * c_.Ke, 0.0, 1.0 * wm.clip};
+      } else {
+        ev_[n_ev_++] = {base + ev_clip_a, j, -I, -wm.clip * c_.Ke / c_.R, 0.0, wm.clip / c_.R};
+      }
+    }
     if (wm.stuck) {
       // with gravity Q: a^+ > 0 where K_t' i - tau_s' > X / eta_f (X = tau_rr - Q > 0) or
       // > X eta_b (X <= 0: the gear is backdriven below tau_s'); a^- > 0 where K_t' i + tau_s' >
@@ -419,8 +453,9 @@ constexpr Decline kDeclines[] = {
      }},
     {"a Stribeck friction curve (motor.stribeck_speed) is not piecewise linear",
      [](const Scenario&, const DriveModel& c) { return c.stribeck > 0.0; }},
-    {"the driver's current limit (driver.current_limit): its modes are not in the closed form",
-     [](const Scenario&, const DriveModel& c) { return c.has_current_limit(); }},
+    {"the driver's current limit (driver.current_limit) without viscous friction (B_m' = 0): the "
+     "held mode's closed form needs B_m' > 0",
+     [](const Scenario&, const DriveModel& c) { return c.has_current_limit() && !(c.Bm > 0.0); }},
     {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
      [](const Scenario&, const DriveModel& c) { return first_term_without_exact(c) != nullptr; }},
     {"a mode inertia is not positive",

@@ -41,6 +41,7 @@ struct EventFn {
   std::size_t index = 0;
   int wheel = 0;
   double k0 = 0.0, kw = 0.0, ki = 0.0;
+  double kv = 0.0;  ///< times the requested voltage V_j (the current limit's events)
 };
 
 /// The whole solver state of one run.
@@ -98,7 +99,9 @@ class ExactRun {
   // 2: stuck), the wheels' sigma per mode (int sum_j |w_j| = sum_m sigma_coef_m int w_m)
   bool hybrid_ = false;
   DriveMode dm_{};
-  std::array<std::array<Mode, 3>, 2> variants_{};
+  std::array<std::array<Mode, 5>, 2> variants_{};  // 3, 4: held at the current limit (eta_f, 1/eta_b)
+  std::array<bool, 2> held_{};     // wheel j's current held at the limit in dm_
+  std::array<double, 2> i_held_{};  // its current there, clip_j I_max, A
   std::array<double, 2> sigma_coef_{};
   std::array<EventFn, kDriveEventCount> ev_{};
   std::size_t n_ev_ = 0;

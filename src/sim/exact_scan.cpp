@@ -70,8 +70,25 @@ void ExactRun::fill(Point& p) const {
   }
   const ModeValue& a = p.mode[0];
   const ModeValue& b = p.mode[1];
-  const double VR = pr_.value + pr_.slope * tau, VL = pl_.value + pl_.slope * tau;
-  const double sR = pr_.slope, sL = pl_.slope;
+  double VR = pr_.value + pr_.slope * tau, VL = pl_.value + pl_.slope * tau;
+  double sR = pr_.slope, sL = pl_.slope;
+  double ddVR = 0.0, ddVL = 0.0;
+  if (held_[0] || held_[1]) {
+    // a held current: the driver applies V = R i + K_e' w (V' = K_e' w', V'' = K_e' w'')
+    const double w[2] = {T_[0][0] * a.w + T_[0][1] * b.w, T_[1][0] * a.w + T_[1][1] * b.w};
+    const double dw[2] = {T_[0][0] * a.dw + T_[0][1] * b.dw, T_[1][0] * a.dw + T_[1][1] * b.dw};
+    const double ddw[2] = {T_[0][0] * a.ddw + T_[0][1] * b.ddw, T_[1][0] * a.ddw + T_[1][1] * b.ddw};
+    if (held_[0]) {
+      VR = c_.R * i_held_[0] + c_.Ke * w[0];
+      sR = c_.Ke * dw[0];
+      ddVR = c_.Ke * ddw[0];
+    }
+    if (held_[1]) {
+      VL = c_.R * i_held_[1] + c_.Ke * w[1];
+      sL = c_.Ke * dw[1];
+      ddVL = c_.Ke * ddw[1];
+    }
+  }
   const double iR = T_[0][0] * a.i + T_[0][1] * b.i, iL = T_[1][0] * a.i + T_[1][1] * b.i;
   const double diR = T_[0][0] * a.di + T_[0][1] * b.di, diL = T_[1][0] * a.di + T_[1][1] * b.di;
   const double ddiR = T_[0][0] * a.ddi + T_[0][1] * b.ddi,
@@ -79,10 +96,10 @@ void ExactRun::fill(Point& p) const {
   // P_j = V_j i_j, P_j' = V_j' i_j + V_j i_j', P_j'' = 2 V_j' i_j' + V_j i_j''
   p.f[fn_power_right] = VR * iR;
   p.d[fn_power_right] = sR * iR + VR * diR;
-  p.dd[fn_power_right] = 2.0 * sR * diR + VR * ddiR;
+  p.dd[fn_power_right] = 2.0 * sR * diR + VR * ddiR + ddVR * iR;
   p.f[fn_power_left] = VL * iL;
   p.d[fn_power_left] = sL * iL + VL * diL;
-  p.dd[fn_power_left] = 2.0 * sL * diL + VL * ddiL;
+  p.dd[fn_power_left] = 2.0 * sL * diL + VL * ddiL + ddVL * iL;
   p.f[fn_power] = p.f[fn_power_right] + p.f[fn_power_left];
   p.d[fn_power] = p.d[fn_power_right] + p.d[fn_power_left];
   p.dd[fn_power] = p.dd[fn_power_right] + p.dd[fn_power_left];
@@ -152,6 +169,18 @@ double ExactRun::root(int fn, const Point& a, const Point& b, Point& out) const 
 // int P_R, P_L or P over [a, b] in closed form: int V_j i_j = sum_m T_jm int V_j i_m.
 double ExactRun::power_integral(int fn, const Point& a, const Point& b) const {
   double s = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    // a held current i: int V i = int (R i + K_e' w_j) i = R i^2 (b - a) + K_e' i int w_j
+    if (!held_[j] || (fn != fn_power && fn != j)) continue;
+    const double ih = i_held_[j];
+    double wint = 0.0;
+    for (int m = 0; m < 2; ++m) {
+      if (T_[j][m] == 0.0 || !mode_[m].active()) continue;
+      wint += T_[j][m] * (mode_[m].omega_integral(b.tau, b.h[m]) -
+                          mode_[m].omega_integral(a.tau, a.h[m]));
+    }
+    s += c_.R * ih * ih * (b.tau - a.tau) + c_.Ke * ih * wint;
+  }
   for (int m = 0; m < 2; ++m) {
     const Mode& md = mode_[m];
     if (!md.active()) continue;
@@ -159,6 +188,7 @@ double ExactRun::power_integral(int fn, const Point& a, const Point& b) const {
     md.h_integrals(a.tau, a.h[m], b.tau, b.h[m], H0, H1);
     for (int j = 0; j < 2; ++j) {
       if (fn != fn_power && fn != j) continue;
+      if (held_[j]) continue;
       const AffinePiece& pc = j == 0 ? pr_ : pl_;
       // V_j = value + slope tau (tau from the interval's start)
       s += T_[j][m] * Mode::poly_times(md.current(), pc.value, pc.slope, a.tau, b.tau, H0, H1);
@@ -236,9 +266,11 @@ double ExactRun::event_value(const EventFn& e, const Point& p, double* d, double
   const ModeValue &a = p.mode[0], &b = p.mode[1];
   const double tj0 = T_[j][0], tj1 = T_[j][1];
   const int fi = j == 0 ? fn_current_right : fn_current_left;
-  if (d != nullptr) *d = e.kw * (tj0 * a.dw + tj1 * b.dw) + e.ki * p.d[fi];
+  const AffinePiece& v = j == 0 ? pr_ : pl_;  // the requested voltage
+  if (d != nullptr) *d = e.kw * (tj0 * a.dw + tj1 * b.dw) + e.ki * p.d[fi] + e.kv * v.slope;
   if (dd != nullptr) *dd = e.kw * (tj0 * a.ddw + tj1 * b.ddw) + e.ki * p.dd[fi];
-  return e.k0 + e.kw * (tj0 * a.w + tj1 * b.w) + e.ki * p.f[fi];
+  return e.k0 + e.kw * (tj0 * a.w + tj1 * b.w) + e.ki * p.f[fi] +
+         e.kv * (v.value + v.slope * p.tau);
 }
 
 // The first event of the mode on (0, h]: as the ODE path's rule (integrator.hpp), a function

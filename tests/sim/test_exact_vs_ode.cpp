@@ -61,7 +61,7 @@ const std::map<std::string, Move>& moves() {
       {"dynamics.side_mass",
        {times(1.3), [](Scenario& s) { s.robot.dynamics = DynamicsModel::per_wheel; }}},
       // the power train: piecewise linear between events (solved in closed form and compared),
-      // except the Stribeck curve and the current limit (declined)
+      // except the Stribeck curve (declined)
       {"motor.coulomb_friction", {to(0.05)}},
       {"motor.static_friction",
        {to(0.08), [](Scenario& s) { s.robot.motor.coulomb_friction = 0.05; }}},
@@ -193,12 +193,12 @@ TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgrees) {
     ++covered;
   }
   EXPECT_EQ(covered, moves().size()) << "a case here names no registry key";
-  // a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md); a
-  // Stribeck curve (not piecewise linear) and the current limit send a run to the ODE path; every
-  // other key, the power train's piecewise-linear modes and a slope on this straight run
-  // included, is solved in closed form and compared above
+  // a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md) and a
+  // Stribeck curve is not piecewise linear: those go to the ODE path; every other key, the power
+  // train's piecewise-linear modes, the current limit and a slope on this straight run included,
+  // is solved in closed form and compared above
   EXPECT_EQ(declined, (std::set<std::string>{"chassis.com_offset", "payload.offset",
-                                             "motor.stribeck_speed", "driver.current_limit"}));
+                                             "motor.stribeck_speed"}));
 }
 
 TEST(ExactVsOde, EverySignalLevelKeyDeclinesOrAgrees) {
