@@ -28,20 +28,26 @@
 namespace ddmr {
 
 /// Why the exact path cannot solve the scenario, or an empty view if it can: it declines a
-/// [motion] profile, a non-zero Coriolis coefficient, any active ledger term without a closed
-/// form (model/power_terms.hpp) and constants outside the closed form's domain.
+/// [motion] profile, a non-zero Coriolis coefficient, a Stribeck friction curve, the current limit
+/// without viscous friction, any active ledger term without a closed form (model/power_terms.hpp)
+/// and constants outside the closed form's domain. (Some power-train modes are only seen during a
+/// run: simulate_exact then declines as it happens, docs/exact.md.)
 std::string_view exact_not_applicable_reason(const Scenario& scenario);
 /// The same with the scenario's drive model already built (make_drive_model(scenario.robot)).
 std::string_view exact_not_applicable_reason(const Scenario& scenario, const DriveModel& model);
 
-/// True if simulate_exact solves the scenario: voltage inputs (no [motion]) and linear wheel
-/// dynamics (per_wheel, or planar with Coriolis coefficient k exactly 0), with positive inertias.
+/// True if no static reason declines the scenario: voltage inputs (no [motion]) and wheel dynamics
+/// linear between the power train's events (per_wheel, or planar with Coriolis coefficient k
+/// exactly 0), with positive inertias.
 bool exact_applicable(const Scenario& scenario);
 
 /// The run summary (and, with a sink, the output rows) of the scenario from the closed-form
-/// solution, or nullopt when exact_applicable(scenario) is false. Same fields and row times as
-/// simulate(); peaks are the true maxima over the run (docs/exact.md); solver.stats.steps holds
-/// the number of input intervals and rhs_evaluations is 0. A scenario that breaks a cross-key
+/// solution, or nullopt when exact_applicable(scenario) is false or the power train enters a mode
+/// the closed form does not cover (a stuck wheel or a held current beside a free one, or two gear
+/// directions, on the planar body; a slope with a turning motion; chattering): then no row has
+/// reached the sink. Same fields and row times as simulate(); peaks are the true maxima over the
+/// run (docs/exact.md); solver.stats.steps holds the number of input intervals,
+/// solver.stats.events the power train's events, and rhs_evaluations is 0. A scenario that breaks a cross-key
 /// rule (validate_scenario) gets a result with status invalid_input and the rule's message.
 /// With options.output_clock false, samples are taken at t = 0 and at the end only (as simulate).
 std::optional<SimulationResult> simulate_exact(const Scenario& scenario, SampleSink* sink = nullptr,
