@@ -441,9 +441,12 @@ struct Decline {
 // scenario: robot (all of RobotParams, through DriveModel), input_right / input_left
 // (piecewise-affine signals), initial pose, simulation (duration, output_interval, method, rtol,
 // atol) and supply.regen_efficiency. Anything else a scenario can hold must be neutral, or be a
-// line here: a [motion] profile (speed control), a non-zero Coriolis coefficient, an active
-// ledger term without a closed form (walked from kPowerTerms, so a new term cannot bypass it),
-// and constants outside the closed form's domain.
+// line here: a [motion] profile (speed control), a non-zero Coriolis coefficient, a Stribeck
+// curve, the current limit without viscous friction, an active ledger term without a closed form
+// (walked from kPowerTerms, so a new term cannot bypass it), and constants outside the closed
+// form's domain. The power train's modes that only a run can reach and the closed form does not
+// cover are declined by ExactRun::run as they happen (mode_supported, a slope with yaw, >64
+// events at one time).
 constexpr Decline kDeclines[] = {
     {"the scenario is driven by a velocity profile (speed control)",
      [](const Scenario& s, const DriveModel&) { return s.motion.has_value(); }},
