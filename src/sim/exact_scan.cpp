@@ -342,7 +342,15 @@ bool ExactRun::find_event(double h, std::vector<double>& nodes, double& t_event,
       } else if (ga[k] > 0.0 && da[k] < 0.0 && db > 0.0) {
         // a dip between the nodes: the minimum, and a root before it if it is below 0
         bracketed_newton(*a, *b, 1e-12, ev, slope, curvature, pc);
-        if (value(pc) < 0.0) tk = bracketed_newton(*a, pc, rel, ev, value, slope, pr);
+        // a dip counts only below rounding: 1e-12 of the function's terms (a function that starts
+        // at 0 with a rounding-sized slope and curves away is no event)
+        const int j = e.wheel;
+        const int fi = j == 0 ? fn_current_right : fn_current_left;
+        const AffinePiece& v = j == 0 ? pr_ : pl_;
+        const double wj = T_[j][0] * pc.mode[0].w + T_[j][1] * pc.mode[1].w;
+        const double scale = std::abs(e.k0) + std::abs(e.kw * wj) + std::abs(e.ki * pc.f[fi]) +
+                             std::abs(e.kv * (v.value + v.slope * pc.tau));
+        if (value(pc) < -1e-12 * scale) tk = bracketed_newton(*a, pc, rel, ev, value, slope, pr);
       }
       if (tk >= 0.0) {
         root_at[k] = tk;
