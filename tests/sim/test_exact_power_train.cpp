@@ -404,15 +404,19 @@ TEST(ExactPowerTrainSeeded, RandomInputsAndPowerTrainsAgreeOrDecline) {
         d.simulation.method = m;
         d.simulation.rtol = 1e-12;
         d.simulation.atol = 1e-12;
-        const SimulationResult q = simulate(d, nullptr, RunOptions{.output_clock = false});
-        std::printf("  ode %d: ok %d net %.12g right %.12g left %.12g events %llu\n",
-                    static_cast<int>(m), q.ok(), q.energy.net_J, q.energy.right_J,
-                    q.energy.left_J, static_cast<unsigned long long>(q.solver.stats.events));
+        for (double rt : {1e-12, 1e-13, 1e-14}) {
+          d.simulation.rtol = rt;
+          d.simulation.atol = rt;
+          const SimulationResult q = simulate(d, nullptr, RunOptions{.output_clock = false});
+          std::printf("  ode %d rtol %g: ok %d net %.12g drawn_right %.12g events %llu\n",
+                      static_cast<int>(m), rt, q.ok(), q.energy.net_J, q.energy.drawn_right_J,
+                      static_cast<unsigned long long>(q.solver.stats.events));
+        }
       }
       const auto e = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
       if (e) {
-        std::printf("  exact: net %.12g right %.12g left %.12g events %llu\n", e->energy.net_J,
-                    e->energy.right_J, e->energy.left_J,
+        std::printf("  exact: net %.12g drawn_right %.12g events %llu\n", e->energy.net_J,
+                    e->energy.drawn_right_J,
                     static_cast<unsigned long long>(e->solver.stats.events));
       }
     }
@@ -420,9 +424,11 @@ TEST(ExactPowerTrainSeeded, RandomInputsAndPowerTrainsAgreeOrDecline) {
     if (!ex) continue;
     ++ran;
     ASSERT_TRUE(ex->ok()) << what << ": " << ex->failure_cause;
-    // the reference: ode() (rosenbrock4 when L > 0); where it disagrees, dopri5 at the same
-    // tolerance as well (rosenbrock4's event handling can break the symmetry of a mirrored run
-    // with the current limit: an ODE-path issue, docs/exact.md), and the closest is compared
+    // the reference: ode() (dopri5, rosenbrock4 when L > 0); where it disagrees, the other
+    // method at the same tolerance as well, and the closest is compared: dopri5's max(P, 0) at a
+    // sign change can be off by 1e-8 at rtol 1e-12 on a table with many corners (it converges on
+    // the exact value at 1e-13), and rosenbrock4's event handling can break the symmetry of a
+    // mirrored run with the current limit (an ODE-path issue, docs/exact.md)
     SimulationResult o = ode(s);
     auto worst_of = [&](const SimulationResult& q) {
       double w = 0.0;
@@ -430,9 +436,9 @@ TEST(ExactPowerTrainSeeded, RandomInputsAndPowerTrainsAgreeOrDecline) {
       for (const PowerTerm& t : kPowerTerms) w = std::max(w, std::abs(ex->energy.*t.field - q.energy.*t.field));
       return w / std::max(q.energy.drawn_J, 1.0);
     };
-    if (o.ok() && L > 0.0 && worst_of(o) > 1e-8) {
+    if (o.ok() && worst_of(o) > 1e-8) {
       Scenario d = s;
-      d.simulation.method = IntegratorMethod::dopri5;
+      d.simulation.method = L > 0.0 ? IntegratorMethod::dopri5 : IntegratorMethod::rosenbrock4;
       d.simulation.rtol = 1e-12;
       d.simulation.atol = 1e-12;
       SimulationResult o2 = simulate(d, nullptr, RunOptions{.output_clock = false});
