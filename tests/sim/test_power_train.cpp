@@ -1232,10 +1232,23 @@ TEST(PowerTrain, NeutralValuesGiveTodaysResultsOnTheOdePath) {
     const std::string at = std::string(o.m == IntegratorMethod::dopri5 ? "dopri5" : "rosenbrock4") +
                            " L=" + std::to_string(o.L);
     expect_same(ra, rb, at);
-    // exactly today's: the same steps and the same doubles
-    EXPECT_EQ(rb.solver.stats.steps, o.steps) << at;
-    EXPECT_EQ(rb.energy.net_J, o.net) << at;
-    EXPECT_EQ(rb.energy.drawn_J, o.drawn) << at;
+    if (o.m == IntegratorMethod::dopri5) {
+      // exactly today's: the same steps and the same doubles (its error norm is the maximum over
+      // the states, which the power train's new states, 0 or smooth here, never set)
+      EXPECT_EQ(rb.solver.stats.steps, o.steps) << at;
+      EXPECT_EQ(rb.energy.net_J, o.net) << at;
+      EXPECT_EQ(rb.energy.drawn_J, o.drawn) << at;
+    } else {
+      // Odeint's rosenbrock4 controller takes the RMS of the scaled errors over all N states, so
+      // the eight states the power train adds (the path length, the current-limited time, six
+      // ledger integrals) change its step sequence (1938 steps instead of 2043 at L = 0) though
+      // not the physics: today's values to 1e-12 relative, the run's rtol (measured: 2e-14)
+      EXPECT_NEAR(rb.energy.net_J, o.net, 1e-12 * o.net) << at;
+      EXPECT_NEAR(rb.energy.drawn_J, o.drawn, 1e-12 * o.drawn) << at;
+      EXPECT_NEAR(static_cast<double>(rb.solver.stats.steps), static_cast<double>(o.steps),
+                  0.1 * static_cast<double>(o.steps))
+          << at;
+    }
     std::printf("[10] %s: net %.17g J (today %.17g), steps %llu (today %llu)\n", at.c_str(),
                 rb.energy.net_J, o.net, static_cast<unsigned long long>(rb.solver.stats.steps),
                 static_cast<unsigned long long>(o.steps));
