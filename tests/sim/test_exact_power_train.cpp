@@ -445,9 +445,8 @@ TEST(ExactPowerTrainSeeded, RandomInputsAndPowerTrainsAgreeOrDecline) {
       if (o2.ok() && worst_of(o2) < worst_of(o)) o = std::move(o2);
     }
     if (!o.ok()) {
-      // an ODE-path failure (e.g. a gear loss without stiction from rest with L > 0: the gear's
-      // and the stop's event functions both start at exactly 0 and the integrator's mode choice
-      // chatters at t = 0, step size underflow): no reference to compare with
+      // an ODE-path failure leaves no reference to compare with; it is a defect of its own
+      ADD_FAILURE() << what << ": the ODE path failed: " << o.failure_cause;
       ++ode_failures;
       continue;
     }
@@ -470,7 +469,8 @@ TEST(ExactPowerTrainSeeded, RandomInputsAndPowerTrainsAgreeOrDecline) {
     EXPECT_NEAR(ex->final.heading_rad, o.final.heading_rad, 1e-8) << what;
   }
   EXPECT_GE(ran, count / 2) << "most random cases must take the exact path";
-  EXPECT_LE(ode_failures, count / 50 + 1);
+  std::printf("[seeded] %d of %d ran exact, %d ODE failures\n", ran, count, ode_failures);
+  EXPECT_EQ(ode_failures, 0);
 }
 
 TEST(ExactPowerTrainRows, RowsMatchTheOdeRows) {
