@@ -257,13 +257,16 @@ std::string human_summary(const SimulationResult& r, double regen_efficiency) {
                      t.max_wheel_speed_error_radps, t.rms_wheel_speed_error_radps,
                      t.peak_reference_wheel_speed_radps, t.final_position_error_m, t.kp, t.ki);
   }
+  const std::string events =
+      st.events > 0 ? fmt::format(", {} mode change{}", st.events, st.events == 1 ? "" : "s") : "";
   if (r.solver.exact) {
-    s += fmt::format("solver  exact (closed form, linear dynamics): {} input interval{}, {} rows\n",
-                     st.segments, st.segments == 1 ? "" : "s", r.solver.samples);
+    s += fmt::format("solver  exact (closed form, piecewise-linear dynamics): {} input interval{}{}, "
+                     "{} rows\n",
+                     st.segments, st.segments == 1 ? "" : "s", events, r.solver.samples);
   } else {
-    s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations, {} rows\n",
+    s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations{}, {} rows\n",
                      integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
-                     st.rejected_steps, st.rhs_evaluations, r.solver.samples);
+                     st.rejected_steps, st.rhs_evaluations, events, r.solver.samples);
   }
   return s;
 }
