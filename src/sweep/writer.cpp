@@ -22,7 +22,7 @@ namespace ddmr {
 
 namespace {
 
-const std::array<SweepColumn, 9> kResultColumns = {{
+const std::array<SweepColumn, 15> kResultColumns = {{
     {"net_J", "J", "net energy drawn from the supply, drawn - returned",
      [](const SimulationResult& r) { return r.energy.net_J; }},
     {"drawn_J", "J", "energy drawn from the supply",
@@ -46,6 +46,26 @@ const std::array<SweepColumn, 9> kResultColumns = {{
      "motion)",
      [](const SimulationResult& r) { return r.tracking->max_wheel_speed_error_radps; },
      [](const SimulationResult& r) { return r.tracking.has_value(); }},
+    {"source_J", "J", "what the supply gives: drawn - supply.regen_efficiency x returned",
+     [](const SimulationResult& r) { return r.energy.source_J; }},
+    {"bus_J", "J", "what the bus takes: net + electronics + brake resistor",
+     [](const SimulationResult& r) { return r.energy.bus_J; }},
+    {"current_limited_s", "s",
+     "time a driver held its current at driver.current_limit (empty without the power train's "
+     "modes)",
+     [](const SimulationResult& r) { return r.power_train->current_limited_s; },
+     [](const SimulationResult& r) { return r.power_train.has_value(); }},
+    {"charge_Ah", "Ah", "charge drawn from the battery (empty without a [battery])",
+     [](const SimulationResult& r) { return r.battery->charge_Ah; },
+     [](const SimulationResult& r) { return r.battery.has_value(); }},
+    {"chemical_J", "J", "chemical energy the battery gave (empty without a [battery])",
+     [](const SimulationResult& r) { return r.battery->chemical_energy_J; },
+     [](const SimulationResult& r) { return r.battery.has_value(); }},
+    {"cutoff_time_s", "s", "when the battery reached its cutoff (empty without one)",
+     [](const SimulationResult& r) { return *r.battery->cutoff_time_s; },
+     [](const SimulationResult& r) {
+       return r.battery.has_value() && r.battery->cutoff_time_s.has_value();
+     }},
 }};
 
 }  // namespace

@@ -68,7 +68,8 @@ TEST(SweepFile, GridRowsAreEveryCombinationFirstAxisSlowest) {
   EXPECT_EQ(sets, (std::vector<std::string>{"payload.mass=5", "motor.resistance=0.7"}));
   EXPECT_EQ(sweep_header(s),
             "payload.mass,motor.resistance,net_J,drawn_J,returned_J,peak_current_A,final_x_m,"
-            "final_y_m,final_heading_rad,saturated_s,max_tracking_error_radps,status");
+            "final_y_m,final_heading_rad,saturated_s,max_tracking_error_radps,source_J,bus_J,"
+            "current_limited_s,charge_Ah,chemical_J,cutoff_time_s,status");
 }
 
 TEST(SweepFile, ZipRowsTakeTheIthValuesTogether) {
@@ -279,7 +280,7 @@ TEST(SweepFile, IsReadThroughTheOneBoundedFileReader) {
 
 TEST(SweepColumns, EachResultColumnIsDeclaredOnceWithItsUnit) {
   const auto cols = sweep_result_columns();
-  ASSERT_EQ(cols.size(), 9u);
+  ASSERT_EQ(cols.size(), 15u);
   std::string listed;  // as docs/sweep.md lists them
   for (const SweepColumn& c : cols) {
     std::string name = c.name, unit = c.unit;
@@ -292,7 +293,8 @@ TEST(SweepColumns, EachResultColumnIsDeclaredOnceWithItsUnit) {
   listed += kSweepStatusColumn;
   EXPECT_EQ(sweep_result_header(),
             "net_J,drawn_J,returned_J,peak_current_A,final_x_m,final_y_m,final_heading_rad,"
-            "saturated_s,max_tracking_error_radps,status");
+            "saturated_s,max_tracking_error_radps,source_J,bus_J,current_limited_s,charge_Ah,"
+            "chemical_J,cutoff_time_s,status");
   const std::string docs = read_file(fs::path(DDMR_SOURCE_DIR) / "docs" / "sweep.md");
   EXPECT_NE(docs.find("`" + listed + "`"), std::string::npos) << "docs/sweep.md should list `" << listed << "`";
 }
@@ -308,21 +310,21 @@ TEST(SweepColumns, RowsComeFromTheAccessorsAndNeverHoldANonFiniteNumber) {
   r.final.heading_rad = 0.1;
   ASSERT_TRUE(r.ok());
   // a voltage-driven run has no speed controller: its tracking cells are empty
-  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,,,ok");
+  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,,,0,0,,,,,ok");
   // a motion run: its tracking numbers; saturated when its motors sat at the supply voltage
   r.tracking = TrackingReport{};
   r.tracking->max_wheel_speed_error_radps = 0.125;
-  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,0,0.125,ok");
+  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,0,0.125,0,0,,,,,ok");
   r.tracking->saturated_time_s = 0.75;
-  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,0.75,0.125,saturated");
+  EXPECT_EQ(sweep_result_cells(r), "1.5,2,0.5,3,0.25,-1,0.1,0.75,0.125,0,0,,,,,saturated");
   r.tracking->max_wheel_speed_error_radps = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,non-finite result: max_tracking_error_radps = inf");
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,,,,,,,non-finite result: max_tracking_error_radps = inf");
   r.tracking.reset();
   r.final.y_m = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,non-finite result: final_y_m = nan");
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,,,,,,,non-finite result: final_y_m = nan");
   r.status = IntegrationStatus::step_underflow;
   r.failure_cause = "step size underflow at t = 0 s, again";
-  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,\"step size underflow at t = 0 s, again\"");
+  EXPECT_EQ(sweep_result_cells(r), ",,,,,,,,,,,,,,,\"step size underflow at t = 0 s, again\"");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -462,7 +464,7 @@ TEST(SweepRun, AFailedRunIsARowAndTheOthersComplete) {
   const auto lines = lines_of(read_file(dir / "out" / "sweep.csv"));
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_NE(lines[1].find(",ok"), std::string::npos);
-  EXPECT_EQ(lines[2], "1e-300,1e-300,,,,,,,,,,step size underflow at t = 0 s");
+  EXPECT_EQ(lines[2], "1e-300,1e-300,,,,,,,,,,,,,,,,step size underflow at t = 0 s");
   EXPECT_NE(lines[3].find(",ok"), std::string::npos);
 
   ScratchDir dir2;
@@ -472,7 +474,7 @@ TEST(SweepRun, AFailedRunIsARowAndTheOthersComplete) {
   const SweepReport rep2 = run_sweep(load_sweep(file2), dir2 / "out", quiet_options(1));
   EXPECT_EQ(rep2.failed, 2u);
   const auto l2 = lines_of(read_file(dir2 / "out" / "sweep.csv"));
-  EXPECT_EQ(l2[4], "20,30,,,,,,,,,,\"invalid: input.right.period: must be >= rising + width + falling; "
+  EXPECT_EQ(l2[4], "20,30,,,,,,,,,,,,,,,,\"invalid: input.right.period: must be >= rising + width + falling; "
                    "expected >= 36, got 20\"");
   EXPECT_NE(l2[3].find(",ok"), std::string::npos);  // 20, 4
 }
@@ -725,7 +727,9 @@ TEST(SweepCommand, MemoryStaysFlatAsRunsGrow) {
   const std::string exe = DDMR_EXE;
   long rss[2] = {0, 0};
   int k = 0;
-  for (int count : {2000, 40000}) {
+  // both counts past the warm-up of the writer's buffers (at 2,000 runs they are not yet at their
+  // working size: 9.3 MB there, 13.3 MB at 40,000 and 200,000 alike)
+  for (int count : {10000, 200000}) {
     const std::string name = "s" + std::to_string(count) + ".toml";
     write(dir / name, "base = \"base.toml\"\n[axes]\n\"initial.x\" = { from = 0.0, to = 1.0, count = " +
                           std::to_string(count) + " }\n");

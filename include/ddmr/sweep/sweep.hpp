@@ -102,7 +102,7 @@ struct SweepColumn {
   bool (*has)(const SimulationResult& r) = nullptr;
 };
 
-/// The numeric result columns in CSV order: net_J, drawn_J, returned_J, peak_current_A,
+/// The numeric result columns in CSV order (source_J ... cutoff_time_s after the tracking ones): net_J, drawn_J, returned_J, peak_current_A,
 /// final_x_m, final_y_m, final_heading_rad, saturated_s, max_tracking_error_radps. The status
 /// column follows them.
 std::span<const SweepColumn> sweep_result_columns();
