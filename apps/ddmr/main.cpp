@@ -129,7 +129,7 @@ void check_run_size(const ddmr::Scenario& s, const RunArgs& r, std::size_t colum
 
 int run_simulate(const ScenarioArgs& a, const RunArgs& o) {
   const ddmr::Scenario s = load(a);
-  check_run_size(s, o, ddmr::kSampleColumns.size());
+  check_run_size(s, o, ddmr::kSampleColumns.size() + (s.battery ? ddmr::kBatteryColumns.size() : 0));
   const ddmr::OutputKind before = ddmr::output_kind(o.out);
   ddmr::claim_output_dir(o.out, ddmr::OutputKind::simulate, o.force);
   const ddmr::SimulationResult r = ddmr::simulate_to_dir(s, o.out, nullptr, !o.summary_only);
@@ -148,6 +148,13 @@ int run_simulate(const ScenarioArgs& a, const RunArgs& o) {
 
 int run_compare(const ScenarioArgs& a, const RunArgs& o) {
   const ddmr::Scenario s = load(a);
+  if (s.battery) {
+    // the mixed and motor models give the voltage an ideal supply would apply
+    throw ddmr::InputError(ddmr::SourcePos{a.file.empty() ? std::string("--set") : a.file}, "battery",
+                           "ddmr compare's mixed and motor models assume an ideal supply",
+                           "a scenario without [battery]", "a [battery] section",
+                           "run ddmr simulate for the robot on its battery");
+  }
   check_run_size(s, o, ddmr::kCompareColumns.size());
   const ddmr::OutputKind before = ddmr::output_kind(o.out);
   ddmr::claim_output_dir(o.out, ddmr::OutputKind::compare, o.force);

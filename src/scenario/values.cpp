@@ -117,7 +117,7 @@ void check_domain(double v, Domain d, const SourcePos& where, const std::string&
       break;
     case Domain::slope:
       if (!(std::abs(v) < 1.57079632679489661923))
-        throw InputError(where, key, "must be in (-pi/2, pi/2)", "a slope in rad, |slope| < pi/2",
+        throw InputError(where, key, "must be in (-pi/2, pi/2)", "a slope in rad, between -pi/2 and pi/2",
                          num_text(v), "the slope is in radians: 5 degrees is 0.0873");
       break;
     case Domain::count:
