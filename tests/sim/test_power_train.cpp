@@ -515,8 +515,10 @@ TEST(PowerTrain, GearEfficiencyByDirectionOfPowerFlow) {
         }
         return std::make_pair(sc, simulate(sc));
       };
-      const auto [sc6, r6] = run(6.0);
-      const auto [sc8, r8] = run(8.0);
+      // plain variables, not structured bindings: clang 14 cannot capture those in a lambda
+      const auto run6 = run(6.0), run8 = run(8.0);
+      const SimulationResult &r6 = run6.second, &r8 = run8.second;
+      const Scenario& sc8 = run8.first;
       ASSERT_TRUE(r6.ok() && r8.ok()) << r6.failure_cause << r8.failure_cause;
       const Ref f = ref_of(sc8.robot);
       const double a = f.a();
@@ -634,8 +636,10 @@ TEST(PowerTrain, SteadyClimbPowerSplitsIntoTheTerms) {
       p.electronics_power = Pe;
       return std::make_pair(sc, simulate(sc));
     };
-    const auto [sc6, r6] = run(6.0);
-    const auto [sc8, r8] = run(8.0);
+    // plain variables, not structured bindings: clang 14 cannot capture those in a lambda
+    const auto run6 = run(6.0), run8 = run(8.0);
+    const SimulationResult &r6 = run6.second, &r8 = run8.second;
+    const Scenario& sc8 = run8.first;
     ASSERT_TRUE(r6.ok() && r8.ok()) << r6.failure_cause << r8.failure_cause;
     const Ref f = ref_of(sc8.robot);
     const double Tg = f.tau_rr + f.grade, Tm = Tg / f.eta_f;
