@@ -83,7 +83,7 @@ ddmr_layer(sim
           src/sim/compare.cpp src/sim/batch.cpp src/sim/run.cpp src/sim/exact_run.cpp
           src/sim/exact_scan.cpp
           src/sim/keys.cpp
-          src/sim/validate.cpp
+          src/sim/validate.cpp src/sim/endurance.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/sim/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/sim/drive_rosenbrock4.cpp)
