@@ -101,7 +101,7 @@ ddmr_layer(scenario
           src/scenario/battery.cpp
           src/scenario/keys.cpp
   PUBLIC ddmr::sim PRIVATE ddmr_toml)
-ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp
+ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp src/io/endurance_output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
           src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp

@@ -1,6 +1,7 @@
 // ddmr: the command line. A thin layer: parse flags, call the library, map errors to exit codes.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
 #include "ddmr/io/output.hpp"
+#include "ddmr/io/endurance_output.hpp"
 #include "ddmr/io/output_dir.hpp"
 #include "ddmr/report/plot.hpp"
 #include "ddmr/report/report.hpp"
@@ -236,6 +238,81 @@ int run_sweep(const SweepArgs& a) {
   return ddmr::kExitOk;
 }
 
+struct EnduranceArgs {
+  std::string out = "out";
+  bool quiet = false, plot = false, force = false;
+  bool progress = false;     ///< --progress: the bar even when stderr is no terminal
+  bool every_cycle = false;  ///< --every-cycle: simulate every cycle (no stepping)
+};
+
+/// A progress bar on stderr: the share of the state of charge used.
+class SocBar {
+ public:
+  explicit SocBar(bool on) : on_(on) {}
+  ~SocBar() { finish(); }
+  /// Clears the bar's line.
+  void finish() {
+    if (on_ && drawn_) std::fputs("\r\033[K", stderr);
+    drawn_ = false;
+  }
+  void operator()(double f) {
+    if (!on_) return;
+    const int pct = static_cast<int>(std::floor(100.0 * f));
+    if (drawn_ && pct == last_) return;
+    last_ = pct;
+    drawn_ = true;
+    const int width = 40, filled = pct * width / 100;
+    std::fprintf(stderr, "\r[%s%s] %3d%% of the charge used", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), pct);
+    std::fflush(stderr);
+  }
+
+ private:
+  bool on_;
+  bool drawn_ = false;
+  int last_ = -1;
+};
+
+int run_endurance_cmd(const ScenarioArgs& a, const EnduranceArgs& o) {
+  const ddmr::Scenario s = load(a);
+  if (!s.battery) {
+    throw ddmr::InputError(ddmr::SourcePos{a.file.empty() ? "command line" : a.file}, "battery",
+                           "an endurance run needs a battery", "a [battery] section",
+                           "an ideal supply",
+                           "add a [battery] (docs/scenario.md; examples/battery_p3dx.toml)");
+  }
+  const ddmr::OutputKind before = ddmr::output_kind(o.out);
+  ddmr::claim_output_dir(o.out, ddmr::OutputKind::endurance, o.force);
+  SocBar bar(!o.quiet && (o.progress || ::isatty(STDERR_FILENO) != 0));
+  ddmr::EnduranceOptions opt;
+  opt.stepping = !o.every_cycle;
+  opt.progress = [&bar](double f) { bar(f); };
+  const ddmr::EnduranceResult r = ddmr::endurance_to_dir(s, o.out, opt);
+  bar.finish();
+  if (r.status == ddmr::IntegrationStatus::interrupted) {
+    const int sig = ddmr::interrupt_signal();
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s; nothing was written to %s (earlier outputs there are "
+                 "unchanged)\n",
+                 ddmr::signal_name(sig), o.out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  }
+  if (!r.ok()) {
+    std::fprintf(stderr, "ddmr: endurance failed: %s\n", r.failure.c_str());
+    return ddmr::kExitFailed;
+  }
+  ddmr::remove_stale_outputs(o.out, before, ddmr::OutputKind::endurance);
+  if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
+  if (!o.quiet) {
+    std::fputs(ddmr::endurance_human_summary(r).c_str(), stdout);
+    const std::filesystem::path dir(o.out);
+    std::printf("wrote %s, %s, %s\n", (dir / "endurance.json").c_str(),
+                (dir / "cycles.csv").c_str(), (dir / "scenario.toml").c_str());
+  }
+  if (o.plot) plot_dir(o.out, o.quiet);
+  return ddmr::kExitOk;
+}
+
 int run_reproduce(const std::string& out, bool quiet, bool plot, bool force) {
   const ddmr::OutputKind before = ddmr::output_kind(out);
   ddmr::claim_output_dir(out, ddmr::OutputKind::reproduce, force);
@@ -346,6 +423,25 @@ int main(int argc, char** argv) {
               "  130, 143  interrupted: every finished run stays in DIR/sweep.csv.part, and --resume\n"
               "     continues\nSweep files: docs/sweep.md; scenario keys: docs/scenario.md.\n");
 
+  ScenarioArgs end_args;
+  EnduranceArgs end_run;
+  CLI::App* endu = app.add_subcommand(
+      "endurance", "repeat the scenario as a cycle until the battery's cutoff; writes "
+                   "DIR/endurance.json, DIR/cycles.csv and DIR/scenario.toml (docs/endurance.md)");
+  add_scenario_options(endu, end_args);
+  endu->add_option("--out", end_run.out, "output folder")->capture_default_str();
+  endu->add_flag("--quiet", end_run.quiet, "no progress bar and no summary");
+  endu->add_flag("--plot", end_run.plot,
+                 "also draw the figures (DIR/figures/) and DIR/report.html");
+  endu->add_flag("--force", end_run.force, "replace another command's outputs in the folder");
+  endu->add_flag("--progress", end_run.progress,
+                 "draw the progress bar even when stderr is not a terminal");
+  endu->add_flag("--every-cycle", end_run.every_cycle,
+                 "simulate every cycle instead of stepping over repeating ones");
+  endu->footer(footer_of("  1  a cycle's integration failed, or a cycle uses no charge (the "
+                         "cutoff is never reached)\n",
+                         true, true, true,
+                         "  2  bad input: as for simulate, and a scenario without a [battery]\n"));
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer("Exit codes:\n  0  success\n");
 
@@ -355,7 +451,7 @@ int main(int argc, char** argv) {
               "list the keys");
   hlp->add_option("key", help_key, "a scenario key, e.g. motor.resistance");
   hlp->footer("Exit codes:\n  0  success\n  2  an unknown key (with a did-you-mean)\n");
-  for (CLI::App* cmd : {sim, cmp, rep, plt, par, swp, pre, hlp}) {
+  for (CLI::App* cmd : {sim, cmp, rep, plt, par, swp, endu, pre, hlp}) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
@@ -383,6 +479,7 @@ int main(int argc, char** argv) {
     if (cmp->parsed()) return run_compare(cmp_args, cmp_run);
     if (rep->parsed()) return run_reproduce(rep_out, rep_quiet, rep_plot, rep_force);
     if (swp->parsed()) return run_sweep(swp_args);
+    if (endu->parsed()) return run_endurance_cmd(end_args, end_run);
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);
       return ddmr::kExitOk;

@@ -25,6 +25,7 @@ std::vector<std::string_view> output_names(OutputKind k) {
     case OutputKind::reproduce:
       return {"checks.json", "straight", "circle", "circle_planar", "trapezoid", "compare"};
     case OutputKind::sweep: return {"sweep.csv", "sweep.csv.part", "sweep.json"};
+    case OutputKind::endurance: return {"endurance.json", "cycles.csv", "scenario.toml"};
     case OutputKind::none: break;
   }
   return {};
@@ -43,6 +44,7 @@ std::string_view output_kind_name(OutputKind k) {
     case OutputKind::compare: return "compare";
     case OutputKind::reproduce: return "reproduce";
     case OutputKind::sweep: return "sweep";
+    case OutputKind::endurance: return "endurance";
     case OutputKind::none: break;
   }
   return "none";
@@ -52,6 +54,7 @@ OutputKind output_kind(const fs::path& dir) {
   if (present(dir / "checks.json")) return OutputKind::reproduce;
   if (present(dir / "sweep.csv") || present(dir / "sweep.csv.part") || present(dir / "sweep.json"))
     return OutputKind::sweep;
+  if (present(dir / "endurance.json")) return OutputKind::endurance;
   if (!present(dir / "summary.json")) return OutputKind::none;
   std::string why;
   const auto text = text::read_file(dir / "summary.json", why);
