@@ -118,6 +118,13 @@ std::vector<TimeFigureSpec> time_figure_specs(const std::vector<std::string>& mo
       {"energy", "Energy over time: net, drawn and returned", "energy (J)", "",
        {{"energy_J", "net ∫ P dt"}, {kDrawn, "drawn ∫ max(P, 0) dt"},
         {kReturned, "returned ∫ max(−P, 0) dt"}}},
+      // a run with a [battery] (timeseries.csv's battery columns; absent otherwise)
+      {"battery_soc", "Battery state of charge", "state of charge s", "",
+       {{"soc", "state of charge s"}}},
+      {"battery_voltage", "Battery terminal voltage", "voltage (V)", "",
+       {{"battery_voltage_V", "terminal voltage V_{t}"}}},
+      {"battery_current", "Battery current (> 0 discharge)", "current (A)", "",
+       {{"battery_current_A", "battery current I"}}},
   };
   if (!models.empty()) {
     // A comparison: wheel_speed_SIDE_radps is the motion the mixed and motor models are given

@@ -750,3 +750,37 @@ TEST(PlotCli, SimulateAndComparePlotWriteFiguresAndReport) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Plot, ABatteryRunAddsItsStateOfChargeVoltageAndCurrentFigures) {
+  ScratchDir scratch;
+  ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                  ddmr::testing::paper_trapezoid());
+  ddmr::BatteryParams b;
+  b.capacity_Ah = 1.0;
+  b.ocv = {{0.0, 11.8}, {1.0, 12.7}};
+  b.resistance = 0.02;
+  s.battery = b;
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, scratch.path() / "sim").ok());
+  std::map<std::string, std::string> labels;
+  for (const ddmr::Figure& f : ddmr::write_figures(scratch.path() / "sim"))
+    labels[f.name] = ddmr::testing::read_file(f.svg);
+  ASSERT_EQ(labels.count("battery_soc"), 1u);
+  ASSERT_EQ(labels.count("battery_voltage"), 1u);
+  ASSERT_EQ(labels.count("battery_current"), 1u);
+  EXPECT_NE(labels["battery_soc"].find("state of charge"), std::string::npos);
+  EXPECT_NE(labels["battery_voltage"].find("voltage (V)"), std::string::npos);
+  EXPECT_NE(labels["battery_current"].find("current (A)"), std::string::npos);
+}
+
+TEST(Plot, ARunWithoutABatteryHasNoBatteryFigures) {
+  ScratchDir scratch;
+  ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                  ddmr::testing::paper_trapezoid());
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, scratch.path() / "sim").ok());
+  for (const ddmr::Figure& f : ddmr::write_figures(scratch.path() / "sim"))
+    EXPECT_EQ(f.name.rfind("battery_", 0), std::string::npos) << f.name;
+}
+
+}  // namespace
