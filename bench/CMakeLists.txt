@@ -2,7 +2,7 @@
 # their scenarios are built in code (bench_cases.hpp), not read from TOML.
 
 # Wall time of ddmr::simulate per scenario and method (Google Benchmark); `make bench` runs it.
-add_executable(ddmr_bench bench_simulate.cpp bench_exact.cpp)
+add_executable(ddmr_bench bench_simulate.cpp bench_exact.cpp bench_endurance.cpp)
 target_link_libraries(ddmr_bench PRIVATE ddmr::sweep benchmark::benchmark benchmark::benchmark_main
                       ddmr_warnings)
 

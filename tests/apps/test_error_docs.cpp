@@ -34,6 +34,8 @@ const std::string kFullDisk =
 std::vector<DocCase> cases() {
   return {
       {"unknown command", {}, "", "simulat", 2},
+      {"endurance without a battery", {{"nob.toml", "[motor]\nresistance = 0.7\n"}}, "",
+       "endurance nob.toml", 2},
       {"unknown option", {}, "", "simulate --outt x", 2},
       {"set without =", {}, "", "simulate --set motor.resistance 0.3", 2},
       {"option value", {}, "", "sweep s.toml --threads abc", 2},
