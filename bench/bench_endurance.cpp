@@ -1,6 +1,7 @@
 // The endurance of a 10-s cycle over about 3 hours (docs/endurance.md, "Measured"): the CPU time
 // of ddmr::run_endurance with stepping, and of simulating every cycle. Summary only (no files).
 #include <benchmark/benchmark.h>
+#include <cstdio>
 #include "ddmr/model/params.hpp"
 #include "ddmr/sim/endurance.hpp"
 
@@ -40,15 +41,19 @@ void bm_endurance(benchmark::State& state, bool stepping) {
   opt.stepping = stepping;
   opt.stop = nullptr;
   ddmr::EnduranceResult r;
+  double cutoff_s = 0.0;
   for (auto _ : state) {
     r = ddmr::run_endurance(s, opt);
-    benchmark::DoNotOptimize(r.time_to_cutoff_s);
+    cutoff_s = r.time_to_cutoff_s;
+    benchmark::ClobberMemory();  // (DoNotOptimize on a double garbles it with this benchmark)
   }
   if (!r.ok()) state.SkipWithError(r.failure.c_str());
-  state.counters["time_to_cutoff_h"] = r.time_to_cutoff_s / 3600.0;
   state.counters["cycles"] = r.cycles;
   state.counters["simulated"] = static_cast<double>(r.simulated_cycles);
   state.counters["cycle_runs"] = static_cast<double>(r.cycle_runs);
+  char label[64];
+  std::snprintf(label, sizeof label, "%.6f h to the cutoff", cutoff_s / 3600.0);
+  state.SetLabel(label);
 }
 
 BENCHMARK_CAPTURE(bm_endurance, three_hours_of_10s_cycles_stepped, true)
