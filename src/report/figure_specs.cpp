@@ -238,6 +238,36 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
     boxes.push_back({fmt::format("{} {:.4g} J{}", p.label, v, pct(v)), 2.0, top, top + h, p.colour});
     top += h;
   }
+  // a run with a battery: the battery's chain, chemical = terminal + R0 + RC + coulombic + the
+  // energy left in the RC pairs (summary.json battery.*), as two more bars
+  const bool battery = summary.contains("battery") && summary["battery"].is_object();
+  double battery_top = 0.0;
+  if (battery) {
+    auto bv = [&](const char* key) {
+      return number_at(summary, std::string("/battery/") + key).value_or(0.0);
+    };
+    const double chem = bv("chemical_energy_J");
+    boxes.push_back({fmt::format("battery: chemical {:.4g} J", chem), 3.0, 0.0, std::max(chem, 0.0),
+                     "#5a5a5a"});
+    const std::pair<const char*, const char*> chain[] = {
+        {"terminal_energy_J", "battery: at its terminals"},
+        {"r0_loss_J", "battery: R0 loss"},
+        {"rc_loss_J", "battery: RC pair loss"},
+        {"coulombic_loss_J", "battery: coulombic loss"},
+        {"rc_stored_J", "battery: left in the RC pairs (ΔE_RC)"}};
+    const char* colours[] = {"#56B4E9", "#D55E00", "#E69F00", "#CC79A7", "#F0E442"};
+    double top_b = 0.0;
+    for (std::size_t k = 0; k < std::size(chain); ++k) {
+      const double v = bv(chain[k].first);
+      const double h = std::max(v, 0.0);
+      const std::string share =
+          chem > 0.0 ? fmt::format(" ({:.1f} %)", 100.0 * v / chem) : std::string();
+      boxes.push_back({fmt::format("{} {:.4g} J{}", chain[k].second, v, share), 4.0, top_b,
+                       top_b + h, colours[k]});
+      top_b += h;
+    }
+    battery_top = std::max(chem, top_b);
+  }
   PendingFigure pf{ff, {}, {}};
   for (const Box& b : boxes) {
     pf.data += fmt::format("# {}\n{} {} {} {} {} {}\n\n\n", b.title, b.x, 0.5 * (b.lo + b.hi),
@@ -252,11 +282,13 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
   s += "set key default\n";
   s += "set key outside right center vertical Left reverse samplen 1.5 spacing 1.4 width 1 maxrows 20\n";
   s += "set ylabel \"energy (J)\"\n";
-  s += "set xrange [0.4:2.6]\n";
+  s += battery ? "set xrange [0.4:4.6]\n" : "set xrange [0.4:2.6]\n";
   // A run that moves no energy still gets a readable axis.
-  const double y_top = std::max(base, top);
+  const double y_top = std::max({base, top, battery_top});
   s += fmt::format("set yrange [0:{}]\n", y_top > 0.0 ? 1.08 * y_top : 1.0);
-  s += "set xtics (\"energy in\" 1, \"where it went\" 2) scale 0\n";
+  s += battery ? "set xtics (\"energy in\" 1, \"where it went\" 2, \"battery: chemical\" 3, "
+                 "\"chemical went to\" 4) scale 0\n"
+               : "set xtics (\"energy in\" 1, \"where it went\" 2) scale 0\n";
   s += "unset mxtics\nset grid noxtics nomxtics\n";
   s += "set style fill solid 0.9 border lc rgb \"#333333\"\n";
   s += "plot ";

@@ -772,6 +772,12 @@ TEST(Plot, ABatteryRunAddsItsStateOfChargeVoltageAndCurrentFigures) {
   EXPECT_NE(labels["battery_soc"].find("state of charge"), std::string::npos);
   EXPECT_NE(labels["battery_voltage"].find("voltage (V)"), std::string::npos);
   EXPECT_NE(labels["battery_current"].find("current (A)"), std::string::npos);
+  // the breakdown shows the battery's chain: chemical = terminal + R0 + RC + coulombic + ΔE_RC
+  ASSERT_EQ(labels.count("energy_breakdown"), 1u);
+  for (const char* l : {"battery: chemical", "battery: at its terminals", "battery: R0 loss",
+                        "battery: RC pair loss", "battery: coulombic loss",
+                        "battery: left in the RC pairs"})
+    EXPECT_NE(labels["energy_breakdown"].find(l), std::string::npos) << l;
 }
 
 TEST(Plot, ARunWithoutABatteryHasNoBatteryFigures) {
