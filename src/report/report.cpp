@@ -174,6 +174,38 @@ std::string models_table(const json& summary) {
   return s + "</table>\n";
 }
 
+/// The battery's energy chain (summary.json battery.*): chemical = terminal + R0 + RC +
+/// coulombic + the energy left in the RC pairs, each with its share of the chemical energy.
+std::string battery_chain_table(const json& summary) {
+  if (!summary.contains("battery") || !summary["battery"].is_object()) return {};
+  const json& b = summary["battery"];
+  auto v = [&](const char* key) {
+    return b.contains(key) && b[key].is_number() ? b[key].get<double>() : 0.0;
+  };
+  const double chem = v("chemical_energy_J");
+  std::string s =
+      "<table data-table=\"battery_chain\"><caption>Battery energy chain: chemical = terminal + "
+      "R0 + RC + coulombic + ΔE_RC</caption>\n<tr><th>term</th><th>energy (J)</th>"
+      "<th>share of the chemical energy</th><th>key</th></tr>\n";
+  const std::pair<const char*, const char*> rows[] = {
+      {"chemical_energy_J", "chemical, ∫ OCV I_chem dt"},
+      {"terminal_energy_J", "at the terminals, ∫ V_t I dt"},
+      {"r0_loss_J", "R0 loss"},
+      {"rc_loss_J", "RC pair loss"},
+      {"coulombic_loss_J", "coulombic loss"},
+      {"rc_stored_J", "left in the RC pairs, ΔE_RC"},
+      {"balance_residual_J", "residual"}};
+  for (const auto& [key, label] : rows) {
+    const double e = v(key);
+    s += fmt::format("<tr><td>{}</td><td class=\"num\">{:.6g}</td><td class=\"num\">{}</td>"
+                     "<td><code>battery.{}</code></td></tr>\n",
+                     html_escape(label), e,
+                     chem != 0.0 ? fmt::format("{:.2f} %", 100.0 * e / chem) : std::string("–"),
+                     key);
+  }
+  return s + "</table>\n";
+}
+
 /// The balance residual relative to the energy drawn, as a one-row table.
 std::string balance_table(const json& summary) {
   const json& e = summary.value("energy", json::object());
@@ -287,6 +319,8 @@ std::string run_html(const fs::path& run_dir, const std::string& run_name, const
   }
   s += object_table("energy", "Energies and losses", summary.value("energy", json::object()));
   s += balance_table(summary);
+  s += battery_chain_table(summary);
+  if (summary.contains("battery")) s += object_table("battery", "Battery", summary["battery"]);
   s += object_table("peak", "Peaks", summary.value("peak", json::object()));
   s += object_table("final", "Final state", summary.value("final", json::object()));
   s += object_table("solver", "Solver statistics", summary.value("solver", json::object()));

@@ -200,3 +200,39 @@ TEST(Report, AFailedDrawingLeavesTheEarlierReportAsItWas) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Report, ABatteryRunShowsTheBatteryChainAndItsFigures) {
+  ScratchDir scratch;
+  ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                  ddmr::testing::paper_trapezoid());
+  ddmr::BatteryParams b;
+  b.capacity_Ah = 1.0;
+  b.ocv = {{0.0, 11.8}, {1.0, 12.7}};
+  b.resistance = 0.02;
+  b.rc = {{0.01, 1000.0}};
+  s.battery = b;
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  const std::string html = ddmr::testing::read_file(ddmr::write_report(dir));
+  EXPECT_NE(html.find("data-table=\"battery_chain\""), std::string::npos);
+  for (const char* key : {"battery.chemical_energy_J", "battery.terminal_energy_J",
+                          "battery.r0_loss_J", "battery.rc_loss_J", "battery.coulombic_loss_J",
+                          "battery.rc_stored_J"})
+    EXPECT_NE(html.find(key), std::string::npos) << key;
+  for (const char* fig : {"battery_soc", "battery_voltage", "battery_current"})
+    EXPECT_NE(html.find(fig), std::string::npos) << fig;
+}
+
+TEST(Report, ARunWithoutABatteryHasNoBatteryChain) {
+  ScratchDir scratch;
+  const ddmr::Scenario s = ddmr::testing::make_scenario(ddmr::testing::paper_trapezoid(),
+                                                        ddmr::testing::paper_trapezoid());
+  const fs::path dir = scratch.path() / "run";
+  ASSERT_TRUE(ddmr::simulate_to_dir(s, dir).ok());
+  const std::string html = ddmr::testing::read_file(ddmr::write_report(dir));
+  EXPECT_EQ(html.find("battery_chain"), std::string::npos);
+}
+
+}  // namespace
