@@ -240,7 +240,7 @@ int run_sweep(const SweepArgs& a) {
 
 struct EnduranceArgs {
   std::string out = "out";
-  bool quiet = false, force = false;
+  bool quiet = false, plot = false, force = false;
   bool progress = false;     ///< --progress: the bar even when stderr is no terminal
   bool every_cycle = false;  ///< --every-cycle: simulate every cycle (no stepping)
 };
@@ -309,6 +309,7 @@ int run_endurance_cmd(const ScenarioArgs& a, const EnduranceArgs& o) {
     std::printf("wrote %s, %s, %s\n", (dir / "endurance.json").c_str(),
                 (dir / "cycles.csv").c_str(), (dir / "scenario.toml").c_str());
   }
+  if (o.plot) plot_dir(o.out, o.quiet);
   return ddmr::kExitOk;
 }
 
@@ -430,6 +431,8 @@ int main(int argc, char** argv) {
   add_scenario_options(endu, end_args);
   endu->add_option("--out", end_run.out, "output folder")->capture_default_str();
   endu->add_flag("--quiet", end_run.quiet, "no progress bar and no summary");
+  endu->add_flag("--plot", end_run.plot,
+                 "also draw the figures (DIR/figures/) and DIR/report.html");
   endu->add_flag("--force", end_run.force, "replace another command's outputs in the folder");
   endu->add_flag("--progress", end_run.progress,
                  "draw the progress bar even when stderr is not a terminal");
@@ -437,7 +440,7 @@ int main(int argc, char** argv) {
                  "simulate every cycle instead of stepping over repeating ones");
   endu->footer(footer_of("  1  a cycle's integration failed, or a cycle uses no charge (the "
                          "cutoff is never reached)\n",
-                         true, true, false,
+                         true, true, true,
                          "  2  bad input: as for simulate, and a scenario without a [battery]\n"));
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer("Exit codes:\n  0  success\n");

@@ -38,6 +38,8 @@ RunKind detect_run_kind(const fs::path& dir) {
                 fs::exists(dir, ec) ? "not a folder" : "does not exist");
   }
   if (fs::exists(dir / "checks.json", ec)) return RunKind::reproduce;
+  if (fs::exists(dir / "endurance.json", ec) && fs::exists(dir / "cycles.csv", ec))
+    return RunKind::endurance;
   const fs::path csv_path = dir / "timeseries.csv";
   if (!fs::exists(csv_path, ec)) {
     input_error(dir, 0, 0, "", "not an output folder",
@@ -351,6 +353,63 @@ std::vector<Figure> figures_of_run(const fs::path& dir, const PlotOptions& o) {
   return out;
 }
 
+/// The figures of an endurance folder (docs/endurance.md): the state of charge, the lowest
+/// terminal voltage and the mean battery current of each cycle, over time, from cycles.csv.
+std::vector<Figure> figures_of_endurance(const fs::path& dir, const PlotOptions& o) {
+  const fs::path csv_path = dir / "cycles.csv";
+  const Csv csv(csv_path);
+  for (const char* c : {"start_time_s", "soc_start", "soc_end", "min_voltage_V", "mean_current_A"}) {
+    if (!csv.has(c)) input_error(csv_path, 1, 1, c, "missing column", c, "");
+  }
+  const int ct = csv.column("start_time_s"), cs = csv.column("soc_start"),
+            ce = csv.column("soc_end"), cv = csv.column("min_voltage_V"),
+            ci = csv.column("mean_current_A");
+  const json summary = read_json_file(dir / "endurance.json");
+  const double t_end = number_at(summary, "/time_to_cutoff_s").value_or(0.0);
+  std::vector<std::vector<ReducedPoint>> soc(1), volt(1), cur(1);
+  std::vector<char> wanted(csv.columns().size(), 1);
+  double last_soc = 0.0;
+  csv.for_each_row(wanted, [&](const double* v, std::uint64_t line) {
+    const std::uint64_t i = line;
+    soc[0].push_back({i, v[ct], v[cs]});
+    volt[0].push_back({i, v[ct], v[cv]});
+    cur[0].push_back({i, v[ct], v[ci]});
+    last_soc = v[ce];
+  }, csv.data_begin(), csv.data_end(), 2);
+  if (soc[0].empty()) input_error(csv_path, 2, 1, "cycle", "no cycles", "one row a cycle", "none");
+  soc[0].push_back({soc[0].back().index + 1, std::max(t_end, soc[0].back().t), last_soc});
+  const double t0 = soc[0].front().t, t1 = std::max(soc[0].back().t, t0 + 1e-9);
+  const fs::path fig_dir = dir / "figures";
+  prepare_output_dir(fig_dir);
+  const std::string suffix = fmt::format(".tmp-{}", static_cast<long>(::getpid()));
+  const TimeFigureSpec specs[] = {
+      {"endurance_soc", "Battery state of charge over the endurance run", "state of charge s", "",
+       {{"soc_start", "state of charge at each cycle's start"}}},
+      {"endurance_voltage", "Lowest terminal voltage of each cycle", "voltage (V)", "",
+       {{"min_voltage_V", "lowest terminal voltage V_{t} in the cycle"}}},
+      {"endurance_current", "Mean battery current of each cycle (> 0 discharge)", "current (A)", "",
+       {{"mean_current_A", "mean battery current I over the cycle"}}},
+  };
+  std::vector<PendingFigure> pending;
+  const std::vector<std::vector<ReducedPoint>>* data[] = {&soc, &volt, &cur};
+  for (std::size_t k = 0; k < std::size(specs); ++k) {
+    pending.push_back(time_figure(o, {specs[k].name, specs[k].title, fig_dir, suffix}, specs[k],
+                                  *data[k], t0, t1));
+  }
+  std::vector<json> entries = run_all(o, pending);
+  json index = {{"run", dir.filename().string()},
+                {"rows_start_s", t0},
+                {"rows_end_s", t1},
+                {"figures", entries}};
+  write_file_atomic(fig_dir / "index.json", index.dump(2) + "\n");
+  std::vector<Figure> out;
+  for (const PendingFigure& p : pending) {
+    out.push_back({p.files.name, p.files.title, p.files.final_path(".svg"),
+                   p.files.final_path(".png"), p.files.final_path(".dat")});
+  }
+  return out;
+}
+
 /// The run folders of a reproduce folder, from checks.json (runs[].dir).
 std::vector<fs::path> reproduce_runs(const fs::path& dir) {
   const fs::path checks_path = dir / "checks.json";
@@ -374,7 +433,9 @@ std::vector<Figure> write_figures(const fs::path& dir, const PlotOptions& option
                      "200..20000 x 150..20000 px",
                      fmt::format("{} x {}", options.width_px, options.height_px));
   }
-  if (detect_run_kind(dir) != RunKind::reproduce) return figures_of_run(dir, options);
+  const RunKind kind = detect_run_kind(dir);
+  if (kind == RunKind::endurance) return figures_of_endurance(dir, options);
+  if (kind != RunKind::reproduce) return figures_of_run(dir, options);
   std::vector<Figure> all;
   for (const fs::path& run : reproduce_runs(dir)) {
     std::vector<Figure> f = figures_of_run(run, options);

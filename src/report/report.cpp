@@ -440,6 +440,18 @@ fs::path write_report(const fs::path& dir, const PlotOptions& options) {
       body += run_html(dir / name, name, run.value("title", name), 2);
       body += "</div>\n";
     }
+  } else if (kind == RunKind::endurance) {
+    title = "ddmr endurance";
+    json e = plot_detail::read_json_file(dir / "endurance.json");
+    json battery = e.contains("battery") ? e["battery"] : json::object();
+    e.erase("battery");
+    body += "<section class=\"run\" data-run=\"" + html_escape(dir.filename().string()) + "\">\n";
+    body += "<h2>Summary</h2>\n";
+    body += object_table("endurance", "Endurance (endurance.json)", e);
+    body += object_table("battery", "Battery parameters", battery);
+    body += "<h2>Figures</h2>\n";
+    body += figures_html(dir, dir.filename().string());
+    body += "</section>\n";
   } else {
     title = kind == RunKind::compare ? "ddmr compare: full, mixed and motor energy models"
                                      : "ddmr simulate";

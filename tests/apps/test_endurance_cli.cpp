@@ -86,5 +86,29 @@ TEST(EnduranceCli, ProgressBarOnlyWhenAsked) {
   EXPECT_EQ(r.out.find("of the charge used"), std::string::npos) << r.out;
 }
 
+TEST(EnduranceCli, PlotDrawsTheSocVoltageAndCurrentFiguresAndTheReport) {
+  testing::ScratchDir dir;
+  const fs::path out = dir.path() / "pl";
+  const testing::CliRun r = testing::run_ddmr("endurance examples/endurance_p3dx.toml --quiet --plot --out '" +
+                                              out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"endurance_soc", "endurance_voltage", "endurance_current"}) {
+    const std::string svg = testing::read_file(out / "figures" / (std::string(f) + ".svg"));
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << f;
+    EXPECT_TRUE(fs::exists(out / "figures" / (std::string(f) + ".png"))) << f;
+  }
+  EXPECT_NE(testing::read_file(out / "figures" / "endurance_soc.svg").find("state of charge"),
+            std::string::npos);
+  EXPECT_NE(testing::read_file(out / "figures" / "endurance_voltage.svg").find("voltage (V)"),
+            std::string::npos);
+  EXPECT_NE(testing::read_file(out / "figures" / "endurance_current.svg").find("current (A)"),
+            std::string::npos);
+  const std::string html = testing::read_file(out / "report.html");
+  EXPECT_NE(html.find("endurance.time_to_cutoff_s"), std::string::npos);
+  EXPECT_NE(html.find("endurance_soc"), std::string::npos);
+  // `ddmr plot` redraws the same folder
+  EXPECT_EQ(testing::run_ddmr("plot --quiet '" + out.string() + "'").code, 0);
+}
+
 }  // namespace
 }  // namespace ddmr

@@ -34,6 +34,7 @@ enum class RunKind {
   simulate,   ///< timeseries.csv with the columns of `ddmr simulate`
   compare,    ///< timeseries.csv with power_MODEL_W / energy_MODEL_J columns of `ddmr compare`
   reproduce,  ///< checks.json and one simulate folder per paper test
+  endurance,  ///< endurance.json and cycles.csv of `ddmr endurance` (docs/endurance.md)
 };
 
 /// The kind of the folder, from its files and the CSV header. Throws InputError if it is none.
