@@ -3,8 +3,6 @@
 #include "ddmr/sim/endurance.hpp"
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <fmt/format.h>
 #include "ddmr/numerics/integrator.hpp"
@@ -290,7 +288,6 @@ class Engine {
         // the quadratic's local error: the change of the curvature, over m cycles
         const double err = m * m * m * std::abs(have_d2 ? d2 - d2_prev : d2) / 12.0;
         const double tol = opt_.tolerance * m * c.drop;
-        if (std::getenv("DDMR_ENDUR_DEBUG")) std::fprintf(stderr, "  m %g d2 %.3g err %.3g tol %.3g\n", m, d2, err, tol);
         if (err > tol) {
           m = std::max(1.0, std::floor(m * std::max(0.25, 0.9 * std::cbrt(tol / err))));
           continue;
@@ -381,9 +378,9 @@ class Engine {
     if (r.whole_cycles > 0) {
       r.first_chemical_J = r.rows.front().chemical_J;
       r.first_bus_J = r.rows.front().bus_J;
-      const EnduranceCycle& last = r.rows[r.whole_cycles - 1];
-      r.last_chemical_J = last.chemical_J;
-      r.last_bus_J = last.bus_J;
+      const EnduranceCycle& last_whole = r.rows[r.whole_cycles - 1];
+      r.last_chemical_J = last_whole.chemical_J;
+      r.last_bus_J = last_whole.bus_J;
     }
     double chem = 0.0, bus = 0.0, dist = 0.0;
     for (std::size_t i = 0; i < r.rows.size(); ++i) {
