@@ -382,7 +382,7 @@ int main(int argc, char** argv) {
   bool plot_quiet = false;
   CLI::App* plt = app.add_subcommand(
       "plot", "draw the figures (DIR/figures/) and DIR/report.html of an existing output folder "
-              "of simulate, compare or reproduce");
+              "of simulate, compare, reproduce or endurance");
   plt->add_option("dir", plot_in, "output folder")->required();
   plt->add_flag("--quiet", plot_quiet, "print nothing on success");
   plt->footer(footer_of("  1  gnuplot is missing or failed\n", false, false, false,
