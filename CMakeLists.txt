@@ -83,7 +83,7 @@ ddmr_layer(sim
           src/sim/compare.cpp src/sim/batch.cpp src/sim/run.cpp src/sim/exact_run.cpp
           src/sim/exact_scan.cpp
           src/sim/keys.cpp
-          src/sim/validate.cpp
+          src/sim/validate.cpp src/sim/endurance.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/sim/drive_integrators.hpp.
 add_library(ddmr_rosenbrock OBJECT src/sim/drive_rosenbrock4.cpp)
@@ -101,7 +101,7 @@ ddmr_layer(scenario
           src/scenario/battery.cpp
           src/scenario/keys.cpp
   PUBLIC ddmr::sim PRIVATE ddmr_toml)
-ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp
+ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp src/io/endurance_output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
           src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp
