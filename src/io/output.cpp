@@ -181,6 +181,8 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                     {"min_voltage_V", b.min_voltage_V},
                     {"cutoff_time_s", b.cutoff_time_s ? nlohmann::json(*b.cutoff_time_s)
                                                       : nlohmann::json(nullptr)},
+                    {"cutoff_reason", !b.cutoff_time_s ? nlohmann::json(nullptr)
+                                      : nlohmann::json(b.emptied ? "empty" : "cutoff_voltage")},
                     {"balance_residual_J", b.balance_residual_J},
                     {"bus_residual_J", b.bus_residual_J}};
   }

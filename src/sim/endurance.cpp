@@ -28,6 +28,7 @@ struct CycleOutcome {
   double chemical_J = 0.0, bus_J = 0.0, distance_m = 0.0, charge_As = 0.0;
   double min_voltage_V = std::numeric_limits<double>::infinity();
   bool cut = false;
+  bool emptied = false;      ///< cut because the state of charge reached 0
   double cutoff_time = 0.0;  ///< within the cycle
 };
 
@@ -92,6 +93,7 @@ class Engine {
     c.charge_As = x[o + bslot::charge] - x0[o + bslot::charge];
     c.min_voltage_V = obs.min_voltage();
     c.cut = sys.cut_off();
+    c.emptied = sys.emptied();
     c.cutoff_time = sys.cutoff_time();
     return c;
   }
@@ -190,8 +192,7 @@ class Engine {
       if (c.status != IntegrationStatus::ok) return fail(c, "the cycle failed");
       if (c.cut) {  // the last cycle: the cutoff located in it
         push(c, s_start, true, c.cutoff_time);
-        r.end = (bm.cutoff_V > 0.0 && x[o + bslot::soc] > 0.0) ? EnduranceEnd::cutoff_voltage
-                                                               : EnduranceEnd::empty;
+        r.end = c.emptied ? EnduranceEnd::empty : EnduranceEnd::cutoff_voltage;
         r.whole_cycles = k;
         r.cycles = static_cast<double>(k) + c.cutoff_time / T_;
         r.time_to_cutoff_s = t + c.cutoff_time;

@@ -197,7 +197,10 @@ void summarise(const std::array<double, N>& x, double t_end, const Observer& obs
     b.loss_J = b.r0_loss_J + b.rc_loss_J + b.coulombic_loss_J;
     b.charge_limited_J = x[o + bslot::charge_brake];
     b.min_voltage_V = obs.min_terminal_voltage();
-    if (sys.cut_off()) b.cutoff_time_s = sys.cutoff_time();
+    if (sys.cut_off()) {
+      b.cutoff_time_s = sys.cutoff_time();
+      b.emptied = sys.emptied();
+    }
     // chemical = terminal + R0 + RC + coulombic + stored in the RC pairs
     b.balance_residual_J = b.chemical_energy_J - (b.terminal_energy_J + b.loss_J + b.rc_stored_J);
     // what the battery could not take goes to the brake resistor, on the bus side

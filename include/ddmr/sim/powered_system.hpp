@@ -229,6 +229,7 @@ class PoweredSystem {
     const std::size_t n = inner_event_count();
     if (fired != nullptr && !cut_ && (fired[n] || fired[n + 1])) {
       cut_ = true;
+      emptied_ = !fired[n];  // the cutoff voltage wins when both fire together
       cutoff_time_ = t;
       inner_.set_electronics_on(false);
       finished_ = stop_at_cutoff_;
@@ -239,6 +240,8 @@ class PoweredSystem {
   /// True once the run should end (the cutoff with simulation.stop_at_cutoff).
   bool finished() const { return finished_; }
   bool cut_off() const { return cut_; }
+  /// True if the supply was cut because the state of charge reached 0 (not the cutoff voltage).
+  bool emptied() const { return emptied_; }
   double cutoff_time() const { return cutoff_time_; }
 
   // ---- the ledger (forwarded)
@@ -259,6 +262,7 @@ class PoweredSystem {
   bool stop_at_cutoff_ = false;
   bool cut_ = false;
   bool finished_ = false;
+  bool emptied_ = false;
   double cutoff_time_ = -1.0;
 };
 

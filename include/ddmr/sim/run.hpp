@@ -171,6 +171,7 @@ struct BatteryReport {
   double charge_limited_J = 0.0;    ///< regenerated energy the battery could not take (brake)
   double min_voltage_V = 0.0;       ///< the lowest terminal voltage at the steps and rows
   std::optional<double> cutoff_time_s;  ///< when V_t reached the cutoff or s reached 0
+  bool emptied = false;  ///< the cut came from s reaching 0, not from the cutoff voltage
   /// chemical - (terminal + losses + rc_stored): the battery's own energy check, J
   double balance_residual_J = 0.0;
   /// terminal - bus: the loop V_t I = P closed against the drive's own integrals, J
