@@ -99,9 +99,26 @@ TEST(BatteryRun, ConstantPowerToCutoffMatchesTheClosedForm) {
   // the run ended there
   EXPECT_NEAR(r.final.time_s, *r.battery->cutoff_time_s, 1e-9 * t_ref);
   EXPECT_NEAR(r.battery->soc_final, s_cut, 1e-9);
+  EXPECT_FALSE(r.battery->emptied);  // the cutoff voltage ended it
   // the chemistry gave the electronics' energy
   EXPECT_NEAR(r.battery->chemical_energy_J, P * t_ref, 1e-6 * P * t_ref);
   EXPECT_NEAR(r.energy.electronics_J, P * t_ref, 1e-6 * P * t_ref);
+}
+
+TEST(BatteryRun, WithoutACutoffVoltageTheBatteryRunsToEmpty) {
+  // no cutoff voltage: the supply ends when s reaches 0, after t = 3600 Q int_0^1 OCV ds / P
+  const double P = 20.0, Q = 0.02, full = 12.6, empty = 10.0;
+  Scenario s = tight(make_scenario(ConstantSignal{0.0}, ConstantSignal{0.0}, 1000.0));
+  s.robot.electronics_power = P;
+  s.battery = linear_battery(full, empty, 0.0, Q);
+  s.simulation.stop_at_cutoff = true;
+  const SimulationResult r = simulate(s);
+  ASSERT_TRUE(r.ok()) << r.failure_cause;
+  ASSERT_TRUE(r.battery && r.battery->cutoff_time_s);
+  const double t_ref = 3600.0 * Q * 0.5 * (full + empty) / P;
+  EXPECT_NEAR(*r.battery->cutoff_time_s, t_ref, 1e-6 * t_ref);
+  EXPECT_TRUE(r.battery->emptied);
+  EXPECT_NEAR(r.battery->soc_final, 0.0, 1e-9);
 }
 
 TEST(BatteryRun, AfterTheCutoffTheSupplyIsCutAndTheRobotCoastsToRest) {
