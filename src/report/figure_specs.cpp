@@ -208,12 +208,19 @@ PendingFigure time_figure(const PlotOptions& o, const FigureFiles& ff, const Tim
 PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, const json& summary) {
   auto e = [&](const char* key) { return number_at(summary, std::string("/energy/") + key).value_or(0.0); };
   const double drawn = e("drawn_J"), kin0 = e("kinetic_initial_J");
-  const double base = drawn + kin0;
+  // the bus side (outside E_net): the electronics draw from the supply beside the motors, and the
+  // brake resistor burns a part of what the motors return
+  const double electronics = e("electronics_J"), brake = e("brake_loss_J");
+  const double base = drawn + kin0 + electronics;
   auto pct = [&](double v) { return base > 0.0 ? fmt::format(" ({:.1f} %)", 100.0 * v / base) : std::string(); };
   std::vector<Box> boxes;
   boxes.push_back({fmt::format("drawn from the supply {:.4g} J", drawn), 1.0, 0.0, drawn, "#7f7f7f"});
   if (kin0 > 0.0) {
-    boxes.push_back({fmt::format("kinetic energy at start {:.4g} J", kin0), 1.0, drawn, base, "#bbbbbb"});
+    boxes.push_back({fmt::format("kinetic energy at start {:.4g} J", kin0), 1.0, drawn, drawn + kin0, "#bbbbbb"});
+  }
+  if (electronics > 0.0) {
+    boxes.push_back({fmt::format("drawn by the electronics {:.4g} J", electronics), 1.0,
+                     drawn + kin0, base, "#8E8CC2"});
   }
   // "where it went": the ledger's terms in their figure order, then what went back to the supply
   struct Part {
@@ -229,10 +236,11 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Part> parts;
   for (auto& [rank, part] : ranked) parts.push_back(std::move(part));
-  parts.push_back({"returned_J", "returned to the supply", "#009E73", true});
+  parts.push_back({"returned_J", "returned to the bus", "#009E73", true});
   double top = 0.0;
   for (const Part& p : parts) {
-    const double v = e(p.key.c_str());
+    // what the motors returned less what the brake resistor burnt of it (a box of its own)
+    const double v = p.key == "returned_J" ? std::max(e("returned_J") - brake, 0.0) : e(p.key.c_str());
     if (!p.always && !(v > 1e-12 * std::max(base, 1e-300))) continue;
     const double h = std::max(v, 0.0);
     boxes.push_back({fmt::format("{} {:.4g} J{}", p.label, v, pct(v)), 2.0, top, top + h, p.colour});
@@ -277,7 +285,7 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
   std::string& s = pf.script;
   s = common_preamble(o, ff);
   s += "set title " +
-       gp_quote(fmt::format("Energy breakdown (balance residual {:.3g} J)", residual)) + "\n";
+       gp_quote(fmt::format("Energy breakdown (residual {:.3g} J)", residual)) + "\n";
   s += "set bmargin 3\n";
   s += "set key default\n";
   s += "set key outside right center vertical Left reverse samplen 1.5 spacing 1.4 width 1 maxrows 20\n";
@@ -286,8 +294,8 @@ PendingFigure breakdown_figure(const PlotOptions& o, const FigureFiles& ff, cons
   // A run that moves no energy still gets a readable axis.
   const double y_top = std::max({base, top, battery_top});
   s += fmt::format("set yrange [0:{}]\n", y_top > 0.0 ? 1.08 * y_top : 1.0);
-  s += battery ? "set xtics (\"energy in\" 1, \"where it went\" 2, \"battery: chemical\" 3, "
-                 "\"chemical went to\" 4) scale 0\n"
+  s += battery ? "set xtics (\"energy\\nin\" 1, \"where it\\nwent\" 2, \"battery\\nchemical\" 3, "
+                 "\"where it\\nwent\" 4) scale 0\n"
                : "set xtics (\"energy in\" 1, \"where it went\" 2) scale 0\n";
   s += "unset mxtics\nset grid noxtics nomxtics\n";
   s += "set style fill solid 0.9 border lc rgb \"#333333\"\n";
