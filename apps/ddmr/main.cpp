@@ -139,7 +139,8 @@ int run_simulate(const ScenarioArgs& a, const RunArgs& o) {
   ddmr::remove_stale_outputs(o.out, before, ddmr::OutputKind::simulate, !o.summary_only);
   std::fputs(ddmr::saturation_warning(r).c_str(), stderr);
   if (!o.quiet) {
-    std::fputs(ddmr::human_summary(r, s.supply.regen_efficiency).c_str(), stdout);
+    std::fputs(ddmr::human_summary(r, s.supply.regen_efficiency, s.robot.driver.regeneration).c_str(),
+               stdout);
     const std::filesystem::path dir(o.out);
     std::printf("wrote %s%s, %s\n", o.summary_only ? "" : ((dir / "timeseries.csv").string() + ", ").c_str(),
                 (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());

@@ -214,17 +214,24 @@ std::string saturation_warning(const SimulationResult& r) {
                      t.final_position_error_m);
 }
 
-std::string human_summary(const SimulationResult& r, double regen_efficiency) {
+std::string human_summary(const SimulationResult& r, double regen_efficiency, bool regeneration) {
   if (!r.ok()) return fmt::format("integration failed: {}\n  hint: {}\n", r.failure_cause, r.failure_hint);
   const EnergySummary& e = r.energy;
   const IntegratorStats& st = r.solver.stats;
   std::string s;
   s += fmt::format("energy  net {:.6g} J   drawn {:.6g} J   returned {:.6g} J   (right {:.6g} J, left {:.6g} J)\n",
                    e.net_J, e.drawn_J, e.returned_J, e.right_J, e.left_J);
-  s += fmt::format("        from the source {:.6g} J: drawn - {:g} x returned "
-                   "(supply.regen_efficiency {:g}; net assumes all of the returned energy is "
-                   "recovered)\n",
-                   e.source_J, regen_efficiency, regen_efficiency);
+  if (!regeneration) {
+    // driver.regeneration = false: the brake resistor takes what the motors return
+    s += fmt::format("        from the source {:.6g} J: drawn (driver.regeneration = false: nothing "
+                     "returns to the supply)\n",
+                     e.source_J);
+  } else {
+    s += fmt::format("        from the source {:.6g} J: drawn - {:g} x returned "
+                     "(supply.regen_efficiency {:g}; net assumes all of the returned energy is "
+                     "recovered)\n",
+                     e.source_J, regen_efficiency, regen_efficiency);
+  }
   if (e.bus_J != e.net_J) {
     s += fmt::format("        bus {:.6g} J = net + electronics {:.6g} J + brake resistor {:.6g} J\n",
                      e.bus_J, e.electronics_J, e.brake_loss_J);

@@ -106,7 +106,8 @@ void RunAccumulator::summarise(const Sample& last, const SourceIntegrals& src,
   // the bus: the motors' driver, the electronics and the brake resistor
   e.bus_J = e.net_J + e.electronics_J + e.brake_loss_J;
   // E_source = E_drawn - eta_regen E_returned
-  e.source_J = e.drawn_J - regen_efficiency * e.returned_J;
+  // without regeneration (driver.regeneration = false) nothing returns to the supply: eta = 0
+  e.source_J = e.drawn_J - (c_.regeneration ? regen_efficiency : 0.0) * e.returned_J;
   e.balance_residual_J = balance_residual(e);
 }
 

@@ -1259,5 +1259,21 @@ TEST(PowerTrain, NeutralValuesGiveTodaysResultsOnTheOdePath) {
   }
 }
 
+TEST(PowerTrain, WithoutRegenerationTheSourceGivesWhatIsDrawn) {
+  // driver.regeneration = false: the brake resistor burns what the motors return, so the source
+  // gives the energy drawn whatever supply.regen_efficiency says (it takes nothing back)
+  Scenario s = tight(paper_trapezoid(), paper_trapezoid(), 10.0, DynamicsModel::planar);
+  s.supply.regen_efficiency = 1.0;
+  s.robot.driver.regeneration = false;
+  const SimulationResult r = simulate(s);
+  ASSERT_TRUE(r.ok()) << r.failure_cause;
+  ASSERT_GT(r.energy.returned_J, 1.0);
+  EXPECT_EQ(r.energy.source_J, r.energy.drawn_J);
+  // with regeneration the same run credits what returns (net, at eta = 1)
+  s.robot.driver.regeneration = true;
+  const SimulationResult q = simulate(s);
+  EXPECT_NEAR(q.energy.source_J, q.energy.net_J, 1e-12 * q.energy.drawn_J);
+}
+
 }  // namespace
 }  // namespace ddmr

@@ -47,7 +47,9 @@ std::string saturation_warning(const SimulationResult& result);
 
 /// A few lines for the terminal: energies (net, drawn, returned, and what the source gives with
 /// the regeneration efficiency assumed, supply.regen_efficiency), final pose, peaks, solver work.
-std::string human_summary(const SimulationResult& result, double regen_efficiency);
+/// regeneration: driver.regeneration (false: nothing returns to the supply, source = drawn).
+std::string human_summary(const SimulationResult& result, double regen_efficiency,
+                          bool regeneration = true);
 
 /// Simulates and writes DIR/timeseries.csv, DIR/summary.json and DIR/scenario.toml; each row also
 /// goes to `also` if given. On an integration failure nothing is written (earlier outputs stay as
