@@ -259,6 +259,24 @@ SimulationResult integrate_scenario(const Scenario& scenario, const RunOptions& 
   return r;
 }
 
+/// The speed controller's report of a finished run (open loop or on a battery): the errors the
+/// observer measured at the rows, the final pose against the reference, the saturated time.
+template <class Observer, class State>
+TrackingReport tracking_report(const Observer& obs, const State& x, const MotionProfile& profile,
+                               const DriveModel& c, const SpeedControl& ctl) {
+  TrackingReport tr;
+  tr.max_wheel_speed_error_radps = obs.max_error();
+  tr.rms_wheel_speed_error_radps = obs.rms_error();
+  tr.final_position_error_m = std::hypot(x[slot::x] - x[cslot::ref_x], x[slot::y] - x[cslot::ref_y]);
+  tr.final_heading_error_rad = x[slot::heading] - x[cslot::ref_heading];
+  tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile, c.r, c.b);
+  tr.saturated_time_s = x[cslot::saturated_time];
+  tr.kp = ctl.kp;
+  tr.ki = ctl.ki;
+  tr.supply_voltage = ctl.supply_voltage;
+  return tr;
+}
+
 /// The speed-controlled full model along the scenario's velocity profile.
 SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
                                      const RunOptions& options) {
@@ -281,18 +299,7 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
   SimulationResult r = integrate_scenario(
       scenario, options, set, sys, x, obs,
       [](auto&&... a) { return internal::integrate_controlled_rosenbrock4(a...); });
-  if (!r.ok()) return r;
-  TrackingReport tr;
-  tr.max_wheel_speed_error_radps = obs.max_error();
-  tr.rms_wheel_speed_error_radps = obs.rms_error();
-  tr.final_position_error_m = std::hypot(x[slot::x] - x[cslot::ref_x], x[slot::y] - x[cslot::ref_y]);
-  tr.final_heading_error_rad = x[slot::heading] - x[cslot::ref_heading];
-  tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile, c.r, c.b);
-  tr.saturated_time_s = x[cslot::saturated_time];
-  tr.kp = ctl.kp;
-  tr.ki = ctl.ki;
-  tr.supply_voltage = ctl.supply_voltage;
-  r.tracking = tr;
+  if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl);
   return r;
 }
 
@@ -333,18 +340,7 @@ SimulationResult simulate_powered(const Scenario& scenario, SampleSink* sink,
   SimulationResult r = integrate_scenario(scenario, options, set, sys, x, obs, [](auto&&... a) {
     return internal::integrate_powered_controlled_rosenbrock4(a...);
   });
-  if (!r.ok()) return r;
-  TrackingReport tr;
-  tr.max_wheel_speed_error_radps = obs.max_error();
-  tr.rms_wheel_speed_error_radps = obs.rms_error();
-  tr.final_position_error_m = std::hypot(x[slot::x] - x[cslot::ref_x], x[slot::y] - x[cslot::ref_y]);
-  tr.final_heading_error_rad = x[slot::heading] - x[cslot::ref_heading];
-  tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile, c.r, c.b);
-  tr.saturated_time_s = x[cslot::saturated_time];
-  tr.kp = ctl.kp;
-  tr.ki = ctl.ki;
-  tr.supply_voltage = ctl.supply_voltage;
-  r.tracking = tr;
+  if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl);
   return r;
 }
 
