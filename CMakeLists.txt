@@ -17,6 +17,21 @@ option(DDMR_MPI "Let `ddmr sweep` run under mpirun (needs an MPI, e.g. Debian's 
 option(DDMR_BUILD_FUZZ "Build the libFuzzer targets (clang only; see fuzz/)" OFF)
 option(DDMR_TOML_HEADER_ONLY "Compile toml++ into ddmr (so that sanitizers instrument its parser)" OFF)
 
+# The Python module (python/, docs/python.md): ON by default when Python and pybind11 are found.
+# Debian's interpreter (/usr/bin/python3, which has numpy) wins over another python3 on PATH.
+# A module is a shared library, so the static layer libraries are built position-independent.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.9 COMPONENTS Interpreter Development.Module NumPy QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.10 CONFIG QUIET)
+endif()
+option(DDMR_BUILD_PYTHON "Build the Python module ddmr (pybind11)" ${pybind11_FOUND})
+if(DDMR_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -138,6 +153,9 @@ endif()
 if(DDMR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(DDMR_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(DDMR_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -15,7 +15,8 @@ FUZZ_SECONDS ?= 300
 FUZZ_SMOKE_SECONDS ?= 20
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 SAN_CMAKE := -DCMAKE_BUILD_TYPE=$(SAN_BUILD_TYPE) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-             -DDDMR_SANITIZE=ON -DDDMR_TOML_HEADER_ONLY=ON -DDDMR_BUILD_BENCH=OFF
+             -DDDMR_SANITIZE=ON -DDDMR_TOML_HEADER_ONLY=ON -DDDMR_BUILD_BENCH=OFF \
+             -DDDMR_BUILD_PYTHON=OFF
 
 .PHONY: all deps configure build test test-release test-asan fuzz-build fuzz fuzz-smoke reproduce \
         bench clean

@@ -217,7 +217,8 @@ toml::table parse_set(const std::string& arg, std::size_t n) {
 /// Pass 1: reads the file and walks it and the --set flags.
 std::shared_ptr<TemplateData> collect(const std::optional<fs::path>& file,
                                       const std::optional<std::string>& preset_override,
-                                      const std::vector<std::string>& sets) {
+                                      const std::vector<std::string>& sets,
+                                      const std::string* text) {
   auto impl = std::make_shared<TemplateData>();
   impl->file = file;
   impl->preset_override = preset_override;
@@ -232,9 +233,9 @@ std::shared_ptr<TemplateData> collect(const std::optional<fs::path>& file,
   if (file) {
     const std::string display = file->string();
     std::string why;
-    const auto text = read_file(*file, why);
-    if (!text) throw InputError(SourcePos{display}, "", "cannot open scenario file (" + why + ")");
-    docs.push_back(parse_toml(*text, display));
+    const auto contents = text != nullptr ? std::optional<std::string>(*text) : read_file(*file, why);
+    if (!contents) throw InputError(SourcePos{display}, "", "cannot open scenario file (" + why + ")");
+    docs.push_back(parse_toml(*contents, display));
     c.walk(docs.back(), false);
   }
   for (std::size_t i = 0; i < sets.size(); ++i) {

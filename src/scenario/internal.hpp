@@ -125,10 +125,12 @@ struct TemplateData {
   std::size_t sets = 0;  ///< --set documents already walked (numbering continues after them)
 };
 
-/// Pass 1: reads the file and walks it and the --set flags.
+/// Pass 1: reads the file and walks it and the --set flags. With `text`, that text is the file's
+/// contents (nothing is read) and `file` only names it.
 std::shared_ptr<TemplateData> collect(const std::optional<fs::path>& file,
                                       const std::optional<std::string>& preset_override,
-                                      const std::vector<std::string>& sets);
+                                      const std::vector<std::string>& sets,
+                                      const std::string* text = nullptr);
 
 // ---- keys.cpp (the schema)
 

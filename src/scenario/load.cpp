@@ -50,4 +50,12 @@ Scenario load_scenario(const std::optional<std::filesystem::path>& file,
   return resolve_scenario(data->collected, file, preset_override);
 }
 
+Scenario load_scenario_text(const std::string& text, const std::string& display,
+                            const std::optional<std::string>& preset_override,
+                            const std::vector<std::string>& sets) {
+  const std::optional<std::filesystem::path> file{display};
+  const auto data = collect(file, preset_override, sets, &text);
+  return resolve_scenario(data->collected, file, preset_override);
+}
+
 }  // namespace ddmr

@@ -8,15 +8,19 @@ namespace ddmr {
 
 void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationResult> results,
                     unsigned threads) {
+  simulate_batch(scenarios, results, threads, RunOptions{.output_clock = false});
+}
+
+void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationResult> results,
+                    unsigned threads, const RunOptions& options) {
   if (scenarios.size() != results.size()) {
     throw std::invalid_argument("simulate_batch: as many results as scenarios are needed");
   }
   const std::size_t n = scenarios.size();
-  const RunOptions summary_only{.output_clock = false};
   if (threads == 0) threads = default_thread_count();
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
   if (threads <= 1) {
-    for (std::size_t i = 0; i < n; ++i) results[i] = simulate(scenarios[i], nullptr, summary_only);
+    for (std::size_t i = 0; i < n; ++i) results[i] = simulate(scenarios[i], nullptr, options);
     return;
   }
   // Workers take chunks of consecutive scenarios from a shared counter: runs differ in cost (a
@@ -30,7 +34,7 @@ void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationRes
       if (begin >= n) return;
       const std::size_t end = std::min(n, begin + kChunk);
       for (std::size_t i = begin; i < end; ++i) {
-        results[i] = simulate(scenarios[i], nullptr, summary_only);
+        results[i] = simulate(scenarios[i], nullptr, options);
       }
     }
   });

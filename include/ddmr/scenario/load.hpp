@@ -28,6 +28,14 @@ Scenario load_scenario(const std::optional<std::filesystem::path>& file,
                        const std::optional<std::string>& preset_override,
                        const std::vector<std::string>& sets);
 
+/// load_scenario of a scenario file's text instead of a file: `display` names it in messages and
+/// in Scenario::source (e.g. "<string>"), and a table signal's `file` is read relative to the
+/// folder of `display` (the working folder for a bare name). For the Python module's
+/// ddmr.load_scenario(text).
+Scenario load_scenario_text(const std::string& text, const std::string& display,
+                            const std::optional<std::string>& preset_override,
+                            const std::vector<std::string>& sets);
+
 /// A scenario file (and --set flags) parsed once, to be resolved many times with more --set
 /// flags: what a parameter sweep does. resolve(sets) gives exactly load_scenario(file, preset,
 /// base_sets + sets), with the same validation and messages, without re-reading the file; the

@@ -17,4 +17,9 @@ namespace ddmr {
 void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationResult> results,
                     unsigned threads = 1);
 
+/// The same with each run's options (the output clock, the stop predicate) given: a motion
+/// scenario keeps its output clock, as `ddmr sweep` runs it (the Python module's simulate_batch).
+void simulate_batch(std::span<const Scenario> scenarios, std::span<SimulationResult> results,
+                    unsigned threads, const RunOptions& options);
+
 }  // namespace ddmr

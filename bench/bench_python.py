@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""What the Python module costs over the C++ library, and what its batch delivers (docs/python.md).
+
+1. Per call: ddmr.simulate(s, timeseries=False) on the paper trapezoid (P3-DX, 10 s, L = 0, the
+   exact path), against the C++ run of the same scenario measured in the same process run by
+   bench/bench_batch.cpp ("scenario/trapezoid/L=0/auto", CPU time), when its executable is given.
+2. Batch: ddmr.simulate_batch of 10^5 runs (payload mass x motor resistance, straight runs) on 1
+   and 2 threads: wall time, CPU time (time.process_time, all threads), runs/s and the 2/1 ratio.
+
+Run by hand (not by ctest: timings are noise on a loaded machine):
+
+    PYTHONPATH=build/python /usr/bin/python3 bench/bench_python.py --cpp build/bench/ddmr_bench_batch
+"""
+import argparse
+import json
+import subprocess
+import time
+
+import numpy as np
+
+import ddmr
+
+
+def cpp_run_us(exe):
+    """CPU time of one C++ summary-only run (Google Benchmark, median of 5 repetitions), us."""
+    out = subprocess.run([exe, "--benchmark_filter=^scenario/trapezoid/L=0/auto$",
+                          "--benchmark_repetitions=5", "--benchmark_format=json",
+                          "--benchmark_min_time=0.5"], capture_output=True, text=True, check=True)
+    runs = json.loads(out.stdout)["benchmarks"]
+    med = [b for b in runs if b.get("aggregate_name") == "median"][0]
+    scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3}[med["time_unit"]]
+    return med["cpu_time"] * scale
+
+
+def python_call_us(s, calls, repeats=5):
+    """CPU and wall time of one ddmr.simulate(s, timeseries=False), us (median of `repeats`)."""
+    cpu, wall = [], []
+    for _ in range(repeats):
+        c0, w0 = time.process_time(), time.perf_counter()
+        for _ in range(calls):
+            ddmr.simulate(s, timeseries=False)
+        cpu.append((time.process_time() - c0) / calls * 1e6)
+        wall.append((time.perf_counter() - w0) / calls * 1e6)
+    return float(np.median(cpu)), float(np.median(wall))
+
+
+def batch(threads, n_mass=250, n_res=400):
+    base = ddmr.preset("p3dx")
+    o = {"payload.mass": np.linspace(0, 20, n_mass), "motor.resistance": np.linspace(0.6, 0.8, n_res)}
+    c0, w0 = time.process_time(), time.perf_counter()
+    b = ddmr.simulate_batch(base, o, mode="grid", threads=threads)
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    assert all(b["status"] == "ok")
+    return n_mass * n_res, wall, cpu
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cpp", help="build/bench/ddmr_bench_batch, for the C++ time of the same run")
+    ap.add_argument("--calls", type=int, default=20000)
+    args = ap.parse_args()
+
+    s = ddmr.preset("p3dx")
+    ddmr.simulate(s, timeseries=False)  # warm-up
+    cpu, wall = python_call_us(s, args.calls)
+    print(f"ddmr.simulate(timeseries=False): {cpu:.2f} us CPU, {wall:.2f} us wall per call")
+    r = ddmr.simulate(s, timeseries=False)
+    t0 = time.process_time()
+    for _ in range(2000):
+        r = ddmr.simulate(s, timeseries=False)
+        _ = r.summary
+    print(f"  with .summary read: {(time.process_time() - t0) / 2000 * 1e6:.1f} us CPU per call")
+    if args.cpp:
+        cpp = cpp_run_us(args.cpp)
+        print(f"C++ ddmr::simulate (bench_batch scenario/trapezoid/L=0/auto): {cpp:.2f} us CPU")
+        print(f"  Python overhead: {cpu - cpp:.2f} us CPU per call (limit 10 us)")
+
+    batch(2, 20, 20)  # warm-up
+    rates = {}
+    for threads in (1, 2):
+        n, wall, cpu = batch(threads)
+        rates[threads] = n / wall
+        print(f"simulate_batch {n} runs, threads={threads}: {wall:.3f} s wall, {cpu:.3f} s CPU, "
+              f"{n / wall:,.0f} runs/s")
+    print(f"  2 / 1 threads: {rates[2] / rates[1]:.2f}x (target >= 1.7x; >= 150,000 runs/s on 2)")
+
+
+if __name__ == "__main__":
+    main()

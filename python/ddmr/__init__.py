@@ -1,0 +1,35 @@
+"""ddmr: the energy of a differential-drive robot (Pioneer 3-DX) from DC-motor physics.
+
+The module mirrors the command line (docs/python.md)::
+
+    import ddmr
+    s = ddmr.load_scenario("examples/paper_trapezoid.toml", set={"motor.inductance": 6.6e-4})
+    r = ddmr.simulate(s)
+    r.summary["energy"]["net_J"], r.timeseries["power_W"]
+"""
+from ._ddmr import (  # noqa: F401
+    CompareResult,
+    InputError,
+    Result,
+    Scenario,
+    __version__,
+    compare,
+    load_scenario,
+    preset,
+    presets,
+    simulate,
+    simulate_batch,
+)
+
+__all__ = [
+    "CompareResult",
+    "InputError",
+    "Result",
+    "Scenario",
+    "compare",
+    "load_scenario",
+    "preset",
+    "presets",
+    "simulate",
+    "simulate_batch",
+]

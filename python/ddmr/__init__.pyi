@@ -1,0 +1,82 @@
+# Type stubs of the Python module ddmr (docs/python.md); installed next to the module.
+from os import PathLike
+from typing import Any, Iterable, Literal, Mapping, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class InputError(ValueError):
+    """Bad input; str(e) is the CLI's one-line message."""
+    file: str
+    line: int  # 1-based, 0 = unknown
+    column: int  # 1-based, 0 = unknown
+    key: str
+    problem: str
+    expected: str
+    got: str
+    hint: str
+
+class Scenario:
+    """A resolved scenario; s["key"] reads and sets scenario keys (docs/scenario.md)."""
+    def __getitem__(self, key: str) -> Any: ...
+    def __setitem__(self, key: str, value: Any) -> None: ...
+    @staticmethod
+    def keys() -> list[str]: ...
+    def to_toml(self) -> str: ...
+    @property
+    def source(self) -> str: ...
+    def copy(self) -> Scenario: ...
+    def __copy__(self) -> Scenario: ...
+    def __deepcopy__(self, memo: dict) -> Scenario: ...
+
+class Result:
+    """The outcome of ddmr.simulate."""
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def failure_cause(self) -> str: ...
+    @property
+    def failure_hint(self) -> str: ...
+    @property
+    def summary(self) -> dict[str, Any]:
+        """summary.json as a dict."""
+    @property
+    def timeseries(self) -> Optional[dict[str, npt.NDArray[np.float64]]]:
+        """timeseries.csv as {column: array}; None for timeseries=False."""
+
+class CompareResult:
+    """The outcome of ddmr.compare."""
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def summary(self) -> dict[str, Any]: ...
+    @property
+    def timeseries(self) -> Optional[dict[str, npt.NDArray[np.float64]]]: ...
+
+SetFlags = Union[Mapping[str, Union[float, int, bool, str]], Iterable[str], None]
+
+def load_scenario(path_or_toml_text: Union[str, PathLike[str], None] = None, *,
+                  set: SetFlags = None, preset: Optional[str] = None) -> Scenario:
+    """A scenario file, TOML text or the preset's default run, with --set overrides."""
+
+def preset(name: str) -> Scenario:
+    """The preset's default run (the paper trapezoid)."""
+
+def presets() -> list[str]: ...
+
+def simulate(scenario: Scenario, *, timeseries: bool = True) -> Result:
+    """`ddmr simulate` (timeseries=False: --summary-only); GIL released, Ctrl-C honoured."""
+
+def compare(scenario: Scenario, *, timeseries: bool = True) -> CompareResult:
+    """`ddmr compare`: the full, mixed and motor energy models."""
+
+def simulate_batch(base: Scenario, overrides: Mapping[str, npt.ArrayLike], *,
+                   mode: Literal["zip", "grid"] = "zip",
+                   threads: int = 0) -> dict[str, npt.NDArray[Any]]:
+    """The runs of `ddmr sweep` in memory: {sweep.csv column: array}."""
