@@ -1,5 +1,6 @@
 // (base scenario, {key: values}, zip | grid, threads) => {sweep.csv column: numpy array}: the runs
 // of `ddmr sweep` without the file, on the C++ batch (sim/batch.hpp) with the GIL released
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -153,6 +154,29 @@ std::size_t run_count(const std::vector<Axis>& axes, bool grid) {
   return static_cast<std::size_t>(runs);
 }
 
+/// Makes the scenario of run i into `s`: the base with each axis's value of the run set (grid:
+/// the first axis varies slowest, as in ddmr sweep; zip: the i-th of each), written to the axis
+/// columns too. A value the scenario refuses leaves its message in `refused` (as ddmr sweep
+/// words it) instead.
+void make_run(const Scenario& base, const std::vector<Axis>& axes, bool grid, std::size_t i,
+              const std::vector<double*>& axis_out, Scenario& s, std::string& refused) {
+  s = base;
+  std::size_t rest = i;
+  for (std::size_t k = axes.size(); k-- > 0;) {
+    const Axis& a = axes[k];
+    const std::size_t j = grid ? rest % a.size : i;
+    if (grid) rest /= a.size;
+    axis_out[k][i] = a.data[j];
+  }
+  try {
+    for (std::size_t k = 0; k < axes.size(); ++k) axes[k].field.apply(s, axis_out[k][i]);
+    check_scenario_limits(s);
+  } catch (const InputError& e) {
+    refused = "invalid: " + format_input_error(SourcePos{}, e.key(), e.problem(), e.expected(),
+                                               e.got(), e.hint());
+  }
+}
+
 py::dict run_batch(const Scenario& base, const py::dict& overrides, const std::string& mode,
                    unsigned threads) {
   if (mode != "zip" && mode != "grid") {
@@ -187,37 +211,41 @@ py::dict run_batch(const Scenario& base, const py::dict& overrides, const std::s
   const RunOptions options{.output_clock = base.motion.has_value(), .stop = guard.stop()};
   {
     py::gil_scoped_release unlocked;
-    // blocks of runs: the scenarios of one block are made (fast path: the base's fields set
-    // directly, then the cross-key rules checked), then simulated by the pool
+    // blocks of runs: the scenarios of a block are made on every worker (fast path: the base's
+    // fields set directly, then the cross-key rules checked), then simulated by simulate_batch
     const std::size_t block = std::min<std::size_t>(n, std::size_t{2048} * threads);
     std::vector<Scenario> scenarios(block, base);
     std::vector<SimulationResult> results(block);
-    std::vector<std::size_t> rows(block);
+    std::vector<std::string> refused(block);  // the message of a run its scenario refuses
+    std::vector<std::size_t> rows;
+    rows.reserve(block);
+    ThreadPool makers(threads);
     for (std::size_t b0 = 0; b0 < n && !guard.interrupted(); b0 += block) {
-      const std::size_t b1 = std::min(n, b0 + block);
-      std::size_t m = 0;
-      for (std::size_t i = b0; i < b1; ++i) {
-        Scenario& s = scenarios[m];
-        s = base;
-        std::size_t rest = i;
-        try {
-          for (std::size_t k = axes.size(); k-- > 0;) {
-            const Axis& a = axes[k];
-            // grid: the first axis varies slowest, as in ddmr sweep; zip: the i-th of each
-            const std::size_t j = grid ? rest % a.size : i;
-            if (grid) rest /= a.size;
-            axis_out[k][i] = a.data[j];
+      const std::size_t count = std::min(n, b0 + block) - b0;
+      std::atomic<std::size_t> next{0};
+      makers.run([&](unsigned) {
+        constexpr std::size_t kChunk = 64;
+        for (std::size_t c0; (c0 = next.fetch_add(kChunk, std::memory_order_relaxed)) < count;) {
+          for (std::size_t j = c0; j < std::min(count, c0 + kChunk); ++j) {
+            make_run(base, axes, grid, b0 + j, axis_out, scenarios[j], refused[j]);
           }
-          for (std::size_t k = 0; k < axes.size(); ++k) axes[k].field.apply(s, axis_out[k][i]);
-          check_scenario_limits(s);
-          rows[m++] = i;
-        } catch (const InputError& e) {
+        }
+      });
+      // the refused runs are not simulated: the others are packed to the front
+      std::size_t m = 0;
+      rows.clear();
+      for (std::size_t j = 0; j < count; ++j) {
+        if (!refused[j].empty()) {
           SimulationResult bad;  // as ddmr sweep reports a run its scenario refuses
           bad.status = IntegrationStatus::invalid_input;
-          bad.failure_cause = "invalid: " + format_input_error(SourcePos{}, e.key(), e.problem(),
-                                                               e.expected(), e.got(), e.hint());
-          store(bad, i, res, statuses);
+          bad.failure_cause = std::move(refused[j]);
+          refused[j].clear();
+          store(bad, b0 + j, res, statuses);
+          continue;
         }
+        if (m != j) std::swap(scenarios[m], scenarios[j]);
+        rows.push_back(b0 + j);
+        ++m;
       }
       simulate_batch(std::span<const Scenario>(scenarios.data(), m),
                      std::span<SimulationResult>(results.data(), m), threads, options);

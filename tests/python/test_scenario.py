@@ -12,7 +12,10 @@ def test_path_text_and_pathlike_give_the_same_scenario():
     a = ddmr.load_scenario(str(p))
     b = ddmr.load_scenario(p)  # os.PathLike
     c = ddmr.load_scenario(p.read_text())
-    assert a.to_toml() == b.to_toml() == c.to_toml()
+    def body(sc):  # the TOML without its header comment, which names the source
+        return [line for line in sc.to_toml().splitlines() if "esolved from" not in line]
+    assert a.to_toml() == b.to_toml()
+    assert body(a) == body(c)
     assert a.source == str(p) and c.source == "<string>"
 
 
