@@ -21,15 +21,30 @@ import numpy as np
 import ddmr
 
 
+def cpp_bench(exe, pattern, repetitions):
+    """Google Benchmark results of bench_batch matching `pattern`: {name: benchmark}, medians
+    when repeated."""
+    args = [exe, f"--benchmark_filter={pattern}", "--benchmark_format=json"]
+    if repetitions > 1:
+        args += [f"--benchmark_repetitions={repetitions}", "--benchmark_min_time=0.5"]
+    out = subprocess.run(args, capture_output=True, text=True, check=True)
+    found = {}
+    for b in json.loads(out.stdout)["benchmarks"]:
+        if repetitions == 1 or b.get("aggregate_name") == "median":
+            found[b["run_name"]] = b
+    return found
+
+
 def cpp_run_us(exe):
-    """CPU time of one C++ summary-only run (Google Benchmark, median of 5 repetitions), us."""
-    out = subprocess.run([exe, "--benchmark_filter=^scenario/trapezoid/L=0/auto$",
-                          "--benchmark_repetitions=5", "--benchmark_format=json",
-                          "--benchmark_min_time=0.5"], capture_output=True, text=True, check=True)
-    runs = json.loads(out.stdout)["benchmarks"]
-    med = [b for b in runs if b.get("aggregate_name") == "median"][0]
-    scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3}[med["time_unit"]]
-    return med["cpu_time"] * scale
+    """CPU time of one C++ summary-only run (median of 5 repetitions), us."""
+    b = cpp_bench(exe, "^scenario/trapezoid/L=0/auto$", 5)["scenario/trapezoid/L=0/auto"]
+    return b["cpu_time"] * {"ns": 1e-3, "us": 1.0, "ms": 1e3}[b["time_unit"]]
+
+
+def cpp_sweep_rates(exe):
+    """runs/s of `ddmr sweep`'s 10^5 straight runs (CSV written) on 1 and 2 threads."""
+    found = cpp_bench(exe, "^sweep/straight/threads", 1)
+    return {int(name.split("/")[3]): b["items_per_second"] for name, b in found.items()}
 
 
 def python_call_us(s, calls, repeats=5):
@@ -83,6 +98,11 @@ def main():
         print(f"simulate_batch {n} runs, threads={threads}: {wall:.3f} s wall, {cpu:.3f} s CPU, "
               f"{n / wall:,.0f} runs/s")
     print(f"  2 / 1 threads: {rates[2] / rates[1]:.2f}x (target >= 1.7x; >= 150,000 runs/s on 2)")
+    if args.cpp:
+        sweep = cpp_sweep_rates(args.cpp)
+        print("C++ ddmr sweep of 10^5 straight runs, CSV written (bench_batch sweep/straight): "
+              + ", ".join(f"threads={t}: {r:,.0f} runs/s" for t, r in sorted(sweep.items()))
+              + f", 2 / 1: {sweep[2] / sweep[1]:.2f}x")
 
 
 if __name__ == "__main__":

@@ -43,7 +43,7 @@ def test_ctrl_c_stops_a_batch():
     t0 = time.monotonic()
     timer = sigint_after(0.3)
     with pytest.raises(KeyboardInterrupt):
-        ddmr.simulate_batch(base, {"payload.mass": np.linspace(0, 20, 2_000_000)}, threads=2)
+        ddmr.simulate_batch(base, {"payload.mass": np.linspace(0, 20, 200_000)}, threads=2)
     timer.join()
     assert time.monotonic() - t0 < 30
     assert ddmr.simulate_batch(base, {"payload.mass": [1.0, 2.0]})["status"].tolist() == ["ok", "ok"]

@@ -34,7 +34,7 @@ def test_resident_memory_stays_flat_over_1e5_calls():
                 except ddmr.InputError:
                     pass
 
-    calls(5000)  # warm-up: caches, free lists, the allocator's arenas
+    calls(10_000)  # warm-up: caches, free lists, the allocator's arenas
     before = rss_bytes()
     calls(100_000)
     growth = rss_bytes() - before

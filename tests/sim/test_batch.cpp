@@ -100,6 +100,21 @@ TEST(Batch, NoAllocationPerRunOnceWarm) {
   for (const auto& x : r) EXPECT_TRUE(x.ok());
 }
 
+TEST(Batch, GivenOptionsAreEachRunsOptions) {
+  // with the output clock on, each result is the clocked single run's (samples included); a stop
+  // predicate that is always true stops every run as interrupted
+  const std::vector<Scenario> s = variants(6);
+  std::vector<SimulationResult> r(s.size());
+  simulate_batch(s, r, 2, RunOptions{.output_clock = true, .stop = nullptr});
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const SimulationResult clocked = simulate(s[i], nullptr, RunOptions{.stop = nullptr});
+    expect_same(r[i], clocked, i);
+    EXPECT_EQ(r[i].solver.samples, clocked.solver.samples) << i;
+  }
+  simulate_batch(s, r, 2, RunOptions{.output_clock = false, .stop = [] { return true; }});
+  for (const auto& x : r) EXPECT_EQ(x.status, IntegrationStatus::interrupted);
+}
+
 TEST(Batch, MismatchedSpansAreRefused) {
   const std::vector<Scenario> s = variants(2);
   std::vector<SimulationResult> r(1);
