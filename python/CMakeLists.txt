@@ -5,6 +5,8 @@
 set(DDMR_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
     "Where `cmake --install` puts the Python package ddmr, relative to the prefix")
 set(ddmr_py_dir ${PROJECT_BINARY_DIR}/python/ddmr)
+message(STATUS "ddmr Python module: for ${Python3_EXECUTABLE} (Python ${Python3_VERSION}, numpy "
+               "${Python3_NumPy_VERSION}, pybind11 ${pybind11_VERSION}) into ${ddmr_py_dir}")
 
 pybind11_add_module(ddmr_python MODULE
   src/module.cpp src/convert.cpp src/scenario.cpp src/run.cpp src/batch.cpp)

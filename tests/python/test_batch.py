@@ -62,6 +62,7 @@ def test_zip_of_a_motion_matches_ddmr_sweep(exe, tmp_path):
     b = ddmr.simulate_batch(ddmr.load_scenario(str(base)),
                             {"payload.mass": [0.0, 10.0, 40.0], "supply.voltage": [12.0, 12.0, 6.0]})
     assert_matches_sweep_csv(b, tmp_path / "out" / "sweep.csv")
+    assert list(b["status"]) == ["ok", "ok", "saturated"]  # 40 kg on 6 V cannot follow the move
 
 
 def test_thread_count_does_not_change_results():
