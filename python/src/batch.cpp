@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -80,23 +81,29 @@ struct Outputs {
   std::vector<std::uint32_t> status;
 };
 
-void store(const SimulationResult& r, std::size_t row, Outputs& out, StatusTable& statuses) {
+/// Writes a finished run's numbers and status ("ok", or "saturated" for a motion whose motors
+/// sat), as sweep.csv writes them; false (nothing meaningful written) for a failed run or one with
+/// a non-finite number, which sweep.csv reports as failed: store_failed then.
+bool store_finished(const SimulationResult& r, std::size_t row, Outputs& out) {
+  if (!r.ok()) return false;
   const auto cols = sweep_result_columns();
-  bool finite = r.ok();
-  for (std::size_t k = 0; finite && k < cols.size(); ++k) {
+  for (std::size_t k = 0; k < cols.size(); ++k) {
     const SweepColumn& c = cols[k];
-    const double v = c.has != nullptr && !c.has(r) ? std::numeric_limits<double>::quiet_NaN()
-                                                   : c.value(r);
-    finite = std::isnan(v) ? (c.has != nullptr && !c.has(r)) : std::isfinite(v);
+    if (c.has != nullptr && !c.has(r)) {
+      out.columns[k][row] = std::numeric_limits<double>::quiet_NaN();  // an empty cell
+      continue;
+    }
+    const double v = c.value(r);
+    if (!std::isfinite(v)) return false;
     out.columns[k][row] = v;
   }
-  if (finite) {  // as sweep.csv: "ok", or "saturated" for a motion whose motors sat
-    out.status[row] = r.tracking && r.tracking->saturated() ? 1 : 0;
-    return;
-  }
-  // failed (or a non-finite number, which sweep.csv reports as a failure): empty cells
-  for (std::size_t k = 0; k < cols.size(); ++k)
-    out.columns[k][row] = std::numeric_limits<double>::quiet_NaN();
+  out.status[row] = r.tracking && r.tracking->saturated() ? 1 : 0;
+  return true;
+}
+
+/// A failed run: empty cells (NaN) and the failure's status text, as sweep.csv writes them.
+void store_failed(const SimulationResult& r, std::size_t row, Outputs& out, StatusTable& statuses) {
+  for (double* col : out.columns) col[row] = std::numeric_limits<double>::quiet_NaN();
   out.status[row] = statuses.index(failure_status(r));
 }
 
@@ -211,46 +218,43 @@ py::dict run_batch(const Scenario& base, const py::dict& overrides, const std::s
   const RunOptions options{.output_clock = base.motion.has_value(), .stop = guard.stop()};
   {
     py::gil_scoped_release unlocked;
-    // blocks of runs: the scenarios of a block are made on every worker (fast path: the base's
-    // fields set directly, then the cross-key rules checked), then simulated by simulate_batch
-    const std::size_t block = std::min<std::size_t>(n, std::size_t{2048} * threads);
-    std::vector<Scenario> scenarios(block, base);
-    std::vector<SimulationResult> results(block);
-    std::vector<std::string> refused(block);  // the message of a run its scenario refuses
-    std::vector<std::size_t> rows;
-    rows.reserve(block);
-    ThreadPool makers(threads);
-    for (std::size_t b0 = 0; b0 < n && !guard.interrupted(); b0 += block) {
-      const std::size_t count = std::min(n, b0 + block) - b0;
-      std::atomic<std::size_t> next{0};
-      makers.run([&](unsigned) {
-        constexpr std::size_t kChunk = 64;
-        for (std::size_t c0; (c0 = next.fetch_add(kChunk, std::memory_order_relaxed)) < count;) {
-          for (std::size_t j = c0; j < std::min(count, c0 + kChunk); ++j) {
-            make_run(base, axes, grid, b0 + j, axis_out, scenarios[j], refused[j]);
+    // every worker takes chunks of consecutive runs from a shared counter, makes their scenarios
+    // in its own buffer (fast path: the base's fields set directly, then the cross-key rules
+    // checked) and simulates them with simulate_batch: one pool and one join for the batch
+    constexpr std::size_t kChunk = 64;
+    std::atomic<std::size_t> next{0};
+    std::mutex status_mutex;  // a failure's status text (rare); every other write is per row
+    ThreadPool pool(threads);
+    pool.run([&](unsigned) {
+      std::vector<Scenario> scenarios(std::min(kChunk, n), base);
+      std::vector<SimulationResult> results(scenarios.size());
+      std::vector<std::size_t> rows(scenarios.size());
+      std::string refused;
+      for (std::size_t c0; !guard.interrupted() &&
+                           (c0 = next.fetch_add(kChunk, std::memory_order_relaxed)) < n;) {
+        std::size_t m = 0;  // the chunk's runs that are simulated (not refused)
+        for (std::size_t i = c0; i < std::min(n, c0 + kChunk); ++i) {
+          make_run(base, axes, grid, i, axis_out, scenarios[m], refused);
+          if (refused.empty()) {
+            rows[m++] = i;
+            continue;
           }
-        }
-      });
-      // the refused runs are not simulated: the others are packed to the front
-      std::size_t m = 0;
-      rows.clear();
-      for (std::size_t j = 0; j < count; ++j) {
-        if (!refused[j].empty()) {
           SimulationResult bad;  // as ddmr sweep reports a run its scenario refuses
           bad.status = IntegrationStatus::invalid_input;
-          bad.failure_cause = std::move(refused[j]);
-          refused[j].clear();
-          store(bad, b0 + j, res, statuses);
-          continue;
+          bad.failure_cause = std::move(refused);
+          refused.clear();
+          const std::lock_guard lock(status_mutex);
+          store_failed(bad, i, res, statuses);
         }
-        if (m != j) std::swap(scenarios[m], scenarios[j]);
-        rows.push_back(b0 + j);
-        ++m;
+        simulate_batch(std::span<const Scenario>(scenarios.data(), m),
+                       std::span<SimulationResult>(results.data(), m), 1, options);
+        for (std::size_t j = 0; j < m; ++j) {
+          if (store_finished(results[j], rows[j], res)) continue;
+          const std::lock_guard lock(status_mutex);
+          store_failed(results[j], rows[j], res, statuses);
+        }
       }
-      simulate_batch(std::span<const Scenario>(scenarios.data(), m),
-                     std::span<SimulationResult>(results.data(), m), threads, options);
-      for (std::size_t j = 0; j < m; ++j) store(results[j], rows[j], res, statuses);
-    }
+    });
   }
   guard.finish();  // Ctrl-C: KeyboardInterrupt
 
