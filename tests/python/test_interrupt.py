@@ -49,6 +49,29 @@ def test_ctrl_c_stops_a_batch():
     assert ddmr.simulate_batch(base, {"payload.mass": [1.0, 2.0]})["status"].tolist() == ["ok", "ok"]
 
 
+def test_the_gil_is_released_during_a_simulation():
+    # a Python thread counts while one long run goes on (dopri5 forced, 2,000 s of a periodic
+    # trapezoid, about 0.2 s); with the GIL held it could not run at all until the call returned
+    sets = dict(LONG, **{"simulation.duration": 2000.0})
+    s = ddmr.load_scenario(set=sets)
+    count, done = [0], threading.Event()
+
+    def counter():
+        while not done.is_set():
+            count[0] += 1
+            time.sleep(0)
+
+    t = threading.Thread(target=counter)
+    t.start()
+    c0 = count[0]
+    r = ddmr.simulate(s, timeseries=False)
+    c1 = count[0]
+    done.set()
+    t.join()
+    assert r.ok
+    assert c1 - c0 > 100, (c0, c1)
+
+
 def test_python_handlers_are_restored():
     before = signal.getsignal(signal.SIGINT)
     ddmr.simulate(ddmr.preset("p3dx"), timeseries=False)
