@@ -99,27 +99,39 @@ StopGuard::~StopGuard() {
   }
 }
 
+namespace {
+
+/// A Python value as TOML: bool, int, a number in its shortest round-trip form (inf, nan), a
+/// quoted string, a list as an array, a dict as an inline table; anything else as its str().
+std::string toml_value(const py::handle& v) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
+  if (py::isinstance<py::str>(v)) return text::toml_quote(v.cast<std::string>());
+  if (py::isinstance<py::dict>(v)) {
+    std::string t = "{ ";
+    for (const auto& [k, x] : v.cast<py::dict>()) {
+      if (t.size() > 2) t += ", ";
+      t += py::str(k).cast<std::string>() + " = " + toml_value(x);
+    }
+    return t + (t.size() > 2 ? " }" : "}");
+  }
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    std::string a = "[";
+    for (const auto& x : v) a += (a.size() > 1 ? ", " : "") + toml_value(x);
+    return a + "]";
+  }
+  if (py::hasattr(v, "__float__")) return fmt::format("{}", v.cast<double>());
+  return py::str(v).cast<std::string>();
+}
+
+}  // namespace
+
 std::vector<std::string> set_flags(const py::object& sets) {
   std::vector<std::string> out;
   if (sets.is_none()) return out;
   if (py::isinstance<py::dict>(sets)) {
-    for (const auto& [k, v] : sets.cast<py::dict>()) {
-      const std::string key = py::str(k);
-      std::string value;
-      if (py::isinstance<py::bool_>(v)) {
-        value = v.cast<bool>() ? "true" : "false";
-      } else if (py::isinstance<py::int_>(v)) {
-        value = py::str(v).cast<std::string>();
-      } else if (py::isinstance<py::float_>(v) || py::hasattr(v, "__float__")) {
-        // the shortest decimal that reads back to the same double (a TOML number, inf or nan)
-        value = fmt::format("{}", v.cast<double>());
-      } else if (py::isinstance<py::str>(v)) {
-        value = text::toml_quote(v.cast<std::string>());
-      } else {
-        value = py::str(v).cast<std::string>();
-      }
-      out.push_back(key + "=" + value);
-    }
+    for (const auto& [k, v] : sets.cast<py::dict>())
+      out.push_back(py::str(k).cast<std::string>() + "=" + toml_value(v));
     return out;
   }
   if (py::isinstance<py::str>(sets)) return {sets.cast<std::string>()};

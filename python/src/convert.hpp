@@ -52,7 +52,8 @@ class StopGuard {
 };
 
 /// `set=` of load_scenario: a dict {key: value} or an iterable of "KEY=VALUE" strings, as --set
-/// flags (numbers in their shortest round-trip form, strings TOML-quoted, booleans true/false).
+/// flags (numbers in their shortest round-trip form, strings TOML-quoted, booleans true/false, a
+/// dict as an inline table, a list as an array).
 std::vector<std::string> set_flags(const py::object& sets);
 
 }  // namespace ddmr::python

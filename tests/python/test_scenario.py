@@ -51,6 +51,18 @@ def test_other_keys_go_through_the_resolved_toml():
     assert s["simulation.method"] == "rosenbrock4"
 
 
+def test_tables_and_arrays_are_toml_values():
+    # a dict is an inline table and a list an array, as --set 'input.left={ ... }' writes them
+    s = ddmr.load_scenario(set={"input.left": {"type": "constant", "value": 3.0}})
+    assert s["input.left.type"] == "constant" and s["input.left.value"] == 3.0
+    s["input.right"] = {"type": "table", "points": [[0.0, 0.0], [1.0, 6.0]]}
+    assert s["input.right.points"] == [[0.0, 0.0], [1.0, 6.0]]
+    t = ddmr.load_scenario(set=['input.right={ type = "table", points = [[0.0, 0.0], [1.0, 6.0]] }',
+                                'input.left={ type = "constant", value = 3.0 }'])
+    assert [l for l in s.to_toml().splitlines() if "esolved" not in l] == \
+           [l for l in t.to_toml().splitlines() if "esolved" not in l]
+
+
 def test_a_set_changes_the_run():
     s = ddmr.preset("p3dx")
     light = ddmr.simulate(s, timeseries=False).summary["energy"]["net_J"]
