@@ -38,18 +38,11 @@ def test_every_example_is_checked():
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_simulate_matches_cli(exe, tmp_path, name):
+def test_simulate_matches_cli(exe, tmp_path, monkeypatch, name):
     rel = os.path.join("examples", name)  # as the CLI is given it: summary.json records it
     run_cli(exe, "simulate", rel, "--out", tmp_path, "--quiet", "--force")
-    s = ddmr.load_scenario(str(ROOT / rel))
-    # the recorded scenario_file is the path as given; give the module the CLI's relative path
-    cwd = os.getcwd()
-    os.chdir(ROOT)
-    try:
-        s = ddmr.load_scenario(rel)
-    finally:
-        os.chdir(cwd)
-    r = ddmr.simulate(s)
+    monkeypatch.chdir(ROOT)  # the same relative path for the module (scenario_file)
+    r = ddmr.simulate(ddmr.load_scenario(rel))
     assert r.ok and r.status == "ok"
     with open(tmp_path / "summary.json") as f:
         assert r.summary == json.load(f)
@@ -57,10 +50,10 @@ def test_simulate_matches_cli(exe, tmp_path, name):
 
 
 @pytest.mark.parametrize("name", ["paper_trapezoid.toml", "motion_straight.toml", "paper_circle.toml"])
-def test_summary_only_matches_cli(exe, tmp_path, name):
+def test_summary_only_matches_cli(exe, tmp_path, monkeypatch, name):
     rel = os.path.join("examples", name)
     run_cli(exe, "simulate", rel, "--out", tmp_path, "--quiet", "--force", "--summary-only")
-    os.chdir(ROOT)
+    monkeypatch.chdir(ROOT)
     r = ddmr.simulate(ddmr.load_scenario(rel), timeseries=False)
     assert r.timeseries is None
     with open(tmp_path / "summary.json") as f:
@@ -68,10 +61,10 @@ def test_summary_only_matches_cli(exe, tmp_path, name):
 
 
 @pytest.mark.parametrize("name", ["paper_trapezoid.toml", "motion_straight.toml"])
-def test_compare_matches_cli(exe, tmp_path, name):
+def test_compare_matches_cli(exe, tmp_path, monkeypatch, name):
     rel = os.path.join("examples", name)
     run_cli(exe, "compare", rel, "--out", tmp_path, "--quiet", "--force")
-    os.chdir(ROOT)
+    monkeypatch.chdir(ROOT)
     r = ddmr.compare(ddmr.load_scenario(rel))
     assert r.ok
     with open(tmp_path / "summary.json") as f:

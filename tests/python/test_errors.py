@@ -3,7 +3,7 @@ C++ tests do (tests/scenario/test_scenario.cpp), and the message is the line `dd
 import pytest
 
 import ddmr
-from conftest import run_cli
+from conftest import ROOT, run_cli
 
 
 def write(tmp_path, text):
@@ -78,12 +78,10 @@ def test_an_unknown_preset():
     assert info.value.problem == "unknown preset"
 
 
-def test_compare_refuses_a_battery(exe, tmp_path):
+def test_compare_refuses_a_battery(exe, tmp_path, monkeypatch):
     rel = "examples/battery_p3dx.toml"
+    monkeypatch.chdir(ROOT)
     with pytest.raises(ddmr.InputError) as info:
-        import os
-        from conftest import ROOT
-        os.chdir(ROOT)
         ddmr.compare(ddmr.load_scenario(rel))
     cli = run_cli(exe, "compare", rel, "--out", tmp_path / "out", check=False)
     assert cli.returncode == 2
