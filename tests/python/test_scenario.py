@@ -1,5 +1,4 @@
 """Scenarios: read from a path, TOML text or a preset; keys read and set through the registry."""
-import pathlib
 
 import pytest
 
