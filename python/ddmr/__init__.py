@@ -21,6 +21,11 @@ from ._ddmr import (  # noqa: F401
     simulate_batch,
 )
 
+# the classes and the error are ddmr's, not the extension's (repr, help, pickling names)
+for _name in ("CompareResult", "InputError", "Result", "Scenario"):
+    globals()[_name].__module__ = "ddmr"
+del _name
+
 __all__ = [
     "CompareResult",
     "InputError",
