@@ -109,7 +109,7 @@ void bind_scenario(py::module_& m) {
 
 Read and set any scenario key (docs/scenario.md) by its dotted name::
 
-    s["motor.resistance"]          # 0.71 (ohm)
+    s["motor.resistance"]          # 0.7 (ohm)
     s["motor.resistance"] = 0.8    # checked against the key's domain and the cross-key rules
 
 A bad value raises ddmr.InputError and leaves the scenario as it was.)doc")
