@@ -10,7 +10,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def exe():
     path = os.environ.get("DDMR_EXE", str(ROOT / "build" / "apps" / "ddmr" / "ddmr"))
     assert os.path.exists(path), f"no ddmr executable at {path} (set DDMR_EXE)"
