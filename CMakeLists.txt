@@ -55,7 +55,8 @@ configure_file(include/ddmr/base/version.hpp.in
 # The layers, one folder and one target each, lowest first (docs/design.md, "Layers"); a layer
 # links only the layers below it, and tests/test_layers.cpp checks that no header or source
 # includes a higher layer.
-#   base <- numerics <- model <- inputs <- sim <- scenario <- io <- report <- sweep <- paper <- apps
+#   base <- numerics <- model <- inputs <- sim <- scenario <- io <- report <- optimize <- sweep
+#   <- paper <- apps
 function(ddmr_layer name)
   cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(ddmr_${name} ${L_SOURCES})
@@ -106,6 +107,13 @@ ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
           src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp
   PUBLIC ddmr::io)
+# ---- optimize: minimum-energy motion (Ipopt, found with pkg-config `ipopt`)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+ddmr_layer(optimize SOURCES src/optimize/path_model.cpp src/optimize/collocation.cpp
+          src/optimize/optimize.cpp src/optimize/optimize_run.cpp src/optimize/optimize_plot.cpp
+  PUBLIC ddmr::report PRIVATE PkgConfig::IPOPT ddmr_toml)
+# ---- end optimize
 ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp
           src/sweep/sweep_comm.cpp
   PUBLIC ddmr::io PRIVATE tomlplusplus::tomlplusplus)
@@ -128,7 +136,8 @@ target_link_libraries(ddmr_all INTERFACE ddmr::paper ddmr::report ddmr::sweep)
 set_target_properties(ddmr_all PROPERTIES EXPORT_NAME ddmr)
 
 add_executable(ddmr apps/ddmr/main.cpp apps/ddmr/command_line.cpp)
-target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep CLI11::CLI11 ddmr_warnings)
+target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep ddmr::optimize CLI11::CLI11
+                      ddmr_warnings)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 
 # The fuzz entry points (also replayed by tests/apps/test_fuzz_regressions.cpp) and the fuzz targets.

@@ -18,7 +18,7 @@ function(ddmr_add_test layer name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-set(ddmr_test_layers base numerics model inputs sim scenario io report sweep paper apps)
+set(ddmr_test_layers base numerics model inputs sim scenario io report optimize sweep paper apps)
 foreach(layer ${ddmr_test_layers})
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.cpp)
   foreach(src ${test_sources})

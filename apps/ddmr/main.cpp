@@ -20,6 +20,7 @@
 #include "ddmr/io/output.hpp"
 #include "ddmr/io/endurance_output.hpp"
 #include "ddmr/io/output_dir.hpp"
+#include "ddmr/optimize/optimize_run.hpp"
 #include "ddmr/report/plot.hpp"
 #include "ddmr/report/report.hpp"
 #include "ddmr/paper/reproduce.hpp"
@@ -321,6 +322,38 @@ int run_endurance_cmd(const ScenarioArgs& a, const EnduranceArgs& o) {
   return ddmr::kExitOk;
 }
 
+// ---- ddmr optimize (docs/models.md, "Minimum-energy motion")
+struct OptimizeArgs {
+  std::string out = "out";
+  bool quiet = false, plot = false, force = false;
+};
+
+int run_optimize_cmd(const ScenarioArgs& a, const OptimizeArgs& o) {
+  const ddmr::Scenario s = load(a);
+  std::optional<std::filesystem::path> file;
+  if (!a.file.empty()) file = a.file;
+  const ddmr::SourcePos where{a.file.empty() ? "command line" : a.file};
+  const ddmr::SourcePos duration = ddmr::locate_scenario_key(file, a.sets, "motion.duration");
+  const ddmr::OutputKind before = ddmr::output_kind(o.out);
+  ddmr::claim_output_dir(o.out, ddmr::OutputKind::optimize, o.force);
+  const ddmr::OptimizeRun r = ddmr::optimize_scenario(s, where, duration);
+  ddmr::write_optimize_outputs(s, r, o.out);
+  ddmr::remove_stale_outputs(o.out, before, ddmr::OutputKind::optimize);
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!o.quiet) {
+    std::fputs(ddmr::optimize_human_summary(r).c_str(), stdout);
+    const std::filesystem::path dir(o.out);
+    std::printf("wrote %s, %s, %s\n", (dir / "profile.csv").c_str(), (dir / "summary.json").c_str(),
+                (dir / "scenario.toml").c_str());
+  }
+  if (o.plot) {
+    ddmr::write_optimize_figures(r, o.out);
+    if (!o.quiet) std::printf("wrote the figures in %s\n", (std::filesystem::path(o.out) / "figures").c_str());
+  }
+  return ddmr::kExitOk;
+}
+// ---- end ddmr optimize
+
 int run_reproduce(const std::string& out, bool quiet, bool plot, bool force) {
   const ddmr::OutputKind before = ddmr::output_kind(out);
   ddmr::claim_output_dir(out, ddmr::OutputKind::reproduce, force);
@@ -450,6 +483,25 @@ int main(int argc, char** argv) {
                          "cutoff is never reached)\n",
                          true, true, true,
                          "  2  bad input: as for simulate, and a scenario without a [battery]\n"));
+  // ---- ddmr optimize
+  ScenarioArgs opt_args;
+  OptimizeArgs opt_run;
+  CLI::App* optc = app.add_subcommand(
+      "optimize", "the minimum-energy wheel-speed profile of the scenario's [motion] move; writes "
+                  "DIR/profile.csv, DIR/summary.json and DIR/scenario.toml");
+  add_scenario_options(optc, opt_args);
+  optc->add_option("--out", opt_run.out, "output folder")->capture_default_str();
+  optc->add_flag("--quiet", opt_run.quiet, "print nothing but warnings");
+  optc->add_flag("--plot", opt_run.plot,
+                 "also draw speed, voltage and power of the optimum against the trapezoid "
+                 "(DIR/figures/)");
+  optc->add_flag("--force", opt_run.force, "replace another command's outputs in the folder");
+  optc->footer(footer_of("", true, true, true,
+                         "  2  bad input: as for simulate; a move that is infeasible in its\n"
+                         "     duration within the limits (the message gives the shortest feasible\n"
+                         "     duration); a scenario the optimizer does not take (no trapezoid\n"
+                         "     [motion], a [battery], inductance, gear losses, a slope)\n"));
+  // ---- end ddmr optimize
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer("Exit codes:\n  0  success\n");
 
@@ -459,7 +511,7 @@ int main(int argc, char** argv) {
               "list the keys");
   hlp->add_option("key", help_key, "a scenario key, e.g. motor.resistance");
   hlp->footer("Exit codes:\n  0  success\n  2  an unknown key (with a did-you-mean)\n");
-  for (CLI::App* cmd : {sim, cmp, rep, plt, par, swp, endu, pre, hlp}) {
+  for (CLI::App* cmd : {sim, cmp, rep, plt, par, swp, endu, optc, pre, hlp}) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
@@ -488,6 +540,7 @@ int main(int argc, char** argv) {
     if (rep->parsed()) return run_reproduce(rep_out, rep_quiet, rep_plot, rep_force);
     if (swp->parsed()) return run_sweep(swp_args);
     if (endu->parsed()) return run_endurance_cmd(end_args, end_run);
+    if (optc->parsed()) return run_optimize_cmd(opt_args, opt_run);
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);
       return ddmr::kExitOk;

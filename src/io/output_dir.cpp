@@ -26,6 +26,7 @@ std::vector<std::string_view> output_names(OutputKind k) {
       return {"checks.json", "straight", "circle", "circle_planar", "trapezoid", "compare"};
     case OutputKind::sweep: return {"sweep.csv", "sweep.csv.part", "sweep.json"};
     case OutputKind::endurance: return {"endurance.json", "cycles.csv", "scenario.toml"};
+    case OutputKind::optimize: return {"profile.csv", "summary.json", "scenario.toml"};
     case OutputKind::none: break;
   }
   return {};
@@ -45,6 +46,7 @@ std::string_view output_kind_name(OutputKind k) {
     case OutputKind::reproduce: return "reproduce";
     case OutputKind::sweep: return "sweep";
     case OutputKind::endurance: return "endurance";
+    case OutputKind::optimize: return "optimize";
     case OutputKind::none: break;
   }
   return "none";
@@ -60,6 +62,7 @@ OutputKind output_kind(const fs::path& dir) {
   const auto text = text::read_file(dir / "summary.json", why);
   if (!text) return OutputKind::simulate;
   const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  if (j.is_object() && j.contains("optimal")) return OutputKind::optimize;
   return j.is_object() && j.contains("models") ? OutputKind::compare : OutputKind::simulate;
 }
 

@@ -384,6 +384,28 @@ std::vector<ScenarioKey> make_registry() {
     g.derivation = "a double pole at ten times the open loop's rate (docs/scenario.md)";
     add(std::move(g));
   }
+  // ---- optimize (`ddmr optimize`, docs/scenario.md "Optimize")
+  {
+    ScenarioKey o{"optimize.objective", "", "–", "`net`, `drawn`, `source`", D::any, "`net`",
+                  false, "net: regeneration credited; drawn: braking lost; source: supply.regen_efficiency",
+                  KeyKind::choice};
+    o.choices = {"net", "drawn", "source"};
+    o.get_choice = [](const Scenario& s) -> std::size_t {
+      return static_cast<std::size_t>(s.optimize.objective);
+    };
+    o.set_choice = [](Scenario& s, std::size_t i) {
+      s.optimize.objective = static_cast<OptimizeObjective>(i);
+    };
+    add(std::move(o));
+    ScenarioKey d{"optimize.duration", "", "–", "`fixed`, `free`", D::any, "`fixed`", false,
+                  "fixed: motion.duration; free: minimise energy + electronics.power x duration",
+                  KeyKind::choice};
+    d.choices = {"fixed", "free"};
+    d.get_choice = [](const Scenario& s) -> std::size_t { return s.optimize.free_duration ? 1 : 0; };
+    d.set_choice = [](Scenario& s, std::size_t i) { s.optimize.free_duration = i == 1; };
+    add(std::move(d));
+  }
+  // ---- end optimize
   return k;
 }
 
@@ -418,6 +440,7 @@ const std::vector<KeySection>& scenario_sections() {
       {"supply", ""},
       {"battery", "per cell; the stack is cells_series x cells_parallel cells"},
       {"control", "PI speed controller (motion scenarios); omitted gains are derived"},
+      {"optimize", "ddmr optimize: the objective and the duration"},
   };
   return all;
 }

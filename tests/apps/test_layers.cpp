@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 /// The layers, lowest first (the order of the CMake targets).
 const std::vector<std::string> kLayers = {"base",     "numerics", "model",  "inputs",
                                           "sim",      "scenario", "io",     "report",
-                                          "sweep",    "paper",    "apps"};
+                                          "optimize", "sweep",    "paper",    "apps"};
 
 int rank_of(const std::string& layer) {
   const auto it = std::find(kLayers.begin(), kLayers.end(), layer);

@@ -63,6 +63,19 @@ struct MotionSpec {
   std::vector<TrapezoidRequest> moves = {};
 };
 
+/// What `ddmr optimize` minimises (docs/scenario.md, "Optimize").
+enum class OptimizeObjective {
+  net,     ///< int P dt, regeneration credited (energy.net_J)
+  drawn,   ///< int max(P, 0) dt, braking energy lost (energy.drawn_J)
+  source,  ///< drawn - supply.regen_efficiency * returned (energy.source_J)
+};
+
+/// The [optimize] section: the objective, and whether the duration is chosen too.
+struct OptimizeSettings {
+  OptimizeObjective objective = OptimizeObjective::net;
+  bool free_duration = false;  ///< "free": minimise the energy plus electronics.power x duration
+};
+
 /// Everything one run needs.
 struct Scenario {
   std::string preset = "p3dx";  ///< the preset the robot started from
@@ -75,6 +88,7 @@ struct Scenario {
   SupplySettings supply;
   std::optional<BatteryParams> battery;  ///< [battery]: absent = an ideal supply
   ControlSettings control;
+  OptimizeSettings optimize;  ///< [optimize]: read by `ddmr optimize` only
   std::string source;  ///< the scenario file as given, or empty
 };
 

@@ -1,0 +1,469 @@
+// Direct collocation of the minimum-energy move (docs/models.md, "Minimum-energy motion"):
+// cubic Hermite elements in the path rate v (v and v' at N + 1 nodes, C1), the energy by 4-point
+// Gauss quadrature on each element (exact for the linear model: a polynomial of degree 6), the
+// limits at the nodes and the Gauss points, and max(P, 0) through slacks p >= P, p >= 0. Ipopt
+// with exact, sparse first and second derivatives.
+//
+// (path model, duration, options, start) => (nodal v, v', objective, status)
+#include "collocation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+namespace ddmr::optimize_detail {
+
+namespace {
+
+constexpr double kGaussX[4] = {-0.86113631159405257522, -0.33998104358485626480,
+                               0.33998104358485626480, 0.86113631159405257522};
+constexpr double kGaussW[4] = {0.34785484513745385737, 0.65214515486254614263,
+                               0.65214515486254614263, 0.34785484513745385737};
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+/// A point where the profile is evaluated: its dofs and the weights that give v and v' there.
+struct Point {
+  int n = 0;             ///< dofs used: 2 (a node) or 4 (inside an element)
+  int dof[4] = {0, 0, 0, 0};
+  double cv[4] = {0, 0, 0, 0}, ca[4] = {0, 0, 0, 0};
+  double w = 0.0;        ///< quadrature weight (0 at a node)
+  int slack = -1;        ///< slack variable index, or -1
+};
+
+/// Value, gradient (d/dv, d/da) and Hessian (vv, va, aa) of a function of (v, a) at a point.
+struct Local {
+  double f = 0, fv = 0, fa = 0, fvv = 0, fva = 0, faa = 0;
+};
+
+class MinEnergyNlp : public Ipopt::TNLP {
+ public:
+  MinEnergyNlp(const PathModel& m, double T, const CollocationOptions& o,
+               const std::vector<double>& v0, const std::vector<double>& a0)
+      : m_(m), T_(T), o_(o), v0_(v0), a0_(a0) {
+    N_ = o.intervals;
+    h_ = T / N_;
+    ndof_ = 2 * (N_ + 1);
+    const bool slacks = o.eta < 1.0;
+    int nslack = 0;
+    for (int k = 0; k <= N_; ++k) {
+      Point p;
+      p.n = 2;
+      p.dof[0] = 2 * k;
+      p.dof[1] = 2 * k + 1;
+      p.cv[0] = 1.0;
+      p.ca[1] = 1.0;
+      points_.push_back(p);
+    }
+    for (int e = 0; e < N_; ++e) {
+      for (int q = 0; q < 4; ++q) {
+        const double u = 0.5 * (1.0 + kGaussX[q]);
+        Point p;
+        p.n = 4;
+        for (int d = 0; d < 4; ++d) p.dof[d] = 2 * e + d;
+        // Hermite basis: v = H00 v_k + h H10 a_k + H01 v_k+1 + h H11 a_k+1
+        const double u2 = u * u, u3 = u2 * u;
+        p.cv[0] = 2 * u3 - 3 * u2 + 1;
+        p.cv[1] = h_ * (u3 - 2 * u2 + u);
+        p.cv[2] = -2 * u3 + 3 * u2;
+        p.cv[3] = h_ * (u3 - u2);
+        p.ca[0] = (6 * u2 - 6 * u) / h_;
+        p.ca[1] = 3 * u2 - 4 * u + 1;
+        p.ca[2] = (-6 * u2 + 6 * u) / h_;
+        p.ca[3] = 3 * u2 - 2 * u;
+        p.w = 0.5 * h_ * kGaussW[q];
+        if (slacks) p.slack = ndof_ + nslack++;
+        points_.push_back(p);
+      }
+    }
+    nvar_ = ndof_ + nslack;
+    // constraint rows: the distance, then per point the limits that are set
+    rows_ = 1;
+    for (Point& p : points_) {
+      const int first = rows_;
+      if (o.voltage_limit > 0.0) rows_ += 2;
+      if (o.current_limit > 0.0) rows_ += 2;
+      if (p.n == 4 && o.max_speed > 0.0) rows_ += 1;
+      if (p.n == 4 && o.max_accel > 0.0) rows_ += 1;
+      if (p.slack >= 0) rows_ += 1;
+      row_of_.push_back(first);
+    }
+    // Hessian pattern: the lower triangle of every element's 4 x 4 block (nodes are inside one)
+    for (int e = 0; e < N_; ++e)
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j <= i; ++j) hess_index(2 * e + i, 2 * e + j);
+  }
+
+  int iterations = 0;
+  bool solved = false;
+  double objective = 0.0;
+  std::vector<double> v, a;
+
+  bool get_nlp_info(Index& n, Index& mrows, Index& nnz_jac, Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = nvar_;
+    mrows = rows_;
+    nnz_jac = ndof_;  // the distance row touches every dof
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      const Point& p = points_[k];
+      const int r = rows_after(k) - row_of_[k];
+      nnz_jac += r * p.n + (p.slack >= 0 ? 1 : 0);
+    }
+    nnz_h = static_cast<Index>(hess_.size());
+    style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index n, Number* xl, Number* xu, Index, Number* gl, Number* gu) override {
+    const double big = 1e19;
+    for (Index i = 0; i < n; ++i) {
+      xl[i] = -big;
+      xu[i] = big;
+    }
+    for (int k = 0; k <= N_; ++k) {
+      if (o_.max_speed > 0.0) {
+        xl[2 * k] = -o_.max_speed;
+        xu[2 * k] = o_.max_speed;
+      }
+      if (o_.max_accel > 0.0) {
+        xl[2 * k + 1] = -o_.max_accel;
+        xu[2 * k + 1] = o_.max_accel;
+      }
+    }
+    xl[0] = xu[0] = 0.0;            // v(0) = 0
+    xl[2 * N_] = xu[2 * N_] = 0.0;  // v(T) = 0
+    for (const Point& p : points_)
+      if (p.slack >= 0) xl[p.slack] = 0.0;
+    gl[0] = gu[0] = m_.S;
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      int r = row_of_[k];
+      const Point& p = points_[k];
+      auto set = [&](double lo, double hi) {
+        gl[r] = lo;
+        gu[r] = hi;
+        ++r;
+      };
+      if (o_.voltage_limit > 0.0) {
+        set(-o_.voltage_limit, o_.voltage_limit);
+        set(-o_.voltage_limit, o_.voltage_limit);
+      }
+      if (o_.current_limit > 0.0) {
+        set(-o_.current_limit, o_.current_limit);
+        set(-o_.current_limit, o_.current_limit);
+      }
+      if (p.n == 4 && o_.max_speed > 0.0) set(-o_.max_speed, o_.max_speed);
+      if (p.n == 4 && o_.max_accel > 0.0) set(-o_.max_accel, o_.max_accel);
+      if (p.slack >= 0) set(0.0, big);
+    }
+    return true;
+  }
+
+  bool get_starting_point(Index, bool, Number* x, bool, Number*, Number*, Index, bool,
+                          Number*) override {
+    for (int k = 0; k <= N_; ++k) {
+      x[2 * k] = v0_[k];
+      x[2 * k + 1] = a0_[k];
+    }
+    for (const Point& p : points_) {
+      if (p.slack < 0) continue;
+      double vv, aa;
+      at(p, x, vv, aa);
+      x[p.slack] = std::max(power(vv, aa).f, 0.0) + 1e-3;
+    }
+    return true;
+  }
+
+  bool eval_f(Index, const Number* x, bool, Number& f) override {
+    f = 0.0;
+    for (const Point& p : points_) {
+      if (p.w == 0.0) continue;
+      double vv, aa;
+      at(p, x, vv, aa);
+      f += p.w * (o_.eta * power(vv, aa).f + (p.slack >= 0 ? (1.0 - o_.eta) * x[p.slack] : 0.0));
+    }
+    return true;
+  }
+
+  bool eval_grad_f(Index n, const Number* x, bool, Number* g) override {
+    std::fill(g, g + n, 0.0);
+    for (const Point& p : points_) {
+      if (p.w == 0.0) continue;
+      double vv, aa;
+      at(p, x, vv, aa);
+      const Local P = power(vv, aa);
+      for (int d = 0; d < p.n; ++d)
+        g[p.dof[d]] += p.w * o_.eta * (P.fv * p.cv[d] + P.fa * p.ca[d]);
+      if (p.slack >= 0) g[p.slack] += p.w * (1.0 - o_.eta);
+    }
+    return true;
+  }
+
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    // distance: sum over elements of h (v_k + v_k+1) / 2 + h^2 (a_k - a_k+1) / 12
+    double s = 0.0;
+    for (int e = 0; e < N_; ++e)
+      s += 0.5 * h_ * (x[2 * e] + x[2 * e + 2]) + h_ * h_ / 12.0 * (x[2 * e + 1] - x[2 * e + 3]);
+    g[0] = s;
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      const Point& p = points_[k];
+      double vv, aa;
+      at(p, x, vv, aa);
+      int r = row_of_[k];
+      for (const Local& c : rows_at(p, vv, aa)) g[r++] = c.f;
+      if (p.slack >= 0) g[r - 1] += x[p.slack];
+    }
+    return true;
+  }
+
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* irow, Index* jcol,
+                  Number* val) override {
+    int z = 0;
+    if (val == nullptr) {
+      for (int i = 0; i < ndof_; ++i) {
+        irow[z] = 0;
+        jcol[z++] = i;
+      }
+      for (std::size_t k = 0; k < points_.size(); ++k) {
+        const Point& p = points_[k];
+        for (int r = row_of_[k]; r < rows_after(k); ++r) {
+          for (int d = 0; d < p.n; ++d) {
+            irow[z] = r;
+            jcol[z++] = p.dof[d];
+          }
+        }
+        if (p.slack >= 0) {
+          irow[z] = rows_after(k) - 1;
+          jcol[z++] = p.slack;
+        }
+      }
+      return true;
+    }
+    for (int i = 0; i < ndof_; ++i) val[i] = 0.0;
+    for (int e = 0; e < N_; ++e) {
+      val[2 * e] += 0.5 * h_;
+      val[2 * e + 2] += 0.5 * h_;
+      val[2 * e + 1] += h_ * h_ / 12.0;
+      val[2 * e + 3] -= h_ * h_ / 12.0;
+    }
+    z = ndof_;
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      const Point& p = points_[k];
+      double vv, aa;
+      at(p, x, vv, aa);
+      for (const Local& c : rows_at(p, vv, aa))
+        for (int d = 0; d < p.n; ++d) val[z++] = c.fv * p.cv[d] + c.fa * p.ca[d];
+      if (p.slack >= 0) val[z++] = 1.0;
+    }
+    return true;
+  }
+
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
+              Index, Index* irow, Index* jcol, Number* val) override {
+    if (val == nullptr) {
+      for (const auto& [ij, z] : hess_) {
+        irow[z] = ij.first;
+        jcol[z] = ij.second;
+      }
+      return true;
+    }
+    std::fill(val, val + hess_.size(), 0.0);
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      const Point& p = points_[k];
+      double vv, aa;
+      at(p, x, vv, aa);
+      Local H;  // the second derivatives of obj_factor f + sum lambda g at this point
+      if (p.w != 0.0) add_hess(H, power(vv, aa), obj_factor * p.w * o_.eta);
+      int r = row_of_[k];
+      for (const Local& c : rows_at(p, vv, aa)) add_hess(H, c, lambda[r++]);
+      if (H.fvv == 0.0 && H.fva == 0.0 && H.faa == 0.0) continue;
+      for (int i = 0; i < p.n; ++i) {
+        for (int j = 0; j < p.n; ++j) {
+          const int di = p.dof[i], dj = p.dof[j];
+          if (dj > di) continue;
+          const double hij = H.fvv * p.cv[i] * p.cv[j] +
+                             H.fva * (p.cv[i] * p.ca[j] + p.ca[i] * p.cv[j]) +
+                             H.faa * p.ca[i] * p.ca[j];
+          val[hess_.at({di, dj})] += hij;
+        }
+      }
+    }
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn status, Index, const Number* x, const Number*,
+                         const Number*, Index, const Number*, const Number*, Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    solved = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+    objective = obj;
+    v.resize(N_ + 1);
+    a.resize(N_ + 1);
+    for (int k = 0; k <= N_; ++k) {
+      v[k] = x[2 * k];
+      a[k] = x[2 * k + 1];
+    }
+  }
+
+ private:
+  void hess_index(int i, int j) {
+    if (j > i) std::swap(i, j);
+    hess_.emplace(std::make_pair(i, j), static_cast<int>(hess_.size()));
+  }
+
+  int rows_after(std::size_t k) const {
+    return k + 1 < row_of_.size() ? row_of_[k + 1] : rows_;
+  }
+
+  void at(const Point& p, const Number* x, double& vv, double& aa) const {
+    vv = aa = 0.0;
+    for (int d = 0; d < p.n; ++d) {
+      vv += p.cv[d] * x[p.dof[d]];
+      aa += p.ca[d] * x[p.dof[d]];
+    }
+  }
+
+  static void add_hess(Local& H, const Local& c, double w) {
+    H.fvv += w * c.fvv;
+    H.fva += w * c.fva;
+    H.faa += w * c.faa;
+  }
+
+  /// Current of wheel j as a function of (v, a), with its derivatives.
+  Local current(int j, double vv, double aa) const {
+    Local i;
+    // i = alpha a + kappa v^2 + mu v + f
+    i.f = m_.alpha[j] * aa + m_.kappa[j] * vv * vv + m_.mu[j] * vv + m_.fric[j];
+    i.fv = 2.0 * m_.kappa[j] * vv + m_.mu[j];
+    i.fa = m_.alpha[j];
+    i.fvv = 2.0 * m_.kappa[j];
+    return i;
+  }
+
+  /// Voltage of wheel j: V = R i + K_e' g_j v.
+  Local voltage(int j, const Local& i, double vv) const {
+    Local V;
+    V.f = m_.R * i.f + m_.Ke * m_.g[j] * vv;
+    V.fv = m_.R * i.fv + m_.Ke * m_.g[j];
+    V.fa = m_.R * i.fa;
+    V.fvv = m_.R * i.fvv;
+    return V;
+  }
+
+  /// Motor power P = sum V_j i_j with its derivatives.
+  Local power(double vv, double aa) const {
+    Local P;
+    for (int j = 0; j < 2; ++j) {
+      const Local i = current(j, vv, aa), V = voltage(j, i, vv);
+      P.f += V.f * i.f;
+      P.fv += V.fv * i.f + V.f * i.fv;
+      P.fa += V.fa * i.f + V.f * i.fa;
+      P.fvv += V.fvv * i.f + 2.0 * V.fv * i.fv + V.f * i.fvv;
+      P.fva += V.fv * i.fa + V.fa * i.fv;
+      P.faa += 2.0 * V.fa * i.fa;
+    }
+    return P;
+  }
+
+  /// The constraint functions of a point, in row order (the slack row without its + p term).
+  std::vector<Local> rows_at(const Point& p, double vv, double aa) const {
+    std::vector<Local> out;
+    out.reserve(6);
+    const Local iR = current(0, vv, aa), iL = current(1, vv, aa);
+    if (o_.voltage_limit > 0.0) {
+      out.push_back(voltage(0, iR, vv));
+      out.push_back(voltage(1, iL, vv));
+    }
+    if (o_.current_limit > 0.0) {
+      out.push_back(iR);
+      out.push_back(iL);
+    }
+    if (p.n == 4 && o_.max_speed > 0.0) {
+      Local s;
+      s.f = vv;
+      s.fv = 1.0;
+      out.push_back(s);
+    }
+    if (p.n == 4 && o_.max_accel > 0.0) {
+      Local s;
+      s.f = aa;
+      s.fa = 1.0;
+      out.push_back(s);
+    }
+    if (p.slack >= 0) {
+      // p - P >= 0
+      Local P = power(vv, aa);
+      P.f = -P.f;
+      P.fv = -P.fv;
+      P.fa = -P.fa;
+      P.fvv = -P.fvv;
+      P.fva = -P.fva;
+      P.faa = -P.faa;
+      out.push_back(P);
+    }
+    return out;
+  }
+
+  PathModel m_;
+  double T_;
+  CollocationOptions o_;
+  std::vector<double> v0_, a0_;
+  int N_ = 0, ndof_ = 0, nvar_ = 0, rows_ = 0;
+  double h_ = 0.0;
+  std::vector<Point> points_;
+  std::vector<int> row_of_;
+  std::map<std::pair<int, int>, int> hess_;
+};
+
+}  // namespace
+
+CollocationResult solve_collocation(const PathModel& m, double T, const CollocationOptions& o,
+                                    const std::vector<double>& v0, const std::vector<double>& a0) {
+  Ipopt::SmartPtr<MinEnergyNlp> nlp = new MinEnergyNlp(m, T, o, v0, a0);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetNumericValue("tol", o.tolerance);
+  app->Options()->SetIntegerValue("max_iter", 3000);
+  app->Options()->SetStringValue("mu_strategy", "adaptive");
+  CollocationResult r;
+  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+    r.message = "Ipopt failed to initialise";
+    return r;
+  }
+  const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
+  r.ok = nlp->solved;
+  r.infeasible = st == Ipopt::Infeasible_Problem_Detected;
+  r.objective = nlp->objective;
+  r.v = nlp->v;
+  r.a = nlp->a;
+  if (const auto stats = app->Statistics(); Ipopt::IsValid(stats))
+    r.iterations = stats->IterationCount();
+  if (!r.ok) r.message = "Ipopt did not converge (status " + std::to_string(static_cast<int>(st)) + ")";
+  return r;
+}
+
+double hermite_rate(const std::vector<double>& v, const std::vector<double>& a, double T,
+                    double t, double* accel) {
+  const int N = static_cast<int>(v.size()) - 1;
+  if (t <= 0.0 || t >= T) {
+    if (accel) *accel = (t == 0.0 ? a.front() : (t == T ? a.back() : 0.0));
+    return 0.0;
+  }
+  const double h = T / N;
+  int e = std::min(N - 1, static_cast<int>(t / h));
+  const double u = t / h - e, u2 = u * u, u3 = u2 * u;
+  const double r = (2 * u3 - 3 * u2 + 1) * v[e] + h * (u3 - 2 * u2 + u) * a[e] +
+                   (-2 * u3 + 3 * u2) * v[e + 1] + h * (u3 - u2) * a[e + 1];
+  if (accel) {
+    *accel = (6 * u2 - 6 * u) / h * v[e] + (3 * u2 - 4 * u + 1) * a[e] +
+             (-6 * u2 + 6 * u) / h * v[e + 1] + (3 * u2 - 2 * u) * a[e + 1];
+  }
+  return r;
+}
+
+}  // namespace ddmr::optimize_detail

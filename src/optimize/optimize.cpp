@@ -1,0 +1,225 @@
+// The minimum-energy move (min_energy.hpp): the closed form where it applies, collocation
+// otherwise, and the most economical duration when it is free.
+//
+// (drive, move, options) => (optimal profile, energies, shortest feasible duration)
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "collocation.hpp"
+#include "ddmr/optimize/min_energy.hpp"
+
+namespace ddmr {
+
+using optimize_detail::CollocationOptions;
+using optimize_detail::CollocationResult;
+using optimize_detail::hermite_rate;
+using optimize_detail::solve_collocation;
+
+double MinEnergyResult::rate(double tq) const {
+  if (closed_form) return closed_form->rate(tq);
+  return hermite_rate(node_v, node_a, duration_s, tq, nullptr);
+}
+
+double MinEnergyResult::accel(double tq) const {
+  if (closed_form) return closed_form->accel(tq);
+  double acc = 0.0;
+  hermite_rate(node_v, node_a, duration_s, tq, &acc);
+  return acc;
+}
+
+namespace {
+
+/// True if the profile keeps every limit (checked on a fine grid and at the ends).
+bool within_limits(const PathModel& m, const MinEnergyOptions& o, double T,
+                   const ClosedFormMove& f) {
+  constexpr int kChecks = 4000;
+  constexpr double kSlack = 1e-9;  // rounding of the closed form's own values
+  for (int k = 0; k <= kChecks; ++k) {
+    const double t = T * k / kChecks;
+    const double v = f.rate(t), a = f.accel(t);
+    if (o.max_speed > 0.0 && std::abs(v) > o.max_speed * (1 + kSlack)) return false;
+    if (o.max_accel > 0.0 && std::abs(a) > o.max_accel * (1 + kSlack)) return false;
+    const PathInstant p = path_instant(m, v, a);
+    for (int j = 0; j < 2; ++j) {
+      if (o.voltage_limit > 0.0 && std::abs(p.V[j]) > o.voltage_limit * (1 + kSlack)) return false;
+      if (o.current_limit > 0.0 && std::abs(p.i[j]) > o.current_limit * (1 + kSlack)) return false;
+    }
+  }
+  return true;
+}
+
+/// Collocation elements for a duration: enough that the energy of the linear case converges
+/// below 1e-8 relative (docs/models.md: the error falls as N^-6).
+int auto_intervals(const PathModel& m, double T) {
+  const ClosedFormMove f = closed_form_move(m, T);
+  const double n = std::ceil(std::max(8.0 * T, 3.0 * f.lambda * T));
+  return static_cast<int>(std::clamp(n, 60.0, 400.0));
+}
+
+/// One solve at a fixed duration T; fills r (profile interpolant, objective, energies).
+void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEnergyOptions& o,
+                 MinEnergyResult& r) {
+  (void)c;
+  r.duration_s = T;
+  r.path = m;
+  r.closed_form.reset();
+  r.node_v.clear();
+  r.node_a.clear();
+  const ClosedFormMove f = closed_form_move(m, T);
+  bool closed = !o.force_numerical && closed_form_obstacle(c, m).empty() &&
+                within_limits(m, o, T, f);
+  if (closed && o.eta < 1.0) {
+    // the net optimum is also the drawn optimum if it never returns power (drawn >= net >= E*)
+    const MoveEnergy e = profile_energy(m, T, {}, 2000, [&](double t) { return f.rate(t); },
+                                        [&](double t) { return f.accel(t); });
+    closed = e.returned_J <= 1e-12 * e.drawn_J;
+  }
+  if (closed) {
+    r.method = "closed_form";
+    r.closed_form = f;
+    r.intervals = 0;
+    r.ok = true;
+    r.energy = profile_energy(m, T, {}, 2000, [&](double t) { return f.rate(t); },
+                              [&](double t) { return f.accel(t); });
+    r.energy.net_J = f.energy_J;  // exact; the quadrature agrees to ~1e-15
+    r.energy.returned_J = r.energy.drawn_J - r.energy.net_J;
+    r.objective_J = objective_value(r.energy, o.eta);
+    return;
+  }
+  CollocationOptions co;
+  co.eta = o.eta;
+  co.voltage_limit = o.voltage_limit;
+  co.current_limit = o.current_limit;
+  co.max_speed = o.max_speed;
+  co.max_accel = o.max_accel;
+  co.intervals = o.intervals > 0 ? o.intervals : auto_intervals(m, T);
+  co.tolerance = o.tolerance;
+  // start from the linear part's closed form, scaled into the speed limit
+  std::vector<double> v0(co.intervals + 1), a0(co.intervals + 1);
+  double scale = 1.0;
+  if (o.max_speed > 0.0) scale = std::min(1.0, 0.95 * o.max_speed / std::max(f.A, 1e-300));
+  for (int k = 0; k <= co.intervals; ++k) {
+    const double t = T * k / co.intervals;
+    v0[k] = scale * f.rate(t);
+    a0[k] = scale * f.accel(t);
+  }
+  const CollocationResult s = solve_collocation(m, T, co, v0, a0);
+  r.method = "collocation";
+  r.intervals = co.intervals;
+  r.iterations += s.iterations;
+  r.ok = s.ok;
+  r.infeasible = s.infeasible;
+  r.message = s.message;
+  r.node_v = s.v;
+  r.node_a = s.a;
+  std::vector<double> nodes;
+  for (int k = 1; k < co.intervals; ++k) nodes.push_back(T * k / co.intervals);
+  r.energy = profile_energy(
+      m, T, nodes, 8, [&](double t) { return hermite_rate(s.v, s.a, T, t, nullptr); },
+      [&](double t) {
+        double a = 0.0;
+        hermite_rate(s.v, s.a, T, t, &a);
+        return a;
+      });
+  // the objective as the NLP has it (Gauss points; with slacks the max is exact at the optimum)
+  r.objective_J = o.eta == 1.0 ? r.energy.net_J : s.objective;
+}
+
+/// Samples the solution on a uniform grid of at least 1000 intervals and at most 1 ms apart.
+void sample(MinEnergyResult& r) {
+  const double T = r.duration_s;
+  const int n = static_cast<int>(std::max(1000.0, std::ceil(T / 1e-3)));
+  r.t.resize(n + 1);
+  r.v.resize(n + 1);
+  r.a.resize(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double t = T * k / n;
+    r.t[k] = t;
+    r.v[k] = r.rate(t);
+    r.a[k] = r.accel(t);
+  }
+}
+
+}  // namespace
+
+MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEnergyOptions& o) {
+  MinEnergyResult r;
+  const PathModel m = make_path_model(c, move);
+  r.path = m;
+  r.shortest_duration_s = shortest_duration(m, o);
+  if (!std::isfinite(r.shortest_duration_s)) {
+    r.infeasible = true;
+    r.message = "the limits do not let the robot start moving (a friction larger than the "
+                "supply or the current limit can overcome)";
+    return r;
+  }
+  if (!o.free_duration) {
+    if (!(move.duration > r.shortest_duration_s)) {
+      r.infeasible = true;
+      r.duration_s = move.duration;
+      r.message = fmt::format(
+          "the move cannot be made in {:.6g} s within the limits; the shortest feasible duration "
+          "is {:.6g} s",
+          move.duration, r.shortest_duration_s);
+      return r;
+    }
+    solve_fixed(c, m, move.duration, o, r);
+    if (r.ok) sample(r);
+    return r;
+  }
+  if (!(o.electronics_W > 0.0)) {
+    r.message = "with electronics.power = 0 the energy falls as the duration grows: there is no "
+                "most economical duration";
+    return r;
+  }
+  // golden-section search of E(T) + P_e T in log T, bracketed by expanding from the given duration
+  auto total = [&](double T) {
+    MinEnergyResult x;
+    solve_fixed(c, m, T, o, x);
+    r.iterations += x.iterations;
+    return x.ok ? x.objective_J + o.electronics_W * T : std::numeric_limits<double>::infinity();
+  };
+  const double Tmin = r.shortest_duration_s * (1.0 + 1e-6);
+  double lo = std::log(Tmin), mid = std::log(std::max(move.duration, 1.5 * Tmin));
+  double fmid = total(std::exp(mid));
+  double hi = mid + std::log(2.0), fhi = total(std::exp(hi));
+  while (fhi < fmid && hi < lo + 40.0) {
+    lo = mid;
+    mid = hi;
+    fmid = fhi;
+    hi = mid + std::log(2.0);
+    fhi = total(std::exp(hi));
+  }
+  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = lo, b = hi;
+  double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+  double f1 = total(std::exp(x1)), f2 = total(std::exp(x2));
+  for (int it = 0; it < 200 && b - a > 1e-7; ++it) {
+    if (f1 < f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - gr * (b - a);
+      f1 = total(std::exp(x1));
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + gr * (b - a);
+      f2 = total(std::exp(x2));
+    }
+  }
+  const int its = r.iterations;
+  const double shortest = r.shortest_duration_s;
+  solve_fixed(c, m, std::exp(0.5 * (a + b)), o, r);
+  r.iterations += its;
+  r.shortest_duration_s = shortest;
+  r.objective_J += o.electronics_W * r.duration_s;
+  if (r.ok) sample(r);
+  return r;
+}
+
+}  // namespace ddmr

@@ -1,0 +1,303 @@
+// The move's flat model, its closed-form optimum, profile energies and the time-optimal bound
+// (min_energy.hpp; docs/models.md, "Minimum-energy motion").
+//
+// (drive, move) => (path model) => (closed form | energies of a profile | shortest duration)
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ddmr/optimize/min_energy.hpp"
+
+namespace ddmr {
+
+namespace {
+
+// 4-point Gauss-Legendre on [-1, 1]: exact for polynomials of degree 7.
+constexpr double kGaussX[4] = {-0.86113631159405257522, -0.33998104358485626480,
+                               0.33998104358485626480, 0.86113631159405257522};
+constexpr double kGaussW[4] = {0.34785484513745385737, 0.65214515486254614263,
+                               0.65214515486254614263, 0.34785484513745385737};
+
+double sign_of(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+
+}  // namespace
+
+PathModel make_path_model(const DriveModel& c, const Move& move) {
+  PathModel m;
+  m.S = std::abs(move.target);
+  const double dir = move.target < 0.0 ? -1.0 : 1.0;
+  // w_R = (v + b phi') / r, w_L = (v - b phi') / r along the path
+  switch (move.path) {
+    case PathKind::straight: m.g[0] = m.g[1] = 1.0 / c.r; break;
+    case PathKind::rotate:
+      m.g[0] = c.b / c.r;
+      m.g[1] = -c.b / c.r;
+      break;
+    case PathKind::arc:
+      m.g[0] = (1.0 + c.b / move.radius) / c.r;
+      m.g[1] = (1.0 - c.b / move.radius) / c.r;
+      break;
+  }
+  m.g[0] *= dir;
+  m.g[1] *= dir;
+  m.R = c.R;
+  m.Ke = c.Ke;
+  // K_t' i_j = [(M + J_d 1) w']_j + (C w)_j + B_m' w_j + F_j   (per wheel: (J_d + m_s r^2) w_j')
+  if (c.dynamics == DynamicsModel::per_wheel) {
+    for (int j = 0; j < 2; ++j) m.alpha[j] = c.side_inertia * m.g[j] / c.Kt;
+  } else {
+    const double diag = c.M11 + c.Jd, off = c.M12;
+    m.alpha[0] = (diag * m.g[0] + off * m.g[1]) / c.Kt;
+    m.alpha[1] = (off * m.g[0] + diag * m.g[1]) / c.Kt;
+    // C w = k q (w_R - w_L) [w_L, -w_R]
+    const double kq = c.k * c.r / (2.0 * c.b) * (m.g[0] - m.g[1]);
+    m.kappa[0] = kq * m.g[1] / c.Kt;
+    m.kappa[1] = -kq * m.g[0] / c.Kt;
+  }
+  for (int j = 0; j < 2; ++j) {
+    m.mu[j] = c.Bm * m.g[j] / c.Kt;
+    m.fric[j] = sign_of(m.g[j]) * (c.tau_c + c.tau_rr) / c.Kt;
+  }
+  return m;
+}
+
+PathInstant path_instant(const PathModel& m, double v, double a) {
+  PathInstant p;
+  for (int j = 0; j < 2; ++j) {
+    // i_j = alpha_j a + kappa_j v^2 + mu_j v + f_j (friction only while moving);  V_j = R i_j + K_e' g_j v
+    const double f = v != 0.0 || a != 0.0 ? m.fric[j] : 0.0;
+    p.i[j] = m.alpha[j] * a + m.kappa[j] * v * v + m.mu[j] * v + f;
+    p.V[j] = m.R * p.i[j] + m.Ke * m.g[j] * v;
+    p.P += p.V[j] * p.i[j];
+  }
+  return p;
+}
+
+double objective_value(const MoveEnergy& e, double eta) { return e.drawn_J - eta * e.returned_J; }
+
+double ClosedFormMove::rate(double t) const {
+  if (t <= 0.0 || t >= T) return 0.0;
+  if (lambda == 0.0) return 6.0 * S * t * (T - t) / (T * T * T);
+  // A (cosh(h) - cosh(lambda s)) / cosh(h), written as a product of sinh (no cancellation)
+  const double h = 0.5 * lambda * T, x = lambda * (t - 0.5 * T);
+  return A * 2.0 * std::sinh(0.5 * (h + x)) * std::sinh(0.5 * (h - x)) / std::cosh(h);
+}
+
+double ClosedFormMove::accel(double t) const {
+  if (t < 0.0 || t > T) return 0.0;
+  if (lambda == 0.0) return 6.0 * S * (T - 2.0 * t) / (T * T * T);
+  const double h = 0.5 * lambda * T;
+  return -A * lambda * std::sinh(lambda * (t - 0.5 * T)) / std::cosh(h);
+}
+
+ClosedFormMove closed_form_move(const PathModel& m, double T) {
+  ClosedFormMove f;
+  f.T = T;
+  f.S = m.S;
+  // E = int (A2 v'^2 + C2 v^2) dt + terms in v v' that vanish from rest to rest
+  for (int j = 0; j < 2; ++j) {
+    f.A2 += m.R * m.alpha[j] * m.alpha[j];
+    f.C2 += m.R * m.mu[j] * m.mu[j] + m.Ke * m.g[j] * m.mu[j];
+  }
+  if (!(f.C2 > 0.0)) {
+    // lambda = 0: v = 6 S t (T - t) / T^3, E = 12 A2 S^2 / T^3
+    f.energy_J = 12.0 * f.A2 * f.S * f.S / (T * T * T);
+    f.A = 1.5 * f.S / T;
+    return f;
+  }
+  f.lambda = std::sqrt(f.C2 / f.A2);
+  const double h = 0.5 * f.lambda * T;
+  // D = T - (2/lambda) tanh(h) = (T/h) (h - tanh h); a series for small h (no cancellation)
+  double h_minus_tanh;
+  if (h < 1e-2) {
+    const double h2 = h * h;
+    h_minus_tanh = h * h2 * (1.0 / 3.0 - h2 * (2.0 / 15.0 - h2 * 17.0 / 315.0));
+  } else {
+    h_minus_tanh = h - std::tanh(h);
+  }
+  const double D = T / h * h_minus_tanh;
+  f.A = f.S / D;
+  f.energy_J = f.C2 * f.A * f.S;  // E* = A2 lambda^2 A S = C2 A S
+  return f;
+}
+
+std::string closed_form_obstacle(const DriveModel& c, const PathModel& m) {
+  if (c.has_inductance()) return "motor.inductance > 0";
+  if (c.tau_c > 0.0 || c.tau_s > 0.0) return "Coulomb friction";
+  if (c.tau_rr > 0.0) return "rolling resistance";
+  if (c.has_gear_loss()) return "gear losses";
+  if (c.has_slope()) return "a slope";
+  if (m.kappa[0] != 0.0 || m.kappa[1] != 0.0) return "a centre-of-mass offset on a turning path";
+  return {};
+}
+
+MoveEnergy profile_energy(const PathModel& m, double T, const std::vector<double>& breaks,
+                          int pieces, const std::function<double(double)>& rate,
+                          const std::function<double(double)>& accel) {
+  std::vector<double> b = {0.0};
+  for (double x : breaks)
+    if (x > 0.0 && x < T) b.push_back(x);
+  b.push_back(T);
+  std::sort(b.begin(), b.end());
+  MoveEnergy e;
+  auto track = [&](double v, double a) {
+    const PathInstant p = path_instant(m, v, a);
+    for (int j = 0; j < 2; ++j) {
+      e.peak_current_A = std::max(e.peak_current_A, std::abs(p.i[j]));
+      e.peak_voltage_V = std::max(e.peak_voltage_V, std::abs(p.V[j]));
+    }
+    return p.P;
+  };
+  for (std::size_t s = 0; s + 1 < b.size(); ++s) {
+    const double h = (b[s + 1] - b[s]) / pieces;
+    if (!(h > 0.0)) continue;
+    for (int k = 0; k < pieces; ++k) {
+      const double t0 = b[s] + k * h;
+      // the ends of each piece count in the peaks (inside the piece: its one-sided values)
+      track(rate(t0), accel(t0 + 1e-12 * h));
+      for (int q = 0; q < 4; ++q) {
+        const double t = t0 + 0.5 * h * (1.0 + kGaussX[q]);
+        const double P = track(rate(t), accel(t));
+        const double w = 0.5 * h * kGaussW[q];
+        e.net_J += w * P;
+        e.drawn_J += w * std::max(P, 0.0);
+      }
+      track(rate(t0 + h), accel(t0 + h - 1e-12 * h));
+    }
+  }
+  e.returned_J = e.drawn_J - e.net_J;
+  return e;
+}
+
+MoveEnergy trapezoid_energy(const PathModel& m, double T, double f) {
+  // rise over fT at constant acceleration, cruise at S / (T - fT), fall over fT
+  const double ta = f * T, vp = m.S / (T - ta), acc = vp / ta;
+  auto rate = [=](double t) {
+    if (t <= 0.0 || t >= T) return 0.0;
+    if (t < ta) return acc * t;
+    if (t > T - ta) return acc * (T - t);
+    return vp;
+  };
+  auto accel = [=](double t) {
+    if (t < 0.0 || t > T) return 0.0;
+    if (t < ta) return acc;
+    if (t > T - ta) return -acc;
+    return 0.0;
+  };
+  return profile_energy(m, T, {ta, T - ta}, 400, rate, accel);
+}
+
+namespace {
+
+/// The acceleration bounds the limits allow at path rate v: [lo, hi], lo > hi when none.
+void accel_bounds(const PathModel& m, const MinEnergyOptions& o, double v, double& lo,
+                  double& hi) {
+  lo = -std::numeric_limits<double>::infinity();
+  hi = std::numeric_limits<double>::infinity();
+  if (o.max_accel > 0.0) {
+    lo = -o.max_accel;
+    hi = o.max_accel;
+  }
+  auto bound = [&](double alpha, double rest, double lim) {
+    // -lim <= alpha a + rest <= lim
+    if (alpha == 0.0) {
+      if (std::abs(rest) > lim) {
+        lo = 1.0;
+        hi = -1.0;
+      }
+      return;
+    }
+    double a1 = (-lim - rest) / alpha, a2 = (lim - rest) / alpha;
+    if (a1 > a2) std::swap(a1, a2);
+    lo = std::max(lo, a1);
+    hi = std::min(hi, a2);
+  };
+  for (int j = 0; j < 2; ++j) {
+    const double irest = m.kappa[j] * v * v + m.mu[j] * v + m.fric[j];
+    if (o.current_limit > 0.0) bound(m.alpha[j], irest, o.current_limit);
+    if (o.voltage_limit > 0.0)
+      bound(m.R * m.alpha[j], m.R * irest + m.Ke * m.g[j] * v, o.voltage_limit);
+  }
+}
+
+/// One branch of the time-optimal motion: from rest at full acceleration (forward) or, in
+/// reversed time, from rest at the end at full deceleration (backward); (t, s, v) samples.
+struct Branch {
+  std::vector<double> t, s, v;
+};
+
+Branch time_optimal_branch(const PathModel& m, const MinEnergyOptions& o, bool forward,
+                           double dt) {
+  Branch b;
+  auto rate = [&](double v) {
+    double lo, hi;
+    accel_bounds(m, o, v, lo, hi);
+    if (lo > hi) return 0.0;
+    const double a = forward ? hi : -lo;
+    return std::max(a, 0.0);
+  };
+  double t = 0.0, s = 0.0, v = 0.0;
+  b.t.push_back(t);
+  b.s.push_back(s);
+  b.v.push_back(v);
+  const double vmax = o.max_speed > 0.0 ? o.max_speed : std::numeric_limits<double>::infinity();
+  constexpr int kMaxSteps = 4000000;
+  for (int k = 0; k < kMaxSteps && s < m.S; ++k) {
+    // RK4 on (s, v)' = (v, a(v)), the rate held at the speed cap
+    auto f = [&](double vv) { return vv >= vmax ? 0.0 : rate(vv); };
+    const double k1 = f(v), k2 = f(v + 0.5 * dt * k1), k3 = f(v + 0.5 * dt * k2),
+                 k4 = f(v + dt * k3);
+    const double vn = std::min(vmax, v + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4));
+    s += 0.5 * dt * (v + vn);
+    v = vn;
+    t += dt;
+    b.t.push_back(t);
+    b.s.push_back(s);
+    b.v.push_back(v);
+    if (k > 1000 && v < 1e-12 * m.S) break;  // the limits hold it at rest
+  }
+  return b;
+}
+
+/// (t, v) of a branch at distance s by linear interpolation; s past its end: v = -1.
+void at_distance(const Branch& b, double s, double& t, double& v) {
+  if (s >= b.s.back()) {
+    t = b.t.back();
+    v = -1.0;
+    return;
+  }
+  const auto it = std::upper_bound(b.s.begin(), b.s.end(), s);
+  const std::size_t k = static_cast<std::size_t>(it - b.s.begin());
+  const double w = (s - b.s[k - 1]) / (b.s[k] - b.s[k - 1]);
+  t = b.t[k - 1] + w * (b.t[k] - b.t[k - 1]);
+  v = b.v[k - 1] + w * (b.v[k] - b.v[k - 1]);
+}
+
+}  // namespace
+
+double shortest_duration(const PathModel& m, const MinEnergyOptions& o) {
+  const double inf = std::numeric_limits<double>::infinity();
+  double lo, hi;
+  accel_bounds(m, o, 0.0, lo, hi);
+  if (!(hi > 0.0) || !(lo < 0.0)) return inf;
+  // a time step that resolves the fastest acceleration over the shortest plausible duration
+  const double dt = std::max(1e-6, std::sqrt(m.S / std::min(hi, 1e6)) / 20000.0);
+  const Branch f = time_optimal_branch(m, o, true, dt);
+  const Branch b = time_optimal_branch(m, o, false, dt);
+  if (f.s.back() < m.S || b.s.back() < m.S) return inf;
+  // meet where the forward rate equals the backward one: v_f(s) - v_b(S - s) increases with s
+  double a = 0.0, z = m.S;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (a + z);
+    double tf, vf, tb, vb;
+    at_distance(f, mid, tf, vf);
+    at_distance(b, m.S - mid, tb, vb);
+    (vf < vb ? a : z) = mid;
+  }
+  double tf, vf, tb, vb;
+  at_distance(f, a, tf, vf);
+  at_distance(b, m.S - a, tb, vb);
+  return tf + tb;
+}
+
+}  // namespace ddmr
