@@ -182,7 +182,9 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
     r.iterations += x.iterations;
     return x.ok ? x.objective_J + o.electronics_W * T : std::numeric_limits<double>::infinity();
   };
-  const double Tmin = r.shortest_duration_s * (1.0 + 1e-6);
+  // without a limit any duration is feasible: the search starts three decades below the given
+  const double Tmin = r.shortest_duration_s > 0.0 ? r.shortest_duration_s * (1.0 + 1e-6)
+                                                  : 1e-3 * move.duration;
   double lo = std::log(Tmin), mid = std::log(std::max(move.duration, 1.5 * Tmin));
   double fmid = total(std::exp(mid));
   double hi = mid + std::log(2.0), fhi = total(std::exp(hi));

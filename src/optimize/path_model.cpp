@@ -280,6 +280,7 @@ double shortest_duration(const PathModel& m, const MinEnergyOptions& o) {
   double lo, hi;
   accel_bounds(m, o, 0.0, lo, hi);
   if (!(hi > 0.0) || !(lo < 0.0)) return inf;
+  if (std::isinf(hi) && std::isinf(lo)) return 0.0;  // no limit: any duration will do
   // a time step that resolves the fastest acceleration over the shortest plausible duration
   const double dt = std::max(1e-6, std::sqrt(m.S / std::min(hi, 1e6)) / 20000.0);
   const Branch f = time_optimal_branch(m, o, true, dt);

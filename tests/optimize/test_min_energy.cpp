@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "test_support.hpp"
@@ -139,6 +140,144 @@ TEST(Collocation, EnergyErrorFallsAsTheSixthPowerOfTheMesh) {
     EXPECT_GT(order, 5.3) << "N = " << (4 << k);
     if (k + 1 == err.size()) EXPECT_GT(order, 5.7);
   }
+}
+
+
+TEST(Optimum, NeverCostsMoreThanATrapezoid) {
+  // on a grid of acceleration fractions, for each objective (the same flat model prices both)
+  const DriveModel c = p3dx_drive();
+  for (const Move& mv : {straight(2.0, 4.0), rotation(3.0, 5.0), arc(1.5, 0.8, 3.0)}) {
+    for (double eta : {1.0, 0.0, 0.6}) {
+      MinEnergyOptions o = unlimited();
+      o.eta = eta;
+      const MinEnergyResult r = optimize_move(c, mv, o);
+      ASSERT_TRUE(r.ok) << r.message;
+      for (int k = 1; k <= 50; ++k) {
+        const double f = 0.01 * k;
+        const MoveEnergy e = trapezoid_energy(r.path, mv.duration, f);
+        // 1e-9: the quadrature of max(P, 0) on both sides
+        EXPECT_LE(r.objective_J, objective_value(e, eta) * (1 + 1e-9)) << "f = " << f;
+      }
+    }
+  }
+}
+
+TEST(Optimum, DrawnObjectiveCoastsInsteadOfBraking) {
+  // with the braking energy lost, regenerating earns nothing: the optimum accelerates harder,
+  // then coasts (i = 0, the back-EMF equals the voltage) where the net optimum brakes with a
+  // negative current, and stops with a short brake at the end
+  const DriveModel c = p3dx_drive();
+  const Move mv = straight(2.0, 4.0);
+  const MinEnergyResult net = optimize_move(c, mv, unlimited());
+  MinEnergyOptions o = unlimited();
+  o.eta = 0.0;
+  const MinEnergyResult drawn = optimize_move(c, mv, o);
+  ASSERT_TRUE(drawn.ok) << drawn.message;
+  EXPECT_EQ(drawn.method, "collocation");
+  EXPECT_LT(drawn.energy.drawn_J, net.energy.drawn_J);
+  EXPECT_LT(drawn.energy.returned_J, 0.2 * net.energy.returned_J);
+  EXPECT_GE(drawn.energy.net_J, net.energy.net_J);  // the net optimum stays the net optimum
+  for (double t = 0.6 * mv.duration; t <= 0.9 * mv.duration; t += 0.01) {
+    const PathInstant d = path_instant(drawn.path, drawn.rate(t), drawn.accel(t));
+    const PathInstant n = path_instant(net.path, net.rate(t), net.accel(t));
+    EXPECT_LT(drawn.accel(t), 0.0) << t;                 // decelerating ...
+    EXPECT_LT(std::abs(d.i[0]), 1e-3) << t;             // ... with no current: coasting
+    EXPECT_GT(d.V[0], 0.0) << t;                         // the voltage follows the back-EMF
+    if (t > 0.75 * mv.duration) EXPECT_LT(n.i[0], -0.05) << t;  // the net optimum brakes
+  }
+}
+
+TEST(Optimum, AnActiveVoltageCapChangesTheProfileAndHolds) {
+  const DriveModel c = p3dx_drive();
+  const Move mv = straight(2.0, 4.0);
+  const MinEnergyResult free = optimize_move(c, mv, unlimited());
+  const double cap = 0.9 * free.energy.peak_voltage_V;
+  MinEnergyOptions o = unlimited();
+  o.voltage_limit = cap;
+  const MinEnergyResult r = optimize_move(c, mv, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.method, "collocation");
+  // the cap holds at the nodes and Gauss points; between them the cubic may pass it by O(h^4)
+  EXPECT_LE(r.energy.peak_voltage_V, cap * (1 + 1e-4));
+  EXPECT_GT(r.energy.net_J, free.energy.net_J * (1 + 1e-6));
+  double diff = 0.0;
+  for (std::size_t k = 0; k < r.t.size(); ++k)
+    diff = std::max(diff, std::abs(r.v[k] - free.rate(r.t[k])));
+  EXPECT_GT(diff, 1e-3 * free.closed_form->A);
+}
+
+TEST(Optimum, FreeDurationIsWhereTheTotalEnergyIsStationary) {
+  // E_total(T) = E*(T) + P_e T; d/dT = 0 at the optimum, checked by central differences
+  for (bool numerical : {false, true}) {
+    const DriveModel c = p3dx_drive();
+    MinEnergyOptions o = unlimited();
+    o.free_duration = true;
+    o.electronics_W = 5.0;
+    o.force_numerical = numerical;
+    const Move mv = straight(2.0, 4.0);
+    const MinEnergyResult r = optimize_move(c, mv, o);
+    ASSERT_TRUE(r.ok) << r.message;
+    const double T = r.duration_s, dT = 1e-2 * T;
+    auto total = [&](double Tq) {
+      MinEnergyOptions f = o;
+      f.free_duration = false;
+      return optimize_move(c, straight(2.0, Tq), f).objective_J + o.electronics_W * Tq;
+    };
+    const double Em = total(T - dT), E0 = total(T), Ep = total(T + dT);
+    EXPECT_NEAR(E0, r.objective_J, 1e-9 * E0);
+    const double slope = (Ep - Em) / (2 * dT);
+    // P_e is the scale of each term of the slope; the central difference is O(dT^2)
+    EXPECT_LT(std::abs(slope), 1e-3 * o.electronics_W) << "T = " << T;
+    EXPECT_LT(E0, Em);
+    EXPECT_LT(E0, Ep);
+  }
+}
+
+TEST(Optimum, AnInfeasibleDurationIsReportedWithTheShortestOne) {
+  const DriveModel c = p3dx_drive();
+  MinEnergyOptions o = unlimited();
+  o.voltage_limit = 12.0;
+  const MinEnergyResult ref = optimize_move(c, straight(2.0, 4.0), o);
+  const double Tmin = ref.shortest_duration_s;
+  ASSERT_GT(Tmin, 0.5);
+  const MinEnergyResult bad = optimize_move(c, straight(2.0, 0.95 * Tmin), o);
+  EXPECT_TRUE(bad.infeasible);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NEAR(bad.shortest_duration_s, Tmin, 1e-12 * Tmin);
+  // just above the bound the move is feasible, and it uses nearly the whole voltage
+  const MinEnergyResult ok = optimize_move(c, straight(2.0, 1.03 * Tmin), o);
+  ASSERT_TRUE(ok.ok) << ok.message;
+  EXPECT_LE(ok.energy.peak_voltage_V, 12.0 * (1 + 1e-4));  // between constraint points: O(h^4)
+  EXPECT_GT(ok.energy.peak_voltage_V, 11.5);
+}
+
+TEST(ShortestDuration, BangBangOnTheLinearMotorMatchesItsClosedForm) {
+  // voltage limit only, no friction: full +V, then full -V. One mode, tau = J R / (K^2 + R B):
+  // v(t) = v_inf (1 - e^{-t/tau}) up, and the mirror image down; found here by bisection on the
+  // switching time of the exact exponentials, independently of the phase-plane integration
+  const DriveModel c = p3dx_drive();
+  const PathModel m = make_path_model(c, straight(2.0, 4.0));
+  MinEnergyOptions o = unlimited();
+  o.voltage_limit = 12.0;
+  const double Jm = m.alpha[0] * c.Kt * c.r;  // the mode inertia (g = 1 / r)
+  const double a = c.Bm + c.Kt * c.Ke / c.R;  // torque per rad/s
+  const double tau = Jm / a, w_inf = c.Kt * 12.0 / c.R / a;
+  // up for t1: w1 = w_inf (1 - e^{-t1/tau}); down from w1 toward -w_inf: w(t) = -w_inf +
+  // (w1 + w_inf) e^{-t/tau}, at rest after t2 = tau ln((w1 + w_inf) / w_inf)
+  auto distance = [&](double t1) {
+    const double w1 = w_inf * (1 - std::exp(-t1 / tau));
+    const double up = w_inf * (t1 - tau * (1 - std::exp(-t1 / tau)));
+    const double t2 = tau * std::log((w1 + w_inf) / w_inf);
+    const double down = -w_inf * t2 + (w1 + w_inf) * tau * (1 - std::exp(-t2 / tau));
+    return std::make_pair(c.r * (up + down), t1 + t2);
+  };
+  double lo = 0.0, hi = 100.0;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (distance(mid).first < 2.0 ? lo : hi) = mid;
+  }
+  const double exact = distance(lo).second;
+  EXPECT_NEAR(shortest_duration(m, o), exact, 1e-6 * exact);  // RK4 and the table's interpolation
 }
 
 }  // namespace
