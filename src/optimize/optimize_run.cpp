@@ -118,13 +118,13 @@ Move scenario_move(const Scenario& s, const SourcePos& where) {
                     const std::string& hint = {}) {
     throw InputError(where, key, problem, expected, got, hint);
   };
+  if (s.battery)
+    refuse("battery", "the battery optimum is not implemented", "an ideal supply (no [battery])",
+           "a [battery]", "optimize on the ideal supply with objective = \"source\"");
   if (!s.motion || !s.motion->trapezoid || !std::holds_alternative<TrapezoidMotion>(s.motion->profile))
     refuse("motion.type", "ddmr optimize needs one trapezoid move", "motion.type = \"trapezoid\"",
            s.motion ? "another motion type" : "voltage inputs",
            "give the move as [motion] type = \"trapezoid\" with distance, angle or radius, and duration");
-  if (s.battery)
-    refuse("battery", "the battery optimum is not implemented", "an ideal supply (no [battery])",
-           "a [battery]", "optimize on the ideal supply with objective = \"source\"");
   const RobotParams& p = s.robot;
   if (p.motor.inductance > 0.0)
     refuse("motor.inductance", "ddmr optimize takes L = 0", "0", fmt::format("{}", p.motor.inductance),
