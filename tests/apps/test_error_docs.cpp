@@ -36,6 +36,17 @@ std::vector<DocCase> cases() {
       {"unknown command", {}, "", "simulat", 2},
       {"endurance without a battery", {{"nob.toml", "[motor]\nresistance = 0.7\n"}}, "",
        "endurance nob.toml", 2},
+      // ---- ddmr optimize
+      {"optimize: infeasible duration",
+       {{"fast.toml", "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\nduration = 1.0\n"
+                      "accel_fraction = 0.25\n"}},
+       "", "optimize fast.toml", 2},
+      {"optimize: a battery",
+       {{"bat.toml", "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\nduration = 4.0\n"
+                     "accel_fraction = 0.25\n[battery]\ncapacity = 2.0\nocv_full = 12.6\n"
+                     "ocv_empty = 11.0\n"}},
+       "", "optimize bat.toml", 2},
+      // ---- end ddmr optimize
       {"unknown option", {}, "", "simulate --outt x", 2},
       {"set without =", {}, "", "simulate --set motor.resistance 0.3", 2},
       {"option value", {}, "", "sweep s.toml --threads abc", 2},

@@ -290,10 +290,14 @@ TEST(KeyRegistry, ParamsWritesEveryWrittenKeyWithItsDocLine) {
       continue;
     }
     const std::string name(k.key.substr(k.key.find('.') + 1));
+    // the key's own [section] (a name such as `duration` is in more than one section)
+    const std::string head = "\n[" + std::string(k.key.substr(0, k.key.find('.'))) + "]";
+    const std::size_t from = toml.find(head), to = toml.find("\n[", from + 1);
+    const std::string section = from == std::string::npos ? toml : toml.substr(from, to - from);
     if (k.given && !k.given(s)) {
       // derived and not given: a comment with the value and its derivation, never an input
-      EXPECT_NE(toml.find("\n# " + name + " = "), std::string::npos) << k.key;
-      EXPECT_EQ(toml.find("\n" + name + " = "), std::string::npos) << k.key;
+      EXPECT_NE(section.find("\n# " + name + " = "), std::string::npos) << k.key;
+      EXPECT_EQ(section.find("\n" + name + " = "), std::string::npos) << k.key;
       EXPECT_FALSE(k.derivation.empty()) << k.key;
       EXPECT_NE(toml.find("#   derived: " + std::string(k.derivation)), std::string::npos)
           << k.key;

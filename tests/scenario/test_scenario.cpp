@@ -377,6 +377,8 @@ TEST(ScenarioDefaults, ScenarioKeys) {
       "battery.max_charge_current",
       "control.kp",
       "control.ki",
+      "optimize.objective",
+      "optimize.duration",
       "motion",
   };
   EXPECT_EQ(k, expected);
