@@ -21,3 +21,9 @@ target_link_libraries(ddmr_integrator_accuracy PRIVATE ddmr::sim ddmr_warnings)
 add_executable(ddmr_bench_batch bench_batch.cpp)
 target_link_libraries(ddmr_bench_batch PRIVATE ddmr::sweep benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
+
+# ---- ddmr optimize: the closed form and the collocation (Google Benchmark, CPU time)
+add_executable(ddmr_bench_optimize bench_optimize.cpp)
+target_link_libraries(ddmr_bench_optimize PRIVATE ddmr::optimize benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+# ---- end ddmr optimize

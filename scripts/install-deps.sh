@@ -12,6 +12,8 @@ packages=(
   # Figures and the report: gnuplot (svg, pngcairo), its font; libpng and libxml2 for the tests
   # that decode the figures; Chromium for the test that opens report.html.
   gnuplot-nox fonts-dejavu-core libpng-dev libxml2-dev chromium
+  # ddmr optimize: Ipopt 3.11 (with MUMPS), found by pkg-config `ipopt`
+  coinor-libipopt-dev
   # the sanitizer and fuzz builds: clang with libFuzzer and the sanitizer runtimes (only recommended
   # by clang-14, so named here)
   clang libclang-rt-14-dev

@@ -32,22 +32,15 @@ double MinEnergyResult::accel(double tq) const {
 
 namespace {
 
-/// True if the profile keeps every limit (checked on a fine grid and at the ends).
-bool within_limits(const PathModel& m, const MinEnergyOptions& o, double T,
-                   const ClosedFormMove& f) {
-  constexpr int kChecks = 4000;
-  constexpr double kSlack = 1e-9;  // rounding of the closed form's own values
-  for (int k = 0; k <= kChecks; ++k) {
-    const double t = T * k / kChecks;
-    const double v = f.rate(t), a = f.accel(t);
-    if (o.max_speed > 0.0 && std::abs(v) > o.max_speed * (1 + kSlack)) return false;
-    if (o.max_accel > 0.0 && std::abs(a) > o.max_accel * (1 + kSlack)) return false;
-    const PathInstant p = path_instant(m, v, a);
-    for (int j = 0; j < 2; ++j) {
-      if (o.voltage_limit > 0.0 && std::abs(p.V[j]) > o.voltage_limit * (1 + kSlack)) return false;
-      if (o.current_limit > 0.0 && std::abs(p.i[j]) > o.current_limit * (1 + kSlack)) return false;
-    }
-  }
+/// True if the closed-form profile keeps every limit (its exact extremes).
+bool within_limits(const PathModel& m, const MinEnergyOptions& o, const ClosedFormMove& f,
+                   const MoveEnergy& e) {
+  constexpr double kSlack = 1e-12;  // rounding of the closed form's own values
+  if (o.max_speed > 0.0 && closed_form_peak(f, 0.0, 1.0) > o.max_speed * (1 + kSlack)) return false;
+  if (o.max_accel > 0.0 && closed_form_peak(f, 1.0, 0.0) > o.max_accel * (1 + kSlack)) return false;
+  if (o.voltage_limit > 0.0 && e.peak_voltage_V > o.voltage_limit * (1 + kSlack)) return false;
+  if (o.current_limit > 0.0 && e.peak_current_A > o.current_limit * (1 + kSlack)) return false;
+  (void)m;
   return true;
 }
 
@@ -69,23 +62,20 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
   r.node_v.clear();
   r.node_a.clear();
   const ClosedFormMove f = closed_form_move(m, T);
-  bool closed = !o.force_numerical && closed_form_obstacle(c, m).empty() &&
-                within_limits(m, o, T, f);
-  if (closed && o.eta < 1.0) {
-    // the net optimum is also the drawn optimum if it never returns power (drawn >= net >= E*)
-    const MoveEnergy e = profile_energy(m, T, {}, 2000, [&](double t) { return f.rate(t); },
-                                        [&](double t) { return f.accel(t); });
-    closed = e.returned_J <= 1e-12 * e.drawn_J;
+  bool closed = !o.force_numerical && closed_form_obstacle(c, m).empty();
+  MoveEnergy fe;
+  if (closed) {
+    fe = closed_form_energy(m, f);
+    closed = within_limits(m, o, f, fe);
   }
+  // the net optimum is also the drawn optimum if it never returns power (drawn >= net >= E*)
+  if (closed && o.eta < 1.0) closed = fe.returned_J <= 1e-12 * fe.drawn_J;
   if (closed) {
     r.method = "closed_form";
     r.closed_form = f;
     r.intervals = 0;
     r.ok = true;
-    r.energy = profile_energy(m, T, {}, 2000, [&](double t) { return f.rate(t); },
-                              [&](double t) { return f.accel(t); });
-    r.energy.net_J = f.energy_J;  // exact; the quadrature agrees to ~1e-15
-    r.energy.returned_J = r.energy.drawn_J - r.energy.net_J;
+    r.energy = fe;
     r.objective_J = objective_value(r.energy, o.eta);
     return;
   }
@@ -149,6 +139,16 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
   MinEnergyResult r;
   const PathModel m = make_path_model(c, move);
   r.path = m;
+  if (!o.free_duration && !o.shortest) {
+    // the closed form, when it applies and keeps the limits, shows the move feasible by itself
+    solve_fixed(c, m, move.duration, o, r);
+    if (r.ok && r.closed_form) {
+      if (o.sample_profile) sample(r);
+      return r;
+    }
+    r = MinEnergyResult{};
+    r.path = m;
+  }
   r.shortest_duration_s = shortest_duration(m, o);
   if (!std::isfinite(r.shortest_duration_s)) {
     r.infeasible = true;
@@ -167,7 +167,7 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
       return r;
     }
     solve_fixed(c, m, move.duration, o, r);
-    if (r.ok) sample(r);
+    if (r.ok && o.sample_profile) sample(r);
     return r;
   }
   if (!(o.electronics_W > 0.0)) {
@@ -220,7 +220,7 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
   r.iterations += its;
   r.shortest_duration_s = shortest;
   r.objective_J += o.electronics_W * r.duration_s;
-  if (r.ok) sample(r);
+  if (r.ok && o.sample_profile) sample(r);
   return r;
 }
 

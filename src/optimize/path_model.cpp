@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "ddmr/optimize/min_energy.hpp"
 
@@ -119,6 +120,76 @@ ClosedFormMove closed_form_move(const PathModel& m, double T) {
   f.A = f.S / D;
   f.energy_J = f.C2 * f.A * f.S;  // E* = A2 lambda^2 A S = C2 A S
   return f;
+}
+
+double closed_form_peak(const ClosedFormMove& f, double c1, double c2) {
+  auto q = [&](double t) { return std::abs(c1 * f.accel(t) + c2 * f.rate(t)); };
+  double peak = std::max(q(0.0), q(f.T));
+  double ts = -1.0;
+  if (f.lambda == 0.0) {
+    // v = 6 S t (T - t) / T^3: Q' = 0 at t = T/2 - c1/c2
+    if (c2 != 0.0) ts = 0.5 * f.T - c1 / c2;
+  } else if (c2 != 0.0) {
+    // tanh(lambda s) = -c1 lambda / c2, s = t - T/2
+    const double x = -c1 * f.lambda / c2;
+    if (std::abs(x) < 1.0) ts = 0.5 * f.T + std::atanh(x) / f.lambda;
+  }
+  if (ts > 0.0 && ts < f.T) peak = std::max(peak, q(ts));
+  return peak;
+}
+
+MoveEnergy closed_form_energy(const PathModel& m, const ClosedFormMove& f) {
+  MoveEnergy e;
+  e.net_J = f.energy_J;
+  // peaks: i_j = alpha_j v' + mu_j v,  V_j = R alpha_j v' + (R mu_j + K_e' g_j) v
+  for (int j = 0; j < 2; ++j) {
+    e.peak_current_A = std::max(e.peak_current_A, closed_form_peak(f, m.alpha[j], m.mu[j]));
+    e.peak_voltage_V = std::max(e.peak_voltage_V, closed_form_peak(f, m.R * m.alpha[j],
+                                                                   m.R * m.mu[j] + m.Ke * m.g[j]));
+  }
+  // drawn: P's sign changes on a scan of 32 intervals, each refined by Illinois to 1e-14 T
+  auto P = [&](double t) { return path_instant(m, f.rate(t), f.accel(t)).P; };
+  constexpr int kScan = 32;
+  std::vector<double> cuts = {0.0};
+  double t0 = 0.0, p0 = P(1e-300);
+  for (int k = 1; k <= kScan; ++k) {
+    const double t1 = f.T * k / kScan, p1 = P(k == kScan ? f.T * (1 - 1e-16) : t1);
+    if ((p0 > 0.0) != (p1 > 0.0)) {
+      double a = t0, b = t1, fa = p0, fb = p1, x = a;
+      int side = 0;
+      for (int it = 0; it < 100 && b - a > 1e-14 * f.T; ++it) {
+        x = (a * fb - b * fa) / (fb - fa);
+        const double fx = P(x);
+        if ((fx > 0.0) == (fb > 0.0)) {
+          b = x;
+          fb = fx;
+          if (side == -1) fa *= 0.5;
+          side = -1;
+        } else {
+          a = x;
+          fa = fx;
+          if (side == 1) fb *= 0.5;
+          side = 1;
+        }
+        if (fx == 0.0) break;
+      }
+      cuts.push_back(x);
+    }
+    t0 = t1;
+    p0 = p1;
+  }
+  cuts.push_back(f.T);
+  // 4-point Gauss on 16 pieces of each smooth segment: P is analytic there (error < 1e-12)
+  for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
+    const double h = (cuts[s + 1] - cuts[s]) / 16.0;
+    double seg = 0.0;
+    for (int k = 0; k < 16; ++k)
+      for (int g = 0; g < 4; ++g)
+        seg += 0.5 * h * kGaussW[g] * P(cuts[s] + k * h + 0.5 * h * (1.0 + kGaussX[g]));
+    if (seg > 0.0) e.drawn_J += seg;
+  }
+  e.returned_J = e.drawn_J - e.net_J;
+  return e;
 }
 
 std::string closed_form_obstacle(const DriveModel& c, const PathModel& m) {

@@ -83,6 +83,27 @@ TEST(ClosedForm, EnergyEqualsTheFlatModelsQuadrature) {
   }
 }
 
+TEST(ClosedForm, DrawnEnergyAndPeaksMatchAFineScan) {
+  // closed_form_energy locates P's sign changes and its exact extremes; a brute-force scan of
+  // 2000 pieces (6 points each) and its quadrature must agree to their own error
+  const DriveModel c = p3dx_drive();
+  for (const Move& mv : {straight(2.0, 4.0), rotation(3.0, 5.0), arc(1.5, 0.8, 3.0)}) {
+    const PathModel m = make_path_model(c, mv);
+    const ClosedFormMove f = closed_form_move(m, mv.duration);
+    const MoveEnergy e = closed_form_energy(m, f);
+    const MoveEnergy q = profile_energy(m, mv.duration, {}, 2000,
+                                        [&](double t) { return f.rate(t); },
+                                        [&](double t) { return f.accel(t); });
+    EXPECT_NEAR(e.drawn_J, q.drawn_J, 1e-6 * q.drawn_J);  // the kink of max(P, 0) in q
+    // the exact extreme is at or above the scan's, which misses it by O((lambda dt)^2) ~ 1e-8
+    for (const auto& [exact, scan] : {std::pair{e.peak_voltage_V, q.peak_voltage_V},
+                                      std::pair{e.peak_current_A, q.peak_current_A}}) {
+      EXPECT_GE(exact, scan * (1 - 1e-14));
+      EXPECT_LT(exact - scan, 1e-7 * scan);
+    }
+  }
+}
+
 TEST(ClosedForm, LambdaZeroLimitIsTheCubicProfile) {
   // B' = 0: lambda = 0, v = 6 S t (T - t) / T^3, E = 12 A2 S^2 / T^3; a tiny B' tends to it
   RobotParams p = testing::p3dx();
@@ -138,7 +159,9 @@ TEST(Collocation, EnergyErrorFallsAsTheSixthPowerOfTheMesh) {
   for (std::size_t k = 1; k < err.size(); ++k) {
     const double order = std::log2(err[k - 1] / err[k]);
     EXPECT_GT(order, 5.3) << "N = " << (4 << k);
-    if (k + 1 == err.size()) EXPECT_GT(order, 5.7);
+    if (k + 1 == err.size()) {
+      EXPECT_GT(order, 5.7);
+    }
   }
 }
 
@@ -183,7 +206,9 @@ TEST(Optimum, DrawnObjectiveCoastsInsteadOfBraking) {
     EXPECT_LT(drawn.accel(t), 0.0) << t;                 // decelerating ...
     EXPECT_LT(std::abs(d.i[0]), 1e-3) << t;             // ... with no current: coasting
     EXPECT_GT(d.V[0], 0.0) << t;                         // the voltage follows the back-EMF
-    if (t > 0.75 * mv.duration) EXPECT_LT(n.i[0], -0.05) << t;  // the net optimum brakes
+    if (t > 0.75 * mv.duration) {
+      EXPECT_LT(n.i[0], -0.05) << t;  // the net optimum brakes
+    }
   }
 }
 

@@ -96,6 +96,14 @@ struct ClosedFormMove {
 /// The closed-form minimum of int (A2 v'^2 + C2 v^2) dt with int v = S, v(0) = v(T) = 0.
 ClosedFormMove closed_form_move(const PathModel& m, double T);
 
+/// The extremes of Q(t) = c1 v'(t) + c2 v(t) over [0, T] on the closed form: the ends and the
+/// one interior stationary point (c1 lambda cosh + c2 sinh = 0), exactly; returns max |Q|.
+double closed_form_peak(const ClosedFormMove& f, double c1, double c2);
+
+/// The energies of the closed-form profile: net exact (C2 A S), drawn by locating the sign
+/// changes of P and Gauss quadrature of high order between them; peaks exact.
+MoveEnergy closed_form_energy(const PathModel& m, const ClosedFormMove& f);
+
 /// Why the closed form does not apply to this drive and move, or empty if it does (limits are
 /// checked on its profile separately).
 std::string closed_form_obstacle(const DriveModel& c, const PathModel& m);
@@ -112,6 +120,11 @@ struct MinEnergyOptions {
   int intervals = 0;            ///< collocation elements; 0: chosen from the duration
   bool force_numerical = false; ///< solve numerically even where the closed form applies
   double tolerance = 1e-10;     ///< Ipopt's tol
+  /// Compute the shortest feasible duration even when the closed form shows the move feasible
+  /// (a phase-plane integration of ~10 ms); false leaves shortest_duration_s at 0 then.
+  bool shortest = true;
+  /// Sample the profile on the uniform grid (t, v, a); false leaves them empty.
+  bool sample_profile = true;
 };
 
 /// The optimum of one move.
