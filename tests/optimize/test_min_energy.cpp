@@ -104,6 +104,37 @@ TEST(ClosedForm, DrawnEnergyAndPeaksMatchAFineScan) {
   }
 }
 
+TEST(ClosedForm, TheFullModelDrivenByItsVoltagesDrawsItsEnergy) {
+  // the closed form's voltages V_j(t), tabulated every 1 ms, drive the full model open loop
+  // (ddmr::simulate, its own solver): it moves the distance and draws E* = C2 A S. The table's
+  // linear interpolation of V is the only difference: O((lambda h)^2) ~ 3e-6 relative
+  const DriveModel c = p3dx_drive();
+  for (const Move& mv : {straight(2.0, 4.0), rotation(3.0, 5.0)}) {
+    const PathModel m = make_path_model(c, mv);
+    const ClosedFormMove f = closed_form_move(m, mv.duration);
+    TableSignal right, left;
+    const int n = 4000;
+    for (int k = 0; k <= n; ++k) {
+      const double t = mv.duration * k / n;
+      const double tq = k == n ? t * (1 - 1e-15) : t;  // the last value before the stop
+      const PathInstant p = path_instant(m, f.rate(tq), f.accel(tq));
+      right.points.push_back({t, p.V[0]});
+      left.points.push_back({t, p.V[1]});
+    }
+    Scenario s = testing::make_scenario(right, left, mv.duration);
+    s.simulation.output_interval = mv.duration;
+    const SimulationResult r = simulate(s);
+    ASSERT_TRUE(r.ok()) << r.failure_cause;
+    EXPECT_NEAR(r.energy.net_J, f.energy_J, 1e-5 * f.energy_J);
+    if (mv.path == PathKind::straight) {
+      EXPECT_NEAR(r.final.x_m, 2.0, 1e-5 * 2.0);
+    } else {
+      EXPECT_NEAR(r.final.heading_rad, 3.0, 1e-5 * 3.0);
+    }
+    EXPECT_NEAR(r.final.wheel_speed_right_radps, 0.0, 1e-4 * f.A / c.r);
+  }
+}
+
 TEST(ClosedForm, LambdaZeroLimitIsTheCubicProfile) {
   // B' = 0: lambda = 0, v = 6 S t (T - t) / T^3, E = 12 A2 S^2 / T^3; a tiny B' tends to it
   RobotParams p = testing::p3dx();
