@@ -35,11 +35,22 @@ struct Point {
   double cv[4] = {0, 0, 0, 0}, ca[4] = {0, 0, 0, 0};
   double w = 0.0;        ///< quadrature weight (0 at a node)
   int slack = -1;        ///< slack variable index, or -1
+  int hidx[4][4] = {};   ///< entry of the Hessian's lower triangle for dofs (i, j), j <= i
 };
+
 
 /// Value, gradient (d/dv, d/da) and Hessian (vv, va, aa) of a function of (v, a) at a point.
 struct Local {
   double f = 0, fv = 0, fa = 0, fvv = 0, fva = 0, faa = 0;
+};
+
+/// The constraint functions of one point, in row order (at most 6).
+struct Rows {
+  Local f[6];
+  int n = 0;
+  void push(const Local& l) { f[n++] = l; }
+  const Local* begin() const { return f; }
+  const Local* end() const { return f + n; }
 };
 
 class MinEnergyNlp : public Ipopt::TNLP {
@@ -98,6 +109,10 @@ class MinEnergyNlp : public Ipopt::TNLP {
     for (int e = 0; e < N_; ++e)
       for (int i = 0; i < 4; ++i)
         for (int j = 0; j <= i; ++j) hess_index(2 * e + i, 2 * e + j);
+    for (Point& p : points_)
+      for (int i = 0; i < p.n; ++i)
+        for (int j = 0; j < p.n; ++j)
+          if (p.dof[j] <= p.dof[i]) p.hidx[i][j] = hess_.at({p.dof[i], p.dof[j]});
   }
 
   int iterations = 0;
@@ -289,7 +304,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
           const double hij = H.fvv * p.cv[i] * p.cv[j] +
                              H.fva * (p.cv[i] * p.ca[j] + p.ca[i] * p.cv[j]) +
                              H.faa * p.ca[i] * p.ca[j];
-          val[hess_.at({di, dj})] += hij;
+          val[p.hidx[i][j]] += hij;
         }
       }
     }
@@ -370,29 +385,28 @@ class MinEnergyNlp : public Ipopt::TNLP {
   }
 
   /// The constraint functions of a point, in row order (the slack row without its + p term).
-  std::vector<Local> rows_at(const Point& p, double vv, double aa) const {
-    std::vector<Local> out;
-    out.reserve(6);
+  Rows rows_at(const Point& p, double vv, double aa) const {
+    Rows out;
     const Local iR = current(0, vv, aa), iL = current(1, vv, aa);
     if (o_.voltage_limit > 0.0) {
-      out.push_back(voltage(0, iR, vv));
-      out.push_back(voltage(1, iL, vv));
+      out.push(voltage(0, iR, vv));
+      out.push(voltage(1, iL, vv));
     }
     if (o_.current_limit > 0.0) {
-      out.push_back(iR);
-      out.push_back(iL);
+      out.push(iR);
+      out.push(iL);
     }
     if (p.n == 4 && o_.max_speed > 0.0) {
       Local s;
       s.f = vv;
       s.fv = 1.0;
-      out.push_back(s);
+      out.push(s);
     }
     if (p.n == 4 && o_.max_accel > 0.0) {
       Local s;
       s.f = aa;
       s.fa = 1.0;
-      out.push_back(s);
+      out.push(s);
     }
     if (p.slack >= 0) {
       // p - P >= 0
@@ -403,7 +417,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
       P.fvv = -P.fvv;
       P.fva = -P.fva;
       P.faa = -P.faa;
-      out.push_back(P);
+      out.push(P);
     }
     return out;
   }

@@ -114,8 +114,7 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
         hermite_rate(s.v, s.a, T, t, &a);
         return a;
       });
-  // the objective as the NLP has it (Gauss points; with slacks the max is exact at the optimum)
-  r.objective_J = o.eta == 1.0 ? r.energy.net_J : s.objective;
+  r.objective_J = objective_value(r.energy, o.eta);
 }
 
 /// Samples the solution on a uniform grid of at least 1000 intervals and at most 1 ms apart.
@@ -140,9 +139,9 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
   const PathModel m = make_path_model(c, move);
   r.path = m;
   if (!o.free_duration && !o.shortest) {
-    // the closed form, when it applies and keeps the limits, shows the move feasible by itself
+    // an optimum found shows the move feasible by itself; only a failure needs the bound
     solve_fixed(c, m, move.duration, o, r);
-    if (r.ok && r.closed_form) {
+    if (r.ok) {
       if (o.sample_profile) sample(r);
       return r;
     }

@@ -120,8 +120,8 @@ struct MinEnergyOptions {
   int intervals = 0;            ///< collocation elements; 0: chosen from the duration
   bool force_numerical = false; ///< solve numerically even where the closed form applies
   double tolerance = 1e-10;     ///< Ipopt's tol
-  /// Compute the shortest feasible duration even when the closed form shows the move feasible
-  /// (a phase-plane integration of ~10 ms); false leaves shortest_duration_s at 0 then.
+  /// Compute the shortest feasible duration even when an optimum shows the move feasible (a
+  /// phase-plane integration of ~10 ms); false leaves shortest_duration_s at 0 then.
   bool shortest = true;
   /// Sample the profile on the uniform grid (t, v, a); false leaves them empty.
   bool sample_profile = true;
