@@ -72,9 +72,15 @@ class MinEnergyNlp : public Ipopt::TNLP {
       p.ca[1] = 1.0;
       points_.push_back(p);
     }
+    // per element: the 4 Gauss points (energy and limits), then 3 points for the limits only,
+    // between the Gauss points, where they leave the widest gaps (at most 0.13 h remain)
+    constexpr double kLimitOnly[3] = {0.2, 0.5, 0.8};
+    const bool limits = o.voltage_limit > 0.0 || o.current_limit > 0.0 || o.max_speed > 0.0 ||
+                        o.max_accel > 0.0;
     for (int e = 0; e < N_; ++e) {
-      for (int q = 0; q < 4; ++q) {
-        const double u = 0.5 * (1.0 + kGaussX[q]);
+      for (int q = 0; q < (limits ? 7 : 4); ++q) {
+        const bool gauss = q < 4;
+        const double u = gauss ? 0.5 * (1.0 + kGaussX[q]) : kLimitOnly[q - 4];
         Point p;
         p.n = 4;
         for (int d = 0; d < 4; ++d) p.dof[d] = 2 * e + d;
@@ -88,8 +94,8 @@ class MinEnergyNlp : public Ipopt::TNLP {
         p.ca[1] = 3 * u2 - 4 * u + 1;
         p.ca[2] = (-6 * u2 + 6 * u) / h_;
         p.ca[3] = 3 * u2 - 2 * u;
-        p.w = 0.5 * h_ * kGaussW[q];
-        if (slacks) p.slack = ndof_ + nslack++;
+        p.w = gauss ? 0.5 * h_ * kGaussW[q] : 0.0;
+        if (slacks && gauss) p.slack = ndof_ + nslack++;
         points_.push_back(p);
       }
     }

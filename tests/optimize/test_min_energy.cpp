@@ -262,6 +262,33 @@ TEST(Optimum, AnActiveVoltageCapChangesTheProfileAndHolds) {
   EXPECT_GT(diff, 1e-3 * free.closed_form->A);
 }
 
+TEST(Optimum, FrictionAndAnActiveCurrentLimit) {
+  // Coulomb and rolling friction (constant torques in slip) and a current limit that binds:
+  // the optimum keeps the limit (to the mesh, docs/models.md), costs more than without it, and
+  // never more than a trapezoid that keeps it
+  RobotParams p = testing::p3dx();
+  p.motor.coulomb_friction = 0.05;
+  p.rolling_resistance = 0.01;
+  const DriveModel c = make_drive_model(p);
+  const Move mv = straight(2.0, 4.0);
+  MinEnergyOptions o = unlimited();
+  o.voltage_limit = 12.0;
+  const MinEnergyResult free = optimize_move(c, mv, o);
+  ASSERT_TRUE(free.ok) << free.message;
+  EXPECT_EQ(free.method, "collocation");  // friction: no closed form
+  o.current_limit = 0.9 * free.energy.peak_current_A;
+  const MinEnergyResult r = optimize_move(c, mv, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_LE(r.energy.peak_current_A, o.current_limit * (1 + 1e-3));  // 4e-4 measured
+  EXPECT_GT(r.energy.net_J, free.energy.net_J);
+  for (int k = 1; k <= 50; ++k) {
+    const MoveEnergy e = trapezoid_energy(r.path, mv.duration, 0.01 * k);
+    if (e.peak_current_A <= o.current_limit) {
+      EXPECT_LE(r.energy.net_J, e.net_J) << k;
+    }
+  }
+}
+
 TEST(Optimum, FreeDurationIsWhereTheTotalEnergyIsStationary) {
   // E_total(T) = E*(T) + P_e T; d/dT = 0 at the optimum, checked by central differences
   for (bool numerical : {false, true}) {
