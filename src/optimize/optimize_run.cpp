@@ -151,6 +151,12 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
                               const SourcePos& duration_pos) {
   const Move move = scenario_move(s, scenario_pos);
   const MinEnergyOptions o = min_energy_options(s);
+  if (o.free_duration && !(o.electronics_W > 0.0))
+    throw InputError(scenario_pos, "optimize.duration",
+                     "a free duration needs a cost of time: without electronics the energy falls "
+                     "as the duration grows",
+                     "electronics.power > 0", fmt::format("{}", o.electronics_W),
+                     "set electronics.power, or optimize.duration = \"fixed\"");
   const DriveModel c = make_drive_model(s.robot);
   OptimizeRun r;
   r.eta = o.eta;

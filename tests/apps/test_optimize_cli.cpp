@@ -122,5 +122,28 @@ TEST(OptimizeCli, DrawnObjectiveIsNumericalAndStillAgreesWithTheFullModel) {
   EXPECT_LT(j["optimal"]["drawn_J"].get<double>(), j["best_trapezoid"]["drawn_J"].get<double>());
 }
 
+TEST(OptimizeCli, AFreeDurationIsTheMostEconomicalSpeed) {
+  testing::ScratchDir dir;
+  const fs::path out = dir.path() / "o";
+  const testing::CliRun r = testing::run_ddmr(
+      "optimize examples/optimize_p3dx.toml --quiet --set optimize.duration=\\\"free\\\" "
+      "--set electronics.power=5 --out '" + out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json j = json::parse(testing::read_file(out / "summary.json"));
+  EXPECT_EQ(j["duration"], "free");
+  const double T = j["optimal"]["duration_s"];
+  EXPECT_GT(T, j["shortest_duration_s"].get<double>());
+  EXPECT_NEAR(j["optimal"]["electronics_J"].get<double>(), 5.0 * T, 1e-9 * T);
+  // the objective counts P_e T: the optimum beats the given trapezoid (4 s) on it too
+  EXPECT_LT(j["optimal"]["objective_J"].get<double>(), j["trapezoid"]["objective_J"].get<double>());
+  const testing::CliRun none = testing::run_ddmr(
+      "optimize examples/optimize_p3dx.toml --set optimize.duration=\\\"free\\\" --out '" +
+      out.string() + "'");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.out.find("optimize.duration: a free duration needs a cost of time"),
+            std::string::npos)
+      << none.out;
+}
+
 }  // namespace
 }  // namespace ddmr
