@@ -57,7 +57,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
  public:
   MinEnergyNlp(const PathModel& m, double T, const CollocationOptions& o,
                const std::vector<double>& v0, const std::vector<double>& a0)
-      : m_(m), T_(T), o_(o), v0_(v0), a0_(a0) {
+      : m_(m), o_(o), v0_(v0), a0_(a0) {
     N_ = o.intervals;
     h_ = T / N_;
     ndof_ = 2 * (N_ + 1);
@@ -429,7 +429,6 @@ class MinEnergyNlp : public Ipopt::TNLP {
   }
 
   PathModel m_;
-  double T_;
   CollocationOptions o_;
   std::vector<double> v0_, a0_;
   int N_ = 0, ndof_ = 0, nvar_ = 0, rows_ = 0;
