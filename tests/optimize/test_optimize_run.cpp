@@ -1,0 +1,107 @@
+// `ddmr optimize` as a library (src/optimize/optimize_run.cpp): the scenario's objective and
+// limits, the refusals, the trapezoid comparison and the re-simulation, the located key.
+#include "ddmr/optimize/optimize_run.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "ddmr/sim/simulate.hpp"
+#include "test_support.hpp"
+
+namespace ddmr {
+namespace {
+
+/// The example's move built in code: 2 m in 4 s, a quarter of the time accelerating.
+Scenario straight_scenario() {
+  Scenario s = testing::make_scenario(ConstantSignal{}, ConstantSignal{}, 4.0);
+  TrapezoidRequest q;
+  q.path = PathKind::straight;
+  q.target = 2.0;
+  q.duration = 4.0;
+  q.accel_fraction = 0.25;
+  q.max_speed = q.max_accel = std::numeric_limits<double>::quiet_NaN();
+  MotionSpec m;
+  m.trapezoid = q;
+  m.profile = make_trapezoid_motion(q);
+  s.motion = m;
+  s.simulation.duration_given = false;
+  return s;
+}
+
+TEST(OptimizeRun, TheObjectiveSetsTheCreditOfReturnedEnergy) {
+  Scenario s = straight_scenario();
+  EXPECT_EQ(min_energy_options(s).eta, 1.0);
+  s.optimize.objective = OptimizeObjective::drawn;
+  EXPECT_EQ(min_energy_options(s).eta, 0.0);
+  s.optimize.objective = OptimizeObjective::source;
+  s.supply.regen_efficiency = 0.3;
+  EXPECT_EQ(min_energy_options(s).eta, 0.3);
+  s.robot.driver.regeneration = false;  // a brake resistor: the source gets nothing back
+  EXPECT_EQ(min_energy_options(s).eta, 0.0);
+  s.supply.voltage = 9.0;
+  s.robot.driver.current_limit = 2.5;
+  const MinEnergyOptions o = min_energy_options(s);
+  EXPECT_EQ(o.voltage_limit, 9.0);
+  EXPECT_EQ(o.current_limit, 2.5);
+  EXPECT_EQ(o.max_speed, 0.0);  // not given: no limit
+}
+
+TEST(OptimizeRun, TheScenariosTrapezoidIsTheFullModelsRunOfIt) {
+  const Scenario s = straight_scenario();
+  const OptimizeRun r = optimize_scenario(s, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+  const SimulationResult direct = simulate(s);
+  ASSERT_TRUE(direct.ok());
+  EXPECT_NEAR(r.trapezoid.net_J, direct.energy.net_J, 1e-12 * direct.energy.net_J);  // same run
+  EXPECT_NEAR(r.saving_trapezoid_percent,
+              100.0 * (r.trapezoid.objective_J - r.optimal.objective_J) / r.trapezoid.objective_J,
+              1e-12);
+  EXPECT_LT(std::abs(r.resimulated_relative_difference), 1e-3);
+  EXPECT_TRUE(r.warnings.empty());
+  EXPECT_GT(r.best_accel_fraction, 0.0);
+  EXPECT_LE(r.best_trapezoid.objective_J, r.trapezoid.objective_J * (1 + 1e-9));
+  // profile.csv: the wheel speeds at the rows, both equal on a straight line, 0 at both ends
+  ASSERT_GE(r.time_s.size(), 1001u);
+  EXPECT_EQ(r.wheel_right_radps.front(), 0.0);
+  EXPECT_EQ(r.wheel_right_radps.back(), 0.0);
+  EXPECT_EQ(r.wheel_right_radps[500], r.wheel_left_radps[500]);
+  EXPECT_EQ(optimize_profile_csv(r).rfind("time_s,wheel_speed_right_radps,wheel_speed_left_radps\n", 0),
+            0u);
+}
+
+TEST(OptimizeRun, RefusesWhatItDoesNotModel) {
+  Scenario s = straight_scenario();
+  s.robot.terrain.slope = 0.1;
+  EXPECT_THROW(scenario_move(s, SourcePos{}), InputError);
+  s = straight_scenario();
+  s.robot.gear_efficiency = 0.9;
+  EXPECT_THROW(scenario_move(s, SourcePos{}), InputError);
+  s = straight_scenario();
+  s.motion.reset();
+  EXPECT_THROW(scenario_move(s, SourcePos{}), InputError);
+  s = straight_scenario();
+  s.optimize.free_duration = true;  // and no electronics
+  EXPECT_THROW(optimize_scenario(s, SourcePos{}, SourcePos{}), InputError);
+}
+
+TEST(OptimizeRun, AnInfeasibleMoveNamesTheDurationWhereItWasGiven) {
+  Scenario s = straight_scenario();
+  s.supply.voltage = 3.0;
+  try {
+    optimize_scenario(s, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "motion.duration");
+    EXPECT_EQ(e.where().line, 5u);
+    EXPECT_NE(e.expected().find("the shortest feasible duration"), std::string::npos);
+  }
+  // the last --set of the key wins over the file
+  EXPECT_EQ(locate_scenario_key(std::nullopt, {"motion.duration=3", "motion.duration=5"},
+                                "motion.duration")
+                .file,
+            "--set #2");
+}
+
+}  // namespace
+}  // namespace ddmr
