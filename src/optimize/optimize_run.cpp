@@ -125,6 +125,11 @@ Move scenario_move(const Scenario& s, const SourcePos& where) {
     refuse("motion.type", "ddmr optimize needs one trapezoid move", "motion.type = \"trapezoid\"",
            s.motion ? "another motion type" : "voltage inputs",
            "give the move as [motion] type = \"trapezoid\" with distance, angle or radius, and duration");
+  if (!std::isfinite(s.motion->trapezoid->duration))
+    refuse("motion.duration", "ddmr optimize needs the move's duration",
+           "duration and accel_fraction (max_speed and max_accel are then limits)",
+           "max_speed and max_accel only",
+           "without a duration the trapezoid is already the fastest move within those limits");
   const RobotParams& p = s.robot;
   if (p.motor.inductance > 0.0)
     refuse("motor.inductance", "ddmr optimize takes L = 0", "0", fmt::format("{}", p.motor.inductance),

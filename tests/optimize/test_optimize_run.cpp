@@ -81,8 +81,27 @@ TEST(OptimizeRun, RefusesWhatItDoesNotModel) {
   s.motion.reset();
   EXPECT_THROW(scenario_move(s, SourcePos{}), InputError);
   s = straight_scenario();
+  s.motion->trapezoid->duration = std::numeric_limits<double>::quiet_NaN();  // limits only
+  EXPECT_THROW(scenario_move(s, SourcePos{}), InputError);
+  s = straight_scenario();
   s.optimize.free_duration = true;  // and no electronics
   EXPECT_THROW(optimize_scenario(s, SourcePos{}, SourcePos{}), InputError);
+}
+
+TEST(OptimizeRun, SpeedAndAccelerationLimitsHold) {
+  // motion.max_speed and motion.max_accel with the duration: limits of the optimum
+  Scenario s = straight_scenario();
+  s.motion->trapezoid->max_speed = 0.62;
+  s.motion->trapezoid->max_accel = 1.0;
+  s.motion->trapezoid->accel_fraction = 0.15;  // peak 0.588 m/s, 0.98 m/s^2: within both
+  s.motion->profile = make_trapezoid_motion(*s.motion->trapezoid);
+  const OptimizeRun r = optimize_scenario(s, SourcePos{}, SourcePos{});
+  EXPECT_EQ(r.optimum.method, "collocation");  // the closed form peaks at 0.66 m/s
+  for (std::size_t k = 0; k < r.optimum.t.size(); ++k) {
+    EXPECT_LE(r.optimum.v[k], 0.62 * (1 + 1e-4));  // between constraint points: the mesh
+    EXPECT_LE(std::abs(r.optimum.a[k]), 1.0 * (1 + 1e-4));
+  }
+  EXPECT_LT(std::abs(r.resimulated_relative_difference), 1e-3);
 }
 
 TEST(OptimizeRun, AnInfeasibleMoveNamesTheDurationWhereItWasGiven) {
