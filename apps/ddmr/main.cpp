@@ -336,7 +336,21 @@ int run_optimize_cmd(const ScenarioArgs& a, const OptimizeArgs& o) {
   const ddmr::SourcePos duration = ddmr::locate_scenario_key(file, a.sets, "motion.duration");
   const ddmr::OutputKind before = ddmr::output_kind(o.out);
   ddmr::claim_output_dir(o.out, ddmr::OutputKind::optimize, o.force);
-  const ddmr::OptimizeRun r = ddmr::optimize_scenario(s, where, duration);
+  auto interrupted = [&o]() {
+    const int sig = ddmr::interrupt_signal();
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s; nothing was written to %s (earlier outputs there are "
+                 "unchanged)\n",
+                 ddmr::signal_name(sig), o.out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  };
+  ddmr::OptimizeRun r;
+  try {
+    r = ddmr::optimize_scenario(s, where, duration);
+  } catch (const ddmr::OptimizeInterrupted&) {
+    return interrupted();
+  }
+  if (ddmr::interrupt_signal() != 0) return interrupted();
   ddmr::write_optimize_outputs(s, r, o.out);
   ddmr::remove_stale_outputs(o.out, before, ddmr::OutputKind::optimize);
   for (const std::string& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -500,7 +514,8 @@ int main(int argc, char** argv) {
                          "  2  bad input: as for simulate; a move that is infeasible in its\n"
                          "     duration within the limits (the message gives the shortest feasible\n"
                          "     duration); a scenario the optimizer does not take (no trapezoid\n"
-                         "     [motion], a [battery], inductance, gear losses, a slope)\n"));
+                         "     [motion] with a duration, a [battery], inductance, gear losses, a\n"
+                         "     slope)\n"));
   // ---- end ddmr optimize
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer("Exit codes:\n  0  success\n");

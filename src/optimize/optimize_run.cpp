@@ -45,6 +45,8 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
                                 std::vector<Sample>& rows, const std::string& what) {
   RowSink sink;
   const SimulationResult r = simulate(s, &sink);
+  if (r.status == IntegrationStatus::interrupted)
+    throw OptimizeInterrupted("interrupted during the full model's run of the " + what);
   if (!r.ok())
     throw InputError(SourcePos{}, "", "the full model's run of the " + what + " failed",
                      "a run that completes", r.failure_cause, r.failure_hint);

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,12 @@ struct ProfileSummary {
   double net_J = 0.0, drawn_J = 0.0, returned_J = 0.0;
   double objective_J = 0.0;  ///< the optimised objective's value for this profile
   double peak_current_A = 0.0, peak_voltage_V = 0.0, duration_s = 0.0;
+};
+
+/// A SIGINT or SIGTERM stopped one of the command's full-model runs (the CLI exits 128 + signal).
+class OptimizeInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// Everything `ddmr optimize` computes.
@@ -59,7 +66,8 @@ MinEnergyOptions min_energy_options(const Scenario& s);
 Move scenario_move(const Scenario& s, const SourcePos& where);
 
 /// Runs the optimizer, the trapezoids and the re-simulation. Throws InputError at
-/// `duration_pos` for an infeasible move (with the shortest feasible duration).
+/// `duration_pos` for an infeasible move (with the shortest feasible duration), and
+/// OptimizeInterrupted when a signal stops a full-model run.
 OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
                               const SourcePos& duration_pos);
 
