@@ -10,11 +10,13 @@ The module mirrors the command line (docs/python.md)::
 from ._ddmr import (  # noqa: F401
     CompareResult,
     InputError,
+    OptimizeResult,
     Result,
     Scenario,
     __version__,
     compare,
     load_scenario,
+    optimize,
     preset,
     presets,
     simulate,
@@ -22,17 +24,19 @@ from ._ddmr import (  # noqa: F401
 )
 
 # the classes and the error are ddmr's, not the extension's (repr, help, pickling names)
-for _name in ("CompareResult", "InputError", "Result", "Scenario"):
+for _name in ("CompareResult", "InputError", "OptimizeResult", "Result", "Scenario"):
     globals()[_name].__module__ = "ddmr"
 del _name
 
 __all__ = [
     "CompareResult",
     "InputError",
+    "OptimizeResult",
     "Result",
     "Scenario",
     "compare",
     "load_scenario",
+    "optimize",
     "preset",
     "presets",
     "simulate",

@@ -59,6 +59,17 @@ class CompareResult:
     @property
     def timeseries(self) -> Optional[dict[str, npt.NDArray[np.float64]]]: ...
 
+class OptimizeResult:
+    """The outcome of ddmr.optimize."""
+    @property
+    def summary(self) -> dict[str, Any]: ...
+    @property
+    def profile(self) -> dict[str, npt.NDArray[np.float64]]: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def warnings(self) -> list[str]: ...
+
 SetFlags = Union[Mapping[str, Union[float, int, bool, str]], Iterable[str], None]
 
 def load_scenario(path_or_toml_text: Union[str, PathLike[str], None] = None, *,
@@ -75,6 +86,9 @@ def simulate(scenario: Scenario, *, timeseries: bool = True) -> Result:
 
 def compare(scenario: Scenario, *, timeseries: bool = True) -> CompareResult:
     """`ddmr compare`: the full, mixed and motor energy models."""
+
+def optimize(scenario: Scenario) -> OptimizeResult:
+    """`ddmr optimize`: the minimum-energy profile of the scenario's [motion] move."""
 
 def simulate_batch(base: Scenario, overrides: Mapping[str, npt.ArrayLike], *,
                    mode: Literal["zip", "grid"] = "zip",

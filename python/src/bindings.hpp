@@ -13,5 +13,7 @@ void bind_scenario(pybind11::module_& m);
 void bind_run(pybind11::module_& m);
 /// ddmr.simulate_batch (batch.cpp).
 void bind_batch(pybind11::module_& m);
+/// ddmr.optimize and its result (optimize.cpp).
+void bind_optimize(pybind11::module_& m);
 
 }  // namespace ddmr::python

@@ -16,4 +16,5 @@ PYBIND11_MODULE(_ddmr, m) {
   ddmr::python::bind_scenario(m);
   ddmr::python::bind_run(m);
   ddmr::python::bind_batch(m);
+  ddmr::python::bind_optimize(m);
 }
