@@ -76,6 +76,7 @@ add_library(ddmr::numerics ALIAS ddmr_numerics)
 target_link_libraries(ddmr_numerics INTERFACE ddmr::base Boost::headers)
 set_target_properties(ddmr_numerics PROPERTIES EXPORT_NAME numerics)
 ddmr_layer(model SOURCES src/model/params.cpp src/model/power_terms.cpp src/model/battery.cpp
+  src/model/datasheet.cpp
   PUBLIC ddmr::numerics)
 ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
 ddmr_layer(sim
@@ -99,6 +100,7 @@ ddmr_layer(scenario
           src/scenario/values.cpp src/scenario/signals.cpp src/scenario/motion.cpp
           src/scenario/table_csv.cpp src/scenario/toml_guard.cpp src/scenario/write.cpp
           src/scenario/battery.cpp
+          src/scenario/datasheet.cpp
           src/scenario/keys.cpp
   PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp src/io/endurance_output.cpp

@@ -10,6 +10,7 @@
 // toml_guard.cpp the characters toml++ must not see
 // battery.cpp   the [battery] section: read as a whole, checked with positions, written back
 // write.cpp     scenario_to_toml
+// datasheet.cpp motor.datasheet: read, checked, derived
 // keys.cpp      the schema from the key registry (sim/keys.hpp), NumericOverride, scenario_keys
 #pragma once
 
@@ -204,6 +205,15 @@ struct UnsafeChar {
 };
 /// The first character of `t` that toml++ 3.3 cannot scan safely, or nullopt.
 std::optional<UnsafeChar> find_unsafe_toml_char(std::string_view t);
+
+// ---- datasheet.cpp
+
+/// The fields of motor.datasheet.
+const std::vector<std::string>& datasheet_fields();
+/// motor.datasheet, if given: checked, and R, K_t, K_e, tau_c derived from it onto `s`.
+void resolve_datasheet(const Collected& c, Scenario& s);
+/// A datasheet as the TOML inline table that reads back to it.
+std::string datasheet_toml(const MotorDatasheet& d);
 
 // ---- resolve.cpp
 

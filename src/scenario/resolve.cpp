@@ -55,6 +55,7 @@ void resolve_key(const ScenarioKey& k, const Collected& c, const fs::path& base,
     return;
   }
   if (k.key.substr(0, k.key.find('.')) == "battery") return;  // read as a whole: resolve_battery
+  if (k.kind == KeyKind::inline_table) return;  // motor.datasheet, read whole: resolve_datasheet
   const Entry* e = c.find(key);
   if (e == nullptr) return;
   if (k.kind == KeyKind::boolean) {
@@ -145,6 +146,7 @@ Scenario resolve_scenario(const Collected& c, const std::optional<fs::path>& fil
   s.source = file ? file->string() : std::string();
   const fs::path base = file ? file->parent_path() : fs::path();
   for (const ScenarioKey& k : scenario_key_registry()) resolve_key(k, c, base, s);
+  resolve_datasheet(c, s);
   s.battery = resolve_battery(c);
   const double duration_before_motion = s.simulation.duration;
   resolve_motion_table(c, base, s);

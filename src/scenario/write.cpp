@@ -38,7 +38,9 @@ void write_section(std::string& out, const KeySection& sec, const Scenario& s) {
     const auto dot = k.key.find('.');
     if (k.key.substr(0, dot) != sec.name || (k.written && !k.written(s))) continue;
     const std::string_view name = k.key.substr(dot + 1);
-    if (k.kind == KeyKind::boolean) {
+    if (k.kind == KeyKind::inline_table) {
+      write_line(body, name, datasheet_toml(*s.robot.motor_datasheet), k.doc);
+    } else if (k.kind == KeyKind::boolean) {
       write_line(body, name, k.choices[k.get_choice(s)], k.doc);
     } else if (k.kind == KeyKind::choice) {
       write_line(body, name, toml_quote(k.choices[k.get_choice(s)]), k.doc);

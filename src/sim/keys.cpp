@@ -384,6 +384,41 @@ std::vector<ScenarioKey> make_registry() {
     g.derivation = "a double pole at ten times the open loop's rate (docs/scenario.md)";
     add(std::move(g));
   }
+  // ---- motor datasheet (docs/models.md, "Motors from datasheets"): motor.datasheet derives R,
+  // K_t, K_e and tau_c; those four are then not written, and setting one of them drops it
+  {
+    auto motor_key = [&](std::string_view key) {
+      return std::find_if(k.begin(), k.end(), [&](const ScenarioKey& e) { return e.key == key; });
+    };
+    auto from_datasheet = [](const Scenario& s) { return !s.robot.motor_datasheet.has_value(); };
+    motor_key("motor.resistance")->set = [](Scenario& s, double v) {
+      s.robot.motor.resistance = v;
+      s.robot.motor_datasheet.reset();
+    };
+    motor_key("motor.torque_constant")->set = [](Scenario& s, double v) {
+      s.robot.motor.torque_constant = v;
+      s.robot.motor_datasheet.reset();
+    };
+    motor_key("motor.back_emf_constant")->set = [](Scenario& s, double v) {
+      s.robot.motor.back_emf_constant = v;
+      s.robot.motor_datasheet.reset();
+    };
+    motor_key("motor.coulomb_friction")->set = [](Scenario& s, double v) {
+      s.robot.motor.coulomb_friction = v;
+      s.robot.motor_datasheet.reset();
+    };
+    for (const char* name : {"motor.resistance", "motor.torque_constant", "motor.back_emf_constant",
+                             "motor.coulomb_friction"})
+      motor_key(name)->written = from_datasheet;
+    ScenarioKey d{"motor.datasheet", "", "V, N·m, A, rad/s",
+                  "`{ voltage, stall_torque, stall_current, free_speed | free_speed_rpm, "
+                  "free_current }`, motor shaft; not with the constants it derives",
+                  D::any, "none", false,
+                  "motor shaft: R, K_t, K_e, tau_c derived (ddmr motor prints them)",
+                  KeyKind::inline_table};
+    d.written = [](const Scenario& s) { return s.robot.motor_datasheet.has_value(); };
+    k.insert(std::next(motor_key("motor.stribeck_speed")), std::move(d));
+  }
   return k;
 }
 

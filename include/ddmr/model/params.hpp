@@ -40,6 +40,8 @@
 #include <string_view>
 #include <vector>
 
+#include "ddmr/model/datasheet.hpp"
+
 namespace ddmr {
 
 /// Which robot-body dynamics couple the two drives (docs/models.md section 3).
@@ -98,6 +100,9 @@ struct RobotParams {
   TerrainParams terrain;                      ///< the ground (kept here: the drive model needs it)
   DriverParams driver;
   double electronics_power = 0.0;             ///< P_e in W on the bus, also at rest; [0, inf)
+  /// motor.datasheet, when the motor was given by one: R, K_t, K_e and tau_c of `motor` are then
+  /// derived from it (derive_motor); setting any of them by key drops it.
+  std::optional<MotorDatasheet> motor_datasheet;
 };
 
 /// Standard gravity, m/s^2.

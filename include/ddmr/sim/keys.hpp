@@ -39,6 +39,7 @@ enum class KeyKind {
   signal,           ///< an input signal table (input.right, input.left): see signal_types()
   boolean,          ///< true or false; get_choice/set_choice with choices {"false", "true"}
   table_list,       ///< an array of inline tables read by its section (battery.ocv, battery.rc)
+  inline_table,     ///< one inline table of named numbers, read whole (motor.datasheet)
 };
 
 /// One scenario key. Text fields are the words docs/scenario.md uses.
