@@ -56,6 +56,7 @@ configure_file(include/ddmr/base/version.hpp.in
 # links only the layers below it, and tests/test_layers.cpp checks that no header or source
 # includes a higher layer.
 #   base <- numerics <- model <- inputs <- sim <- scenario <- io <- report <- sweep <- paper <- apps
+#   fit (measured data, least squares, motor datasheets' report): above report, below apps
 function(ddmr_layer name)
   cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(ddmr_${name} ${L_SOURCES})
@@ -76,7 +77,7 @@ add_library(ddmr::numerics ALIAS ddmr_numerics)
 target_link_libraries(ddmr_numerics INTERFACE ddmr::base Boost::headers)
 set_target_properties(ddmr_numerics PROPERTIES EXPORT_NAME numerics)
 ddmr_layer(model SOURCES src/model/params.cpp src/model/power_terms.cpp src/model/battery.cpp
-  src/model/datasheet.cpp
+  src/model/datasheet.cpp src/model/motor_curve.cpp
   PUBLIC ddmr::numerics)
 ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
 ddmr_layer(sim
@@ -107,6 +108,7 @@ ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
 ddmr_layer(report SOURCES src/report/reduce.cpp src/report/csv_reader.cpp src/report/figure_specs.cpp
           src/report/gnuplot.cpp src/report/plot.cpp src/report/report.cpp
+          src/report/xy_plot.cpp
   PUBLIC ddmr::io)
 ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp
           src/sweep/sweep_comm.cpp
@@ -122,15 +124,21 @@ if(DDMR_MPI)
   endif()
 endif()
 ddmr_layer(paper SOURCES src/paper/reproduce.cpp PUBLIC ddmr::io)
+# ---- fit: `ddmr fit` and `ddmr motor` (docs/fit.md); Ceres Solver 2.1 (Debian's libceres-dev)
+find_package(Ceres 2.1 REQUIRED)
+ddmr_layer(fit SOURCES src/fit/data.cpp src/fit/fit.cpp src/fit/fit_output.cpp src/fit/motor_sheet.cpp
+  PUBLIC ddmr::report PRIVATE Ceres::ceres)
 
 # ddmr::ddmr: every layer, for a program that uses the library whole (find_package(ddmr)).
 add_library(ddmr_all INTERFACE)
 add_library(ddmr::ddmr ALIAS ddmr_all)
 target_link_libraries(ddmr_all INTERFACE ddmr::paper ddmr::report ddmr::sweep)
+target_link_libraries(ddmr_all INTERFACE ddmr::fit)
 set_target_properties(ddmr_all PROPERTIES EXPORT_NAME ddmr)
 
 add_executable(ddmr apps/ddmr/main.cpp apps/ddmr/command_line.cpp)
 target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep CLI11::CLI11 ddmr_warnings)
+target_link_libraries(ddmr PRIVATE ddmr::fit)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 
 # The fuzz entry points (also replayed by tests/apps/test_fuzz_regressions.cpp) and the fuzz targets.

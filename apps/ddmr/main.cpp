@@ -17,6 +17,7 @@
 #include "ddmr/sim/keys.hpp"
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
+#include "ddmr/base/text.hpp"
 #include "ddmr/io/output.hpp"
 #include "ddmr/io/endurance_output.hpp"
 #include "ddmr/io/output_dir.hpp"
@@ -28,6 +29,9 @@
 #include "ddmr/sweep/sweep.hpp"
 #include "ddmr/base/version.hpp"
 #include "command_line.hpp"
+// ---- fit and motor (docs/fit.md)
+#include "ddmr/fit/fit_output.hpp"
+#include "ddmr/fit/motor_sheet.hpp"
 
 namespace {
 
@@ -343,6 +347,71 @@ int run_reproduce(const std::string& out, bool quiet, bool plot, bool force) {
   return rep.all_passed() ? ddmr::kExitOk : ddmr::kExitFailed;
 }
 
+// ---- fit and motor (docs/fit.md)
+
+struct FitArgs {
+  std::vector<std::string> data;
+  ScenarioArgs scenario;
+  std::string fit;
+  std::vector<std::string> weights;
+  std::string out = "out/fit";
+  bool plot = false, quiet = false;
+};
+
+int run_fit(const FitArgs& a) {
+  const ddmr::Scenario base = load(a.scenario);
+  ddmr::FitSpec spec;
+  spec.parameters = ddmr::parse_fit_keys(a.fit, "--fit");
+  for (const std::string& w : a.weights) {
+    const auto eq = w.find('=');
+    double v = -1.0;
+    char* end = nullptr;
+    const std::string value = eq == std::string::npos ? std::string() : w.substr(eq + 1);
+    if (!value.empty()) v = std::strtod(value.c_str(), &end);
+    if (eq == std::string::npos || value.empty() || *end != '\0' || !(v >= 0.0) ||
+        !std::isfinite(v)) {
+      throw ddmr::InputError(ddmr::SourcePos{"--weight"}, "", "must be COLUMN=WEIGHT",
+                             "a column name and a finite weight >= 0, e.g. current_right_A=2",
+                             ddmr::text::in_quotes(w));
+    }
+    spec.weights[w.substr(0, eq)] = v;
+  }
+  std::vector<ddmr::MeasuredData> data;
+  for (const std::string& f : a.data) data.push_back(ddmr::read_measured_data(f));
+  for (const auto& [col, w] : spec.weights) {
+    bool found = false;
+    for (const auto& d : data)
+      for (const auto& c : d.output_columns()) found = found || c == col;
+    if (!found)
+      throw ddmr::InputError(ddmr::SourcePos{"--weight"}, col, "no such output column in the data",
+                             "a measured column of a data file", ddmr::text::in_quotes(col));
+  }
+  const ddmr::FitResult r = ddmr::fit_scenario(base, data, spec);
+  ddmr::write_fit_outputs(a.out, r, data);
+  if (!a.quiet) {
+    std::fputs(ddmr::fit_summary_text(r).c_str(), stdout);
+    std::printf("wrote %s/fit.json, %s/scenario.toml and the fit_N.csv tables\n", a.out.c_str(),
+                a.out.c_str());
+  }
+  for (const std::string& w : r.warnings)
+    if (a.quiet) std::fprintf(stderr, "ddmr: warning: %s\n", w.c_str());
+  if (a.plot) {
+    const auto report = ddmr::write_fit_report(a.out, r, data);
+    if (!a.quiet) std::printf("wrote %s and the figures\n", report.c_str());
+  }
+  return r.converged ? ddmr::kExitOk : ddmr::kExitFailed;
+}
+
+int run_motor(const ScenarioArgs& a, const std::string& out, bool plot) {
+  const ddmr::Scenario s = load(a);
+  std::fputs(ddmr::motor_sheet_text(s).c_str(), stdout);
+  if (plot) {
+    const auto figs = ddmr::write_xy_figures(out, ddmr::motor_sheet_figures(s));
+    for (const auto& f : figs) std::printf("wrote %s\n", f.svg.c_str());
+  }
+  return ddmr::kExitOk;
+}
+
 }  // namespace
 
 // Longer than 80 lines because it is the list of the commands and their options (the CLI11
@@ -463,6 +532,51 @@ int main(int argc, char** argv) {
     cmd->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   }
 
+  // ---- fit and motor (docs/fit.md)
+  FitArgs fit_args;
+  CLI::App* fitc = app.add_subcommand(
+      "fit", "estimate scenario keys from measured data (time series or steady-state tables); "
+             "writes DIR/fit.json, DIR/scenario.toml and DIR/fit_N.csv (docs/fit.md)");
+  fitc->add_option("data", fit_args.data, "data files (CSV), fitted together")->required();
+  fitc->add_option("--scenario", fit_args.scenario.file, "base scenario (TOML); omitted: the preset's");
+  fitc->add_option("--preset", fit_args.scenario.preset, "robot preset to start from (see `ddmr presets`)");
+  fitc->add_option("--set", fit_args.scenario.sets, "override one key, KEY=VALUE (repeatable)")
+      ->take_all()
+      ->allow_extra_args(false);
+  fitc->add_option("--fit", fit_args.fit,
+                   "keys to fit, KEY[,KEY...]; KEY=KEY2 fits one value for both (K_t = K_e)")
+      ->required();
+  fitc->add_option("--weight", fit_args.weights,
+                   "weight of a measured column, COLUMN=W (repeatable; default 1 after scaling "
+                   "each column by its RMS)")
+      ->take_all()
+      ->allow_extra_args(false);
+  fitc->add_option("--out", fit_args.out, "output folder")->capture_default_str();
+  fitc->add_flag("--plot", fit_args.plot,
+                 "also draw measured against fitted and the residuals (DIR/figures/, DIR/report.html)");
+  fitc->add_flag("--quiet", fit_args.quiet, "print nothing but warnings");
+  fitc->footer(footer_of("  1  the solver did not converge (the outputs are written, with its "
+                         "message in fit.json)\n",
+                         false, true, true,
+                         "  2  bad input: a data file (FILE:LINE:COL: column: problem), the base "
+                         "scenario,\n     --set, --fit (an unknown or non-numeric key), --weight, "
+                         "or the output folder\n"));
+  fitc->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+
+  ScenarioArgs mot_args;
+  std::string mot_out = "out/motor";
+  bool mot_plot = false;
+  CLI::App* mot = app.add_subcommand(
+      "motor", "print the motor's datasheet and constants (motor.datasheet derives them); --plot "
+               "draws its speed, current, efficiency and power against torque");
+  add_scenario_options(mot, mot_args);
+  mot->add_option("--out", mot_out, "folder of the figures (--plot)")->capture_default_str();
+  mot->add_flag("--plot", mot_plot, "draw DIR/figures/motor_*.svg and .png");
+  mot->footer(footer_of("", false, true, true,
+                        "  2  bad input: the scenario or a --set flag (a datasheet that implies "
+                        "creating\n     energy, or given beside the constants it derives)\n"));
+  mot->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+
   try {
     ddmr::cli::check_command_line(app, argc, argv);
     app.parse(argc, argv);
@@ -488,6 +602,8 @@ int main(int argc, char** argv) {
     if (rep->parsed()) return run_reproduce(rep_out, rep_quiet, rep_plot, rep_force);
     if (swp->parsed()) return run_sweep(swp_args);
     if (endu->parsed()) return run_endurance_cmd(end_args, end_run);
+    if (fitc->parsed()) return run_fit(fit_args);  // ---- fit and motor
+    if (mot->parsed()) return run_motor(mot_args, mot_out, mot_plot);
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);
       return ddmr::kExitOk;

@@ -40,19 +40,3 @@ std::optional<DatasheetIssue> datasheet_issue(const MotorDatasheet& d) {
 }
 
 }  // namespace ddmr
-
-namespace ddmr {
-
-MotorOperatingPoint motor_operating_point(const DerivedMotor& m, double voltage, double torque) {
-  MotorOperatingPoint p;
-  p.torque = torque;
-  // K_t i = tau + tau_c (the friction of a turning shaft), V = R i + K_e w
-  p.current = (torque + m.coulomb_friction) / m.torque_constant;
-  p.speed = (voltage - m.resistance * p.current) / m.back_emf_constant;
-  p.power_out = torque * p.speed;
-  p.power_in = voltage * p.current;
-  p.efficiency = p.power_in > 0.0 ? p.power_out / p.power_in : 0.0;
-  return p;
-}
-
-}  // namespace ddmr

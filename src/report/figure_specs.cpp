@@ -364,3 +364,13 @@ PendingFigure trajectory_figure(const PlotOptions& o, const FigureFiles& ff,
 }
 
 }  // namespace ddmr::plot_detail
+
+namespace ddmr::plot_detail {
+
+std::string figure_preamble(const PlotOptions& o, const FigureFiles& f) {
+  return common_preamble(o, f);
+}
+
+std::string figure_postamble(const PlotOptions& o) { return common_postamble(o); }
+
+}  // namespace ddmr::plot_detail

@@ -34,6 +34,11 @@ constexpr const char* kLinLeft = "wheel_linear_speed_left_mps";
 constexpr const char* kDrawn = "energy_drawn_J";
 constexpr const char* kReturned = "energy_returned_J";
 
+/// The opening of every figure's script: terminal, colours, grid, key (the run figures' style).
+std::string figure_preamble(const PlotOptions& o, const FigureFiles& f);
+/// The closing of every figure's script: the PNG redraw and the axes report.
+std::string figure_postamble(const PlotOptions& o);
+
 /// The time plots a run can have; `models` are the energy models of a compare run (or none).
 std::vector<TimeFigureSpec> time_figure_specs(const std::vector<std::string>& models);
 

@@ -93,6 +93,9 @@ void resolve_datasheet(const Collected& c, Scenario& s) {
   s.robot.motor.torque_constant = m.torque_constant;
   s.robot.motor.back_emf_constant = m.back_emf_constant;
   s.robot.motor.coulomb_friction = m.coulomb_friction;
+  // the free current holds all of the no-load friction: a preset's viscous friction would count
+  // it twice, so it is 0 unless given (then it comes on top of the datasheet's)
+  if (!c.find("motor.viscous_friction")) s.robot.motor.viscous_friction = 0.0;
   s.robot.motor_datasheet = ds;
 }
 

@@ -65,20 +65,3 @@ DerivedMotor derive_motor(const MotorDatasheet& d);
 inline constexpr double rpm_to_radps(double rpm) { return rpm * 3.14159265358979323846 / 30.0; }
 
 }  // namespace ddmr
-
-namespace ddmr {
-
-/// A motor's operating point at voltage V and shaft torque tau (after friction), motor side.
-struct MotorOperatingPoint {
-  double torque = 0.0;      ///< tau, N*m
-  double current = 0.0;     ///< i = (tau + tau_c) / K_t, A
-  double speed = 0.0;       ///< w = (V - R i) / K_e, rad/s
-  double power_out = 0.0;   ///< tau w, W
-  double power_in = 0.0;    ///< V i, W
-  double efficiency = 0.0;  ///< tau w / (V i); 0 where V i <= 0
-};
-
-/// The steady operating point of the derived motor at V (V) delivering tau (N*m), for w >= 0.
-MotorOperatingPoint motor_operating_point(const DerivedMotor& m, double voltage, double torque);
-
-}  // namespace ddmr
