@@ -127,6 +127,7 @@ ddmr_layer(paper SOURCES src/paper/reproduce.cpp PUBLIC ddmr::io)
 # ---- fit: `ddmr fit` and `ddmr motor` (docs/fit.md); Ceres Solver 2.1 (Debian's libceres-dev)
 find_package(Ceres 2.1 REQUIRED)
 ddmr_layer(fit SOURCES src/fit/data.cpp src/fit/fit.cpp src/fit/fit_output.cpp src/fit/motor_sheet.cpp
+  src/fit/synth.cpp
   PUBLIC ddmr::report PRIVATE Ceres::ceres)
 
 # ddmr::ddmr: every layer, for a program that uses the library whole (find_package(ddmr)).

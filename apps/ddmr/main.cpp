@@ -32,6 +32,8 @@
 // ---- fit and motor (docs/fit.md)
 #include "ddmr/fit/fit_output.hpp"
 #include "ddmr/fit/motor_sheet.hpp"
+#include "ddmr/fit/synth.hpp"
+#include "ddmr/io/atomic_file.hpp"
 
 namespace {
 
@@ -412,6 +414,47 @@ int run_motor(const ScenarioArgs& a, const std::string& out, bool plot) {
   return ddmr::kExitOk;
 }
 
+struct SynthArgs {
+  ScenarioArgs scenario;
+  std::string columns, speeds, out;
+  double noise = 0.0;
+  std::uint64_t seed = 1;
+};
+
+/// Splits "a,b,c" on commas.
+std::vector<std::string> comma_list(const std::string& s) {
+  std::vector<std::string> v;
+  std::size_t a = 0;
+  while (a <= s.size()) {
+    auto b = s.find(',', a);
+    if (b == std::string::npos) b = s.size();
+    if (b > a) v.push_back(s.substr(a, b - a));
+    a = b + 1;
+  }
+  return v;
+}
+
+int run_synth(const SynthArgs& a) {
+  const ddmr::Scenario s = load(a.scenario);
+  std::string text;
+  if (!a.speeds.empty()) {
+    std::vector<double> v;
+    for (const std::string& x : comma_list(a.speeds)) {
+      char* end = nullptr;
+      const double d = std::strtod(x.c_str(), &end);
+      if (*end != '\0' || !std::isfinite(d) || d < 0.0)
+        throw ddmr::InputError(ddmr::SourcePos{"--speeds"}, "", "must be speeds >= 0 in m/s",
+                               "a list such as 0.1,0.2,0.5", ddmr::text::in_quotes(x));
+      v.push_back(d);
+    }
+    text = ddmr::synthesize_steady_power(s, v, a.noise, a.seed);
+  } else {
+    text = ddmr::synthesize_timeseries(s, comma_list(a.columns), a.noise, a.seed);
+  }
+  ddmr::write_file_atomic(a.out, text);
+  return ddmr::kExitOk;
+}
+
 }  // namespace
 
 // Longer than 80 lines because it is the list of the commands and their options (the CLI11
@@ -577,6 +620,26 @@ int main(int argc, char** argv) {
                         "creating\n     energy, or given beside the constants it derives)\n"));
   mot->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
 
+  SynthArgs syn_args;
+  CLI::App* syn = app.add_subcommand(
+      "synth", "write a synthetic data file for `ddmr fit` from a run of the scenario, with "
+               "seeded noise (docs/fit.md)");
+  add_scenario_options(syn, syn_args.scenario);
+  syn->add_option("--columns", syn_args.columns,
+                  "measured outputs of the time series, e.g. current_right_A,wheel_speed_right_radps")
+      ->default_str("current_right_A,current_left_A,wheel_speed_right_radps,wheel_speed_left_radps");
+  syn_args.columns = "current_right_A,current_left_A,wheel_speed_right_radps,wheel_speed_left_radps";
+  syn->add_option("--speeds", syn_args.speeds,
+                  "a steady-state table (speed_mps, power_W) at these speeds instead, m/s");
+  syn->add_option("--noise", syn_args.noise,
+                  "Gaussian noise, a fraction of each column's RMS (e.g. 0.01)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  syn->add_option("--seed", syn_args.seed, "seed of the noise")->capture_default_str();
+  syn->add_option("--out", syn_args.out, "the CSV file to write")->required();
+  syn->footer(footer_of("", false, true, false));
+  syn->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+
   try {
     ddmr::cli::check_command_line(app, argc, argv);
     app.parse(argc, argv);
@@ -604,6 +667,7 @@ int main(int argc, char** argv) {
     if (endu->parsed()) return run_endurance_cmd(end_args, end_run);
     if (fitc->parsed()) return run_fit(fit_args);  // ---- fit and motor
     if (mot->parsed()) return run_motor(mot_args, mot_out, mot_plot);
+    if (syn->parsed()) return run_synth(syn_args);
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);
       return ddmr::kExitOk;

@@ -9,6 +9,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
+#include "ddmr/sim/run.hpp"
 
 namespace ddmr {
 
@@ -93,12 +94,16 @@ std::vector<std::string> MeasuredData::output_columns() const {
 }
 
 const std::vector<std::string>& timeseries_data_columns() {
-  static const std::vector<std::string> c = {
-      "time_s",         "voltage_right_V",         "voltage_left_V",
-      "current_right_A", "current_left_A",         "wheel_speed_right_radps",
-      "wheel_speed_left_radps", "power_W",         "power_right_W",
-      "power_left_W",   "speed_mps",               "yaw_rate_radps",
-      "x_m",            "y_m",                     "heading_rad"};
+  static const std::vector<std::string> c = [] {
+    // the inputs first, then every other column of timeseries.csv (a ddmr run's own file fits)
+    std::vector<std::string> v = {"time_s", "voltage_right_V", "voltage_left_V"};
+    for (const auto* cols : {&kSampleColumns}) {
+      for (const SampleColumn& k : *cols)
+        if (std::find(v.begin(), v.end(), k.name) == v.end()) v.emplace_back(k.name);
+    }
+    for (const SampleColumn& k : kBatteryColumns) v.emplace_back(k.name);
+    return v;
+  }();
   return c;
 }
 
