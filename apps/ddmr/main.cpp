@@ -684,7 +684,7 @@ int main(int argc, char** argv) {
     }
     if (pre->parsed()) {
       for (const ddmr::Preset& p : ddmr::presets()) {
-        std::printf("%-8s %s\n", p.name.c_str(), p.description.c_str());
+        std::printf("%-13s %s\n", p.name.c_str(), p.description.c_str());
       }
       return ddmr::kExitOk;
     }

@@ -47,12 +47,32 @@ RobotParams p3dx_robot() {
   return p;
 }
 
+/// The paper's P3-DX with the friction and the speed-independent power fitted to the measured
+/// motion power of Mei, Lu, Hu, Lee (IEEE T-RO 22(3), 2006), P = 0.29 + 7.4 v W, at 0.1 to 1.0 m/s
+/// (the range is an assumption). Reproduced by `ddmr fit examples/data/mei2006_p3dx_power.csv
+/// --fit motor.coulomb_friction,motor.viscous_friction,electronics.power` (docs/fit.md, "The
+/// p3dx_measured preset"; tests/fit/test_p3dx_measured.cpp reruns it).
+RobotParams p3dx_measured_robot() {
+  RobotParams p = p3dx_robot();
+  // fitted: the slope 7.4 W/(m/s) = 2 (K_e / K_t) tau_c / r gives tau_c = 7.4 r / 2
+  p.motor.coulomb_friction = 0.3515;
+  // fitted: the relation is linear in v, so the viscous friction (a v^2 term) ends at its bound 0
+  p.motor.viscous_friction = 0.0;
+  // fitted: the intercept 0.29 W less the copper loss 2 R (tau_c / K_t)^2 of the friction current
+  p.electronics_power = 0.066635912;
+  return p;
+}
+
 }  // namespace
 
 const std::vector<Preset>& presets() {
   static const std::vector<Preset> all = {
       {"p3dx", "Pioneer 3-DX, the paper's Tables 1 and 2 (Said, Nabila, Hafid 2021; Kim & Kim 2008)",
        p3dx_robot()},
+      {"p3dx_measured",
+       "Pioneer 3-DX, the paper's robot with friction fitted to its measured motion power "
+       "(Mei et al. 2006; docs/fit.md)",
+       p3dx_measured_robot()},
   };
   return all;
 }

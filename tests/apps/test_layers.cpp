@@ -17,7 +17,9 @@ namespace fs = std::filesystem;
 /// The layers, lowest first (the order of the CMake targets).
 const std::vector<std::string> kLayers = {"base",     "numerics", "model",  "inputs",
                                           "sim",      "scenario", "io",     "report",
-                                          "sweep",    "paper",    "apps"};
+                                          "sweep",    "paper",
+                                          "fit",  // ---- fit: above report (docs/fit.md)
+                                          "apps"};
 
 int rank_of(const std::string& layer) {
   const auto it = std::find(kLayers.begin(), kLayers.end(), layer);
