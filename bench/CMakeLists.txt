@@ -21,3 +21,9 @@ target_link_libraries(ddmr_integrator_accuracy PRIVATE ddmr::sim ddmr_warnings)
 add_executable(ddmr_bench_batch bench_batch.cpp)
 target_link_libraries(ddmr_bench_batch PRIVATE ddmr::sweep benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
+
+# ---- fit: the least-squares engine of `ddmr fit` on a 10-s log at 1 kHz (docs/fit.md, "Speed")
+add_executable(ddmr_bench_fit bench_fit.cpp)
+target_link_libraries(ddmr_bench_fit PRIVATE ddmr::fit benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+target_compile_definitions(ddmr_bench_fit PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

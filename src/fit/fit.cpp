@@ -207,13 +207,25 @@ Scenario timeseries_scenario(const Scenario& base, const MeasuredData& d) {
   const auto& t = d.values[d.column("time_s")];
   const auto& vr = d.values[d.column("voltage_right_V")];
   const auto& vl = d.values[d.column("voltage_left_V")];
-  TableSignal right, left;
-  right.points.reserve(t.size());
-  left.points.reserve(t.size());
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    right.points.push_back({t[k] - t.front(), vr[k]});
-    left.points.push_back({t[k] - t.front(), vl[k]});
-  }
+  // the voltages piecewise linearly between the samples, as the table signal reads them; a sample
+  // that lies on the line through its neighbours (a held voltage, a ramp) is left out: the signal
+  // is the same, and the exact path has fewer intervals to solve
+  auto table = [&](const std::vector<double>& v) {
+    TableSignal sig;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (k > 0 && k + 1 < t.size()) {
+        // on the line from the last point kept to the next sample (then so are those skipped
+        // since the last kept one)
+        const TablePoint& a = sig.points.back();
+        const double u = (t[k] - t.front() - a.time) / (t[k + 1] - t.front() - a.time);
+        const double on_line = a.value + u * (v[k + 1] - a.value);
+        if (v[k] == on_line) continue;  // exactly: a rounded test would change the signal
+      }
+      sig.points.push_back({t[k] - t.front(), v[k]});
+    }
+    return sig;
+  };
+  const TableSignal right = table(vr), left = table(vl);
   s.input_right = right;
   s.input_left = left;
   s.simulation.duration = t.back() - t.front();
@@ -275,7 +287,7 @@ FitResult fit_scenario(const Scenario& base, const std::vector<MeasuredData>& da
     }
     files.push_back(f);
     res.residuals += f->count();
-    auto* cost = new ceres::DynamicNumericDiffCostFunction<FileResiduals, ceres::CENTRAL>(f);
+    auto* cost = new ceres::DynamicNumericDiffCostFunction<FileResiduals, ceres::FORWARD>(f);
     cost->AddParameterBlock(static_cast<int>(n));
     cost->SetNumResiduals(static_cast<int>(f->count()));
     problem.AddResidualBlock(cost, nullptr, x.data());
