@@ -7,6 +7,8 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libboost-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # `ddmr fit`: Ceres Solver 2.1 (nonlinear least squares and its covariance)
+  libceres-dev
   # Sweeps under MPI; bench/compare.sh's Python reference (scipy's solve_ivp)
   libopenmpi-dev openmpi-bin python3-scipy python3-numpy
   # Figures and the report: gnuplot (svg, pngcairo), its font; libpng and libxml2 for the tests

@@ -54,7 +54,8 @@ TEST(Cli, CommandLineErrorsAreOneLineWithADidYouMean) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out,
             "command line: simulat: unknown command; expected one of simulate, compare, reproduce, "
-            "plot, params, sweep, endurance, presets, help [hint: did you mean simulate?]\n");
+            "plot, params, sweep, endurance, presets, help, fit, motor, synth [hint: did you mean "
+            "simulate?]\n");
   r = ddmr("simulate --outt x");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.out, "command line: --outt: unknown option for ddmr simulate;")) << r.out;

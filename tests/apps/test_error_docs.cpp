@@ -138,6 +138,17 @@ std::vector<DocCase> cases() {
       {"plot: figures folder", {}, "ddmr simulate --quiet --set simulation.duration=0.01 && "
                                    "echo x > out/figures",
        "plot out", 2},
+      // ---- fit and motor (docs/fit.md)
+      {"fit: missing column", {{"log.csv", "time_s,voltage_right_V,current_right_A\n0,0,0\n"}}, "",
+       "fit log.csv --fit motor.resistance", 2},
+      {"fit: unit not told", {{"log.csv", "time_s,voltage_right_V,current\n0,0,0\n"}}, "",
+       "fit log.csv --fit motor.resistance", 2},
+      {"fit: unknown key", {{"log.csv", "speed_mps,power_W\n0.5,4\n"}}, "",
+       "fit log.csv --fit motor.resistence", 2},
+      {"datasheet creating energy", {}, "",
+       "motor --set 'motor.datasheet={voltage=12.0, stall_torque=2.6, stall_current=105.0, "
+       "free_speed_rpm=5676.0, free_current=1.8}'",
+       2},
   };
 }
 
