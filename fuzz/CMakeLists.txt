@@ -2,6 +2,7 @@
 add_library(ddmr_fuzz_entries STATIC fuzz_entries.cpp)
 target_include_directories(ddmr_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::sweep PRIVATE ddmr_warnings)
+target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::fit)  # ---- fit: data_csv
 
 if(DDMR_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -18,4 +19,5 @@ if(DDMR_BUILD_FUZZ)
   ddmr_add_fuzz_target(set set_arguments)
   ddmr_add_fuzz_target(table_csv table_csv)
   ddmr_add_fuzz_target(sweep_file sweep_file)
+  ddmr_add_fuzz_target(data_csv data_csv)
 endif()

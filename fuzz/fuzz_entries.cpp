@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "ddmr/base/error.hpp"
+#include "ddmr/fit/data.hpp"
 #include "ddmr/scenario/load.hpp"
 #include "ddmr/sim/simulate.hpp"
 
@@ -162,12 +163,35 @@ void sweep_file(const std::uint8_t* data, std::size_t size) {
   }
 }
 
+void data_csv(const std::uint8_t* data, std::size_t size) {
+  MeasuredData d;
+  try {
+    d = parse_measured_data(as_text(data, size), "fuzz.csv");
+  } catch (const InputError&) {
+    return;
+  }
+  const std::string text(as_text(data, size));
+  if (d.columns.empty() || d.rows() == 0 || d.output_columns().empty())
+    Scratch::broken("an accepted data file has no columns, rows or outputs", text);
+  for (const auto& col : d.values) {
+    if (col.size() != d.rows()) Scratch::broken("an accepted data file has ragged columns", text);
+    for (double v : col)
+      if (!std::isfinite(v)) Scratch::broken("an accepted data file holds a non-finite value", text);
+  }
+  if (d.kind == DataKind::timeseries) {
+    const auto& t = d.values[static_cast<std::size_t>(d.column("time_s"))];
+    for (std::size_t i = 1; i < t.size(); ++i)
+      if (!(t[i] > t[i - 1])) Scratch::broken("an accepted time series goes back in time", text);
+  }
+}
+
 const std::vector<NamedEntry>& entries() {
   static const std::vector<NamedEntry> all = {
       {"scenario", &scenario_file},
       {"set", &set_arguments},
       {"table_csv", &table_csv},
       {"sweep_file", &sweep_file},
+      {"data_csv", &data_csv},  // ---- fit
   };
   return all;
 }

@@ -34,6 +34,11 @@ void set_arguments(const std::uint8_t* data, std::size_t size);
 /// times.
 void table_csv(const std::uint8_t* data, std::size_t size);
 
+/// The bytes as a data file of `ddmr fit` (parse_measured_data): an accepted file has named
+/// columns of equal length, finite values, at least one output column, and strictly increasing
+/// times when it is a time series.
+void data_csv(const std::uint8_t* data, std::size_t size);
+
 /// The bytes as a sweep file: load_sweep on them; an accepted sweep must have runs whose value
 /// cells and --set flags can be formed, and the base must resolve those flags or refuse them with
 /// an InputError.

@@ -1,0 +1,73 @@
+// The README's fit, motor and preset commands end to end (docs/fit.md): the shipped log is what
+// its documented `ddmr synth` command writes, the fit of it recovers the truth and writes a
+// scenario that reruns, `ddmr motor` prints the CIM's constants, `ddmr presets` lists both P3-DX.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "test_support.hpp"
+
+namespace ddmr {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+TEST(FitCli, TheShippedLogIsWhatItsCommandWrites) {
+  testing::ScratchDir dir;
+  const testing::CliRun r = testing::run_ddmr(
+      "synth examples/fit_truth.toml --noise 0.01 --seed 1 --out '" + (dir / "log.csv").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(testing::read_file(dir / "log.csv"),
+            testing::read_file(fs::path(DDMR_SOURCE_DIR) / "examples/data/fit_step_test.csv"));
+}
+
+TEST(FitCli, TheReadmeFitRecoversTheTruthAndItsScenarioReruns) {
+  testing::ScratchDir dir;
+  const std::string out = (dir / "fit").string();
+  const testing::CliRun r = testing::run_ddmr(
+      "fit examples/data/fit_step_test.csv --fit motor.resistance,motor.torque_constant="
+      "motor.back_emf_constant,motor.viscous_friction,motor.coulomb_friction --out '" + out + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(contains(r.out, "warning")) << r.out;
+  const auto j = nlohmann::json::parse(testing::read_file(fs::path(out) / "fit.json"));
+  const double truth[] = {0.71, 0.9, 0.02, 0.25};  // examples/fit_truth.toml
+  ASSERT_EQ(j["parameters"].size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& p = j["parameters"][k];
+    // within 3 standard errors (a 99.7 % interval) and 2 % (the bound)
+    EXPECT_LT(std::abs(p["value"].get<double>() - truth[k]), 3.0 * p["std_error"].get<double>()) << p;
+    EXPECT_LT(std::abs(p["value"].get<double>() - truth[k]), 0.02 * truth[k]) << p;
+  }
+  EXPECT_EQ(j["correlation"].size(), 4u);
+  EXPECT_TRUE(fs::exists(fs::path(out) / "fit_1.csv"));
+  const testing::CliRun sim = testing::run_ddmr("simulate '" + out + "/scenario.toml' --quiet --out '" +
+                                                (dir / "sim").string() + "'");
+  EXPECT_EQ(sim.code, 0) << sim.out;
+}
+
+TEST(FitCli, MotorPrintsTheDerivedConstants) {
+  const testing::CliRun r = testing::run_ddmr(
+      "motor --set 'motor.datasheet={voltage=12.0, stall_torque=2.42, stall_current=133.0, "
+      "free_speed_rpm=5310.0, free_current=2.7}'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "motor.resistance        R   = 0.0902256 ohm")) << r.out;
+  EXPECT_TRUE(contains(r.out, "K_t / K_e = 0.8785")) << r.out;
+  EXPECT_TRUE(contains(r.out, "K_t I_f, Coulomb friction")) << r.out;
+}
+
+TEST(FitCli, PresetsListsBothP3dx) {
+  const testing::CliRun r = testing::run_ddmr("presets");
+  ASSERT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "p3dx          Pioneer 3-DX, the paper's")) << r.out;
+  EXPECT_TRUE(contains(r.out, "p3dx_measured Pioneer 3-DX")) << r.out;
+}
+
+}  // namespace
+}  // namespace ddmr
