@@ -411,7 +411,7 @@ std::vector<ScenarioKey> make_registry() {
                              "motor.coulomb_friction"})
       motor_key(name)->written = from_datasheet;
     ScenarioKey d{"motor.datasheet", "", "V, N·m, A, rad/s",
-                  "`{ voltage, stall_torque, stall_current, free_speed | free_speed_rpm, "
+                  "`{ voltage, stall_torque, stall_current, free_speed or free_speed_rpm, "
                   "free_current }`, motor shaft; not with the constants it derives",
                   D::any, "none", false,
                   "motor shaft: R, K_t, K_e, tau_c derived (ddmr motor prints them)",

@@ -239,6 +239,9 @@ TEST(KeyRegistry, SchemaAndScenarioKeysComeFromIt) {
       value = "[{ soc = 0, voltage = 3.0 }, { soc = 1, voltage = 4.2 }]";
     } else if (key == "battery.rc") {
       value = "[{ resistance = 0.01, capacitance = 2000.0 }]";
+    } else if (key == "motor.datasheet") {
+      value = "{ voltage = 12.0, stall_torque = 2.42, stall_current = 133.0, free_speed = 556.0, "
+              "free_current = 2.7 }";
     } else {
       value = text::num_text(k.get(is_battery_key(key) ? with_battery
                                                        : default_scenario(presets().front())));
@@ -286,6 +289,10 @@ TEST(KeyRegistry, ParamsWritesEveryWrittenKeyWithItsDocLine) {
   for (const ScenarioKey& k : scenario_key_registry()) {
     if (k.kind == KeyKind::signal) continue;
     if (k.key == "battery.ocv") {
+      EXPECT_FALSE(k.written(s));
+      continue;
+    }
+    if (k.key == "motor.datasheet") {  // the other form of the motor: test_datasheet_key.cpp
       EXPECT_FALSE(k.written(s));
       continue;
     }
