@@ -340,6 +340,7 @@ TEST(ScenarioDefaults, ScenarioKeys) {
       "motor.coulomb_friction",
       "motor.static_friction",
       "motor.stribeck_speed",
+      "motor.datasheet",
       "gear.efficiency",
       "gear.backdrive_efficiency",
       "wheel.rolling_resistance",
@@ -958,12 +959,12 @@ std::vector<BadCase> bad_cases() {
       {"unknown preset",
        "preset = \"p4dx\"\n",
        {},
-       "bad.toml:1:10: preset: unknown preset; expected one of \"p3dx\", got \"p4dx\" [hint: did "
+       "bad.toml:1:10: preset: unknown preset; expected one of \"p3dx\", \"p3dx_measured\", got \"p4dx\" [hint: did "
        "you mean \"p3dx\"?]"},
       {"preset not a string",
        "preset = 3\n",
        {},
-       "bad.toml:1:10: preset: must be a string; expected one of \"p3dx\", got 3"},
+       "bad.toml:1:10: preset: must be a string; expected one of \"p3dx\", \"p3dx_measured\", got 3"},
       // ---- signals
       {"signal type missing",
        "[input.right]\nvalue = 1\n",
@@ -1234,7 +1235,7 @@ std::vector<BadCase> bad_cases() {
       {"set unknown preset",
        "",
        {"preset=p4dx"},
-       "--set #1:1:8: preset: unknown preset; expected one of \"p3dx\", got \"p4dx\""},
+       "--set #1:1:8: preset: unknown preset; expected one of \"p3dx\", \"p3dx_measured\", got \"p4dx\""},
       {"motion missing type",
        "[motion]\ndistance = 2\n",
        {},
@@ -1485,14 +1486,14 @@ TEST(ScenarioErrors, UnknownPresetOverride) {
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(),
-                 "--preset: unknown preset; expected one of \"p3dx\", got \"p4dx\" [hint: did you "
+                 "--preset: unknown preset; expected one of \"p3dx\", \"p3dx_measured\", got \"p4dx\" [hint: did you "
                  "mean \"p3dx\"?]");
   }
   try {
     (void)load_scenario(std::nullopt, std::string("turtlebot"), {});
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "--preset: unknown preset; expected one of \"p3dx\", got \"turtlebot\"");
+    EXPECT_STREQ(e.what(), "--preset: unknown preset; expected one of \"p3dx\", \"p3dx_measured\", got \"turtlebot\"");
   }
 }
 
