@@ -33,7 +33,8 @@ TEST(FitCli, TheReadmeFitRecoversTheTruthAndItsScenarioReruns) {
   const std::string out = (dir / "fit").string();
   const testing::CliRun r = testing::run_ddmr(
       "fit examples/data/fit_step_test.csv --fit motor.resistance,motor.torque_constant="
-      "motor.back_emf_constant,motor.viscous_friction,motor.coulomb_friction --out '" + out + "'");
+      "motor.back_emf_constant,motor.viscous_friction,motor.coulomb_friction --plot --out '" + out +
+      "'");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_FALSE(contains(r.out, "warning")) << r.out;
   const auto j = nlohmann::json::parse(testing::read_file(fs::path(out) / "fit.json"));
@@ -47,6 +48,11 @@ TEST(FitCli, TheReadmeFitRecoversTheTruthAndItsScenarioReruns) {
   }
   EXPECT_EQ(j["correlation"].size(), 4u);
   EXPECT_TRUE(fs::exists(fs::path(out) / "fit_1.csv"));
+  // --plot: measured against fitted and the residual, per column, and the report's fit section
+  for (const char* f : {"fit_1_current_right_A.png", "fit_1_current_right_A_residual.svg",
+                        "fit_1_wheel_speed_left_radps.png"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / "figures" / f)) << f;
+  EXPECT_TRUE(contains(testing::read_file(fs::path(out) / "report.html"), "<section id=\"fit\">"));
   const testing::CliRun sim = testing::run_ddmr("simulate '" + out + "/scenario.toml' --quiet --out '" +
                                                 (dir / "sim").string() + "'");
   EXPECT_EQ(sim.code, 0) << sim.out;
@@ -60,6 +66,11 @@ TEST(FitCli, MotorPrintsTheDerivedConstants) {
   EXPECT_TRUE(contains(r.out, "motor.resistance        R   = 0.0902256 ohm")) << r.out;
   EXPECT_TRUE(contains(r.out, "K_t / K_e = 0.8785")) << r.out;
   EXPECT_TRUE(contains(r.out, "K_t I_f, Coulomb friction")) << r.out;
+  testing::ScratchDir dir;
+  const testing::CliRun p = testing::run_ddmr("motor --plot --out '" + dir.path().string() + "'");
+  ASSERT_EQ(p.code, 0) << p.out;
+  EXPECT_TRUE(fs::exists(dir / "figures" / "motor_speed_current.png"));
+  EXPECT_TRUE(fs::exists(dir / "figures" / "motor_power_efficiency.svg"));
 }
 
 TEST(FitCli, PresetsListsBothP3dx) {
