@@ -26,6 +26,14 @@ TEST(FitCli, TheShippedLogIsWhatItsCommandWrites) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(testing::read_file(dir / "log.csv"),
             testing::read_file(fs::path(DDMR_SOURCE_DIR) / "examples/data/fit_step_test.csv"));
+  // the slow ramp, with the command in examples/fit_truth.toml's header
+  const testing::CliRun ramp = testing::run_ddmr(
+      "synth examples/fit_truth.toml --set 'input.right={type=\"ramp\", height=12.0, "
+      "duration=10.0}' --set 'input.left={type=\"ramp\", height=9.0, duration=10.0}' --noise 0.01 "
+      "--seed 2 --out '" + (dir / "ramp.csv").string() + "'");
+  ASSERT_EQ(ramp.code, 0) << ramp.out;
+  EXPECT_EQ(testing::read_file(dir / "ramp.csv"),
+            testing::read_file(fs::path(DDMR_SOURCE_DIR) / "examples/data/fit_slow_ramp.csv"));
 }
 
 TEST(FitCli, TheReadmeFitRecoversTheTruthAndItsScenarioReruns) {
