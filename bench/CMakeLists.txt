@@ -27,3 +27,8 @@ add_executable(ddmr_bench_optimize bench_optimize.cpp)
 target_link_libraries(ddmr_bench_optimize PRIVATE ddmr::optimize benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
 # ---- end ddmr optimize
+# ---- fit: the least-squares engine of `ddmr fit` on a 10-s log at 1 kHz (docs/fit.md, "Speed")
+add_executable(ddmr_bench_fit bench_fit.cpp)
+target_link_libraries(ddmr_bench_fit PRIVATE ddmr::fit benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+target_compile_definitions(ddmr_bench_fit PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

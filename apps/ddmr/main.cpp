@@ -17,6 +17,7 @@
 #include "ddmr/sim/keys.hpp"
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/interrupt.hpp"
+#include "ddmr/base/text.hpp"
 #include "ddmr/io/output.hpp"
 #include "ddmr/io/endurance_output.hpp"
 #include "ddmr/io/output_dir.hpp"
@@ -29,6 +30,11 @@
 #include "ddmr/sweep/sweep.hpp"
 #include "ddmr/base/version.hpp"
 #include "command_line.hpp"
+// ---- fit and motor (docs/fit.md)
+#include "ddmr/fit/fit_output.hpp"
+#include "ddmr/fit/motor_sheet.hpp"
+#include "ddmr/fit/synth.hpp"
+#include "ddmr/io/atomic_file.hpp"
 
 namespace {
 
@@ -390,6 +396,112 @@ int run_reproduce(const std::string& out, bool quiet, bool plot, bool force) {
   return rep.all_passed() ? ddmr::kExitOk : ddmr::kExitFailed;
 }
 
+// ---- fit and motor (docs/fit.md)
+
+struct FitArgs {
+  std::vector<std::string> data;
+  ScenarioArgs scenario;
+  std::string fit;
+  std::vector<std::string> weights;
+  std::string out = "out/fit";
+  bool plot = false, quiet = false;
+};
+
+int run_fit(const FitArgs& a) {
+  const ddmr::Scenario base = load(a.scenario);
+  ddmr::FitSpec spec;
+  spec.parameters = ddmr::parse_fit_keys(a.fit, "--fit");
+  for (const std::string& w : a.weights) {
+    const auto eq = w.find('=');
+    double v = -1.0;
+    char* end = nullptr;
+    const std::string value = eq == std::string::npos ? std::string() : w.substr(eq + 1);
+    if (!value.empty()) v = std::strtod(value.c_str(), &end);
+    if (eq == std::string::npos || value.empty() || *end != '\0' || !(v >= 0.0) ||
+        !std::isfinite(v)) {
+      throw ddmr::InputError(ddmr::SourcePos{"--weight"}, "", "must be COLUMN=WEIGHT",
+                             "a column name and a finite weight >= 0, e.g. current_right_A=2",
+                             ddmr::text::in_quotes(w));
+    }
+    spec.weights[w.substr(0, eq)] = v;
+  }
+  std::vector<ddmr::MeasuredData> data;
+  for (const std::string& f : a.data) data.push_back(ddmr::read_measured_data(f));
+  for (const auto& [col, w] : spec.weights) {
+    bool found = false;
+    for (const auto& d : data)
+      for (const auto& c : d.output_columns()) found = found || c == col;
+    if (!found)
+      throw ddmr::InputError(ddmr::SourcePos{"--weight"}, col, "no such output column in the data",
+                             "a measured column of a data file", ddmr::text::in_quotes(col));
+  }
+  const ddmr::FitResult r = ddmr::fit_scenario(base, data, spec);
+  ddmr::write_fit_outputs(a.out, r, data);
+  if (!a.quiet) {
+    std::fputs(ddmr::fit_summary_text(r).c_str(), stdout);
+    std::printf("wrote %s/fit.json, %s/scenario.toml and the fit_N.csv tables\n", a.out.c_str(),
+                a.out.c_str());
+  }
+  for (const std::string& w : r.warnings)
+    if (a.quiet) std::fprintf(stderr, "ddmr: warning: %s\n", w.c_str());
+  if (a.plot) {
+    const auto report = ddmr::write_fit_report(a.out, r, data);
+    if (!a.quiet) std::printf("wrote %s and the figures\n", report.c_str());
+  }
+  return r.converged ? ddmr::kExitOk : ddmr::kExitFailed;
+}
+
+int run_motor(const ScenarioArgs& a, const std::string& out, bool plot) {
+  const ddmr::Scenario s = load(a);
+  std::fputs(ddmr::motor_sheet_text(s).c_str(), stdout);
+  if (plot) {
+    const auto figs = ddmr::write_xy_figures(out, ddmr::motor_sheet_figures(s));
+    for (const auto& f : figs) std::printf("wrote %s\n", f.svg.c_str());
+  }
+  return ddmr::kExitOk;
+}
+
+struct SynthArgs {
+  ScenarioArgs scenario;
+  std::string columns, speeds, out;
+  double noise = 0.0;
+  std::uint64_t seed = 1;
+};
+
+/// Splits "a,b,c" on commas.
+std::vector<std::string> comma_list(const std::string& s) {
+  std::vector<std::string> v;
+  std::size_t a = 0;
+  while (a <= s.size()) {
+    auto b = s.find(',', a);
+    if (b == std::string::npos) b = s.size();
+    if (b > a) v.push_back(s.substr(a, b - a));
+    a = b + 1;
+  }
+  return v;
+}
+
+int run_synth(const SynthArgs& a) {
+  const ddmr::Scenario s = load(a.scenario);
+  std::string text;
+  if (!a.speeds.empty()) {
+    std::vector<double> v;
+    for (const std::string& x : comma_list(a.speeds)) {
+      char* end = nullptr;
+      const double d = std::strtod(x.c_str(), &end);
+      if (*end != '\0' || !std::isfinite(d) || d < 0.0)
+        throw ddmr::InputError(ddmr::SourcePos{"--speeds"}, "", "must be speeds >= 0 in m/s",
+                               "a list such as 0.1,0.2,0.5", ddmr::text::in_quotes(x));
+      v.push_back(d);
+    }
+    text = ddmr::synthesize_steady_power(s, v, a.noise, a.seed);
+  } else {
+    text = ddmr::synthesize_timeseries(s, comma_list(a.columns), a.noise, a.seed);
+  }
+  ddmr::write_file_atomic(a.out, text);
+  return ddmr::kExitOk;
+}
+
 }  // namespace
 
 // Longer than 80 lines because it is the list of the commands and their options (the CLI11
@@ -517,6 +629,71 @@ int main(int argc, char** argv) {
                          "     [motion] with a duration, a [battery], inductance, gear losses, a\n"
                          "     slope)\n"));
   // ---- end ddmr optimize
+  // ---- fit and motor (docs/fit.md)
+  FitArgs fit_args;
+  CLI::App* fitc = app.add_subcommand(
+      "fit", "estimate scenario keys from measured data (time series or steady-state tables); "
+             "writes DIR/fit.json, DIR/scenario.toml and DIR/fit_N.csv (docs/fit.md)");
+  fitc->add_option("data", fit_args.data, "data files (CSV), fitted together")->required();
+  fitc->add_option("--scenario", fit_args.scenario.file, "base scenario (TOML); omitted: the preset's");
+  fitc->add_option("--preset", fit_args.scenario.preset, "robot preset to start from (see `ddmr presets`)");
+  fitc->add_option("--set", fit_args.scenario.sets, "override one key, KEY=VALUE (repeatable)")
+      ->take_all()
+      ->allow_extra_args(false);
+  fitc->add_option("--fit", fit_args.fit,
+                   "keys to fit, KEY[,KEY...]; KEY=KEY2 fits one value for both (K_t = K_e)")
+      ->required();
+  fitc->add_option("--weight", fit_args.weights,
+                   "weight of a measured column, COLUMN=W (repeatable; default 1 after scaling "
+                   "each column by its RMS)")
+      ->take_all()
+      ->allow_extra_args(false);
+  fitc->add_option("--out", fit_args.out, "output folder")->capture_default_str();
+  fitc->add_flag("--plot", fit_args.plot,
+                 "also draw measured against fitted and the residuals (DIR/figures/, DIR/report.html)");
+  fitc->add_flag("--quiet", fit_args.quiet, "print nothing but warnings");
+  fitc->footer(footer_of("  1  the solver did not converge (the outputs are written, with its "
+                         "message in fit.json)\n",
+                         false, true, true,
+                         "  2  bad input: a data file (FILE:LINE:COL: column: problem), the base "
+                         "scenario,\n     --set, --fit (an unknown or non-numeric key), --weight, "
+                         "or the output folder\n"));
+  fitc->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+
+  ScenarioArgs mot_args;
+  std::string mot_out = "out/motor";
+  bool mot_plot = false;
+  CLI::App* mot = app.add_subcommand(
+      "motor", "print the motor's datasheet and constants (motor.datasheet derives them); --plot "
+               "draws its speed, current, efficiency and power against torque");
+  add_scenario_options(mot, mot_args);
+  mot->add_option("--out", mot_out, "folder of the figures (--plot)")->capture_default_str();
+  mot->add_flag("--plot", mot_plot, "draw DIR/figures/motor_*.svg and .png");
+  mot->footer(footer_of("", false, true, true,
+                        "  2  bad input: the scenario or a --set flag (a datasheet that implies "
+                        "creating\n     energy, or given beside the constants it derives)\n"));
+  mot->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+
+  SynthArgs syn_args;
+  CLI::App* syn = app.add_subcommand(
+      "synth", "write a synthetic data file for `ddmr fit` from a run of the scenario, with "
+               "seeded noise (docs/fit.md)");
+  add_scenario_options(syn, syn_args.scenario);
+  syn->add_option("--columns", syn_args.columns,
+                  "measured outputs of the time series, e.g. current_right_A,wheel_speed_right_radps")
+      ->default_str("current_right_A,current_left_A,wheel_speed_right_radps,wheel_speed_left_radps");
+  syn_args.columns = "current_right_A,current_left_A,wheel_speed_right_radps,wheel_speed_left_radps";
+  syn->add_option("--speeds", syn_args.speeds,
+                  "a steady-state table (speed_mps, power_W) at these speeds instead, m/s");
+  syn->add_option("--noise", syn_args.noise,
+                  "Gaussian noise, a fraction of each column's RMS (e.g. 0.01)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  syn->add_option("--seed", syn_args.seed, "seed of the noise")->capture_default_str();
+  syn->add_option("--out", syn_args.out, "the CSV file to write")->required();
+  syn->footer(footer_of("", false, true, false));
+  syn->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+  // ---- end fit and motor
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer("Exit codes:\n  0  success\n");
 
@@ -556,6 +733,9 @@ int main(int argc, char** argv) {
     if (swp->parsed()) return run_sweep(swp_args);
     if (endu->parsed()) return run_endurance_cmd(end_args, end_run);
     if (optc->parsed()) return run_optimize_cmd(opt_args, opt_run);
+    if (fitc->parsed()) return run_fit(fit_args);  // ---- fit and motor
+    if (mot->parsed()) return run_motor(mot_args, mot_out, mot_plot);
+    if (syn->parsed()) return run_synth(syn_args);
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);
       return ddmr::kExitOk;
@@ -572,7 +752,7 @@ int main(int argc, char** argv) {
     }
     if (pre->parsed()) {
       for (const ddmr::Preset& p : ddmr::presets()) {
-        std::printf("%-8s %s\n", p.name.c_str(), p.description.c_str());
+        std::printf("%-13s %s\n", p.name.c_str(), p.description.c_str());
       }
       return ddmr::kExitOk;
     }
