@@ -427,14 +427,6 @@ int run_fit(const FitArgs& a) {
   }
   std::vector<ddmr::MeasuredData> data;
   for (const std::string& f : a.data) data.push_back(ddmr::read_measured_data(f));
-  for (const auto& [col, w] : spec.weights) {
-    bool found = false;
-    for (const auto& d : data)
-      for (const auto& c : d.output_columns()) found = found || c == col;
-    if (!found)
-      throw ddmr::InputError(ddmr::SourcePos{"--weight"}, col, "no such output column in the data",
-                             "a measured column of a data file", ddmr::text::in_quotes(col));
-  }
   const ddmr::FitResult r = ddmr::fit_scenario(base, data, spec);
   ddmr::write_fit_outputs(a.out, r, data);
   if (!a.quiet) {

@@ -9,12 +9,14 @@ The module mirrors the command line (docs/python.md)::
 """
 from ._ddmr import (  # noqa: F401
     CompareResult,
+    FitResult,
     InputError,
     OptimizeResult,
     Result,
     Scenario,
     __version__,
     compare,
+    fit,
     load_scenario,
     optimize,
     preset,
@@ -24,17 +26,19 @@ from ._ddmr import (  # noqa: F401
 )
 
 # the classes and the error are ddmr's, not the extension's (repr, help, pickling names)
-for _name in ("CompareResult", "InputError", "OptimizeResult", "Result", "Scenario"):
+for _name in ("CompareResult", "FitResult", "InputError", "OptimizeResult", "Result", "Scenario"):
     globals()[_name].__module__ = "ddmr"
 del _name
 
 __all__ = [
     "CompareResult",
+    "FitResult",
     "InputError",
     "OptimizeResult",
     "Result",
     "Scenario",
     "compare",
+    "fit",
     "load_scenario",
     "optimize",
     "preset",

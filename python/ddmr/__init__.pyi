@@ -1,6 +1,6 @@
 # Type stubs of the Python module ddmr (docs/python.md); installed next to the module.
 from os import PathLike
-from typing import Any, Iterable, Literal, Mapping, Optional, Union
+from typing import Any, Iterable, Literal, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -59,6 +59,17 @@ class CompareResult:
     @property
     def timeseries(self) -> Optional[dict[str, npt.NDArray[np.float64]]]: ...
 
+class FitResult:
+    """The outcome of ddmr.fit."""
+    @property
+    def summary(self) -> dict[str, Any]: ...
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def warnings(self) -> list[str]: ...
+
 class OptimizeResult:
     """The outcome of ddmr.optimize."""
     @property
@@ -86,6 +97,11 @@ def simulate(scenario: Scenario, *, timeseries: bool = True) -> Result:
 
 def compare(scenario: Scenario, *, timeseries: bool = True) -> CompareResult:
     """`ddmr compare`: the full, mixed and motor energy models."""
+
+def fit(data: Union[str, PathLike[str], Sequence[Union[str, PathLike[str]]]],
+        fit: Union[str, Sequence[str]], *, scenario: Optional[Scenario] = None,
+        weights: Mapping[str, float] = ..., max_iterations: int = 100) -> FitResult:
+    """`ddmr fit`: scenario keys estimated from measured data."""
 
 def optimize(scenario: Scenario) -> OptimizeResult:
     """`ddmr optimize`: the minimum-energy profile of the scenario's [motion] move."""

@@ -15,5 +15,7 @@ void bind_run(pybind11::module_& m);
 void bind_batch(pybind11::module_& m);
 /// ddmr.optimize and its result (optimize.cpp).
 void bind_optimize(pybind11::module_& m);
+/// ddmr.fit and its result (fit.cpp).
+void bind_fit(pybind11::module_& m);
 
 }  // namespace ddmr::python

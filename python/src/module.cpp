@@ -17,4 +17,5 @@ PYBIND11_MODULE(_ddmr, m) {
   ddmr::python::bind_run(m);
   ddmr::python::bind_batch(m);
   ddmr::python::bind_optimize(m);
+  ddmr::python::bind_fit(m);
 }

@@ -260,6 +260,18 @@ FitResult fit_scenario(const Scenario& base, const std::vector<MeasuredData>& da
                        "terrain.slope = 0", text::num_text(base.robot.terrain.slope));
     }
   }
+  // each weight names a measured column of some file, and is a finite number >= 0
+  for (const auto& [col, w] : spec.weights) {
+    bool found = false;
+    for (const MeasuredData& d : data)
+      for (const std::string& c : d.output_columns()) found = found || c == col;
+    if (!found)
+      throw InputError(SourcePos{"--weight"}, col, "no such output column in the data",
+                       "a measured column of a data file", text::in_quotes(col));
+    if (!(w >= 0.0) || !std::isfinite(w))
+      throw InputError(SourcePos{"--weight"}, col, "not a valid weight", "a finite weight >= 0",
+                       text::num_text(w));
+  }
   // the scaled parameters x_k = value_k / a_k, a_k = |initial value| (or 1)
   std::vector<double> x(n), scale(n);
   for (std::size_t k = 0; k < n; ++k) {

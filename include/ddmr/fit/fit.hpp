@@ -69,7 +69,8 @@ struct FitResult {
   Scenario fitted;                    ///< the base scenario with the fitted values
 };
 
-/// Fits the parameters of `spec` to the data. Throws InputError for data the base scenario cannot
+/// Fits the parameters of `spec` to the data. Throws InputError for a weight that names no
+/// measured column or is not a finite number >= 0, for data the base scenario cannot
 /// be fitted to (a steady table with a sloped ground, a key outside its domain at the start),
 /// and for a simulation that fails at the base values.
 FitResult fit_scenario(const Scenario& base, const std::vector<MeasuredData>& data,
