@@ -428,6 +428,14 @@ int run_fit(const FitArgs& a) {
   std::vector<ddmr::MeasuredData> data;
   for (const std::string& f : a.data) data.push_back(ddmr::read_measured_data(f));
   const ddmr::FitResult r = ddmr::fit_scenario(base, data, spec);
+  if (r.interrupted || ddmr::interrupt_signal() != 0) {
+    const int sig = ddmr::interrupt_signal();
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s; nothing was written to %s (earlier outputs there are "
+                 "unchanged)\n",
+                 ddmr::signal_name(sig), a.out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  }
   ddmr::write_fit_outputs(a.out, r, data);
   if (!a.quiet) {
     std::fputs(ddmr::fit_summary_text(r).c_str(), stdout);

@@ -68,6 +68,7 @@ Fit run_fit(const py::object& data, const py::object& fit, const std::optional<S
   Fit out;
   std::exception_ptr failure;
   StopGuard guard;
+  spec.stop = guard.stop();
   {
     py::gil_scoped_release unlocked;
     try {
@@ -77,7 +78,8 @@ Fit run_fit(const py::object& data, const py::object& fit, const std::optional<S
     }
   }
   // Ctrl-C: KeyboardInterrupt wins over what the interrupted runs made of the fit
-  if (guard.finish()) throw std::runtime_error("ddmr.fit: interrupted; no result");
+  if (guard.finish() || out.result.interrupted)
+    throw std::runtime_error("ddmr.fit: interrupted; no result");
   if (failure) std::rethrow_exception(failure);
   return out;
 }

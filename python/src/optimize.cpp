@@ -6,6 +6,8 @@
 #include <string>
 #include <system_error>
 
+#include <pybind11/stl.h>
+
 #include "bindings.hpp"
 #include "columns.hpp"
 #include "convert.hpp"

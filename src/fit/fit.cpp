@@ -331,8 +331,21 @@ FitResult fit_scenario(const Scenario& base, const std::vector<MeasuredData>& da
   opt.gradient_tolerance = 1e-14;
   opt.num_threads = 2;
   opt.logging_type = ceres::SILENT;
+  // a signal ends the solver after the iteration it arrives in (each simulation runs to its end)
+  class StopCallback : public ceres::IterationCallback {
+   public:
+    explicit StopCallback(bool (*stop)()) : stop_(stop) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      return stop_ != nullptr && stop_() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    }
+
+   private:
+    bool (*stop_)();
+  } stop_callback(spec.stop);
+  opt.callbacks.push_back(&stop_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(opt, &problem, &summary);
+  res.interrupted = spec.stop != nullptr && spec.stop();
   res.iterations = static_cast<int>(summary.iterations.size()) - 1;
   res.initial_cost = summary.initial_cost;
   res.final_cost = summary.final_cost;
@@ -414,6 +427,35 @@ FitResult fit_scenario(const Scenario& base, const std::vector<MeasuredData>& da
   // the fitted scenario, and the residual RMS of each column before and after
   res.fitted = base;
   for (std::size_t k = 0; k < n; ++k) set_parameter(res.fitted, res.parameters[k], res.parameters[k].value);
+  // a steady point is the model's steady state only if the supply and the driver can hold it:
+  // the closed form knows no saturation, so a point beyond them is flagged, not silently fitted
+  {
+    const DriveModel m = make_drive_model(res.fitted.robot);
+    for (const MeasuredData& d : data) {
+      if (d.kind == DataKind::timeseries) continue;
+      const bool power = d.kind == DataKind::steady_power;
+      const auto& x = d.values[d.column(power ? "speed_mps" : "wheel_speed_radps")];
+      std::size_t beyond = 0;
+      std::string first;
+      for (double xk : x) {
+        const SteadyStraight st = steady_straight(m, power ? xk : xk * m.r);
+        const bool volts = std::abs(st.voltage_V) > res.fitted.supply.voltage;
+        const bool amps = m.has_current_limit() && std::abs(st.current_A) > m.current_limit;
+        if (!volts && !amps) continue;
+        if (beyond++ == 0)
+          first = volts ? fmt::format("at {} m/s a motor needs {:.4g} V > supply.voltage {:.4g} V",
+                                      text::num_text(st.speed_mps), st.voltage_V,
+                                      res.fitted.supply.voltage)
+                        : fmt::format("at {} m/s a motor needs {:.4g} A > driver.current_limit {:.4g} A",
+                                      text::num_text(st.speed_mps), st.current_A, m.current_limit);
+      }
+      if (beyond > 0)
+        res.warnings.push_back(fmt::format(
+            "{}: {} of {} steady points are beyond what the supply and driver can hold at the "
+            "fitted values ({}): the model cannot reach them, so they were fitted as if it could",
+            d.file, beyond, x.size(), first));
+    }
+  }
   std::vector<std::vector<std::vector<double>>> before, after;
   predict_outputs(start, data, before);
   predict_outputs(res.fitted, data, after);

@@ -56,6 +56,8 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
   p.returned_J = r.energy.returned_J;
   p.objective_J = p.drawn_J - eta * p.returned_J;
   p.peak_current_A = r.peak.current_A;
+  if (r.tracking) p.saturated_s = r.tracking->saturated_time_s;
+  if (r.power_train) p.current_limited_s = r.power_train->current_limited_s;
   for (const Sample& x : sink.rows)
     p.peak_voltage_V =
         std::max({p.peak_voltage_V, std::abs(x.voltage_right_V), std::abs(x.voltage_left_V)});
@@ -136,15 +138,22 @@ Move scenario_move(const Scenario& s, const SourcePos& where) {
   if (p.motor.inductance > 0.0)
     refuse("motor.inductance", "ddmr optimize takes L = 0", "0", fmt::format("{}", p.motor.inductance),
            "the L = 0 optimum is the infimum for L > 0 too (docs/models.md, Minimum-energy motion)");
-  if (p.gear_efficiency < 1.0 || p.gear_backdrive_efficiency.value_or(p.gear_efficiency) < 1.0)
+  if (p.gear_efficiency < 1.0)
     refuse("gear.efficiency", "gear losses are not modelled by the optimizer", "1",
            fmt::format("{}", p.gear_efficiency));
+  if (p.gear_backdrive_efficiency.value_or(1.0) < 1.0)
+    refuse("gear.backdrive_efficiency", "gear losses are not modelled by the optimizer", "1",
+           fmt::format("{}", *p.gear_backdrive_efficiency));
   if (p.terrain.slope != 0.0)
     refuse("terrain.slope", "a slope is not modelled by the optimizer", "0",
            fmt::format("{}", p.terrain.slope));
   if (p.motor.stribeck_speed > 0.0)
     refuse("motor.stribeck_speed", "Stribeck friction is not modelled by the optimizer", "0",
            fmt::format("{}", p.motor.stribeck_speed));
+  if (s.motion->trapezoid->start_time != 0.0)
+    refuse("motion.start_time", "ddmr optimize takes the move from t = 0", "0",
+           fmt::format("{}", s.motion->trapezoid->start_time),
+           "a rest before the move costs electronics.power x its length whatever the profile");
   const TrapezoidMotion& tm = std::get<TrapezoidMotion>(s.motion->profile);
   Move m;
   m.path = tm.path;
@@ -197,18 +206,19 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
   std::vector<Sample> rows;
   r.trapezoid = simulate_summary(with_trapezoid(s, q), o.eta, pe, r.trapezoid_rows, "scenario's trapezoid");
   const double T = opt.duration_s;
-  auto feasible = [&](const MoveEnergy& e) {
+  // a trapezoid of fraction f keeps the limits: voltage, current, and its peak speed and
+  // acceleration (checked on the grid and on the refined fraction alike)
+  auto feasible = [&](double f, const MoveEnergy& e) {
+    const double ta = f * T, vp = opt.path.S / (T - ta);
     return e.peak_voltage_V <= o.voltage_limit &&
-           (o.current_limit <= 0.0 || e.peak_current_A <= o.current_limit);
+           (o.current_limit <= 0.0 || e.peak_current_A <= o.current_limit) &&
+           (o.max_speed <= 0.0 || vp <= o.max_speed) && (o.max_accel <= 0.0 || vp / ta <= o.max_accel);
   };
   double best_f = 0.0, best = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= 100; ++k) {
     const double f = 0.005 * k;
     const MoveEnergy e = trapezoid_energy(opt.path, T, f);
-    if (!feasible(e)) continue;
-    const double ta = f * T, vp = opt.path.S / (T - ta);
-    if (o.max_speed > 0.0 && vp > o.max_speed) continue;
-    if (o.max_accel > 0.0 && vp / ta > o.max_accel) continue;
+    if (!feasible(f, e)) continue;
     const double val = objective_value(e, o.eta);  // same T: P_e T is the same for all
     if (val < best) {
       best = val;
@@ -230,7 +240,7 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
     }
     const double fc = 0.5 * (a + b);
     const MoveEnergy ec = trapezoid_energy(opt.path, T, fc);
-    if (feasible(ec) && objective_value(ec, o.eta) < best) best_f = fc;
+    if (feasible(fc, ec) && objective_value(ec, o.eta) < best) best_f = fc;
     r.best_accel_fraction = best_f;
     TrapezoidRequest qb;
     qb.path = q0.path;
@@ -264,6 +274,28 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
         "the full model re-simulating the optimal profile gives {:.6g} J, the optimizer {:.6g} J "
         "({:+.3g} %, more than 0.1 %)",
         r.resimulated.objective_J, r.optimal.objective_J, 100.0 * r.resimulated_relative_difference));
+  auto limits_text = [](const ProfileSummary& p) {
+    std::string t;
+    if (p.saturated_s > 0.0) t += fmt::format("saturated at supply.voltage for {:.3g} s", p.saturated_s);
+    if (p.current_limited_s > 0.0)
+      t += fmt::format("{}held at driver.current_limit for {:.3g} s", t.empty() ? "" : ", ",
+                       p.current_limited_s);
+    return t;
+  };
+  if (!r.trapezoid.within_limits())
+    r.warnings.push_back(fmt::format(
+        "the scenario's trapezoid breaks the limits ({}): the full model did not make that move, "
+        "so no saving is reported against it",
+        limits_text(r.trapezoid)));
+  if (!r.resimulated.within_limits())
+    r.warnings.push_back(fmt::format(
+        "the full model re-simulating the optimal profile was {}: the speed controller's "
+        "transients need more than the optimizer's limits allow",
+        limits_text(r.resimulated)));
+  if (!s.robot.driver.regeneration && s.optimize.objective == OptimizeObjective::net)
+    r.warnings.push_back(
+        "driver.regeneration = false: the braking energy that the net objective credits goes to "
+        "the brake resistor; objective \"drawn\" minimises what the supply pays");
   r.saving_trapezoid_percent = saving(r.trapezoid.objective_J, r.optimal.objective_J);
   if (best_f > 0.0)
     r.saving_best_trapezoid_percent = saving(r.best_trapezoid.objective_J, r.optimal.objective_J);
@@ -279,7 +311,9 @@ nlohmann::json profile_json(const ProfileSummary& p) {
           {"objective_J", p.objective_J},
           {"peak_current_A", p.peak_current_A},
           {"peak_voltage_V", p.peak_voltage_V},
-          {"duration_s", p.duration_s}};
+          {"duration_s", p.duration_s},
+          {"saturated_s", p.saturated_s},
+          {"current_limited_s", p.current_limited_s}};
 }
 
 const char* objective_name(OptimizeObjective o) {
@@ -302,6 +336,9 @@ nlohmann::json optimize_summary_json(const Scenario& s, const OptimizeRun& r) {
   j["intervals"] = r.optimum.intervals;
   j["iterations"] = r.optimum.iterations;
   j["shortest_duration_s"] = r.optimum.shortest_duration_s;
+  // a saving against a run that broke the limits would compare with a move that was not made
+  const nlohmann::json saving_trapezoid =
+      r.trapezoid.within_limits() ? nlohmann::json(r.saving_trapezoid_percent) : nlohmann::json(nullptr);
   nlohmann::json opt = profile_json(r.optimal);
   opt["electronics_J"] = r.electronics_J;
   if (r.optimum.closed_form) opt["lambda_per_s"] = r.optimum.closed_form->lambda;
@@ -311,10 +348,10 @@ nlohmann::json optimize_summary_json(const Scenario& s, const OptimizeRun& r) {
     nlohmann::json b = profile_json(r.best_trapezoid);
     b["accel_fraction"] = r.best_accel_fraction;
     j["best_trapezoid"] = b;
-    j["saving_percent"] = {{"trapezoid", r.saving_trapezoid_percent},
+    j["saving_percent"] = {{"trapezoid", saving_trapezoid},
                            {"best_trapezoid", r.saving_best_trapezoid_percent}};
   } else {
-    j["saving_percent"] = {{"trapezoid", r.saving_trapezoid_percent}};
+    j["saving_percent"] = {{"trapezoid", saving_trapezoid}};
   }
   nlohmann::json rs = profile_json(r.resimulated);
   rs["relative_difference"] = r.resimulated_relative_difference;
@@ -358,7 +395,10 @@ std::string optimize_human_summary(const OptimizeRun& r) {
   line("resimulated", r.resimulated);
   line("trapezoid", r.trapezoid);
   if (r.best_accel_fraction > 0.0) line("best trapezoid", r.best_trapezoid);
-  out += fmt::format("  saving {:.3f} % against the trapezoid", r.saving_trapezoid_percent);
+  if (r.trapezoid.within_limits())
+    out += fmt::format("  saving {:.3f} % against the trapezoid", r.saving_trapezoid_percent);
+  else
+    out += "  no saving against the trapezoid (it broke the limits)";
   if (r.best_accel_fraction > 0.0)
     out += fmt::format(", {:.3f} % against the best trapezoid (accel_fraction {:.4f})",
                        r.saving_best_trapezoid_percent, r.best_accel_fraction);

@@ -135,3 +135,34 @@ TEST(Fit, TheFittedScenarioRereadsToTheSameValues) {
 
 }  // namespace
 }  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+TEST(FitSteadyLimits, PointsBeyondTheSupplyAreWarnedAbout) {
+  // P3-DX steady points up to 0.6 m/s need about 6 V per motor; at supply.voltage = 3 V the
+  // faster ones cannot be held, which the closed-form steady state does not know by itself
+  const Scenario t = load_scenario(std::nullopt, std::nullopt, {});
+  const MeasuredData steady = parse_measured_data(
+      synthesize_steady_power(t, {0.1, 0.2, 0.3, 0.4, 0.5, 0.6}, 0.0, 3), "steady.csv");
+  FitSpec spec;
+  spec.parameters = parse_fit_keys("motor.viscous_friction", "--fit");
+  auto beyond_warning = [](const FitResult& r) {
+    for (const std::string& w : r.warnings)
+      if (w.find("beyond what the supply and driver can hold") != std::string::npos) return w;
+    return std::string();
+  };
+  EXPECT_EQ(beyond_warning(fit_scenario(t, {steady}, spec)), "");  // 12 V holds them all
+  Scenario low = t;
+  low.supply.voltage = 3.0;
+  const std::string w = beyond_warning(fit_scenario(low, {steady}, spec));
+  EXPECT_NE(w.find("steady.csv: "), std::string::npos) << w;
+  EXPECT_NE(w.find("> supply.voltage 3 V"), std::string::npos) << w;
+  Scenario limited = t;
+  limited.robot.driver.current_limit = 1e-3;
+  const std::string a = beyond_warning(fit_scenario(limited, {steady}, spec));
+  EXPECT_NE(a.find("> driver.current_limit 0.001 A"), std::string::npos) << a;
+}
+
+}  // namespace
+}  // namespace ddmr

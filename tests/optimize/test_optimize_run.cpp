@@ -124,3 +124,78 @@ TEST(OptimizeRun, AnInfeasibleMoveNamesTheDurationWhereItWasGiven) {
 
 }  // namespace
 }  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+bool has_warning(const OptimizeRun& r, const std::string& part) {
+  for (const std::string& w : r.warnings)
+    if (w.find(part) != std::string::npos) return true;
+  return false;
+}
+
+TEST(OptimizeRunLimits, AGivenTrapezoidThatSaturatesIsNoReference) {
+  // at 6 V the 2 m / 4 s trapezoid (peak 0.667 m/s) saturates the motors, while a smoother
+  // profile of the same move fits: the trapezoid's run is not the move, so no saving against it
+  Scenario s = straight_scenario();
+  s.supply.voltage = 6.0;
+  const OptimizeRun r = optimize_scenario(s, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+  EXPECT_GT(r.trapezoid.saturated_s, 0.0);
+  EXPECT_FALSE(r.trapezoid.within_limits());
+  EXPECT_TRUE(has_warning(r, "the scenario's trapezoid breaks the limits (saturated")) << r.warnings.size();
+  const nlohmann::json j = optimize_summary_json(s, r);
+  EXPECT_TRUE(j["saving_percent"]["trapezoid"].is_null());
+  EXPECT_GT(j["trapezoid"]["saturated_s"].get<double>(), 0.0);
+  // the plain example keeps its limits: a number, and no such warning
+  const Scenario ok = straight_scenario();
+  const OptimizeRun q = optimize_scenario(ok, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+  EXPECT_TRUE(q.trapezoid.within_limits());
+  EXPECT_TRUE(optimize_summary_json(ok, q)["saving_percent"]["trapezoid"].is_number());
+  EXPECT_FALSE(has_warning(q, "breaks the limits"));
+}
+
+TEST(OptimizeRunLimits, TheBestTrapezoidKeepsTheSpeedLimit) {
+  // 2 m in 4 s with max_speed 0.6 m/s: a trapezoid of fraction f peaks at 2 / (4 (1 - f)), so
+  // f <= 1/6; the unconstrained best fraction (0.207) is beyond it
+  Scenario s = straight_scenario();
+  s.motion->trapezoid->accel_fraction = 0.1;
+  s.motion->trapezoid->max_speed = 0.6;
+  s.motion->profile = make_trapezoid_motion(*s.motion->trapezoid);
+  const OptimizeRun r = optimize_scenario(s, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+  ASSERT_GT(r.best_accel_fraction, 0.0);
+  EXPECT_LE(2.0 / (4.0 * (1.0 - r.best_accel_fraction)), 0.6 * (1.0 + 1e-12));
+  // the energy falls with f up to the bound: the best is the last grid point before it (step 0.005)
+  EXPECT_NEAR(r.best_accel_fraction, 1.0 / 6.0, 0.005);
+}
+
+TEST(OptimizeRunLimits, NetWithoutRegenerationWarns) {
+  Scenario s = straight_scenario();
+  s.robot.driver.regeneration = false;
+  const OptimizeRun r = optimize_scenario(s, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+  EXPECT_TRUE(has_warning(r, "driver.regeneration = false"));
+  s.optimize.objective = OptimizeObjective::drawn;  // what the supply pays: no warning
+  const OptimizeRun d = optimize_scenario(s, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+  EXPECT_FALSE(has_warning(d, "driver.regeneration"));
+}
+
+TEST(OptimizeRunLimits, RefusalsNameTheirKey) {
+  Scenario s = straight_scenario();
+  s.robot.gear_backdrive_efficiency = 0.9;
+  try {
+    scenario_move(s, SourcePos{"s.toml"});
+    ADD_FAILURE() << "a backdrive efficiency < 1 was taken";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "gear.backdrive_efficiency") << e.what();
+  }
+  Scenario t = straight_scenario();
+  t.motion->trapezoid->start_time = 1.0;
+  try {
+    scenario_move(t, SourcePos{"s.toml"});
+    ADD_FAILURE() << "a start_time was ignored";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "motion.start_time") << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace ddmr

@@ -58,3 +58,13 @@ def test_an_infeasible_move_raises_with_the_cli_message(exe, tmp_path):
     assert (err.key, err.line, err.column) == ("motion.duration", 5, 12)
     assert err.expected.startswith(">= 1.7")  # the shortest feasible duration
     assert str(err) in cli.stderr + cli.stdout
+
+
+def test_warnings_are_a_list_of_the_cli_lines():
+    s = ddmr.load_scenario(str(ROOT / "examples" / "optimize_p3dx.toml"))
+    assert ddmr.optimize(s).warnings == []
+    s["supply.voltage"] = 6.0  # the given trapezoid saturates; the optimum fits
+    r = ddmr.optimize(s)
+    assert any("breaks the limits" in w for w in r.warnings)
+    assert r.summary["saving_percent"]["trapezoid"] is None
+    assert r.summary["warnings"] == r.warnings

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "ddmr/base/interrupt.hpp"
 #include "ddmr/fit/data.hpp"
 #include "ddmr/sim/scenario.hpp"
 
@@ -37,6 +38,9 @@ struct FitSpec {
   std::vector<FitParameter> parameters;     ///< keys and nothing else set (parse_fit_keys)
   std::map<std::string, double> weights;    ///< column name -> weight w_c (default 1)
   int max_iterations = 100;
+  /// Polled after each solver iteration; true ends the fit as interrupted (FitResult::interrupted).
+  /// By default a SIGINT or SIGTERM recorded by an InterruptScope; nullptr never stops.
+  bool (*stop)() = &interrupt_requested;
 };
 
 /// The parameters of `--fit A,B=C`: A alone, B and C tied. Throws InputError at `where` for an
@@ -64,6 +68,7 @@ struct FitResult {
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;  ///< 1/2 sum r^2
   bool converged = false;
+  bool interrupted = false;           ///< FitSpec::stop ended the solver (the values are partial)
   std::string solver_message;
   std::size_t residuals = 0;
   Scenario fitted;                    ///< the base scenario with the fitted values

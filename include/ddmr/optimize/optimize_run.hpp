@@ -26,6 +26,12 @@ struct ProfileSummary {
   double net_J = 0.0, drawn_J = 0.0, returned_J = 0.0;
   double objective_J = 0.0;  ///< the optimised objective's value for this profile
   double peak_current_A = 0.0, peak_voltage_V = 0.0, duration_s = 0.0;
+  /// Full-model runs: the time either motor sat at the supply voltage, and the time a driver held
+  /// its current at driver.current_limit, s (0 for the optimizer's own profile)
+  double saturated_s = 0.0, current_limited_s = 0.0;
+  /// True if the run kept the limits (neither saturated nor current-limited): only then is its
+  /// energy that of the move it was asked for
+  bool within_limits() const { return saturated_s == 0.0 && current_limited_s == 0.0; }
 };
 
 /// A SIGINT or SIGTERM stopped one of the command's full-model runs (the CLI exits 128 + signal).
