@@ -404,7 +404,7 @@ struct FitArgs {
   std::string fit;
   std::vector<std::string> weights;
   std::string out = "out/fit";
-  bool plot = false, quiet = false;
+  bool plot = false, quiet = false, force = false;
 };
 
 int run_fit(const FitArgs& a) {
@@ -427,6 +427,8 @@ int run_fit(const FitArgs& a) {
   }
   std::vector<ddmr::MeasuredData> data;
   for (const std::string& f : a.data) data.push_back(ddmr::read_measured_data(f));
+  const ddmr::OutputKind before = ddmr::output_kind(a.out);
+  ddmr::claim_output_dir(a.out, ddmr::OutputKind::fit, a.force);
   const ddmr::FitResult r = ddmr::fit_scenario(base, data, spec);
   if (r.interrupted || ddmr::interrupt_signal() != 0) {
     const int sig = ddmr::interrupt_signal();
@@ -437,6 +439,7 @@ int run_fit(const FitArgs& a) {
     return ddmr::kExitInterruptedBase + sig;
   }
   ddmr::write_fit_outputs(a.out, r, data);
+  ddmr::remove_stale_outputs(a.out, before, ddmr::OutputKind::fit, true, data.size());
   if (!a.quiet) {
     std::fputs(ddmr::fit_summary_text(r).c_str(), stdout);
     std::printf("wrote %s/fit.json, %s/scenario.toml and the fit_N.csv tables\n", a.out.c_str(),
@@ -652,6 +655,8 @@ int main(int argc, char** argv) {
   fitc->add_flag("--plot", fit_args.plot,
                  "also draw measured against fitted and the residuals (DIR/figures/, DIR/report.html)");
   fitc->add_flag("--quiet", fit_args.quiet, "print nothing but warnings");
+  fitc->add_flag("--force", fit_args.force,
+                 "replace another command's outputs in DIR (refused otherwise)");
   fitc->footer(footer_of("  1  the solver did not converge (the outputs are written, with its "
                          "message in fit.json)\n",
                          false, true, true,

@@ -27,6 +27,7 @@ std::vector<std::string_view> output_names(OutputKind k) {
     case OutputKind::sweep: return {"sweep.csv", "sweep.csv.part", "sweep.json"};
     case OutputKind::endurance: return {"endurance.json", "cycles.csv", "scenario.toml"};
     case OutputKind::optimize: return {"profile.csv", "summary.json", "scenario.toml"};
+    case OutputKind::fit: return {"fit.json", "scenario.toml"};  // and fit_N.csv
     case OutputKind::none: break;
   }
   return {};
@@ -47,6 +48,7 @@ std::string_view output_kind_name(OutputKind k) {
     case OutputKind::sweep: return "sweep";
     case OutputKind::endurance: return "endurance";
     case OutputKind::optimize: return "optimize";
+    case OutputKind::fit: return "fit";
     case OutputKind::none: break;
   }
   return "none";
@@ -57,6 +59,7 @@ OutputKind output_kind(const fs::path& dir) {
   if (present(dir / "sweep.csv") || present(dir / "sweep.csv.part") || present(dir / "sweep.json"))
     return OutputKind::sweep;
   if (present(dir / "endurance.json")) return OutputKind::endurance;
+  if (present(dir / "fit.json")) return OutputKind::fit;
   if (!present(dir / "summary.json")) return OutputKind::none;
   std::string why;
   const auto text = text::read_file(dir / "summary.json", why);
@@ -76,7 +79,18 @@ void claim_output_dir(const fs::path& dir, OutputKind mine, bool force) {
 }
 
 void remove_stale_outputs(const fs::path& dir, OutputKind before, OutputKind mine,
-                          bool wrote_timeseries) {
+                          bool wrote_timeseries, std::size_t fit_tables) {
+  if (before == OutputKind::fit) {  // fit_N.csv, N = 1, 2, ...: those this run did not write
+    const std::size_t kept = mine == OutputKind::fit ? fit_tables : 0;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() < 9 || name.rfind("fit_", 0) != 0 || !name.ends_with(".csv")) continue;
+      const std::string digits = name.substr(4, name.size() - 8);
+      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+      if (std::stoull(digits) > kept) fs::remove(e.path(), ec);
+    }
+  }
   std::vector<std::string_view> written = output_names(mine);
   if (!wrote_timeseries) std::erase(written, std::string_view("timeseries.csv"));
   std::vector<std::string_view> names = output_names(before);

@@ -90,3 +90,46 @@ TEST(FitCli, PresetsListsBothP3dx) {
 
 }  // namespace
 }  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(FitCliOutputs, AnotherCommandsFolderIsRefusedUnlessForced) {
+  // the one output-folder policy (io/output_dir.hpp): a fit would replace an optimize run's
+  // scenario.toml and leave its profile.csv and summary.json beside fit.json
+  testing::ScratchDir dir;
+  const std::string out = (dir / "o").string();
+  ASSERT_EQ(testing::run_ddmr("optimize examples/optimize_p3dx.toml --quiet --out '" + out + "'").code, 0);
+  const std::string scenario_before = testing::read_file(fs::path(out) / "scenario.toml");
+  const std::string fit = "fit examples/data/mei2006_p3dx_power.csv --fit motor.coulomb_friction --quiet --out '" + out + "'";
+  const testing::CliRun refused = testing::run_ddmr(fit);
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.out.find(out + ": holds the outputs of ddmr optimize"), std::string::npos) << refused.out;
+  EXPECT_EQ(testing::read_file(fs::path(out) / "scenario.toml"), scenario_before);  // untouched
+  const testing::CliRun forced = testing::run_ddmr(fit + " --force");
+  ASSERT_EQ(forced.code, 0) << forced.out;
+  EXPECT_TRUE(fs::exists(fs::path(out) / "fit.json"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "fit_1.csv"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "profile.csv"));  // the optimize run's files are gone
+  EXPECT_FALSE(fs::exists(fs::path(out) / "summary.json"));
+  // and a simulate into the fit's folder is refused in turn
+  const testing::CliRun sim = testing::run_ddmr("simulate --quiet --out '" + out + "'");
+  EXPECT_EQ(sim.code, 2);
+  EXPECT_NE(sim.out.find("holds the outputs of ddmr fit"), std::string::npos) << sim.out;
+}
+
+TEST(FitCliOutputs, ARefitOfFewerFilesRemovesTheStaleTables) {
+  testing::ScratchDir dir;
+  const std::string out = (dir / "o").string();
+  const std::string keys = " --fit motor.resistance --scenario examples/fit_truth.toml --quiet --out '" + out + "'";
+  ASSERT_EQ(testing::run_ddmr("fit examples/data/fit_step_test.csv examples/data/fit_slow_ramp.csv" + keys).code, 0);
+  ASSERT_TRUE(fs::exists(fs::path(out) / "fit_2.csv"));
+  ASSERT_EQ(testing::run_ddmr("fit examples/data/fit_step_test.csv" + keys).code, 0);
+  EXPECT_TRUE(fs::exists(fs::path(out) / "fit_1.csv"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "fit_2.csv"));  // of the earlier fit, not this one
+}
+
+}  // namespace
+}  // namespace ddmr

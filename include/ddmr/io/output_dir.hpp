@@ -18,13 +18,13 @@
 namespace ddmr {
 
 /// The command whose outputs a folder holds.
-enum class OutputKind { none, simulate, compare, reproduce, sweep, endurance, optimize };
+enum class OutputKind { none, simulate, compare, reproduce, sweep, endurance, optimize, fit };
 
 /// The command's name as the CLI spells it ("simulate", ...; "none").
 std::string_view output_kind_name(OutputKind k);
 
 /// What `dir` holds, from its files: checks.json (reproduce), sweep.csv, sweep.csv.part or
-/// sweep.json (sweep), endurance.json (endurance), summary.json with `models` (compare), with
+/// sweep.json (sweep), endurance.json (endurance), fit.json (fit), summary.json with `models` (compare), with
 /// `optimal` (optimize) or without either (simulate); none otherwise.
 OutputKind output_kind(const std::filesystem::path& dir);
 
@@ -36,8 +36,9 @@ void claim_output_dir(const std::filesystem::path& dir, OutputKind mine, bool fo
 /// `before` (output_kind before the run), the figures folder and report.html, except what `mine`
 /// writes (without timeseries.csv when `wrote_timeseries` is false, as --summary-only): an
 /// earlier run's figures, a time series a summary-only rerun did not write, or (after --force)
-/// another command's files.
+/// another command's files. A fit's tables fit_N.csv go with it (all of them when another command
+/// replaces a fit; those above `fit_tables` when a fit of fewer files replaces one of more).
 void remove_stale_outputs(const std::filesystem::path& dir, OutputKind before, OutputKind mine,
-                          bool wrote_timeseries = true);
+                          bool wrote_timeseries = true, std::size_t fit_tables = 0);
 
 }  // namespace ddmr
