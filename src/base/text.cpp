@@ -1,6 +1,7 @@
 #include "ddmr/base/text.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -123,6 +124,36 @@ std::optional<std::string> read_file(const std::filesystem::path& p, std::string
     return std::nullopt;
   }
   return ss.str();
+}
+
+std::string_view trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+bool parse_double(std::string_view s, double& out) {
+  if (s.empty()) return false;
+  if (s.front() == '+') s.remove_prefix(1);  // from_chars does not take a leading '+'
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+std::vector<std::pair<std::string_view, std::uint32_t>> split_csv_fields(std::string_view line) {
+  std::vector<std::pair<std::string_view, std::uint32_t>> fields;
+  std::size_t f0 = 0;
+  while (true) {
+    const auto comma = line.find(',', f0);
+    const std::string_view raw =
+        line.substr(f0, comma == std::string_view::npos ? line.size() - f0 : comma - f0);
+    const auto lead = raw.find_first_not_of(" \t");
+    const std::size_t col = f0 + (lead == std::string_view::npos ? 0 : lead) + 1;
+    fields.emplace_back(trim(raw), static_cast<std::uint32_t>(col));
+    if (comma == std::string_view::npos) break;
+    f0 = comma + 1;
+  }
+  return fields;
 }
 
 }  // namespace ddmr::text

@@ -17,36 +17,8 @@ namespace {
 
 using text::in_quotes;
 
-std::string_view trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-bool parse_double(std::string_view s, double& out) {
-  if (s.empty()) return false;
-  if (s.front() == '+') s.remove_prefix(1);
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
-
-/// Fields of a line split on commas, each with its 1-based column.
-std::vector<std::pair<std::string_view, std::uint32_t>> split(std::string_view line) {
-  std::vector<std::pair<std::string_view, std::uint32_t>> f;
-  std::size_t f0 = 0;
-  while (true) {
-    const auto comma = line.find(',', f0);
-    const std::string_view raw =
-        line.substr(f0, comma == std::string_view::npos ? line.size() - f0 : comma - f0);
-    const auto lead = raw.find_first_not_of(" \t");
-    const std::size_t col = f0 + (lead == std::string_view::npos ? 0 : lead) + 1;
-    f.emplace_back(trim(raw), static_cast<std::uint32_t>(col));
-    if (comma == std::string_view::npos) break;
-    f0 = comma + 1;
-  }
-  return f;
-}
+using text::parse_double;
+using text::trim;
 
 const std::vector<std::string>& steady_columns() {
   static const std::vector<std::string> c = {"speed_mps", "power_W", "wheel_speed_radps",
@@ -122,7 +94,7 @@ MeasuredData parse_measured_data(std::string_view text, const std::string& displ
     ++line_no;
     if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     if (trim(line).empty()) continue;
-    const auto fields = split(line);
+    const auto fields = text::split_csv_fields(line);
     if (d.columns.empty()) {
       // the header: every name known, none twice
       header_line = line_no;

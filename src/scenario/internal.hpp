@@ -180,8 +180,7 @@ void write_line(std::string& out, std::string_view key, const std::string& value
 
 // ---- table_csv.cpp
 
-/// Blanks trimmed from both ends.
-std::string_view trim(std::string_view s);
+using text::trim;  // base/text.hpp
 /// A two-column CSV table's points; `display` names the file in messages.
 std::vector<TablePoint> parse_csv(std::string_view text, const std::string& display);
 /// One data row of a CSV table: its values, its line and each value's column (1-based).

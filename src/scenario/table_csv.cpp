@@ -19,19 +19,8 @@ namespace ddmr::scenario_detail {
 using text::in_quotes;
 using text::read_file;
 
-std::string_view trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
-
-bool parse_double(std::string_view s, double& out) {
-  if (s.empty()) return false;
-  if (s.front() == '+') s.remove_prefix(1);  // from_chars does not take a leading '+'
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
+using text::parse_double;
+using text::split_csv_fields;
 
 std::vector<CsvRow> parse_csv_rows(std::string_view text, const std::string& display,
                                    const std::vector<std::string>& names,
@@ -51,19 +40,8 @@ std::vector<CsvRow> parse_csv_rows(std::string_view text, const std::string& dis
       line = line.substr(0, hash);
     if (trim(line).empty()) continue;
 
-    // Split on commas, keeping each field's 1-based column (after leading blanks).
-    std::vector<std::pair<std::string_view, std::uint32_t>> fields;
-    std::size_t f0 = 0;
-    while (true) {
-      const auto comma = line.find(',', f0);
-      const std::string_view raw =
-          line.substr(f0, comma == std::string_view::npos ? line.size() - f0 : comma - f0);
-      const auto lead = raw.find_first_not_of(" \t");
-      const std::size_t col = f0 + (lead == std::string_view::npos ? 0 : lead);
-      fields.emplace_back(trim(raw), static_cast<std::uint32_t>(col + 1));
-      if (comma == std::string_view::npos) break;
-      f0 = comma + 1;
-    }
+    // the fields, each with its 1-based column (after leading blanks)
+    const std::vector<std::pair<std::string_view, std::uint32_t>> fields = split_csv_fields(line);
     std::vector<double> vals(ncols, 0.0);
     bool any_number = false;
     for (std::size_t i = 0; i < fields.size() && i < ncols; ++i)

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace ddmr::text {
@@ -44,5 +45,16 @@ inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{256} << 20;
 /// Reads a whole regular file of at most kMaxInputFileBytes, or nullopt with the reason in `why`
 /// ("no such file", "is a directory", "not a regular file", "larger than 256 MiB", ...).
 std::optional<std::string> read_file(const std::filesystem::path& p, std::string& why);
+
+/// Blanks (space, tab, CR, LF) trimmed from both ends.
+std::string_view trim(std::string_view s);
+
+/// The whole of `s` as a double (a leading '+' allowed, nothing after the number); false if it
+/// is not one. `out` is unspecified then.
+bool parse_double(std::string_view s, double& out);
+
+/// A CSV line's fields split on commas, each trimmed, with its 1-based column (after leading
+/// blanks), for FILE:LINE:COL messages.
+std::vector<std::pair<std::string_view, std::uint32_t>> split_csv_fields(std::string_view line);
 
 }  // namespace ddmr::text
