@@ -15,16 +15,11 @@
 #include <variant>
 #include <vector>
 
+#include "ddmr/inputs/follower.hpp"
+#include "ddmr/inputs/wheel_motion.hpp"
 #include "ddmr/model/params.hpp"
 
 namespace ddmr {
-
-/// Both wheels' speeds (rad/s), accelerations (rad/s^2) and jerks (rad/s^3) at one time.
-struct WheelMotion {
-  double w_right = 0.0, w_left = 0.0;
-  double a_right = 0.0, a_left = 0.0;
-  double j_right = 0.0, j_left = 0.0;
-};
 
 /// Which path a trapezoidal profile follows.
 enum class PathKind {

@@ -1,0 +1,100 @@
+// Path followers: the laws that turn a planned path and the robot's pose into the wheel-speed
+// references of the speed controller (sim/control.hpp) (docs/mission.md, "Followers").
+//
+//   ideal         the plan's wheel speeds, open loop in the pose (today's [motion] behaviour)
+//   pure_pursuit  regulated pure pursuit (Nav2's parameter names and defaults): steer by the
+//                 curvature to the carrot, k = 2 y_c / (x_c^2 + y_c^2) (robot frame), at the
+//                 plan's speed; rotate in place toward the carrot when it is more than
+//                 rotate_to_heading_min_angle off and use_rotate_to_heading is set
+//   ramsete       the RAMSETE tracker on the plan's pose (x_d, y_d, phi_d) and (v_d, w_d):
+//                   k = 2 zeta sqrt(w_d^2 + b v_d^2)
+//                   v = v_d cos(e_phi) + k e_x,   w = w_d + k e_phi + b v_d sinc(e_phi) e_y
+//
+// The laws are stateless functions of (plan, pose, speed, t): they are evaluated inside the ODE
+// right-hand side, as a continuous-time controller. Pure pursuit's speed regulation (curvature,
+// approach) is put into the plan as speed caps (speed_plan.hpp), so that the robot keeps to the
+// plan's timing and a leg ends where its plan ends.
+#pragma once
+
+#include <memory>
+
+#include "ddmr/inputs/path.hpp"
+#include "ddmr/inputs/speed_plan.hpp"
+#include "ddmr/inputs/wheel_motion.hpp"
+
+namespace ddmr {
+
+enum class FollowerType { ideal, pure_pursuit, ramsete };
+
+/// Regulated pure pursuit; names and defaults are Nav2's (nav2_regulated_pure_pursuit_controller).
+struct PurePursuitParams {
+  double lookahead_dist = 0.6;       ///< m, when the lookahead is not velocity-scaled
+  double min_lookahead_dist = 0.3;   ///< m
+  double max_lookahead_dist = 0.9;   ///< m
+  double lookahead_time = 1.5;       ///< s: lookahead = |v| lookahead_time, clamped, when scaled
+  bool use_velocity_scaled_lookahead_dist = false;
+  bool use_regulated_linear_velocity_scaling = true;
+  double regulated_linear_scaling_min_radius = 0.9;  ///< m: slow down on tighter curves
+  double regulated_linear_scaling_min_speed = 0.25;  ///< m/s: not below this when slowed
+  bool use_rotate_to_heading = true;
+  double rotate_to_heading_angular_vel = 1.8;  ///< rad/s
+  double rotate_to_heading_min_angle = 0.785;  ///< rad
+  double approach_velocity_scaling_dist = 1.0;  ///< m: slow down this close to the goal
+  double min_approach_linear_velocity = 0.05;   ///< m/s
+};
+
+/// RAMSETE gains: b (rad^2/m^2) and zeta (1), the defaults of WPILib's RamseteController.
+struct RamseteParams {
+  double b = 2.0;
+  double zeta = 0.7;
+};
+
+struct FollowerParams {
+  FollowerType type = FollowerType::pure_pursuit;
+  PurePursuitParams pure_pursuit;
+  RamseteParams ramsete;
+};
+
+/// A unicycle command: forward speed (m/s) and yaw rate (rad/s).
+struct UnicycleCommand {
+  double v = 0.0;
+  double omega = 0.0;
+};
+
+/// The pure-pursuit law's working values at one pose.
+struct PurePursuitPoint {
+  double lookahead = 0.0;   ///< m
+  double curvature = 0.0;   ///< 1/m, toward the carrot
+  Pose2 carrot;             ///< world frame (heading: the path's there)
+  double carrot_s = 0.0;    ///< arc length of the carrot, m
+  bool rotating = false;    ///< rotating in place toward the carrot
+  UnicycleCommand command;
+};
+
+/// Regulated pure pursuit at pose p with measured forward speed v_now (m/s) at time t.
+PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp, const Pose2& p,
+                              double v_now, double t);
+
+/// RAMSETE against the planned state.
+UnicycleCommand ramsete(const PlanState& desired, const RamseteParams& g, const Pose2& p);
+
+/// The speed caps pure pursuit's regulation puts into a leg's plan (curvature and approach).
+void apply_pure_pursuit_regulation(const PurePursuitParams& pp, SpeedLimits& limits);
+
+/// A follower driving a plan: the alternative of MotionProfile (profile.hpp) that missions use.
+struct FollowerMotion {
+  std::shared_ptr<const SpeedPlan> plan;
+  FollowerParams params;
+  WheelGeometry wheels;
+};
+
+/// The wheel-speed references at pose p, measured speed v_now (m/s), time t: the follower's
+/// command as wheel speeds, with the plan's wheel accelerations (the controller's feedforward).
+/// For `ideal`, exactly the plan's wheel motion, whatever the pose.
+WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, double v_now, double t);
+
+/// The robot's errors against the path at pose p and time t: the projection in a window around the
+/// plan's arc length at t (so that a path crossing itself is not ambiguous).
+PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, double t);
+
+}  // namespace ddmr
