@@ -75,8 +75,8 @@ configure_file(include/ddmr/base/version.hpp.in
 # The layers, one folder and one target each, lowest first (docs/design.md, "Layers"); a layer
 # links only the layers below it, and tests/test_layers.cpp checks that no header or source
 # includes a higher layer.
-#   base <- numerics <- model <- inputs <- sim <- scenario <- io <- report <- optimize <- sweep
-#   <- paper <- fit <- apps  (fit: measured data, least squares, motor datasheets' report)
+#   base <- numerics <- model <- inputs <- sim <- scenario <- io <- report <- optimize <- mission
+#   <- sweep <- paper <- fit <- apps  (fit: measured data, least squares, motor datasheets' report)
 function(ddmr_layer name)
   cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(ddmr_${name} ${L_SOURCES})
@@ -123,6 +123,7 @@ ddmr_layer(scenario
           src/scenario/battery.cpp
           src/scenario/datasheet.cpp
           src/scenario/keys.cpp
+          src/scenario/overlay.cpp
   PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp src/io/endurance_output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)
@@ -137,6 +138,11 @@ ddmr_layer(optimize SOURCES src/optimize/path_model.cpp src/optimize/collocation
           src/optimize/optimize.cpp src/optimize/optimize_run.cpp src/optimize/optimize_plot.cpp
   PUBLIC ddmr::report PRIVATE PkgConfig::IPOPT ddmr_toml)
 # ---- end optimize
+# ---- mission: legs of paths driven by a follower (docs/mission.md)
+ddmr_layer(mission SOURCES src/mission/collect.cpp src/mission/load.cpp src/mission/run.cpp
+          src/mission/mission_output.cpp
+  PUBLIC ddmr::report PRIVATE ddmr_toml)
+# ---- end mission
 ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp
           src/sweep/sweep_comm.cpp
   PUBLIC ddmr::io PRIVATE tomlplusplus::tomlplusplus)
@@ -162,12 +168,14 @@ add_library(ddmr_all INTERFACE)
 add_library(ddmr::ddmr ALIAS ddmr_all)
 target_link_libraries(ddmr_all INTERFACE ddmr::paper ddmr::report ddmr::sweep)
 target_link_libraries(ddmr_all INTERFACE ddmr::fit)
+target_link_libraries(ddmr_all INTERFACE ddmr::mission)
 set_target_properties(ddmr_all PROPERTIES EXPORT_NAME ddmr)
 
 add_executable(ddmr apps/ddmr/main.cpp apps/ddmr/command_line.cpp)
 target_link_libraries(ddmr PRIVATE ddmr::paper ddmr::report ddmr::sweep ddmr::optimize CLI11::CLI11
                       ddmr_warnings)
 target_link_libraries(ddmr PRIVATE ddmr::fit)
+target_link_libraries(ddmr PRIVATE ddmr::mission)
 set_target_properties(ddmr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/apps/ddmr)
 
 # The fuzz entry points (also replayed by tests/apps/test_fuzz_regressions.cpp) and the fuzz targets.

@@ -17,7 +17,9 @@ namespace fs = std::filesystem;
 /// The layers, lowest first (the order of the CMake targets).
 const std::vector<std::string> kLayers = {"base",     "numerics", "model",  "inputs",
                                           "sim",      "scenario", "io",     "report",
-                                          "optimize", "sweep",    "paper",
+                                          "optimize",
+                                          "mission",  // ---- mission: between optimize and sweep
+                                          "sweep",    "paper",
                                           "fit",  // ---- fit: above report (docs/fit.md)
                                           "apps"};
 

@@ -1,0 +1,237 @@
+// Running a mission: each leg one simulate() of the robot with the leg's follower driving its
+// plan, from the previous leg's actual end pose, payload and state of charge; the rows go on to
+// the mission's sink with the time, energy and arc length running on across the legs.
+//
+// (MissionSpec) => (rows to the sink, one LegResult per leg run, totals, warnings)
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "ddmr/mission/mission.hpp"
+#include "ddmr/model/battery.hpp"
+#include "ddmr/sim/simulate.hpp"
+
+namespace ddmr {
+
+namespace {
+
+/// Takes one leg's rows: the path's view of each, the leg's cross-track statistics, and the row
+/// passed on to the mission's sink with the mission's offsets.
+class LegRows final : public SampleSink {
+ public:
+  LegRows(const FollowerMotion& f, MissionSink* out, int leg, double t0, double e0, double s0,
+          bool skip_first)
+      : f_(f), out_(out), t0_(t0), e0_(e0), s0_(s0), skip_first_(skip_first) {
+    row_.leg = leg;
+  }
+
+  void on_sample(const Sample& s) override {
+    const PathProjection p = follower_projection(f_, Pose2{s.x_m, s.y_m, s.heading_rad}, s.time_s);
+    const double e = std::abs(p.cross_track);
+    sum_sq_ += p.cross_track * p.cross_track;
+    max_ = std::max(max_, e);
+    ++count_;
+    if (out_ == nullptr) return;
+    if (skip_first_) {  // the previous leg's last row has this time and state
+      skip_first_ = false;
+      return;
+    }
+    row_.sample = s;
+    row_.sample.time_s += t0_;
+    row_.sample.energy_J += e0_;
+    row_.s_m = s0_ + p.s;
+    row_.cross_track_m = p.cross_track;
+    row_.heading_error_rad = p.heading_error;
+    out_->on_row(row_);
+  }
+
+  double rms() const { return count_ ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : 0.0; }
+  double max() const { return max_; }
+
+ private:
+  const FollowerMotion& f_;
+  MissionSink* out_;
+  double t0_, e0_, s0_;
+  bool skip_first_;
+  MissionRow row_;
+  double sum_sq_ = 0.0, max_ = 0.0;
+  std::size_t count_ = 0;
+};
+
+/// True if the battery at `soc` is at or below its cutoff already (at rest, V_t = OCV).
+bool at_cutoff(const BatteryParams& p, double soc) {
+  const BatteryModel m = make_battery_model(p);
+  return soc <= 0.0 || (m.cutoff_V > 0.0 && ocv(m, soc) <= m.cutoff_V);
+}
+
+}  // namespace
+
+Scenario leg_scenario(const MissionSpec& mission, std::size_t leg, const Pose2& start,
+                      double payload_kg, std::optional<double> soc) {
+  const MissionLeg& l = mission.legs.at(leg);
+  Scenario s = mission.robot;
+  const WheelGeometry wheels{s.robot.wheel_radius, 0.5 * s.robot.wheel_separation};
+  MotionSpec m;
+  m.profile = FollowerMotion{l.plan, l.follower, wheels};
+  s.motion = std::move(m);
+  s.initial = InitialPose{start.x, start.y, start.heading};
+  s.robot.payload_mass = payload_kg;
+  s.simulation.duration = l.plan->duration() + l.dwell_s;
+  s.simulation.duration_given = true;
+  if (s.battery && soc) s.battery->initial_soc = *soc;
+  return s;
+}
+
+MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const RunOptions& options) {
+  MissionResult res;
+  Pose2 pose{mission.robot.initial.x, mission.robot.initial.y, mission.robot.initial.heading};
+  double payload = mission.robot.robot.payload_mass;
+  std::optional<double> soc;
+  if (mission.robot.battery) soc = mission.robot.battery->initial_soc;
+  double t0 = 0.0, e0 = 0.0, s0 = 0.0;
+  const int rounds = mission.until_cutoff ? MissionSpec::kMaxCutoffRounds : mission.repeat;
+  RunOptions opt = options;
+  opt.output_clock = true;  // the rows give the cross-track statistics
+  bool first_row = true;
+  for (int round = 1; round <= rounds && !res.cutoff_reached; ++round) {
+    res.rounds = round;
+    for (std::size_t i = 0; i < mission.legs.size(); ++i) {
+      const MissionLeg& leg = mission.legs[i];
+      const int n = static_cast<int>(i) + 1;
+      if (leg.payload_mass) payload = *leg.payload_mass;
+      if (soc && at_cutoff(*mission.robot.battery, *soc)) {
+        res.cutoff_reached = true;
+        if (!mission.until_cutoff)
+          res.warnings.push_back(fmt::format(
+              "the battery was at its cutoff before leg {} (round {}): the mission stopped there", n, round));
+        break;
+      }
+      Scenario s = leg_scenario(mission, i, pose, payload, soc);
+      if (rows == nullptr)
+        s.simulation.output_interval = std::max(s.simulation.output_interval, kSummaryRowInterval);
+      const FollowerMotion& f = std::get<FollowerMotion>(s.motion->profile);
+      LegRows sink(f, rows, n, t0, e0, s0, !first_row);
+      const SimulationResult r = simulate(s, &sink, opt);
+      if (!r.ok()) {
+        res.status = r.status;
+        res.failure = fmt::format("leg {} (round {}): {}", n, round, r.failure_cause);
+        return res;
+      }
+      first_row = false;
+      LegResult L;
+      L.leg = n;
+      L.round = round;
+      L.name = leg.name;
+      L.start_time_s = t0;
+      L.duration_s = r.final.time_s;
+      L.planned_s = leg.plan->duration();
+      L.path_length_m = leg.plan->path().length();
+      L.distance_m = r.distance_m.value_or(L.path_length_m);
+      L.payload_mass = payload;
+      L.energy = r.energy;
+      L.cross_track_rms_m = sink.rms();
+      L.cross_track_max_m = sink.max();
+      L.peak_current_A = r.peak.current_A;
+      if (r.tracking) L.saturated_s = r.tracking->saturated_time_s;
+      if (r.power_train) L.current_limited_s = r.power_train->current_limited_s;
+      L.end_pose = Pose2{r.final.x_m, r.final.y_m, r.final.heading_rad};
+      const Pose2 planned = leg.plan->path().end();
+      L.end_position_error_m = std::hypot(r.final.x_m - planned.x, r.final.y_m - planned.y);
+      if (r.battery) {
+        L.soc_end = r.battery->soc_final;
+        soc = r.battery->soc_final;
+        L.cutoff = r.battery->cutoff_time_s.has_value();
+      }
+      if (L.saturated_s > 0.0)
+        res.warnings.push_back(fmt::format(
+            "leg {} (round {}): the motors sat at the voltage available for {:.4g} s: the plan "
+            "asks more than the motors give (end position error {:.3g} m)",
+            n, round, L.saturated_s, L.end_position_error_m));
+      if (L.current_limited_s > 0.0)
+        res.warnings.push_back(fmt::format(
+            "leg {} (round {}): the driver held a motor current at driver.current_limit for "
+            "{:.4g} s",
+            n, round, L.current_limited_s));
+      t0 += L.duration_s;
+      e0 += r.energy.net_J;
+      s0 += L.path_length_m;
+      pose = L.end_pose;
+      res.legs.push_back(L);
+      if (L.cutoff) {
+        res.cutoff_reached = true;
+        if (!mission.until_cutoff)
+          res.warnings.push_back(fmt::format(
+              "the battery reached its cutoff in leg {} (round {}): the mission stopped there", n, round));
+        break;
+      }
+    }
+  }
+  if (mission.until_cutoff && !res.cutoff_reached)
+    res.warnings.push_back(fmt::format("the battery did not reach its cutoff in {} rounds",
+                                       MissionSpec::kMaxCutoffRounds));
+  return res;
+}
+
+double MissionResult::distance_m() const {
+  double d = 0.0;
+  for (const LegResult& l : legs) d += l.distance_m;
+  return d;
+}
+
+double MissionResult::duration_s() const {
+  double d = 0.0;
+  for (const LegResult& l : legs) d += l.duration_s;
+  return d;
+}
+
+EnergySummary MissionResult::energy() const {
+  EnergySummary e;
+  for (const LegResult& l : legs) {
+    const EnergySummary& x = l.energy;
+    e.net_J += x.net_J;
+    e.drawn_J += x.drawn_J;
+    e.returned_J += x.returned_J;
+    e.right_J += x.right_J;
+    e.left_J += x.left_J;
+    e.drawn_right_J += x.drawn_right_J;
+    e.drawn_left_J += x.drawn_left_J;
+    e.returned_right_J += x.returned_right_J;
+    e.returned_left_J += x.returned_left_J;
+    e.copper_loss_J += x.copper_loss_J;
+    e.friction_loss_J += x.friction_loss_J;
+    e.conversion_mismatch_J += x.conversion_mismatch_J;
+    e.coulomb_loss_J += x.coulomb_loss_J;
+    e.gear_loss_J += x.gear_loss_J;
+    e.rolling_loss_J += x.rolling_loss_J;
+    e.driver_loss_J += x.driver_loss_J;
+    e.electronics_J += x.electronics_J;
+    e.brake_loss_J += x.brake_loss_J;
+    e.bus_J += x.bus_J;
+    e.source_J += x.source_J;
+    e.balance_residual_J += x.balance_residual_J;
+  }
+  if (!legs.empty()) {
+    e.kinetic_initial_J = legs.front().energy.kinetic_initial_J;
+    e.kinetic_final_J = legs.back().energy.kinetic_final_J;
+    e.magnetic_final_J = legs.back().energy.magnetic_final_J;
+    e.potential_initial_J = legs.front().energy.potential_initial_J;
+    e.potential_final_J = legs.back().energy.potential_final_J;
+  }
+  return e;
+}
+
+double MissionResult::peak_current_A() const {
+  double p = 0.0;
+  for (const LegResult& l : legs) p = std::max(p, l.peak_current_A);
+  return p;
+}
+
+double MissionResult::saturated_s() const {
+  double p = 0.0;
+  for (const LegResult& l : legs) p += l.saturated_s;
+  return p;
+}
+
+}  // namespace ddmr
