@@ -56,6 +56,9 @@ struct PathProjection {
   double cross_track = 0.0;    ///< signed distance, m (> 0: the point is left of the path)
   double heading_error = 0.0;  ///< pose heading - path heading there, wrapped to (-pi, pi]
   std::size_t segment = 0;     ///< index of the segment the nearest point is on
+  /// (point - nearest) along the path direction, m: 0 at an interior nearest point, nonzero only
+  /// where the nearest point is an end of the window (cross_track is then the lateral part).
+  double along_track = 0.0;
 };
 
 /// A path: segments in order, each starting where the one before ends.
@@ -90,6 +93,13 @@ class Path {
   std::vector<PathSegment> segments_;
   std::vector<std::string> notes_;
 };
+
+/// An angle wrapped to (-pi, pi], rad.
+double wrap_angle(double a);
+
+/// The pose on one segment at u in [0, seg.length] from its start (closed form; for a turn, the
+/// pose before it at u <= 0 and after it at u > 0).
+Pose2 pose_along(const PathSegment& seg, double u);
 
 /// Places the segments one after another from `start`. Throws std::invalid_argument naming the
 /// segment ("segment 2: radius must be > 0; got -1").
