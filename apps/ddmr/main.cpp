@@ -35,6 +35,10 @@
 #include "ddmr/fit/motor_sheet.hpp"
 #include "ddmr/fit/synth.hpp"
 #include "ddmr/io/atomic_file.hpp"
+// ---- mission (docs/mission.md)
+#include "ddmr/mission/mission.hpp"
+#include "ddmr/mission/mission_output.hpp"
+#include "ddmr/mission/mission_plot.hpp"
 
 namespace {
 
@@ -699,6 +703,32 @@ int main(int argc, char** argv) {
   syn->footer(footer_of("", false, true, false));
   syn->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
   // ---- end fit and motor
+  // ---- mission
+  MissionArgs mis_args;
+  CLI::App* misc = app.add_subcommand(
+      "mission", "drive a mission's legs (paths, payloads, dwells) with a path follower; writes "
+                 "DIR/timeseries.csv, DIR/legs.csv, DIR/summary.json and DIR/scenario.toml "
+                 "(docs/mission.md)");
+  misc->add_option("mission", mis_args.file, "mission file (TOML)")->required();
+  misc->add_option("--set", mis_args.sets,
+                   "override one key, KEY=VALUE: a mission key (limits.max_speed=0.4, "
+                   "leg[2].payload_mass=3) or a robot key (motor.resistance=0.8); repeatable")
+      ->take_all()
+      ->allow_extra_args(false);
+  misc->add_option("--out", mis_args.out, "output folder")->capture_default_str();
+  misc->add_flag("--quiet", mis_args.quiet, "print nothing but warnings");
+  misc->add_flag("--plot", mis_args.plot,
+                 "also draw the map, speed and power along s, energy per leg and SoC (DIR/figures/)");
+  misc->add_flag("--summary-only", mis_args.summary_only,
+                 "write legs.csv, summary.json and scenario.toml only, no timeseries.csv");
+  misc->add_flag("--force", mis_args.force, "replace another command's outputs in the folder");
+  misc->footer(footer_of("  1  a leg's integration failed (the leg and the cause go to stderr)\n",
+                         true, false, true,
+                         "  2  bad input: the mission file, its robot file, a --set flag or the\n"
+                         "     output folder; one line: FILE:LINE:COL: key.path: problem; expected\n"
+                         "     ..., got ... [hint: ...]\n"));
+  misc->set_version_flag("--version", std::string("ddmr ") + ddmr::kVersion);
+  // ---- end mission
   CLI::App* pre = app.add_subcommand("presets", "list the robot presets");
   pre->footer("Exit codes:\n  0  success\n");
 
@@ -741,6 +771,7 @@ int main(int argc, char** argv) {
     if (fitc->parsed()) return run_fit(fit_args);  // ---- fit and motor
     if (mot->parsed()) return run_motor(mot_args, mot_out, mot_plot);
     if (syn->parsed()) return run_synth(syn_args);
+    if (misc->parsed()) return run_mission_cmd(mis_args);  // ---- mission
     if (plt->parsed()) {
       plot_dir(plot_in, plot_quiet);
       return ddmr::kExitOk;

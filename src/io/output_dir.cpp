@@ -28,6 +28,8 @@ std::vector<std::string_view> output_names(OutputKind k) {
     case OutputKind::endurance: return {"endurance.json", "cycles.csv", "scenario.toml"};
     case OutputKind::optimize: return {"profile.csv", "summary.json", "scenario.toml"};
     case OutputKind::fit: return {"fit.json", "scenario.toml"};  // and fit_N.csv
+    case OutputKind::mission:
+      return {"timeseries.csv", "legs.csv", "summary.json", "scenario.toml"};
     case OutputKind::none: break;
   }
   return {};
@@ -49,6 +51,7 @@ std::string_view output_kind_name(OutputKind k) {
     case OutputKind::endurance: return "endurance";
     case OutputKind::optimize: return "optimize";
     case OutputKind::fit: return "fit";
+    case OutputKind::mission: return "mission";
     case OutputKind::none: break;
   }
   return "none";
@@ -60,6 +63,7 @@ OutputKind output_kind(const fs::path& dir) {
     return OutputKind::sweep;
   if (present(dir / "endurance.json")) return OutputKind::endurance;
   if (present(dir / "fit.json")) return OutputKind::fit;
+  if (present(dir / "legs.csv")) return OutputKind::mission;
   if (!present(dir / "summary.json")) return OutputKind::none;
   std::string why;
   const auto text = text::read_file(dir / "summary.json", why);

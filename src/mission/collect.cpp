@@ -199,7 +199,7 @@ void walk_file(const toml::table& root, Collected& c) {
         LegEntries leg;
         leg.where = pos_of(t.source());
         if (leg.where.line == 0) leg.where = kp;
-        walk_leg(t, i + 1, leg);
+        walk_leg(t, i, leg);
         c.legs.push_back(std::move(leg));
       }
       continue;
@@ -309,7 +309,7 @@ void walk_set(const std::string& arg, std::size_t n, std::deque<toml::table>& do
   // leg[N].key or leg[N].follower.key
   std::size_t index = 0;
   const auto close = head.find(']');
-  bool ok = head.rfind("leg[", 0) == 0 && close == head.size() - 1 && close > 4;
+  bool ok = head.rfind("leg[", 0) == 0 && close == head.size() - 1 && close > 4 && !c.legs.empty();
   if (ok) {
     const std::string digits = head.substr(4, close - 4);
     ok = digits.size() < 6 && std::all_of(digits.begin(), digits.end(),
@@ -317,12 +317,12 @@ void walk_set(const std::string& arg, std::size_t n, std::deque<toml::table>& do
     if (ok) index = std::stoul(digits);
   }
   if (!ok || rest.empty())
-    bad_set_key(where, key, "unknown key", "leg[N].KEY with N the leg's number, from 1");
-  if (index < 1 || index > c.legs.size())
+    bad_set_key(where, key, "unknown key", "leg[N].KEY with N the leg's index, from 0");
+  if (index >= c.legs.size())
     throw InputError(key_pos, printable(key), "no such leg",
-                     fmt::format("a leg number from 1 to {}", c.legs.size()),
+                     fmt::format("a leg index from 0 to {}", c.legs.size() - 1),
                      std::to_string(index));
-  LegEntries& leg = c.legs[index - 1];
+  LegEntries& leg = c.legs[index];
   const std::string prefix = fmt::format("leg[{}]", index);
   if (rest.rfind("follower.", 0) == 0) {
     const std::string fk = rest.substr(9);

@@ -199,11 +199,11 @@ std::array<double, 2> point_of(const toml::node& n, const std::string& key, cons
   return p;
 }
 
-/// The n-th element's position of an array entry (1-based n), or the entry's position.
+/// The position of element n (0-based) of an array entry, or the entry's position.
 SourcePos element_pos(const Entry& e, std::size_t n) {
   const toml::array* a = e.node->as_array();
-  if (a && n >= 1 && n <= a->size()) {
-    const toml::node& el = *a->get(n - 1);
+  if (a && n < a->size()) {
+    const toml::node& el = *a->get(n);
     if (el.source().begin.line) return mission_detail::pos_of(el.source());
   }
   return e.value_pos;
@@ -218,7 +218,7 @@ std::vector<SegmentSpec> segments_of(const Entry& e, const std::string& key) {
   for (std::size_t i = 0; i < a->size(); ++i) {
     const toml::node& n = *a->get(i);
     const SourcePos where = n.source().begin.line ? mission_detail::pos_of(n.source()) : e.value_pos;
-    const std::string sk = fmt::format("{}[{}]", key, i + 1);
+    const std::string sk = fmt::format("{}[{}]", key, i);
     const toml::table* t = n.as_table();
     if (!t)
       throw InputError(where, sk, "must be a table", "{type = \"line\" | \"arc\" | \"turn\", ...}",
@@ -266,16 +266,15 @@ std::vector<SegmentSpec> segments_of(const Entry& e, const std::string& key) {
   return out;
 }
 
-/// The number after `word ` at the start of a path/plan message ("segment 2: ..."), or 0.
-std::size_t leading_index(const std::string& msg, const std::string& word) {
-  if (msg.rfind(word + " ", 0) != 0) return 0;
-  return static_cast<std::size_t>(std::strtoul(msg.c_str() + word.size() + 1, nullptr, 10));
-}
-
-/// Splits "problem; got X" style messages into the problem (the whole message is the problem
-/// when it has no such parts).
-[[noreturn]] void throw_path_error(const std::string& msg, const SourcePos& where, const std::string& key) {
-  throw InputError(where, key, msg);
+/// A path message's leading "segment K: " or "waypoint K: " (K 0-based): K and the rest.
+std::optional<std::size_t> leading_index(const std::string& msg, const std::string& word,
+                                         std::string& rest) {
+  if (msg.rfind(word + " ", 0) != 0) return std::nullopt;
+  char* end = nullptr;
+  const unsigned long k = std::strtoul(msg.c_str() + word.size() + 1, &end, 10);
+  if (end == msg.c_str() + word.size() + 1 || end[0] != ':' || end[1] != ' ') return std::nullopt;
+  rest = std::string(end + 2);
+  return static_cast<std::size_t>(k);
 }
 
 /// The leg's path from `start`, with its path key's entry (for messages).
@@ -303,7 +302,7 @@ Path leg_path(const LegEntries& leg, std::size_t index, const Pose2& start, doub
                          "[[x, y], ...] in m", describe(*wp->node));
       std::vector<std::array<double, 2>> pts;
       for (std::size_t i = 0; i < a->size(); ++i)
-        pts.push_back(point_of(*a->get(i), fmt::format("{}[{}]", path_key, i + 1), wp->value_pos));
+        pts.push_back(point_of(*a->get(i), fmt::format("{}[{}]", path_key, i), wp->value_pos));
       return path_from_waypoints(start, pts, corner_radius);
     }
     if (sg) {
@@ -318,14 +317,17 @@ Path leg_path(const LegEntries& leg, std::size_t index, const Pose2& start, doub
     const std::vector<std::array<double, 2>> pts = read_path_csv(p, p.string());
     return path_from_waypoints(start, pts, corner_radius);
   } catch (const std::invalid_argument& e) {
+    // "waypoint K: problem" at the K-th point, as leg[N].waypoints[K] (a path file's points
+    // have no position in the mission file: its key's value)
     const std::string msg = e.what();
-    SourcePos where = path_entry->value_pos;
-    if (wp) {
-      if (const std::size_t n = leading_index(msg, "waypoint")) where = element_pos(*wp, n);
-    } else if (sg) {
-      if (const std::size_t n = leading_index(msg, "segment")) where = element_pos(*sg, n);
+    std::string rest;
+    const char* word = sg ? "segment" : "waypoint";
+    if (const auto k = leading_index(msg, word, rest)) {
+      throw InputError(pf ? pf->value_pos : element_pos(*path_entry, *k),
+                       pf ? path_key : fmt::format("{}[{}]", path_key, *k),
+                       pf ? msg : rest);
     }
-    throw_path_error(msg, where, path_key);
+    throw InputError(path_entry->value_pos, path_key, msg);
   }
 }
 
@@ -372,11 +374,11 @@ MissionSpec resolve_mission(const Collected& c, Scenario robot, const fs::path& 
   double payload = m.robot.robot.payload_mass;
   for (std::size_t i = 0; i < c.legs.size(); ++i) {
     const LegEntries& le = c.legs[i];
-    const std::size_t n = i + 1;
+    const std::size_t n = i;
     const std::string prefix = fmt::format("leg[{}].", n);
     MissionLeg leg;
     leg.where = le.where;
-    leg.name = fmt::format("leg {}", n);
+    leg.name = fmt::format("leg[{}]", n);
     if (const Entry* e = find(le.keys, "name")) leg.name = string_of(*e, prefix + "name", "a string");
     if (const Entry* e = find(le.keys, "payload_mass")) {
       leg.payload_mass = number_of(*e, prefix + "payload_mass", Dom::nonnegative);

@@ -193,7 +193,7 @@ nlohmann::json mission_summary_json(const MissionSpec& m, const MissionResult& r
   nlohmann::json notes = nlohmann::json::array();
   for (std::size_t i = 0; i < m.legs.size(); ++i)
     for (const std::string& n : m.legs[i].plan->path().notes())
-      notes.push_back(fmt::format("leg {}: {}", i + 1, n));
+      notes.push_back(fmt::format("leg[{}]: {}", i, n));
   j["path_notes"] = notes;
   j["robot"] = scenario_json(m.robot);
   return j;
@@ -239,7 +239,7 @@ std::string mission_human_summary(const MissionSpec& m, const MissionResult& r) 
                      r.cutoff_reached ? " (cutoff reached)" : "");
   for (const LegResult& l : r.legs) {
     const auto epm = energy_per_m(l);
-    s += fmt::format("  leg {:>2} r{} {:<20} {:7.3f} m {:7.2f} s  net {:9.2f} J  bus {:9.2f} J  {}  xt max {:.3f} m\n",
+    s += fmt::format("  leg[{}] r{} {:<20} {:7.3f} m {:7.2f} s  net {:9.2f} J  bus {:9.2f} J  {}  xt max {:.3f} m\n",
                      l.leg, l.round, l.name.substr(0, 20), l.distance_m, l.duration_s,
                      l.energy.net_J, l.energy.bus_J,
                      epm ? fmt::format("{:7.2f} J/m", *epm) : std::string("    – J/m"),

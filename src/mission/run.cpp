@@ -99,13 +99,13 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
     res.rounds = round;
     for (std::size_t i = 0; i < mission.legs.size(); ++i) {
       const MissionLeg& leg = mission.legs[i];
-      const int n = static_cast<int>(i) + 1;
+      const int n = static_cast<int>(i);
       if (leg.payload_mass) payload = *leg.payload_mass;
       if (soc && at_cutoff(*mission.robot.battery, *soc)) {
         res.cutoff_reached = true;
         if (!mission.until_cutoff)
           res.warnings.push_back(fmt::format(
-              "the battery was at its cutoff before leg {} (round {}): the mission stopped there", n, round));
+              "the battery was at its cutoff before leg[{}] (round {}): the mission stopped there", n, round));
         break;
       }
       Scenario s = leg_scenario(mission, i, pose, payload, soc);
@@ -116,7 +116,7 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
       const SimulationResult r = simulate(s, &sink, opt);
       if (!r.ok()) {
         res.status = r.status;
-        res.failure = fmt::format("leg {} (round {}): {}", n, round, r.failure_cause);
+        res.failure = fmt::format("leg[{}] (round {}): {}", n, round, r.failure_cause);
         return res;
       }
       first_row = false;
@@ -146,12 +146,12 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
       }
       if (L.saturated_s > 0.0)
         res.warnings.push_back(fmt::format(
-            "leg {} (round {}): the motors sat at the voltage available for {:.4g} s: the plan "
+            "leg[{}] (round {}): the motors sat at the voltage available for {:.4g} s: the plan "
             "asks more than the motors give (end position error {:.3g} m)",
             n, round, L.saturated_s, L.end_position_error_m));
       if (L.current_limited_s > 0.0)
         res.warnings.push_back(fmt::format(
-            "leg {} (round {}): the driver held a motor current at driver.current_limit for "
+            "leg[{}] (round {}): the driver held a motor current at driver.current_limit for "
             "{:.4g} s",
             n, round, L.current_limited_s));
       t0 += L.duration_s;
@@ -163,7 +163,7 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
         res.cutoff_reached = true;
         if (!mission.until_cutoff)
           res.warnings.push_back(fmt::format(
-              "the battery reached its cutoff in leg {} (round {}): the mission stopped there", n, round));
+              "the battery reached its cutoff in leg[{}] (round {}): the mission stopped there", n, round));
         break;
       }
     }

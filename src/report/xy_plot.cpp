@@ -25,6 +25,9 @@ PendingFigure xy_pending(const PlotOptions& o, const FigureFiles& ff, const XyFi
   bool any_y2 = false;
   for (const XySeries& x : f.series) any_y2 = any_y2 || x.y2;
   if (any_y2) s += fmt::format("set y2label {}\nset y2tics\nset ytics nomirror\n", gp_quote(f.y2label));
+  if (f.equal_scale) s += "set size ratio -1\n";
+  for (const XySeries& x : f.series)
+    if (x.boxes) s += "set boxwidth 0.6\n";
   std::string plot = "plot ";
   for (std::size_t i = 0; i < f.series.size(); ++i) {
     const XySeries& x = f.series[i];
@@ -34,7 +37,10 @@ PendingFigure xy_pending(const PlotOptions& o, const FigureFiles& ff, const XyFi
     pf.data += "\n\n";
     if (i) plot += ", ";
     plot += fmt::format("datafile index {} using 1:2 {} lt {} axes {} title {}", i,
-                        x.points_only ? "with points pt 7 ps 0.6" : "with lines", i + 1,
+                        x.boxes         ? "with boxes fs solid 0.5 border"
+                        : x.points_only ? "with points pt 7 ps 0.6"
+                                        : "with lines",
+                        i + 1,
                         x.y2 ? "x1y2" : "x1y1", gp_quote(x.title));
   }
   s += plot + "\n";

@@ -18,13 +18,14 @@
 namespace ddmr {
 
 /// The command whose outputs a folder holds.
-enum class OutputKind { none, simulate, compare, reproduce, sweep, endurance, optimize, fit };
+enum class OutputKind { none, simulate, compare, reproduce, sweep, endurance, optimize, fit,
+                        mission };
 
 /// The command's name as the CLI spells it ("simulate", ...; "none").
 std::string_view output_kind_name(OutputKind k);
 
 /// What `dir` holds, from its files: checks.json (reproduce), sweep.csv, sweep.csv.part or
-/// sweep.json (sweep), endurance.json (endurance), fit.json (fit), summary.json with `models` (compare), with
+/// sweep.json (sweep), endurance.json (endurance), fit.json (fit), legs.csv (mission), summary.json with `models` (compare), with
 /// `optimal` (optimize) or without either (simulate); none otherwise.
 OutputKind output_kind(const std::filesystem::path& dir);
 

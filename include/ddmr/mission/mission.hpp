@@ -28,7 +28,7 @@ namespace ddmr {
 
 /// One leg as planned.
 struct MissionLeg {
-  std::string name;                         ///< the file's name, or "leg N"
+  std::string name;                         ///< the file's name, or "leg[N]"
   std::shared_ptr<const SpeedPlan> plan;    ///< its path and the motion along it
   FollowerParams follower;                  ///< [follower] with the leg's overrides
   SpeedLimits limits;                       ///< [limits] with the leg's overrides, as planned
@@ -87,7 +87,7 @@ MissionSpec load_mission_text(const std::string& text, const std::string& displa
 /// legs) and the path's view of it.
 struct MissionRow {
   Sample sample;              ///< time_s and energy_J from the mission's start
-  int leg = 0;                ///< the leg's number in the file, 1-based
+  int leg = 0;                ///< the leg's index in the file, from 0
   double s_m = 0.0;           ///< arc length along the mission's paths (the legs' lengths summed)
   double cross_track_m = 0.0; ///< signed distance to the path, m (> 0: left of it)
   double heading_error_rad = 0.0;  ///< heading - the path's heading there, (-pi, pi]
@@ -102,7 +102,7 @@ class MissionSink {
 
 /// What one leg did.
 struct LegResult {
-  int leg = 0;           ///< the leg's number in the file, 1-based
+  int leg = 0;           ///< the leg's index in the file, from 0
   int round = 1;         ///< 1-based
   std::string name;
   double start_time_s = 0.0;  ///< from the mission's start
@@ -125,7 +125,7 @@ struct LegResult {
 /// A mission's outcome.
 struct MissionResult {
   IntegrationStatus status = IntegrationStatus::ok;
-  std::string failure;            ///< "leg 3 (round 1): CAUSE at t = T s" when not ok
+  std::string failure;            ///< "leg[3] (round 1): CAUSE at t = T s" when not ok
   std::vector<LegResult> legs;    ///< in run order
   int rounds = 0;                 ///< rounds begun
   bool cutoff_reached = false;

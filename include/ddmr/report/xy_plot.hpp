@@ -20,6 +20,7 @@ struct XySeries {
   std::vector<std::pair<double, double>> points;  ///< (x, y), drawn in this order
   bool y2 = false;                              ///< against the right-hand axis
   bool points_only = false;                     ///< markers, not a line (measured data)
+  bool boxes = false;                           ///< bars centred on x (energy per leg)
 };
 
 /// One xy figure.
@@ -28,6 +29,7 @@ struct XyFigure {
   std::string title;   ///< caption line
   std::string xlabel, ylabel, y2label;
   std::vector<XySeries> series;
+  bool equal_scale = false;  ///< one unit as long on both axes (a map)
 };
 
 /// Draws the figures into DIR/figures/ and writes its index.json (each figure's files all appear,
