@@ -99,7 +99,9 @@ set_target_properties(ddmr_numerics PROPERTIES EXPORT_NAME numerics)
 ddmr_layer(model SOURCES src/model/params.cpp src/model/power_terms.cpp src/model/battery.cpp
   src/model/datasheet.cpp src/model/motor_curve.cpp
   PUBLIC ddmr::numerics)
-ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp PUBLIC ddmr::model)
+ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp
+  src/inputs/speed_plan.cpp
+  PUBLIC ddmr::model)
 ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp
           src/sim/compare.cpp src/sim/batch.cpp src/sim/run.cpp src/sim/exact_run.cpp
