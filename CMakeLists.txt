@@ -100,7 +100,8 @@ ddmr_layer(model SOURCES src/model/params.cpp src/model/power_terms.cpp src/mode
   src/model/datasheet.cpp src/model/motor_curve.cpp
   PUBLIC ddmr::numerics)
 ddmr_layer(inputs SOURCES src/inputs/signal.cpp src/inputs/profile.cpp
-  src/inputs/speed_plan.cpp
+  src/inputs/path.cpp  # missions: paths (docs/paths.md)
+  src/inputs/speed_plan.cpp  # missions: speed plans (docs/speed_plan.md)
   PUBLIC ddmr::model)
 ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp

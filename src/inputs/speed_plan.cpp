@@ -522,12 +522,8 @@ PlanState SpeedPlan::at(double t) const {
   }
   const double s_hi = sg.s_start + sg.length;
   st.s = std::clamp(p, sg.s_start, s_hi);
-  // at a run's very end before a turn, the pose before the turn (pose_at gives the one after)
-  if (st.s >= s_hi && ph.segment + 1 < segs.size() && segs[ph.segment + 1].kind == SegmentKind::turn) {
-    st.pose = segs[ph.segment + 1].start;
-  } else {
-    st.pose = path_.pose_at(st.s);
-  }
+  // on the phase's own segment (at a run's end before a turn: the pose before the turn)
+  st.pose = pose_along(sg, st.s - sg.s_start);
   st.speed = v;
   st.accel = a;
   st.curvature = sg.curvature;
