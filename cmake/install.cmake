@@ -10,6 +10,7 @@ include(CMakePackageConfigHelpers)
 set(DDMR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ddmr)
 set(ddmr_installed_libs ddmr_base ddmr_numerics ddmr_model ddmr_inputs ddmr_sim ddmr_scenario
     ddmr_io ddmr_report ddmr_sweep ddmr_paper ddmr_fit ddmr_all
+    ddmr_mission
     # link-only interfaces of the static libraries (warning flags carry the sanitizer link flags)
     ddmr_warnings ddmr_toml)
 install(TARGETS ddmr RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -281,7 +281,7 @@ void walk_set(const std::string& arg, std::size_t n, std::deque<toml::table>& do
   if (doc.size() != 1)
     throw InputError(SourcePos{where, 1, 1}, "", "must be a single KEY=VALUE", "KEY=VALUE",
                      in_quotes(arg));
-  const toml::node& value = *doc.cbegin()->second.as<toml::node>();
+  const toml::node& value = doc.cbegin()->second;
   const std::string key(text::trim(std::string_view(arg).substr(0, eq)));
   const auto lead = arg.find_first_not_of(" \t");
   const SourcePos key_pos{where, 1, static_cast<std::uint32_t>(lead == std::string::npos ? 1 : lead + 1)};
