@@ -115,6 +115,9 @@ target_link_libraries(ddmr_rosenbrock PRIVATE Boost::headers ddmr_warnings)
 target_sources(ddmr_sim PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
 # The core of earlier versions: everything a physics test needs, without I/O.
 add_library(ddmr::core ALIAS ddmr_sim)
+# ---- followers: the path followers of missions (docs/followers.md)
+target_sources(ddmr_inputs PRIVATE src/inputs/follower.cpp)
+# ---- end followers
 
 ddmr_layer(scenario
   SOURCES src/scenario/load.cpp src/scenario/collect.cpp src/scenario/resolve.cpp

@@ -194,6 +194,10 @@ WheelMotion wheel_motion(const MotionProfile& p, double t, double r, double b) {
   WheelMotion w;
   // v, phi' and their first two derivatives
   double v = 0, vd = 0, vdd = 0, f = 0, fd = 0, fdd = 0;
+  if (const auto* fm = std::get_if<FollowerMotion>(&p)) {
+    // the plan's wheel motion (what the `ideal` follower drives), in this geometry
+    return planned_wheel_motion(*fm->plan, WheelGeometry{r, b}, t);
+  }
   if (const auto* m = std::get_if<TrapezoidMotion>(&p)) {
     trapezoid_rates(*m, t, v, vd, f, fd);
   } else if (const auto* q = std::get_if<SequenceMotion>(&p)) {
@@ -219,6 +223,7 @@ WheelMotion wheel_motion(const MotionProfile& p, double t, double r, double b) {
 }
 
 double motion_end_time(const MotionProfile& p) {
+  if (const auto* f = std::get_if<FollowerMotion>(&p)) return f->plan->duration();
   if (const auto* m = std::get_if<TrapezoidMotion>(&p)) return m->start_time + m->t_total;
   if (const auto* q = std::get_if<SequenceMotion>(&p))
     return q->moves.back().start_time + q->moves.back().t_total;
@@ -237,6 +242,11 @@ void append_motion_breakpoints(const MotionProfile& p, double t_end, std::vector
     push(m.start_time + m.t_total);
   };
   if (const auto* m = std::get_if<TrapezoidMotion>(&p)) return push_move(*m);
+  if (const auto* f = std::get_if<FollowerMotion>(&p)) {
+    for (double t : f->plan->breakpoints()) push(t);
+    push(f->plan->duration());
+    return;
+  }
   if (const auto* q = std::get_if<SequenceMotion>(&p)) {
     for (const TrapezoidMotion& m : q->moves) push_move(m);
     return;

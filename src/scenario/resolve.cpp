@@ -120,6 +120,7 @@ void resolve_motion_table(const Collected& c, const fs::path& base, Scenario& s)
     case ValidationRule::electrical_time_constant:
     case ValidationRule::dopri5_step_budget:
     case ValidationRule::static_below_coulomb:
+    case ValidationRule::follower:
       where = value_pos(i.key);
       break;
     case ValidationRule::trapezoid_periods: {

@@ -59,8 +59,14 @@ void write_section(std::string& out, const KeySection& sec, const Scenario& s) {
   out += "\n" + body;
 }
 
-/// The [motion] table of a motion scenario.
+/// The [motion] table of a motion scenario. A path follower's plan (a mission's) is no [motion]
+/// table: it is written as a comment only, and the section that builds it writes its own keys.
 void write_motion(std::string& out, const MotionSpec& m) {
+  if (std::holds_alternative<FollowerMotion>(m.profile)) {
+    out += "\n# [motion]: none; a path follower drives a planned path (docs/followers.md), which\n";
+    out += "# a [motion] table cannot express\n";
+    return;
+  }
   auto line = [&](std::string_view key, const std::string& value, std::string_view comment) {
     write_line(out, key, value, comment);
   };

@@ -58,7 +58,7 @@ class RunObserver final : public internal::StateObserver<N> {
     }
     ++samples_;
     if (const ControlledDriveSystem* ctl = controlled_of(sys_)) {
-      const WheelMotion ref = ctl->reference(t);
+      const WheelMotion ref = ctl->reference(x, t);
       for (double e : {ref.w_right - s.wheel_speed_right_radps, ref.w_left - s.wheel_speed_left_radps}) {
         max_error_ = std::max(max_error_, std::abs(e));
         sum_sq_error_ += e * e;
@@ -261,14 +261,23 @@ SimulationResult integrate_scenario(const Scenario& scenario, const RunOptions& 
 
 /// The speed controller's report of a finished run (open loop or on a battery): the errors the
 /// observer measured at the rows, the final pose against the reference, the saturated time.
+/// For a follower the final errors are measured against the plan's pose at the end, exactly (the
+/// reference slots integrate the same speeds, to the integrator's tolerance).
 template <class Observer, class State>
 TrackingReport tracking_report(const Observer& obs, const State& x, const MotionProfile& profile,
-                               const DriveModel& c, const SpeedControl& ctl) {
+                               const DriveModel& c, const SpeedControl& ctl, double t_end) {
   TrackingReport tr;
   tr.max_wheel_speed_error_radps = obs.max_error();
   tr.rms_wheel_speed_error_radps = obs.rms_error();
-  tr.final_position_error_m = std::hypot(x[slot::x] - x[cslot::ref_x], x[slot::y] - x[cslot::ref_y]);
-  tr.final_heading_error_rad = x[slot::heading] - x[cslot::ref_heading];
+  double ref_x = x[cslot::ref_x], ref_y = x[cslot::ref_y], ref_heading = x[cslot::ref_heading];
+  if (const auto* f = std::get_if<FollowerMotion>(&profile)) {
+    const Pose2 goal = f->plan->at(t_end).pose;
+    ref_x = goal.x;
+    ref_y = goal.y;
+    ref_heading = goal.heading;
+  }
+  tr.final_position_error_m = std::hypot(x[slot::x] - ref_x, x[slot::y] - ref_y);
+  tr.final_heading_error_rad = x[slot::heading] - ref_heading;
   tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile, c.r, c.b);
   tr.saturated_time_s = x[cslot::saturated_time];
   tr.kp = ctl.kp;
@@ -299,7 +308,7 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
   SimulationResult r = integrate_scenario(
       scenario, options, set, sys, x, obs,
       [](auto&&... a) { return internal::integrate_controlled_rosenbrock4(a...); });
-  if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl);
+  if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl, r.final.time_s);
   return r;
 }
 
@@ -340,7 +349,7 @@ SimulationResult simulate_powered(const Scenario& scenario, SampleSink* sink,
   SimulationResult r = integrate_scenario(scenario, options, set, sys, x, obs, [](auto&&... a) {
     return internal::integrate_powered_controlled_rosenbrock4(a...);
   });
-  if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl);
+  if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl, r.final.time_s);
   return r;
 }
 

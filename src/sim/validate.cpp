@@ -121,6 +121,51 @@ std::optional<ValidationIssue> check_static_friction(const Scenario& s) {
                          "omit motor.static_friction to break away at the Coulomb value"};
 }
 
+/// A path follower (follower.hpp): a plan, and each gain in its domain (a scenario built in code
+/// is checked here; a file's keys by the loader, with their positions).
+std::optional<ValidationIssue> check_follower(const Scenario& s) {
+  const FollowerMotion* f = s.motion ? std::get_if<FollowerMotion>(&s.motion->profile) : nullptr;
+  if (f == nullptr) return std::nullopt;
+  if (!f->plan) {
+    return ValidationIssue{ValidationRule::follower, "follower", "has no speed plan",
+                           "a plan (plan_speed)", "none", ""};
+  }
+  auto positive = [](const char* key, double v) -> std::optional<ValidationIssue> {
+    if (std::isfinite(v) && v > 0.0) return std::nullopt;
+    return ValidationIssue{ValidationRule::follower, std::string("follower.") + key,
+                           "out of its domain", "a finite value > 0", num_text(v), ""};
+  };
+  auto non_negative = [](const char* key, double v) -> std::optional<ValidationIssue> {
+    if (std::isfinite(v) && v >= 0.0) return std::nullopt;
+    return ValidationIssue{ValidationRule::follower, std::string("follower.") + key,
+                           "out of its domain", "a finite value >= 0", num_text(v), ""};
+  };
+  const PurePursuitParams& pp = f->params.pure_pursuit;
+  const RamseteParams& rs = f->params.ramsete;
+  for (auto issue :
+       {positive("lookahead_dist", pp.lookahead_dist),
+        positive("min_lookahead_dist", pp.min_lookahead_dist),
+        positive("max_lookahead_dist", pp.max_lookahead_dist),
+        positive("lookahead_time", pp.lookahead_time),
+        positive("rotate_to_heading_angular_vel", pp.rotate_to_heading_angular_vel),
+        positive("rotate_to_heading_min_angle", pp.rotate_to_heading_min_angle),
+        non_negative("regulated_linear_scaling_min_radius", pp.regulated_linear_scaling_min_radius),
+        non_negative("regulated_linear_scaling_min_speed", pp.regulated_linear_scaling_min_speed),
+        non_negative("approach_velocity_scaling_dist", pp.approach_velocity_scaling_dist),
+        non_negative("min_approach_linear_velocity", pp.min_approach_linear_velocity),
+        non_negative("turn_heading_gain", pp.turn_heading_gain), positive("b", rs.b),
+        positive("zeta", rs.zeta)}) {
+    if (issue) return issue;
+  }
+  if (pp.max_lookahead_dist < pp.min_lookahead_dist) {
+    return ValidationIssue{ValidationRule::follower, "follower.max_lookahead_dist",
+                           "below follower.min_lookahead_dist",
+                           ">= " + num_text(pp.min_lookahead_dist), num_text(pp.max_lookahead_dist),
+                           ""};
+  }
+  return std::nullopt;
+}
+
 std::optional<ValidationIssue> check_battery(const Scenario& s) {
   return s.battery ? validate_battery(*s.battery) : std::nullopt;
 }
@@ -254,7 +299,8 @@ std::optional<ValidationIssue> validate_battery(const BatteryParams& b) {
 
 std::optional<ValidationIssue> validate_scenario(const Scenario& s) {
   for (auto* rule : {check_side_mass, check_rows, check_time_constant, check_dopri5_budget,
-                     check_periods, check_inertia, check_static_friction, check_battery}) {
+                     check_periods, check_inertia, check_static_friction, check_battery,
+                     check_follower}) {
     if (auto issue = rule(s)) return issue;
   }
   return std::nullopt;

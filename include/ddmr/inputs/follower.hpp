@@ -41,6 +41,9 @@ struct PurePursuitParams {
   double rotate_to_heading_min_angle = 0.785;  ///< rad
   double approach_velocity_scaling_dist = 1.0;  ///< m: slow down this close to the goal
   double min_approach_linear_velocity = 0.05;   ///< m/s
+  /// ddmr's own (Nav2 has no planned turns): on a planned turn in place, the yaw rate is the
+  /// planned one plus this gain (1/s) times the heading error against the planned heading.
+  double turn_heading_gain = 3.0;
 };
 
 /// RAMSETE gains: b (rad^2/m^2) and zeta (1), the defaults of WPILib's RamseteController.
@@ -82,11 +85,16 @@ UnicycleCommand ramsete(const PlanState& desired, const RamseteParams& g, const 
 void apply_pure_pursuit_regulation(const PurePursuitParams& pp, SpeedLimits& limits);
 
 /// A follower driving a plan: the alternative of MotionProfile (profile.hpp) that missions use.
+/// The simulation (sim/control.hpp) sets `wheels` to the robot's wheel radius and half track.
 struct FollowerMotion {
-  std::shared_ptr<const SpeedPlan> plan;
+  std::shared_ptr<const SpeedPlan> plan;  ///< never null in a run (validate_scenario checks)
   FollowerParams params;
-  WheelGeometry wheels;
+  WheelGeometry wheels;  ///< converts (v, omega) to wheel speeds
 };
+
+/// The plan's wheel motion at t: speeds and accelerations (planned_wheel_speeds) and the jerks of
+/// its phases, w''_R = (v'' + b phi''') / r, w''_L = (v'' - b phi''') / r.
+WheelMotion planned_wheel_motion(const SpeedPlan& plan, const WheelGeometry& wheels, double t);
 
 /// The wheel-speed references at pose p, measured speed v_now (m/s), time t: the follower's
 /// command as wheel speeds, with the plan's wheel accelerations (the controller's feedforward).

@@ -63,8 +63,10 @@ struct SequenceMotion {
   std::vector<TrapezoidMotion> moves;
 };
 
-/// A velocity profile.
-using MotionProfile = std::variant<TrapezoidMotion, TableMotion, SequenceMotion>;
+/// A velocity profile, or a path follower driving a speed plan (follower.hpp): for a follower
+/// the functions below give the plan's wheel motion, end time and corners, and the controller
+/// asks follower_wheel_motion for the state-dependent reference.
+using MotionProfile = std::variant<TrapezoidMotion, TableMotion, SequenceMotion, FollowerMotion>;
 
 /// The limits and targets a user gives for a trapezoidal move (NaN = not given).
 struct TrapezoidRequest {

@@ -8,6 +8,12 @@
 //
 // The state extends the drive state (model.hpp) with the two integrals, the reference pose (to
 // report the final position error) and the time spent saturated.
+//
+// A profile gives w_ref(t); a path follower (FollowerMotion, follower.hpp) gives w_ref(x, t), from
+// the pose and the measured speed in x: the controller is then a continuous-time feedback law of
+// the whole state, evaluated in the right-hand side like the PI loops. The feedforward V_ff is
+// the mixed model's voltage on the follower's wheel speeds with the plan's accelerations. The
+// reference pose always integrates the profile's (a follower's: the plan's) own speeds.
 #pragma once
 
 #include <algorithm>
@@ -55,24 +61,40 @@ class ControlledDriveSystem {
  public:
   ControlledDriveSystem(const DriveModel& c, const MotionProfile& profile,
                         const SpeedControl& ctl)
-      : drive_(c, ConstantSignal{0.0}, ConstantSignal{0.0}), profile_(profile), ctl_(ctl) {}
+      : drive_(c, ConstantSignal{0.0}, ConstantSignal{0.0}), profile_(profile), ctl_(ctl) {
+    // a follower converts its commands with the robot's own wheel geometry
+    if (auto* f = std::get_if<FollowerMotion>(&profile_)) f->wheels = WheelGeometry{c.r, c.b};
+  }
 
   const DriveSystem& drive() const { return drive_; }
   /// The drive model of the robot.
   const DriveModel& model() const { return drive_.model(); }
   void set_segment(double, double) {}
 
-  /// The reference wheel motion at time t.
-  WheelMotion reference(double t) const {
+  /// The reference wheel motion at state x and time t: the profile's at t, or a follower's at the
+  /// pose (x, y, heading) and the measured speed r (w_R + w_L) / 2 of x.
+  template <class S>
+  WheelMotion reference(const S& x, double t) const {
+    if (const auto* f = std::get_if<FollowerMotion>(&profile_)) {
+      const Pose2 pose{x[slot::x], x[slot::y], x[slot::heading]};
+      return follower_wheel_motion(*f, pose, drive_.speed(x[slot::omega_right], x[slot::omega_left]),
+                                   t);
+    }
+    return profile_reference(t);
+  }
+  /// The profile's own wheel motion at t (for a follower: the plan's).
+  WheelMotion profile_reference(double t) const {
     const DriveModel& c = drive_.constants();
     return wheel_motion(profile_, t, c.r, c.b);
   }
+  /// The motion the controller follows.
+  const MotionProfile& profile() const { return profile_; }
 
   /// The controller's output before the supply limits it: u = V_ff + k_p e + k_i z, V, and the
   /// wheel-speed errors e (rad/s).
   template <class S>
   void requested(const S& x, double t, double& uR, double& uL, double& eR, double& eL) const {
-    const WheelMotion ref = reference(t);
+    const WheelMotion ref = reference(x, t);
     const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, drive_.constants(), ref);
     eR = ref.w_right - x[slot::omega_right];
     eL = ref.w_left - x[slot::omega_left];
@@ -177,8 +199,8 @@ class ControlledDriveSystem {
     dxdt[cslot::integral_right] = sR ? 0.0 : eR;
     dxdt[cslot::integral_left] = sL ? 0.0 : eL;
     dxdt[cslot::saturated_time] = (std::abs(VR) >= limit || std::abs(VL) >= limit) ? 1.0 : 0.0;
-    // the reference pose follows the reference wheel speeds
-    const WheelMotion ref = reference(t);
+    // the reference pose follows the reference wheel speeds (a follower's: the plan's)
+    const WheelMotion ref = profile_reference(t);
     const DriveModel& c = drive_.constants();
     const double v = 0.5 * c.r * (ref.w_right + ref.w_left);
     const double phi = x[cslot::ref_heading];

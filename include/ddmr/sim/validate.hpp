@@ -23,6 +23,7 @@ enum class ValidationRule {
   drive_inertia,              ///< the smallest eigenvalue of the drive's inertia is <= 0
   static_below_coulomb,       ///< motor.static_friction < motor.coulomb_friction
   battery,                    ///< a [battery] value or rule (validate_battery); key names it
+  follower,                   ///< a path follower without a plan or with a gain out of its domain
 };
 
 /// A broken rule, in the parts of the bad-input message format (docs/errors.md).

@@ -1,0 +1,218 @@
+// (plan, pose, speed, t) => (wheel-speed references): the path followers (follower.hpp)
+#include "ddmr/inputs/follower.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace ddmr {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+/// a wrapped to (-pi, pi].
+double wrap_angle(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
+/// sin(x) / x, 1 at 0 (its Taylor series below 1e-4, where the quotient loses digits).
+double sinc(double x) {
+  return std::abs(x) < 1e-4 ? 1.0 - x * x / 6.0 : std::sin(x) / x;
+}
+
+/// (x_c, y_c): the point q in the frame of pose p (x forward, y left).
+void to_robot_frame(const Pose2& p, double qx, double qy, double& xc, double& yc) {
+  const double dx = qx - p.x, dy = qy - p.y;
+  const double c = std::cos(p.heading), s = std::sin(p.heading);
+  xc = c * dx + s * dy;
+  yc = -s * dx + c * dy;
+}
+
+/// The arc-length span [s_lo, s_hi] of the run (lines and arcs between turns) that holds
+/// segment k; a turn's span is its single s.
+void run_span(const Path& path, std::size_t k, double& s_lo, double& s_hi) {
+  const auto& seg = path.segments();
+  if (seg.empty()) {
+    s_lo = s_hi = 0.0;
+    return;
+  }
+  k = std::min(k, seg.size() - 1);
+  if (seg[k].kind == SegmentKind::turn) {
+    s_lo = s_hi = seg[k].s_start;
+    return;
+  }
+  std::size_t lo = k, hi = k;
+  while (lo > 0 && seg[lo - 1].kind != SegmentKind::turn) --lo;
+  while (hi + 1 < seg.size() && seg[hi + 1].kind != SegmentKind::turn) ++hi;
+  s_lo = seg[lo].s_start;
+  s_hi = seg[hi].s_start + seg[hi].length;
+}
+
+/// Half-width of the projection window around the plan's arc length, m: the farthest the robot
+/// can be from the plan's point and still be projected onto the right stretch of a path that
+/// crosses itself.
+double projection_window(const FollowerParams& f) {
+  return std::max(f.pure_pursuit.max_lookahead_dist, f.pure_pursuit.lookahead_dist) + 1.0;
+}
+
+/// The plan's speed and yaw-rate jerks at t (m/s^3, rad/s^3): the constant jerk of the phase
+/// that holds t (right-continuous), or the exponential's second derivative.
+void plan_jerks(const SpeedPlan& plan, double t, double& v_jerk, double& yaw_jerk) {
+  v_jerk = yaw_jerk = 0.0;
+  const auto& ph = plan.phases();
+  const auto it = std::upper_bound(ph.begin(), ph.end(), t,
+                                   [](double tq, const PlanPhase& q) { return tq < q.t0; });
+  if (it == ph.begin()) return;
+  const PlanPhase& q = *(it - 1);
+  if (!(t < q.t1)) return;
+  // rate = v0 exp(-d tau): its second derivative d^2 rate; else the constant jerk
+  const double j = q.decay > 0.0 ? q.decay * q.decay * q.v0 * std::exp(-q.decay * (t - q.t0))
+                                 : q.jerk;
+  const auto& seg = plan.path().segments();
+  if (q.segment >= seg.size()) return;
+  const PathSegment& g = seg[q.segment];
+  if (g.kind == SegmentKind::turn) {
+    yaw_jerk = g.angle < 0.0 ? -j : j;
+  } else {
+    // constant curvature on the segment: phi''' = k v''
+    v_jerk = j;
+    yaw_jerk = g.curvature * j;
+  }
+}
+
+/// w_R = (v + b w) / r, w_L = (v - b w) / r, for speeds, accelerations and jerks alike.
+void to_wheels(double v, double w, const WheelGeometry& g, double& right, double& left) {
+  right = (v + g.half_track * w) / g.radius;
+  left = (v - g.half_track * w) / g.radius;
+}
+
+}  // namespace
+
+PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp, const Pose2& p,
+                              double v_now, double t) {
+  PurePursuitPoint out;
+  const Path& path = plan.path();
+  const PlanState st = plan.at(t);
+  // L = clamp(|v| t_l, L_min, L_max) when velocity-scaled, else lookahead_dist
+  out.lookahead = pp.use_velocity_scaled_lookahead_dist
+                      ? std::clamp(std::abs(v_now) * pp.lookahead_time, pp.min_lookahead_dist,
+                                   pp.max_lookahead_dist)
+                      : pp.lookahead_dist;
+  // the carrot on the run the plan is on: the circle of radius L about the robot cut by the path
+  // ahead of the robot's projection, or the run's end when that is nearer than L
+  double s_lo = 0.0, s_hi = 0.0;
+  run_span(path, st.segment, s_lo, s_hi);
+  const double w = std::max(pp.max_lookahead_dist, pp.lookahead_dist) + 1.0;
+  const double a = std::clamp(st.s - w, s_lo, s_hi), b = std::clamp(st.s + w, s_lo, s_hi);
+  const PathProjection proj = path.project(p, a, b);
+  const std::optional<double> hit = path.circle_intersection(p.x, p.y, out.lookahead, proj.s);
+  out.carrot_s = hit && *hit <= s_hi ? *hit : s_hi;
+  out.carrot = path.pose_at(out.carrot_s);
+  double xc = 0.0, yc = 0.0;
+  to_robot_frame(p, out.carrot.x, out.carrot.y, xc, yc);
+  // k = 2 y_c / (x_c^2 + y_c^2)
+  const double d2 = xc * xc + yc * yc;
+  out.curvature = d2 > 0.0 ? 2.0 * yc / d2 : 0.0;
+  if (!(t < plan.duration())) return out;  // after the plan: at rest
+  if (st.turning) {
+    // a planned turn in place: the planned yaw rate, with feedback on the planned heading
+    out.command.omega = st.yaw_rate + pp.turn_heading_gain * wrap_angle(st.pose.heading - p.heading);
+    return out;
+  }
+  // rotate toward the carrot in place when it is too far off the heading (Nav2's
+  // shouldRotateToPath), while the plan moves
+  const double angle = std::atan2(yc, xc);
+  if (pp.use_rotate_to_heading && st.speed > 0.0 && d2 > 0.0 &&
+      std::abs(angle) > pp.rotate_to_heading_min_angle) {
+    out.rotating = true;
+    out.command.omega = std::copysign(pp.rotate_to_heading_angular_vel, angle);
+    return out;
+  }
+  // v = the plan's speed (its caps hold the regulation), omega = k v
+  out.command.v = st.speed;
+  out.command.omega = out.curvature * st.speed;
+  return out;
+}
+
+UnicycleCommand ramsete(const PlanState& desired, const RamseteParams& g, const Pose2& p) {
+  // the error in the robot's frame
+  double ex = 0.0, ey = 0.0;
+  to_robot_frame(p, desired.pose.x, desired.pose.y, ex, ey);
+  const double ephi = wrap_angle(desired.pose.heading - p.heading);
+  const double vd = desired.speed, wd = desired.yaw_rate;
+  // k = 2 zeta sqrt(w_d^2 + b v_d^2)
+  const double k = 2.0 * g.zeta * std::sqrt(wd * wd + g.b * vd * vd);
+  // v = v_d cos(e_phi) + k e_x,  w = w_d + k e_phi + b v_d sinc(e_phi) e_y
+  UnicycleCommand c;
+  c.v = vd * std::cos(ephi) + k * ex;
+  c.omega = wd + k * ephi + g.b * vd * sinc(ephi) * ey;
+  return c;
+}
+
+void apply_pure_pursuit_regulation(const PurePursuitParams& pp, SpeedLimits& limits) {
+  if (pp.use_regulated_linear_velocity_scaling) {
+    limits.regulated_min_radius = pp.regulated_linear_scaling_min_radius;
+    limits.regulated_min_speed = pp.regulated_linear_scaling_min_speed;
+  } else {
+    limits.regulated_min_radius = limits.regulated_min_speed = 0.0;
+  }
+  if (pp.approach_velocity_scaling_dist > 0.0) {
+    limits.approach_dist = pp.approach_velocity_scaling_dist;
+    limits.approach_min_speed = pp.min_approach_linear_velocity;
+  } else {
+    limits.approach_dist = limits.approach_min_speed = 0.0;
+  }
+}
+
+namespace {
+
+/// The plan's wheel motion for its state st at t.
+WheelMotion planned_motion(const SpeedPlan& plan, const PlanState& st, const WheelGeometry& g,
+                           double t) {
+  WheelMotion w;
+  planned_wheel_speeds(st, g, w.w_right, w.w_left, w.a_right, w.a_left);
+  double vj = 0.0, fj = 0.0;
+  plan_jerks(plan, t, vj, fj);
+  to_wheels(vj, fj, g, w.j_right, w.j_left);
+  return w;
+}
+
+}  // namespace
+
+WheelMotion planned_wheel_motion(const SpeedPlan& plan, const WheelGeometry& wheels, double t) {
+  return planned_motion(plan, plan.at(t), wheels, t);
+}
+
+WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, double v_now,
+                                  double t) {
+  const SpeedPlan& plan = *f.plan;
+  const PlanState st = plan.at(t);
+  // the feedforward: the plan's wheel accelerations and jerks
+  WheelMotion w = planned_motion(plan, st, f.wheels, t);
+  if (f.params.type == FollowerType::ideal) return w;
+  UnicycleCommand c;
+  switch (f.params.type) {
+    case FollowerType::ideal:
+      break;
+    case FollowerType::pure_pursuit: {
+      const PurePursuitPoint q = pure_pursuit(plan, f.params.pure_pursuit, p, v_now, t);
+      c = q.command;
+      if (q.rotating) w.a_right = w.a_left = w.j_right = w.j_left = 0.0;  // a constant rate
+      break;
+    }
+    case FollowerType::ramsete:
+      c = ramsete(st, f.params.ramsete, p);
+      break;
+  }
+  to_wheels(c.v, c.omega, f.wheels, w.w_right, w.w_left);
+  return w;
+}
+
+PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, double t) {
+  const Path& path = f.plan->path();
+  const double s = f.plan->at(t).s, w = projection_window(f.params);
+  return path.project(p, std::max(0.0, s - w), std::min(path.length(), s + w));
+}
+
+}  // namespace ddmr
