@@ -135,11 +135,13 @@ void expect_continuous(const SpeedPlan& plan) {
     }
   }
   // the plan's state is continuous across every breakpoint (1e-9 s each side; speeds change by
-  // at most max_accel * 1e-9 there, positions by max_speed * 1e-9)
+  // at most 2e-9 max_accel there, positions by 2e-9 times the peak speed; + 1e-12 for the
+  // rounding of tb +- 1e-9 itself, a few ulp of t ~ 20 s at that speed, and of s)
+  const double ds = 2e-9 * plan.peak_speed() + 1e-12;
   for (double tb : plan.breakpoints()) {
     const PlanState a = plan.at(tb - 1e-9), b = plan.at(tb + 1e-9);
     if (a.turning != b.turning) continue;
-    EXPECT_NEAR(a.s, b.s, 2e-9) << "t = " << tb;
+    EXPECT_NEAR(a.s, b.s, ds) << "t = " << tb;
     EXPECT_NEAR(a.speed, b.speed, 1e-8) << "t = " << tb;
   }
   const PlanState end = plan.at(plan.duration());
@@ -175,7 +177,9 @@ void expect_within(const SpeedPlan& plan, const SpeedLimits& L, double cap_of_se
     const bool turn = segs[ph.segment].kind == SegmentKind::turn;
     const double J = turn ? L.turn_max_yaw_jerk : L.max_jerk;
     EXPECT_LE(std::abs(ph.jerk), J * (1 + 1e-12));
-    if (std::isfinite(J)) EXPECT_EQ(ph.decay, 0.0);
+    if (std::isfinite(J)) {
+      EXPECT_EQ(ph.decay, 0.0);
+    }
   }
 }
 
@@ -208,7 +212,9 @@ TEST(SpeedPlan, LineTrapezoidEqualsTheMotionTrapezoid) {
     EXPECT_NEAR(wl, wm.w_left, 1e-12) << t;
     EXPECT_NEAR(ar, wm.a_right, 1e-12) << t;
     // s(t) against the trapezoid's closed form: s = A t^2 / 2 in the rise
-    if (t < 1.0) EXPECT_NEAR(plan.at(t).s, 0.25 * t * t, 1e-15);
+    if (t < 1.0) {
+      EXPECT_NEAR(plan.at(t).s, 0.25 * t * t, 1e-15);
+    }
   }
   const PlanState end = plan.at(7.0);
   EXPECT_NEAR(end.pose.x, 3.0, 1e-15);
