@@ -373,10 +373,16 @@ double segment_cap(const PathSegment& sg, const SpeedLimits& L, const WheelGeome
   return cap;
 }
 
-/// The pieces of the run of segments [first, last), with caps scaled by `scale`.
+/// Steps of the staircase that stands for the approach line under a jerk limit.
+constexpr int kApproachSteps = 16;
+
+/// The pieces of the run of segments [first, last), with caps scaled by `scale`. With `stairs`
+/// (a jerk limit: the exponential approach starts with a jump in acceleration), the approach line
+/// k d is replaced by constant levels below it: kApproachSteps geometric steps from approach_dist
+/// down to the floor, each piece capped by the line's value at its end.
 std::vector<Piece> run_pieces(const Path& path, std::size_t first, std::size_t last,
                               const SpeedLimits& L, const WheelGeometry& wh, double scale,
-                              double& s_end) {
+                              bool stairs, double& s_end) {
   const auto& segs = path.segments();
   s_end = segs[last - 1].s_start + segs[last - 1].length;
   std::vector<Piece> out;
@@ -385,6 +391,14 @@ std::vector<Piece> run_pieces(const Path& path, std::size_t first, std::size_t l
   const double k = approach ? scale * L.max_speed / L.approach_dist : 0.0;
   const double vmin = scale * L.approach_min_speed;
   const double d_floor = approach ? vmin / k : 0.0;
+  std::vector<double> cut_d;  // distances left where the ceiling changes form or level
+  if (approach) {
+    cut_d = {d_floor};
+    if (stairs && d_floor < L.approach_dist) {
+      const double rho = std::pow(d_floor / L.approach_dist, 1.0 / kApproachSteps);
+      for (int i = 0; i < kApproachSteps; ++i) cut_d.push_back(L.approach_dist * std::pow(rho, i));
+    }
+  }
   for (std::size_t i = first; i < last; ++i) {
     const PathSegment& sg = segs[i];
     if (!(sg.length > 0.0)) continue;
@@ -395,10 +409,12 @@ std::vector<Piece> run_pieces(const Path& path, std::size_t first, std::size_t l
           "got a cap of {} m/s", i + 1, c));
     }
     const double s0 = sg.s_start, s1 = sg.s_start + sg.length;
-    // cut points of the ceiling min(c, max(k d, v_min)): d = c / k and d = d_floor
+    // cut points of the ceiling min(c, max(k d, v_min)): d = c / k, d = d_floor (and the steps)
     std::vector<double> cuts{s0};
     if (approach && c > vmin) {
-      for (double d : {c / k, d_floor}) {
+      std::vector<double> ds = cut_d;
+      ds.push_back(c / k);
+      for (double d : ds) {
         const double s = s_end - d;
         if (s > s0 && s < s1) cuts.push_back(s);
       }
@@ -412,6 +428,7 @@ std::vector<Piece> run_pieces(const Path& path, std::size_t first, std::size_t l
       const double dm = s_end - 0.5 * (q.s0 + q.s1);  // distance left at the middle
       if (approach && c > vmin && dm < c / k) {
         if (dm < d_floor) q.cap = vmin;
+        else if (stairs) q.cap = std::min(c, std::max(k * (s_end - q.s1), vmin));
         else q.k = k, q.cap = k * (s_end - q.s0);
       }
       out.push_back(q);
@@ -448,7 +465,7 @@ std::vector<PlanPhase> plan_phases(const Path& path, const SpeedLimits& L, const
     std::size_t j = i;
     while (j < segs.size() && segs[j].kind != SegmentKind::turn) ++j;
     double s_end = 0.0;
-    const std::vector<Piece> pieces = run_pieces(path, i, j, L, wh, scale, s_end);
+    const std::vector<Piece> pieces = run_pieces(path, i, j, L, wh, scale, jerk, s_end);
     if (!pieces.empty()) {
       if (jerk) {
         plan_run_jerk(pieces, L.max_accel, L.max_decel, L.max_jerk, out, t);
@@ -585,12 +602,6 @@ SpeedPlan plan_speed(const Path& path, const SpeedLimits& L, const WheelGeometry
     if (!std::isfinite(L.max_speed)) {
       bad_limit("max_speed", "a finite value when approach_dist > 0 (the approach scales it)",
                 L.max_speed);
-    }
-    if (std::isfinite(L.max_jerk)) {
-      throw std::invalid_argument(fmt::format(
-          "max_jerk: not with approach_dist; expected max_jerk = infinity (none) when "
-          "approach_dist > 0, got {} [hint: the exponential approach's deceleration starts with "
-          "a jump that no finite jerk allows]", L.max_jerk));
     }
   }
   bool turns = false;

@@ -520,6 +520,30 @@ TEST(SpeedPlan, SteepApproachBrakesToTheTangency) {
   }
 }
 
+TEST(SpeedPlan, ApproachUnderAJerkLimitIsAStaircaseBelowTheLine) {
+  // with max_jerk the exponential approach (whose deceleration starts with a jump) is replaced by
+  // constant levels below the line k d: feasible, slower than the exact approach
+  const Path path = make_path({{SegmentKind::line, 3.0}});
+  SpeedLimits L = basic(0.5, 0.5, 0.5);
+  L.approach_dist = 1.0;
+  L.approach_min_speed = 0.05;
+  L.max_jerk = 2.0;
+  const SpeedPlan plan = plan_speed(path, L, kWheels);
+  for (const PlanPhase& ph : plan.phases()) EXPECT_EQ(ph.decay, 0.0);
+  for (int i = 0; i <= 4000; ++i) {
+    const PlanState s = plan.at(plan.duration() * i / 4000);
+    EXPECT_LE(s.speed, std::max(0.5 * (3.0 - s.s), 0.05) * (1 + 1e-12) + 1e-15);
+  }
+  expect_continuous(plan);
+  expect_within(plan, L);
+  EXPECT_NEAR(integral_of_speed(plan), 3.0, 1e-12);  // Gauss is exact on cubics
+  SpeedLimits exact = L;
+  exact.max_jerk = kInf;
+  const double t_exact = plan_speed(path, exact, kWheels).duration();
+  EXPECT_GT(plan.duration(), t_exact);
+  EXPECT_LT(plan.duration(), 1.5 * t_exact);  // the staircase stays close to the line
+}
+
 // ---------------------------------------------------------------- a given duration
 
 TEST(SpeedPlan, GivenDurationIsMetExactly) {
@@ -535,6 +559,15 @@ TEST(SpeedPlan, GivenDurationIsMetExactly) {
     expect_continuous(plan);
     expect_within(plan, L);
   }
+  // with S-curves (runs and turns)
+  L.max_jerk = 1.0;
+  L.turn_max_yaw_jerk = 3.0;
+  const double fastest_jerk = plan_speed(path, L, kWheels).duration();
+  L.duration = 1.7 * fastest_jerk;
+  const SpeedPlan jerk_plan = plan_speed(path, L, kWheels);
+  EXPECT_NEAR(jerk_plan.duration(), L.duration, 1e-9);  // the contract: to 1e-9 s
+  expect_within(jerk_plan, L);
+  L.max_jerk = L.turn_max_yaw_jerk = kInf;
   // a trapezoid with a lowered cruise speed: V (T - V/A) = D on a single line
   SpeedLimits one = basic(0.5, 0.5, 0.5);
   one.duration = 10.0;
@@ -558,7 +591,7 @@ TEST(SpeedPlan, GivenDurationIsMetExactly) {
 TEST(SpeedPlan, RandomPathsKeepEveryLimit) {
   std::mt19937 rng(20261220);  // seeded
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int trial = 0; trial < 20; ++trial) {
+  for (int trial = 0; trial < 30; ++trial) {
     std::vector<Rel> rel;
     const int n = 2 + static_cast<int>(u(rng) * 8);
     for (int i = 0; i < n; ++i) {
@@ -573,7 +606,9 @@ TEST(SpeedPlan, RandomPathsKeepEveryLimit) {
     L.max_lateral_accel = 0.2 + u(rng);
     L.max_wheel_speed = 4.0 + 10.0 * u(rng);
     if (trial % 3 == 1) L.max_jerk = 0.5 + 3.0 * u(rng), L.turn_max_yaw_jerk = 2.0 + 5 * u(rng);
-    if (trial % 3 == 2) L.approach_dist = 0.1 + u(rng), L.approach_min_speed = 0.02 + 0.1 * u(rng);
+    if (trial % 3 == 2 || trial % 5 == 4) {
+      L.approach_dist = 0.1 + u(rng), L.approach_min_speed = 0.02 + 0.1 * u(rng);
+    }
     SCOPED_TRACE("trial " + std::to_string(trial));
     const SpeedPlan plan = plan_speed(path, L, kWheels);
     expect_continuous(plan);
@@ -612,8 +647,9 @@ TEST(SpeedPlan, BadLimitsAreNamed) {
   EXPECT_NE(message(L).find("approach_min_speed: out of range; expected a value > 0 when approach_dist > 0"),
             std::string::npos);
   L.approach_min_speed = 0.05;
-  L.max_jerk = 1.0;
-  EXPECT_EQ(message(L).rfind("max_jerk: not with approach_dist", 0), 0u);
+  L.max_speed = kInf;
+  EXPECT_EQ(message(L), "max_speed: out of range; expected a finite value when approach_dist > 0 "
+                        "(the approach scales it), got inf");
   L = basic(0.5, 0.5, 0.5);
   L.duration = -1.0;
   EXPECT_EQ(message(L), "duration: out of range; expected a finite value > 0, got -1");
