@@ -32,3 +32,8 @@ add_executable(ddmr_bench_fit bench_fit.cpp)
 target_link_libraries(ddmr_bench_fit PRIVATE ddmr::fit benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
 target_compile_definitions(ddmr_bench_fit PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# ---- missions: the speed planner (plan_speed, SpeedPlan::at) on a 201-segment path
+add_executable(ddmr_bench_speed_plan bench_speed_plan.cpp)
+target_link_libraries(ddmr_bench_speed_plan PRIVATE ddmr::inputs benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+# ---- end missions: the speed planner

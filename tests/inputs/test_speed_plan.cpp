@@ -618,6 +618,66 @@ TEST(SpeedPlan, RandomPathsKeepEveryLimit) {
   }
 }
 
+/// The duration of the fastest profile on a grid of n points per metre: node speeds from the
+/// forward and backward passes, constant acceleration between nodes (v^2 linear in s), each node
+/// under the caps of the segments it touches. Without the approach such a profile is feasible, so
+/// it cannot beat the optimum; it converges to it as the grid is refined.
+double grid_duration(const Path& path, const SpeedLimits& L, double per_metre) {
+  std::vector<double> s, cap;
+  for (const PathSegment& sg : path.segments()) {
+    const double k = std::abs(sg.curvature);
+    double c = std::min({L.max_speed, L.max_yaw_rate / k, std::sqrt(L.max_lateral_accel / k),
+                         kWheels.radius * L.max_wheel_speed / (1 + kWheels.half_track * k)});
+    const int n = std::max(2, static_cast<int>(sg.length * per_metre));
+    for (int i = 0; i <= n; ++i) {
+      const double si = sg.s_start + sg.length * i / n;
+      if (i == 0 && !s.empty()) {
+        cap.back() = std::min(cap.back(), c);  // the boundary: under both caps
+        continue;
+      }
+      s.push_back(si);
+      cap.push_back(c);
+    }
+  }
+  std::vector<double> v2(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) v2[i] = cap[i] * cap[i];
+  v2.front() = v2.back() = 0.0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    v2[i] = std::min(v2[i], v2[i - 1] + 2 * L.max_accel * (s[i] - s[i - 1]));
+  for (std::size_t i = s.size() - 1; i-- > 0;)
+    v2[i] = std::min(v2[i], v2[i + 1] + 2 * L.max_decel * (s[i + 1] - s[i]));
+  double T = 0.0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    T += 2 * (s[i] - s[i - 1]) / (std::sqrt(v2[i - 1]) + std::sqrt(v2[i]));  // constant accel
+  return T;
+}
+
+TEST(SpeedPlan, TimeOptimalAgainstAFineGrid) {
+  std::mt19937 rng(7);  // seeded
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<Rel> rel;
+    for (int i = 0; i < 6; ++i) {
+      if (u(rng) < 0.4) rel.push_back({SegmentKind::line, 0.1 + 2.0 * u(rng)});
+      else rel.push_back({SegmentKind::arc, 0.1 + 1.5 * u(rng), (u(rng) - 0.5) * 8.0});
+    }
+    const Path path = make_path(rel);
+    SpeedLimits L = basic(0.4 + u(rng), 0.2 + u(rng), 0.2 + u(rng));
+    L.max_yaw_rate = 0.3 + u(rng);
+    L.max_lateral_accel = 0.2 + u(rng);
+    L.max_wheel_speed = 4.0 + 10.0 * u(rng);
+    const double T = plan_speed(path, L, kWheels).duration();
+    const double coarse = grid_duration(path, L, 2000.0), fine = grid_duration(path, L, 20000.0);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    // no feasible profile is faster (1e-12 relative: the rounding of the grid's sums)
+    EXPECT_GE(fine, T * (1 - 1e-12));
+    EXPECT_GE(coarse, fine * (1 - 1e-12));
+    // and the grid converges to the plan: its error is O(h) from the cap drops, the plan's is 0
+    EXPECT_LT(fine - T, 1e-4 * T);
+    EXPECT_LT(fine - T, 0.2 * (coarse - T) + 1e-12);  // ten times finer: at least 5x closer
+  }
+}
+
 // ---------------------------------------------------------------- errors
 
 TEST(SpeedPlan, BadLimitsAreNamed) {
