@@ -3,18 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace ddmr {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
-
-/// a wrapped to (-pi, pi].
-double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
 
 /// sin(x) / x, 1 at 0 (its Taylor series below 1e-4, where the quotient loses digits).
 double sinc(double x) {
