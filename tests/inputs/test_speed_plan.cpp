@@ -135,11 +135,13 @@ void expect_continuous(const SpeedPlan& plan) {
     }
   }
   // the plan's state is continuous across every breakpoint (1e-9 s each side; speeds change by
-  // at most max_accel * 1e-9 there, positions by max_speed * 1e-9)
+  // at most 2e-9 max_accel there, positions by 2e-9 times the peak speed; + 1e-12 for the
+  // rounding of tb +- 1e-9 itself, a few ulp of t ~ 20 s at that speed, and of s)
+  const double ds = 2e-9 * plan.peak_speed() + 1e-12;
   for (double tb : plan.breakpoints()) {
     const PlanState a = plan.at(tb - 1e-9), b = plan.at(tb + 1e-9);
     if (a.turning != b.turning) continue;
-    EXPECT_NEAR(a.s, b.s, 2e-9) << "t = " << tb;
+    EXPECT_NEAR(a.s, b.s, ds) << "t = " << tb;
     EXPECT_NEAR(a.speed, b.speed, 1e-8) << "t = " << tb;
   }
   const PlanState end = plan.at(plan.duration());
@@ -175,7 +177,9 @@ void expect_within(const SpeedPlan& plan, const SpeedLimits& L, double cap_of_se
     const bool turn = segs[ph.segment].kind == SegmentKind::turn;
     const double J = turn ? L.turn_max_yaw_jerk : L.max_jerk;
     EXPECT_LE(std::abs(ph.jerk), J * (1 + 1e-12));
-    if (std::isfinite(J)) EXPECT_EQ(ph.decay, 0.0);
+    if (std::isfinite(J)) {
+      EXPECT_EQ(ph.decay, 0.0);
+    }
   }
 }
 
@@ -208,7 +212,9 @@ TEST(SpeedPlan, LineTrapezoidEqualsTheMotionTrapezoid) {
     EXPECT_NEAR(wl, wm.w_left, 1e-12) << t;
     EXPECT_NEAR(ar, wm.a_right, 1e-12) << t;
     // s(t) against the trapezoid's closed form: s = A t^2 / 2 in the rise
-    if (t < 1.0) EXPECT_NEAR(plan.at(t).s, 0.25 * t * t, 1e-15);
+    if (t < 1.0) {
+      EXPECT_NEAR(plan.at(t).s, 0.25 * t * t, 1e-15);
+    }
   }
   const PlanState end = plan.at(7.0);
   EXPECT_NEAR(end.pose.x, 3.0, 1e-15);
@@ -514,6 +520,30 @@ TEST(SpeedPlan, SteepApproachBrakesToTheTangency) {
   }
 }
 
+TEST(SpeedPlan, ApproachUnderAJerkLimitIsAStaircaseBelowTheLine) {
+  // with max_jerk the exponential approach (whose deceleration starts with a jump) is replaced by
+  // constant levels below the line k d: feasible, slower than the exact approach
+  const Path path = make_path({{SegmentKind::line, 3.0}});
+  SpeedLimits L = basic(0.5, 0.5, 0.5);
+  L.approach_dist = 1.0;
+  L.approach_min_speed = 0.05;
+  L.max_jerk = 2.0;
+  const SpeedPlan plan = plan_speed(path, L, kWheels);
+  for (const PlanPhase& ph : plan.phases()) EXPECT_EQ(ph.decay, 0.0);
+  for (int i = 0; i <= 4000; ++i) {
+    const PlanState s = plan.at(plan.duration() * i / 4000);
+    EXPECT_LE(s.speed, std::max(0.5 * (3.0 - s.s), 0.05) * (1 + 1e-12) + 1e-15);
+  }
+  expect_continuous(plan);
+  expect_within(plan, L);
+  EXPECT_NEAR(integral_of_speed(plan), 3.0, 1e-12);  // Gauss is exact on cubics
+  SpeedLimits exact = L;
+  exact.max_jerk = kInf;
+  const double t_exact = plan_speed(path, exact, kWheels).duration();
+  EXPECT_GT(plan.duration(), t_exact);
+  EXPECT_LT(plan.duration(), 1.5 * t_exact);  // the staircase stays close to the line
+}
+
 // ---------------------------------------------------------------- a given duration
 
 TEST(SpeedPlan, GivenDurationIsMetExactly) {
@@ -529,6 +559,15 @@ TEST(SpeedPlan, GivenDurationIsMetExactly) {
     expect_continuous(plan);
     expect_within(plan, L);
   }
+  // with S-curves (runs and turns)
+  L.max_jerk = 1.0;
+  L.turn_max_yaw_jerk = 3.0;
+  const double fastest_jerk = plan_speed(path, L, kWheels).duration();
+  L.duration = 1.7 * fastest_jerk;
+  const SpeedPlan jerk_plan = plan_speed(path, L, kWheels);
+  EXPECT_NEAR(jerk_plan.duration(), L.duration, 1e-9);  // the contract: to 1e-9 s
+  expect_within(jerk_plan, L);
+  L.max_jerk = L.turn_max_yaw_jerk = kInf;
   // a trapezoid with a lowered cruise speed: V (T - V/A) = D on a single line
   SpeedLimits one = basic(0.5, 0.5, 0.5);
   one.duration = 10.0;
@@ -552,7 +591,7 @@ TEST(SpeedPlan, GivenDurationIsMetExactly) {
 TEST(SpeedPlan, RandomPathsKeepEveryLimit) {
   std::mt19937 rng(20261220);  // seeded
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int trial = 0; trial < 20; ++trial) {
+  for (int trial = 0; trial < 30; ++trial) {
     std::vector<Rel> rel;
     const int n = 2 + static_cast<int>(u(rng) * 8);
     for (int i = 0; i < n; ++i) {
@@ -567,13 +606,75 @@ TEST(SpeedPlan, RandomPathsKeepEveryLimit) {
     L.max_lateral_accel = 0.2 + u(rng);
     L.max_wheel_speed = 4.0 + 10.0 * u(rng);
     if (trial % 3 == 1) L.max_jerk = 0.5 + 3.0 * u(rng), L.turn_max_yaw_jerk = 2.0 + 5 * u(rng);
-    if (trial % 3 == 2) L.approach_dist = 0.1 + u(rng), L.approach_min_speed = 0.02 + 0.1 * u(rng);
+    if (trial % 3 == 2 || trial % 5 == 4) {
+      L.approach_dist = 0.1 + u(rng), L.approach_min_speed = 0.02 + 0.1 * u(rng);
+    }
     SCOPED_TRACE("trial " + std::to_string(trial));
     const SpeedPlan plan = plan_speed(path, L, kWheels);
     expect_continuous(plan);
     expect_within(plan, L);
     // 1e-11: Gauss exact on the polynomial phases, 64 sub-intervals on the exponential ones
     EXPECT_NEAR(integral_of_speed(plan), path.length(), 1e-11);
+  }
+}
+
+/// The duration of the fastest profile on a grid of n points per metre: node speeds from the
+/// forward and backward passes, constant acceleration between nodes (v^2 linear in s), each node
+/// under the caps of the segments it touches. Without the approach such a profile is feasible, so
+/// it cannot beat the optimum; it converges to it as the grid is refined.
+double grid_duration(const Path& path, const SpeedLimits& L, double per_metre) {
+  std::vector<double> s, cap;
+  for (const PathSegment& sg : path.segments()) {
+    const double k = std::abs(sg.curvature);
+    double c = std::min({L.max_speed, L.max_yaw_rate / k, std::sqrt(L.max_lateral_accel / k),
+                         kWheels.radius * L.max_wheel_speed / (1 + kWheels.half_track * k)});
+    const int n = std::max(2, static_cast<int>(sg.length * per_metre));
+    for (int i = 0; i <= n; ++i) {
+      const double si = sg.s_start + sg.length * i / n;
+      if (i == 0 && !s.empty()) {
+        cap.back() = std::min(cap.back(), c);  // the boundary: under both caps
+        continue;
+      }
+      s.push_back(si);
+      cap.push_back(c);
+    }
+  }
+  std::vector<double> v2(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) v2[i] = cap[i] * cap[i];
+  v2.front() = v2.back() = 0.0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    v2[i] = std::min(v2[i], v2[i - 1] + 2 * L.max_accel * (s[i] - s[i - 1]));
+  for (std::size_t i = s.size() - 1; i-- > 0;)
+    v2[i] = std::min(v2[i], v2[i + 1] + 2 * L.max_decel * (s[i + 1] - s[i]));
+  double T = 0.0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    T += 2 * (s[i] - s[i - 1]) / (std::sqrt(v2[i - 1]) + std::sqrt(v2[i]));  // constant accel
+  return T;
+}
+
+TEST(SpeedPlan, TimeOptimalAgainstAFineGrid) {
+  std::mt19937 rng(7);  // seeded
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<Rel> rel;
+    for (int i = 0; i < 6; ++i) {
+      if (u(rng) < 0.4) rel.push_back({SegmentKind::line, 0.1 + 2.0 * u(rng)});
+      else rel.push_back({SegmentKind::arc, 0.1 + 1.5 * u(rng), (u(rng) - 0.5) * 8.0});
+    }
+    const Path path = make_path(rel);
+    SpeedLimits L = basic(0.4 + u(rng), 0.2 + u(rng), 0.2 + u(rng));
+    L.max_yaw_rate = 0.3 + u(rng);
+    L.max_lateral_accel = 0.2 + u(rng);
+    L.max_wheel_speed = 4.0 + 10.0 * u(rng);
+    const double T = plan_speed(path, L, kWheels).duration();
+    const double coarse = grid_duration(path, L, 2000.0), fine = grid_duration(path, L, 20000.0);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    // no feasible profile is faster (1e-12 relative: the rounding of the grid's sums)
+    EXPECT_GE(fine, T * (1 - 1e-12));
+    EXPECT_GE(coarse, fine * (1 - 1e-12));
+    // and the grid converges to the plan: its error is O(h) from the cap drops, the plan's is 0
+    EXPECT_LT(fine - T, 1e-4 * T);
+    EXPECT_LT(fine - T, 0.2 * (coarse - T) + 1e-12);  // ten times finer: at least 5x closer
   }
 }
 
@@ -606,8 +707,9 @@ TEST(SpeedPlan, BadLimitsAreNamed) {
   EXPECT_NE(message(L).find("approach_min_speed: out of range; expected a value > 0 when approach_dist > 0"),
             std::string::npos);
   L.approach_min_speed = 0.05;
-  L.max_jerk = 1.0;
-  EXPECT_EQ(message(L).rfind("max_jerk: not with approach_dist", 0), 0u);
+  L.max_speed = kInf;
+  EXPECT_EQ(message(L), "max_speed: out of range; expected a finite value when approach_dist > 0 "
+                        "(the approach scales it), got inf");
   L = basic(0.5, 0.5, 0.5);
   L.duration = -1.0;
   EXPECT_EQ(message(L), "duration: out of range; expected a finite value > 0, got -1");
