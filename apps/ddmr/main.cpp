@@ -509,6 +509,53 @@ int run_synth(const SynthArgs& a) {
   return ddmr::kExitOk;
 }
 
+// ---- mission (docs/mission.md)
+struct MissionArgs {
+  std::string file;
+  std::vector<std::string> sets;
+  std::string out = "out";
+  bool quiet = false, plot = false, force = false, summary_only = false;
+};
+
+int run_mission_cmd(const MissionArgs& a) {
+  if (a.summary_only && a.plot) {
+    throw ddmr::InputError(ddmr::SourcePos{"command line"}, "--plot", "needs the time series",
+                           "--plot or --summary-only, not both");
+  }
+  const ddmr::MissionSpec m = ddmr::load_mission(a.file, a.sets);
+  const ddmr::OutputKind before = ddmr::output_kind(a.out);
+  ddmr::claim_output_dir(a.out, ddmr::OutputKind::mission, a.force);
+  const ddmr::MissionResult r = ddmr::run_mission_to_dir(m, a.out, !a.summary_only);
+  if (r.status == ddmr::IntegrationStatus::interrupted) {
+    const int sig = ddmr::interrupt_signal();
+    std::fprintf(stderr,
+                 "ddmr: interrupted by %s; nothing was written to %s (earlier outputs there are "
+                 "unchanged)\n",
+                 ddmr::signal_name(sig), a.out.c_str());
+    return ddmr::kExitInterruptedBase + sig;
+  }
+  if (!r.ok()) {
+    std::fprintf(stderr, "ddmr: integration failed: %s\n", r.failure.c_str());
+    return ddmr::kExitFailed;
+  }
+  ddmr::remove_stale_outputs(a.out, before, ddmr::OutputKind::mission, !a.summary_only);
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (!a.quiet) {
+    std::fputs(ddmr::mission_human_summary(m, r).c_str(), stdout);
+    const std::filesystem::path dir(a.out);
+    std::printf("wrote %s%s, %s, %s\n",
+                a.summary_only ? "" : ((dir / "timeseries.csv").string() + ", ").c_str(),
+                (dir / "legs.csv").c_str(), (dir / "summary.json").c_str(),
+                (dir / "scenario.toml").c_str());
+  }
+  if (a.plot) {
+    ddmr::write_mission_figures(m, r, a.out);
+    if (!a.quiet) std::printf("wrote the figures in %s\n", (std::filesystem::path(a.out) / "figures").c_str());
+  }
+  return ddmr::kExitOk;
+}
+// ---- end mission
+
 }  // namespace
 
 // Longer than 80 lines because it is the list of the commands and their options (the CLI11

@@ -21,14 +21,16 @@ namespace {
 /// passed on to the mission's sink with the mission's offsets.
 class LegRows final : public SampleSink {
  public:
+  /// t_local: the leg's own time at the run's start (the dwell's run starts at the plan's end).
   LegRows(const FollowerMotion& f, MissionSink* out, int leg, double t0, double e0, double s0,
-          bool skip_first)
-      : f_(f), out_(out), t0_(t0), e0_(e0), s0_(s0), skip_first_(skip_first) {
+          double t_local, bool skip_first)
+      : f_(f), out_(out), t0_(t0), e0_(e0), s0_(s0), t_local_(t_local), skip_first_(skip_first) {
     row_.leg = leg;
   }
 
   void on_sample(const Sample& s) override {
-    const PathProjection p = follower_projection(f_, Pose2{s.x_m, s.y_m, s.heading_rad}, s.time_s);
+    const PathProjection p =
+        follower_projection(f_, Pose2{s.x_m, s.y_m, s.heading_rad}, t_local_ + s.time_s);
     const double e = std::abs(p.cross_track);
     sum_sq_ += p.cross_track * p.cross_track;
     max_ = std::max(max_, e);
@@ -47,13 +49,19 @@ class LegRows final : public SampleSink {
     out_->on_row(row_);
   }
 
+  /// Takes the statistics of another run of the same leg (its dwell).
+  void merge(const LegRows& o) {
+    sum_sq_ += o.sum_sq_;
+    max_ = std::max(max_, o.max_);
+    count_ += o.count_;
+  }
   double rms() const { return count_ ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : 0.0; }
   double max() const { return max_; }
 
  private:
   const FollowerMotion& f_;
   MissionSink* out_;
-  double t0_, e0_, s0_;
+  double t0_, e0_, s0_, t_local_;
   bool skip_first_;
   MissionRow row_;
   double sum_sq_ = 0.0, max_ = 0.0;
@@ -78,7 +86,50 @@ Scenario leg_scenario(const MissionSpec& mission, std::size_t leg, const Pose2& 
   s.motion = std::move(m);
   s.initial = InitialPose{start.x, start.y, start.heading};
   s.robot.payload_mass = payload_kg;
-  s.simulation.duration = l.plan->duration() + l.dwell_s;
+  s.simulation.duration = l.plan->duration();
+  s.simulation.duration_given = true;
+  if (s.battery && soc) s.battery->initial_soc = *soc;
+  return s;
+}
+
+namespace {
+
+/// Adds one run's energy terms into `into` (a leg of a motion run and a dwell run).
+void add_energy(EnergySummary& into, const EnergySummary& x) {
+  into.net_J += x.net_J;
+  into.drawn_J += x.drawn_J;
+  into.returned_J += x.returned_J;
+  into.right_J += x.right_J;
+  into.left_J += x.left_J;
+  into.drawn_right_J += x.drawn_right_J;
+  into.drawn_left_J += x.drawn_left_J;
+  into.returned_right_J += x.returned_right_J;
+  into.returned_left_J += x.returned_left_J;
+  into.copper_loss_J += x.copper_loss_J;
+  into.friction_loss_J += x.friction_loss_J;
+  into.conversion_mismatch_J += x.conversion_mismatch_J;
+  into.coulomb_loss_J += x.coulomb_loss_J;
+  into.gear_loss_J += x.gear_loss_J;
+  into.rolling_loss_J += x.rolling_loss_J;
+  into.driver_loss_J += x.driver_loss_J;
+  into.electronics_J += x.electronics_J;
+  into.brake_loss_J += x.brake_loss_J;
+  into.bus_J += x.bus_J;
+  into.source_J += x.source_J;
+  into.balance_residual_J += x.balance_residual_J;
+}
+
+}  // namespace
+
+Scenario dwell_scenario(const MissionSpec& mission, std::size_t leg, const Pose2& at,
+                        double payload_kg, std::optional<double> soc) {
+  Scenario s = mission.robot;
+  s.motion.reset();
+  s.input_right = ConstantSignal{0.0};
+  s.input_left = ConstantSignal{0.0};
+  s.initial = InitialPose{at.x, at.y, at.heading};
+  s.robot.payload_mass = payload_kg;
+  s.simulation.duration = mission.legs.at(leg).dwell_s;
   s.simulation.duration_given = true;
   if (s.battery && soc) s.battery->initial_soc = *soc;
   return s;
@@ -95,6 +146,10 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
   RunOptions opt = options;
   opt.output_clock = true;  // the rows give the cross-track statistics
   bool first_row = true;
+  const auto stop = [&](const SimulationResult& r, int n, int round, const char* part) {
+    res.status = r.status;
+    res.failure = fmt::format("leg[{}] (round {}){}: {}", n, round, part, r.failure_cause);
+  };
   for (int round = 1; round <= rounds && !res.cutoff_reached; ++round) {
     res.rounds = round;
     for (std::size_t i = 0; i < mission.legs.size(); ++i) {
@@ -108,15 +163,15 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
               "the battery was at its cutoff before leg[{}] (round {}): the mission stopped there", n, round));
         break;
       }
+      // the motion: the follower drives the plan
       Scenario s = leg_scenario(mission, i, pose, payload, soc);
       if (rows == nullptr)
         s.simulation.output_interval = std::max(s.simulation.output_interval, kSummaryRowInterval);
       const FollowerMotion& f = std::get<FollowerMotion>(s.motion->profile);
-      LegRows sink(f, rows, n, t0, e0, s0, !first_row);
+      LegRows sink(f, rows, n, t0, e0, s0, 0.0, !first_row);
       const SimulationResult r = simulate(s, &sink, opt);
       if (!r.ok()) {
-        res.status = r.status;
-        res.failure = fmt::format("leg[{}] (round {}): {}", n, round, r.failure_cause);
+        stop(r, n, round, "");
         return res;
       }
       first_row = false;
@@ -131,19 +186,41 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
       L.distance_m = r.distance_m.value_or(L.path_length_m);
       L.payload_mass = payload;
       L.energy = r.energy;
-      L.cross_track_rms_m = sink.rms();
-      L.cross_track_max_m = sink.max();
       L.peak_current_A = r.peak.current_A;
       if (r.tracking) L.saturated_s = r.tracking->saturated_time_s;
       if (r.power_train) L.current_limited_s = r.power_train->current_limited_s;
       L.end_pose = Pose2{r.final.x_m, r.final.y_m, r.final.heading_rad};
-      const Pose2 planned = leg.plan->path().end();
-      L.end_position_error_m = std::hypot(r.final.x_m - planned.x, r.final.y_m - planned.y);
       if (r.battery) {
         L.soc_end = r.battery->soc_final;
         soc = r.battery->soc_final;
         L.cutoff = r.battery->cutoff_time_s.has_value();
       }
+      // the dwell: standing still, the motors at 0 V, the electronics on
+      if (leg.dwell_s > 0.0 && !L.cutoff) {
+        Scenario d = dwell_scenario(mission, i, L.end_pose, payload, soc);
+        if (rows == nullptr)
+          d.simulation.output_interval = std::max(d.simulation.output_interval, kSummaryRowInterval);
+        LegRows dsink(f, rows, n, t0 + L.duration_s, e0 + r.energy.net_J, s0, L.duration_s, true);
+        const SimulationResult w = simulate(d, &dsink, opt);
+        if (!w.ok()) {
+          stop(w, n, round, " dwell");
+          return res;
+        }
+        add_energy(L.energy, w.energy);
+        L.duration_s += w.final.time_s;
+        L.distance_m += w.distance_m.value_or(0.0);
+        L.peak_current_A = std::max(L.peak_current_A, w.peak.current_A);
+        if (w.battery) {
+          L.soc_end = w.battery->soc_final;
+          soc = w.battery->soc_final;
+          L.cutoff = w.battery->cutoff_time_s.has_value();
+        }
+        sink.merge(dsink);
+      }
+      L.cross_track_rms_m = sink.rms();
+      L.cross_track_max_m = sink.max();
+      const Pose2 planned = leg.plan->path().end();
+      L.end_position_error_m = std::hypot(r.final.x_m - planned.x, r.final.y_m - planned.y);
       if (L.saturated_s > 0.0)
         res.warnings.push_back(fmt::format(
             "leg[{}] (round {}): the motors sat at the voltage available for {:.4g} s: the plan "
@@ -155,7 +232,7 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
             "{:.4g} s",
             n, round, L.current_limited_s));
       t0 += L.duration_s;
-      e0 += r.energy.net_J;
+      e0 += L.energy.net_J;
       s0 += L.path_length_m;
       pose = L.end_pose;
       res.legs.push_back(L);
@@ -188,30 +265,7 @@ double MissionResult::duration_s() const {
 
 EnergySummary MissionResult::energy() const {
   EnergySummary e;
-  for (const LegResult& l : legs) {
-    const EnergySummary& x = l.energy;
-    e.net_J += x.net_J;
-    e.drawn_J += x.drawn_J;
-    e.returned_J += x.returned_J;
-    e.right_J += x.right_J;
-    e.left_J += x.left_J;
-    e.drawn_right_J += x.drawn_right_J;
-    e.drawn_left_J += x.drawn_left_J;
-    e.returned_right_J += x.returned_right_J;
-    e.returned_left_J += x.returned_left_J;
-    e.copper_loss_J += x.copper_loss_J;
-    e.friction_loss_J += x.friction_loss_J;
-    e.conversion_mismatch_J += x.conversion_mismatch_J;
-    e.coulomb_loss_J += x.coulomb_loss_J;
-    e.gear_loss_J += x.gear_loss_J;
-    e.rolling_loss_J += x.rolling_loss_J;
-    e.driver_loss_J += x.driver_loss_J;
-    e.electronics_J += x.electronics_J;
-    e.brake_loss_J += x.brake_loss_J;
-    e.bus_J += x.bus_J;
-    e.source_J += x.source_J;
-    e.balance_residual_J += x.balance_residual_J;
-  }
+  for (const LegResult& l : legs) add_energy(e, l.energy);
   if (!legs.empty()) {
     e.kinetic_initial_J = legs.front().energy.kinetic_initial_J;
     e.kinetic_final_J = legs.back().energy.kinetic_final_J;

@@ -107,7 +107,7 @@ struct LegResult {
   std::string name;
   double start_time_s = 0.0;  ///< from the mission's start
   double distance_m = 0.0;    ///< int |v| dt
-  double duration_s = 0.0;    ///< plan + dwell (less if the battery cut off)
+  double duration_s = 0.0;    ///< the plan's run and the dwell's (less if the battery cut off)
   double planned_s = 0.0;     ///< the plan's duration
   double path_length_m = 0.0; ///< the planned path's arc length
   double payload_mass = 0.0;  ///< kg carried
@@ -148,9 +148,14 @@ inline constexpr double kSummaryRowInterval = 0.01;
 MissionResult run_mission(const MissionSpec& mission, MissionSink* rows = nullptr,
                           const RunOptions& options = {});
 
-/// The scenario one leg runs: the robot with the leg's follower driving its plan, starting at
-/// `start` with `payload_kg` carried and the battery at `soc` (if any), for the plan and the dwell.
+/// The scenario of one leg's motion: the robot with the leg's follower driving its plan, starting
+/// at `start` with `payload_kg` carried and the battery at `soc` (if any), for the plan's duration.
 Scenario leg_scenario(const MissionSpec& mission, std::size_t leg, const Pose2& start,
                       double payload_kg, std::optional<double> soc);
+
+/// The scenario of one leg's dwell: the robot standing at `at`, both motors at 0 V (so they draw
+/// nothing), the electronics on, for the dwell's duration.
+Scenario dwell_scenario(const MissionSpec& mission, std::size_t leg, const Pose2& at,
+                        double payload_kg, std::optional<double> soc);
 
 }  // namespace ddmr

@@ -1,0 +1,199 @@
+// Running missions: the checks at the mission level. An ideal straight leg is the
+// [motion] trapezoid; a mirrored mission is mirrored; the legs sum to the totals and the rows; a
+// dwell costs the electronics' power times its time; a payload picked up changes the following
+// legs as a scenario with that payload would.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "ddmr/mission/mission.hpp"
+#include "ddmr/scenario/load.hpp"
+#include "ddmr/sim/simulate.hpp"
+
+namespace {
+
+using ddmr::load_mission_text;
+using ddmr::MissionResult;
+using ddmr::MissionRow;
+using ddmr::MissionSpec;
+
+class Rows final : public ddmr::MissionSink {
+ public:
+  void on_row(const MissionRow& r) override { rows.push_back(r); }
+  std::vector<MissionRow> rows;
+};
+
+TEST(MissionRun, IdealStraightLegIsTheMotionTrapezoid) {
+  // the plan of a line under max_speed, max_accel = max_decel is the trapezoid of [motion] with
+  // the same limits; the ideal follower gives the controller the plan's wheel speeds, so both
+  // runs integrate the same references
+  const MissionSpec m = load_mission_text(
+      "[limits]\nmax_speed = 0.5\nmax_accel = 0.4\nmax_decel = 0.4\n"
+      "[follower]\ntype = \"ideal\"\n"
+      "[[leg]]\nsegments = [{type = \"line\", length = 2.0}]\n",
+      "m.toml");
+  const MissionResult r = ddmr::run_mission(m);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  const ddmr::Scenario s = ddmr::load_scenario_text(
+      "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\nmax_speed = 0.5\nmax_accel = 0.4\n",
+      "s.toml", std::nullopt, {});
+  const ddmr::SimulationResult t = ddmr::simulate(s);
+  ASSERT_TRUE(t.ok()) << t.failure_cause;
+  EXPECT_NEAR(r.duration_s(), s.simulation.duration, 1e-9);
+  // the bound: 1e-6 of the energy
+  EXPECT_NEAR(r.energy().net_J, t.energy.net_J, 1e-6 * std::abs(t.energy.net_J));
+  EXPECT_NEAR(r.energy().drawn_J, t.energy.drawn_J, 1e-6 * t.energy.drawn_J);
+  EXPECT_NEAR(r.legs[0].end_pose.x, t.final.x_m, 1e-6);
+}
+
+std::string mirrored_mission(double sign) {
+  const auto y = [sign](double v) { return std::to_string(sign * v); };
+  return "[limits]\nmax_speed = 0.5\n"
+         "[[leg]]\nwaypoints = [[2.0, " + y(0.0) + "], [2.0, " + y(1.5) + "], [0.5, " + y(2.0) + "]]\n"
+         "dwell = 1.0\n"
+         "[[leg]]\nsegments = [{type = \"arc\", radius = 0.8, angle = " + y(1.2) +
+         "}, {type = \"turn\", angle = " + y(-0.7) + "}, {type = \"line\", length = 1.0}]\n"
+         "follower = { type = \"ramsete\" }\n";
+}
+
+TEST(MissionRun, MirroredMissionMirrorsTheTrajectoryAndKeepsTheEnergy) {
+  const MissionSpec a = load_mission_text(mirrored_mission(1.0), "a.toml");
+  const MissionSpec b = load_mission_text(mirrored_mission(-1.0), "b.toml");
+  Rows ra, rb;
+  const MissionResult A = ddmr::run_mission(a, &ra);
+  const MissionResult B = ddmr::run_mission(b, &rb);
+  ASSERT_TRUE(A.ok() && B.ok()) << A.failure << B.failure;
+  ASSERT_EQ(ra.rows.size(), rb.rows.size());
+  // the two runs are each other's mirror image, up to the integrator's error control on states
+  // that differ in sign (rtol 1e-8 of the default settings)
+  double worst = 0.0;
+  for (std::size_t i = 0; i < ra.rows.size(); ++i) {
+    const auto& p = ra.rows[i].sample;
+    const auto& q = rb.rows[i].sample;
+    ASSERT_EQ(p.time_s, q.time_s);
+    worst = std::max({worst, std::abs(p.x_m - q.x_m), std::abs(p.y_m + q.y_m),
+                      std::abs(p.heading_rad + q.heading_rad),
+                      std::abs(ra.rows[i].cross_track_m + rb.rows[i].cross_track_m)});
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_NEAR(A.energy().net_J, B.energy().net_J, 1e-6 * std::abs(A.energy().net_J));
+  EXPECT_NEAR(A.distance_m(), B.distance_m(), 1e-6);
+}
+
+TEST(MissionRun, LegsSumToTheTotalsAndTheRows) {
+  const MissionSpec m = load_mission_text(
+      "preset = \"p3dx_measured\"\nrepeat = 2\n"
+      "[[leg]]\nwaypoints = [[2.0, 0.0], [2.0, 1.0]]\ndwell = 2.0\n"
+      "[[leg]]\nwaypoints = [[0.0, 0.0]]\npayload_mass = 3.0\n",
+      "m.toml");
+  Rows rows;
+  const MissionResult r = ddmr::run_mission(m, &rows);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  ASSERT_EQ(r.legs.size(), 4u);
+  EXPECT_EQ(r.rounds, 2);
+  double dist = 0.0, dur = 0.0, net = 0.0, drawn = 0.0, returned = 0.0, elec = 0.0;
+  for (const ddmr::LegResult& l : r.legs) {
+    dist += l.distance_m;
+    dur += l.duration_s;
+    net += l.energy.net_J;
+    drawn += l.energy.drawn_J;
+    returned += l.energy.returned_J;
+    elec += l.energy.electronics_J;
+  }
+  const ddmr::EnergySummary e = r.energy();
+  EXPECT_DOUBLE_EQ(r.distance_m(), dist);
+  EXPECT_DOUBLE_EQ(r.duration_s(), dur);
+  EXPECT_DOUBLE_EQ(e.net_J, net);
+  EXPECT_DOUBLE_EQ(e.drawn_J, drawn);
+  EXPECT_DOUBLE_EQ(e.returned_J, returned);
+  EXPECT_DOUBLE_EQ(e.electronics_J, elec);
+  // the rows run on across the legs: the last row is at the total duration with the total energy
+  ASSERT_FALSE(rows.rows.empty());
+  EXPECT_NEAR(rows.rows.back().sample.time_s, dur, 1e-9);
+  EXPECT_NEAR(rows.rows.back().sample.energy_J, net, 1e-9 * std::abs(net));
+  for (std::size_t i = 1; i < rows.rows.size(); ++i)
+    ASSERT_LT(rows.rows[i - 1].sample.time_s, rows.rows[i].sample.time_s) << i;
+  // int |v| dt over the rows (trapezoid rule at 1 ms; the speed is smooth) is the distance
+  double integral = 0.0;
+  for (std::size_t i = 1; i < rows.rows.size(); ++i) {
+    const auto& p = rows.rows[i - 1].sample;
+    const auto& q = rows.rows[i].sample;
+    integral += 0.5 * (std::abs(p.speed_mps) + std::abs(q.speed_mps)) * (q.time_s - p.time_s);
+  }
+  EXPECT_NEAR(integral, dist, 1e-5 * dist);
+  // the second round starts where the first ended, and repeats its legs' geometry
+  EXPECT_EQ(r.legs[2].leg, 0);
+  EXPECT_EQ(r.legs[2].round, 2);
+  // the payload of leg 1 is carried on into the second round's leg 0
+  EXPECT_EQ(r.legs[2].payload_mass, 3.0);
+  // summary only gives the same energies (the same steps; only the rows differ)
+  const MissionResult s = ddmr::run_mission(m);
+  EXPECT_NEAR(s.energy().net_J, net, 1e-9 * std::abs(net));
+}
+
+TEST(MissionRun, DwellCostsTheElectronicsPowerTimesItsTime) {
+  // p3dx_measured: electronics.power P_e and Coulomb friction; standing still, the stuck wheels
+  // draw no motor power once the controller has settled, so a longer dwell adds P_e x time
+  const std::string base =
+      "preset = \"p3dx_measured\"\n[electronics]\npower = 5.0\n"
+      "[[leg]]\nwaypoints = [[1.5, 0.0]]\ndwell = ";
+  const MissionSpec a = load_mission_text(base + "2.0\n", "a.toml");
+  const MissionSpec b = load_mission_text(base + "32.0\n", "b.toml");
+  const MissionResult A = ddmr::run_mission(a);
+  const MissionResult B = ddmr::run_mission(b);
+  ASSERT_TRUE(A.ok() && B.ok());
+  const double dt = B.duration_s() - A.duration_s();
+  EXPECT_NEAR(dt, 30.0, 1e-9);
+  // the electronics integrate a constant: exact to rounding
+  EXPECT_NEAR(B.energy().electronics_J - A.energy().electronics_J, 5.0 * 30.0, 1e-9);
+  EXPECT_NEAR(A.legs[0].energy.electronics_J, 5.0 * A.duration_s(), 1e-9);
+  // and the motors take nothing more while standing (to the solver's tolerances)
+  EXPECT_NEAR(B.energy().net_J, A.energy().net_J, 1e-6 * A.energy().net_J);
+  EXPECT_NEAR(B.energy().bus_J - A.energy().bus_J, 150.0, 1e-6 * A.energy().bus_J);
+}
+
+TEST(MissionRun, PayloadPickedUpIsAScenarioWithThatPayload) {
+  const MissionSpec m = load_mission_text(
+      "preset = \"p3dx_measured\"\n"
+      "[[leg]]\nwaypoints = [[2.0, 0.0]]\n"
+      "[[leg]]\nwaypoints = [[2.0, 2.0]]\npayload_mass = 8.0\n"
+      "[[leg]]\nwaypoints = [[0.0, 2.0]]\n",
+      "m.toml");
+  const MissionResult r = ddmr::run_mission(m);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  // legs 1 and 2 carry 8 kg: each is the scenario with payload.mass = 8, from the previous
+  // leg's end pose, driven by its plan
+  const ddmr::Scenario loaded =
+      ddmr::load_scenario_text("preset = \"p3dx_measured\"\n[payload]\nmass = 8.0\n", "s.toml",
+                               std::nullopt, {});
+  for (std::size_t leg : {1u, 2u}) {
+    ddmr::Scenario s = loaded;
+    const ddmr::WheelGeometry w{s.robot.wheel_radius, 0.5 * s.robot.wheel_separation};
+    ddmr::MotionSpec ms;
+    ms.profile = ddmr::FollowerMotion{m.legs[leg].plan, m.legs[leg].follower, w};
+    s.motion = ms;
+    const ddmr::Pose2 p = r.legs[leg - 1].end_pose;
+    s.initial = ddmr::InitialPose{p.x, p.y, p.heading};
+    s.simulation.duration = m.legs[leg].plan->duration();
+    s.simulation.duration_given = true;
+    ddmr::RunOptions o;
+    o.output_clock = true;
+    s.simulation.output_interval = ddmr::kSummaryRowInterval;
+    const ddmr::SimulationResult t = ddmr::simulate(s, nullptr, o);
+    ASSERT_TRUE(t.ok());
+    // the same run: the same steps, so to rounding
+    EXPECT_NEAR(r.legs[leg].energy.net_J, t.energy.net_J, 1e-9 * std::abs(t.energy.net_J)) << leg;
+  }
+  // and the box costs energy: leg 1 without it takes less
+  const MissionSpec light = load_mission_text(
+      "preset = \"p3dx_measured\"\n"
+      "[[leg]]\nwaypoints = [[2.0, 0.0]]\n"
+      "[[leg]]\nwaypoints = [[2.0, 2.0]]\n",
+      "m.toml");
+  const MissionResult q = ddmr::run_mission(light);
+  EXPECT_LT(q.legs[1].energy.net_J, r.legs[1].energy.net_J);
+}
+
+}  // namespace
