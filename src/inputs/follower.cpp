@@ -20,17 +20,19 @@ void to_robot_frame(const Pose2& p, double qx, double qy, double& xc, double& yc
   yc = -s * dx + c * dy;
 }
 
-/// The arc-length span [s_lo, s_hi] of the run (lines and arcs between turns) that holds
-/// segment k; a turn's span is its single s.
-void run_span(const Path& path, std::size_t k, double& s_lo, double& s_hi) {
+/// The run (lines and arcs between turns) that holds segment k: its arc-length span
+/// [s_lo, s_hi] and its end pose (before a turn that follows it). A turn's span is its single s.
+void run_span(const Path& path, std::size_t k, double& s_lo, double& s_hi, Pose2& end) {
   const auto& seg = path.segments();
   if (seg.empty()) {
     s_lo = s_hi = 0.0;
+    end = Pose2{};
     return;
   }
   k = std::min(k, seg.size() - 1);
   if (seg[k].kind == SegmentKind::turn) {
     s_lo = s_hi = seg[k].s_start;
+    end = seg[k].start;
     return;
   }
   std::size_t lo = k, hi = k;
@@ -38,6 +40,7 @@ void run_span(const Path& path, std::size_t k, double& s_lo, double& s_hi) {
   while (hi + 1 < seg.size() && seg[hi + 1].kind != SegmentKind::turn) ++hi;
   s_lo = seg[lo].s_start;
   s_hi = seg[hi].s_start + seg[hi].length;
+  end = pose_along(seg[hi], seg[hi].length);
 }
 
 /// Half-width of the projection window around the plan's arc length, m: the farthest the robot
@@ -93,13 +96,29 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
   // the carrot on the run the plan is on: the circle of radius L about the robot cut by the path
   // ahead of the robot's projection, or the run's end when that is nearer than L
   double s_lo = 0.0, s_hi = 0.0;
-  run_span(path, st.segment, s_lo, s_hi);
+  Pose2 run_end;
+  run_span(path, st.segment, s_lo, s_hi, run_end);
   const double w = std::max(pp.max_lookahead_dist, pp.lookahead_dist) + 1.0;
   const double a = std::clamp(st.s - w, s_lo, s_hi), b = std::clamp(st.s + w, s_lo, s_hi);
   const PathProjection proj = path.project(p, a, b);
   const std::optional<double> hit = path.circle_intersection(p.x, p.y, out.lookahead, proj.s);
-  out.carrot_s = hit && *hit <= s_hi ? *hit : s_hi;
-  out.carrot = path.pose_at(out.carrot_s);
+  if (hit && *hit <= s_hi) {
+    out.carrot_s = *hit;
+    out.carrot = path.pose_at(out.carrot_s);
+  } else {
+    // the run's end is inside the circle: the carrot goes on along the end's tangent, E + l u
+    // with |E + l u - P| = L (the larger root; one is >= 0 when |E - P| < L), so that the
+    // curvature stays bounded and the robot arrives on the end's heading (Nav2's
+    // interpolate_curvature_after_goal); the end itself when the robot is farther than L
+    out.carrot = run_end;
+    const double ux = std::cos(out.carrot.heading), uy = std::sin(out.carrot.heading);
+    const double ex = out.carrot.x - p.x, ey = out.carrot.y - p.y;
+    const double half_b = ux * ex + uy * ey, c = ex * ex + ey * ey - out.lookahead * out.lookahead;
+    const double l = c < 0.0 ? -half_b + std::sqrt(half_b * half_b - c) : 0.0;
+    out.carrot.x += l * ux;
+    out.carrot.y += l * uy;
+    out.carrot_s = s_hi + l;
+  }
   double xc = 0.0, yc = 0.0;
   to_robot_frame(p, out.carrot.x, out.carrot.y, xc, yc);
   // k = 2 y_c / (x_c^2 + y_c^2)

@@ -63,6 +63,12 @@ class RunObserver final : public internal::StateObserver<N> {
         max_error_ = std::max(max_error_, std::abs(e));
         sum_sq_error_ += e * e;
       }
+      if (const auto* f = std::get_if<FollowerMotion>(&ctl->profile())) {
+        const Pose2 pose{x[slot::x], x[slot::y], x[slot::heading]};
+        const double e = follower_projection(*f, pose, t).cross_track;
+        max_cross_track_ = std::max(max_cross_track_, std::abs(e));
+        sum_sq_cross_track_ += e * e;
+      }
     }
     if (sink_ == nullptr) return;
     if constexpr (std::is_same_v<System, DriveSystem>) {
@@ -107,6 +113,10 @@ class RunObserver final : public internal::StateObserver<N> {
   double rms_error() const {
     return samples_ > 0 ? std::sqrt(sum_sq_error_ / (2.0 * static_cast<double>(samples_))) : 0.0;
   }
+  double max_cross_track() const { return max_cross_track_; }
+  double rms_cross_track() const {
+    return samples_ > 0 ? std::sqrt(sum_sq_cross_track_ / static_cast<double>(samples_)) : 0.0;
+  }
 
   Sample make_sample(double t, const std::array<double, N>& x) const {
     const Electrical e = sys_.electrical(x, t);
@@ -147,6 +157,7 @@ class RunObserver final : public internal::StateObserver<N> {
   double stop_time_ = 0.0, residual_ = 0.0, residual_bound_ = 0.0;
   std::uint64_t samples_ = 0;
   double max_error_ = 0.0, sum_sq_error_ = 0.0;
+  double max_cross_track_ = 0.0, sum_sq_cross_track_ = 0.0;
   double min_terminal_V_ = std::numeric_limits<double>::infinity();
 };
 
@@ -269,6 +280,8 @@ TrackingReport tracking_report(const Observer& obs, const State& x, const Motion
   TrackingReport tr;
   tr.max_wheel_speed_error_radps = obs.max_error();
   tr.rms_wheel_speed_error_radps = obs.rms_error();
+  tr.max_cross_track_m = obs.max_cross_track();
+  tr.rms_cross_track_m = obs.rms_cross_track();
   double ref_x = x[cslot::ref_x], ref_y = x[cslot::ref_y], ref_heading = x[cslot::ref_heading];
   if (const auto* f = std::get_if<FollowerMotion>(&profile)) {
     const Pose2 goal = f->plan->at(t_end).pose;

@@ -136,18 +136,33 @@ TEST(PurePursuit, TheVelocityScaledLookaheadIsClamped) {
   EXPECT_EQ(pure_pursuit(plan, pp, Pose2{1.0, 0.0, 0.0}, 1.0, 2.0).lookahead, 0.6);
 }
 
-TEST(PurePursuit, TheCarrotIsTheRunsEndWhenThatIsNearer) {
-  // 0.2 m before the end of a 3 m line: the end is inside the 0.6 m circle, so it is the carrot
+TEST(PurePursuit, PastTheRunsEndTheCarrotGoesOnAlongItsTangent) {
+  // 0.2 m before the end of a 3 m line: the end is inside the 0.6 m circle, so the carrot is on
+  // the line's continuation, 0.6 m ahead
   const Path path = path_from_segments(Pose2{}, {line(3.0)});
   const SpeedPlan plan = cruise_plan(path, 0.5);
   const PurePursuitPoint q = pure_pursuit(plan, PurePursuitParams{}, Pose2{2.8, 0.0, 0.0}, 0.5, 5.6);
-  EXPECT_DOUBLE_EQ(q.carrot_s, 3.0);
-  EXPECT_DOUBLE_EQ(q.carrot.x, 3.0);
-  // and never past a turn in place: the run ends at the turn
+  EXPECT_NEAR(q.carrot_s, 3.4, 1e-12);
+  EXPECT_NEAR(q.carrot.x, 3.4, 1e-12);
+  // 0.1 m left of it: the carrot at (3 + l, 0) with (0.2 + l)^2 + 0.1^2 = 0.6^2
+  const PurePursuitPoint off = pure_pursuit(plan, PurePursuitParams{}, Pose2{2.8, 0.1, 0.0}, 0.5, 5.6);
+  const double l = std::sqrt(0.36 - 0.01) - 0.2;
+  EXPECT_NEAR(off.carrot.x, 3.0 + l, 1e-12);
+  EXPECT_NEAR(off.curvature, -2.0 * 0.1 / 0.36, 1e-12);
+  // at the end of an arc: along the end's tangent, not around the circle
+  const Path bend = path_from_segments(Pose2{}, {arc(1.0, kPi / 2)});
+  const SpeedPlan bp = cruise_plan(bend, 0.5);
+  const Pose2 end = bend.end();  // (1, 1) heading pi/2
+  const PurePursuitPoint e = pure_pursuit(bp, PurePursuitParams{}, end, 0.5, 10.0);
+  EXPECT_NEAR(e.carrot.x, 1.0, 1e-12);
+  EXPECT_NEAR(e.carrot.y, 1.6, 1e-12);
+  EXPECT_NEAR(e.curvature, 0.0, 1e-12);
+  // and never past a turn in place: the run ends at the turn, the next run is not looked at
   const Path cornered = path_from_segments(Pose2{}, {line(3.0), turn(kPi / 2), line(3.0)});
   const SpeedPlan cp = cruise_plan(cornered, 0.5);
   const PurePursuitPoint r = pure_pursuit(cp, PurePursuitParams{}, Pose2{2.8, 0.0, 0.0}, 0.5, 5.6);
-  EXPECT_DOUBLE_EQ(r.carrot_s, 3.0);
+  EXPECT_NEAR(r.carrot.x, 3.4, 1e-12);
+  EXPECT_NEAR(r.carrot.y, 0.0, 1e-12);
   EXPECT_NEAR(r.curvature, 0.0, 1e-12);
 }
 

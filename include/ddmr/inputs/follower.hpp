@@ -68,8 +68,10 @@ struct UnicycleCommand {
 struct PurePursuitPoint {
   double lookahead = 0.0;   ///< m
   double curvature = 0.0;   ///< 1/m, toward the carrot
-  Pose2 carrot;             ///< world frame (heading: the path's there)
-  double carrot_s = 0.0;    ///< arc length of the carrot, m
+  /// World frame (heading: the path's there). Where the run's end is nearer than the lookahead,
+  /// the carrot is on the end's tangent line past it, at the lookahead from the robot.
+  Pose2 carrot;
+  double carrot_s = 0.0;    ///< arc length of the carrot, m (past the run's end: end + distance)
   bool rotating = false;    ///< rotating in place toward the carrot
   UnicycleCommand command;
 };

@@ -146,6 +146,10 @@ struct TrackingReport {
   double peak_reference_wheel_speed_radps = 0.0;  ///< the profile's top wheel speed
   double saturated_time_s = 0.0;             ///< time either motor sat at the supply voltage
   double kp = 0.0, ki = 0.0, supply_voltage = 0.0;  ///< the controller used
+  /// A path follower's distance to its path (follower_projection) over the samples, m; 0 for a
+  /// velocity profile.
+  double max_cross_track_m = 0.0;
+  double rms_cross_track_m = 0.0;
   bool saturated() const { return saturated_time_s > 0.0; }
 };
 
