@@ -37,3 +37,8 @@ add_executable(ddmr_bench_speed_plan bench_speed_plan.cpp)
 target_link_libraries(ddmr_bench_speed_plan PRIVATE ddmr::inputs benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
 # ---- end missions: the speed planner
+# ---- followers: the path followers' laws and a follower run (docs/followers.md, "Speed")
+add_executable(ddmr_bench_follower bench_follower.cpp)
+target_link_libraries(ddmr_bench_follower PRIVATE ddmr::sim benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+# ---- end followers
