@@ -42,3 +42,8 @@ add_executable(ddmr_bench_follower bench_follower.cpp)
 target_link_libraries(ddmr_bench_follower PRIVATE ddmr::sim benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
 # ---- end followers
+# ---- mission: a 10-leg, 60-s pure-pursuit mission, summary only (docs/mission.md, "Speed")
+add_executable(ddmr_bench_mission bench_mission.cpp)
+target_link_libraries(ddmr_bench_mission PRIVATE ddmr::mission benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+# ---- end mission

@@ -3,6 +3,7 @@ add_library(ddmr_fuzz_entries STATIC fuzz_entries.cpp)
 target_include_directories(ddmr_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::sweep PRIVATE ddmr_warnings)
 target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::fit)  # ---- fit: data_csv
+target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::mission)  # ---- mission
 
 if(DDMR_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -20,4 +21,5 @@ if(DDMR_BUILD_FUZZ)
   ddmr_add_fuzz_target(table_csv table_csv)
   ddmr_add_fuzz_target(sweep_file sweep_file)
   ddmr_add_fuzz_target(data_csv data_csv)
+  ddmr_add_fuzz_target(mission mission_file)
 endif()

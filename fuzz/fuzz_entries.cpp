@@ -14,6 +14,7 @@
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/fit/data.hpp"
+#include "ddmr/mission/mission.hpp"
 #include "ddmr/scenario/load.hpp"
 #include "ddmr/sim/simulate.hpp"
 
@@ -185,6 +186,31 @@ void data_csv(const std::uint8_t* data, std::size_t size) {
   }
 }
 
+void mission_file(const std::uint8_t* data, std::size_t size) {
+  const fs::path file = scratch().file("fuzz_mission.toml");
+  Scratch::write(file, as_text(data, size));
+  std::optional<MissionSpec> m;
+  try {
+    m = load_mission(file);
+  } catch (const InputError&) {
+    return;
+  }
+  const std::string text(as_text(data, size));
+  if (m->legs.empty()) Scratch::broken("an accepted mission has no legs", text);
+  if (!(m->repeat >= 1)) Scratch::broken("an accepted mission has no rounds", text);
+  for (std::size_t i = 0; i < m->legs.size(); ++i) {
+    const SpeedPlan& p = *m->legs[i].plan;
+    if (!std::isfinite(p.duration()) || !(p.duration() >= 0.0) ||
+        !std::isfinite(p.path().length()) || !(m->legs[i].dwell_s >= 0.0))
+      Scratch::broken("an accepted mission has a leg that is not finite", text);
+    if (i > 0) {
+      const Pose2 a = m->legs[i - 1].plan->path().end(), b = p.path().start();
+      if (a.x != b.x || a.y != b.y || a.heading != b.heading)
+        Scratch::broken("a leg does not start where the one before was planned to end", text);
+    }
+  }
+}
+
 const std::vector<NamedEntry>& entries() {
   static const std::vector<NamedEntry> all = {
       {"scenario", &scenario_file},
@@ -192,6 +218,7 @@ const std::vector<NamedEntry>& entries() {
       {"table_csv", &table_csv},
       {"sweep_file", &sweep_file},
       {"data_csv", &data_csv},  // ---- fit
+      {"mission", &mission_file},  // ---- mission
   };
   return all;
 }

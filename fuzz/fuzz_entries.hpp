@@ -44,6 +44,11 @@ void data_csv(const std::uint8_t* data, std::size_t size);
 /// an InputError.
 void sweep_file(const std::uint8_t* data, std::size_t size);
 
+/// The bytes as a mission file (docs/mission.md): load_mission on them; an accepted mission has
+/// legs whose paths and plans are finite, each plan starting where the one before was planned
+/// to end.
+void mission_file(const std::uint8_t* data, std::size_t size);
+
 /// A named entry; the name is its corpus folder under tests/fuzz/corpus and tests/fuzz/regressions.
 struct NamedEntry {
   std::string name;

@@ -159,7 +159,7 @@ TEST(MissionRun, PayloadPickedUpIsAScenarioWithThatPayload) {
       "preset = \"p3dx_measured\"\n"
       "[[leg]]\nwaypoints = [[2.0, 0.0]]\n"
       "[[leg]]\nwaypoints = [[2.0, 2.0]]\npayload_mass = 8.0\n"
-      "[[leg]]\nwaypoints = [[0.0, 2.0]]\n",
+      "[[leg]]\nwaypoints = [[2.0, 4.0]]\n",
       "m.toml");
   const MissionResult r = ddmr::run_mission(m);
   ASSERT_TRUE(r.ok()) << r.failure;
