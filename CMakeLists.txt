@@ -125,6 +125,7 @@ ddmr_layer(scenario
           src/scenario/battery.cpp
           src/scenario/datasheet.cpp
           src/scenario/keys.cpp
+          src/scenario/path_csv.cpp  # missions: path files (docs/paths.md)
   PUBLIC ddmr::sim PRIVATE ddmr_toml)
 ddmr_layer(io SOURCES src/io/atomic_file.cpp src/io/output.cpp src/io/output_dir.cpp src/io/endurance_output.cpp
   PUBLIC ddmr::scenario nlohmann_json::nlohmann_json PRIVATE ddmr_toml)

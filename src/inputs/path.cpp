@@ -36,12 +36,14 @@ double heading_from_radial(double phi, double k) { return k > 0.0 ? phi + kPi / 
 /// Centre of an arc segment: the start point plus 1/k along the left normal.
 std::array<double, 2> arc_center(const PathSegment& seg) {
   const double r = 1.0 / seg.curvature;
-  return {seg.start.x - r * std::sin(seg.start.heading), seg.start.y + r * std::cos(seg.start.heading)};
+  return {seg.start.x - r * std::sin(seg.start.heading),
+          seg.start.y + r * std::cos(seg.start.heading)};
 }
 
 /// The arc parameters u in [lo, hi] at which an arc segment has heading `theta` (mod 2 pi),
 /// smallest first. One per lap of the circle.
-std::vector<double> arc_params_at_heading(const PathSegment& seg, double theta, double lo, double hi) {
+std::vector<double> arc_params_at_heading(const PathSegment& seg, double theta, double lo,
+                                          double hi) {
   const double k = seg.curvature;
   const double lap = kTwoPi / std::abs(k);  // arc length of one full circle
   // the turned angle from the start in (-pi, pi], in the driving sense
@@ -112,8 +114,9 @@ Pose2 Path::pose_at(double s, double* curvature) const {
   if (segments_.empty()) return Pose2{};
   s = std::clamp(s, 0.0, length());
   // the last segment starting at or before s: on a boundary the later one, after any turns there
-  const auto it = std::upper_bound(segments_.begin(), segments_.end(), s,
-                                   [](double v, const PathSegment& seg) { return v < seg.s_start; });
+  const auto it =
+      std::upper_bound(segments_.begin(), segments_.end(), s,
+                       [](double v, const PathSegment& seg) { return v < seg.s_start; });
   const PathSegment& seg = *(it - 1);
   if (curvature && seg.kind == SegmentKind::arc) *curvature = seg.curvature;
   if (seg.kind == SegmentKind::turn) return pose_along(seg, 1.0);
@@ -220,8 +223,8 @@ std::optional<double> arc_circle(const PathSegment& seg, double x, double y, dou
     return std::nullopt;
   }
   // the triangle (centre, q, intersection) with sides d, rho, r; the angle gamma at the centre,
-  // from the half-angle form tan^2(gamma/2) = (r - (d - rho))(r + (d - rho)) / ((d + rho - r)(d + rho + r))
-  // (no cancellation when d ~ rho and r is small, as for a robot on the path)
+  // from the half-angle form tan^2(gamma/2) = (r - (d - rho))(r + (d - rho)) / ((d + rho - r)(d +
+  // rho + r)) (no cancellation when d ~ rho and r is small, as for a robot on the path)
   const double e = d - rho;
   const double a1 = r - e, a2 = r + e, b1 = (d + rho) - r, b2 = d + rho + r;
   if (a1 < 0.0 || a2 < 0.0 || b1 < 0.0) return std::nullopt;
@@ -289,12 +292,16 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
     const SegmentSpec& sp = specs[k];
     const std::string where = fmt::format("segment {}", k);
     const auto need = [&](const char* name, double v, const char* expected) {
-      if (std::isnan(v)) fail(fmt::format("{}: {} missing; expected {}, got none", where, name, expected));
-      if (!std::isfinite(v)) fail(fmt::format("{}: {} must be finite; expected {}, got {}", where, name, expected, num_text(v)));
+      if (std::isnan(v))
+        fail(fmt::format("{}: {} missing; expected {}, got none", where, name, expected));
+      if (!std::isfinite(v))
+        fail(fmt::format("{}: {} must be finite; expected {}, got {}", where, name, expected,
+                         num_text(v)));
     };
     const auto unused = [&](const char* name, double v, const char* kind) {
       if (!std::isnan(v))
-        fail(fmt::format("{}: a {} has no {}; expected none, got {}", where, kind, name, num_text(v)));
+        fail(fmt::format("{}: a {} has no {}; expected none, got {}", where, kind, name,
+                         num_text(v)));
     };
     PathSegment seg;
     seg.start = at;
@@ -304,7 +311,8 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
       case SegmentKind::line:
         need("length", sp.length, "a length > 0 m");
         if (!(sp.length > 0.0))
-          fail(fmt::format("{}: length must be > 0; expected > 0 m, got {}", where, num_text(sp.length)));
+          fail(fmt::format("{}: length must be > 0; expected > 0 m, got {}", where,
+                           num_text(sp.length)));
         unused("radius", sp.radius, "line");
         unused("angle", sp.angle, "line");
         seg.length = sp.length;
@@ -312,22 +320,27 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
       case SegmentKind::arc:
         need("radius", sp.radius, "a radius > 0 m");
         if (!(sp.radius > 0.0))
-          fail(fmt::format("{}: radius must be > 0; expected > 0 m, got {}", where, num_text(sp.radius)));
+          fail(fmt::format("{}: radius must be > 0; expected > 0 m, got {}", where,
+                           num_text(sp.radius)));
         need("angle", sp.angle, "a signed angle != 0 rad");
         if (sp.angle == 0.0)
-          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0", where));
+          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0",
+                           where));
         unused("length", sp.length, "arc");
         seg.curvature = std::copysign(1.0 / sp.radius, sp.angle);
         seg.length = sp.radius * std::abs(sp.angle);
         seg.angle = sp.angle;
         if (!std::isfinite(seg.length) || !(seg.length > 0.0))
-          fail(fmt::format("{}: radius * |angle| must be a finite length > 0; expected a finite length > 0 m, got {}",
-                           where, num_text(seg.length)));
+          fail(
+              fmt::format("{}: radius * |angle| must be a finite length > 0; expected a finite "
+                          "length > 0 m, got {}",
+                          where, num_text(seg.length)));
         break;
       case SegmentKind::turn:
         need("angle", sp.angle, "a signed angle != 0 rad");
         if (sp.angle == 0.0)
-          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0", where));
+          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0",
+                           where));
         unused("length", sp.length, "turn");
         unused("radius", sp.radius, "turn");
         seg.angle = sp.angle;
@@ -342,8 +355,8 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
 Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double, 2>>& points,
                          double corner_radius) {
   using text::num_text;
-  constexpr double kSamePoint = 1e-9;   // m: points closer than this are the same point
-  constexpr double kSameAngle = 1e-9;   // rad: a corner below this is a straight continuation
+  constexpr double kSamePoint = 1e-9;  // m: points closer than this are the same point
+  constexpr double kSameAngle = 1e-9;  // rad: a corner below this is a straight continuation
   if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.heading))
     fail(fmt::format("start pose must be finite; expected finite x, y, heading, got {}, {}, {}",
                      num_text(start.x), num_text(start.y), num_text(start.heading)));
@@ -352,8 +365,9 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
                      num_text(corner_radius)));
   for (std::size_t k = 0; k < points.size(); ++k)
     if (!std::isfinite(points[k][0]) || !std::isfinite(points[k][1]))
-      fail(fmt::format("waypoint {}: coordinates must be finite; expected finite x, y m, got {}, {}",
-                       k, num_text(points[k][0]), num_text(points[k][1])));
+      fail(
+          fmt::format("waypoint {}: coordinates must be finite; expected finite x, y m, got {}, {}",
+                      k, num_text(points[k][0]), num_text(points[k][1])));
 
   // the vertices: the start position, then the waypoints (id = the waypoint's index, -1 = start)
   std::vector<std::array<double, 2>> v{{start.x, start.y}};
@@ -363,18 +377,20 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
     const double dist = std::hypot(dx, dy);
     if (dist <= kSamePoint) {
       if (k == 0) continue;  // the start itself, given as the first waypoint
-      fail(fmt::format("waypoint {}: repeats waypoint {}; expected a point more than 1e-09 m away, "
-                       "got ({}, {}), {} m away",
-                       k, id.back(), num_text(points[k][0]), num_text(points[k][1]), num_text(dist)));
+      fail(fmt::format(
+          "waypoint {}: repeats waypoint {}; expected a point more than 1e-09 m away, "
+          "got ({}, {}), {} m away",
+          k, id.back(), num_text(points[k][0]), num_text(points[k][1]), num_text(dist)));
     }
     v.push_back(points[k]);
     id.push_back(static_cast<int>(k));
   }
   if (v.size() < 2)
-    fail(fmt::format("waypoints: need a point away from the start; expected at least one waypoint "
-                     "more than 1e-09 m from ({}, {}), got {}",
-                     num_text(start.x), num_text(start.y),
-                     points.empty() ? std::string("none") : std::string("only the start")));
+    fail(
+        fmt::format("waypoints: need a point away from the start; expected at least one waypoint "
+                    "more than 1e-09 m from ({}, {}), got {}",
+                    num_text(start.x), num_text(start.y),
+                    points.empty() ? std::string("none") : std::string("only the start")));
 
   const std::size_t n = v.size() - 1;  // sides
   std::vector<double> len(n), ux(n), uy(n), dir(n);
@@ -396,12 +412,13 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
     if (a <= kSameAngle) continue;
     if (corner_radius == 0.0) {
       how[i] = Corner::turn;
-      notes.push_back(fmt::format("waypoint {}: a {} deg corner with corner_radius 0: a turn in place",
-                                  id[i], deg_text(a)));
+      notes.push_back(
+          fmt::format("waypoint {}: a {} deg corner with corner_radius 0: a turn in place", id[i],
+                      deg_text(a)));
     } else if (a >= kPi - kSameAngle) {
       how[i] = Corner::turn;
-      notes.push_back(fmt::format("waypoint {}: a 180 deg reversal cannot be rounded: a turn in place",
-                                  id[i]));
+      notes.push_back(
+          fmt::format("waypoint {}: a 180 deg reversal cannot be rounded: a turn in place", id[i]));
     } else {
       how[i] = Corner::arc;
       tan_len[i] = corner_radius * std::tan(0.5 * a);  // t = rho tan(|delta| / 2)
@@ -415,13 +432,13 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
                            (i + 1 < n ? std::tan(0.5 * std::abs(delta[i + 1])) : 0.0);
     const double rho_max = len[i] / tan_sum;
     const int named = tan_len[i + 1] > 0.0 ? id[i + 1] : id[i];
-    const std::string side =
-        i == 0 ? fmt::format("the start to waypoint {}", id[1])
-               : fmt::format("waypoint {} to waypoint {}", id[i], id[i + 1]);
-    fail(fmt::format("waypoint {}: the rounded corners do not fit in the {} m side from {}: "
-                     "tangent lengths {} + {} = {} m; expected corner_radius <= {} m, got {}",
-                     named, len_text(len[i]), side, len_text(tan_len[i]), len_text(tan_len[i + 1]),
-                     len_text(need), len_text(rho_max), num_text(corner_radius)));
+    const std::string side = i == 0 ? fmt::format("the start to waypoint {}", id[1])
+                                    : fmt::format("waypoint {} to waypoint {}", id[i], id[i + 1]);
+    fail(
+        fmt::format("waypoint {}: the rounded corners do not fit in the {} m side from {}: "
+                    "tangent lengths {} + {} = {} m; expected corner_radius <= {} m, got {}",
+                    named, len_text(len[i]), side, len_text(tan_len[i]), len_text(tan_len[i + 1]),
+                    len_text(need), len_text(rho_max), num_text(corner_radius)));
   }
 
   // place the segments on the exact geometry of the vertices; the heading runs on unwrapped
@@ -434,9 +451,10 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
     t.start = start;
     t.angle = first;
     segs.push_back(t);
-    notes.insert(notes.begin(),
-                 fmt::format("waypoint {}: {} deg off the start heading: a turn in place at the start",
-                             id[1], deg_text(first)));
+    notes.insert(
+        notes.begin(),
+        fmt::format("waypoint {}: {} deg off the start heading: a turn in place at the start",
+                    id[1], deg_text(first)));
   }
   heading += first;
   for (std::size_t i = 0; i < n; ++i) {

@@ -1,8 +1,6 @@
 // Paths: placement of lines, arcs and turns against their closed forms, poses along them,
 // projection and circle intersection against analytic geometry, waypoint corners rounded by the
 // tangent arc, the error messages, and the mirror image.
-#include "ddmr/inputs/path.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "ddmr/inputs/path.hpp"
 
 namespace ddmr {
 namespace {
@@ -123,7 +123,8 @@ TEST(Path, PoseAtMatchesTheArcClosedFormAndTheTinyCurvatureLimit) {
 }
 
 TEST(Path, PoseAtIsContinuousInsideARunAndTakesTheLaterSegmentOnABoundary) {
-  const Path p = path_from_segments({0, 0, 0}, {line(1.0), arc(0.5, kPi), line(0.5), arc(2.0, -1.0)});
+  const Path p =
+      path_from_segments({0, 0, 0}, {line(1.0), arc(0.5, kPi), line(0.5), arc(2.0, -1.0)});
   for (std::size_t i = 1; i < p.segments().size(); ++i) {
     const double s = p.segments()[i].s_start;
     double k_at = 0.0;
@@ -141,7 +142,8 @@ TEST(Path, PoseAtIsContinuousInsideARunAndTakesTheLaterSegmentOnABoundary) {
 }
 
 TEST(Path, PoseAtATurnIsThePoseAfterIt) {
-  const Path p = path_from_segments({0, 0, 0}, {line(1.0), turn(kPi / 2), turn(kPi / 4), line(1.0)});
+  const Path p =
+      path_from_segments({0, 0, 0}, {line(1.0), turn(kPi / 2), turn(kPi / 4), line(1.0)});
   const Pose2 q = p.pose_at(1.0);
   EXPECT_EQ(q.x, 1.0);
   EXPECT_NEAR(q.heading, 3 * kPi / 4, 1e-15);  // one rounding of the sum
@@ -279,8 +281,8 @@ TEST(Path, CircleIntersectionWithALine) {
   // 1e-14: coordinates of order 3 through a quadratic
   EXPECT_NEAR(*p.circle_intersection(cx, cy, 0.5, 0.0), 2 - half, 1e-14);
   EXPECT_NEAR(*p.circle_intersection(cx, cy, 0.5, 1.7), 2 + half, 1e-14);
-  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.5, 2.5).has_value());  // past both roots
-  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.2, 0.0).has_value());  // the circle misses
+  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.5, 2.5).has_value());   // past both roots
+  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.2, 0.0).has_value());   // the circle misses
   EXPECT_FALSE(p.circle_intersection(cx, cy, 20.0, 0.0).has_value());  // the path ends first
   // tangent: one root at the foot
   EXPECT_NEAR(*p.circle_intersection(cx, cy, 0.3, 0.0), 2.0, 1e-7);  // sqrt of a rounding: 1e-7
@@ -333,8 +335,9 @@ TEST(Path, WaypointCornersAreRoundedByTheTangentArc) {
 TEST(Path, WaypointCornerOfAnyAngleKeepsTheHeadingContinuous) {
   // a right turn of 120 deg at (3, 0) towards (3 + 2 cos(-120 deg), 2 sin(-120 deg)), then west
   const double d1 = -2 * kPi / 3;
-  const std::vector<std::array<double, 2>> pts = {
-      {3, 0}, {3 + 2 * std::cos(d1), 2 * std::sin(d1)}, {3 + 2 * std::cos(d1) - 3, 2 * std::sin(d1)}};
+  const std::vector<std::array<double, 2>> pts = {{3, 0},
+                                                  {3 + 2 * std::cos(d1), 2 * std::sin(d1)},
+                                                  {3 + 2 * std::cos(d1) - 3, 2 * std::sin(d1)}};
   const double rho = 0.4;
   const Path p = path_from_waypoints({0, 0, 0}, pts, rho);
   // corner 2: from direction -120 deg to 180 deg: a right turn of 60 deg
@@ -392,26 +395,42 @@ TEST(Path, HeadingJumpsBecomeTurnsInPlaceWithNotes) {
 }
 
 TEST(Path, WaypointErrors) {
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{4, 0}, {4, 1}, {0, 1}}, 1.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{4, 0}, {4, 1}, {0, 1}}, 1.0);
+            }),
             "waypoint 1: the rounded corners do not fit in the 1 m side from waypoint 0 to "
             "waypoint 1: tangent lengths 1 + 1 = 2 m; expected corner_radius <= 0.5 m, got 1");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 2}}, 2.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 2}}, 2.0);
+            }),
             "waypoint 0: the rounded corners do not fit in the 1 m side from the start to "
             "waypoint 0: tangent lengths 0 + 2 = 2 m; expected corner_radius <= 1 m, got 2");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 0}}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 0}}, 0.0);
+            }),
             "waypoint 1: repeats waypoint 0; expected a point more than 1e-09 m away, got (1, 0), "
             "0 m away");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}}, -0.1); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}}, -0.1);
+            }),
             "corner_radius must be >= 0 and finite; expected >= 0 m, got -0.1");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}}, kNaN); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}}, kNaN);
+            }),
             "corner_radius must be >= 0 and finite; expected >= 0 m, got nan");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {}, 0.0);
+            }),
             "waypoints: need a point away from the start; expected at least one waypoint more "
             "than 1e-09 m from (0, 0), got none");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{0, 0}}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{0, 0}}, 0.0);
+            }),
             "waypoints: need a point away from the start; expected at least one waypoint more "
             "than 1e-09 m from (0, 0), got only the start");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}, {kNaN, 0}}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}, {kNaN, 0}}, 0.0);
+            }),
             "waypoint 1: coordinates must be finite; expected finite x, y m, got nan, 0");
   // a corner exactly fitting its side is fine: t = 1 on a side of 1
   EXPECT_NO_THROW(path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 2}}, 1.0));
@@ -419,22 +438,25 @@ TEST(Path, WaypointErrors) {
 
 TEST(Path, SegmentErrors) {
   const Pose2 o{0, 0, 0};
-  EXPECT_EQ(message_of([&] { path_from_segments(o, {line(1), line(-1)}); }),
+  EXPECT_EQ(message_of([&] {
+              path_from_segments(o, {line(1), line(-1)});
+            }),
             "segment 1: length must be > 0; expected > 0 m, got -1");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {line(0)}); }),
             "segment 0: length must be > 0; expected > 0 m, got 0");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {line(kNaN)}); }),
             "segment 0: length missing; expected a length > 0 m, got none");
-  EXPECT_EQ(message_of([&] { path_from_segments(o, {line(1), line(1), arc(-1, 1)}); }),
+  EXPECT_EQ(message_of([&] {
+              path_from_segments(o, {line(1), line(1), arc(-1, 1)});
+            }),
             "segment 2: radius must be > 0; expected > 0 m, got -1");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {arc(1, 0)}); }),
             "segment 0: angle must be != 0; expected a signed angle != 0 rad, got 0");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {arc(1, kNaN)}); }),
             "segment 0: angle missing; expected a signed angle != 0 rad, got none");
-  EXPECT_EQ(message_of([&] {
-              path_from_segments(o, {arc(std::numeric_limits<double>::infinity(), 1)});
-            }),
-            "segment 0: radius must be finite; expected a radius > 0 m, got inf");
+  EXPECT_EQ(
+      message_of([&] { path_from_segments(o, {arc(std::numeric_limits<double>::infinity(), 1)}); }),
+      "segment 0: radius must be finite; expected a radius > 0 m, got inf");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {turn(0)}); }),
             "segment 0: angle must be != 0; expected a signed angle != 0 rad, got 0");
   SegmentSpec odd = line(1);

@@ -80,8 +80,7 @@ class Path {
   PathProjection project(const Pose2& p, double s_lo, double s_hi) const;
   /// The smallest s >= s_from at which the driven path is at distance `radius` from (x, y): the
   /// exact intersection of the circle with the lines and arcs. nullopt if the path ends first.
-  std::optional<double> circle_intersection(double x, double y, double radius,
-                                            double s_from) const;
+  std::optional<double> circle_intersection(double x, double y, double radius, double s_from) const;
   /// Where the heading could not be kept continuous, one line each ("waypoint 3: a 90 deg corner
   /// with corner_radius 0: a turn in place").
   const std::vector<std::string>& notes() const { return notes_; }
