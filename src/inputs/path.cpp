@@ -40,20 +40,40 @@ std::array<double, 2> arc_center(const PathSegment& seg) {
           seg.start.y + r * std::cos(seg.start.heading)};
 }
 
-/// The arc parameters u in [lo, hi] at which an arc segment has heading `theta` (mod 2 pi),
-/// smallest first. One per lap of the circle.
-std::vector<double> arc_params_at_heading(const PathSegment& seg, double theta, double lo,
-                                          double hi) {
+/// The smallest arc parameter u in [lo, hi] at which an arc segment has heading `theta`
+/// (mod 2 pi: an arc of several laps has one per lap), or nullopt.
+std::optional<double> arc_param_at_heading(const PathSegment& seg, double theta, double lo,
+                                           double hi) {
   const double k = seg.curvature;
   const double lap = kTwoPi / std::abs(k);  // arc length of one full circle
   // the turned angle from the start in (-pi, pi], in the driving sense
   const double m = wrap_angle(k > 0.0 ? theta - seg.start.heading : seg.start.heading - theta);
   const double ub = m / std::abs(k);
-  std::vector<double> out;
-  double n = std::ceil((lo - ub) / lap);
-  for (double u = ub + n * lap; u <= hi; n += 1.0, u = ub + n * lap)
-    if (u >= lo) out.push_back(u);
-  return out;
+  double u = ub + std::ceil((lo - ub) / lap) * lap;
+  if (u < lo) u += lap;  // rounding of the ceil
+  if (u > hi) return std::nullopt;
+  return u;
+}
+
+/// Newton steps on f(u) = 0 from u (at most 3, each kept only if it is small, lowers |f| and
+/// stays in [lo, hi]): they take the closed forms, which go through the arc's centre (far away
+/// for a large radius), to the precision of the segment's own closed form pose_along. Steps are
+/// bounded by 1e-6 (1 + length): a correction of rounding, never a jump to another root.
+template <class F>
+double polish(const F& f_and_df, double u, double lo, double hi, double length) {
+  auto [f, df] = f_and_df(u);
+  for (int it = 0; it < 3 && f != 0.0 && df != 0.0; ++it) {
+    const double step = f / df;
+    if (!(std::abs(step) <= 1e-6 * (1.0 + length))) break;
+    const double next = u - step;
+    if (!(next >= lo && next <= hi)) break;
+    const auto [fn, dfn] = f_and_df(next);
+    if (!(std::abs(fn) < std::abs(f))) break;
+    u = next;
+    f = fn;
+    df = dfn;
+  }
+  return u;
 }
 
 std::string deg_text(double rad) { return fmt::format("{:g}", std::abs(rad) * 180.0 / kPi); }
@@ -136,21 +156,35 @@ PathProjection Path::project(const Pose2& p, double s_lo, double s_hi) const {
     const double lo = std::max(0.0, s_lo - seg.s_start);
     const double hi = std::min(seg.length, s_hi - seg.s_start);
     // the candidates: the window's ends and the interior stationary points
-    std::vector<double> cand;
+    double cand[3];
+    int nc = 0;
     if (seg.kind == SegmentKind::line) {
       // u* = (p - p0) . t, clamped to the window
       const double u = (p.x - seg.start.x) * std::cos(seg.start.heading) +
                        (p.y - seg.start.y) * std::sin(seg.start.heading);
-      cand.push_back(std::clamp(u, lo, hi));
+      cand[nc++] = std::clamp(u, lo, hi);
     } else {
       // the point of the circle nearest to p lies on the ray from the centre through p
       const auto c = arc_center(seg);
       const double phi = std::atan2(p.y - c[1], p.x - c[0]);
-      cand = arc_params_at_heading(seg, heading_from_radial(phi, seg.curvature), lo, hi);
-      cand.push_back(lo);
-      cand.push_back(hi);
+      if (const auto u =
+              arc_param_at_heading(seg, heading_from_radial(phi, seg.curvature), lo, hi)) {
+        // g(u) = (P(u) - p) . T(u) = 0, g' = 1 + k (P(u) - p) . N(u)
+        const double k = seg.curvature;
+        cand[nc++] = polish(
+            [&](double v) {
+              const Pose2 q = pose_along(seg, v);
+              const double dx = q.x - p.x, dy = q.y - p.y;
+              const double ch = std::cos(q.heading), sh = std::sin(q.heading);
+              return std::pair{dx * ch + dy * sh, 1.0 + k * (-dx * sh + dy * ch)};
+            },
+            *u, lo, hi, seg.length);
+      }
+      cand[nc++] = lo;
+      cand[nc++] = hi;
     }
-    for (const double u : cand) {
+    for (int j = 0; j < nc; ++j) {
+      const double u = cand[j];
       const Pose2 q = pose_along(seg, u);
       const double dx = p.x - q.x, dy = p.y - q.y;
       const double d2 = dx * dx + dy * dy;
@@ -163,14 +197,6 @@ PathProjection Path::project(const Pose2& p, double s_lo, double s_hi) const {
       const double nx = -std::sin(q.heading), ny = std::cos(q.heading);
       best.cross_track = dx * nx + dy * ny;
       best.along_track = dx * ny - dy * nx;
-      if (seg.kind == SegmentKind::arc && u > lo && u < hi) {
-        // interior of an arc: the exact offset from the circle, sign(k) (rho - |p - c|)
-        const auto c = arc_center(seg);
-        const double rho = 1.0 / std::abs(seg.curvature);
-        const double dc = std::hypot(p.x - c[0], p.y - c[1]);
-        best.cross_track = seg.curvature > 0.0 ? rho - dc : dc - rho;
-        best.along_track = 0.0;
-      }
     }
   }
   if (best_d2 == std::numeric_limits<double>::infinity()) {
@@ -232,11 +258,21 @@ std::optional<double> arc_circle(const PathSegment& seg, double x, double y, dou
   const double phi = std::atan2(y - c[1], x - c[0]);
   std::optional<double> best;
   for (const double sgn : {-1.0, 1.0}) {
-    const auto us =
-        arc_params_at_heading(seg, heading_from_radial(phi + sgn * gamma, seg.curvature), lo, hi);
-    if (!us.empty() && (!best || us.front() < *best)) best = us.front();
+    const auto u =
+        arc_param_at_heading(seg, heading_from_radial(phi + sgn * gamma, seg.curvature), lo, hi);
+    if (u && (!best || *u < *best)) best = u;
   }
-  return best;
+  if (!best) return best;
+  // f(u) = |P(u) - q|^2 - r^2 = 0, f' = 2 (P(u) - q) . T(u)
+  return polish(
+      [&](double v) {
+        const Pose2 pt = pose_along(seg, v);
+        const double dx = pt.x - x, dy = pt.y - y;
+        const double dist = std::hypot(dx, dy);
+        return std::pair{(dist - r) * (dist + r),
+                         2.0 * (dx * std::cos(pt.heading) + dy * std::sin(pt.heading))};
+      },
+      *best, lo, hi, seg.length);
 }
 
 }  // namespace

@@ -300,6 +300,23 @@ TEST(Path, CircleIntersectionAtASegmentJointAndAcrossTurns) {
   EXPECT_FALSE(p.circle_intersection(0.0, 0.0, -1.0, 0.0).has_value());
 }
 
+TEST(Path, ProjectionAndIntersectionStayExactOnAnArcOfHugeRadius) {
+  // radius 1e7 m over 10 m: the centre is 1e7 m away, so the closed forms through it lose ~1e-9 m;
+  // the Newton polish on the segment's own closed form brings them back to rounding
+  const double rho = 1e7;
+  const Path p = path_from_segments({3, 4, 0.2}, {arc(rho, 1e-6)});
+  const Pose2 at = p.pose_at(5.0);
+  const double d = 0.3;
+  const Pose2 q{at.x - d * std::sin(at.heading), at.y + d * std::cos(at.heading), at.heading};
+  const PathProjection r = p.project(q, 0.0, p.length());
+  // 1e-13: order-5 coordinates, a few roundings (against 1e-9 without the polish)
+  EXPECT_NEAR(r.s, 5.0, 1e-13);
+  EXPECT_NEAR(r.cross_track, d, 1e-13);
+  const std::optional<double> s = p.circle_intersection(at.x, at.y, 0.5, 5.0);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(*s - 5.0, 2 * rho * std::asin(0.5 / (2 * rho)), 1e-13);
+}
+
 // ---- waypoints
 
 TEST(Path, WaypointCornersAreRoundedByTheTangentArc) {

@@ -56,8 +56,9 @@ struct PathProjection {
   double cross_track = 0.0;    ///< signed distance, m (> 0: the point is left of the path)
   double heading_error = 0.0;  ///< pose heading - path heading there, wrapped to (-pi, pi]
   std::size_t segment = 0;     ///< index of the segment the nearest point is on
-  /// (point - nearest) along the path direction, m: 0 at an interior nearest point, nonzero only
-  /// where the nearest point is an end of the window (cross_track is then the lateral part).
+  /// (point - nearest) along the path direction, m: 0 (to rounding) at an interior nearest point,
+  /// nonzero where the nearest point is an end of the window (cross_track is then the lateral
+  /// part of point - nearest, not the whole distance).
   double along_track = 0.0;
 };
 
