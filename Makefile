@@ -10,6 +10,7 @@ ASAN_DIR ?= build-asan
 FUZZ_DIR ?= build-fuzz
 SAN_BUILD_TYPE ?= RelWithDebInfo
 FUZZ_TARGETS := scenario set table_csv sweep_file data_csv
+FUZZ_TARGETS += path_csv  # missions: path files
 # seconds per fuzz target: `make fuzz`, and the short run inside `make test`
 FUZZ_SECONDS ?= 300
 FUZZ_SMOKE_SECONDS ?= 20

@@ -20,4 +20,5 @@ if(DDMR_BUILD_FUZZ)
   ddmr_add_fuzz_target(table_csv table_csv)
   ddmr_add_fuzz_target(sweep_file sweep_file)
   ddmr_add_fuzz_target(data_csv data_csv)
+  ddmr_add_fuzz_target(path_csv path_csv)  # ---- missions: path files
 endif()

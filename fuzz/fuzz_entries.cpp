@@ -4,16 +4,22 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <stdexcept>
 #include <string_view>
+#include <vector>
 
 #include "ddmr/base/error.hpp"
 #include "ddmr/fit/data.hpp"
+#include "ddmr/inputs/path.hpp"
+#include "ddmr/scenario/path_csv.hpp"
 #include "ddmr/scenario/load.hpp"
 #include "ddmr/sim/simulate.hpp"
 
@@ -137,6 +143,43 @@ void table_csv(const std::uint8_t* data, std::size_t size) {
   }
 }
 
+void path_csv(const std::uint8_t* data, std::size_t size) {
+  const std::string text(as_text(data, size));
+  std::vector<std::array<double, 2>> pts;
+  try {
+    pts = parse_path_csv(text, "fuzz.csv");
+  } catch (const InputError&) {
+    return;
+  }
+  if (pts.empty()) Scratch::broken("an accepted path file has no points", text);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!std::isfinite(pts[i][0]) || !std::isfinite(pts[i][1]))
+      Scratch::broken("an accepted path file has a value that is not finite", text);
+    if (i > 0 && !(std::hypot(pts[i][0] - pts[i - 1][0], pts[i][1] - pts[i - 1][1]) > 1e-9))
+      Scratch::broken("an accepted path file repeats a point", text);
+  }
+  for (const double corner_radius : {0.0, 0.1}) {
+    std::optional<Path> path;
+    try {
+      path = path_from_waypoints(Pose2{}, pts, corner_radius);
+    } catch (const std::invalid_argument&) {
+      continue;  // a refusal (corners that do not fit, distances that overflow)
+    }
+    const double len = path->length();
+    if (!std::isfinite(len) || len < 0.0) Scratch::broken("a path of length not finite", text);
+    // the end on the last point, to the rounding of the placement (relative to the path's size)
+    double scale = 1.0;
+    for (const auto& p : pts) scale = std::max({scale, std::abs(p[0]), std::abs(p[1])});
+    const Pose2 e = path->end();
+    if (!(std::hypot(e.x - pts.back()[0], e.y - pts.back()[1]) <= 1e-9 * scale * pts.size()))
+      Scratch::broken("a path that does not end on its last waypoint", text);
+    const Pose2 mid = path->pose_at(0.5 * len);
+    const PathProjection pr = path->project(mid, 0.0, len);
+    if (!std::isfinite(pr.s) || !(std::abs(pr.cross_track) <= 1e-9 * scale * pts.size()))
+      Scratch::broken("a point of the path that does not project onto it", text);
+  }
+}
+
 void sweep_file(const std::uint8_t* data, std::size_t size) {
   const fs::path file = scratch().file("fuzz_sweep.toml");
   Scratch::write(file, as_text(data, size));
@@ -192,6 +235,7 @@ const std::vector<NamedEntry>& entries() {
       {"table_csv", &table_csv},
       {"sweep_file", &sweep_file},
       {"data_csv", &data_csv},  // ---- fit
+      {"path_csv", &path_csv},  // ---- missions: path files
   };
   return all;
 }

@@ -44,6 +44,11 @@ void data_csv(const std::uint8_t* data, std::size_t size);
 /// an InputError.
 void sweep_file(const std::uint8_t* data, std::size_t size);
 
+/// The bytes as a path file (parse_path_csv), then as the waypoints of a path from the origin
+/// (path_from_waypoints, corner radius 0 and 0.1 m): an accepted file has finite, distinct
+/// consecutive points; an accepted path has a finite length and ends on the last point.
+void path_csv(const std::uint8_t* data, std::size_t size);
+
 /// A named entry; the name is its corpus folder under tests/fuzz/corpus and tests/fuzz/regressions.
 struct NamedEntry {
   std::string name;

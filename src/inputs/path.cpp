@@ -418,6 +418,12 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
           "got ({}, {}), {} m away",
           k, id.back(), num_text(points[k][0]), num_text(points[k][1]), num_text(dist)));
     }
+    if (!std::isfinite(dist))
+      fail(
+          fmt::format("waypoint {}: too far from the point before; expected a finite distance, "
+                      "got ({}, {}) after ({}, {})",
+                      k, num_text(points[k][0]), num_text(points[k][1]), num_text(v.back()[0]),
+                      num_text(v.back()[1])));
     v.push_back(points[k]);
     id.push_back(static_cast<int>(k));
   }

@@ -449,6 +449,11 @@ TEST(Path, WaypointErrors) {
               path_from_waypoints({0, 0, 0}, {{1, 0}, {kNaN, 0}}, 0.0);
             }),
             "waypoint 1: coordinates must be finite; expected finite x, y m, got nan, 0");
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1e308, 0}, {-1e308, 0}}, 0.0);
+            }),
+            "waypoint 1: too far from the point before; expected a finite distance, got "
+            "(-1e+308, 0) after (1e+308, 0)");
   // a corner exactly fitting its side is fine: t = 1 on a side of 1
   EXPECT_NO_THROW(path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 2}}, 1.0));
 }
