@@ -32,3 +32,8 @@ add_executable(ddmr_bench_fit bench_fit.cpp)
 target_link_libraries(ddmr_bench_fit PRIVATE ddmr::fit benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
 target_compile_definitions(ddmr_bench_fit PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# ---- missions: the path queries of the followers (docs/paths.md)
+add_executable(ddmr_bench_path bench_path.cpp)
+target_link_libraries(ddmr_bench_path PRIVATE ddmr::inputs benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+# ---- end missions: paths

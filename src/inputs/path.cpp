@@ -107,6 +107,19 @@ Pose2 pose_along(const PathSegment& seg, double u) {
           seg.start.heading + k * u};
 }
 
+namespace {
+
+/// The first segment that can reach s: the last one starting strictly before s (the ones before
+/// it end at or before its start), or 0.
+std::size_t first_reaching(const std::vector<PathSegment>& segs, double s) {
+  const auto it =
+      std::lower_bound(segs.begin(), segs.end(), s,
+                       [](const PathSegment& seg, double v) { return seg.s_start < v; });
+  return it == segs.begin() ? 0 : static_cast<std::size_t>(it - segs.begin()) - 1;
+}
+
+}  // namespace
+
 Path::Path(std::vector<PathSegment> segments, std::vector<std::string> notes)
     : segments_(std::move(segments)), notes_(std::move(notes)) {
   double s = 0.0;
@@ -149,10 +162,11 @@ PathProjection Path::project(const Pose2& p, double s_lo, double s_hi) const {
   s_lo = std::clamp(s_lo, 0.0, total);
   s_hi = std::clamp(s_hi, s_lo, total);
   double best_d2 = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < segments_.size(); ++i) {
+  for (std::size_t i = first_reaching(segments_, s_lo); i < segments_.size(); ++i) {
     const PathSegment& seg = segments_[i];
+    if (seg.s_start > s_hi) break;
     if (seg.kind == SegmentKind::turn || seg.length <= 0.0) continue;
-    if (seg.s_start > s_hi || seg.s_start + seg.length < s_lo) continue;
+    if (seg.s_start + seg.length < s_lo) continue;
     const double lo = std::max(0.0, s_lo - seg.s_start);
     const double hi = std::min(seg.length, s_hi - seg.s_start);
     // the candidates: the window's ends and the interior stationary points
@@ -283,7 +297,8 @@ std::optional<double> Path::circle_intersection(double x, double y, double radiu
     return std::nullopt;
   if (std::isnan(s_from)) return std::nullopt;
   s_from = std::max(s_from, 0.0);
-  for (const PathSegment& seg : segments_) {
+  for (std::size_t i = first_reaching(segments_, s_from); i < segments_.size(); ++i) {
+    const PathSegment& seg = segments_[i];
     if (seg.kind == SegmentKind::turn || seg.length <= 0.0) continue;
     const double s_end = seg.s_start + seg.length;
     if (s_end < s_from) continue;
