@@ -153,6 +153,23 @@ TEST(Path, PoseAtATurnIsThePoseAfterIt) {
   EXPECT_EQ(only_turn.end().heading, 1.5);
 }
 
+TEST(Path, AnEmptyPathAndAPathOfTurnsOnlyAnswerEveryQuery) {
+  const Path empty;
+  EXPECT_EQ(empty.length(), 0.0);
+  EXPECT_EQ(empty.end().x, 0.0);
+  EXPECT_FALSE(empty.circle_intersection(1, 0, 1, 0).has_value());
+  const Path turns = path_from_segments({1, 2, 0}, {turn(kPi / 2), turn(kPi / 2)});
+  // no driven segment: the start point with the pose at s = 0 (after the turns: heading pi),
+  // seen from 1 m east of it, that is 1 m behind
+  const PathProjection r = turns.project({2, 2, 0.5}, 0, 0);
+  EXPECT_EQ(r.s, 0.0);
+  EXPECT_NEAR(r.along_track, -1.0, 1e-15);
+  EXPECT_NEAR(r.cross_track, 0.0, 1e-15);
+  EXPECT_NEAR(r.heading_error, 0.5 - kPi, 1e-15);
+  EXPECT_FALSE(turns.circle_intersection(1, 2, 0.0, 0.0).has_value());
+  EXPECT_NEAR(turns.end().heading, kPi, 1e-15);
+}
+
 // ---- projection
 
 TEST(Path, ProjectionOfPointsAtKnownOffsetsFromALine) {
