@@ -47,3 +47,8 @@ add_executable(ddmr_bench_mission bench_mission.cpp)
 target_link_libraries(ddmr_bench_mission PRIVATE ddmr::mission benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
 # ---- end mission
+# ---- missions: the path queries of the followers (docs/paths.md)
+add_executable(ddmr_bench_path bench_path.cpp)
+target_link_libraries(ddmr_bench_path PRIVATE ddmr::inputs benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+# ---- end missions: paths

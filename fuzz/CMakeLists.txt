@@ -22,4 +22,5 @@ if(DDMR_BUILD_FUZZ)
   ddmr_add_fuzz_target(sweep_file sweep_file)
   ddmr_add_fuzz_target(data_csv data_csv)
   ddmr_add_fuzz_target(mission mission_file)
+  ddmr_add_fuzz_target(path_csv path_csv)  # ---- missions: path files
 endif()

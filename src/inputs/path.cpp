@@ -36,22 +36,44 @@ double heading_from_radial(double phi, double k) { return k > 0.0 ? phi + kPi / 
 /// Centre of an arc segment: the start point plus 1/k along the left normal.
 std::array<double, 2> arc_center(const PathSegment& seg) {
   const double r = 1.0 / seg.curvature;
-  return {seg.start.x - r * std::sin(seg.start.heading), seg.start.y + r * std::cos(seg.start.heading)};
+  return {seg.start.x - r * std::sin(seg.start.heading),
+          seg.start.y + r * std::cos(seg.start.heading)};
 }
 
-/// The arc parameters u in [lo, hi] at which an arc segment has heading `theta` (mod 2 pi),
-/// smallest first. One per lap of the circle.
-std::vector<double> arc_params_at_heading(const PathSegment& seg, double theta, double lo, double hi) {
+/// The smallest arc parameter u in [lo, hi] at which an arc segment has heading `theta`
+/// (mod 2 pi: an arc of several laps has one per lap), or nullopt.
+std::optional<double> arc_param_at_heading(const PathSegment& seg, double theta, double lo,
+                                           double hi) {
   const double k = seg.curvature;
   const double lap = kTwoPi / std::abs(k);  // arc length of one full circle
   // the turned angle from the start in (-pi, pi], in the driving sense
   const double m = wrap_angle(k > 0.0 ? theta - seg.start.heading : seg.start.heading - theta);
   const double ub = m / std::abs(k);
-  std::vector<double> out;
-  double n = std::ceil((lo - ub) / lap);
-  for (double u = ub + n * lap; u <= hi; n += 1.0, u = ub + n * lap)
-    if (u >= lo) out.push_back(u);
-  return out;
+  double u = ub + std::ceil((lo - ub) / lap) * lap;
+  if (u < lo) u += lap;  // rounding of the ceil
+  if (u > hi) return std::nullopt;
+  return u;
+}
+
+/// Newton steps on f(u) = 0 from u (at most 3, each kept only if it is small, lowers |f| and
+/// stays in [lo, hi]): they take the closed forms, which go through the arc's centre (far away
+/// for a large radius), to the precision of the segment's own closed form pose_along. Steps are
+/// bounded by 1e-6 (1 + length): a correction of rounding, never a jump to another root.
+template <class F>
+double polish(const F& f_and_df, double u, double lo, double hi, double length) {
+  auto [f, df] = f_and_df(u);
+  for (int it = 0; it < 3 && f != 0.0 && df != 0.0; ++it) {
+    const double step = f / df;
+    if (!(std::abs(step) <= 1e-6 * (1.0 + length))) break;
+    const double next = u - step;
+    if (!(next >= lo && next <= hi)) break;
+    const auto [fn, dfn] = f_and_df(next);
+    if (!(std::abs(fn) < std::abs(f))) break;
+    u = next;
+    f = fn;
+    df = dfn;
+  }
+  return u;
 }
 
 std::string deg_text(double rad) { return fmt::format("{:g}", std::abs(rad) * 180.0 / kPi); }
@@ -85,6 +107,19 @@ Pose2 pose_along(const PathSegment& seg, double u) {
           seg.start.heading + k * u};
 }
 
+namespace {
+
+/// The first segment that can reach s: the last one starting strictly before s (the ones before
+/// it end at or before its start), or 0.
+std::size_t first_reaching(const std::vector<PathSegment>& segs, double s) {
+  const auto it =
+      std::lower_bound(segs.begin(), segs.end(), s,
+                       [](const PathSegment& seg, double v) { return seg.s_start < v; });
+  return it == segs.begin() ? 0 : static_cast<std::size_t>(it - segs.begin()) - 1;
+}
+
+}  // namespace
+
 Path::Path(std::vector<PathSegment> segments, std::vector<std::string> notes)
     : segments_(std::move(segments)), notes_(std::move(notes)) {
   double s = 0.0;
@@ -112,8 +147,9 @@ Pose2 Path::pose_at(double s, double* curvature) const {
   if (segments_.empty()) return Pose2{};
   s = std::clamp(s, 0.0, length());
   // the last segment starting at or before s: on a boundary the later one, after any turns there
-  const auto it = std::upper_bound(segments_.begin(), segments_.end(), s,
-                                   [](double v, const PathSegment& seg) { return v < seg.s_start; });
+  const auto it =
+      std::upper_bound(segments_.begin(), segments_.end(), s,
+                       [](double v, const PathSegment& seg) { return v < seg.s_start; });
   const PathSegment& seg = *(it - 1);
   if (curvature && seg.kind == SegmentKind::arc) *curvature = seg.curvature;
   if (seg.kind == SegmentKind::turn) return pose_along(seg, 1.0);
@@ -126,28 +162,43 @@ PathProjection Path::project(const Pose2& p, double s_lo, double s_hi) const {
   s_lo = std::clamp(s_lo, 0.0, total);
   s_hi = std::clamp(s_hi, s_lo, total);
   double best_d2 = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < segments_.size(); ++i) {
+  for (std::size_t i = first_reaching(segments_, s_lo); i < segments_.size(); ++i) {
     const PathSegment& seg = segments_[i];
+    if (seg.s_start > s_hi) break;
     if (seg.kind == SegmentKind::turn || seg.length <= 0.0) continue;
-    if (seg.s_start > s_hi || seg.s_start + seg.length < s_lo) continue;
+    if (seg.s_start + seg.length < s_lo) continue;
     const double lo = std::max(0.0, s_lo - seg.s_start);
     const double hi = std::min(seg.length, s_hi - seg.s_start);
     // the candidates: the window's ends and the interior stationary points
-    std::vector<double> cand;
+    double cand[3];
+    int nc = 0;
     if (seg.kind == SegmentKind::line) {
       // u* = (p - p0) . t, clamped to the window
       const double u = (p.x - seg.start.x) * std::cos(seg.start.heading) +
                        (p.y - seg.start.y) * std::sin(seg.start.heading);
-      cand.push_back(std::clamp(u, lo, hi));
+      cand[nc++] = std::clamp(u, lo, hi);
     } else {
       // the point of the circle nearest to p lies on the ray from the centre through p
       const auto c = arc_center(seg);
       const double phi = std::atan2(p.y - c[1], p.x - c[0]);
-      cand = arc_params_at_heading(seg, heading_from_radial(phi, seg.curvature), lo, hi);
-      cand.push_back(lo);
-      cand.push_back(hi);
+      if (const auto u =
+              arc_param_at_heading(seg, heading_from_radial(phi, seg.curvature), lo, hi)) {
+        // g(u) = (P(u) - p) . T(u) = 0, g' = 1 + k (P(u) - p) . N(u)
+        const double k = seg.curvature;
+        cand[nc++] = polish(
+            [&](double v) {
+              const Pose2 q = pose_along(seg, v);
+              const double dx = q.x - p.x, dy = q.y - p.y;
+              const double ch = std::cos(q.heading), sh = std::sin(q.heading);
+              return std::pair{dx * ch + dy * sh, 1.0 + k * (-dx * sh + dy * ch)};
+            },
+            *u, lo, hi, seg.length);
+      }
+      cand[nc++] = lo;
+      cand[nc++] = hi;
     }
-    for (const double u : cand) {
+    for (int j = 0; j < nc; ++j) {
+      const double u = cand[j];
       const Pose2 q = pose_along(seg, u);
       const double dx = p.x - q.x, dy = p.y - q.y;
       const double d2 = dx * dx + dy * dy;
@@ -160,14 +211,6 @@ PathProjection Path::project(const Pose2& p, double s_lo, double s_hi) const {
       const double nx = -std::sin(q.heading), ny = std::cos(q.heading);
       best.cross_track = dx * nx + dy * ny;
       best.along_track = dx * ny - dy * nx;
-      if (seg.kind == SegmentKind::arc && u > lo && u < hi) {
-        // interior of an arc: the exact offset from the circle, sign(k) (rho - |p - c|)
-        const auto c = arc_center(seg);
-        const double rho = 1.0 / std::abs(seg.curvature);
-        const double dc = std::hypot(p.x - c[0], p.y - c[1]);
-        best.cross_track = seg.curvature > 0.0 ? rho - dc : dc - rho;
-        best.along_track = 0.0;
-      }
     }
   }
   if (best_d2 == std::numeric_limits<double>::infinity()) {
@@ -220,8 +263,8 @@ std::optional<double> arc_circle(const PathSegment& seg, double x, double y, dou
     return std::nullopt;
   }
   // the triangle (centre, q, intersection) with sides d, rho, r; the angle gamma at the centre,
-  // from the half-angle form tan^2(gamma/2) = (r - (d - rho))(r + (d - rho)) / ((d + rho - r)(d + rho + r))
-  // (no cancellation when d ~ rho and r is small, as for a robot on the path)
+  // from the half-angle form tan^2(gamma/2) = (r - (d - rho))(r + (d - rho)) / ((d + rho - r)(d +
+  // rho + r)) (no cancellation when d ~ rho and r is small, as for a robot on the path)
   const double e = d - rho;
   const double a1 = r - e, a2 = r + e, b1 = (d + rho) - r, b2 = d + rho + r;
   if (a1 < 0.0 || a2 < 0.0 || b1 < 0.0) return std::nullopt;
@@ -229,11 +272,21 @@ std::optional<double> arc_circle(const PathSegment& seg, double x, double y, dou
   const double phi = std::atan2(y - c[1], x - c[0]);
   std::optional<double> best;
   for (const double sgn : {-1.0, 1.0}) {
-    const auto us =
-        arc_params_at_heading(seg, heading_from_radial(phi + sgn * gamma, seg.curvature), lo, hi);
-    if (!us.empty() && (!best || us.front() < *best)) best = us.front();
+    const auto u =
+        arc_param_at_heading(seg, heading_from_radial(phi + sgn * gamma, seg.curvature), lo, hi);
+    if (u && (!best || *u < *best)) best = u;
   }
-  return best;
+  if (!best) return best;
+  // f(u) = |P(u) - q|^2 - r^2 = 0, f' = 2 (P(u) - q) . T(u)
+  return polish(
+      [&](double v) {
+        const Pose2 pt = pose_along(seg, v);
+        const double dx = pt.x - x, dy = pt.y - y;
+        const double dist = std::hypot(dx, dy);
+        return std::pair{(dist - r) * (dist + r),
+                         2.0 * (dx * std::cos(pt.heading) + dy * std::sin(pt.heading))};
+      },
+      *best, lo, hi, seg.length);
 }
 
 }  // namespace
@@ -244,7 +297,8 @@ std::optional<double> Path::circle_intersection(double x, double y, double radiu
     return std::nullopt;
   if (std::isnan(s_from)) return std::nullopt;
   s_from = std::max(s_from, 0.0);
-  for (const PathSegment& seg : segments_) {
+  for (std::size_t i = first_reaching(segments_, s_from); i < segments_.size(); ++i) {
+    const PathSegment& seg = segments_[i];
     if (seg.kind == SegmentKind::turn || seg.length <= 0.0) continue;
     const double s_end = seg.s_start + seg.length;
     if (s_end < s_from) continue;
@@ -289,12 +343,16 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
     const SegmentSpec& sp = specs[k];
     const std::string where = fmt::format("segment {}", k);
     const auto need = [&](const char* name, double v, const char* expected) {
-      if (std::isnan(v)) fail(fmt::format("{}: {} missing; expected {}, got none", where, name, expected));
-      if (!std::isfinite(v)) fail(fmt::format("{}: {} must be finite; expected {}, got {}", where, name, expected, num_text(v)));
+      if (std::isnan(v))
+        fail(fmt::format("{}: {} missing; expected {}, got none", where, name, expected));
+      if (!std::isfinite(v))
+        fail(fmt::format("{}: {} must be finite; expected {}, got {}", where, name, expected,
+                         num_text(v)));
     };
     const auto unused = [&](const char* name, double v, const char* kind) {
       if (!std::isnan(v))
-        fail(fmt::format("{}: a {} has no {}; expected none, got {}", where, kind, name, num_text(v)));
+        fail(fmt::format("{}: a {} has no {}; expected none, got {}", where, kind, name,
+                         num_text(v)));
     };
     PathSegment seg;
     seg.start = at;
@@ -304,7 +362,8 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
       case SegmentKind::line:
         need("length", sp.length, "a length > 0 m");
         if (!(sp.length > 0.0))
-          fail(fmt::format("{}: length must be > 0; expected > 0 m, got {}", where, num_text(sp.length)));
+          fail(fmt::format("{}: length must be > 0; expected > 0 m, got {}", where,
+                           num_text(sp.length)));
         unused("radius", sp.radius, "line");
         unused("angle", sp.angle, "line");
         seg.length = sp.length;
@@ -312,22 +371,27 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
       case SegmentKind::arc:
         need("radius", sp.radius, "a radius > 0 m");
         if (!(sp.radius > 0.0))
-          fail(fmt::format("{}: radius must be > 0; expected > 0 m, got {}", where, num_text(sp.radius)));
+          fail(fmt::format("{}: radius must be > 0; expected > 0 m, got {}", where,
+                           num_text(sp.radius)));
         need("angle", sp.angle, "a signed angle != 0 rad");
         if (sp.angle == 0.0)
-          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0", where));
+          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0",
+                           where));
         unused("length", sp.length, "arc");
         seg.curvature = std::copysign(1.0 / sp.radius, sp.angle);
         seg.length = sp.radius * std::abs(sp.angle);
         seg.angle = sp.angle;
         if (!std::isfinite(seg.length) || !(seg.length > 0.0))
-          fail(fmt::format("{}: radius * |angle| must be a finite length > 0; expected a finite length > 0 m, got {}",
-                           where, num_text(seg.length)));
+          fail(
+              fmt::format("{}: radius * |angle| must be a finite length > 0; expected a finite "
+                          "length > 0 m, got {}",
+                          where, num_text(seg.length)));
         break;
       case SegmentKind::turn:
         need("angle", sp.angle, "a signed angle != 0 rad");
         if (sp.angle == 0.0)
-          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0", where));
+          fail(fmt::format("{}: angle must be != 0; expected a signed angle != 0 rad, got 0",
+                           where));
         unused("length", sp.length, "turn");
         unused("radius", sp.radius, "turn");
         seg.angle = sp.angle;
@@ -342,8 +406,8 @@ Path path_from_segments(const Pose2& start, const std::vector<SegmentSpec>& spec
 Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double, 2>>& points,
                          double corner_radius) {
   using text::num_text;
-  constexpr double kSamePoint = 1e-9;   // m: points closer than this are the same point
-  constexpr double kSameAngle = 1e-9;   // rad: a corner below this is a straight continuation
+  constexpr double kSamePoint = 1e-9;  // m: points closer than this are the same point
+  constexpr double kSameAngle = 1e-9;  // rad: a corner below this is a straight continuation
   if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.heading))
     fail(fmt::format("start pose must be finite; expected finite x, y, heading, got {}, {}, {}",
                      num_text(start.x), num_text(start.y), num_text(start.heading)));
@@ -352,8 +416,9 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
                      num_text(corner_radius)));
   for (std::size_t k = 0; k < points.size(); ++k)
     if (!std::isfinite(points[k][0]) || !std::isfinite(points[k][1]))
-      fail(fmt::format("waypoint {}: coordinates must be finite; expected finite x, y m, got {}, {}",
-                       k, num_text(points[k][0]), num_text(points[k][1])));
+      fail(
+          fmt::format("waypoint {}: coordinates must be finite; expected finite x, y m, got {}, {}",
+                      k, num_text(points[k][0]), num_text(points[k][1])));
 
   // the vertices: the start position, then the waypoints (id = the waypoint's index, -1 = start)
   std::vector<std::array<double, 2>> v{{start.x, start.y}};
@@ -363,18 +428,26 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
     const double dist = std::hypot(dx, dy);
     if (dist <= kSamePoint) {
       if (k == 0) continue;  // the start itself, given as the first waypoint
-      fail(fmt::format("waypoint {}: repeats waypoint {}; expected a point more than 1e-09 m away, "
-                       "got ({}, {}), {} m away",
-                       k, id.back(), num_text(points[k][0]), num_text(points[k][1]), num_text(dist)));
+      fail(fmt::format(
+          "waypoint {}: repeats waypoint {}; expected a point more than 1e-09 m away, "
+          "got ({}, {}), {} m away",
+          k, id.back(), num_text(points[k][0]), num_text(points[k][1]), num_text(dist)));
     }
+    if (!std::isfinite(dist))
+      fail(
+          fmt::format("waypoint {}: too far from the point before; expected a finite distance, "
+                      "got ({}, {}) after ({}, {})",
+                      k, num_text(points[k][0]), num_text(points[k][1]), num_text(v.back()[0]),
+                      num_text(v.back()[1])));
     v.push_back(points[k]);
     id.push_back(static_cast<int>(k));
   }
   if (v.size() < 2)
-    fail(fmt::format("waypoints: need a point away from the start; expected at least one waypoint "
-                     "more than 1e-09 m from ({}, {}), got {}",
-                     num_text(start.x), num_text(start.y),
-                     points.empty() ? std::string("none") : std::string("only the start")));
+    fail(
+        fmt::format("waypoints: need a point away from the start; expected at least one waypoint "
+                    "more than 1e-09 m from ({}, {}), got {}",
+                    num_text(start.x), num_text(start.y),
+                    points.empty() ? std::string("none") : std::string("only the start")));
 
   const std::size_t n = v.size() - 1;  // sides
   std::vector<double> len(n), ux(n), uy(n), dir(n);
@@ -396,12 +469,13 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
     if (a <= kSameAngle) continue;
     if (corner_radius == 0.0) {
       how[i] = Corner::turn;
-      notes.push_back(fmt::format("waypoint {}: a {} deg corner with corner_radius 0: a turn in place",
-                                  id[i], deg_text(a)));
+      notes.push_back(
+          fmt::format("waypoint {}: a {} deg corner with corner_radius 0: a turn in place", id[i],
+                      deg_text(a)));
     } else if (a >= kPi - kSameAngle) {
       how[i] = Corner::turn;
-      notes.push_back(fmt::format("waypoint {}: a 180 deg reversal cannot be rounded: a turn in place",
-                                  id[i]));
+      notes.push_back(
+          fmt::format("waypoint {}: a 180 deg reversal cannot be rounded: a turn in place", id[i]));
     } else {
       how[i] = Corner::arc;
       tan_len[i] = corner_radius * std::tan(0.5 * a);  // t = rho tan(|delta| / 2)
@@ -415,13 +489,13 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
                            (i + 1 < n ? std::tan(0.5 * std::abs(delta[i + 1])) : 0.0);
     const double rho_max = len[i] / tan_sum;
     const int named = tan_len[i + 1] > 0.0 ? id[i + 1] : id[i];
-    const std::string side =
-        i == 0 ? fmt::format("the start to waypoint {}", id[1])
-               : fmt::format("waypoint {} to waypoint {}", id[i], id[i + 1]);
-    fail(fmt::format("waypoint {}: the rounded corners do not fit in the {} m side from {}: "
-                     "tangent lengths {} + {} = {} m; expected corner_radius <= {} m, got {}",
-                     named, len_text(len[i]), side, len_text(tan_len[i]), len_text(tan_len[i + 1]),
-                     len_text(need), len_text(rho_max), num_text(corner_radius)));
+    const std::string side = i == 0 ? fmt::format("the start to waypoint {}", id[1])
+                                    : fmt::format("waypoint {} to waypoint {}", id[i], id[i + 1]);
+    fail(
+        fmt::format("waypoint {}: the rounded corners do not fit in the {} m side from {}: "
+                    "tangent lengths {} + {} = {} m; expected corner_radius <= {} m, got {}",
+                    named, len_text(len[i]), side, len_text(tan_len[i]), len_text(tan_len[i + 1]),
+                    len_text(need), len_text(rho_max), num_text(corner_radius)));
   }
 
   // place the segments on the exact geometry of the vertices; the heading runs on unwrapped
@@ -434,9 +508,10 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
     t.start = start;
     t.angle = first;
     segs.push_back(t);
-    notes.insert(notes.begin(),
-                 fmt::format("waypoint {}: {} deg off the start heading: a turn in place at the start",
-                             id[1], deg_text(first)));
+    notes.insert(
+        notes.begin(),
+        fmt::format("waypoint {}: {} deg off the start heading: a turn in place at the start",
+                    id[1], deg_text(first)));
   }
   heading += first;
   for (std::size_t i = 0; i < n; ++i) {

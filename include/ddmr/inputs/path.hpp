@@ -56,8 +56,9 @@ struct PathProjection {
   double cross_track = 0.0;    ///< signed distance, m (> 0: the point is left of the path)
   double heading_error = 0.0;  ///< pose heading - path heading there, wrapped to (-pi, pi]
   std::size_t segment = 0;     ///< index of the segment the nearest point is on
-  /// (point - nearest) along the path direction, m: 0 at an interior nearest point, nonzero only
-  /// where the nearest point is an end of the window (cross_track is then the lateral part).
+  /// (point - nearest) along the path direction, m: 0 (to rounding) at an interior nearest point,
+  /// nonzero where the nearest point is an end of the window (cross_track is then the lateral
+  /// part of point - nearest, not the whole distance).
   double along_track = 0.0;
 };
 
@@ -80,8 +81,7 @@ class Path {
   PathProjection project(const Pose2& p, double s_lo, double s_hi) const;
   /// The smallest s >= s_from at which the driven path is at distance `radius` from (x, y): the
   /// exact intersection of the circle with the lines and arcs. nullopt if the path ends first.
-  std::optional<double> circle_intersection(double x, double y, double radius,
-                                            double s_from) const;
+  std::optional<double> circle_intersection(double x, double y, double radius, double s_from) const;
   /// Where the heading could not be kept continuous, one line each ("waypoint 3: a 90 deg corner
   /// with corner_radius 0: a turn in place").
   const std::vector<std::string>& notes() const { return notes_; }
