@@ -623,12 +623,13 @@ SpeedPlan plan_speed(const Path& path, const SpeedLimits& L, const WheelGeometry
     throw std::invalid_argument(fmt::format(
         "duration: not for a path without motion; expected no duration, got {} s", L.duration));
   }
-  if (L.duration < T_fast * (1.0 - 1e-12)) {
+  // 1e-10 s: below the contract's 1e-9 s, above the rounding of a plan's duration
+  if (L.duration < T_fast - 1e-10) {
     throw std::invalid_argument(fmt::format(
         "duration {:.9g} s is shorter than the fastest plan, {:.9g} s; expected at least {:.9g} s, "
         "got {:.9g} s", L.duration, T_fast, T_fast, L.duration));
   }
-  if (L.duration <= T_fast * (1.0 + 1e-15)) return SpeedPlan(path, std::move(fast));
+  if (L.duration <= T_fast + 1e-11) return SpeedPlan(path, std::move(fast));
   // T(scale) decreases as the common scale of all speed caps grows: bisect on it
   double lo = 0.5, hi = 1.0;
   std::vector<PlanPhase> ph = plan_phases(path, L, wh, turn_rate, lo);

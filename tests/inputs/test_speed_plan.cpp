@@ -678,6 +678,46 @@ TEST(SpeedPlan, TimeOptimalAgainstAFineGrid) {
   }
 }
 
+TEST(SpeedPlan, WaypointPathsFromThePathBuilder) {
+  // a square of sides 4 x 3 with one rounded corner and one sharp corner (a turn in place): the
+  // pose at each time equals the path's pose at the plan's s, and at rest before the turn the
+  // pose is the turn's start pose (the heading before it)
+  const Path rounded = path_from_waypoints({0, 0, 0}, {{4, 0}, {4, 3}, {0, 3}}, 0.5);
+  const Path sharp = path_from_waypoints({0, 0, 0}, {{4, 0}, {4, 3}}, 0.0);
+  SpeedLimits L = basic(0.6, 0.5, 0.5);
+  L.max_lateral_accel = 0.3;
+  for (const Path* p : {&rounded, &sharp}) {
+    const SpeedPlan plan = plan_speed(*p, L, kWheels);
+    expect_continuous(plan);
+    expect_within(plan, L);
+    EXPECT_NEAR(integral_of_speed(plan), p->length(), 1e-11);  // Gauss, exact on these phases
+    for (int i = 0; i <= 400; ++i) {
+      const PlanState st = plan.at(plan.duration() * i / 400);
+      if (st.turning) continue;
+      const Pose2 q = p->pose_at(st.s);
+      EXPECT_NEAR(st.pose.x, q.x, 1e-12);  // the same closed form
+      EXPECT_NEAR(st.pose.y, q.y, 1e-12);
+    }
+  }
+  const auto& segs = sharp.segments();
+  ASSERT_EQ(segs.size(), 3u);
+  ASSERT_EQ(segs[1].kind, SegmentKind::turn);
+  const SpeedPlan plan = plan_speed(sharp, L, kWheels);
+  const auto turn = std::find_if(plan.phases().begin(), plan.phases().end(),
+                                 [](const PlanPhase& ph) { return ph.segment == 1; });
+  ASSERT_NE(turn, plan.phases().end());
+  const double t_first = turn->t0;
+  EXPECT_NEAR(t_first, 4.0 / 0.6 + 0.6 / 0.5, 1e-12);  // the first side's trapezoid
+  const PlanState at_corner = plan.at(t_first);        // the turn's first instant
+  EXPECT_TRUE(at_corner.turning);
+  EXPECT_NEAR(at_corner.pose.heading, 0.0, 1e-15);
+  EXPECT_NEAR(at_corner.pose.x, 4.0, 1e-12);
+  const PlanState just_before = plan.at(t_first - 1e-9);
+  EXPECT_FALSE(just_before.turning);
+  EXPECT_NEAR(just_before.pose.heading, 0.0, 1e-15);
+  EXPECT_NEAR(plan.at(plan.duration()).pose.y, 3.0, 1e-12);
+}
+
 // ---------------------------------------------------------------- errors
 
 TEST(SpeedPlan, BadLimitsAreNamed) {
