@@ -157,6 +157,9 @@ void expect_within(const SpeedPlan& plan, const SpeedLimits& L, double cap_of_se
     const double t = plan.duration() * i / n;
     const PlanState s = plan.at(t);
     const double tol = 1e-9;
+    double wr = 0, wl = 0, ar = 0, al = 0;
+    planned_wheel_speeds(s, kWheels, wr, wl, ar, al);
+    EXPECT_LE(std::max(std::abs(wr), std::abs(wl)), L.max_wheel_speed * (1 + tol)) << t;
     if (s.turning) {
       EXPECT_LE(std::abs(s.yaw_rate), L.turn_max_yaw_rate * (1 + tol)) << t;
       EXPECT_LE(std::abs(s.yaw_accel), L.turn_max_yaw_accel * (1 + tol)) << t;
@@ -169,9 +172,6 @@ void expect_within(const SpeedPlan& plan, const SpeedLimits& L, double cap_of_se
     EXPECT_GE(s.accel, -L.max_decel * (1 + tol)) << t;
     EXPECT_LE(k * s.speed, L.max_yaw_rate * (1 + tol)) << t;
     EXPECT_LE(k * s.speed * s.speed, L.max_lateral_accel * (1 + tol)) << t;
-    double wr = 0, wl = 0, ar = 0, al = 0;
-    planned_wheel_speeds(s, kWheels, wr, wl, ar, al);
-    EXPECT_LE(std::max(std::abs(wr), std::abs(wl)), L.max_wheel_speed * (1 + tol)) << t;
   }
   for (const PlanPhase& ph : plan.phases()) {
     const bool turn = segs[ph.segment].kind == SegmentKind::turn;
