@@ -5,9 +5,13 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 OUT ?= results
 DDMR := $(BUILD_DIR)/apps/ddmr/ddmr
 
-# The sanitizer builds (clang): the whole test suite under ASan + UBSan, and the fuzz targets.
-ASAN_DIR ?= build-asan
-FUZZ_DIR ?= build-fuzz
+# The sanitizer build (clang): the whole test suite under ASan + UBSan, and the fuzz targets, in
+# one build folder, so that the layers are compiled once for both: every object also carries
+# libFuzzer's coverage hooks (-fsanitize=fuzzer-no-link), which only count and compare in the
+# tests (the ASan runtime provides them); only the fuzz targets link libFuzzer.
+SAN_DIR ?= build-san
+ASAN_DIR ?= $(SAN_DIR)
+FUZZ_DIR ?= $(SAN_DIR)
 SAN_BUILD_TYPE ?= RelWithDebInfo
 FUZZ_TARGETS := scenario set table_csv sweep_file data_csv
 # seconds per fuzz target: `make fuzz`, and the short run inside `make test`
@@ -16,7 +20,7 @@ FUZZ_SMOKE_SECONDS ?= 20
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 SAN_CMAKE := -DCMAKE_BUILD_TYPE=$(SAN_BUILD_TYPE) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
              -DDDMR_SANITIZE=ON -DDDMR_TOML_HEADER_ONLY=ON -DDDMR_BUILD_BENCH=OFF \
-             -DDDMR_BUILD_PYTHON=OFF
+             -DDDMR_BUILD_PYTHON=OFF -DDDMR_BUILD_FUZZ=ON -DDDMR_BUILD_TESTS=ON
 
 .PHONY: all deps configure build test test-release test-asan fuzz-build fuzz fuzz-smoke reproduce \
         bench clean
@@ -44,7 +48,7 @@ test-asan: deps
 	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
 
 fuzz-build: deps
-	@cmake -S . -B $(FUZZ_DIR) $(SAN_CMAKE) -DDDMR_BUILD_FUZZ=ON -DDDMR_BUILD_TESTS=OFF >/dev/null
+	@cmake -S . -B $(FUZZ_DIR) $(SAN_CMAKE) >/dev/null
 	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 
 fuzz: fuzz-build
@@ -60,4 +64,4 @@ bench: build
 	@$(BUILD_DIR)/bench/ddmr_bench
 
 clean:
-	@rm -rf $(BUILD_DIR) $(ASAN_DIR) $(FUZZ_DIR)
+	@rm -rf $(BUILD_DIR) $(ASAN_DIR) $(FUZZ_DIR) build-asan build-fuzz
