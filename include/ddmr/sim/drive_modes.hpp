@@ -209,6 +209,21 @@ inline void drive_event_values(const DriveModel& c, const DriveMode& m, const Dr
 /// The sign of x as +1 or -1 (+1 at 0).
 inline int sign_of(double x) { return x < 0.0 ? -1 : 1; }
 
+/// The gear's direction of power flow (true: the motor drives) for a wheel slipping in direction
+/// sigma whose motor delivers T_m with the current i: the sign of sigma T_m, the value of the gear
+/// event. Where that value is 0 it cannot tell, and the sign of its time derivative decides, as
+/// for any event function: `rising` is +1 where sigma T_m is known to grow (a breakaway in
+/// direction sigma: sigma K_t' i has just risen past the breakaway torque), 0 where it is not
+/// known (then the motor drives). A located breakaway sits on the last point with a^sigma <= 0,
+/// so there sigma T_m is its root value (0 with tau_s = tau_c and no load) plus the rounding of
+/// the root, of either sign: "0" is |sigma T_m| within 1e-9 of the torques that meet in it.
+inline bool gear_direction(const DriveModel& c, int sigma, double Tm, double i, int rising) {
+  const double value = sigma * Tm;
+  const double round = 1e-9 * (std::abs(c.Kt * i) + c.tau_s + c.tau_rr);
+  if (std::abs(value) <= round) return rising >= 0;
+  return value > 0.0;
+}
+
 /// Chooses the mode at a state: at the start, at an input corner and after an event (`fired`: the
 /// event functions that changed sign, kDriveEventCount flags, or null). It may set the state
 /// exactly: the speed of a wheel that came to rest to 0, a current that reached the limit to
@@ -317,7 +332,8 @@ inline DriveMode select_mode(const DriveModel& c, const DriveMode& prev, DriveIn
       wm.sigma = pick[j] == 0 ? 1 : pick[j];
       if (!wm.stuck) {
         const WheelDrive d = wheel_drive(c, wm, in.V[j], 0.0, in.i[j]);
-        wm.motor_drives = d.Tm * wm.sigma >= 0.0;
+        // a wheel that broke away that way: sigma T_m rises from its root value (gear_direction)
+        wm.motor_drives = gear_direction(c, wm.sigma, d.Tm, d.i, forced[j] == wm.sigma ? 1 : 0);
       }
     }
     return t;
