@@ -8,10 +8,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
 
+#include "ddmr/inputs/profile.hpp"
+#include "ddmr/model/params.hpp"
 #include "ddmr/sim/exact.hpp"
 #include "ddmr/sim/keys.hpp"
 #include "ddmr/sim/simulate.hpp"
@@ -252,6 +255,90 @@ TEST(ExactVsOde, EverySignalLevelKeyDeclinesOrAgrees) {
     }
   }
   EXPECT_EQ(level_moves().size(), signal_level_names().size());
+}
+
+// Breakaway where the motor's torque is 0: p3dx_measured has static = Coulomb friction, no
+// viscous friction and no rolling resistance, so a wheel breaks away where K_t' i = tau_s' and
+// slips on with T_m = K_t' i - tau_c' = 0. The located breakaway is the last point with a^+ <= 0,
+// T_m there is the root's rounding (-1e-14 N*m); with a gear loss, choosing the gear's direction
+// from that sign (backdriven) fired the gear event at once, the wheel at w = 0 was held again, the
+// breakaway fired again, and the run ended in "step size underflow" at t = 0.1398 s. The rising
+// sigma T_m decides there (drive_modes.hpp, gear_direction): the motor drives.
+Scenario measured_ramps(double eta, IntegratorMethod method) {
+  Scenario s;
+  s.robot = find_preset("p3dx_measured")->robot;
+  s.robot.gear_efficiency = eta;
+  RampSignal ramp;
+  ramp.height = 2.0;
+  ramp.duration = 1.0;
+  s.input_right = ramp;
+  s.input_left = ramp;
+  s.simulation.duration = 1.0;
+  s.simulation.method = method;
+  return s;
+}
+
+TEST(ExactVsOde, BreakawayAtZeroMotorTorqueRunsAndAgrees) {
+  for (double eta : {0.9, 0.6}) {
+    const auto exact = simulate_exact(measured_ramps(eta, IntegratorMethod::dopri5), nullptr,
+                                      RunOptions{.output_clock = false});
+    ASSERT_TRUE(exact.has_value() && exact->ok()) << eta;
+    for (IntegratorMethod m : {IntegratorMethod::dopri5, IntegratorMethod::rosenbrock4}) {
+      const std::string what = std::string(integrator_method_name(m)) + " eta " +
+                               std::to_string(eta);
+      Scenario s = measured_ramps(eta, m);
+      s.simulation.rtol = 1e-12;
+      s.simulation.atol = 1e-12;
+      const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
+      ASSERT_TRUE(r.ok()) << what << ": " << r.failure_cause;
+      EXPECT_FALSE(r.solver.exact) << what;
+      // both wheels break away once, together, and stay slipping with the motor driving: one
+      // located event (the two breakaways), no gear switch after it
+      EXPECT_EQ(r.solver.stats.events, 1u) << what;
+      // the ODE path at rtol 1e-12 agrees with the closed form as on the paper run
+      // (expect_exact_declines_or_agrees: 1e-8 of the energy drawn)
+      const double tol = 1e-8 * exact->energy.drawn_J;
+      EXPECT_NEAR(r.energy.drawn_J, exact->energy.drawn_J, tol) << what;
+      EXPECT_NEAR(r.energy.net_J, exact->energy.net_J, tol) << what;
+      EXPECT_NEAR(r.energy.gear_loss_J, exact->energy.gear_loss_J, tol) << what;
+      EXPECT_NEAR(r.energy.coulomb_loss_J, exact->energy.coulomb_loss_J, tol) << what;
+      // the ledger closes on both paths (the step guard's bound is 1e-6; these close to ~1e-12)
+      EXPECT_LE(std::abs(r.energy.balance_residual_J), 1e-9 * r.energy.drawn_J) << what;
+      EXPECT_LE(std::abs(exact->energy.balance_residual_J), 1e-9 * exact->energy.drawn_J) << what;
+      // the motor drives the whole way: the gear loses (1 - eta) of the delivered work, > 0
+      EXPECT_GT(r.energy.gear_loss_J, 0.0) << what;
+    }
+  }
+}
+
+// The same breakaway under speed control (always the ODE path): a straight trapezoid of
+// p3dx_measured with a gear loss from rest failed the same way.
+TEST(ExactVsOde, SpeedControlFromRestWithGearLossRuns) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  TrapezoidRequest q;
+  q.path = PathKind::straight;
+  q.target = 1.0;
+  q.duration = 4.0;
+  q.accel_fraction = 0.25;
+  q.max_speed = nan;
+  q.max_accel = nan;
+  for (double eta : {0.9, 0.6}) {
+    Scenario s;
+    s.robot = find_preset("p3dx_measured")->robot;
+    s.robot.gear_efficiency = eta;
+    s.motion = MotionSpec{make_trapezoid_motion(q), q, {}};
+    s.simulation.duration = 4.0;
+    const SimulationResult r = simulate(s);
+    ASSERT_TRUE(r.ok()) << eta << ": " << r.failure_cause;
+    // default rtol 1e-8: the step guard's own bound is 1e-6 of the drawn energy
+    EXPECT_LE(std::abs(r.energy.balance_residual_J), 1e-6 * r.energy.drawn_J) << eta;
+    EXPECT_GT(r.energy.gear_loss_J, 0.0) << eta;
+    ASSERT_TRUE(r.tracking.has_value());
+    std::printf("[breakaway] eta %.1f: net %.9f J, gear %.9f J, events %llu, residual/drawn %.3g\n",
+                eta, r.energy.net_J, r.energy.gear_loss_J,
+                static_cast<unsigned long long>(r.solver.stats.events),
+                std::abs(r.energy.balance_residual_J) / r.energy.drawn_J);
+  }
 }
 
 }  // namespace
