@@ -312,7 +312,9 @@ TEST(ExactVsOde, BreakawayAtZeroMotorTorqueRunsAndAgrees) {
 }
 
 // The same breakaway under speed control (always the ODE path): a straight trapezoid of
-// p3dx_measured with a gear loss from rest failed the same way.
+// p3dx_measured with a gear loss from rest, the controller's voltage rising through the
+// breakaway of both wheels. (This run also passed before gear_direction; it guards the choice at
+// a breakaway under control, where the gear loss must be booked and the ledger close.)
 TEST(ExactVsOde, SpeedControlFromRestWithGearLossRuns) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   TrapezoidRequest q;
