@@ -63,6 +63,9 @@ if(DDMR_SANITIZE)
   target_compile_options(ddmr_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=all)
   target_link_options(ddmr_warnings INTERFACE -fsanitize=address,undefined)
+  # line tables only: the sanitizers' reports keep function, file and line (inlined frames too),
+  # and -O2 objects compile ~20% faster and link smaller than with full debug info
+  target_compile_options(ddmr_warnings INTERFACE $<$<CXX_COMPILER_ID:Clang>:-gline-tables-only>)
 endif()
 if(DDMR_BUILD_FUZZ)
   # Coverage instrumentation for every ddmr target; the fuzz targets link libFuzzer itself.
