@@ -147,8 +147,8 @@ ddmr_layer(mission SOURCES src/mission/collect.cpp src/mission/load.cpp src/miss
   PUBLIC ddmr::report PRIVATE ddmr_toml)
 # ---- end mission
 ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp
-          src/sweep/sweep_comm.cpp
-  PUBLIC ddmr::io PRIVATE tomlplusplus::tomlplusplus)
+          src/sweep/sweep_comm.cpp src/sweep/mission_runs.cpp
+  PUBLIC ddmr::io ddmr::mission PRIVATE tomlplusplus::tomlplusplus)
 if(DDMR_MPI)
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)

@@ -101,10 +101,16 @@ class ProgressTicker {
 /// Makes and simulates the scenario of any run. Fast path: every axis a plain numeric key, so
 /// the fields of one resolved base are set directly (NumericOverride) and the cross-key limits
 /// checked; otherwise the base, parsed once, is resolved with the run's values as --set flags.
+/// A mission sweep resolves the base mission with the run's values and runs it whole.
 class RunMaker {
  public:
-  RunMaker(const SweepSpec& spec, bool reparse)
-      : spec_(spec), base_(spec.base, spec.preset, spec.base_sets), base_scenario_(base_.resolve()) {
+  RunMaker(const SweepSpec& spec, bool reparse) : spec_(spec) {
+    if (spec.mission) {
+      mission_.emplace(*spec.mission, spec.base_sets);
+      return;
+    }
+    base_.emplace(spec.base, spec.preset, spec.base_sets);
+    base_scenario_ = base_->resolve();
     for (const SweepAxis& a : spec.axes) {
       const auto f = NumericOverride::find(a.key);
       bool numeric = f.has_value();
@@ -125,10 +131,16 @@ class RunMaker {
     std::vector<std::string> sets;
     std::vector<double> values;
     std::optional<Scenario> scenario;
+    sweep_detail::MissionTotals mission;  ///< a mission run's own totals
   };
 
-  /// The result of run `index`: simulated, or refused by the scenario as invalid input.
+  /// Whether each run is a mission (its row has the mission columns).
+  bool is_mission() const { return mission_.has_value(); }
+
+  /// The result of run `index`: simulated, or refused by the scenario as invalid input. For a
+  /// mission, its legs summed (and its own totals in w.mission).
   SimulationResult run(std::uint64_t index, Scratch& w) const {
+    if (mission_) return run_mission_index(index, w);
     if (!w.scenario) w.scenario = base_scenario_;
     Scenario& s = *w.scenario;
     SimulationResult r;
@@ -140,23 +152,43 @@ class RunMaker {
         check_scenario_limits(s);
       } else {
         spec_.run_sets(index, w.sets);
-        s = base_.resolve(w.sets);
+        s = base_->resolve(w.sets);
       }
       // a motion run keeps the output clock: the tracking error is measured at its samples, as
       // `ddmr simulate` measures it (summary only, it would see t = 0 and the end alone); the
       // clock does not change the steps, so every other number is the same
       r = simulate(s, nullptr, RunOptions{.output_clock = s.motion.has_value()});
     } catch (const InputError& e) {
-      r.status = IntegrationStatus::invalid_input;
-      r.failure_cause = "invalid: " + format_input_error(SourcePos{}, e.key(), e.problem(),
-                                                         e.expected(), e.got(), e.hint());
+      r = invalid(e);
     }
     return r;
   }
 
  private:
+  static SimulationResult invalid(const InputError& e) {
+    SimulationResult r;
+    r.status = IntegrationStatus::invalid_input;
+    r.failure_cause = "invalid: " + format_input_error(SourcePos{}, e.key(), e.problem(),
+                                                       e.expected(), e.got(), e.hint());
+    return r;
+  }
+
+  SimulationResult run_mission_index(std::uint64_t index, Scratch& w) const {
+    w.mission = {};
+    try {
+      spec_.run_sets(index, w.sets);
+      const MissionSpec m = mission_->resolve(w.sets);
+      const MissionResult res = run_mission(m);
+      w.mission = sweep_detail::mission_totals(res);
+      return sweep_detail::mission_result_totals(m, res);
+    } catch (const InputError& e) {
+      return invalid(e);
+    }
+  }
+
   const SweepSpec& spec_;
-  ScenarioTemplate base_;
+  std::optional<ScenarioTemplate> base_;
+  std::optional<MissionTemplate> mission_;
   Scenario base_scenario_;
   std::vector<NumericOverride> fields_;
   bool fast_ = false;
@@ -300,7 +332,8 @@ class BlockLoop {
           rows.status[k] = kRowInterrupted;  // cut in the middle: run again on --resume
           continue;
         }
-        const sweep_detail::ResultCells cells = sweep_detail::result_cells(r);
+        const sweep_detail::ResultCells cells =
+            sweep_detail::result_cells(r, maker_.is_mission() ? &scratch.mission : nullptr);
         rows.text[k] = spec_.run_cells(index) + "," + cells.text + "\n";
         rows.status[k] = !cells.ok ? kRowFailed : cells.saturated ? kRowSaturated : kRowOk;
         computed_.fetch_add(1, std::memory_order_relaxed);

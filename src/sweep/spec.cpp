@@ -27,7 +27,7 @@ namespace {
 constexpr double kMaxRuns = 1e12;
 
 /// The top-level keys of a sweep file.
-const std::vector<std::string> kTopKeys = {"base", "mode", "axes"};
+const std::vector<std::string> kTopKeys = {"base", "mission", "mode", "axes"};
 
 SourcePos pos_of(const std::string& file, const toml::source_region& r) {
   return SourcePos{file, r.begin.line, r.begin.column};
@@ -347,6 +347,18 @@ void read_top_keys(const toml::table& root, const fs::path& file, SweepSpec& spe
     if (p.is_relative()) p = file.parent_path() / p;
     spec.base = p;
   }
+  if (const toml::node* m = root.get("mission")) {
+    const auto* s = m->as_string();
+    if (s == nullptr) throw InputError(pos_of(display, m->source()), "mission", "must be a string", "a mission file path");
+    if (root.get("base") != nullptr) {
+      throw InputError(pos_of(display, m->source()), "mission", "base and mission exclude each other",
+                       "a base scenario or a base mission", {},
+                       "a mission names its robot itself (its `robot` key)");
+    }
+    fs::path p(s->get());
+    if (p.is_relative()) p = file.parent_path() / p;
+    spec.mission = p;
+  }
   if (const toml::node* m = root.get("mode")) {
     const auto* s = m->as_string();
     if (s == nullptr || (s->get() != "grid" && s->get() != "zip")) {
@@ -393,7 +405,56 @@ void read_axes(const toml::table& root, SweepSpec& spec) {
 
 /// Checks every value against the base scenario (each listed value, each value of a range up to
 /// 1,000 values, else its two ends); returns the base scenario's text (empty for the preset).
+/// Checks that the base mission accepts `text` for the axis' key (one value alone).
+void check_mission_value(const MissionTemplate& base, const SweepAxis& a, const std::string& value) {
+  try {
+    (void)base.resolve({a.key + "=" + value});
+  } catch (const InputError& e) {
+    axis_error(a, e.problem(), e.expected(), e.got(), e.hint());
+  }
+}
+
+/// check_values for a mission base: the same checks against MissionTemplate; returns its text.
+std::string check_mission_values(const toml::table& root, const SweepSpec& spec) {
+  const std::string& display = spec.source;
+  const toml::node* where = root.get("mission");
+  if (spec.preset) {
+    throw InputError(SourcePos{"--preset"}, "", "a mission sweep takes no --preset",
+                     "the mission's robot names its preset", in_quotes(*spec.preset));
+  }
+  std::string text;
+  try {
+    text = read_input(*spec.mission, "base mission");
+  } catch (const InputError& e) {
+    throw InputError(pos_of(display, where->source()), "mission", e.problem(), "a readable mission file",
+                     in_quotes(spec.mission->string()));
+  }
+  const MissionTemplate base = [&] {
+    try {
+      (void)MissionTemplate(*spec.mission);
+    } catch (const InputError& e) {
+      throw InputError(pos_of(display, where->source()), "mission",
+                       "the base mission is invalid: " + std::string(e.what()));
+    }
+    return MissionTemplate(*spec.mission, spec.base_sets);
+  }();
+  for (const auto& a : spec.axes) {
+    const std::uint64_t n = a.size();
+    if (a.kind == SweepAxis::Kind::list || n <= 1000) {
+      for (std::uint64_t i = 0; i < n; ++i) check_mission_value(base, a, a.text(i));
+    } else if (a.kind == SweepAxis::Kind::uniform) {
+      check_mission_value(base, a, num_text(a.from));
+      check_mission_value(base, a, num_text(std::nextafter(a.to, a.from)));
+    } else {
+      check_mission_value(base, a, a.text(0));
+      check_mission_value(base, a, a.text(n - 1));
+    }
+  }
+  return text;
+}
+
 std::string check_values(const toml::table& root, const SweepSpec& spec) {
+  if (spec.mission) return check_mission_values(root, spec);
   const std::string& display = spec.source;
   std::string base_text;
   if (spec.base) {

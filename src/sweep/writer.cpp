@@ -68,9 +68,31 @@ const std::array<SweepColumn, 15> kResultColumns = {{
      }},
 }};
 
+const std::array<sweep_detail::MissionColumn, 7> kMissionColumns = {{
+    {"distance_m", "m", "path length driven, int |v| dt over every leg",
+     [](const sweep_detail::MissionTotals& m) { return m.distance_m; }},
+    {"duration_s", "s", "the legs' durations summed, dwell included",
+     [](const sweep_detail::MissionTotals& m) { return m.duration_s; }},
+    {"energy_per_m_J", "J/m", "net_J / distance_m",
+     [](const sweep_detail::MissionTotals& m) { return m.energy_per_m_J; }},
+    {"cross_track_rms_m", "m", "RMS distance to the path, the legs weighted by their durations",
+     [](const sweep_detail::MissionTotals& m) { return m.cross_track_rms_m; }},
+    {"cross_track_max_m", "m", "largest distance to the path",
+     [](const sweep_detail::MissionTotals& m) { return m.cross_track_max_m; }},
+    {"rounds", "1", "rounds of the legs begun",
+     [](const sweep_detail::MissionTotals& m) { return m.rounds; }},
+    {"soc_end", "1", "state of charge at the end (empty without a [battery])",
+     [](const sweep_detail::MissionTotals& m) { return *m.soc_end; },
+     [](const sweep_detail::MissionTotals& m) { return m.soc_end.has_value(); }},
+}};
+
 }  // namespace
 
 std::span<const SweepColumn> sweep_result_columns() { return kResultColumns; }
+
+namespace sweep_detail {
+std::span<const MissionColumn> mission_columns() { return kMissionColumns; }
+}  // namespace sweep_detail
 
 std::string sweep_result_header() {
   std::string h;
@@ -81,7 +103,10 @@ std::string sweep_result_header() {
 std::string sweep_header(const SweepSpec& spec) {
   std::string h;
   for (const auto& a : spec.axes) h += sweep_detail::csv_cell(a.key) + ",";
-  return h + sweep_result_header();
+  if (!spec.mission) return h + sweep_result_header();
+  for (const SweepColumn& c : kResultColumns) h += std::string(c.name) + ",";
+  for (const auto& c : kMissionColumns) h += std::string(c.name) + ",";
+  return h + kSweepStatusColumn;
 }
 
 std::string sweep_result_cells(const SimulationResult& r) { return sweep_detail::result_cells(r).text; }
@@ -105,7 +130,7 @@ std::string csv_cell(std::string_view s) {
   return out + "\"";
 }
 
-ResultCells result_cells(const SimulationResult& r) {
+ResultCells result_cells(const SimulationResult& r, const MissionTotals* mission) {
   ResultCells cells;
   std::string cause;
   if (r.ok()) {
@@ -122,6 +147,21 @@ ResultCells result_cells(const SimulationResult& r) {
       }
       fmt::format_to(std::back_inserter(cells.text), "{},", text::csv_number(v));
     }
+    if (mission != nullptr) {
+      for (const MissionColumn& c : kMissionColumns) {
+        if (!cause.empty()) break;
+        if (c.has != nullptr && !c.has(*mission)) {
+          cells.text += ',';
+          continue;
+        }
+        const double v = c.value(*mission);
+        if (!std::isfinite(v)) {
+          cause = fmt::format("non-finite result: {} = {}", c.name, text::num_text(v));
+          break;
+        }
+        fmt::format_to(std::back_inserter(cells.text), "{},", text::csv_number(v));
+      }
+    }
     if (cause.empty()) {
       cells.saturated = r.tracking && r.tracking->saturated();
       cells.text += cells.saturated ? kSweepSaturatedStatus : "ok";
@@ -131,7 +171,8 @@ ResultCells result_cells(const SimulationResult& r) {
   } else {
     cause = r.failure_cause.empty() ? std::string("failed") : r.failure_cause;
   }
-  cells.text.assign(kResultColumns.size(), ',');  // one empty cell per number
+  // one empty cell per number
+  cells.text.assign(kResultColumns.size() + (mission != nullptr ? kMissionColumns.size() : 0), ',');
   cells.text += csv_cell(cause);
   return cells;
 }

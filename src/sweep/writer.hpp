@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "ddmr/sweep/sweep.hpp"
+#include "mission_runs.hpp"
 
 namespace ddmr::sweep_detail {
 
@@ -32,9 +33,22 @@ struct ResultCells {
   bool saturated = false;  ///< status is "saturated"
 };
 
+/// One column of a mission sweep after the result columns (docs/sweep.md, "Missions").
+struct MissionColumn {
+  const char* name;     ///< the header cell: distance_m
+  const char* unit;     ///< SI unit of the value
+  const char* meaning;  ///< one line for the documentation
+  double (*value)(const MissionTotals& m);
+  bool (*has)(const MissionTotals& m) = nullptr;  ///< nullptr: every finished mission has it
+};
+
+/// The mission columns in CSV order: between the result columns and status.
+std::span<const MissionColumn> mission_columns();
+
 /// The result cells of a run, from the registry (sweep_result_columns()): the numbers and "ok"
 /// or "saturated", or empty numbers and the cause. An ok run with a non-finite number is written as failed.
-ResultCells result_cells(const SimulationResult& r);
+/// With `mission` (a mission sweep), its columns come between the numbers and the status.
+ResultCells result_cells(const SimulationResult& r, const MissionTotals* mission = nullptr);
 
 /// sweep.csv.part of DIR: opened on rank 0 after the folder checks, appended block by block,
 /// then synced and renamed to sweep.csv.

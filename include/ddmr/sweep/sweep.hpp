@@ -8,6 +8,10 @@
 //   "payload.mass" = { from = 0.0, to = 20.0, count = 21 }
 //   "input.right.amplitude" = [6.0, 9.0, 12.0]
 //   "motor.resistance" = { uniform = [0.6, 0.8], count = 100, seed = 7 }
+//
+// Or a mission (docs/mission.md) as the base of every run: `mission = "delivery.toml"` instead of
+// `base`, and axes of mission keys ("limits.max_speed", "leg[1].payload_mass",
+// "limits.corner_radius") or robot keys; each row is then the whole mission.
 #pragma once
 
 #include <cstdint>
@@ -58,12 +62,15 @@ enum class SweepMode { grid, zip };
 struct SweepSpec {
   std::string source;                        ///< the sweep file as given
   std::optional<std::filesystem::path> base; ///< the base scenario, resolved against the file
+  /// The base mission (`mission = "..."`), resolved against the file; exclusive with `base`.
+  std::optional<std::filesystem::path> mission;
   SweepMode mode = SweepMode::grid;
   std::vector<SweepAxis> axes;               ///< in file order
   /// `ddmr sweep --preset NAME`: the preset of the base scenario (wins over its `preset` key).
   std::optional<std::string> preset;
-  /// `ddmr sweep --set KEY=VALUE`: applied to the base scenario after its file, before each run's
-  /// axis values (an axis of the same key wins), as `ddmr simulate --set` applies them.
+  /// `ddmr sweep --set KEY=VALUE`: applied to the base scenario (or mission) after its file,
+  /// before each run's axis values (an axis of the same key wins), as `ddmr simulate --set` (or
+  /// `ddmr mission --set`) applies them.
   std::vector<std::string> base_sets;
   /// Identifies the sweep: the file, the base scenario's contents, --preset and --set.
   std::string fingerprint;
