@@ -9,8 +9,8 @@ message(STATUS "ddmr Python module: for ${Python3_EXECUTABLE} (Python ${Python3_
                "${Python3_NumPy_VERSION}, pybind11 ${pybind11_VERSION}) into ${ddmr_py_dir}")
 
 pybind11_add_module(ddmr_python MODULE
-  src/module.cpp src/convert.cpp src/scenario.cpp src/run.cpp src/batch.cpp src/optimize.cpp src/fit.cpp)
-target_link_libraries(ddmr_python PRIVATE ddmr::io ddmr::sweep ddmr::optimize ddmr::fit Python3::NumPy ddmr_warnings)
+  src/module.cpp src/convert.cpp src/scenario.cpp src/run.cpp src/batch.cpp src/optimize.cpp src/fit.cpp src/mission.cpp)
+target_link_libraries(ddmr_python PRIVATE ddmr::io ddmr::sweep ddmr::optimize ddmr::fit ddmr::mission Python3::NumPy ddmr_warnings)
 target_include_directories(ddmr_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set_target_properties(ddmr_python PROPERTIES
   OUTPUT_NAME _ddmr

@@ -11,22 +11,28 @@ from ._ddmr import (  # noqa: F401
     CompareResult,
     FitResult,
     InputError,
+    Mission,
+    MissionResult,
     OptimizeResult,
     Result,
     Scenario,
     __version__,
     compare,
     fit,
+    load_mission,
     load_scenario,
     optimize,
     preset,
     presets,
+    run_mission,
+    run_missions,
     simulate,
     simulate_batch,
 )
 
 # the classes and the error are ddmr's, not the extension's (repr, help, pickling names)
-for _name in ("CompareResult", "FitResult", "InputError", "OptimizeResult", "Result", "Scenario"):
+for _name in ("CompareResult", "FitResult", "InputError", "Mission", "MissionResult",
+              "OptimizeResult", "Result", "Scenario"):
     globals()[_name].__module__ = "ddmr"
 del _name
 
@@ -34,15 +40,20 @@ __all__ = [
     "CompareResult",
     "FitResult",
     "InputError",
+    "Mission",
+    "MissionResult",
     "OptimizeResult",
     "Result",
     "Scenario",
     "compare",
     "fit",
+    "load_mission",
     "load_scenario",
     "optimize",
     "preset",
     "presets",
+    "run_mission",
+    "run_missions",
     "simulate",
     "simulate_batch",
 ]

@@ -81,6 +81,32 @@ class OptimizeResult:
     @property
     def warnings(self) -> list[str]: ...
 
+class Mission:
+    """A mission file resolved: its robot and its planned legs."""
+    @property
+    def legs(self) -> int: ...
+    @property
+    def repeat(self) -> int: ...
+    @property
+    def robot(self) -> Scenario: ...
+    @property
+    def source(self) -> str: ...
+
+class MissionResult:
+    """The outcome of ddmr.run_mission."""
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def failure(self) -> str: ...
+    @property
+    def summary(self) -> dict[str, Any]: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    @property
+    def timeseries(self) -> Optional[dict[str, npt.NDArray[np.float64]]]: ...
+
 SetFlags = Union[Mapping[str, Union[float, int, bool, str]], Iterable[str], None]
 
 def load_scenario(path_or_toml_text: Union[str, PathLike[str], None] = None, *,
@@ -110,3 +136,13 @@ def simulate_batch(base: Scenario, overrides: Mapping[str, npt.ArrayLike], *,
                    mode: Literal["zip", "grid"] = "zip",
                    threads: int = 0) -> dict[str, npt.NDArray[Any]]:
     """The runs of `ddmr sweep` in memory: {sweep.csv column: array}."""
+
+def load_mission(path_or_toml_text: Union[str, PathLike[str]], *,
+                 set: SetFlags = None) -> Mission:
+    """A mission file or TOML text, with --set overrides of mission and robot keys."""
+
+def run_mission(mission: Mission, *, timeseries: bool = False) -> MissionResult:
+    """`ddmr mission` (timeseries=False: the summary only); GIL released, Ctrl-C honoured."""
+
+def run_missions(missions: Sequence[Mission], *, threads: int = 0) -> list[MissionResult]:
+    """Many missions summary-only on the C++ batch, in order."""

@@ -17,5 +17,7 @@ void bind_batch(pybind11::module_& m);
 void bind_optimize(pybind11::module_& m);
 /// ddmr.fit and its result (fit.cpp).
 void bind_fit(pybind11::module_& m);
+/// ddmr.load_mission, ddmr.run_mission, ddmr.run_missions and their results (mission.cpp).
+void bind_mission(pybind11::module_& m);
 
 }  // namespace ddmr::python

@@ -18,4 +18,5 @@ PYBIND11_MODULE(_ddmr, m) {
   ddmr::python::bind_batch(m);
   ddmr::python::bind_optimize(m);
   ddmr::python::bind_fit(m);
+  ddmr::python::bind_mission(m);
 }
