@@ -174,9 +174,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadSweep{"invalid_toml", "[axes\n", ":1:6: invalid TOML"},
         BadSweep{"unknown_top_key", "modes = \"grid\"\n[axes]\n\"payload.mass\" = [1]\n",
-                 ":1:1: modes: unknown key; expected one of base, mode, axes [hint: did you mean mode?]"},
+                 ":1:1: modes: unknown key; expected one of base, mission, mode, axes [hint: did you mean mode?]"},
         BadSweep{"unknown_top_key_axis", "axis = 1\n[axes]\n\"payload.mass\" = [1]\n",
-                 ":1:1: axis: unknown key; expected one of base, mode, axes [hint: did you mean axes?]"},
+                 ":1:1: axis: unknown key; expected one of base, mission, mode, axes [hint: did you mean axes?]"},
         BadSweep{"unknown_scenario_section", "[axes]\n\"simulaton.duration\" = [1, 2]\n",
                  ":2:1: axes.\"simulaton.duration\": unknown key [hint: did you mean simulation.duration?]"},
         BadSweep{"unknown_nested_key", "[axes.motor]\nresistanc = [0.6, 0.7]\n",
