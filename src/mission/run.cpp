@@ -94,28 +94,20 @@ Scenario leg_scenario(const MissionSpec& mission, std::size_t leg, const Pose2& 
 
 namespace {
 
-/// Adds one run's energy terms into `into` (a leg of a motion run and a dwell run).
-void add_energy(EnergySummary& into, const EnergySummary& x) {
-  into.net_J += x.net_J;
-  into.drawn_J += x.drawn_J;
-  into.returned_J += x.returned_J;
-  into.right_J += x.right_J;
-  into.left_J += x.left_J;
-  into.drawn_right_J += x.drawn_right_J;
-  into.drawn_left_J += x.drawn_left_J;
-  into.returned_right_J += x.returned_right_J;
-  into.returned_left_J += x.returned_left_J;
-  into.copper_loss_J += x.copper_loss_J;
-  into.friction_loss_J += x.friction_loss_J;
-  into.conversion_mismatch_J += x.conversion_mismatch_J;
-  into.coulomb_loss_J += x.coulomb_loss_J;
-  into.gear_loss_J += x.gear_loss_J;
-  into.rolling_loss_J += x.rolling_loss_J;
-  into.driver_loss_J += x.driver_loss_J;
-  into.electronics_J += x.electronics_J;
-  into.brake_loss_J += x.brake_loss_J;
-  into.bus_J += x.bus_J;
-  into.source_J += x.source_J;
+/// Adds one run's energy ledger to `into`, the runs taken in time order (a leg's motion and its
+/// dwell, the legs of a mission), from the ledger's registries so that no term is forgotten: the
+/// dissipated terms and the source fields summed, a stored term's initial value from the first run
+/// (`first`) and its final value from the last one, the balance residuals summed.
+void add_energy(EnergySummary& into, const EnergySummary& x, bool first) {
+  for (const PowerTerm& t : kPowerTerms) {
+    if (t.kind == TermKind::dissipated) {
+      into.*t.field += x.*t.field;
+      continue;
+    }
+    into.*t.field = x.*t.field;
+    if (first && t.initial_field != nullptr) into.*t.initial_field = x.*t.initial_field;
+  }
+  for (const SourceField& f : kSourceFields) into.*f.field += x.*f.field;
   into.balance_residual_J += x.balance_residual_J;
 }
 
@@ -187,13 +179,19 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
       L.payload_mass = payload;
       L.energy = r.energy;
       L.peak_current_A = r.peak.current_A;
-      if (r.tracking) L.saturated_s = r.tracking->saturated_time_s;
+      if (r.tracking) {
+        L.saturated_s = r.tracking->saturated_time_s;
+        L.max_tracking_error_radps = r.tracking->max_wheel_speed_error_radps;
+      }
       if (r.power_train) L.current_limited_s = r.power_train->current_limited_s;
       L.end_pose = Pose2{r.final.x_m, r.final.y_m, r.final.heading_rad};
       if (r.battery) {
         L.soc_end = r.battery->soc_final;
         soc = r.battery->soc_final;
         L.cutoff = r.battery->cutoff_time_s.has_value();
+        L.charge_Ah = r.battery->charge_Ah;
+        L.chemical_J = r.battery->chemical_energy_J;
+        if (r.battery->cutoff_time_s) L.cutoff_time_s = t0 + *r.battery->cutoff_time_s;
       }
       // the dwell: standing still, the motors at 0 V, the electronics on
       if (leg.dwell_s > 0.0 && !L.cutoff) {
@@ -206,7 +204,7 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
           stop(w, n, round, " dwell");
           return res;
         }
-        add_energy(L.energy, w.energy);
+        add_energy(L.energy, w.energy, false);
         L.duration_s += w.final.time_s;
         L.distance_m += w.distance_m.value_or(0.0);
         L.peak_current_A = std::max(L.peak_current_A, w.peak.current_A);
@@ -214,6 +212,9 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
           L.soc_end = w.battery->soc_final;
           soc = w.battery->soc_final;
           L.cutoff = w.battery->cutoff_time_s.has_value();
+          L.charge_Ah += w.battery->charge_Ah;
+          L.chemical_J += w.battery->chemical_energy_J;
+          if (w.battery->cutoff_time_s) L.cutoff_time_s = t0 + r.final.time_s + *w.battery->cutoff_time_s;
         }
         sink.merge(dsink);
       }
@@ -265,14 +266,7 @@ double MissionResult::duration_s() const {
 
 EnergySummary MissionResult::energy() const {
   EnergySummary e;
-  for (const LegResult& l : legs) add_energy(e, l.energy);
-  if (!legs.empty()) {
-    e.kinetic_initial_J = legs.front().energy.kinetic_initial_J;
-    e.kinetic_final_J = legs.back().energy.kinetic_final_J;
-    e.magnetic_final_J = legs.back().energy.magnetic_final_J;
-    e.potential_initial_J = legs.front().energy.potential_initial_J;
-    e.potential_final_J = legs.back().energy.potential_final_J;
-  }
+  for (std::size_t k = 0; k < legs.size(); ++k) add_energy(e, legs[k].energy, k == 0);
   return e;
 }
 

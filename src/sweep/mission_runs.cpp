@@ -18,48 +18,33 @@ SimulationResult mission_result_totals(const MissionSpec& mission, const Mission
   t.energy = r.energy();
   TrackingReport tr;
   PowerTrainReport pt;
-  std::optional<BatteryReport> battery;
   double distance = 0.0;
+  const bool battery = mission.robot.battery.has_value();
+  BatteryReport b;
   for (const LegResult& leg : r.legs) {
-    const SimulationResult& run = leg.run;
-    t.peak.current_A = std::max(t.peak.current_A, run.peak.current_A);
-    t.peak.current_right_A = std::max(t.peak.current_right_A, run.peak.current_right_A);
-    t.peak.current_left_A = std::max(t.peak.current_left_A, run.peak.current_left_A);
-    t.peak.power_W = std::max(t.peak.power_W, run.peak.power_W);
-    t.peak.regen_power_W = std::max(t.peak.regen_power_W, run.peak.regen_power_W);
-    t.peak.speed_mps = std::max(t.peak.speed_mps, run.peak.speed_mps);
-    if (run.tracking) {
-      tr.max_wheel_speed_error_radps =
-          std::max(tr.max_wheel_speed_error_radps, run.tracking->max_wheel_speed_error_radps);
-      tr.saturated_time_s += run.tracking->saturated_time_s;
-      tr.kp = run.tracking->kp;
-      tr.ki = run.tracking->ki;
-      tr.supply_voltage = run.tracking->supply_voltage;
-    }
-    if (run.power_train) {
-      pt.current_limited_s += run.power_train->current_limited_s;
-      pt.events += run.power_train->events;
-    }
-    if (run.battery) {
-      if (!battery) {
-        battery = *run.battery;
-        battery->charge_Ah = battery->chemical_energy_J = 0.0;
-        battery->cutoff_time_s.reset();
-      }
-      battery->charge_Ah += run.battery->charge_Ah;
-      battery->chemical_energy_J += run.battery->chemical_energy_J;
-      battery->soc_final = run.battery->soc_final;
-      battery->min_voltage_V = std::min(battery->min_voltage_V, run.battery->min_voltage_V);
-      if (run.battery->cutoff_time_s && !battery->cutoff_time_s)
-        battery->cutoff_time_s = leg.start_time_s + *run.battery->cutoff_time_s;
-    }
+    t.peak.current_A = std::max(t.peak.current_A, leg.peak_current_A);
+    tr.max_wheel_speed_error_radps = std::max(tr.max_wheel_speed_error_radps, leg.max_tracking_error_radps);
+    tr.saturated_time_s += leg.saturated_s;
+    pt.current_limited_s += leg.current_limited_s;
     distance += leg.distance_m;
-    t.final = run.final;
-    t.final.time_s = leg.start_time_s + run.final.time_s;
+    b.charge_Ah += leg.charge_Ah;
+    b.chemical_energy_J += leg.chemical_J;
+    if (leg.soc_end) b.soc_final = *leg.soc_end;
+    if (leg.cutoff_time_s && !b.cutoff_time_s) b.cutoff_time_s = leg.cutoff_time_s;
+  }
+  if (!r.legs.empty()) {
+    const LegResult& last = r.legs.back();
+    t.final.time_s = last.start_time_s + last.duration_s;
+    t.final.x_m = last.end_pose.x;
+    t.final.y_m = last.end_pose.y;
+    t.final.heading_rad = last.end_pose.heading;
+  }
+  if (battery) {
+    b.initial_soc = mission.robot.battery->initial_soc;
+    t.battery = b;
   }
   t.tracking = tr;
   if (make_drive_model(mission.robot.robot).is_hybrid()) t.power_train = pt;
-  t.battery = battery;
   t.distance_m = distance;
   return t;
 }

@@ -23,9 +23,10 @@ struct MissionTotals {
 };
 
 /// The mission's legs as one result: status and cause of the first failed leg; the energy terms,
-/// the time saturated and current-limited summed; the peaks the largest; the final state that of
-/// the last leg; the battery's charge and chemical energy summed, its cutoff time from the
-/// mission's start.
+/// the time saturated and current-limited summed; the peak current and the largest wheel-speed
+/// error the largest of the legs; the final pose that of the last leg; the battery's charge and
+/// chemical energy summed, its cutoff time from the mission's start. What the sweep's result
+/// columns read is filled; the rest (the solver's work, the other peaks) is left at zero.
 SimulationResult mission_result_totals(const MissionSpec& mission, const MissionResult& r);
 
 /// The mission columns' values of a finished mission.

@@ -116,7 +116,11 @@ struct LegResult {
   double peak_current_A = 0.0;
   double saturated_s = 0.0;        ///< time either motor sat at the voltage available
   double current_limited_s = 0.0;  ///< time either driver held its current limit
+  double max_tracking_error_radps = 0.0;  ///< largest |reference - actual| wheel speed, rad/s
   std::optional<double> soc_end;   ///< with a battery
+  double charge_Ah = 0.0;          ///< charge drawn from the battery (motion and dwell)
+  double chemical_J = 0.0;         ///< chemical energy the battery gave (motion and dwell)
+  std::optional<double> cutoff_time_s;  ///< when the battery reached its cutoff, s from the mission's start
   bool cutoff = false;             ///< the battery reached its cutoff in this leg
   Pose2 end_pose;                  ///< where the robot ended
   double end_position_error_m = 0.0;  ///< |end position - planned end|, m
