@@ -42,3 +42,8 @@ add_executable(ddmr_bench_follower bench_follower.cpp)
 target_link_libraries(ddmr_bench_follower PRIVATE ddmr::sim benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)
 # ---- end followers
+# ---- missions: the path queries of the followers (docs/paths.md)
+add_executable(ddmr_bench_path bench_path.cpp)
+target_link_libraries(ddmr_bench_path PRIVATE ddmr::inputs benchmark::benchmark
+                      benchmark::benchmark_main ddmr_warnings)
+# ---- end missions: paths

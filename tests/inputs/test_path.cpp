@@ -1,8 +1,6 @@
 // Paths: placement of lines, arcs and turns against their closed forms, poses along them,
 // projection and circle intersection against analytic geometry, waypoint corners rounded by the
 // tangent arc, the error messages, and the mirror image.
-#include "ddmr/inputs/path.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "ddmr/inputs/path.hpp"
 
 namespace ddmr {
 namespace {
@@ -123,7 +123,8 @@ TEST(Path, PoseAtMatchesTheArcClosedFormAndTheTinyCurvatureLimit) {
 }
 
 TEST(Path, PoseAtIsContinuousInsideARunAndTakesTheLaterSegmentOnABoundary) {
-  const Path p = path_from_segments({0, 0, 0}, {line(1.0), arc(0.5, kPi), line(0.5), arc(2.0, -1.0)});
+  const Path p =
+      path_from_segments({0, 0, 0}, {line(1.0), arc(0.5, kPi), line(0.5), arc(2.0, -1.0)});
   for (std::size_t i = 1; i < p.segments().size(); ++i) {
     const double s = p.segments()[i].s_start;
     double k_at = 0.0;
@@ -141,7 +142,8 @@ TEST(Path, PoseAtIsContinuousInsideARunAndTakesTheLaterSegmentOnABoundary) {
 }
 
 TEST(Path, PoseAtATurnIsThePoseAfterIt) {
-  const Path p = path_from_segments({0, 0, 0}, {line(1.0), turn(kPi / 2), turn(kPi / 4), line(1.0)});
+  const Path p =
+      path_from_segments({0, 0, 0}, {line(1.0), turn(kPi / 2), turn(kPi / 4), line(1.0)});
   const Pose2 q = p.pose_at(1.0);
   EXPECT_EQ(q.x, 1.0);
   EXPECT_NEAR(q.heading, 3 * kPi / 4, 1e-15);  // one rounding of the sum
@@ -149,6 +151,23 @@ TEST(Path, PoseAtATurnIsThePoseAfterIt) {
   EXPECT_EQ(only_turn.length(), 0.0);
   EXPECT_EQ(only_turn.pose_at(0.0).heading, 1.5);
   EXPECT_EQ(only_turn.end().heading, 1.5);
+}
+
+TEST(Path, AnEmptyPathAndAPathOfTurnsOnlyAnswerEveryQuery) {
+  const Path empty;
+  EXPECT_EQ(empty.length(), 0.0);
+  EXPECT_EQ(empty.end().x, 0.0);
+  EXPECT_FALSE(empty.circle_intersection(1, 0, 1, 0).has_value());
+  const Path turns = path_from_segments({1, 2, 0}, {turn(kPi / 2), turn(kPi / 2)});
+  // no driven segment: the start point with the pose at s = 0 (after the turns: heading pi),
+  // seen from 1 m east of it, that is 1 m behind
+  const PathProjection r = turns.project({2, 2, 0.5}, 0, 0);
+  EXPECT_EQ(r.s, 0.0);
+  EXPECT_NEAR(r.along_track, -1.0, 1e-15);
+  EXPECT_NEAR(r.cross_track, 0.0, 1e-15);
+  EXPECT_NEAR(r.heading_error, 0.5 - kPi, 1e-15);
+  EXPECT_FALSE(turns.circle_intersection(1, 2, 0.0, 0.0).has_value());
+  EXPECT_NEAR(turns.end().heading, kPi, 1e-15);
 }
 
 // ---- projection
@@ -279,8 +298,8 @@ TEST(Path, CircleIntersectionWithALine) {
   // 1e-14: coordinates of order 3 through a quadratic
   EXPECT_NEAR(*p.circle_intersection(cx, cy, 0.5, 0.0), 2 - half, 1e-14);
   EXPECT_NEAR(*p.circle_intersection(cx, cy, 0.5, 1.7), 2 + half, 1e-14);
-  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.5, 2.5).has_value());  // past both roots
-  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.2, 0.0).has_value());  // the circle misses
+  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.5, 2.5).has_value());   // past both roots
+  EXPECT_FALSE(p.circle_intersection(cx, cy, 0.2, 0.0).has_value());   // the circle misses
   EXPECT_FALSE(p.circle_intersection(cx, cy, 20.0, 0.0).has_value());  // the path ends first
   // tangent: one root at the foot
   EXPECT_NEAR(*p.circle_intersection(cx, cy, 0.3, 0.0), 2.0, 1e-7);  // sqrt of a rounding: 1e-7
@@ -296,6 +315,23 @@ TEST(Path, CircleIntersectionAtASegmentJointAndAcrossTurns) {
   const double chord = std::sqrt(2.0 - std::sqrt(2.0));
   EXPECT_NEAR(*p.circle_intersection(1.0, 0.0, chord, 1.0 + 1e-9), 1.0 + kPi / 4, 1e-14);
   EXPECT_FALSE(p.circle_intersection(0.0, 0.0, -1.0, 0.0).has_value());
+}
+
+TEST(Path, ProjectionAndIntersectionStayExactOnAnArcOfHugeRadius) {
+  // radius 1e7 m over 10 m: the centre is 1e7 m away, so the closed forms through it lose ~1e-9 m;
+  // the Newton polish on the segment's own closed form brings them back to rounding
+  const double rho = 1e7;
+  const Path p = path_from_segments({3, 4, 0.2}, {arc(rho, 1e-6)});
+  const Pose2 at = p.pose_at(5.0);
+  const double d = 0.3;
+  const Pose2 q{at.x - d * std::sin(at.heading), at.y + d * std::cos(at.heading), at.heading};
+  const PathProjection r = p.project(q, 0.0, p.length());
+  // 1e-13: order-5 coordinates, a few roundings (against 1e-9 without the polish)
+  EXPECT_NEAR(r.s, 5.0, 1e-13);
+  EXPECT_NEAR(r.cross_track, d, 1e-13);
+  const std::optional<double> s = p.circle_intersection(at.x, at.y, 0.5, 5.0);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(*s - 5.0, 2 * rho * std::asin(0.5 / (2 * rho)), 1e-13);
 }
 
 // ---- waypoints
@@ -333,8 +369,9 @@ TEST(Path, WaypointCornersAreRoundedByTheTangentArc) {
 TEST(Path, WaypointCornerOfAnyAngleKeepsTheHeadingContinuous) {
   // a right turn of 120 deg at (3, 0) towards (3 + 2 cos(-120 deg), 2 sin(-120 deg)), then west
   const double d1 = -2 * kPi / 3;
-  const std::vector<std::array<double, 2>> pts = {
-      {3, 0}, {3 + 2 * std::cos(d1), 2 * std::sin(d1)}, {3 + 2 * std::cos(d1) - 3, 2 * std::sin(d1)}};
+  const std::vector<std::array<double, 2>> pts = {{3, 0},
+                                                  {3 + 2 * std::cos(d1), 2 * std::sin(d1)},
+                                                  {3 + 2 * std::cos(d1) - 3, 2 * std::sin(d1)}};
   const double rho = 0.4;
   const Path p = path_from_waypoints({0, 0, 0}, pts, rho);
   // corner 2: from direction -120 deg to 180 deg: a right turn of 60 deg
@@ -392,49 +429,73 @@ TEST(Path, HeadingJumpsBecomeTurnsInPlaceWithNotes) {
 }
 
 TEST(Path, WaypointErrors) {
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{4, 0}, {4, 1}, {0, 1}}, 1.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{4, 0}, {4, 1}, {0, 1}}, 1.0);
+            }),
             "waypoint 1: the rounded corners do not fit in the 1 m side from waypoint 0 to "
             "waypoint 1: tangent lengths 1 + 1 = 2 m; expected corner_radius <= 0.5 m, got 1");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 2}}, 2.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 2}}, 2.0);
+            }),
             "waypoint 0: the rounded corners do not fit in the 1 m side from the start to "
             "waypoint 0: tangent lengths 0 + 2 = 2 m; expected corner_radius <= 1 m, got 2");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 0}}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 0}}, 0.0);
+            }),
             "waypoint 1: repeats waypoint 0; expected a point more than 1e-09 m away, got (1, 0), "
             "0 m away");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}}, -0.1); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}}, -0.1);
+            }),
             "corner_radius must be >= 0 and finite; expected >= 0 m, got -0.1");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}}, kNaN); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}}, kNaN);
+            }),
             "corner_radius must be >= 0 and finite; expected >= 0 m, got nan");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {}, 0.0);
+            }),
             "waypoints: need a point away from the start; expected at least one waypoint more "
             "than 1e-09 m from (0, 0), got none");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{0, 0}}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{0, 0}}, 0.0);
+            }),
             "waypoints: need a point away from the start; expected at least one waypoint more "
             "than 1e-09 m from (0, 0), got only the start");
-  EXPECT_EQ(message_of([] { path_from_waypoints({0, 0, 0}, {{1, 0}, {kNaN, 0}}, 0.0); }),
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1, 0}, {kNaN, 0}}, 0.0);
+            }),
             "waypoint 1: coordinates must be finite; expected finite x, y m, got nan, 0");
+  EXPECT_EQ(message_of([] {
+              path_from_waypoints({0, 0, 0}, {{1e308, 0}, {-1e308, 0}}, 0.0);
+            }),
+            "waypoint 1: too far from the point before; expected a finite distance, got "
+            "(-1e+308, 0) after (1e+308, 0)");
   // a corner exactly fitting its side is fine: t = 1 on a side of 1
   EXPECT_NO_THROW(path_from_waypoints({0, 0, 0}, {{1, 0}, {1, 2}}, 1.0));
 }
 
 TEST(Path, SegmentErrors) {
   const Pose2 o{0, 0, 0};
-  EXPECT_EQ(message_of([&] { path_from_segments(o, {line(1), line(-1)}); }),
+  EXPECT_EQ(message_of([&] {
+              path_from_segments(o, {line(1), line(-1)});
+            }),
             "segment 1: length must be > 0; expected > 0 m, got -1");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {line(0)}); }),
             "segment 0: length must be > 0; expected > 0 m, got 0");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {line(kNaN)}); }),
             "segment 0: length missing; expected a length > 0 m, got none");
-  EXPECT_EQ(message_of([&] { path_from_segments(o, {line(1), line(1), arc(-1, 1)}); }),
+  EXPECT_EQ(message_of([&] {
+              path_from_segments(o, {line(1), line(1), arc(-1, 1)});
+            }),
             "segment 2: radius must be > 0; expected > 0 m, got -1");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {arc(1, 0)}); }),
             "segment 0: angle must be != 0; expected a signed angle != 0 rad, got 0");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {arc(1, kNaN)}); }),
             "segment 0: angle missing; expected a signed angle != 0 rad, got none");
-  EXPECT_EQ(message_of([&] {
-              path_from_segments(o, {arc(std::numeric_limits<double>::infinity(), 1)});
-            }),
-            "segment 0: radius must be finite; expected a radius > 0 m, got inf");
+  EXPECT_EQ(
+      message_of([&] { path_from_segments(o, {arc(std::numeric_limits<double>::infinity(), 1)}); }),
+      "segment 0: radius must be finite; expected a radius > 0 m, got inf");
   EXPECT_EQ(message_of([&] { path_from_segments(o, {turn(0)}); }),
             "segment 0: angle must be != 0; expected a signed angle != 0 rad, got 0");
   SegmentSpec odd = line(1);
