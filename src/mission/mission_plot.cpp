@@ -89,6 +89,8 @@ std::vector<XyFigure> mission_figures(const MissionSpec& m, const MissionResult&
   for (std::size_t i = 0; i < m.legs.size(); ++i) {
     const Path& p = m.legs[i].plan->path();
     XySeries s{fmt::format("leg[{}] planned", i), {}, false, false, false};
+    s.line_type = static_cast<int>(i % 8) + 1;
+    s.dashed = true;
     const double len = p.length();
     const int n = std::max(2, static_cast<int>(std::ceil(len / 0.02)) + 1);
     for (int k = 0; k < n; ++k) {
@@ -106,6 +108,7 @@ std::vector<XyFigure> mission_figures(const MissionSpec& m, const MissionResult&
     const int leg = static_cast<int>(r.leg[lo]);
     XySeries& s = driven[leg];
     s.title = fmt::format("leg[{}] driven", leg);
+    s.line_type = leg % 8 + 1;
     for (std::size_t i : thin(lo, hi)) s.points.emplace_back(r.x[i], r.y[i]);
     lo = hi;
   }

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "ddmr/io/atomic_file.hpp"
@@ -27,7 +29,12 @@ PendingFigure xy_pending(const PlotOptions& o, const FigureFiles& ff, const XyFi
   if (any_y2) s += fmt::format("set y2label {}\nset y2tics\nset ytics nomirror\n", gp_quote(f.y2label));
   if (f.equal_scale) s += "set size ratio -1\n";
   for (const XySeries& x : f.series)
-    if (x.boxes) s += "set boxwidth 0.6\n";
+    if (x.boxes) {
+      s += "set boxwidth 0.6\n";
+      // bars start at 0 (their length is the value)
+      if (std::all_of(x.points.begin(), x.points.end(), [](const auto& p) { return p.second >= 0.0; }))
+        s += "set yrange [0:*]\n";
+    }
   std::string plot = "plot ";
   for (std::size_t i = 0; i < f.series.size(); ++i) {
     const XySeries& x = f.series[i];
@@ -36,11 +43,12 @@ PendingFigure xy_pending(const PlotOptions& o, const FigureFiles& ff, const XyFi
     for (const auto& [a, b] : x.points) pf.data += fmt::format("{:.10g} {:.10g}\n", a, b);
     pf.data += "\n\n";
     if (i) plot += ", ";
-    plot += fmt::format("datafile index {} using 1:2 {} lt {} axes {} title {}", i,
+    plot += fmt::format("datafile index {} using 1:2 {} lt {}{} axes {} title {}", i,
                         x.boxes         ? "with boxes fs solid 0.5 border"
                         : x.points_only ? "with points pt 7 ps 0.6"
                                         : "with lines",
-                        i + 1,
+                        x.line_type > 0 ? x.line_type : static_cast<int>(i) + 1,
+                        x.line_type > 0 ? (x.dashed ? " dt 2" : " dt 1") : "",
                         x.y2 ? "x1y2" : "x1y1", gp_quote(x.title));
   }
   s += plot + "\n";

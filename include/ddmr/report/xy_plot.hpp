@@ -21,6 +21,10 @@ struct XySeries {
   bool y2 = false;                              ///< against the right-hand axis
   bool points_only = false;                     ///< markers, not a line (measured data)
   bool boxes = false;                           ///< bars centred on x (energy per leg)
+  /// gnuplot line type (colour); 0 = the series' number. When given, the line is solid, or
+  /// dashed with `dashed` (a plan beside what was driven).
+  int line_type = 0;
+  bool dashed = false;
 };
 
 /// One xy figure.
