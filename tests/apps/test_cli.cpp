@@ -54,8 +54,8 @@ TEST(Cli, CommandLineErrorsAreOneLineWithADidYouMean) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out,
             "command line: simulat: unknown command; expected one of simulate, compare, reproduce, "
-            "plot, params, sweep, endurance, optimize, fit, motor, synth, presets, help [hint: did you "
-            "mean simulate?]\n");
+            "plot, params, sweep, endurance, optimize, fit, motor, synth, mission, presets, help "
+            "[hint: did you mean simulate?]\n");
   r = ddmr("simulate --outt x");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.out, "command line: --outt: unknown option for ddmr simulate;")) << r.out;

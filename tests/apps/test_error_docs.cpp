@@ -47,6 +47,9 @@ std::vector<DocCase> cases() {
                      "ocv_empty = 11.0\n"}},
        "", "optimize bat.toml", 2},
       // ---- end ddmr optimize
+      {"mission: a bad limit",  // ---- mission
+       {{"m.toml", "[limits]\nmax_speed = -1\n[[leg]]\nwaypoints = [[1.0, 0.0]]\n"}}, "",
+       "mission m.toml", 2},
       {"unknown option", {}, "", "simulate --outt x", 2},
       {"set without =", {}, "", "simulate --set motor.resistance 0.3", 2},
       {"option value", {}, "", "sweep s.toml --threads abc", 2},
