@@ -6,9 +6,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
+#include "ddmr/base/thread_pool.hpp"
 #include "ddmr/mission/mission.hpp"
 #include "ddmr/model/battery.hpp"
 #include "ddmr/sim/simulate.hpp"
@@ -249,6 +252,26 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
     res.warnings.push_back(fmt::format("the battery did not reach its cutoff in {} rounds",
                                        MissionSpec::kMaxCutoffRounds));
   return res;
+}
+
+void run_mission_batch(std::span<const MissionSpec> missions, std::span<MissionResult> results,
+                       unsigned threads, const RunOptions& options) {
+  if (missions.size() != results.size())
+    throw std::invalid_argument("run_mission_batch: as many results as missions are needed");
+  const std::size_t n = missions.size();
+  if (threads == 0) threads = default_thread_count();
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < n; ++i) results[i] = run_mission(missions[i], nullptr, options);
+    return;
+  }
+  // one mission at a time from a shared counter: missions differ widely in cost
+  std::atomic<std::size_t> next{0};
+  ThreadPool pool(threads);
+  pool.run([&](unsigned) {
+    for (std::size_t i; (i = next.fetch_add(1, std::memory_order_relaxed)) < n;)
+      results[i] = run_mission(missions[i], nullptr, options);
+  });
 }
 
 double MissionResult::distance_m() const {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -194,6 +195,25 @@ TEST(MissionRun, PayloadPickedUpIsAScenarioWithThatPayload) {
       "m.toml");
   const MissionResult q = ddmr::run_mission(light);
   EXPECT_LT(q.legs[1].energy.net_J, r.legs[1].energy.net_J);
+}
+
+TEST(MissionRun, BatchGivesTheSameResultsForAnyThreadCount) {
+  const ddmr::MissionTemplate t = [] {
+    return ddmr::MissionTemplate(std::filesystem::path(DDMR_SOURCE_DIR) / "tests" / "fuzz" /
+                                 "corpus" / "mission" / "segments.toml");
+  }();
+  std::vector<MissionSpec> ms;
+  for (const char* v : {"0.2", "0.3", "0.4"}) ms.push_back(t.resolve({std::string("limits.max_speed=") + v}));
+  std::vector<MissionResult> one(ms.size()), two(ms.size());
+  ddmr::run_mission_batch(ms, one, 1);
+  ddmr::run_mission_batch(ms, two, 2);
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    ASSERT_TRUE(one[i].ok()) << one[i].failure;
+    EXPECT_EQ(one[i].energy().net_J, two[i].energy().net_J);  // the same arithmetic: bit for bit
+    EXPECT_EQ(one[i].duration_s(), two[i].duration_s());
+  }
+  // a slower mission takes longer
+  EXPECT_GT(one[0].duration_s(), one[2].duration_s());
 }
 
 }  // namespace

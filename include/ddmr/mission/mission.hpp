@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -147,6 +148,13 @@ inline constexpr double kSummaryRowInterval = 0.01;
 /// nothing is allocated per row. Never throws for a failed run: the result says which leg.
 MissionResult run_mission(const MissionSpec& mission, MissionSink* rows = nullptr,
                           const RunOptions& options = {});
+
+/// Runs every mission summary-only (run_mission without a sink) into results[i], `threads`
+/// workers (0: one per core) taking one mission at a time; each result depends on its mission
+/// only, so the results are the same for any thread count. results.size() == missions.size().
+/// The batch API a sweep over a mission's keys uses (MissionTemplate::resolve per run).
+void run_mission_batch(std::span<const MissionSpec> missions, std::span<MissionResult> results,
+                       unsigned threads = 1, const RunOptions& options = {});
 
 /// The scenario of one leg's motion: the robot with the leg's follower driving its plan, starting
 /// at `start` with `payload_kg` carried and the battery at `soc` (if any), for the plan's duration.
