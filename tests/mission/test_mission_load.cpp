@@ -227,6 +227,14 @@ TEST(MissionLoad, EveryBadValueIsRefusedWithItsPosition) {
        "m.toml:3:16: leg[0].payload_mass: must be >= 0; expected >= 0, got -5"},
       {"dwell negative", std::string(kLeg) + "dwell = -1\n", {},
        "m.toml:3:9: leg[0].dwell: must be >= 0; expected >= 0, got -1"},
+      {"robot and preset", std::string("robot = \"r.toml\"\npreset = \"p3dx\"\n") + kLeg, {},
+       "m.toml:2:10: preset: cannot be given together with robot; expected robot = FILE or "
+       "preset = NAME, got both [hint: the robot file names its own preset]"},
+      {"robot file missing", std::string("robot = \"r.toml\"\n") + kLeg, {},
+       "m.toml:1:9: robot: cannot open scenario file (no such file); got \"r.toml\""},
+      {"set of the robot", kLeg, {"robot=x.toml"},
+       "--set #1:1:1: robot: cannot be set on the command line; expected robot = \"FILE\" in the "
+       "mission file [hint: set the robot's keys instead (motor.resistance=0.8)]"},
       {"set of a limit", kLeg, {"limits.max_speed=-0.4"},
        "--set #1:1:18: limits.max_speed: must be > 0; expected > 0, got -0.4"},
       {"set of a missing leg", kLeg, {"leg[3].dwell=1"},
