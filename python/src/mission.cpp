@@ -1,6 +1,6 @@
 // (mission file or text, --set) => ddmr.Mission; (mission) => ddmr.MissionResult: the run of
 // `ddmr mission`, its summary.json as a dict and its timeseries.csv as numpy arrays, the GIL
-// released while it runs; (missions) => their results on the C++ batch (mission_batch.hpp)
+// released while it runs; (missions) => their results on the C++ batch (run_mission_batch, mission.hpp)
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -13,7 +13,6 @@
 #include "ddmr/base/text.hpp"
 #include "ddmr/io/output.hpp"
 #include "ddmr/mission/mission.hpp"
-#include "ddmr/mission/mission_batch.hpp"
 #include "ddmr/mission/mission_output.hpp"
 
 namespace ddmr::python {
