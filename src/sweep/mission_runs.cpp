@@ -53,8 +53,8 @@ MissionTotals mission_totals(const MissionResult& r) {
   MissionTotals m;
   m.distance_m = r.distance_m();
   m.duration_s = r.duration_s();
-  const double net = r.energy().net_J;
-  m.energy_per_m_J = m.distance_m > 0.0 ? net / m.distance_m : 0.0;
+  // as summary.json's totals: what the bus takes (motors, driver, electronics, brake) per metre
+  if (m.distance_m >= 1e-3) m.energy_per_m_J = r.energy().bus_J / m.distance_m;
   double sq = 0.0, T = 0.0;
   for (const LegResult& leg : r.legs) {
     sq += leg.cross_track_rms_m * leg.cross_track_rms_m * leg.duration_s;

@@ -15,7 +15,8 @@ namespace ddmr::sweep_detail {
 struct MissionTotals {
   double distance_m = 0.0;         ///< int |v| dt over every leg
   double duration_s = 0.0;         ///< the legs' durations summed (dwell included)
-  double energy_per_m_J = 0.0;     ///< net_J / distance_m (0 for a mission that does not move)
+  /// bus_J / distance_m, as summary.json's totals.energy_per_m_J (none below 1 mm driven)
+  std::optional<double> energy_per_m_J;
   double cross_track_rms_m = 0.0;  ///< over every leg, each weighted by its duration
   double cross_track_max_m = 0.0;  ///< the largest of the legs
   double rounds = 0.0;             ///< rounds begun
