@@ -170,7 +170,7 @@ TEST(MissionCli, AnotherCommandsFolderIsRefusedUnlessForced) {
 TEST(MissionCli, TheDeliveryExampleRuns) {
   testing::ScratchDir dir;
   const fs::path out = dir / "out";
-  const testing::CliRun r = testing::run_ddmr("mission examples/mission_delivery.toml --quiet "
+  const testing::CliRun r = testing::run_ddmr("mission examples/missions/delivery.toml --quiet "
                                               "--summary-only --out '" + out.string() + "'");
   ASSERT_EQ(r.code, 0) << r.out;
   const json j = json::parse(testing::read_file(out / "summary.json"));
