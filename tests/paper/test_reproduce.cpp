@@ -71,6 +71,8 @@ TEST(Reproduce, EveryExampleRunsWithBalancedEnergy) {
   std::size_t n = 0;
   for (const auto& entry : fs::directory_iterator(ex)) {
     if (entry.path().extension() != ".toml") continue;
+    // a mission file is not a scenario (tests/apps/test_mission_cli.cpp runs it)
+    if (entry.path().filename().string().rfind("mission_", 0) == 0) continue;
     ++n;
     const Scenario s = load_scenario(entry.path(), std::nullopt, {});
     for (double L : {0.0, 0.66e-3}) {  // and the stiff variant of each
