@@ -24,10 +24,7 @@
 #include "ddmr/model/steady_state.hpp"
 #include "ddmr/scenario/load.hpp"
 #include "ddmr/scenario/overlay.hpp"
-#if __has_include("ddmr/scenario/path_csv.hpp")  // path files (the path branch's reader)
 #include "ddmr/scenario/path_csv.hpp"
-#define DDMR_MISSION_PATH_FILES 1
-#endif
 
 namespace ddmr {
 
@@ -317,13 +314,8 @@ Path leg_path(const LegEntries& leg, std::size_t index, const Pose2& start, doub
     path_key = prefix + "path_file";
     fs::path p = string_of(*pf, path_key, "a CSV file of x_m,y_m");
     if (p.is_relative()) p = base / p;
-#ifdef DDMR_MISSION_PATH_FILES
     const std::vector<std::array<double, 2>> pts = read_path_csv(p, p.string());
     return path_from_waypoints(start, pts, corner_radius);
-#else
-    throw InputError(pf->value_pos, path_key, "path files are not available in this build",
-                     "waypoints or segments", in_quotes(p.string()));
-#endif
   } catch (const std::invalid_argument& e) {
     // "waypoint K: problem" at the K-th point, as leg[N].waypoints[K] (a path file's points
     // have no position in the mission file: its key's value)

@@ -258,3 +258,34 @@ TEST(MissionLoad, PlanErrorsGoToTheLegsDuration) {
 }
 
 }  // namespace
+
+namespace {
+
+// A path file gives the same path as the same points written as waypoints; a bad value in it is
+// refused at its own line and column.
+TEST(MissionLoad, PathFileIsTheWaypointsItHolds) {
+  ddmr::testing::ScratchDir dir;
+  {
+    std::ofstream(dir / "route.csv") << "x_m,y_m\n2.0,0.0\n2.0,2.0\n0.0,2.0\n";
+    std::ofstream(dir / "bad.csv") << "x_m,y_m\n2.0,0.0\n2.0,abc\n";
+  }
+  const std::string display = (dir / "m.toml").string();
+  const ddmr::MissionSpec from_file =
+      load_mission_text("[[leg]]\npath_file = \"route.csv\"\n", display);
+  const ddmr::MissionSpec inline_points =
+      load_mission_text("[[leg]]\nwaypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]\n", display);
+  const ddmr::Path& a = from_file.legs[0].plan->path();
+  const ddmr::Path& b = inline_points.legs[0].plan->path();
+  ASSERT_EQ(a.segments().size(), b.segments().size());
+  EXPECT_EQ(a.length(), b.length());  // the same doubles through the same builder
+  EXPECT_EQ(from_file.legs[0].plan->duration(), inline_points.legs[0].plan->duration());
+  try {
+    (void)load_mission_text("[[leg]]\npath_file = \"bad.csv\"\n", display);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3:5: y_m: must be a number"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
