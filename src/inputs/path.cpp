@@ -423,6 +423,7 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
   // the vertices: the start position, then the waypoints (id = the waypoint's index, -1 = start)
   std::vector<std::array<double, 2>> v{{start.x, start.y}};
   std::vector<int> id{-1};
+  double total = 0.0;  // the polyline's length so far: the sum must stay finite too
   for (std::size_t k = 0; k < points.size(); ++k) {
     const double dx = points[k][0] - v.back()[0], dy = points[k][1] - v.back()[1];
     const double dist = std::hypot(dx, dy);
@@ -439,6 +440,11 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
                       "got ({}, {}) after ({}, {})",
                       k, num_text(points[k][0]), num_text(points[k][1]), num_text(v.back()[0]),
                       num_text(v.back()[1])));
+    total += dist;
+    if (!std::isfinite(total))
+      fail(fmt::format("waypoint {}: the path up to it is too long; expected a finite length, "
+                       "got more than {} m",
+                       k, num_text(total - dist)));
     v.push_back(points[k]);
     id.push_back(static_cast<int>(k));
   }
