@@ -16,17 +16,17 @@ SimulationResult mission_result_totals(const MissionSpec& mission, const Mission
     return t;
   }
   t.energy = r.energy();
+  // the sums and the peak the mission itself reports (MissionResult), the rest from its legs
+  t.peak.current_A = r.peak_current_A();
+  t.distance_m = r.distance_m();
   TrackingReport tr;
+  tr.saturated_time_s = r.saturated_s();
   PowerTrainReport pt;
-  double distance = 0.0;
   const bool battery = mission.robot.battery.has_value();
   BatteryReport b;
   for (const LegResult& leg : r.legs) {
-    t.peak.current_A = std::max(t.peak.current_A, leg.peak_current_A);
     tr.max_wheel_speed_error_radps = std::max(tr.max_wheel_speed_error_radps, leg.max_tracking_error_radps);
-    tr.saturated_time_s += leg.saturated_s;
     pt.current_limited_s += leg.current_limited_s;
-    distance += leg.distance_m;
     b.charge_Ah += leg.charge_Ah;
     b.chemical_energy_J += leg.chemical_J;
     if (leg.soc_end) b.soc_final = *leg.soc_end;
@@ -45,7 +45,6 @@ SimulationResult mission_result_totals(const MissionSpec& mission, const Mission
   }
   t.tracking = tr;
   if (make_drive_model(mission.robot.robot).is_hybrid()) t.power_train = pt;
-  t.distance_m = distance;
   return t;
 }
 
