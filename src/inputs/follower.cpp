@@ -131,9 +131,11 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
     return out;
   }
   // rotate toward the carrot in place when it is too far off the heading (Nav2's
-  // shouldRotateToPath), while the plan moves
+  // shouldRotateToPath), while the plan moves (its right limit: at a start from rest the law is
+  // the one that holds right after, else the right-hand side jumps there and the integrator's
+  // steps from it fail, docs/mission.md)
   const double angle = std::atan2(yc, xc);
-  if (pp.use_rotate_to_heading && st.speed > 0.0 && d2 > 0.0 &&
+  if (pp.use_rotate_to_heading && st.moving && d2 > 0.0 &&
       std::abs(angle) > pp.rotate_to_heading_min_angle) {
     out.rotating = true;
     out.command.omega = std::copysign(pp.rotate_to_heading_angular_vel, angle);

@@ -543,6 +543,7 @@ PlanState SpeedPlan::at(double t) const {
   st.pose = pose_along(sg, st.s - sg.s_start);
   st.speed = v;
   st.accel = a;
+  st.moving = v > 0.0 || (v == 0.0 && (a > 0.0 || (a == 0.0 && ph.decay == 0.0 && ph.jerk > 0.0)));
   st.curvature = sg.curvature;
   st.yaw_rate = sg.curvature * v;
   st.yaw_accel = sg.curvature * a;

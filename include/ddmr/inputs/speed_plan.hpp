@@ -77,6 +77,10 @@ struct PlanState {
   double yaw_accel = 0.0;     ///< phi'', rad/s^2
   double curvature = 0.0;     ///< of the path at s, 1/m (0 on a turn)
   bool turning = false;       ///< on a turn in place
+  /// The plan moves at t or right after it (the right limit: v > 0, or v = 0 with v' > 0, or
+  /// v = v' = 0 with v'' > 0), so that a law switching on it is right-continuous where a run
+  /// starts from rest (t = 0, after a stop).
+  bool moving = false;
   std::size_t segment = 0;
 };
 
