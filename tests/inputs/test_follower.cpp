@@ -193,6 +193,31 @@ TEST(PurePursuit, RotatesInPlaceWhenTheCarrotIsFarOffTheHeading) {
   EXPECT_EQ(rest.command.omega, 0.0);
 }
 
+TEST(PurePursuit, FromRestTheRotateSwitchIsTheRightLimitOfThePlan) {
+  // A leg that starts from rest with the carrot far off the heading: at t = 0 the plan's speed is
+  // 0 but it moves right after, so the law at 0 must be the one at 0+ (else the right-hand side
+  // jumps at the start and dopri5's steps from it underflow). Two starts: a constant
+  // acceleration (v = 0, v' > 0) and a jerk phase (v = v' = 0, v'' > 0).
+  const Path path = path_from_segments(Pose2{}, {line(10.0)});
+  PurePursuitParams pp;
+  for (const double jerk : {0.0, 1.0}) {
+    PlanPhase q;
+    q.t0 = 0.0;
+    q.t1 = 1.0;
+    q.a0 = jerk > 0.0 ? 0.0 : 0.5;
+    q.jerk = jerk;
+    q.segment = 0;
+    const SpeedPlan plan(path, {q});
+    const Pose2 off{0.0, 0.0, 1.0};  // the carrot at angle -1 rad, past 0.785
+    const PurePursuitPoint at0 = pure_pursuit(plan, pp, off, 0.0, 0.0);
+    const PurePursuitPoint after = pure_pursuit(plan, pp, off, 0.0, 1e-9);
+    EXPECT_TRUE(after.rotating) << jerk;
+    EXPECT_EQ(at0.rotating, after.rotating) << jerk;
+    EXPECT_EQ(at0.command.omega, after.command.omega) << jerk;
+    EXPECT_EQ(at0.command.v, 0.0) << jerk;
+  }
+}
+
 TEST(PurePursuit, FollowsAPlannedTurnWithHeadingFeedbackAndRestsAfterThePlan) {
   // a turn in place of +pi/2 at 0.5 rad/s: omega = 0.5 + turn_heading_gain (phi_plan - phi)
   const Path path = path_from_segments(Pose2{}, {turn(kPi / 2)});
