@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
+#include "ddmr/inputs/profile.hpp"
 #include "ddmr/model/battery.hpp"
 #include "ddmr/sim/simulate.hpp"
 #include "test_support.hpp"
@@ -72,6 +74,38 @@ TEST(BatteryRun, TheDriverAppliesAtMostTheTerminalVoltage) {
   EXPECT_TRUE(clamped) << "the 12 V request must be held at V_t";
   EXPECT_LT(std::abs(r.energy.balance_residual_J), 1e-9 * r.energy.drawn_J);
   EXPECT_LT(std::abs(r.battery->balance_residual_J), 1e-9 * r.battery->chemical_energy_J);
+}
+
+TEST(BatteryRun, AClampedMotorCountsAsSaturatedAsOnTheSupply) {
+  // A 3-m trapezoid in 3 s asks for ~14 rad/s, above what 12.7 V sustains: the PI loops saturate.
+  // On a battery with a flat 12.7 V OCV and R0 = 0 the terminal voltage is exactly 12.7 V, so the
+  // run is the 12.7 V ideal supply's: the same motion, and the same time saturated. (The battery
+  // clamp is found by bisection just below V_t; the saturated time used to compare |V| with V_t
+  // and stayed 0 on every battery run.)
+  TrapezoidRequest q;
+  q.target = 3.0;
+  q.duration = 3.0;
+  q.accel_fraction = 0.25;
+  q.max_speed = std::numeric_limits<double>::quiet_NaN();
+  q.max_accel = std::numeric_limits<double>::quiet_NaN();
+  Scenario ideal;
+  ideal.robot = testing::p3dx();
+  ideal.motion = MotionSpec{make_trapezoid_motion(q), std::nullopt, {}};
+  ideal.simulation.duration = 3.0;
+  ideal.simulation.method = IntegratorMethod::dopri5;
+  ideal.supply.voltage = 12.7;
+  Scenario bat = ideal;
+  bat.battery = linear_battery(12.7, 12.7, 0.0, 1e6);
+  const SimulationResult a = simulate(ideal), b = simulate(bat);
+  ASSERT_TRUE(a.ok() && b.ok()) << b.failure_cause;
+  ASSERT_TRUE(a.tracking.has_value() && b.tracking.has_value());
+  ASSERT_GT(a.tracking->saturated_time_s, 0.5) << "the request must exceed 12.7 V for a while";
+  EXPECT_TRUE(b.tracking->saturated());
+  // the clamp differs from 12.7 V by the bisection's 1e-13 relative width; the saturated-time
+  // integrand is a 0/1 switch whose switching times move by that much (the step control differs
+  // only in rounding): 1e-6 s
+  EXPECT_NEAR(b.tracking->saturated_time_s, a.tracking->saturated_time_s, 1e-6);
+  EXPECT_NEAR(b.final.x_m, a.final.x_m, 1e-7);
 }
 
 TEST(BatteryRun, ConstantPowerToCutoffMatchesTheClosedForm) {

@@ -158,7 +158,11 @@ class PoweredSystem {
   template <class S, class D>
   void operator()(const S& x, D& dxdt, double t) const {
     const BusPoint p = bus(x, t);
-    inner_.derivatives_applied(x, dxdt, t, p.VR, p.VL, cut_ ? 0.0 : p.terminal_V);
+    // the limit the controller meets: the terminal voltage, or, while the battery clamps the
+    // motors, the clamp itself (the top motor's |V|: the bus point sits just below V_t there)
+    const double limit =
+        cut_ ? 0.0 : (p.clamped ? std::max(std::abs(p.VR), std::abs(p.VL)) : p.terminal_V);
+    inner_.derivatives_applied(x, dxdt, t, p.VR, p.VL, limit);
     const BatteryState b = battery_state(x);
     const double I = cut_ ? 0.0 : p.current_A;
     const BatteryRates r = battery_rates(bm_, b, I);
