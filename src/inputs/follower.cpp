@@ -141,9 +141,12 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
     out.command.omega = std::copysign(pp.rotate_to_heading_angular_vel, angle);
     return out;
   }
-  // v = the plan's speed (its caps hold the regulation), omega = k v
-  out.command.v = st.speed;
-  out.command.omega = out.curvature * st.speed;
+  // v = the plan's speed (its caps hold the regulation), less the robot's lead on the plan (a
+  // robot that cut a corner waits for the plan instead of driving past the run's end), omega = k v
+  const double lead = std::max(0.0, proj.s - st.s);
+  out.command.v =
+      st.speed > 0.0 ? std::max(0.0, st.speed - lead / pp.progress_time_constant) : st.speed;
+  out.command.omega = out.curvature * out.command.v;
   return out;
 }
 

@@ -153,7 +153,8 @@ std::optional<ValidationIssue> check_follower(const Scenario& s) {
         non_negative("regulated_linear_scaling_min_speed", pp.regulated_linear_scaling_min_speed),
         non_negative("approach_velocity_scaling_dist", pp.approach_velocity_scaling_dist),
         non_negative("min_approach_linear_velocity", pp.min_approach_linear_velocity),
-        non_negative("turn_heading_gain", pp.turn_heading_gain), positive("b", rs.b),
+        non_negative("turn_heading_gain", pp.turn_heading_gain),
+        positive("progress_time_constant", pp.progress_time_constant), positive("b", rs.b),
         positive("zeta", rs.zeta)}) {
     if (issue) return issue;
   }

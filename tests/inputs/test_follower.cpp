@@ -97,7 +97,9 @@ TEST(PurePursuit, CurvatureOnAStraightLineIsZero) {
     const PurePursuitPoint q = pure_pursuit(plan, PurePursuitParams{}, on_plan(plan, t), 0.4, t);
     EXPECT_NEAR(q.curvature, 0.0, 1e-12);
     EXPECT_FALSE(q.rotating);
-    EXPECT_DOUBLE_EQ(q.command.v, 0.4);
+    // the plan's speed: the robot's projection is the plan's arc length up to rounding (1e-15 m),
+    // which the progress term divides by progress_time_constant (0.5 s)
+    EXPECT_NEAR(q.command.v, 0.4, 1e-13);
   }
 }
 
@@ -164,6 +166,30 @@ TEST(PurePursuit, PastTheRunsEndTheCarrotGoesOnAlongItsTangent) {
   EXPECT_NEAR(r.carrot.x, 3.4, 1e-12);
   EXPECT_NEAR(r.carrot.y, 0.0, 1e-12);
   EXPECT_NEAR(r.curvature, 0.0, 1e-12);
+}
+
+TEST(PurePursuit, ARobotAheadOfThePlanSlowsByItsLeadOverTheProgressTimeConstant) {
+  // the plan at t = 2 s is at s = 1 m (0.5 m/s from s = 0): a robot on the line at x drives at
+  // v_plan - max(0, x - 1) / T, not below 0 (T = progress_time_constant, 0.5 s by default)
+  const Path path = path_from_segments(Pose2{}, {line(3.0)});
+  const SpeedPlan plan = cruise_plan(path, 0.5);
+  const PurePursuitParams pp;
+  ASSERT_EQ(pp.progress_time_constant, 0.5);
+  const auto v_at = [&](double x, double y) {
+    return pure_pursuit(plan, pp, Pose2{x, y, 0.0}, 0.5, 2.0).command;
+  };
+  EXPECT_NEAR(v_at(1.1, 0.0).v, 0.5 - 0.1 / 0.5, 1e-12);
+  EXPECT_EQ(v_at(1.4, 0.0).v, 0.0);  // 0.5 - 0.8 < 0: it waits for the plan
+  EXPECT_EQ(v_at(0.9, 0.0).v, 0.5);  // behind: the plan's speed (its caps are never exceeded)
+  EXPECT_EQ(v_at(1.0, 0.0).v, 0.5);
+  // off the line, the yaw rate is the curvature times the reduced speed: k = -2 y / L^2
+  const UnicycleCommand off = v_at(1.1, 0.1);
+  EXPECT_NEAR(off.v, 0.3, 1e-12);
+  EXPECT_NEAR(off.omega, -2.0 * 0.1 / 0.36 * 0.3, 1e-12);
+  // a longer time constant slows it less
+  PurePursuitParams slow = pp;
+  slow.progress_time_constant = 2.0;
+  EXPECT_NEAR(pure_pursuit(plan, slow, Pose2{1.1, 0.0, 0.0}, 0.5, 2.0).command.v, 0.45, 1e-12);
 }
 
 TEST(PurePursuit, RotatesInPlaceWhenTheCarrotIsFarOffTheHeading) {

@@ -4,6 +4,7 @@
 // legs as a scenario with that payload would.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -81,6 +82,30 @@ TEST(MissionRun, MirroredMissionMirrorsTheTrajectoryAndKeepsTheEnergy) {
   EXPECT_LT(worst, 1e-6);
   EXPECT_NEAR(A.energy().net_J, B.energy().net_J, 1e-6 * std::abs(A.energy().net_J));
   EXPECT_NEAR(A.distance_m(), B.distance_m(), 1e-6);
+}
+
+TEST(MissionRun, PurePursuitThatCutsACornerStopsAtTheGoalNotPastIt) {
+  // Two rounded corners cut by pure pursuit put the robot's projection ahead of the plan. With
+  // the plan's speed alone it drove on along the end's tangent until the plan's speed reached 0
+  // and stopped 0.184 m past the goal (p3dx_measured); the progress term holds it back to the
+  // plan, so it ends within the follower's ordinary end error (a few mm of PI lag). 2 cm is a
+  // tenth of the old overshoot.
+  const MissionSpec m = load_mission_text(
+      "preset = \"p3dx_measured\"\n[initial]\nx = 5.0\ny = 6.0\n"
+      "[limits]\nmax_speed = 0.5\n[follower]\ntype = \"pure_pursuit\"\n"
+      "[[leg]]\nwaypoints = [[5.5, 6.0], [5.5, 4.5], [0.5, 4.5]]\n",
+      "m.toml");
+  const MissionResult r = ddmr::run_mission(m);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  const ddmr::Pose2 end = r.legs[0].end_pose;
+  EXPECT_LT(std::hypot(end.x - 0.5, end.y - 4.5), 0.02) << end.x << ", " << end.y;
+  EXPECT_LT(r.legs[0].end_position_error_m, 0.02);
+  // the robot never went past the goal (x < 0.5 while heading -x)
+  Rows rows;
+  ASSERT_TRUE(ddmr::run_mission(m, &rows).ok());
+  double min_x = 1e9;
+  for (const MissionRow& q : rows.rows) min_x = std::min(min_x, q.sample.x_m);
+  EXPECT_GT(min_x, 0.5 - 0.02);
 }
 
 TEST(MissionRun, LegsSumToTheTotalsAndTheRows) {

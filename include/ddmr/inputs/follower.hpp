@@ -44,6 +44,11 @@ struct PurePursuitParams {
   /// ddmr's own (Nav2 has no planned turns): on a planned turn in place, the yaw rate is the
   /// planned one plus this gain (1/s) times the heading error against the planned heading.
   double turn_heading_gain = 3.0;
+  /// ddmr's own (Nav2 drives to a goal tolerance, not along a timed plan): a robot whose
+  /// projection leads the plan's arc length by d > 0 (it cut a corner) drives at
+  /// max(0, v_plan - d / progress_time_constant) until the plan catches up, so that it stops at
+  /// a run's end instead of driving past it; s.
+  double progress_time_constant = 0.5;
 };
 
 /// RAMSETE gains: b (rad^2/m^2) and zeta (1), the defaults of WPILib's RamseteController.

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "ddmr/sim/energy_models.hpp"
 #include "ddmr/sim/drive_system.hpp"
@@ -69,12 +70,22 @@ class ControlledDriveSystem {
   const DriveSystem& drive() const { return drive_; }
   /// The drive model of the robot.
   const DriveModel& model() const { return drive_.model(); }
-  void set_segment(double, double) {}
+  /// Holds the segment (t_begin, t_end) between two of the profile's corners: on it the profile
+  /// is read at most at t_end's left neighbour, so that the step that lands on the corner sees
+  /// the segment's own reference (its left limit), not the next one's (as DriveSystem freezes its
+  /// input pieces). Without it every step onto a corner met the jump in its last stage and was
+  /// refused down to a sliver, and where a wheel came to rest at the corner (a plan's end) the
+  /// stick events there and the jump together ended the run in a step size underflow.
+  void set_segment(double t_begin, double t_end) {
+    t_last_ = t_end > t_begin ? std::nextafter(t_end, t_begin)
+                              : std::numeric_limits<double>::infinity();
+  }
 
   /// The reference wheel motion at state x and time t: the profile's at t, or a follower's at the
   /// pose (x, y, heading) and the measured speed r (w_R + w_L) / 2 of x.
   template <class S>
-  WheelMotion reference(const S& x, double t) const {
+  WheelMotion reference(const S& x, double t_in) const {
+    const double t = std::min(t_in, t_last_);
     if (const auto* f = std::get_if<FollowerMotion>(&profile_)) {
       const Pose2 pose{x[slot::x], x[slot::y], x[slot::heading]};
       return follower_wheel_motion(*f, pose, drive_.speed(x[slot::omega_right], x[slot::omega_left]),
@@ -85,7 +96,7 @@ class ControlledDriveSystem {
   /// The profile's own wheel motion at t (for a follower: the plan's).
   WheelMotion profile_reference(double t) const {
     const DriveModel& c = drive_.constants();
-    return wheel_motion(profile_, t, c.r, c.b);
+    return wheel_motion(profile_, std::min(t, t_last_), c.r, c.b);
   }
   /// The motion the controller follows.
   const MotionProfile& profile() const { return profile_; }
@@ -246,6 +257,7 @@ class ControlledDriveSystem {
   DriveSystem drive_;
   MotionProfile profile_;
   SpeedControl ctl_;
+  double t_last_ = std::numeric_limits<double>::infinity();  ///< the segment's last time read
 };
 
 }  // namespace ddmr
