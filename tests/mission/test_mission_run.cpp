@@ -108,6 +108,26 @@ TEST(MissionRun, PurePursuitThatCutsACornerStopsAtTheGoalNotPastIt) {
   EXPECT_GT(min_x, 0.5 - 0.02);
 }
 
+TEST(MissionRun, AHeavyLegThatComesToRestAtItsPlansEndRuns) {
+  // With 10 or 12 kg this leg failed with a step size underflow at the plan's end: the wheels
+  // came to rest (Coulomb friction's stick events) at the plan's end, where the reference jumped
+  // to rest inside the step landing on it. The segment's left limit and the progress term both
+  // take part; the run must end, at the goal, with the energy balance closed.
+  for (const char* kg : {"10.0", "12.0"}) {
+    const MissionSpec m = load_mission_text(
+        std::string("preset = \"p3dx_measured\"\n[initial]\nx = 5.0\ny = 6.0\n"
+                    "[limits]\nmax_speed = 0.5\n[follower]\ntype = \"pure_pursuit\"\n"
+                    "[[leg]]\npayload_mass = ") + kg +
+            "\nwaypoints = [[5.5, 6.0], [5.5, 4.5], [0.5, 4.5]]\n",
+        "m.toml");
+    const MissionResult r = ddmr::run_mission(m);
+    ASSERT_TRUE(r.ok()) << kg << " kg: " << r.failure;
+    EXPECT_LT(r.legs[0].end_position_error_m, 0.02) << kg;
+    // the run's own ledger bound (max(1e-6, rtol) of the energy drawn)
+    EXPECT_LT(std::abs(r.energy().balance_residual_J), 1e-6 * r.energy().drawn_J) << kg;
+  }
+}
+
 TEST(MissionRun, LegsSumToTheTotalsAndTheRows) {
   const MissionSpec m = load_mission_text(
       "preset = \"p3dx_measured\"\nrepeat = 2\n"

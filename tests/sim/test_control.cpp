@@ -179,5 +179,29 @@ TEST(SpeedControl, AntiWindupLetsTheRobotRecoverAfterSaturation) {
   EXPECT_LT(final_error, 1e-6 * w_ref);
 }
 
+TEST(SpeedControl, OnASegmentTheReferenceAtItsEndIsItsLeftLimit) {
+  // A trapezoid's corner at t_a = 1 s: the acceleration jumps from 0.5 m/s^2 to 0 there. While
+  // the integrator is on the segment (0, 1) the step that lands on 1 must see the accelerating
+  // phase (the left limit), as a voltage input's frozen piece does; on (1, 3) the cruise.
+  const MotionProfile p = straight_trapezoid(1.5, 4.0, 0.25);  // t_a = 1 s, v = 0.5 m/s
+  const DriveModel c = make_drive_model(p3dx());
+  ControlledDriveSystem sys(c, p, default_speed_control(c, 12.0));
+  const ControlledStateArray x{};
+  sys.set_segment(0.0, 1.0);
+  const WheelMotion left = sys.reference(x, 1.0);
+  const WheelMotion exact_left = wheel_motion(p, std::nextafter(1.0, 0.0), c.r, c.b);
+  EXPECT_EQ(left.a_right, exact_left.a_right);
+  EXPECT_GT(left.a_right, 0.0);  // still accelerating
+  sys.set_segment(1.0, 3.0);
+  EXPECT_EQ(sys.reference(x, 1.0).a_right, 0.0);  // the cruise from the corner on
+  // the step counts of that trapezoid: without the left limit dopri5 refused 161 steps of 402
+  // while stepping onto its three corners; with it the refusals are the error control's own
+  Scenario s = motion_scenario(straight_trapezoid(1.0, 3.0, 1.0 / 3.0), 3.0);
+  s.simulation.method = IntegratorMethod::dopri5;
+  const SimulationResult r = simulate(s);
+  ASSERT_TRUE(r.ok()) << r.failure_cause;
+  EXPECT_LT(r.solver.stats.rejected_steps, r.solver.stats.steps / 2);
+}
+
 }  // namespace
 }  // namespace ddmr
