@@ -151,6 +151,7 @@ ddmr_layer(optimize SOURCES src/optimize/path_model.cpp src/optimize/collocation
 # ---- mission: legs of paths driven by a follower (docs/mission.md)
 ddmr_layer(mission SOURCES src/mission/collect.cpp src/mission/load.cpp src/mission/run.cpp
           src/mission/mission_output.cpp src/mission/mission_plot.cpp
+          src/mission/mission_folder.cpp src/mission/mission_report.cpp
   PUBLIC ddmr::report PRIVATE ddmr_toml)
 # ---- end mission
 ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp

@@ -38,7 +38,7 @@
 // ---- mission (docs/mission.md)
 #include "ddmr/mission/mission.hpp"
 #include "ddmr/mission/mission_output.hpp"
-#include "ddmr/mission/mission_plot.hpp"
+#include "ddmr/mission/mission_report.hpp"
 
 namespace {
 
@@ -88,7 +88,9 @@ ddmr::Scenario load(const ScenarioArgs& a) {
 
 /// Draws the figures and report.html of an output folder; prints where they are.
 void plot_dir(const std::string& dir, bool quiet) {
-  const std::filesystem::path report = ddmr::write_report(dir);
+  const std::filesystem::path report = ddmr::output_kind(dir) == ddmr::OutputKind::mission
+                                           ? ddmr::write_mission_report(dir)  // ---- mission
+                                           : ddmr::write_report(dir);
   if (!quiet) std::printf("wrote %s and the figures\n", report.c_str());
 }
 
@@ -548,10 +550,7 @@ int run_mission_cmd(const MissionArgs& a) {
                 (dir / "legs.csv").c_str(), (dir / "summary.json").c_str(),
                 (dir / "scenario.toml").c_str());
   }
-  if (a.plot) {
-    ddmr::write_mission_figures(m, r, a.out);
-    if (!a.quiet) std::printf("wrote the figures in %s\n", (std::filesystem::path(a.out) / "figures").c_str());
-  }
+  if (a.plot) plot_dir(a.out, a.quiet);
   return ddmr::kExitOk;
 }
 // ---- end mission
@@ -603,12 +602,14 @@ int main(int argc, char** argv) {
   bool plot_quiet = false;
   CLI::App* plt = app.add_subcommand(
       "plot", "draw the figures (DIR/figures/) and DIR/report.html of an existing output folder "
-              "of simulate, compare, reproduce or endurance");
+              "of simulate, compare, reproduce, endurance or mission");
   plt->add_option("dir", plot_in, "output folder")->required();
   plt->add_flag("--quiet", plot_quiet, "print nothing on success");
   plt->footer(footer_of("  1  gnuplot is missing or failed\n", false, false, false,
                         "  2  bad input: the command line, or the folder is missing or is not an\n"
-                        "     output folder of ddmr simulate, compare or reproduce\n"));
+                        "     output folder of ddmr simulate, compare, reproduce, endurance or\n"
+                        "     mission (a mission folder written with --summary-only has no time\n"
+                        "     series to draw)\n"));
 
   ScenarioArgs par_args;
   CLI::App* par = app.add_subcommand("params", "print the resolved scenario as TOML to copy and edit");
@@ -765,7 +766,8 @@ int main(int argc, char** argv) {
   misc->add_option("--out", mis_args.out, "output folder")->capture_default_str();
   misc->add_flag("--quiet", mis_args.quiet, "print nothing but warnings");
   misc->add_flag("--plot", mis_args.plot,
-                 "also draw the map, speed and power along s, energy per leg and SoC (DIR/figures/)");
+                 "also draw the map, speed and power along s, energy per leg and SoC (DIR/figures/) "
+                 "and DIR/report.html");
   misc->add_flag("--summary-only", mis_args.summary_only,
                  "write legs.csv, summary.json and scenario.toml only, no timeseries.csv");
   misc->add_flag("--force", mis_args.force, "replace another command's outputs in the folder");

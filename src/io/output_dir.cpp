@@ -29,7 +29,7 @@ std::vector<std::string_view> output_names(OutputKind k) {
     case OutputKind::optimize: return {"profile.csv", "summary.json", "scenario.toml"};
     case OutputKind::fit: return {"fit.json", "scenario.toml"};  // and fit_N.csv
     case OutputKind::mission:
-      return {"timeseries.csv", "legs.csv", "summary.json", "scenario.toml"};
+      return {"timeseries.csv", "legs.csv", "path.csv", "summary.json", "scenario.toml"};
     case OutputKind::none: break;
   }
   return {};

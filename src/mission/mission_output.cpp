@@ -1,8 +1,9 @@
-// (MissionSpec, MissionResult) => timeseries.csv, legs.csv, summary.json, scenario.toml
+// (MissionSpec, MissionResult) => timeseries.csv, legs.csv, path.csv, summary.json, scenario.toml
 #include "ddmr/mission/mission_output.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <optional>
@@ -98,6 +99,27 @@ std::string legs_csv(const MissionResult& result, bool with_battery) {
   return s;
 }
 
+std::string path_csv(const MissionSpec& m) {
+  std::string s;
+  for (std::string_view c : kPathColumns) {
+    if (!s.empty()) s += ',';
+    s += c;
+  }
+  s += '\n';
+  auto out = std::back_inserter(s);
+  for (std::size_t i = 0; i < m.legs.size(); ++i) {
+    const Path& p = m.legs[i].plan->path();
+    const double len = p.length();
+    // n - 1 equal steps of at most kPathCsvSpacing
+    const std::size_t n = std::max<std::size_t>(2, static_cast<std::size_t>(std::ceil(len / kPathCsvSpacing)) + 1);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Pose2 q = p.pose_at(len * static_cast<double>(k) / static_cast<double>(n - 1));
+      fmt::format_to(out, "{},{},{}\n", i, csv_number(q.x), csv_number(q.y));
+    }
+  }
+  return s;
+}
+
 namespace {
 
 nlohmann::json number_or_null(std::optional<double> v) {
@@ -181,8 +203,11 @@ nlohmann::json mission_summary_json(const MissionSpec& m, const MissionResult& r
   t["energy_per_m_J"] = dist >= 1e-3 ? nlohmann::json(e.bus_J / dist) : nlohmann::json(nullptr);
   t["peak_current_A"] = r.peak_current_A();
   t["saturated_s"] = r.saturated_s();
+  t["cross_track_rms_m"] = r.cross_track_rms_m();
+  t["cross_track_max_m"] = r.cross_track_max_m();
   t["rounds"] = r.rounds;
   t["legs_run"] = r.legs.size();
+  t["soc_start"] = m.robot.battery ? nlohmann::json(m.robot.battery->initial_soc) : nlohmann::json(nullptr);
   t["soc_end"] = r.legs.empty() ? nlohmann::json(nullptr) : number_or_null(r.legs.back().soc_end);
   t["cutoff_reached"] = r.cutoff_reached;
   j["totals"] = t;
@@ -204,12 +229,15 @@ void write_mission_outputs(const MissionSpec& m, const MissionResult& r, const f
   // everything prepared before the first rename, so a failure leaves no mixed set behind
   AtomicFile legs(dir / "legs.csv");
   legs.write(legs_csv(r, m.robot.battery.has_value()));
+  AtomicFile path(dir / "path.csv");
+  path.write(path_csv(m));
   AtomicFile summary(dir / "summary.json");
   summary.write(mission_summary_json(m, r).dump(2) + "\n");
   AtomicFile scenario(dir / "scenario.toml");
   scenario.write(scenario_to_toml(m.robot));
   if (timeseries) timeseries->commit();
   legs.commit();
+  path.commit();
   summary.commit();
   scenario.commit();
 }

@@ -1,4 +1,4 @@
-// (MissionSpec, MissionResult, DIR/timeseries.csv) => XyFigures => DIR/figures/
+// (DIR/path.csv, DIR/summary.json, DIR/timeseries.csv) => XyFigures => DIR/figures/
 #include "ddmr/mission/mission_plot.hpp"
 
 #include <fmt/format.h>
@@ -81,22 +81,21 @@ std::vector<std::size_t> thin(std::size_t lo, std::size_t hi) {
 
 }  // namespace
 
-std::vector<XyFigure> mission_figures(const MissionSpec& m, const MissionResult& res, const fs::path& dir) {
-  const Rows r = read_rows(dir / "timeseries.csv");
+std::vector<XyFigure> mission_figures(const MissionFolder& f) {
+  if (!f.has_timeseries)
+    throw InputError(SourcePos{f.dir.string()}, "", "no timeseries.csv to draw",
+                     "a mission folder written without --summary-only",
+                     "a folder written with --summary-only",
+                     "ddmr mission MISSION.toml --out DIR --plot writes the time series, the figures "
+                     "and report.html");
+  const Rows r = read_rows(f.dir / "timeseries.csv");
   std::vector<XyFigure> figs;
   // the map: each leg's planned path, then the driven trajectory leg by leg
   XyFigure map{"mission_map", "planned path and driven trajectory", "x (m)", "y (m)", "", {}, true};
-  for (std::size_t i = 0; i < m.legs.size(); ++i) {
-    const Path& p = m.legs[i].plan->path();
-    XySeries s{fmt::format("leg[{}] planned", i), {}, false, false, false};
+  for (std::size_t i = 0; i < f.planned.size(); ++i) {
+    XySeries s{fmt::format("leg[{}] planned", i), f.planned[i], false, false, false};
     s.line_type = static_cast<int>(i % 8) + 1;
     s.dashed = true;
-    const double len = p.length();
-    const int n = std::max(2, static_cast<int>(std::ceil(len / 0.02)) + 1);
-    for (int k = 0; k < n; ++k) {
-      const Pose2 q = p.pose_at(len * k / (n - 1));
-      s.points.emplace_back(q.x, q.y);
-    }
     map.series.push_back(std::move(s));
   }
   // runs of rows of one leg, in order (a leg repeated in several rounds is one series)
@@ -127,8 +126,9 @@ std::vector<XyFigure> mission_figures(const MissionSpec& m, const MissionResult&
 
   XyFigure bars{"mission_energy", "bus energy of each leg run", "leg run", "energy (J)", "", {}, false};
   XySeries b{"bus energy", {}, false, false, true};
-  for (std::size_t i = 0; i < res.legs.size(); ++i)
-    b.points.emplace_back(static_cast<double>(i), res.legs[i].energy.bus_J);
+  const nlohmann::json& legs = f.summary["legs"];
+  for (std::size_t i = 0; i < legs.size(); ++i)
+    b.points.emplace_back(static_cast<double>(i), legs[i]["bus_J"].get<double>());
   bars.series.push_back(std::move(b));
   figs.push_back(std::move(bars));
 
@@ -142,9 +142,8 @@ std::vector<XyFigure> mission_figures(const MissionSpec& m, const MissionResult&
   return figs;
 }
 
-std::vector<Figure> write_mission_figures(const MissionSpec& m, const MissionResult& res,
-                                          const fs::path& dir) {
-  return write_xy_figures(dir, mission_figures(m, res, dir));
+std::vector<Figure> write_mission_figures(const fs::path& dir, const PlotOptions& options) {
+  return write_xy_figures(dir, mission_figures(read_mission_folder(dir)), options);
 }
 
 }  // namespace ddmr

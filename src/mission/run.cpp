@@ -60,6 +60,7 @@ class LegRows final : public SampleSink {
   }
   double rms() const { return count_ ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : 0.0; }
   double max() const { return max_; }
+  std::size_t count() const { return count_; }
 
  private:
   const FollowerMotion& f_;
@@ -223,6 +224,7 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
       }
       L.cross_track_rms_m = sink.rms();
       L.cross_track_max_m = sink.max();
+      L.cross_track_rows = sink.count();
       const Pose2 planned = leg.plan->path().end();
       L.end_position_error_m = std::hypot(r.final.x_m - planned.x, r.final.y_m - planned.y);
       if (L.saturated_s > 0.0)
@@ -303,6 +305,23 @@ double MissionResult::saturated_s() const {
   double p = 0.0;
   for (const LegResult& l : legs) p += l.saturated_s;
   return p;
+}
+
+double MissionResult::cross_track_rms_m() const {
+  // each leg's mean square times its rows, summed, over all the rows
+  double sum_sq = 0.0;
+  std::size_t rows = 0;
+  for (const LegResult& l : legs) {
+    sum_sq += l.cross_track_rms_m * l.cross_track_rms_m * static_cast<double>(l.cross_track_rows);
+    rows += l.cross_track_rows;
+  }
+  return rows ? std::sqrt(sum_sq / static_cast<double>(rows)) : 0.0;
+}
+
+double MissionResult::cross_track_max_m() const {
+  double m = 0.0;
+  for (const LegResult& l : legs) m = std::max(m, l.cross_track_max_m);
+  return m;
 }
 
 }  // namespace ddmr

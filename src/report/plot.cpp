@@ -40,6 +40,12 @@ RunKind detect_run_kind(const fs::path& dir) {
   if (fs::exists(dir / "checks.json", ec)) return RunKind::reproduce;
   if (fs::exists(dir / "endurance.json", ec) && fs::exists(dir / "cycles.csv", ec))
     return RunKind::endurance;
+  // a mission's timeseries.csv has the run's columns too, but its figures are the mission's
+  if (fs::exists(dir / "legs.csv", ec)) {
+    throw InputError(SourcePos{dir.string()}, "", "holds the outputs of ddmr mission",
+                     "a folder of ddmr simulate, compare, reproduce or endurance", "",
+                     "write_mission_report (ddmr/mission/mission_report.hpp) draws it, as ddmr plot does");
+  }
   const fs::path csv_path = dir / "timeseries.csv";
   if (!fs::exists(csv_path, ec)) {
     input_error(dir, 0, 0, "", "not an output folder",

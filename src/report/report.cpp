@@ -95,6 +95,7 @@ std::pair<std::string, std::string> split_unit(const std::string& key) {
 }
 
 std::string format_value(const json& v) {
+  if (v.is_null()) return "–";
   if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
   if (v.is_number_float()) {
     const double d = v.get<double>();
@@ -399,6 +400,8 @@ td.fail { background: #f9dcdc; color: #8a1010; font-weight: bold; }
 figure { margin: 1em 0 2em; } figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #555; }
 div.warnings { background: #fff4d6; border: 2px solid #d59b00; padding: 0.4em 1em; margin: 1em 0; }
+div.wide { overflow-x: auto; }
+div.notes { background: #eef3f8; border: 1px solid #9db3c8; padding: 0.4em 1em; margin: 1em 0; }
 pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
 nav ul { columns: 2; }
 )";
@@ -460,6 +463,27 @@ fs::path write_report(const fs::path& dir, const PlotOptions& options) {
     }
     body += run_html(dir, dir.filename().string(), "Run " + dir.filename().string(), 2);
   }
+  const fs::path out = dir / "report.html";
+  write_file_atomic(out, report_page(title, dir, warnings_html(warnings), body));
+  return out;
+}
+
+std::pair<std::string, std::string> report_quantity_unit(const std::string& key) {
+  return split_unit(key);
+}
+
+std::string report_value_text(const json& value) { return format_value(value); }
+
+std::string report_warnings_html(const std::vector<std::pair<std::string, RunWarning>>& warnings) {
+  return warnings_html(warnings);
+}
+
+std::string report_figures_html(const fs::path& run_dir, const std::string& run_name) {
+  return figures_html(run_dir, run_name);
+}
+
+std::string report_page(const std::string& title, const fs::path& dir, const std::string& top,
+                        const std::string& body) {
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   // No network: the page may load nothing but its own inline data.
   html += "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
@@ -469,11 +493,9 @@ fs::path write_report(const fs::path& dir, const PlotOptions& options) {
   html += fmt::format("<p>Written by ddmr {} from the output folder <code>{}</code>. The figures "
                       "are also in each run's <code>figures/</code> folder as SVG and PNG.</p>\n",
                       kVersion, html_escape(dir.filename().string()));
-  html += warnings_html(warnings);
-  html += body + "</body>\n</html>\n";
-  const fs::path out = dir / "report.html";
-  write_file_atomic(out, html);
-  return out;
+  return html + top + body + "</body>\n</html>\n";
 }
+
+json read_output_json(const fs::path& path) { return plot_detail::read_json_file(path); }
 
 }  // namespace ddmr

@@ -114,6 +114,7 @@ struct LegResult {
   double payload_mass = 0.0;  ///< kg carried
   EnergySummary energy;       ///< the leg's run (net_J, drawn_J, returned_J, electronics_J, ...)
   double cross_track_rms_m = 0.0, cross_track_max_m = 0.0;  ///< over the leg's rows, m
+  std::size_t cross_track_rows = 0;  ///< the rows the cross-track statistics are taken over
   double peak_current_A = 0.0;
   double saturated_s = 0.0;        ///< time either motor sat at the voltage available
   double current_limited_s = 0.0;  ///< time either driver held its current limit
@@ -142,6 +143,9 @@ struct MissionResult {
   EnergySummary energy() const;   ///< the energy terms summed (balance residuals too)
   double peak_current_A() const;
   double saturated_s() const;
+  /// The cross-track statistics over every leg's rows, m (the RMS weighted by cross_track_rows).
+  double cross_track_rms_m() const;
+  double cross_track_max_m() const;
 };
 
 /// Rows of the cross-track statistics when no sink asks for the output clock, s.

@@ -1,7 +1,7 @@
 // Outputs of a mission: timeseries.csv (the run's columns, then leg, s_m, cross_track_m,
-// heading_error_rad, then the battery's), legs.csv (one row per leg run), summary.json (totals,
-// legs, warnings, path notes) and scenario.toml (the robot as resolved), each written whole or not
-// at all (io/atomic_file.hpp).
+// heading_error_rad, then the battery's), legs.csv (one row per leg run), path.csv (the planned
+// paths), summary.json (totals, legs, warnings, path notes) and scenario.toml (the robot as
+// resolved), each written whole or not at all (io/atomic_file.hpp).
 //
 // (MissionSpec, MissionResult) => (files in DIR)
 #pragma once
@@ -28,6 +28,17 @@ inline constexpr std::array<std::string_view, 12> kLegColumns = {
     "leg",           "distance_m",     "duration_s",        "net_J",
     "drawn_J",       "returned_J",     "energy_per_m_J",    "cross_track_rms_m",
     "cross_track_max_m", "peak_current_A", "saturated_s",   "soc_end"};
+
+/// The columns of path.csv: each leg's planned path as points (the leg's index in the file, from 0).
+inline constexpr std::array<std::string_view, 3> kPathColumns = {"leg", "x_m", "y_m"};
+
+/// The arc length between two points of a leg in path.csv, at most, m (a pixel of the map of a
+/// 20 m mission is about 2 cm).
+inline constexpr double kPathCsvSpacing = 0.02;
+
+/// path.csv: every leg of the file once (the rounds repeat the same plans), its planned path from
+/// its start to its end at points at most kPathCsvSpacing apart along it, both ends included.
+std::string path_csv(const MissionSpec& mission);
 
 /// The header line of a mission's timeseries.csv.
 std::string mission_timeseries_header(bool with_battery);
@@ -57,8 +68,8 @@ std::string legs_csv(const MissionResult& result, bool with_battery);
 /// path_notes, and the robot as resolved.
 nlohmann::json mission_summary_json(const MissionSpec& mission, const MissionResult& result);
 
-/// Writes DIR/legs.csv, DIR/summary.json and DIR/scenario.toml (the robot) atomically, and
-/// commits `timeseries` (if given) with them.
+/// Writes DIR/legs.csv, DIR/path.csv, DIR/summary.json and DIR/scenario.toml (the robot)
+/// atomically, and commits `timeseries` (if given) with them.
 void write_mission_outputs(const MissionSpec& mission, const MissionResult& result,
                            const std::filesystem::path& dir, MissionCsvWriter* timeseries = nullptr);
 

@@ -4,7 +4,10 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "ddmr/report/plot.hpp"
 
@@ -37,5 +40,32 @@ std::string base64_encode(const std::string& bytes);
 
 /// Text escaped for HTML element content and attribute values.
 std::string html_escape(const std::string& text);
+
+// ---- the pieces of report.html, for the pages of the layers above (the mission report,
+// ddmr/mission/mission_report.hpp), so that every report has one style
+
+/// A summary.json key's quantity and unit, from its suffix: "energy_per_m_J" -> ("energy per m", "J").
+std::pair<std::string, std::string> report_quantity_unit(const std::string& key);
+
+/// A summary.json value as report.html prints it: integers whole, other numbers to 8 significant
+/// digits (below 1e-3 in exponent form), strings bare, null as "–".
+std::string report_value_text(const nlohmann::json& value);
+
+/// The warnings box at the top of a page (data-warnings, one data-warning="KIND" per item, each
+/// after its run folder when that is not empty); empty when there are none.
+std::string report_warnings_html(const std::vector<std::pair<std::string, RunWarning>>& warnings);
+
+/// The figures of RUN_DIR/figures/index.json, each PNG inline as a data: URI.
+std::string report_figures_html(const std::filesystem::path& run_dir, const std::string& run_name);
+
+/// A whole self-contained page: the head (no network: a Content-Security-Policy, the inline
+/// style), TITLE, the line naming the folder DIR, then `top` (the warnings) and `body`.
+std::string report_page(const std::string& title, const std::filesystem::path& dir,
+                        const std::string& top, const std::string& body);
+
+/// An output folder's JSON file (summary.json); throws InputError (with the line) if it is
+/// missing or not valid JSON.
+nlohmann::json read_output_json(const std::filesystem::path& path);
+// ---- end of the pieces
 
 }  // namespace ddmr
