@@ -19,15 +19,22 @@ using nlohmann::json;
 
 namespace {
 
-/// The hint of a file a mission folder should hold: the run writes them all.
-constexpr const char* kRerun = "ddmr mission MISSION.toml --out DIR writes it";
+/// The hint for a file a mission folder lacks: the run writes them all.
+std::string rerun_hint(const MissionFolder& f) {
+  const std::string mission = f.summary.is_object() && f.summary.contains("mission") &&
+                                      f.summary["mission"].is_object()
+                                  ? f.summary["mission"].value("file", "MISSION.toml")
+                                  : "MISSION.toml";
+  return fmt::format("ddmr mission {} --out {} writes it", mission, f.dir.string());
+}
 
 /// The lines of a small CSV file (legs.csv, path.csv), with their 1-based numbers; empty lines
 /// (the last newline) left out.
-std::vector<std::pair<std::uint32_t, std::string>> csv_lines(const fs::path& file) {
+std::vector<std::pair<std::uint32_t, std::string>> csv_lines(const MissionFolder& f,
+                                                             const fs::path& file) {
   std::string why;
   const std::optional<std::string> text = text::read_file(file, why);
-  if (!text) throw InputError(SourcePos{file.string()}, "", "cannot open file", "", why, kRerun);
+  if (!text) throw InputError(SourcePos{file.string()}, "", "cannot open file", "", why, rerun_hint(f));
   std::vector<std::pair<std::uint32_t, std::string>> lines;
   std::size_t b = 0;
   std::uint32_t n = 0;
@@ -60,7 +67,7 @@ void check_header(const fs::path& file, const std::string& line,
 /// legs.csv: the header is kLegColumns (soc_end only with a battery); every row has as many cells.
 void read_legs(MissionFolder& f) {
   const fs::path file = f.dir / "legs.csv";
-  const auto lines = csv_lines(file);
+  const auto lines = csv_lines(f, file);
   const bool battery = text::split_csv_fields(lines[0].second).size() == kLegColumns.size();
   for (std::string_view c : kLegColumns)
     if (battery || c != "soc_end") f.leg_columns.emplace_back(c);
@@ -96,7 +103,7 @@ void read_legs(MissionFolder& f) {
 /// path.csv: leg,x_m,y_m; the legs 0 .. n-1 in order, each with at least one point.
 void read_path(MissionFolder& f, std::size_t legs) {
   const fs::path file = f.dir / "path.csv";
-  const auto lines = csv_lines(file);
+  const auto lines = csv_lines(f, file);
   std::vector<std::string> columns(kPathColumns.begin(), kPathColumns.end());
   check_header(file, lines[0].second, columns);
   f.planned.assign(legs, {});

@@ -86,8 +86,9 @@ std::vector<XyFigure> mission_figures(const MissionFolder& f) {
     throw InputError(SourcePos{f.dir.string()}, "", "no timeseries.csv to draw",
                      "a mission folder written without --summary-only",
                      "a folder written with --summary-only",
-                     "ddmr mission MISSION.toml --out DIR --plot writes the time series, the figures "
-                     "and report.html");
+                     fmt::format("ddmr mission {} --out {} --plot writes the time series, the "
+                                 "figures and report.html",
+                                 f.summary["mission"].value("file", "MISSION.toml"), f.dir.string()));
   const Rows r = read_rows(f.dir / "timeseries.csv");
   std::vector<XyFigure> figs;
   // the map: each leg's planned path, then the driven trajectory leg by leg
