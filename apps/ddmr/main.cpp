@@ -545,10 +545,10 @@ int run_mission_cmd(const MissionArgs& a) {
   if (!a.quiet) {
     std::fputs(ddmr::mission_human_summary(m, r).c_str(), stdout);
     const std::filesystem::path dir(a.out);
-    std::printf("wrote %s%s, %s, %s\n",
+    std::printf("wrote %s%s, %s, %s, %s\n",
                 a.summary_only ? "" : ((dir / "timeseries.csv").string() + ", ").c_str(),
-                (dir / "legs.csv").c_str(), (dir / "summary.json").c_str(),
-                (dir / "scenario.toml").c_str());
+                (dir / "legs.csv").c_str(), (dir / "path.csv").c_str(),
+                (dir / "summary.json").c_str(), (dir / "scenario.toml").c_str());
   }
   if (a.plot) plot_dir(a.out, a.quiet);
   return ddmr::kExitOk;
@@ -755,8 +755,8 @@ int main(int argc, char** argv) {
   MissionArgs mis_args;
   CLI::App* misc = app.add_subcommand(
       "mission", "drive a mission's legs (paths, payloads, dwells) with a path follower; writes "
-                 "DIR/timeseries.csv, DIR/legs.csv, DIR/summary.json and DIR/scenario.toml "
-                 "(docs/mission.md)");
+                 "DIR/timeseries.csv, DIR/legs.csv, DIR/path.csv, DIR/summary.json and "
+                 "DIR/scenario.toml (docs/mission.md)");
   misc->add_option("mission", mis_args.file, "mission file (TOML)")->required();
   misc->add_option("--set", mis_args.sets,
                    "override one key, KEY=VALUE: a mission key (limits.max_speed=0.4, "

@@ -152,6 +152,9 @@ std::vector<DocCase> cases() {
       {"plot: figures folder", {}, "ddmr simulate --quiet --set simulation.duration=0.01 && "
                                    "echo x > out/figures",
        "plot out", 2},
+      {"plot: a summary-only mission folder",  // ---- mission report
+       {{"m.toml", "[[leg]]\nwaypoints = [[1.0, 0.0]]\n"}},
+       "ddmr mission m.toml --quiet --summary-only --out out", "plot out", 2},
       // ---- fit and motor (docs/fit.md)
       {"fit: missing column", {{"log.csv", "time_s,voltage_right_V,current_right_A\n0,0,0\n"}}, "",
        "fit log.csv --fit motor.resistance", 2},

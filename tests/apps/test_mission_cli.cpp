@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -178,6 +181,138 @@ TEST(MissionCli, TheDeliveryExampleRuns) {
   EXPECT_LT(j["totals"]["soc_end"].get<double>(), 0.9);
   EXPECT_GT(j["totals"]["distance_m"].get<double>(), 20.0);
 }
+
+// ---- the mission report (docs/mission.md, "Outputs"; docs/figures.md)
+
+/// Every file under DIR/figures and DIR/report.html, by name, with its bytes.
+std::map<std::string, std::string> drawn_files(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(dir / "figures"))
+    files["figures/" + e.path().filename().string()] = testing::read_file(e.path());
+  files["report.html"] = testing::read_file(dir / "report.html");
+  return files;
+}
+
+TEST(MissionCli, PlotWritesTheReportWithTheTotalsAndLegsAsWritten) {
+  testing::ScratchDir dir;
+  testing::write_text(dir / "m.toml",
+                      std::string(kTwoLegs) +
+                          "[battery]\ncapacity = 7.2\nocv_full = 12.7\nocv_empty = 11.8\n"
+                          "cells_parallel = 3\n");
+  const fs::path out = dir / "out";
+  const testing::CliRun r = testing::run_ddmr("mission '" + (dir / "m.toml").string() +
+                                              "' --plot --out '" + out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("wrote " + (out / "report.html").string() + " and the figures"), std::string::npos) << r.out;
+  const std::string html = testing::read_file(out / "report.html");
+  ASSERT_FALSE(html.empty());
+  const json j = json::parse(testing::read_file(out / "summary.json"));
+  // the leg names, and every total as summary.json writes it (the state of charge too)
+  for (const char* name : {"out", "back"})
+    EXPECT_NE(html.find("<td data-column=\"name\">" + std::string(name) + "</td>"), std::string::npos) << name;
+  ASSERT_FALSE(j["totals"]["soc_end"].is_null());
+  for (const auto& [key, value] : j["totals"].items())
+    EXPECT_NE(html.find("data-key=\"totals." + key + "\" data-value=\"" + value.dump() + "\""),
+              std::string::npos)
+        << key;
+  // the legs table: legs.csv's cells in order, as written
+  const std::string legs = testing::read_file(out / "legs.csv");
+  std::vector<std::string> csv_cells;
+  {
+    std::istringstream in(legs);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string cell;
+      while (std::getline(ls, cell, ',')) csv_cells.push_back(cell);
+    }
+  }
+  std::vector<std::string> html_cells;
+  const std::regex cell_re(R"re(data-column="(\w+)" data-value="([^"]*)")re");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), cell_re); it != std::sregex_iterator(); ++it)
+    html_cells.push_back((*it)[2]);
+  EXPECT_EQ(html_cells, csv_cells);
+  EXPECT_EQ(csv_cells.size(), 2u * 12u);  // two legs, with soc_end
+  // the path notes at the top, before the summary; no warning for a mission that followed its plans
+  ASSERT_EQ(j["totals"]["saturated_s"].get<double>(), 0.0);
+  const std::size_t summary_at = html.find("<h2>Summary</h2>");
+  for (const json& note : j["path_notes"]) {
+    const std::size_t at = html.find("<li data-note>" + note.get<std::string>() + "</li>");
+    EXPECT_LT(at, summary_at) << note;
+  }
+  EXPECT_EQ(html.find("data-warning="), std::string::npos);
+  // the four figures inline, the SoC with them
+  for (const char* fig : {"mission_map", "mission_speed_power", "mission_energy", "mission_soc"})
+    EXPECT_NE(html.find("data-figure=\"out/" + std::string(fig) + "\" "), std::string::npos) << fig;
+}
+
+TEST(MissionCli, ASaturatedMissionShowsTheSaturationWarning) {
+  // 40 kg at 5 m/s^2 on 6 V: the plan's acceleration needs more voltage than there is
+  testing::ScratchDir dir;
+  testing::write_text(dir / "m.toml", "[[leg]]\nname = \"dash\"\nwaypoints = [[3.0, 0.0]]\npayload_mass = 40.0\n");
+  const fs::path out = dir / "out";
+  const testing::CliRun r = testing::run_ddmr(
+      "mission '" + (dir / "m.toml").string() + "' --plot --quiet --set supply.voltage=6 "
+      "--set limits.max_accel=5 --out '" + out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json j = json::parse(testing::read_file(out / "summary.json"));
+  const double saturated = j["totals"]["saturated_s"].get<double>();
+  ASSERT_GT(saturated, 0.0);
+  const std::string html = testing::read_file(out / "report.html");
+  const std::size_t warn = html.find("<li data-warning=\"saturation\">The motors sat at the voltage "
+                                     "available for " + fmt::format("{:.4g}", saturated) +
+                                     " s of the mission, in leg[0] round 1");
+  ASSERT_NE(warn, std::string::npos) << html.substr(0, 4000);
+  EXPECT_LT(warn, html.find("<h2>Summary</h2>"));
+  // and summary.json's own warning beside it, as written (its text needs no escaping)
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_NE(html.find("<li data-warning=\"mission\">" + j["warnings"][0].get<std::string>() + "</li>"),
+            std::string::npos);
+}
+
+TEST(MissionCli, PlotRedrawsAMissionFolderAsTheRunDrewIt) {
+  testing::ScratchDir dir;
+  testing::write_text(dir / "m.toml", kTwoLegs);
+  const fs::path out = dir / "out";
+  ASSERT_EQ(testing::run_ddmr("mission '" + (dir / "m.toml").string() + "' --plot --quiet --out '" +
+                              out.string() + "'").code, 0);
+  const std::map<std::string, std::string> first = drawn_files(out);
+  EXPECT_TRUE(first.count("figures/mission_map.svg"));
+  EXPECT_FALSE(first.count("figures/trajectory.svg"));  // not drawn as a simulate run
+  fs::remove_all(out / "figures");
+  fs::remove(out / "report.html");
+  const testing::CliRun r = testing::run_ddmr("plot '" + out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::map<std::string, std::string> second = drawn_files(out);
+  ASSERT_EQ(second.size(), first.size());
+  for (const auto& [name, bytes] : first) EXPECT_TRUE(second.at(name) == bytes) << name;
+}
+
+TEST(MissionCli, PlotRefusesABrokenOrSummaryOnlyMissionFolder) {
+  testing::ScratchDir dir;
+  testing::write_text(dir / "m.toml", kTwoLegs);
+  const fs::path out = dir / "out";
+  const std::string mission = "mission '" + (dir / "m.toml").string() + "' --quiet --out '" + out.string() + "'";
+  ASSERT_EQ(testing::run_ddmr(mission + " --summary-only").code, 0);
+  testing::CliRun r = testing::run_ddmr("plot '" + out.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, out.string() + ": no timeseries.csv to draw; expected a mission folder written "
+                                  "without --summary-only, got a folder written with --summary-only "
+                                  "[hint: ddmr mission " + (dir / "m.toml").string() + " --out " +
+                       out.string() + " --plot writes the time series, the figures and report.html]\n");
+  EXPECT_FALSE(fs::exists(out / "figures"));
+  EXPECT_FALSE(fs::exists(out / "report.html"));
+  // the planned paths gone: refused at the file
+  ASSERT_EQ(testing::run_ddmr(mission).code, 0);
+  fs::remove(out / "path.csv");
+  r = testing::run_ddmr("plot '" + out.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out.rfind((out / "path.csv").string() + ": cannot open file; got no such file [hint: ", 0), 0u)
+      << r.out;
+  EXPECT_FALSE(fs::exists(out / "report.html"));
+}
+// ---- end the mission report
 
 }  // namespace
 }  // namespace ddmr
