@@ -158,9 +158,10 @@ std::string outline_html(const json& summary) {
   const json& m = summary["mission"];
   const json until = m.value("until", json());
   return fmt::format(
-      "<p data-status=\"{}\">Mission file <code>{}</code>: {} legs, {}; the plans are limited to "
+      "<p data-status=\"{}\">Mission file <code>{}</code>: {} leg{}, {}; the plans are limited to "
       "the wheel speed {} rad/s (<code>mission.max_wheel_speed_radps</code>). Status: {}.</p>\n",
       html_escape(summary.value("status", "")), html_escape(m.value("file", "")), m.value("legs", 0),
+      m.value("legs", 0) == 1 ? "" : "s",
       until.is_string() ? "rounds until the battery's cutoff"
                         : fmt::format("{} round(s)", m.value("repeat", 1)),
       html_escape(report_value_text(m.value("max_wheel_speed_radps", json()))),

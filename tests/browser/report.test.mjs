@@ -1,4 +1,4 @@
-// Opens the report.html of a reproduce, a compare and a simulate run in headless Chromium (the
+// Opens the report.html of a reproduce, a compare, a simulate and a mission run in headless Chromium (the
 // system's, through playwright-core; no browser download) and checks that it renders without a
 // console error and without any network request, that every figure and table is there and
 // decoded, and that a screenshot of it is not blank.
@@ -48,6 +48,14 @@ fs.writeFileSync(moveFile, '[motion]\ntype = "trapezoid"\ndistance = 5.0\ndurati
 execFileSync(ddmr, ["compare", moveFile, "--plot", "--quiet", "--out", saturatedDir],
              { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] });
 
+// A mission that saturates (40 kg at 5 m/s^2 on 6 V): its own page, warned at the top.
+const missionDir = path.join(scratch, "mission");
+const missionFile = path.join(scratch, "mission.toml");
+fs.writeFileSync(missionFile, '[limits]\nmax_accel = 5.0\n[supply]\nvoltage = 6.0\n' +
+                              '[[leg]]\nname = "dash"\nwaypoints = [[3.0, 0.0]]\npayload_mass = 40.0\n');
+execFileSync(ddmr, ["mission", missionFile, "--plot", "--quiet", "--out", missionDir],
+             { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] });
+
 const readJson = (p) => JSON.parse(fs.readFileSync(p, "utf8"));
 function figuresOf(runDir, runName) {
   const index = readJson(path.join(runDir, "figures", "index.json"));
@@ -68,6 +76,8 @@ cases.push({ name: "simulate", dir: simulateDir, figures: figuresOf(simulateDir,
 cases.push({ name: "saturated", dir: saturatedDir, figures: figuresOf(saturatedDir, "saturated"),
              tables: ["models", "energy", "balance", "tracking", "parameters"],
              warnings: ["saturation", "unachievable"] });
+cases.push({ name: "mission", dir: missionDir, figures: figuresOf(missionDir, "mission"), minFigures: 3,
+             tables: ["totals", "legs", "planned"], warnings: ["saturation", "mission"] });
 
 const browser = await chromium.launch({
   executablePath: chromiumPath,
@@ -103,7 +113,9 @@ try {
                          w: i.naturalWidth, h: i.naturalHeight,
                          visible: i.getBoundingClientRect().width > 100 })));
     const byId = new Map(shown.map((s) => [s.id, s]));
-    check(c.figures.length >= 5, `${c.name}: at least 5 figures listed (got ${c.figures.length})`);
+    const minFigures = c.minFigures ?? 5;
+    check(c.figures.length >= minFigures,
+          `${c.name}: at least ${minFigures} figures listed (got ${c.figures.length})`);
     check(shown.length === c.figures.length,
           `${c.name}: ${shown.length} figures in the page, ${c.figures.length} in the folders`);
     for (const id of c.figures) {

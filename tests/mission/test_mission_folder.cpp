@@ -67,6 +67,21 @@ TEST(MissionFolder, ReadsWhatTheRunWrote) {
   EXPECT_EQ(f.summary["legs"][1]["name"], "back");
 }
 
+TEST(MissionFolder, ATurnInPlaceHasNoEnergyPerMetre) {
+  testing::ScratchDir dir;
+  const MissionSpec m = load_mission_text(
+      "[[leg]]\nsegments = [{type = \"turn\", angle = 1.5708}]\n[[leg]]\nwaypoints = [[1.0, 1.0]]\n",
+      "m.toml");
+  ASSERT_TRUE(run_mission_to_dir(m, dir.path()).ok());
+  const MissionFolder f = read_mission_folder(dir.path());
+  ASSERT_EQ(f.leg_rows.size(), 2u);
+  EXPECT_EQ(f.leg_rows[0][6], "");  // energy_per_m_J: the turn drove less than 1 mm
+  EXPECT_NE(f.leg_rows[1][6], "");
+  // the turn's planned path is its start point, twice
+  ASSERT_EQ(f.planned[0].size(), 2u);
+  EXPECT_EQ(f.planned[0][0], f.planned[0][1]);
+}
+
 TEST(MissionFolder, RefusesBrokenFilesWithTheirPosition) {
   testing::ScratchDir scratch;
   const fs::path dir = scratch / "out";
