@@ -49,17 +49,17 @@ std::vector<std::pair<std::uint32_t, std::string>> csv_lines(const MissionFolder
   return lines;
 }
 
-/// Checks a header line against the columns expected; `wanted` names them for the message.
-void check_header(const fs::path& file, const std::string& line,
+/// Checks the header line (line `n` of FILE) against the columns expected, in order.
+void check_header(const fs::path& file, std::uint32_t n, const std::string& line,
                   const std::vector<std::string>& columns) {
   const auto fields = text::split_csv_fields(line);
   const std::string want = text::join(columns, ",");
   for (std::size_t i = 0; i < std::max(fields.size(), columns.size()); ++i) {
     const std::uint32_t col = i < fields.size() ? fields[i].second : static_cast<std::uint32_t>(line.size() + 1);
     if (i >= fields.size())
-      throw InputError(SourcePos{file.string(), 1, col}, columns[i], "missing column", want);
+      throw InputError(SourcePos{file.string(), n, col}, columns[i], "missing column", want);
     if (i >= columns.size() || fields[i].first != columns[i])
-      throw InputError(SourcePos{file.string(), 1, col}, "", "unexpected column", want,
+      throw InputError(SourcePos{file.string(), n, col}, "", "unexpected column", want,
                        text::in_quotes(fields[i].first));
   }
 }
@@ -71,7 +71,7 @@ void read_legs(MissionFolder& f) {
   const bool battery = text::split_csv_fields(lines[0].second).size() == kLegColumns.size();
   for (std::string_view c : kLegColumns)
     if (battery || c != "soc_end") f.leg_columns.emplace_back(c);
-  check_header(file, lines[0].second, f.leg_columns);
+  check_header(file, lines[0].first, lines[0].second, f.leg_columns);
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const auto& [n, line] = lines[i];
     const auto fields = text::split_csv_fields(line);
@@ -105,7 +105,7 @@ void read_path(MissionFolder& f, std::size_t legs) {
   const fs::path file = f.dir / "path.csv";
   const auto lines = csv_lines(f, file);
   std::vector<std::string> columns(kPathColumns.begin(), kPathColumns.end());
-  check_header(file, lines[0].second, columns);
+  check_header(file, lines[0].first, lines[0].second, columns);
   f.planned.assign(legs, {});
   std::size_t last = 0;
   for (std::size_t i = 1; i < lines.size(); ++i) {
