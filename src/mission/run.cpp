@@ -146,8 +146,21 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
     res.status = r.status;
     res.failure = fmt::format("leg[{}] (round {}){}: {}", n, round, part, r.failure_cause);
   };
+  const Pose2 route_start = mission.legs.front().plan->path().pose_at(0.0);
   for (int round = 1; round <= rounds && !res.cutoff_reached; ++round) {
     res.rounds = round;
+    // the plans are the first round's: a route that does not come back to its start makes every
+    // later round drive them from elsewhere (said once)
+    if (round == 2) {
+      const Pose2 route_end = mission.legs.back().plan->path().end();
+      const double gap = std::hypot(route_end.x - route_start.x, route_end.y - route_start.y);
+      if (gap > kRouteClosureTolerance)
+        res.warnings.push_back(fmt::format(
+            "the last leg ends {:.3g} m from the first leg's start ({:.6g}, {:.6g}): the legs "
+            "do not come back to where they begin, and each round after the first drives the "
+            "first round's plans from where the robot is",
+            gap, route_start.x, route_start.y));
+    }
     for (std::size_t i = 0; i < mission.legs.size(); ++i) {
       const MissionLeg& leg = mission.legs[i];
       const int n = static_cast<int>(i);

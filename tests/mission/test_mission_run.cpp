@@ -128,6 +128,29 @@ TEST(MissionRun, AHeavyLegThatComesToRestAtItsPlansEndRuns) {
   }
 }
 
+TEST(MissionRun, ARouteThatDoesNotCloseIsWarnedOnceWhenItRepeats) {
+  // every round drives the first round's plans: a route ending 2 m from its start makes round 2
+  // start 2 m off its plan, which one warning says (not once per round); a closed route says
+  // nothing, and neither does a single round of the open one
+  const std::string open = "[limits]\nmax_speed = 0.5\n[[leg]]\nwaypoints = [[2.0, 0.0]]\n";
+  const auto closure_warnings = [](const MissionResult& r) {
+    return std::count_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+      return w.find("do not come back to where they begin") != std::string::npos;
+    });
+  };
+  const MissionResult a = ddmr::run_mission(load_mission_text("repeat = 3\n" + open, "a.toml"));
+  ASSERT_TRUE(a.ok()) << a.failure;
+  EXPECT_EQ(closure_warnings(a), 1);
+  EXPECT_NE(a.warnings.front().find("ends 2 m from the first leg's start (0, 0)"), std::string::npos)
+      << a.warnings.front();
+  const MissionResult once = ddmr::run_mission(load_mission_text(open, "o.toml"));
+  EXPECT_EQ(closure_warnings(once), 0);
+  const MissionResult closed = ddmr::run_mission(load_mission_text(
+      "repeat = 2\n" + open + "[[leg]]\nwaypoints = [[0.0, 0.0]]\n", "c.toml"));
+  ASSERT_TRUE(closed.ok()) << closed.failure;
+  EXPECT_EQ(closure_warnings(closed), 0);
+}
+
 TEST(MissionRun, LegsSumToTheTotalsAndTheRows) {
   const MissionSpec m = load_mission_text(
       "preset = \"p3dx_measured\"\nrepeat = 2\n"

@@ -150,6 +150,10 @@ struct MissionResult {
 
 /// Rows of the cross-track statistics when no sink asks for the output clock, s.
 inline constexpr double kSummaryRowInterval = 0.01;
+/// How far (m) the last leg's planned end may be from the first leg's planned start, with more
+/// than one round, before a warning says that the route does not close (every round drives the
+/// first round's plans; docs/mission.md).
+inline constexpr double kRouteClosureTolerance = 1e-3;
 
 /// Runs the mission. With a sink, every output row (simulation.output_interval) goes to it; without,
 /// the legs run on a coarse clock (kSummaryRowInterval, for the cross-track statistics) and
