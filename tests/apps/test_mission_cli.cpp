@@ -43,6 +43,10 @@ const char* kTwoLegs =
     "[[leg]]\nname = \"out\"\nwaypoints = [[1.5, 0.0], [1.5, 1.0]]\ndwell = 2.0\n"
     "[[leg]]\nname = \"back\"\nwaypoints = [[0.0, 1.0]]\npayload_mass = 5.0\n";
 
+/// A battery section for kTwoLegs (three 7.2 Ah packs in parallel, linear OCV).
+const char* kBattery =
+    "[battery]\ncapacity = 7.2\nocv_full = 12.7\nocv_empty = 11.8\ncells_parallel = 3\n";
+
 TEST(MissionCli, WritesTheFilesWithTheIssuesColumns) {
   testing::ScratchDir dir;
   testing::write_text(dir / "m.toml", kTwoLegs);
@@ -95,9 +99,7 @@ TEST(MissionCli, WritesTheFilesWithTheIssuesColumns) {
 TEST(MissionCli, WithABatteryTheSocColumns) {
   testing::ScratchDir dir;
   testing::write_text(dir / "m.toml",
-                      std::string(kTwoLegs) +
-                          "[battery]\ncapacity = 7.2\nocv_full = 12.7\nocv_empty = 11.8\n"
-                          "cells_parallel = 3\n");
+                      std::string(kTwoLegs) + kBattery);
   const fs::path out = dir / "out";
   const testing::CliRun r = testing::run_ddmr("mission '" + (dir / "m.toml").string() +
                                               "' --quiet --out '" + out.string() + "'");
@@ -196,9 +198,7 @@ std::map<std::string, std::string> drawn_files(const fs::path& dir) {
 TEST(MissionCli, PlotWritesTheReportWithTheTotalsAndLegsAsWritten) {
   testing::ScratchDir dir;
   testing::write_text(dir / "m.toml",
-                      std::string(kTwoLegs) +
-                          "[battery]\ncapacity = 7.2\nocv_full = 12.7\nocv_empty = 11.8\n"
-                          "cells_parallel = 3\n");
+                      std::string(kTwoLegs) + kBattery);
   const fs::path out = dir / "out";
   const testing::CliRun r = testing::run_ddmr("mission '" + (dir / "m.toml").string() +
                                               "' --plot --out '" + out.string() + "'");
