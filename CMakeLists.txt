@@ -110,6 +110,7 @@ ddmr_layer(sim
   SOURCES src/sim/scenario.cpp src/sim/energy_models.cpp src/sim/control.cpp src/sim/simulate.cpp
           src/sim/compare.cpp src/sim/batch.cpp src/sim/run.cpp src/sim/exact_run.cpp
           src/sim/exact_scan.cpp
+          src/sim/exact_control.cpp  # the exact path under speed control (docs/exact.md)
           src/sim/keys.cpp
           src/sim/validate.cpp src/sim/endurance.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)

@@ -68,6 +68,39 @@ inline std::array<double, 3> solve3(std::array<std::array<double, 3>, 3> m, std:
   return x;
 }
 
+// Root of g on [a, b] where g(a), g(b) have opposite signs: Newton on g with g' (started from
+// the end where |g| is smaller), kept inside the shrinking bracket (bisection when Newton would
+// leave it). Stops when the Newton correction is below rel_tol of the bracket: a root (or critical
+// point) off by d changes an integral (or a peak) by ~g' d^2 / 2 only. `out` holds the point at
+// the returned time.
+template <class Pt, class Eval, class Value, class Slope>
+double bracketed_newton(const Pt& pa, const Pt& pb, double rel_tol, Eval&& eval,
+                        Value&& value, Slope&& slope, Pt& out) {
+  double a = pa.tau, b = pb.tau, ga = value(pa), gb = value(pb);
+  const double tol = rel_tol * (b - a);
+  const Pt& near = std::abs(ga) < std::abs(gb) ? pa : pb;
+  double x = slope(near) != 0.0 ? near.tau - value(near) / slope(near) : 0.5 * (a + b);
+  if (!(x > a && x < b)) x = a - ga * (b - a) / (gb - ga);
+  if (!(x > a && x < b)) x = 0.5 * (a + b);
+  for (int it = 0; it < 80; ++it) {
+    eval(x, out);
+    const double g = value(out), dg = slope(out);
+    if (g == 0.0) return x;
+    if ((g < 0.0) == (ga < 0.0)) {
+      a = x;
+      ga = g;
+    } else {
+      b = x;
+      gb = g;
+    }
+    double xn = dg != 0.0 ? x - g / dg : 0.5 * (a + b);
+    if (!(xn > a && xn < b)) xn = 0.5 * (a + b);
+    if (std::abs(xn - x) <= tol || b - a <= tol) return x;
+    x = xn;
+  }
+  return x;
+}
+
 /// Values and first two time derivatives of a mode's speed and current at one time.
 struct ModeValue {
   double w = 0.0, dw = 0.0, ddw = 0.0;

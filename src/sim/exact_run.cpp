@@ -7,6 +7,7 @@
 
 #include "ddmr/sim/validate.hpp"
 #include "ddmr/sim/exact.hpp"
+#include "exact_control.hpp"
 #include "exact_run.hpp"
 
 namespace ddmr {
@@ -441,15 +442,13 @@ struct Decline {
 // scenario: robot (all of RobotParams, through DriveModel), input_right / input_left
 // (piecewise-affine signals), initial pose, simulation (duration, output_interval, method, rtol,
 // atol) and supply.regen_efficiency. Anything else a scenario can hold must be neutral, or be a
-// line here: a [motion] profile (speed control), a non-zero Coriolis coefficient, a Stribeck
+// line here: a non-zero Coriolis coefficient, a Stribeck
 // curve, the current limit without viscous friction, an active ledger term without a closed form
 // (walked from kPowerTerms, so a new term cannot bypass it), and constants outside the closed
 // form's domain. The power train's modes that only a run can reach and the closed form does not
 // cover are declined by ExactRun::run as they happen (mode_supported, a slope with yaw, >64
 // events at one time).
 constexpr Decline kDeclines[] = {
-    {"the scenario is driven by a velocity profile (speed control)",
-     [](const Scenario& s, const DriveModel&) { return s.motion.has_value(); }},
     {"a battery", [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }},
     {"planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear",
      [](const Scenario&, const DriveModel& c) {
@@ -483,6 +482,8 @@ std::string_view exact_not_applicable_reason(const Scenario& s) {
 }
 
 std::string_view exact_not_applicable_reason(const Scenario& s, const DriveModel& c) {
+  // a [motion] profile: the speed-controlled closed loop (exact_control.cpp) has its own list
+  if (s.motion) return exact_detail::controlled_not_applicable_reason(s, c);
   for (const exact_detail::Decline& d : exact_detail::kDeclines) {
     if (d.applies(s, c)) return d.reason;
   }
@@ -499,6 +500,7 @@ std::optional<SimulationResult> simulate_exact(const Scenario& s, SampleSink* si
 
 std::optional<SimulationResult> simulate_exact(const Scenario& s, const DriveModel& c,
                                                SampleSink* sink, const RunOptions& options) {
+  if (s.motion) return exact_detail::simulate_controlled_exact(s, c, sink, options);
   if (!exact_not_applicable_reason(s, c).empty()) return std::nullopt;
   if (sink != nullptr && (c.is_hybrid() || c.has_slope())) {
     // the power train may enter a mode the closed form does not cover (a stuck wheel beside a

@@ -303,6 +303,13 @@ TrackingReport tracking_report(const Observer& obs, const State& x, const Motion
 SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
                                      const RunOptions& options) {
   const DriveModel c = make_drive_model(scenario.robot);
+  // L = 0, linear wheel dynamics, no power-train mode and no saturation: the closed loop's exact
+  // solution (docs/exact.md, "Speed control"); an explicit method keeps the stepper
+  if (scenario.simulation.method == IntegratorMethod::automatic) {
+    if (std::optional<SimulationResult> r = simulate_exact(scenario, c, sink, options)) {
+      return *std::move(r);
+    }
+  }
   SpeedControl ctl = default_speed_control(c, scenario.supply.voltage);
   if (scenario.control.kp) ctl.kp = *scenario.control.kp;
   if (scenario.control.ki) ctl.ki = *scenario.control.ki;

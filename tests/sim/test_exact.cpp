@@ -418,9 +418,15 @@ TEST(ExactApplicability, RefusesNonlinearAndSpeedControlledScenarios) {
   q.max_speed = std::numeric_limits<double>::quiet_NaN();
   q.max_accel = std::numeric_limits<double>::quiet_NaN();
   motion.motion = MotionSpec{make_trapezoid_motion(q), std::nullopt, {}};
+  // a trapezoid under speed control has its own closed form (test_exact_control.cpp); a velocity
+  // table (a cubic reference) does not
+  EXPECT_TRUE(exact_applicable(motion));
+  motion.motion->profile = TableMotion{TableColumns::speed_yaw_rate,
+                                       make_cubic_spline({0.0, 1.0, 2.0}, {0.0, 0.3, 0.0}),
+                                       make_cubic_spline({0.0, 2.0}, {0.0, 0.0})};
   EXPECT_FALSE(exact_applicable(motion));
   EXPECT_FALSE(simulate_exact(motion).has_value());
-  EXPECT_NE(exact_not_applicable_reason(motion).find("velocity profile"), std::string_view::npos);
+  EXPECT_NE(exact_not_applicable_reason(motion).find("velocity table"), std::string_view::npos);
 }
 
 // Out of floating-point range: time constants that overflow are refused (the integrator path then

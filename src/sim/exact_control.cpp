@@ -1,0 +1,773 @@
+// The exact path under speed control (docs/exact.md, "Speed control"). Per wheel j (control.hpp):
+//
+//   e_j = r_j(t) - w_j,  u_j = V_ff,j(t) + k_p e_j + k_i z_j,  z_j' = e_j,  V_j = u_j (|u_j| < V_s)
+//
+// With L = 0 and linear wheel dynamics (k = 0 or per wheel) and no power-train mode, each drive
+// mode m (sum and difference, or one per wheel) is the 2-state system x = (w_m, z_m) of
+// exact_loop_mode.hpp, with r and V_ff affine in t between the profile's corners. The interval
+// scan follows the powers, currents, speed and the controller's outputs at nodes on the modes'
+// time constants, locates their extremes and sign changes, and integrates in closed form; a
+// controller output reaching V_s declines the run (the ODE path then solves it with saturation).
+//
+// (scenario with [motion], sink, options) => (rows, energy ledger, final state, tracking report)
+#include "exact_control.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numbers>
+#include <variant>
+#include <vector>
+
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+
+#include "ddmr/sim/control.hpp"
+#include "ddmr/sim/energy_models.hpp"
+#include "exact_loop_mode.hpp"
+
+namespace ddmr::exact_detail {
+namespace {
+
+/// The scanned functions of time.
+enum LoopFn {
+  lf_power_right, lf_power_left, lf_power, lf_speed, lf_bus,  // cut at their sign changes
+  lf_current_right, lf_current_left, lf_u_right, lf_u_left,   // extremes only
+  lf_count
+};
+
+/// Everything at one time of an interval.
+struct LoopPoint {
+  double tau = 0.0;
+  std::array<V2, 2> h{};
+  std::array<Jet, lf_count> f{};
+  std::array<Jet, 2> w{}, i{};  ///< wheel speeds and currents (right, left)
+};
+
+/// int_a^b f for a complex-valued analytic f, by Gauss-Kronrod 7-15 bisected until the
+/// Kronrod-Gauss difference is below 1e-8 of the piece's L1 norm or 1e-15 (as the open-loop pose,
+/// exact_scan.cpp), at most 1024 panels.
+template <class F>
+std::complex<double> adaptive_gauss_kronrod(F&& f, double a, double b) {
+  using GK = boost::math::quadrature::gauss_kronrod<double, 15>;
+  int budget = 1024;
+  auto adaptive = [&f, &budget](auto&& self, double lo, double hi,
+                                int depth) -> std::complex<double> {
+    double err = 0.0, l1 = 0.0;
+    const std::complex<double> q = GK::integrate(f, lo, hi, 0, 0.0, &err, &l1);
+    if (depth == 0 || --budget <= 0 || !std::isfinite(err) || err <= std::max(1e-8 * l1, 1e-15)) {
+      return q;
+    }
+    const double mid = 0.5 * (lo + hi);
+    return self(self, lo, mid, depth - 1) + self(self, mid, hi, depth - 1);
+  };
+  return adaptive(adaptive, a, b, 24);
+}
+
+/// The controller of the run: the default gains (control.hpp) unless the scenario sets them, as
+/// simulate() builds it.
+SpeedControl scenario_control(const Scenario& s, const DriveModel& c) {
+  SpeedControl ctl = default_speed_control(c, s.supply.voltage);
+  if (s.control.kp) ctl.kp = *s.control.kp;
+  if (s.control.ki) ctl.ki = *s.control.ki;
+  return ctl;
+}
+
+class LoopRun {
+ public:
+  LoopRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options)
+      : s_(s), c_(c), ctl_(scenario_control(s, c)), profile_(s.motion->profile), sink_(sink),
+        interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
+        stop_(options.stop), acc_(c_) {
+    if (c_.dynamics == DynamicsModel::per_wheel) {
+      T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
+      U_ = T_;
+    } else {
+      // w_R = (s + d)/2, w_L = (s - d)/2
+      T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
+      U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
+    }
+    ok_ = true;
+    for (int m = 0; m < 2; ++m) {
+      ok_ = ok_ && mode_[m].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp, ctl_.ki));
+      weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
+      speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
+      yaw_coef_[m] = c_.q * (T_[0][m] - T_[1][m]);
+    }
+    if (!ok_) return;
+    for (int m = 0; m < 2; ++m) {
+      for (int n = 0; n < 2; ++n) {
+        // only the pairs a wheel's power mixes (T_jm T_jn != 0 for some j)
+        if (T_[0][m] * T_[0][n] != 0.0 || T_[1][m] * T_[1][n] != 0.0) {
+          X_[m][n] = LoopMode::sylvester_basis(mode_[m].A(), mode_[n].A());
+        }
+      }
+    }
+  }
+
+  /// False if a closed-loop matrix is not stable (the run cannot start).
+  bool ok() const { return ok_; }
+
+  std::optional<SimulationResult> run();
+
+ private:
+  bool begin_interval(double ta, double tb);
+  void eval(double tau, LoopPoint& p) const;
+  void step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
+                 LoopPoint& p) const;
+  void fill(LoopPoint& p) const;
+  void grid(double h, std::vector<double>& nodes) const;
+  void track(const LoopPoint& p);
+  void scan_pair(const LoopPoint& a, const LoopPoint& b);
+  void cut(int fn, const LoopPoint& at);
+  void scan(double h, std::vector<double>& nodes, LoopPoint& pend);
+  double power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const;
+  double speed_integral(const LoopPoint& a, const LoopPoint& b) const;
+  double omega_integral(int m, double tau, V2 h) const;
+  double heading_at(double tau, const LoopPoint& p) const;
+  void pose_advance(double ta, double tb, double& x, double& y) const;
+  void reference_advance(double h);
+  bool samples(double ta, double tb, bool last, const SampleClock& clock, SimulationResult& r);
+  void integrate_energies(double h, const LoopPoint& pend);
+  /// At the end of the run (point p at tau of the last interval): the voltages, currents and
+  /// powers on the reference at t_end itself, right-continuous as the ODE path's last row takes
+  /// them (a move that ends at t_end has no feedforward there).
+  std::array<double, 6> end_electrical(double t_end, const LoopPoint& p) const;
+  SimulationResult& failed(SimulationResult& r, double t, IntegrationStatus status) const {
+    acc_.fail(status, t, "", r);
+    return r;
+  }
+
+  const Scenario& s_;
+  DriveModel c_;
+  SpeedControl ctl_;
+  const MotionProfile& profile_;
+  SampleSink* sink_;
+  double interval_;
+  bool (*stop_)();
+  RunAccumulator acc_;
+  bool ok_ = false;
+  std::array<std::array<double, 2>, 2> T_{}, U_{};
+  std::array<LoopMode, 2> mode_{};
+  std::array<std::array<std::array<std::array<M2, 2>, 2>, 2>, 2> X_{};  // Sylvester bases per pair
+  std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
+  // the current interval: each mode's outputs, the wheels' reference r_j = r0 + r1 tau
+  std::array<Lin, 2> w_{}, u_{}, i_{}, e_{};
+  std::array<double, 2> ref0_{}, ref1_{};
+  bool yaw_zero_ = true;
+  // the wheel state (speeds, integrals) at the start of the interval, poses, next row
+  double wR_ = 0.0, wL_ = 0.0, zR_ = 0.0, zL_ = 0.0;
+  double x_a_ = 0.0, y_a_ = 0.0, phi_a_ = 0.0, energy_a_ = 0.0;
+  double xr_ = 0.0, yr_ = 0.0, phir_ = 0.0;
+  std::uint64_t next_ = 0;
+  // accumulated
+  double net_R_ = 0.0, net_L_ = 0.0, distance_ = 0.0, brake_interval_ = 0.0;
+  std::array<double, kDissipatedTermCount> dissipated_{};
+  double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
+  std::array<LoopPoint, lf_bus + 1> last_cut_{};
+  double u_max_ = 0.0;  // max |u_j| so far, V
+  double err_max_ = 0.0, err_sq_ = 0.0;
+  std::uint64_t err_n_ = 0;
+};
+
+// The reference and the feedforward of [ta, tb] as affine pieces, and each mode started from the
+// wheel state at ta. False if the profile is not affine there (then the run declines).
+bool LoopRun::begin_interval(double ta, double tb) {
+  const double h = tb - ta;
+  // the profile inside the interval (away from its corners): r_j = w_j(mid) + a_j (tau - h/2)
+  const WheelMotion mid = wheel_motion(profile_, ta + 0.5 * h, c_.r, c_.b);
+  if (mid.j_right != 0.0 || mid.j_left != 0.0) return false;
+  ref1_ = {mid.a_right, mid.a_left};
+  ref0_ = {mid.w_right - 0.5 * h * mid.a_right, mid.w_left - 0.5 * h * mid.a_left};
+  // V_ff: the mixed model's voltage on the reference (control.hpp), affine in (r, r') with L = 0;
+  // its value at tau = 0, and its rate from the model's linearity: V_ff(r', 0) - V_ff(0, 0)
+  const auto ff = [this](double wr, double wl, double ar, double al) {
+    const ModelElectrical e =
+        evaluate_energy_model(EnergyModel::mixed, c_, WheelMotion{wr, wl, ar, al, 0.0, 0.0});
+    return std::array<double, 2>{e.e.voltage_right, e.e.voltage_left};
+  };
+  const std::array<double, 2> ff0 = ff(ref0_[0], ref0_[1], ref1_[0], ref1_[1]);
+  const std::array<double, 2> ffa = ff(ref1_[0], ref1_[1], 0.0, 0.0);
+  const std::array<double, 2> ffz = ff(0.0, 0.0, 0.0, 0.0);
+  const std::array<double, 2> ff1 = {ffa[0] - ffz[0], ffa[1] - ffz[1]};
+  const double kp = ctl_.kp, ki = ctl_.ki, R = c_.R;
+  for (int m = 0; m < 2; ++m) {
+    const double J = c_.mode_inertia[m];
+    const double r0 = U_[m][0] * ref0_[0] + U_[m][1] * ref0_[1];
+    const double r1 = U_[m][0] * ref1_[0] + U_[m][1] * ref1_[1];
+    // V_ff + k_p r of the mode
+    const double v0 = U_[m][0] * ff0[0] + U_[m][1] * ff0[1] + kp * r0;
+    const double v1 = U_[m][0] * ff1[0] + U_[m][1] * ff1[1] + kp * r1;
+    const V2 x0{U_[m][0] * wR_ + U_[m][1] * wL_, U_[m][0] * zR_ + U_[m][1] * zL_};
+    const double g = c_.Kt / (R * J);
+    mode_[m].begin(x0, V2{g * v0, r0}, V2{g * v1, r1});
+    // w, e = r - w, u = V_ff + k_p r - k_p w + k_i z, i = (u - K_e' w) / R
+    w_[m] = mode_[m].output(0.0, 0.0, V2{1.0, 0.0});
+    e_[m] = mode_[m].output(r0, r1, V2{-1.0, 0.0});
+    u_[m] = mode_[m].output(v0, v1, V2{-kp, ki});
+    i_[m] = mode_[m].output(v0 / R, v1 / R, V2{-(kp + c_.Ke) / R, ki / R});
+  }
+  yaw_zero_ = true;
+  for (int m = 0; m < 2; ++m) {
+    if (yaw_coef_[m] != 0.0 && mode_[m].active()) yaw_zero_ = false;
+  }
+  if (!yaw_zero_ && c_.dynamics == DynamicsModel::per_wheel && mode_[0].same_interval(mode_[1])) {
+    yaw_zero_ = true;
+  }
+  return true;
+}
+
+void LoopRun::eval(double tau, LoopPoint& p) const {
+  p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
+  fill(p);
+}
+
+void LoopRun::step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
+                        LoopPoint& p) const {
+  p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? prop[m] * prev.h[m] : V2{};
+  fill(p);
+}
+
+void LoopRun::fill(LoopPoint& p) const {
+  std::array<Jet, 2> wm{}, um{}, im{};
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    wm[m] = mode_[m].jet(w_[m], p.tau, p.h[m]);
+    um[m] = mode_[m].jet(u_[m], p.tau, p.h[m]);
+    im[m] = mode_[m].jet(i_[m], p.tau, p.h[m]);
+  }
+  std::array<Jet, 2> u{};
+  for (int j = 0; j < 2; ++j) {
+    p.w[j] = T_[j][0] * wm[0] + T_[j][1] * wm[1];
+    p.i[j] = T_[j][0] * im[0] + T_[j][1] * im[1];
+    u[j] = T_[j][0] * um[0] + T_[j][1] * um[1];
+  }
+  // P_j = V_j i_j with V_j = u_j (no saturation inside the closed form)
+  p.f[lf_power_right] = product(u[0], p.i[0]);
+  p.f[lf_power_left] = product(u[1], p.i[1]);
+  p.f[lf_power] = p.f[lf_power_right] + p.f[lf_power_left];
+  p.f[lf_bus] = p.f[lf_power];
+  p.f[lf_bus].f += c_.electronics;
+  p.f[lf_speed] = speed_coef_[0] * wm[0] + speed_coef_[1] * wm[1];
+  p.f[lf_current_right] = p.i[0];
+  p.f[lf_current_left] = p.i[1];
+  p.f[lf_u_right] = u[0];
+  p.f[lf_u_left] = u[1];
+}
+
+// Scan nodes on [0, h] as the open-loop scan (exact_scan.cpp, ExactRun::grid): geometric from half
+// the fastest time constant, spacing capped at twice the slowest one (an eighth of a period for
+// an oscillating mode) while the exponentials last (40 slowest time constants), geometric after.
+void LoopRun::grid(double h, std::vector<double>& nodes) const {
+  nodes.clear();
+  nodes.push_back(0.0);
+  double rate_max = 0.0, rate_min = std::numeric_limits<double>::infinity(), cap_osc = rate_min;
+  for (const LoopMode& m : mode_) {
+    if (!m.active()) continue;
+    rate_max = std::max(rate_max, m.rate_max());
+    rate_min = std::min(rate_min, m.rate_min());
+    if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * std::numbers::pi / m.nu());
+  }
+  if (rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
+    nodes.push_back(h);
+    return;
+  }
+  const double cap = std::min(2.0 / rate_min, cap_osc);
+  const double horizon = 40.0 / rate_min;
+  double t = 0.0, step = 0.5 / rate_max;
+  while (true) {
+    t += step;
+    if (t >= h * (1.0 - 1e-12)) break;
+    nodes.push_back(t);
+    step = t < horizon ? std::min(2.0 * step, cap) : 2.0 * step;
+  }
+  nodes.push_back(h);
+}
+
+void LoopRun::track(const LoopPoint& p) {
+  acc_.track(p.f[lf_current_right].f, p.f[lf_current_left].f, p.f[lf_power].f, p.f[lf_speed].f);
+  u_max_ = std::max({u_max_, std::abs(p.f[lf_u_right].f), std::abs(p.f[lf_u_left].f)});
+}
+
+// int P_R, P_L or P over [a, b]: int V_j i_j = sum_{m,n} T_jm T_jn int u_m i_n (a cross-mode
+// product for the planar body's single motors; for the bus sum_j T_jm T_jn = 0 when m != n).
+double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const {
+  double s = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    for (int n = 0; n < 2; ++n) {
+      if (!mode_[n].active()) continue;
+      double coef = 0.0;
+      for (int j = 0; j < 2; ++j) {
+        if (fn == lf_power || fn == j) coef += T_[j][m] * T_[j][n];
+      }
+      if (coef == 0.0) continue;
+      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], X_[m][n], a.tau, {a.h[m], a.h[n]},
+                                b.tau, {b.h[m], b.h[n]});
+      s += coef;
+    }
+  }
+  return s;
+}
+
+double LoopRun::omega_integral(int m, double tau, V2 h) const {
+  if (!mode_[m].active()) return 0.0;
+  return mode_[m].integral(w_[m], 0.0, mode_[m].z0(), tau, h);
+}
+
+double LoopRun::speed_integral(const LoopPoint& a, const LoopPoint& b) const {
+  double s = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    if (speed_coef_[m] == 0.0 || !mode_[m].active()) continue;
+    s += speed_coef_[m] * mode_[m].integral(w_[m], a.tau, a.h[m], b.tau, b.h[m]);
+  }
+  return s;
+}
+
+// Ends the current constant-sign piece of function fn at `at`.
+void LoopRun::cut(int fn, const LoopPoint& at) {
+  LoopPoint& from = last_cut_[fn];
+  if (fn == lf_speed) {
+    distance_ += std::abs(speed_integral(from, at));
+  } else if (fn == lf_bus) {
+    // int (P + P_e) over the piece; its negative part goes to the brake resistor
+    const double e = power_integral(lf_power, from, at) + c_.electronics * (at.tau - from.tau);
+    if (e < 0.0) brake_interval_ -= e;
+  } else {
+    const double e = power_integral(fn, from, at);
+    (e > 0.0 ? drawn_ : returned_)[fn] += std::abs(e);
+  }
+  from = at;
+}
+
+// Between two scan nodes: the extremes of every function (a sign change of its derivative,
+// located by bracketed Newton), and the roots of the functions cut at their sign changes (as the
+// open-loop scan, exact_scan.cpp: values below 1e-12 of the larger of a pair carry no sign).
+void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
+  LoopPoint pc, pr;
+  auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
+  auto ev = [this](double t, LoopPoint& p) { eval(t, p); };
+  for (int fn = 0; fn < lf_count; ++fn) {
+    if (fn == lf_bus && c_.regeneration) continue;
+    const bool is_cut = fn <= lf_bus;
+    const double dscale = std::max(std::abs(a.f[fn].d), std::abs(b.f[fn].d));
+    const int sda = sign(a.f[fn].d, dscale), sdb = sign(b.f[fn].d, dscale);
+    auto value = [fn](const LoopPoint& p) { return p.f[fn].f; };
+    auto slope = [fn](const LoopPoint& p) { return p.f[fn].d; };
+    auto curvature = [fn](const LoopPoint& p) { return p.f[fn].dd; };
+    if (sda * sdb < 0) {
+      // 1e-7 of the bracket: a peak off by ~1e-14 of f'' (b - a)^2 (exact_scan.cpp)
+      bracketed_newton(a, b, 1e-7, ev, slope, curvature, pc);
+      track(pc);
+      if (is_cut) {
+        const double fscale = std::max({std::abs(a.f[fn].f), std::abs(pc.f[fn].f), std::abs(b.f[fn].f)});
+        const int sa = sign(a.f[fn].f, fscale), sc = sign(pc.f[fn].f, fscale),
+                  sb = sign(b.f[fn].f, fscale);
+        if (sa * sc < 0) {
+          bracketed_newton(a, pc, 1e-10, ev, value, slope, pr);
+          cut(fn, pr);
+        }
+        if (sc * sb < 0) {
+          bracketed_newton(pc, b, 1e-10, ev, value, slope, pr);
+          cut(fn, pr);
+        }
+      }
+    } else if (is_cut) {
+      const double fscale = std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f));
+      if (sign(a.f[fn].f, fscale) * sign(b.f[fn].f, fscale) < 0) {
+        bracketed_newton(a, b, 1e-10, ev, value, slope, pr);
+        cut(fn, pr);
+      }
+    }
+  }
+}
+
+void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
+  grid(h, nodes);
+  LoopPoint pa, pb;
+  LoopPoint* left = &pa;
+  LoopPoint* right = &pb;
+  eval(0.0, *left);
+  track(*left);
+  for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
+  brake_interval_ = 0.0;
+  // interior nodes at a repeated spacing are propagated by e^{A dt}; the end node is evaluated
+  // directly, as are all refined points
+  std::array<M2, 2> prop{};
+  double prop_dt = -1.0;
+  for (std::size_t n = 1; n < nodes.size(); ++n) {
+    const double dt = nodes[n] - nodes[n - 1];
+    if (n + 1 < nodes.size() && n > 1 && std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
+      if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
+        for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
+        prop_dt = dt;
+      }
+      step_from(*left, nodes[n], prop, *right);
+    } else {
+      eval(nodes[n], *right);
+    }
+    track(*right);
+    scan_pair(*left, *right);
+    std::swap(left, right);
+  }
+  pend = *left;
+  for (int fn = 0; fn <= lf_bus; ++fn) {
+    if (fn == lf_bus && c_.regeneration) continue;
+    cut(fn, pend);
+  }
+}
+
+double LoopRun::heading_at(double tau, const LoopPoint& p) const {
+  double phi = phi_a_;
+  for (int m = 0; m < 2; ++m) {
+    if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, p.h[m]);
+  }
+  return phi;
+}
+
+// x += int v cos(phi), y += int v sin(phi) over [ta, tb] of the current interval.
+void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
+  if (tb <= ta) return;
+  if (yaw_zero_) {
+    LoopPoint pa, pb;
+    eval(ta, pa);
+    eval(tb, pb);
+    const double dist = speed_integral(pa, pb);
+    x += std::cos(phi_a_) * dist;
+    y += std::sin(phi_a_) * dist;
+    return;
+  }
+  auto f = [this](double tau) {
+    double v = 0.0, phi = phi_a_;
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active()) continue;
+      const V2 h = mode_[m].h_at(tau);
+      v += speed_coef_[m] * mode_[m].jet(w_[m], tau, h).f;
+      if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, h);
+    }
+    return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
+  };
+  const std::complex<double> z = adaptive_gauss_kronrod(f, ta, tb);
+  x += z.real();
+  y += z.imag();
+}
+
+// The reference pose over the interval [0, h]: v_ref = (r/2)(r_R + r_L), phi_ref' = q (r_R - r_L),
+// both affine in tau, so phi_ref is quadratic; the position in closed form on a straight piece,
+// else by the quadrature.
+void LoopRun::reference_advance(double h) {
+  const double s0 = 0.5 * c_.r * (ref0_[0] + ref0_[1]), s1 = 0.5 * c_.r * (ref1_[0] + ref1_[1]);
+  const double d0 = c_.q * (ref0_[0] - ref0_[1]), d1 = c_.q * (ref1_[0] - ref1_[1]);
+  const double phi0 = phir_;
+  if (d0 == 0.0 && d1 == 0.0) {
+    const double dist = s0 * h + 0.5 * s1 * h * h;
+    xr_ += std::cos(phi0) * dist;
+    yr_ += std::sin(phi0) * dist;
+  } else {
+    if (s0 != 0.0 || s1 != 0.0) {
+      auto f = [=](double tau) {
+        const double v = s0 + s1 * tau, phi = phi0 + d0 * tau + 0.5 * d1 * tau * tau;
+        return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
+      };
+      const std::complex<double> z = adaptive_gauss_kronrod(f, 0.0, h);
+      xr_ += z.real();
+      yr_ += z.imag();
+    }
+    phir_ = phi0 + d0 * h + 0.5 * d1 * h * h;
+  }
+}
+
+// The samples of the output clock on [ta, tb) (and tb itself at the end of the run): the tracking
+// errors the ODE path measures at its rows, and the rows when there is a sink; advances the pose
+// to tb. False if the run failed (r says why).
+bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
+                      SimulationResult& r) {
+  const double h = tb - ta;
+  double tau_prev = 0.0, xs = x_a_, ys = y_a_;
+  LoopPoint p, p0;
+  if (sink_ != nullptr) eval(0.0, p0);
+  while (next_ < clock.count()) {
+    const double ts = clock.time(next_);
+    if (!(ts < tb || (last && ts <= tb))) break;
+    const double tau = std::max(0.0, std::min(ts - ta, h));
+    std::array<V2, 2> hs{};
+    for (int m = 0; m < 2; ++m) hs[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
+    for (int j = 0; j < 2; ++j) {
+      // e_j = r_j - w_j = sum_m T_jm e_m (a mode at rest has e_m = 0)
+      double e = 0.0;
+      for (int m = 0; m < 2; ++m) {
+        if (mode_[m].active()) e += T_[j][m] * mode_[m].jet(e_[m], tau, hs[m]).f;
+      }
+      err_max_ = std::max(err_max_, std::abs(e));
+      err_sq_ += e * e;
+    }
+    ++err_n_;
+    if (sink_ != nullptr) {
+      p.tau = tau;
+      p.h = hs;
+      fill(p);
+      pose_advance(tau_prev, tau, xs, ys);
+      tau_prev = tau;
+      std::array<double, 6> el{p.f[lf_u_right].f, p.f[lf_u_left].f, p.i[0].f,
+                               p.i[1].f, p.f[lf_power_right].f, p.f[lf_power_left].f};
+      if (last && ts >= tb) el = end_electrical(ts, p);
+      const Sample smp = make_sample(c_, ts, xs, ys, heading_at(tau, p), p.f[lf_speed].f,
+                                     p.w[0].f, p.w[1].f, el[0], el[1], el[2], el[3], el[4],
+                                     el[5], energy_a_ + power_integral(lf_power, p0, p));
+      if (!row_finite(smp)) {
+        failed(r, ts, IntegrationStatus::non_finite_output);
+        return false;
+      }
+      if ((next_ & 1023u) == 0 && stop_ != nullptr && stop_()) {
+        failed(r, ts, IntegrationStatus::interrupted);
+        return false;
+      }
+      sink_->on_sample(smp);
+    }
+    ++next_;
+  }
+  if (sink_ != nullptr) {
+    pose_advance(tau_prev, h, xs, ys);
+  } else {
+    pose_advance(0.0, h, xs, ys);
+  }
+  x_a_ = xs;
+  y_a_ = ys;
+  return true;
+}
+
+std::array<double, 6> LoopRun::end_electrical(double t_end, const LoopPoint& p) const {
+  const WheelMotion ref = wheel_motion(profile_, t_end, c_.r, c_.b);
+  const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, c_, ref);
+  std::array<double, 2> z{};
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    const V2 x = mode_[m].p0() + p.tau * mode_[m].p1() + p.h[m];
+    z[0] += T_[0][m] * x.b;
+    z[1] += T_[1][m] * x.b;
+  }
+  const double w[2] = {p.w[0].f, p.w[1].f};
+  const double r[2] = {ref.w_right, ref.w_left};
+  const double vff[2] = {ff.e.voltage_right, ff.e.voltage_left};
+  std::array<double, 6> out{};  // V_R, V_L, i_R, i_L, P_R, P_L
+  for (int j = 0; j < 2; ++j) {
+    const double V = vff[j] + ctl_.kp * (r[j] - w[j]) + ctl_.ki * z[j];
+    out[j] = V;
+    out[2 + j] = motor_current(c_, V, w[j]);
+    out[4 + j] = V * out[2 + j];
+  }
+  return out;
+}
+
+// The net energies and each dissipated ledger term over the interval, in closed form.
+void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
+  LoopPoint p0;
+  eval(0.0, p0);
+  const double eR = power_integral(lf_power_right, p0, pend);
+  const double eL = power_integral(lf_power_left, p0, pend);
+  net_R_ += eR;
+  net_L_ += eL;
+  energy_a_ += eR + eL;
+  for (int m = 0; m < 2; ++m) {
+    const LoopMode& md = mode_[m];
+    if (!md.active()) continue;
+    const std::array<V2, 2> ha{md.z0(), md.z0()}, hb{pend.h[m], pend.h[m]};
+    // int i^2, int i w, int w^2 of the mode, weighted by its share of the two wheels (the cross
+    // terms of the two modes cancel in the sums over the wheels); no Coulomb or rolling term here
+    // (declined), so int |w_j| is not needed; gear factor 1 (declined otherwise)
+    ModeQuadratics q;
+    q.ii = weight_[m] * LoopMode::product(md, i_[m], md, i_[m], X_[m][m], 0.0, ha, h, hb);
+    q.iw = weight_[m] * LoopMode::product(md, i_[m], md, w_[m], X_[m][m], 0.0, ha, h, hb);
+    q.ww = weight_[m] * LoopMode::product(md, w_[m], md, w_[m], X_[m][m], 0.0, ha, h, hb);
+    for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
+      if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, q);
+    }
+  }
+  // the interval's duration and the bus's negative part, once (the bus-side terms)
+  ModeQuadratics qt;
+  qt.duration = h;
+  qt.bus_returned = brake_interval_;
+  for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
+    if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, qt);
+  }
+}
+
+std::optional<SimulationResult> LoopRun::run() {
+  thread_local std::vector<double> bps, bounds, nodes;
+  segment_bounds(s_, bounds, bps);
+  const double t_end = bounds.back();
+  const SampleClock clock(t_end, interval_);
+
+  SimulationResult r;
+  r.solver.exact = true;
+  r.solver.method = resolve_method(s_.simulation.method, s_.robot, s_.simulation.duration);
+  r.solver.rtol = s_.simulation.rtol;
+  r.solver.atol = s_.simulation.atol;
+  x_a_ = xr_ = s_.initial.x;
+  y_a_ = yr_ = s_.initial.y;
+  phi_a_ = phir_ = s_.initial.heading;
+  const double Vs = ctl_.supply_voltage;
+  LoopPoint pend;
+  for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
+    const double ta = bounds[k], tb = bounds[k + 1];
+    if (stop_ != nullptr && stop_()) return failed(r, ta, IntegrationStatus::interrupted);
+    if (!begin_interval(ta, tb)) return std::nullopt;
+    const double h = tb - ta;
+    scan(h, nodes, pend);
+    // a controller output at the supply voltage: the clamp and the anti-windup act, and the
+    // closed form no longer holds (the ODE path solves it)
+    if (!(u_max_ < Vs)) return std::nullopt;
+    if (!samples(ta, tb, k + 2 == bounds.size(), clock, r)) return r;
+    integrate_energies(h, pend);
+    reference_advance(h);
+    phi_a_ = heading_at(h, pend);
+    wR_ = pend.w[0].f;
+    wL_ = pend.w[1].f;
+    // the integrals z_j = sum_m T_jm z_m at the end of the interval
+    std::array<double, 2> z{};
+    for (int m = 0; m < 2; ++m) {
+      const V2 x = mode_[m].p0() + h * mode_[m].p1() + pend.h[m];
+      z[m] = mode_[m].active() ? x.b : 0.0;
+    }
+    zR_ = T_[0][0] * z[0] + T_[0][1] * z[1];
+    zL_ = T_[1][0] * z[0] + T_[1][1] * z[1];
+    bool finite = std::isfinite(wR_) && std::isfinite(wL_) && std::isfinite(zR_) &&
+                  std::isfinite(zL_) && std::isfinite(x_a_) && std::isfinite(y_a_) &&
+                  std::isfinite(phi_a_) && std::isfinite(energy_a_) && std::isfinite(drawn_[lf_power]);
+    for (double e : dissipated_) finite = finite && std::isfinite(e);
+    if (!finite) return failed(r, ta, IntegrationStatus::non_finite_output);
+  }
+  r.solver.stats.steps = bounds.size() - 1;
+  r.solver.stats.segments = bounds.size() - 1;
+  r.solver.samples = clock.count();
+  const std::array<double, 6> el = end_electrical(t_end, pend);
+  // the ODE path's peaks include its last row, on the reference at t_end
+  acc_.track(el[2], el[3], el[4] + el[5], pend.f[lf_speed].f);
+  r.peak = acc_.peaks();
+  const Sample last = make_sample(c_, t_end, x_a_, y_a_, phi_a_, pend.f[lf_speed].f, wR_, wL_,
+                                  el[0], el[1], el[2], el[3], el[4], el[5], energy_a_);
+  // drawn and returned are integrals of non-negative functions: never below 0 (a rounding-sized
+  // lobe can integrate to either sign)
+  SourceIntegrals src;
+  src.right_J = net_R_;
+  src.left_J = net_L_;
+  src.drawn_J = std::max(0.0, drawn_[lf_power]);
+  src.returned_J = std::max(0.0, returned_[lf_power]);
+  src.drawn_right_J = std::max(0.0, drawn_[lf_power_right]);
+  src.returned_right_J = std::max(0.0, returned_[lf_power_right]);
+  src.drawn_left_J = std::max(0.0, drawn_[lf_power_left]);
+  src.returned_left_J = std::max(0.0, returned_[lf_power_left]);
+  acc_.summarise(last, src, dissipated_, s_.supply.regen_efficiency, r);
+  r.distance_m = distance_;
+  TrackingReport tr;
+  tr.max_wheel_speed_error_radps = err_max_;
+  tr.rms_wheel_speed_error_radps =
+      err_n_ > 0 ? std::sqrt(err_sq_ / (2.0 * static_cast<double>(err_n_))) : 0.0;
+  tr.final_position_error_m = std::hypot(x_a_ - xr_, y_a_ - yr_);
+  tr.final_heading_error_rad = phi_a_ - phir_;
+  tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile_, c_.r, c_.b);
+  tr.saturated_time_s = 0.0;
+  tr.kp = ctl_.kp;
+  tr.ki = ctl_.ki;
+  tr.supply_voltage = ctl_.supply_voltage;
+  r.tracking = tr;
+  return r;
+}
+
+/// One reason for the closed loop to have no closed form here, and its test.
+struct ControlDecline {
+  std::string_view reason;
+  bool (*applies)(const Scenario&, const DriveModel&);
+};
+
+/// Every closed-loop rate is a finite double and the loop is stable.
+bool loop_out_of_range(const Scenario& s, const DriveModel& c) {
+  const SpeedControl ctl = scenario_control(s, c);
+  for (double J : {c.mode_inertia[0], c.mode_inertia[1]}) {
+    LoopMode m;
+    if (!m.init(closed_loop_matrix(c, J, ctl.kp, ctl.ki))) return true;
+  }
+  return false;
+}
+
+// The closed loop as an allowlist, in the order of the checks. What it reads of the scenario:
+// robot (through DriveModel), motion (trapezoid and sequence profiles: affine wheel speeds between
+// their corners), control (k_p, k_i), supply (voltage, regen_efficiency), initial pose and
+// simulation (duration, output_interval, method, rtol, atol). The power train's modes are declined
+// one by one: each needs the saturating and switching closed loop, not built yet.
+constexpr ControlDecline kControlDeclines[] = {
+    {"a battery", [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }},
+    {"a velocity table (motion.type = \"table\"): its spline reference is cubic between knots, "
+     "not affine",
+     [](const Scenario& s, const DriveModel&) {
+       return std::holds_alternative<TableMotion>(s.motion->profile);
+     }},
+    {"a path follower (mission leg): its reference depends on the pose",
+     [](const Scenario& s, const DriveModel&) {
+       return std::holds_alternative<FollowerMotion>(s.motion->profile);
+     }},
+    {"speed control with motor inductance (motor.inductance > 0): the closed loop has three "
+     "states per mode",
+     [](const Scenario&, const DriveModel& c) { return c.L != 0.0; }},
+    {"planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear",
+     [](const Scenario&, const DriveModel& c) {
+       return c.dynamics == DynamicsModel::planar && c.k != 0.0;
+     }},
+    {"a Stribeck friction curve (motor.stribeck_speed) is not piecewise linear",
+     [](const Scenario&, const DriveModel& c) { return c.stribeck > 0.0; }},
+    {"Coulomb or breakaway friction (motor.coulomb_friction, motor.static_friction) under speed "
+     "control",
+     [](const Scenario&, const DriveModel& c) { return c.tau_c > 0.0 || c.tau_s > 0.0; }},
+    {"rolling resistance (wheel.rolling_resistance) under speed control",
+     [](const Scenario&, const DriveModel& c) { return c.tau_rr > 0.0; }},
+    {"a slope (terrain.slope) under speed control",
+     [](const Scenario&, const DriveModel& c) { return c.has_slope(); }},
+    {"the driver's current limit (driver.current_limit) under speed control",
+     [](const Scenario&, const DriveModel& c) { return c.has_current_limit(); }},
+    {"a gear efficiency below 1 (gear.efficiency, gear.backdrive_efficiency) under speed control",
+     [](const Scenario&, const DriveModel& c) { return c.has_gear_loss(); }},
+    {"the speed controller has no integral gain (control.ki = 0): the closed loop is singular",
+     [](const Scenario& s, const DriveModel& c) { return !(scenario_control(s, c).ki > 0.0); }},
+    {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
+     [](const Scenario&, const DriveModel& c) { return first_term_without_exact(c) != nullptr; }},
+    {"a mode inertia is not positive",
+     [](const Scenario&, const DriveModel& c) {
+       const double J0 = c.mode_inertia[0], J1 = c.mode_inertia[1];
+       return !(J0 > 0.0) || !(J1 > 0.0) || !std::isfinite(J0) || !std::isfinite(J1);
+     }},
+    {"motor constants outside the domain of the closed form (R > 0, K_t K_e > 0, B_m >= 0)",
+     [](const Scenario&, const DriveModel& c) {
+       return !(c.R > 0.0) || !(c.Kt * c.Ke > 0.0) || !(c.Bm >= 0.0);
+     }},
+    {"the closed loop is unstable or its rates are out of floating-point range",
+     [](const Scenario& s, const DriveModel& c) { return loop_out_of_range(s, c); }},
+};
+
+}  // namespace
+
+std::string_view controlled_not_applicable_reason(const Scenario& s, const DriveModel& c) {
+  for (const ControlDecline& d : kControlDeclines) {
+    if (d.applies(s, c)) return d.reason;
+  }
+  return {};
+}
+
+std::optional<SimulationResult> simulate_controlled_exact(const Scenario& s, const DriveModel& c,
+                                                          SampleSink* sink,
+                                                          const RunOptions& options) {
+  if (!controlled_not_applicable_reason(s, c).empty()) return std::nullopt;
+  if (sink != nullptr) {
+    // saturation is only seen during the run: find out on a summary-only run first, so that no
+    // row reaches the sink of a run the ODE path then redoes
+    LoopRun dry(s, c, nullptr, RunOptions{.output_clock = false, .stop = options.stop});
+    if (!dry.ok() || !dry.run()) return std::nullopt;
+  }
+  LoopRun run(s, c, sink, options);
+  if (!run.ok()) return std::nullopt;
+  return run.run();
+}
+
+}  // namespace ddmr::exact_detail

@@ -1,0 +1,313 @@
+// The exact path under speed control (src/sim/exact_control.cpp, docs/exact.md "Speed control")
+// against the ODE path (dopri5, rtol 1e-10), every field of the result on several scenarios; what
+// it declines and why; a saturated run declines and simulate() still gives the ODE's answer.
+#include "ddmr/sim/exact.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ddmr/sim/simulate.hpp"
+#include "test_support.hpp"
+
+namespace ddmr {
+namespace {
+
+using testing::CollectSink;
+using testing::p3dx;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+TrapezoidRequest move(PathKind path, double target, double duration, double fraction,
+                      double radius = 0.0, double start = 0.0) {
+  TrapezoidRequest q;
+  q.path = path;
+  q.target = target;
+  q.radius = radius;
+  q.duration = duration;
+  q.accel_fraction = fraction;
+  q.max_speed = kNaN;
+  q.max_accel = kNaN;
+  q.start_time = start;
+  return q;
+}
+
+Scenario motion_scenario(const MotionProfile& p, double duration) {
+  Scenario s;
+  s.robot = p3dx();
+  s.motion = MotionSpec{p, std::nullopt, {}};
+  s.simulation.duration = duration;
+  return s;
+}
+
+/// The 3-s trapezoid: 1 m straight, a third of the time accelerating.
+Scenario straight_trapezoid() {
+  return motion_scenario(make_trapezoid_motion(move(PathKind::straight, 1.0, 3.0, 0.3333333333)), 3.0);
+}
+
+struct Case {
+  std::string name;
+  Scenario scenario;
+};
+
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  out.push_back({"straight_trapezoid", straight_trapezoid()});
+  {
+    // an arc of radius 0.8 m with a rest before it and after it, from a non-zero pose
+    Scenario s = motion_scenario(
+        make_trapezoid_motion(move(PathKind::arc, 1.5, 3.0, 0.25, 0.8, 0.5)), 4.0);
+    s.initial.x = 0.3;
+    s.initial.y = -0.2;
+    s.initial.heading = 0.4;
+    out.push_back({"arc_turning", s});
+  }
+  {
+    // a sequence: straight, rotate in place, straight back; the electronics load on the bus
+    Scenario s = motion_scenario(
+        make_sequence_motion({move(PathKind::straight, 0.8, 2.0, 0.3),
+                              move(PathKind::rotate, -1.6, 1.5, 0.4, 0.0, 0.2),
+                              move(PathKind::straight, 0.5, 1.5, 0.25, 0.0, 0.1)}),
+        5.5);
+    s.robot.electronics_power = 4.0;
+    out.push_back({"sequence_rotate", s});
+  }
+  {
+    // per-wheel dynamics on an arc, with a chassis offset (linear per wheel)
+    Scenario s = motion_scenario(
+        make_trapezoid_motion(move(PathKind::arc, 1.2, 3.0, 0.3, -1.1)), 3.5);
+    s.robot.dynamics = DynamicsModel::per_wheel;
+    s.robot.chassis_com_offset = 0.05;
+    out.push_back({"per_wheel_arc", s});
+  }
+  {
+    // a heavier payload (centred), straight, braking returns power to the bus; no regeneration:
+    // the brake resistor takes it
+    Scenario s = straight_trapezoid();
+    s.robot.payload_mass = 15.0;
+    s.robot.driver.regeneration = false;
+    out.push_back({"payload_brake_resistor", s});
+  }
+  {
+    // gains set by the user (lower k_p, higher k_i: complex closed-loop poles)
+    Scenario s = motion_scenario(
+        make_trapezoid_motion(move(PathKind::arc, 1.0, 2.5, 0.3, 0.6)), 3.0);
+    s.control.kp = 0.5;
+    s.control.ki = 60.0;
+    s.supply.regen_efficiency = 0.4;
+    out.push_back({"user_gains_arc", s});
+  }
+  return out;
+}
+
+
+// Tolerances: the ODE's own error at rtol 1e-10, measured against dopri5 at rtol 1e-12 on these
+// cases: ~1.5e-10 of the energy drawn on the integrals of smooth functions (net, per motor,
+// copper, friction), up to 3e-9 on drawn and returned (the ODE integrates max(P, 0) across the
+// sign changes of P with its step; docs/exact.md measures the same on the open loop), ~1e-11 m on
+// the position, ~1e-11 rad/s and A on the final state, and its sampled peaks below the true
+// maxima by up to 5e-8 of the peak (a peak at a corner between its steps). Each bound below is
+// that measured error times ~10.
+constexpr double kSmooth = 2e-9;   // of drawn: net, right, left, copper, friction, source w/o sign
+constexpr double kSigned = 3e-8;   // of drawn: drawn, returned (bus and per motor), brake, source
+constexpr double kPose = 1e-10;    // m, rad
+constexpr double kState = 1e-9;    // rad/s, A at the end (the robot is at rest there)
+// exact >= ODE up to this share of the peak: the ODE's currents carry its speed error times the
+// loop's gain, (k_p + K_e') e / R ~ 3e-9 rad/s x 10 V s/rad / 0.7 ohm ~ 4e-8 A (2e-8 of the peak)
+constexpr double kPeakBelow = 1e-7;
+constexpr double kPeakAbove = 1e-6;  // exact - ODE <= this share: the ODE's sampling
+
+SimulationResult ode(Scenario s, double rtol = 1e-10, double atol = 1e-12) {
+  s.simulation.method = IntegratorMethod::dopri5;
+  s.simulation.rtol = rtol;
+  s.simulation.atol = atol;
+  return simulate(s);
+}
+
+void expect_peak(const char* what, double exact, double ode_value) {
+  EXPECT_GE(exact, ode_value - kPeakBelow * std::abs(ode_value)) << what;
+  EXPECT_LE(exact, ode_value + kPeakAbove * std::abs(ode_value)) << what;
+}
+
+TEST(ExactControl, EveryFieldMatchesTheOde) {
+  for (const Case& k : cases()) {
+    SCOPED_TRACE(k.name);
+    ASSERT_TRUE(exact_applicable(k.scenario)) << exact_not_applicable_reason(k.scenario);
+    const std::optional<SimulationResult> ex = simulate_exact(k.scenario);
+    ASSERT_TRUE(ex.has_value());
+    ASSERT_TRUE(ex->ok()) << ex->failure_cause;
+    EXPECT_TRUE(ex->solver.exact);
+    const SimulationResult od = ode(k.scenario);
+    ASSERT_TRUE(od.ok()) << od.failure_cause;
+    const EnergySummary &a = ex->energy, &b = od.energy;
+    const double E = b.drawn_J;
+    EXPECT_NEAR(a.net_J, b.net_J, kSmooth * E);
+    EXPECT_NEAR(a.right_J, b.right_J, kSmooth * E);
+    EXPECT_NEAR(a.left_J, b.left_J, kSmooth * E);
+    EXPECT_NEAR(a.copper_loss_J, b.copper_loss_J, kSmooth * E);
+    EXPECT_NEAR(a.driver_loss_J, b.driver_loss_J, kSmooth * E);
+    EXPECT_NEAR(a.friction_loss_J, b.friction_loss_J, kSmooth * E);
+    EXPECT_NEAR(a.conversion_mismatch_J, b.conversion_mismatch_J, kSmooth * E);
+    EXPECT_NEAR(a.electronics_J, b.electronics_J, kSmooth * E);
+    EXPECT_NEAR(a.kinetic_final_J, b.kinetic_final_J, kSmooth * E);
+    EXPECT_NEAR(a.bus_J, b.bus_J, kSigned * E);
+    EXPECT_NEAR(a.drawn_J, b.drawn_J, kSigned * E);
+    EXPECT_NEAR(a.returned_J, b.returned_J, kSigned * E);
+    EXPECT_NEAR(a.drawn_right_J, b.drawn_right_J, kSigned * E);
+    EXPECT_NEAR(a.drawn_left_J, b.drawn_left_J, kSigned * E);
+    EXPECT_NEAR(a.returned_right_J, b.returned_right_J, kSigned * E);
+    EXPECT_NEAR(a.returned_left_J, b.returned_left_J, kSigned * E);
+    EXPECT_NEAR(a.brake_loss_J, b.brake_loss_J, kSigned * E);
+    EXPECT_NEAR(a.source_J, b.source_J, kSigned * E);
+    // every term computed on its own: the balance is a real check; the closed form's rounding
+    // (the modes' cancellations in int i^2) stays below 1e-12 of the energy drawn
+    EXPECT_LE(std::abs(a.balance_residual_J), 1e-12 * E);
+    EXPECT_NEAR(ex->final.time_s, od.final.time_s, 0.0);
+    EXPECT_NEAR(ex->final.x_m, od.final.x_m, kPose);
+    EXPECT_NEAR(ex->final.y_m, od.final.y_m, kPose);
+    EXPECT_NEAR(ex->final.heading_rad, od.final.heading_rad, kPose);
+    EXPECT_NEAR(ex->final.speed_mps, od.final.speed_mps, kState);
+    EXPECT_NEAR(ex->final.yaw_rate_radps, od.final.yaw_rate_radps, kState);
+    EXPECT_NEAR(ex->final.wheel_speed_right_radps, od.final.wheel_speed_right_radps, kState);
+    EXPECT_NEAR(ex->final.wheel_speed_left_radps, od.final.wheel_speed_left_radps, kState);
+    EXPECT_NEAR(ex->final.current_right_A, od.final.current_right_A, kState);
+    EXPECT_NEAR(ex->final.current_left_A, od.final.current_left_A, kState);
+    expect_peak("current", ex->peak.current_A, od.peak.current_A);
+    expect_peak("current_right", ex->peak.current_right_A, od.peak.current_right_A);
+    expect_peak("current_left", ex->peak.current_left_A, od.peak.current_left_A);
+    expect_peak("power", ex->peak.power_W, od.peak.power_W);
+    expect_peak("regen_power", ex->peak.regen_power_W, od.peak.regen_power_W);
+    expect_peak("speed", ex->peak.speed_mps, od.peak.speed_mps);
+    ASSERT_TRUE(ex->distance_m.has_value());
+    EXPECT_NEAR(*ex->distance_m, *od.distance_m, kPose);
+    EXPECT_EQ(ex->solver.samples, od.solver.samples);
+    EXPECT_FALSE(ex->power_train.has_value());
+    EXPECT_FALSE(ex->battery.has_value());
+    ASSERT_TRUE(ex->tracking.has_value());
+    ASSERT_TRUE(od.tracking.has_value());
+    const TrackingReport &t = *ex->tracking, &u = *od.tracking;
+    // With L = 0 the mixed model's feedforward is the plant's exact inverse, so the wheels follow
+    // the reference exactly and the PI loops see no error: the closed form keeps it at rounding,
+    // the ODE at its tolerance (rtol times the wheel speed)
+    const double wref = u.peak_reference_wheel_speed_radps;
+    EXPECT_LE(t.max_wheel_speed_error_radps, 1e-12 * wref);
+    EXPECT_NEAR(t.max_wheel_speed_error_radps, u.max_wheel_speed_error_radps, 1e-8 * wref);
+    EXPECT_NEAR(t.rms_wheel_speed_error_radps, u.rms_wheel_speed_error_radps, 1e-8 * wref);
+    EXPECT_NEAR(t.final_position_error_m, u.final_position_error_m, kPose);
+    EXPECT_NEAR(t.final_heading_error_rad, u.final_heading_error_rad, kPose);
+    EXPECT_EQ(t.peak_reference_wheel_speed_radps, u.peak_reference_wheel_speed_radps);
+    EXPECT_EQ(t.saturated_time_s, 0.0);
+    EXPECT_EQ(u.saturated_time_s, 0.0);
+    EXPECT_EQ(t.kp, u.kp);
+    EXPECT_EQ(t.ki, u.ki);
+    EXPECT_EQ(t.supply_voltage, u.supply_voltage);
+    EXPECT_EQ(t.max_cross_track_m, 0.0);
+    std::printf("[exact-control] %-24s dopri5 rtol 1e-10: %llu steps + %llu rejected; exact: %llu "
+                "intervals; drawn %.12f J (ode %.12f)\n",
+                k.name.c_str(), static_cast<unsigned long long>(od.solver.stats.steps),
+                static_cast<unsigned long long>(od.solver.stats.rejected_steps),
+                static_cast<unsigned long long>(ex->solver.stats.steps), a.drawn_J, b.drawn_J);
+  }
+}
+
+// The ODE converges on the closed form: at rtol 1e-12 its drawn energy is closer than at 1e-10
+// (the tolerances above are its error, not the closed form's).
+TEST(ExactControl, OdeConvergesOnTheClosedForm) {
+  const Scenario s = cases()[1].scenario;  // the arc: both modes, the quadrature of the pose
+  const SimulationResult ex = *simulate_exact(s);
+  const SimulationResult o10 = ode(s, 1e-10, 1e-12), o12 = ode(s, 1e-12, 1e-13);
+  ASSERT_TRUE(o12.ok()) << o12.failure_cause;
+  EXPECT_LT(std::abs(o12.energy.drawn_J - ex.energy.drawn_J),
+            std::abs(o10.energy.drawn_J - ex.energy.drawn_J));
+  EXPECT_LT(std::abs(o12.energy.net_J - ex.energy.net_J),
+            std::abs(o10.energy.net_J - ex.energy.net_J));
+  EXPECT_LT(std::abs(o12.energy.returned_left_J - ex.energy.returned_left_J),
+            std::abs(o10.energy.returned_left_J - ex.energy.returned_left_J));
+}
+
+// simulate() picks the closed form for `auto`, and an explicit method keeps the stepper.
+TEST(ExactControl, AutoUsesTheClosedForm) {
+  Scenario s = straight_trapezoid();
+  const SimulationResult a = simulate(s);
+  ASSERT_TRUE(a.ok());
+  EXPECT_TRUE(a.solver.exact);
+  EXPECT_EQ(a.solver.method, IntegratorMethod::dopri5);  // what `auto` resolves to, as before
+  const SimulationResult e = *simulate_exact(s);
+  EXPECT_EQ(a.energy.drawn_J, e.energy.drawn_J);
+  s.simulation.method = IntegratorMethod::dopri5;
+  EXPECT_FALSE(simulate(s).solver.exact);
+}
+
+// A move the supply cannot drive: the controller's output reaches V_s, the closed form declines
+// at that point, and simulate() gives exactly what the ODE path gives (saturated time > 0).
+TEST(ExactControl, SaturatedRunDeclinesAndSimulateGivesTheOde) {
+  Scenario s = motion_scenario(make_trapezoid_motion(move(PathKind::straight, 6.0, 3.0, 0.25)), 3.0);
+  ASSERT_TRUE(exact_applicable(s));  // nothing static declines it: saturation is seen in the run
+  EXPECT_FALSE(simulate_exact(s).has_value());
+  CollectSink rows;
+  EXPECT_FALSE(simulate_exact(s, &rows, {}).has_value());
+  EXPECT_TRUE(rows.rows.empty());  // no row reached the sink of the declined run
+  const SimulationResult a = simulate(s);
+  Scenario d = s;
+  d.simulation.method = IntegratorMethod::dopri5;
+  const SimulationResult b = simulate(d);
+  ASSERT_TRUE(a.ok());
+  EXPECT_FALSE(a.solver.exact);
+  EXPECT_EQ(a.energy.net_J, b.energy.net_J);
+  EXPECT_EQ(a.energy.drawn_J, b.energy.drawn_J);
+  EXPECT_EQ(a.final.x_m, b.final.x_m);
+  EXPECT_EQ(a.solver.stats.steps, b.solver.stats.steps);
+  ASSERT_TRUE(a.tracking.has_value());
+  EXPECT_GT(a.tracking->saturated_time_s, 0.0);
+  EXPECT_EQ(a.tracking->saturated_time_s, b.tracking->saturated_time_s);
+}
+
+// Each static reason, with the key it names.
+TEST(ExactControl, DeclinesWithTheirReasons) {
+  const Scenario base = straight_trapezoid();
+  ASSERT_TRUE(exact_not_applicable_reason(base).empty());
+  struct Decline {
+    std::string key;
+    void (*change)(Scenario&);
+  };
+  const Decline declines[] = {
+      {"velocity table",
+       [](Scenario& s) {
+         TableMotion t;
+         t.first = make_cubic_spline({0.0, 1.0, 2.0}, {0.0, 0.3, 0.0});
+         t.second = make_cubic_spline({0.0, 2.0}, {0.0, 0.0});
+         s.motion->profile = t;
+       }},
+      {"motor.inductance", [](Scenario& s) { s.robot.motor.inductance = 1e-3; }},
+      {"Coriolis", [](Scenario& s) { s.robot.chassis_com_offset = 0.05; }},
+      {"motor.stribeck_speed",
+       [](Scenario& s) {
+         s.robot.motor.coulomb_friction = 0.01;
+         s.robot.motor.stribeck_speed = 1.0;
+       }},
+      {"motor.coulomb_friction", [](Scenario& s) { s.robot.motor.coulomb_friction = 0.01; }},
+      {"wheel.rolling_resistance", [](Scenario& s) { s.robot.rolling_resistance = 0.02; }},
+      {"terrain.slope", [](Scenario& s) { s.robot.terrain.slope = 0.05; }},
+      {"driver.current_limit", [](Scenario& s) { s.robot.driver.current_limit = 2.0; }},
+      {"gear.efficiency", [](Scenario& s) { s.robot.gear_efficiency = 0.9; }},
+      {"control.ki", [](Scenario& s) { s.control.ki = 0.0; }},
+  };
+  for (const Decline& d : declines) {
+    Scenario s = base;
+    d.change(s);
+    const std::string_view why = exact_not_applicable_reason(s);
+    EXPECT_NE(why.find(d.key), std::string_view::npos) << d.key << ": " << why;
+    EXPECT_FALSE(exact_applicable(s));
+    EXPECT_FALSE(simulate_exact(s).has_value()) << d.key;
+    // simulate() still runs it (the ODE path)
+    const SimulationResult r = simulate(s);
+    EXPECT_FALSE(r.solver.exact) << d.key;
+  }
+}
+
+}  // namespace
+}  // namespace ddmr
