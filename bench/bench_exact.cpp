@@ -5,6 +5,10 @@
 // rolling, driver, electronics; bench_cases.hpp), beside the ODE path of the same scenario with
 // the method the integrator path resolves to (what simulate ran before the exact path covered it),
 // and a batch of such runs (simulate_batch, 2 threads) in runs per second.
+// "exact_control/*": speed-controlled [motion] runs (P3-DX, L = 0), summary only: the closed loop
+// in closed form (docs/exact.md, "Speed control") beside dopri5 at the scenario's default
+// tolerances: the 3-s trapezoid of 1 m, and a 60-s sequence of 10 moves (straight, turn in place).
+#include <limits>
 #include <optional>
 #include <vector>
 #include <string>
@@ -13,6 +17,7 @@
 
 #include "bench_cases.hpp"
 #include "ddmr/sim/batch.hpp"
+#include "ddmr/inputs/profile.hpp"
 #include "ddmr/sim/exact.hpp"
 #include "ddmr/sim/simulate.hpp"
 
@@ -161,5 +166,79 @@ BENCHMARK_CAPTURE(bm_batch_power_train, exact_power_train/batch_ode/L=0, 0.0, tr
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+/// A [motion] scenario on the P3-DX (L = 0, planar, d = 0): the 3-s trapezoid of 1 m with a third
+/// of the time accelerating, or (legs > 1) a sequence of 6-s slots, each a 0.5-s rest then a
+/// 5.5-s move, alternating 1 m straight and a quarter turn in place (10 legs: 60 s).
+ddmr::Scenario control_bench_scenario(int legs) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto move = [nan](ddmr::PathKind path, double target, double duration, double fraction,
+                    double start) {
+    ddmr::TrapezoidRequest q;
+    q.path = path;
+    q.target = target;
+    q.duration = duration;
+    q.accel_fraction = fraction;
+    q.max_speed = nan;
+    q.max_accel = nan;
+    q.start_time = start;
+    return q;
+  };
+  ddmr::Scenario s;
+  s.robot = ddmr::find_preset("p3dx")->robot;
+  if (legs <= 1) {
+    s.motion = ddmr::MotionSpec{
+        ddmr::make_trapezoid_motion(move(ddmr::PathKind::straight, 1.0, 3.0, 0.3333333333, 0.0)),
+        std::nullopt,
+        {}};
+    s.simulation.duration = 3.0;
+  } else {
+    std::vector<ddmr::TrapezoidRequest> moves;
+    for (int k = 0; k < legs; ++k) {
+      moves.push_back(k % 2 == 0 ? move(ddmr::PathKind::straight, 1.0, 5.5, 0.3, 0.5)
+                                 : move(ddmr::PathKind::rotate, 1.5707963, 5.5, 0.3, 0.5));
+    }
+    s.motion = ddmr::MotionSpec{ddmr::make_sequence_motion(moves), std::nullopt, {}};
+    s.simulation.duration = 6.0 * legs;
+  }
+  s.simulation.output_interval = s.simulation.duration;
+  return s;
+}
+
+void bm_exact_control(benchmark::State& state, int legs) {
+  const ddmr::Scenario s = control_bench_scenario(legs);
+  std::optional<ddmr::SimulationResult> r;
+  for (auto _ : state) {
+    r = ddmr::simulate_exact(s, nullptr, ddmr::RunOptions{.output_clock = false});
+    benchmark::DoNotOptimize(r->energy.net_J);
+  }
+  if (!r) {
+    state.SkipWithError("not applicable");
+    return;
+  }
+  state.counters["intervals"] = static_cast<double>(r->solver.stats.steps);
+}
+
+void bm_ode_control(benchmark::State& state, int legs) {
+  ddmr::Scenario s = control_bench_scenario(legs);
+  s.simulation.method = ddmr::IntegratorMethod::dopri5;
+  ddmr::SimulationResult r;
+  for (auto _ : state) {
+    r = ddmr::simulate(s, nullptr, ddmr::RunOptions{.output_clock = false});
+    benchmark::DoNotOptimize(r.energy.net_J);
+  }
+  if (!r.ok()) state.SkipWithError(r.failure_cause.c_str());
+  state.counters["steps"] = static_cast<double>(r.solver.stats.steps);
+  state.counters["rejected"] = static_cast<double>(r.solver.stats.rejected_steps);
+}
+
+BENCHMARK_CAPTURE(bm_exact_control, exact_control/exact/trapezoid_3s, 1)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_ode_control, exact_control/ode_dopri5/trapezoid_3s, 1)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_exact_control, exact_control/exact/sequence_10_moves_60s, 10)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(bm_ode_control, exact_control/ode_dopri5/sequence_10_moves_60s, 10)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -77,7 +77,8 @@ SpeedControl scenario_control(const Scenario& s, const DriveModel& c) {
 class LoopRun {
  public:
   LoopRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options)
-      : s_(s), c_(c), ctl_(scenario_control(s, c)), profile_(s.motion->profile), sink_(sink),
+      : s_(s), c_(c), ctl_(scenario_control(s, c)), profile_(s.motion->profile),
+        follower_(std::get_if<FollowerMotion>(&profile_)), sink_(sink),
         interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
         stop_(options.stop), acc_(c_) {
     if (c_.dynamics == DynamicsModel::per_wheel) {
@@ -143,6 +144,7 @@ class LoopRun {
   DriveModel c_;
   SpeedControl ctl_;
   const MotionProfile& profile_;
+  const FollowerMotion* follower_;  // an `ideal` follower's plan, or null
   SampleSink* sink_;
   double interval_;
   bool (*stop_)();
@@ -167,7 +169,7 @@ class LoopRun {
   double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
   std::array<LoopPoint, lf_bus + 1> last_cut_{};
   double u_max_ = 0.0;  // max |u_j| so far, V
-  double err_max_ = 0.0, err_sq_ = 0.0;
+  double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;
 };
 
@@ -489,6 +491,8 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
   double tau_prev = 0.0, xs = x_a_, ys = y_a_;
   LoopPoint p, p0;
   if (sink_ != nullptr) eval(0.0, p0);
+  // the pose at each row: for the rows, and for a follower's cross-track error there
+  const bool pose_at_rows = sink_ != nullptr || follower_ != nullptr;
   while (next_ < clock.count()) {
     const double ts = clock.time(next_);
     if (!(ts < tb || (last && ts <= tb))) break;
@@ -505,12 +509,21 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
       err_sq_ += e * e;
     }
     ++err_n_;
-    if (sink_ != nullptr) {
+    if (pose_at_rows) {
       p.tau = tau;
       p.h = hs;
       fill(p);
       pose_advance(tau_prev, tau, xs, ys);
       tau_prev = tau;
+    }
+    if (follower_ != nullptr) {
+      // the distance to the path, as the ODE path's observer measures it at its rows
+      const double e =
+          follower_projection(*follower_, Pose2{xs, ys, heading_at(tau, p)}, ts).cross_track;
+      cross_max_ = std::max(cross_max_, std::abs(e));
+      cross_sq_ += e * e;
+    }
+    if (sink_ != nullptr) {
       std::array<double, 6> el{p.f[lf_u_right].f, p.f[lf_u_left].f, p.i[0].f,
                                p.i[1].f, p.f[lf_power_right].f, p.f[lf_power_left].f};
       if (last && ts >= tb) el = end_electrical(ts, p);
@@ -529,11 +542,7 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
     }
     ++next_;
   }
-  if (sink_ != nullptr) {
-    pose_advance(tau_prev, h, xs, ys);
-  } else {
-    pose_advance(0.0, h, xs, ys);
-  }
+  pose_advance(pose_at_rows ? tau_prev : 0.0, h, xs, ys);
   x_a_ = xs;
   y_a_ = ys;
   return true;
@@ -666,6 +675,16 @@ std::optional<SimulationResult> LoopRun::run() {
   tr.max_wheel_speed_error_radps = err_max_;
   tr.rms_wheel_speed_error_radps =
       err_n_ > 0 ? std::sqrt(err_sq_ / (2.0 * static_cast<double>(err_n_))) : 0.0;
+  if (follower_ != nullptr) {
+    // a follower's final errors are against the plan's pose at the end, as the ODE path's
+    const Pose2 goal = follower_->plan->at(t_end).pose;
+    xr_ = goal.x;
+    yr_ = goal.y;
+    phir_ = goal.heading;
+    tr.max_cross_track_m = cross_max_;
+    tr.rms_cross_track_m =
+        err_n_ > 0 ? std::sqrt(cross_sq_ / static_cast<double>(err_n_)) : 0.0;
+  }
   tr.final_position_error_m = std::hypot(x_a_ - xr_, y_a_ - yr_);
   tr.final_heading_error_rad = phi_a_ - phir_;
   tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile_, c_.r, c_.b);
@@ -694,8 +713,9 @@ bool loop_out_of_range(const Scenario& s, const DriveModel& c) {
 }
 
 // The closed loop as an allowlist, in the order of the checks. What it reads of the scenario:
-// robot (through DriveModel), motion (trapezoid and sequence profiles: affine wheel speeds between
-// their corners), control (k_p, k_i), supply (voltage, regen_efficiency), initial pose and
+// robot (through DriveModel), motion (trapezoid and sequence profiles, the `ideal` follower's
+// plan: affine wheel speeds between their corners; a plan with a finite jerk or an approach phase
+// is declined on its first such interval), control (k_p, k_i), supply (voltage, regen_efficiency), initial pose and
 // simulation (duration, output_interval, method, rtol, atol). The power train's modes are declined
 // one by one: each needs the saturating and switching closed loop, not built yet.
 constexpr ControlDecline kControlDeclines[] = {
@@ -705,9 +725,11 @@ constexpr ControlDecline kControlDeclines[] = {
      [](const Scenario& s, const DriveModel&) {
        return std::holds_alternative<TableMotion>(s.motion->profile);
      }},
-    {"a path follower (mission leg): its reference depends on the pose",
+    {"a path follower other than follower.type = \"ideal\" (pure_pursuit, ramsete): its "
+     "reference depends on the pose",
      [](const Scenario& s, const DriveModel&) {
-       return std::holds_alternative<FollowerMotion>(s.motion->profile);
+       const auto* f = std::get_if<FollowerMotion>(&s.motion->profile);
+       return f != nullptr && f->params.type != FollowerType::ideal;
      }},
     {"speed control with motor inductance (motor.inductance > 0): the closed loop has three "
      "states per mode",

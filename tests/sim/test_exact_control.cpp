@@ -5,12 +5,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "ddmr/inputs/follower.hpp"
+#include "ddmr/inputs/path.hpp"
+#include "ddmr/inputs/speed_plan.hpp"
 #include "ddmr/sim/simulate.hpp"
 #include "test_support.hpp"
 
@@ -212,6 +217,174 @@ TEST(ExactControl, EveryFieldMatchesTheOde) {
                 static_cast<unsigned long long>(od.solver.stats.rejected_steps),
                 static_cast<unsigned long long>(ex->solver.stats.steps), a.drawn_J, b.drawn_J);
   }
+}
+
+// With a sink: the rows of simulate() (same clock, times and columns; a row on a corner takes the
+// value after it, the last row the reference at the end), against the ODE's rows on a 10 ms clock.
+TEST(ExactControl, RowsMatchTheOdeRows) {
+  for (std::size_t which : {std::size_t{1}, std::size_t{2}, std::size_t{3}}) {
+    Case k = cases()[which];
+    SCOPED_TRACE(k.name);
+    k.scenario.simulation.output_interval = 0.01;
+    CollectSink ex_rows, ode_rows;
+    const std::optional<SimulationResult> ex = simulate_exact(k.scenario, &ex_rows, {});
+    ASSERT_TRUE(ex.has_value());
+    ASSERT_TRUE(ex->ok());
+    Scenario d = k.scenario;
+    d.simulation.method = IntegratorMethod::dopri5;
+    d.simulation.rtol = 1e-10;
+    d.simulation.atol = 1e-12;
+    const SimulationResult od = simulate(d, &ode_rows);
+    ASSERT_TRUE(od.ok());
+    ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
+    ASSERT_EQ(ex->solver.samples, ex_rows.rows.size());
+    for (const SampleColumn& col : kSampleColumns) {
+      double scale = 0.0;
+      for (const Sample& r : ode_rows.rows) scale = std::max(scale, std::abs(r.*col.field));
+      // the ODE's error in a row at rtol 1e-10: its speed error (~3e-9 rad/s) times the loop gain
+      // in the voltages and currents (~3e-8 V, ~4e-8 A), ~1e-9 of the energy, ~1e-11 m: 1e-7 of
+      // each column's scale covers every column
+      const double tol = 1e-7 * scale + 1e-12;
+      double worst = 0.0;
+      for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
+        worst = std::max(worst, std::abs(ex_rows.rows[n].*col.field - ode_rows.rows[n].*col.field));
+      }
+      EXPECT_LE(worst, tol) << col.name;
+    }
+    for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
+      ASSERT_EQ(ex_rows.rows[n].time_s, ode_rows.rows[n].time_s);
+    }
+    // the rows do not change the run: the summary is that of the summary-only run (the pose is
+    // integrated row to row, so it differs by rounding only)
+    const SimulationResult alone = *simulate_exact(k.scenario);
+    EXPECT_EQ(ex->energy.drawn_J, alone.energy.drawn_J);
+    EXPECT_EQ(ex->energy.net_J, alone.energy.net_J);
+    EXPECT_NEAR(ex->final.x_m, alone.final.x_m, 1e-13);
+    EXPECT_NEAR(ex->final.y_m, alone.final.y_m, 1e-13);
+    EXPECT_EQ(ex->tracking->max_wheel_speed_error_radps, alone.tracking->max_wheel_speed_error_radps);
+  }
+}
+
+SegmentSpec segment(SegmentKind kind, double length, double radius, double angle) {
+  SegmentSpec s;
+  s.kind = kind;
+  s.length = length;
+  s.radius = radius;
+  s.angle = angle;
+  return s;
+}
+
+/// A mission leg driven by the `ideal` follower (the plan's wheel speeds): a line, an arc, a turn
+/// in place and a line, time-optimal at 0.25 m/s and 0.5 m/s^2 (no jerk limit: the plan's speeds
+/// are affine between its phase changes), 1 s past the plan's end, rows every 10 ms. Where the
+/// line meets the arc the curvature jumps, so the wheel-speed references jump (by b v / (rho r),
+/// 0.29 rad/s): the wheels cannot follow a jump, and the PI loops work through a real transient
+/// there (no saturation at this speed).
+Scenario ideal_follower_leg(DynamicsModel dynamics) {
+  Scenario s;
+  s.robot = p3dx();
+  s.robot.dynamics = dynamics;
+  const DriveModel c = make_drive_model(s.robot);
+  const WheelGeometry wheels{c.r, c.b};
+  const Pose2 start{0.5, -1.0, 0.3};
+  const Path path = path_from_segments(
+      start, {segment(SegmentKind::line, 1.0, kNaN, kNaN), segment(SegmentKind::arc, kNaN, 1.5, 1.2),
+              segment(SegmentKind::turn, kNaN, kNaN, -1.0), segment(SegmentKind::line, 0.6, kNaN, kNaN)});
+  SpeedLimits lim;
+  lim.max_speed = 0.25;
+  lim.max_accel = lim.max_decel = 0.5;
+  auto plan = std::make_shared<const SpeedPlan>(plan_speed(path, lim, wheels));
+  FollowerParams params;
+  params.type = FollowerType::ideal;
+  s.motion = MotionSpec{FollowerMotion{plan, params, wheels}, std::nullopt, {}};
+  s.initial = InitialPose{start.x, start.y, start.heading};
+  s.simulation.duration = plan->duration() + 1.0;
+  s.simulation.output_interval = 0.01;
+  return s;
+}
+
+// A mission leg with the `ideal` follower: every field against the ODE, the cross-track error
+// (the ODE's observer measures it at its rows; the closed form at the same rows) and the final
+// errors against the plan's end pose; with rows.
+TEST(ExactControl, IdealFollowerLegMatchesTheOde) {
+  for (DynamicsModel dyn : {DynamicsModel::planar, DynamicsModel::per_wheel}) {
+    const Scenario s = ideal_follower_leg(dyn);
+    ASSERT_TRUE(exact_applicable(s)) << exact_not_applicable_reason(s);
+    CollectSink ex_rows, ode_rows;
+    const std::optional<SimulationResult> ex = simulate_exact(s, &ex_rows, {});
+    ASSERT_TRUE(ex.has_value());
+    ASSERT_TRUE(ex->ok()) << ex->failure_cause;
+    Scenario d = s;
+    d.simulation.method = IntegratorMethod::dopri5;
+    d.simulation.rtol = 1e-10;
+    d.simulation.atol = 1e-12;
+    const SimulationResult od = simulate(d, &ode_rows);
+    ASSERT_TRUE(od.ok()) << od.failure_cause;
+    const double E = od.energy.drawn_J;
+    EXPECT_NEAR(ex->energy.net_J, od.energy.net_J, kSmooth * E);
+    EXPECT_NEAR(ex->energy.right_J, od.energy.right_J, kSmooth * E);
+    EXPECT_NEAR(ex->energy.copper_loss_J, od.energy.copper_loss_J, kSmooth * E);
+    EXPECT_NEAR(ex->energy.drawn_J, od.energy.drawn_J, kSigned * E);
+    EXPECT_NEAR(ex->energy.returned_left_J, od.energy.returned_left_J, kSigned * E);
+    EXPECT_LE(std::abs(ex->energy.balance_residual_J), 1e-12 * E);
+    EXPECT_NEAR(ex->final.x_m, od.final.x_m, kPose);
+    EXPECT_NEAR(ex->final.y_m, od.final.y_m, kPose);
+    EXPECT_NEAR(ex->final.heading_rad, od.final.heading_rad, kPose);
+    EXPECT_NEAR(*ex->distance_m, *od.distance_m, kPose);
+    expect_peak("current", ex->peak.current_A, od.peak.current_A);
+    expect_peak("power", ex->peak.power_W, od.peak.power_W);
+    const TrackingReport &t = *ex->tracking, &u = *od.tracking;
+    EXPECT_NEAR(t.max_wheel_speed_error_radps, u.max_wheel_speed_error_radps,
+                1e-8 * u.peak_reference_wheel_speed_radps);
+    // the loops' real transient where the references jump (line to arc): the error is the jump
+    // itself at that row, and the robot leaves the path by a few micrometres before the integral
+    // action brings it back
+    EXPECT_GT(t.max_wheel_speed_error_radps, 0.1);
+    EXPECT_GT(t.max_cross_track_m, 1e-6);
+    EXPECT_NEAR(t.max_cross_track_m, u.max_cross_track_m, kPose);
+    EXPECT_NEAR(t.rms_cross_track_m, u.rms_cross_track_m, kPose);
+    EXPECT_NEAR(t.final_position_error_m, u.final_position_error_m, kPose);
+    EXPECT_NEAR(t.final_heading_error_rad, u.final_heading_error_rad, kPose);
+    EXPECT_EQ(t.peak_reference_wheel_speed_radps, u.peak_reference_wheel_speed_radps);
+    ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
+    for (const SampleColumn& col : kSampleColumns) {
+      double scale = 0.0, worst = 0.0;
+      for (const Sample& r : ode_rows.rows) scale = std::max(scale, std::abs(r.*col.field));
+      for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
+        worst = std::max(worst, std::abs(ex_rows.rows[n].*col.field - ode_rows.rows[n].*col.field));
+      }
+      EXPECT_LE(worst, 1e-7 * scale + 1e-12) << col.name;  // as RowsMatchTheOdeRows
+    }
+    std::printf("[exact-control] ideal follower leg (%s): %llu intervals; dopri5 %llu steps + %llu "
+                "rejected\n",
+                dyn == DynamicsModel::planar ? "planar" : "per wheel",
+                static_cast<unsigned long long>(ex->solver.stats.steps),
+                static_cast<unsigned long long>(od.solver.stats.steps),
+                static_cast<unsigned long long>(od.solver.stats.rejected_steps));
+  }
+}
+
+// A follower whose reference depends on the pose is declined; so is a plan with a jerk limit (its
+// speeds are quadratic in t), on its first such interval, and simulate() runs the ODE.
+TEST(ExactControl, PoseDependentFollowersAndJerkLimitedPlansDecline) {
+  Scenario s = ideal_follower_leg(DynamicsModel::planar);
+  std::get<FollowerMotion>(s.motion->profile).params.type = FollowerType::pure_pursuit;
+  EXPECT_NE(exact_not_applicable_reason(s).find("follower.type"), std::string_view::npos);
+  EXPECT_FALSE(simulate_exact(s).has_value());
+
+  Scenario j = ideal_follower_leg(DynamicsModel::planar);
+  FollowerMotion& f = std::get<FollowerMotion>(j.motion->profile);
+  SpeedLimits lim;
+  lim.max_speed = 0.4;
+  lim.max_accel = lim.max_decel = 0.5;
+  lim.max_jerk = 2.0;
+  f.plan = std::make_shared<const SpeedPlan>(plan_speed(f.plan->path(), lim, f.wheels));
+  j.simulation.duration = f.plan->duration() + 1.0;
+  ASSERT_TRUE(exact_applicable(j));
+  EXPECT_FALSE(simulate_exact(j).has_value());
+  const SimulationResult r = simulate(j);
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r.solver.exact);
 }
 
 // The ODE converges on the closed form: at rtol 1e-12 its drawn energy is closer than at 1e-10
