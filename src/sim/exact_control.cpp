@@ -433,6 +433,8 @@ double LoopRun::heading_at(double tau, const LoopPoint& p) const {
 // x += int v cos(phi), y += int v sin(phi) over [ta, tb] of the current interval.
 void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
   if (tb <= ta) return;
+  // a turn in place of the planar body: the sum mode at rest, v = 0
+  if (c_.dynamics == DynamicsModel::planar && !mode_[0].active()) return;
   if (yaw_zero_) {
     LoopPoint pa, pb;
     eval(ta, pa);
