@@ -96,15 +96,6 @@ class LoopRun {
       speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
       yaw_coef_[m] = c_.q * (T_[0][m] - T_[1][m]);
     }
-    if (!ok_) return;
-    for (int m = 0; m < 2; ++m) {
-      for (int n = 0; n < 2; ++n) {
-        // only the pairs a wheel's power mixes (T_jm T_jn != 0 for some j)
-        if (T_[0][m] * T_[0][n] != 0.0 || T_[1][m] * T_[1][n] != 0.0) {
-          X_[m][n] = LoopMode::sylvester_basis(mode_[m].A(), mode_[n].A());
-        }
-      }
-    }
   }
 
   /// False if a closed-loop matrix is not stable (the run cannot start).
@@ -131,6 +122,10 @@ class LoopRun {
   void reference_advance(double h);
   bool samples(double ta, double tb, bool last, const SampleClock& clock, SimulationResult& r);
   void integrate_energies(double h, const LoopPoint& pend);
+  /// The profile's peak wheel speed as peak_wheel_speed (profile.hpp) samples it: for a trapezoid
+  /// or a sequence (continuous, affine between corners) the largest |w| at its sample points
+  /// that start a corner interval, where an affine piece has its extremes; otherwise the function.
+  double peak_reference(double t_end) const;
   /// At the end of the run (point p at tau of the last interval): the voltages, currents and
   /// powers on the reference at t_end itself, right-continuous as the ODE path's last row takes
   /// them (a move that ends at t_end has no feedforward there).
@@ -152,12 +147,23 @@ class LoopRun {
   bool ok_ = false;
   std::array<std::array<double, 2>, 2> T_{}, U_{};
   std::array<LoopMode, 2> mode_{};
-  std::array<std::array<std::array<std::array<M2, 2>, 2>, 2>, 2> X_{};  // Sylvester bases per pair
+  /// The Sylvester basis of the mode pair (m, n), solved on first use.
+  const std::array<std::array<M2, 2>, 2>& basis(int m, int n) const {
+    if (!has_X_[m][n]) {
+      X_[m][n] = LoopMode::sylvester_basis(mode_[m].A(), mode_[n].A());
+      has_X_[m][n] = true;
+    }
+    return X_[m][n];
+  }
+  mutable std::array<std::array<std::array<std::array<M2, 2>, 2>, 2>, 2> X_{};
+  mutable bool has_X_[2][2] = {{false, false}, {false, false}};
   std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
   // the current interval: each mode's outputs, the wheels' reference r_j = r0 + r1 tau
   std::array<Lin, 2> w_{}, u_{}, i_{}, e_{};
   std::array<double, 2> ref0_{}, ref1_{};
   bool yaw_zero_ = true;
+  double rate_ = 0.0;  // the fastest rate of the interval's active modes, 1/s
+  double w_scale_ = 0.0;  // the largest reference wheel speed so far, rad/s
   // the wheel state (speeds, integrals) at the start of the interval, poses, next row
   double wR_ = 0.0, wL_ = 0.0, zR_ = 0.0, zL_ = 0.0;
   double x_a_ = 0.0, y_a_ = 0.0, phi_a_ = 0.0, energy_a_ = 0.0;
@@ -182,6 +188,9 @@ bool LoopRun::begin_interval(double ta, double tb) {
   if (mid.j_right != 0.0 || mid.j_left != 0.0) return false;
   ref1_ = {mid.a_right, mid.a_left};
   ref0_ = {mid.w_right - 0.5 * h * mid.a_right, mid.w_left - 0.5 * h * mid.a_left};
+  for (int j = 0; j < 2; ++j) {
+    w_scale_ = std::max({w_scale_, std::abs(ref0_[j]), std::abs(ref0_[j] + ref1_[j] * h)});
+  }
   // V_ff: the mixed model's voltage on the reference (control.hpp), affine in (r, r') with L = 0;
   // its value at tau = 0, and its rate from the model's linearity: V_ff(r', 0) - V_ff(0, 0)
   const auto ff = [this](double wr, double wl, double ar, double al) {
@@ -201,9 +210,25 @@ bool LoopRun::begin_interval(double ta, double tb) {
     // V_ff + k_p r of the mode
     const double v0 = U_[m][0] * ff0[0] + U_[m][1] * ff0[1] + kp * r0;
     const double v1 = U_[m][0] * ff1[0] + U_[m][1] * ff1[1] + kp * r1;
-    const V2 x0{U_[m][0] * wR_ + U_[m][1] * wL_, U_[m][0] * zR_ + U_[m][1] * zL_};
+    V2 x0{U_[m][0] * wR_ + U_[m][1] * wL_, U_[m][0] * zR_ + U_[m][1] * zL_};
+    // a mode without reference whose state is a rounding residue of the run (below 1e-14 of the
+    // largest reference speed so far, and of the supply voltage through k_i) is at rest: 0
+    if (r0 == 0.0 && r1 == 0.0 && v0 == 0.0 && v1 == 0.0 && std::abs(x0.a) <= 1e-14 * w_scale_ &&
+        ki * std::abs(x0.b) <= 1e-14 * ctl_.supply_voltage) {
+      x0 = {};
+    }
     const double g = c_.Kt / (R * J);
     mode_[m].begin(x0, V2{g * v0, r0}, V2{g * v1, r1});
+    // a transient of rounding size (the loops tracked exactly up to here: the state is the
+    // particular solution but for the rounding of p0) is dropped, so that the interval is
+    // polynomial: its effect on w and on u must be below 1e-13 of their scales on the interval
+    const V2 p0 = mode_[m].p0(), p1 = mode_[m].p1(), zt = mode_[m].z0();
+    const double sw = std::abs(x0.a) + std::abs(p0.a) + std::abs(p1.a) * h;
+    const double sz = std::abs(x0.b) + std::abs(p0.b) + std::abs(p1.b) * h;
+    const double su = std::abs(v0) + std::abs(v1) * h + kp * sw + ki * sz;
+    if (std::abs(zt.a) <= 1e-13 * sw && std::abs(-kp * zt.a + ki * zt.b) <= 1e-13 * su) {
+      mode_[m].drop_transient();
+    }
     // w, e = r - w, u = V_ff + k_p r - k_p w + k_i z, i = (u - K_e' w) / R
     w_[m] = mode_[m].output(0.0, 0.0, V2{1.0, 0.0});
     e_[m] = mode_[m].output(r0, r1, V2{-1.0, 0.0});
@@ -211,8 +236,10 @@ bool LoopRun::begin_interval(double ta, double tb) {
     i_[m] = mode_[m].output(v0 / R, v1 / R, V2{-(kp + c_.Ke) / R, ki / R});
   }
   yaw_zero_ = true;
+  rate_ = 0.0;
   for (int m = 0; m < 2; ++m) {
     if (yaw_coef_[m] != 0.0 && mode_[m].active()) yaw_zero_ = false;
+    if (mode_[m].active()) rate_ = std::max(rate_, mode_[m].rate_max());
   }
   if (!yaw_zero_ && c_.dynamics == DynamicsModel::per_wheel && mode_[0].same_interval(mode_[1])) {
     yaw_zero_ = true;
@@ -273,7 +300,11 @@ void LoopRun::grid(double h, std::vector<double>& nodes) const {
     rate_min = std::min(rate_min, m.rate_min());
     if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * std::numbers::pi / m.nu());
   }
-  if (rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
+  bool transient = false;
+  for (const LoopMode& m : mode_) transient = transient || (m.active() && m.transient());
+  // without a transient every function is a polynomial of degree <= 2 on the interval: the ends
+  // bracket its one extremum, and its roots follow from it (scan_pair)
+  if (!transient || rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
     nodes.push_back(h);
     return;
   }
@@ -307,7 +338,7 @@ double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) c
         if (fn == lf_power || fn == j) coef += T_[j][m] * T_[j][n];
       }
       if (coef == 0.0) continue;
-      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], X_[m][n], a.tau, {a.h[m], a.h[n]},
+      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]},
                                 b.tau, {b.h[m], b.h[n]});
       s += coef;
     }
@@ -347,7 +378,12 @@ void LoopRun::cut(int fn, const LoopPoint& at) {
 
 // Between two scan nodes: the extremes of every function (a sign change of its derivative,
 // located by bracketed Newton), and the roots of the functions cut at their sign changes (as the
-// open-loop scan, exact_scan.cpp: values below 1e-12 of the larger of a pair carry no sign).
+// open-loop scan, exact_scan.cpp: values below 1e-12 of the larger of a pair carry no sign). A
+// derivative carries no sign either below 1e-12 of rate |f| (rate: the fastest of the interval's
+// modes): where the loops track exactly, e^{A tau} z0 is of rounding size and so are the
+// derivatives of the constant pieces (cruise), which would otherwise send Newton after a
+// critical point at every node; an extremum missed that way moves a peak by less than 1e-12 |f|
+// times the ratio of the fastest to the slowest rate over a node spacing.
 void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
   LoopPoint pc, pr;
   auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
@@ -355,7 +391,9 @@ void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
   for (int fn = 0; fn < lf_count; ++fn) {
     if (fn == lf_bus && c_.regeneration) continue;
     const bool is_cut = fn <= lf_bus;
-    const double dscale = std::max(std::abs(a.f[fn].d), std::abs(b.f[fn].d));
+    const double dscale =
+        std::max({std::abs(a.f[fn].d), std::abs(b.f[fn].d),
+                  rate_ * std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f))});
     const int sda = sign(a.f[fn].d, dscale), sdb = sign(b.f[fn].d, dscale);
     auto value = [fn](const LoopPoint& p) { return p.f[fn].f; };
     auto slope = [fn](const LoopPoint& p) { return p.f[fn].d; };
@@ -550,6 +588,23 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
   return true;
 }
 
+double LoopRun::peak_reference(double t_end) const {
+  if (follower_ != nullptr) return peak_wheel_speed(profile_, c_.r, c_.b);
+  (void)t_end;
+  // peak_wheel_speed's points: 0, the corners before the profile's end + 1 s, and its end
+  thread_local std::vector<double> ts;
+  ts.assign(1, 0.0);
+  const double t_end_motion = motion_end_time(profile_);
+  append_motion_breakpoints(profile_, t_end_motion + 1.0, ts);
+  ts.push_back(t_end_motion);
+  double peak = 0.0;
+  for (double t : ts) {
+    const WheelMotion w = wheel_motion(profile_, t, c_.r, c_.b);
+    peak = std::max({peak, std::abs(w.w_right), std::abs(w.w_left)});
+  }
+  return peak;
+}
+
 std::array<double, 6> LoopRun::end_electrical(double t_end, const LoopPoint& p) const {
   const WheelMotion ref = wheel_motion(profile_, t_end, c_.r, c_.b);
   const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, c_, ref);
@@ -590,9 +645,9 @@ void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
     // terms of the two modes cancel in the sums over the wheels); no Coulomb or rolling term here
     // (declined), so int |w_j| is not needed; gear factor 1 (declined otherwise)
     ModeQuadratics q;
-    q.ii = weight_[m] * LoopMode::product(md, i_[m], md, i_[m], X_[m][m], 0.0, ha, h, hb);
-    q.iw = weight_[m] * LoopMode::product(md, i_[m], md, w_[m], X_[m][m], 0.0, ha, h, hb);
-    q.ww = weight_[m] * LoopMode::product(md, w_[m], md, w_[m], X_[m][m], 0.0, ha, h, hb);
+    q.ii = weight_[m] * LoopMode::product(md, i_[m], md, i_[m], basis(m, m), 0.0, ha, h, hb);
+    q.iw = weight_[m] * LoopMode::product(md, i_[m], md, w_[m], basis(m, m), 0.0, ha, h, hb);
+    q.ww = weight_[m] * LoopMode::product(md, w_[m], md, w_[m], basis(m, m), 0.0, ha, h, hb);
     for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
       if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, q);
     }
@@ -689,7 +744,7 @@ std::optional<SimulationResult> LoopRun::run() {
   }
   tr.final_position_error_m = std::hypot(x_a_ - xr_, y_a_ - yr_);
   tr.final_heading_error_rad = phi_a_ - phir_;
-  tr.peak_reference_wheel_speed_radps = peak_wheel_speed(profile_, c_.r, c_.b);
+  tr.peak_reference_wheel_speed_radps = peak_reference(t_end);
   tr.saturated_time_s = 0.0;
   tr.kp = ctl_.kp;
   tr.ki = ctl_.ki;

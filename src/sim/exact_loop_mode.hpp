@@ -122,10 +122,22 @@ class LoopMode {
     z0_ = x0 - p0_;
     const double shift = complex_ ? mu_ : slow_;
     az0_ = M2{A_.a11 - shift, A_.a12, A_.a21, A_.a22 - shift} * z0_;
+    transient_ = z0_.a != 0.0 || z0_.b != 0.0;
   }
+
+  /// Drops the transient e^{A tau} z0 (z0 = 0): for a z0 of rounding size, when the state
+  /// already is the particular solution (the caller decides what is negligible).
+  void drop_transient() {
+    z0_ = {};
+    az0_ = {};
+    transient_ = false;
+  }
+  /// Whether e^{A tau} z0 is not identically 0 on the interval.
+  bool transient() const { return transient_; }
 
   /// h(tau) = e^{A tau} z0.
   V2 h_at(double tau) const {
+    if (!transient_) return {};
     if (complex_) {
       // e^{A t} = e^{mu t} [cos(nu t) I + sin(nu t)/nu (A - mu I)]
       const double e = std::exp(mu_ * tau);
@@ -231,7 +243,7 @@ class LoopMode {
 
  private:
   M2 A_, Ainv_;
-  bool complex_ = false, active_ = false;
+  bool complex_ = false, active_ = false, transient_ = false;
   double slow_ = 0.0, fast_ = 0.0, mu_ = 0.0, nu_ = 0.0, rate_max_ = 0.0, rate_min_ = 0.0;
   V2 x0_, b0_, b1_, p0_, p1_, z0_, az0_;
 };
