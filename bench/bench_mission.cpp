@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <string>
+#include <vector>
 
 #include "ddmr/mission/mission.hpp"
 
@@ -19,11 +20,13 @@ std::string ten_legs() {
   return t;
 }
 
-/// Arg: the follower (0 pure_pursuit, the case; 1 ramsete; 2 ideal).
+/// Arg: the follower (0 pure_pursuit, the case; 1 ramsete; 2 ideal, which `auto` solves
+/// in closed form (docs/exact.md, "Speed control"); 3 ideal on dopri5, the same legs on the ODE).
 void bm_mission_summary(benchmark::State& state) {
-  const char* types[] = {"pure_pursuit", "ramsete", "ideal"};
-  const ddmr::MissionSpec m = ddmr::load_mission_text(
-      ten_legs(), "bench.toml", {std::string("follower.type=") + types[state.range(0)]});
+  const char* types[] = {"pure_pursuit", "ramsete", "ideal", "ideal"};
+  std::vector<std::string> set{std::string("follower.type=") + types[state.range(0)]};
+  if (state.range(0) == 3) set.push_back("simulation.method=dopri5");
+  const ddmr::MissionSpec m = ddmr::load_mission_text(ten_legs(), "bench.toml", set);
   double duration = 0.0;
   for (auto _ : state) {
     const ddmr::MissionResult r = ddmr::run_mission(m);
@@ -34,7 +37,7 @@ void bm_mission_summary(benchmark::State& state) {
   state.counters["mission_s"] = duration;
   state.counters["legs"] = static_cast<double>(m.legs.size());
 }
-BENCHMARK(bm_mission_summary)->Arg(0)->Arg(1)->Arg(2)->ArgNames({"follower"})->Unit(benchmark::kMillisecond);
+BENCHMARK(bm_mission_summary)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->ArgNames({"follower"})->Unit(benchmark::kMillisecond);
 
 void bm_mission_load(benchmark::State& state) {
   const std::string text = ten_legs();

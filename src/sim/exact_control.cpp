@@ -122,9 +122,9 @@ class LoopRun {
   void reference_advance(double h);
   bool samples(double ta, double tb, bool last, const SampleClock& clock, SimulationResult& r);
   void integrate_energies(double h, const LoopPoint& pend);
-  /// The profile's peak wheel speed as peak_wheel_speed (profile.hpp) samples it: for a trapezoid
-  /// or a sequence (continuous, affine between corners) the largest |w| at its sample points
-  /// that start a corner interval, where an affine piece has its extremes; otherwise the function.
+  /// The profile's peak wheel speed as peak_wheel_speed (profile.hpp) samples it (65 points per
+  /// corner interval): the reference is affine on each, so its largest |w| is at the first and
+  /// the last of them, evaluated here by the same expressions.
   double peak_reference(double t_end) const;
   /// At the end of the run (point p at tau of the last interval): the voltages, currents and
   /// powers on the reference at t_end itself, right-continuous as the ODE path's last row takes
@@ -163,6 +163,7 @@ class LoopRun {
   std::array<double, 2> ref0_{}, ref1_{};
   bool yaw_zero_ = true;
   double rate_ = 0.0;  // the fastest rate of the interval's active modes, 1/s
+  bool constant_curvature_ = false;  // v and phi' proportional on the interval (no transient)
   double w_scale_ = 0.0;  // the largest reference wheel speed so far, rad/s
   // the wheel state (speeds, integrals) at the start of the interval, poses, next row
   double wR_ = 0.0, wL_ = 0.0, zR_ = 0.0, zL_ = 0.0;
@@ -243,6 +244,20 @@ bool LoopRun::begin_interval(double ta, double tb) {
   }
   if (!yaw_zero_ && c_.dynamics == DynamicsModel::per_wheel && mode_[0].same_interval(mode_[1])) {
     yaw_zero_ = true;
+  }
+  // without a transient, v = v0 + v1 tau and phi' = y0 + y1 tau; proportional (to rounding): a
+  // constant curvature on the interval
+  constant_curvature_ = false;
+  if (!yaw_zero_ && !mode_[0].transient() && !mode_[1].transient()) {
+    double v0 = 0.0, v1 = 0.0, y0 = 0.0, y1 = 0.0;
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active()) continue;
+      v0 += speed_coef_[m] * w_[m].c0;
+      v1 += speed_coef_[m] * w_[m].c1;
+      y0 += yaw_coef_[m] * w_[m].c0;
+      y1 += yaw_coef_[m] * w_[m].c1;
+    }
+    constant_curvature_ = std::abs(v0 * y1 - v1 * y0) <= 1e-14 * (std::abs(v0 * y1) + std::abs(v1 * y0));
   }
   return true;
 }
@@ -474,12 +489,43 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
   // a turn in place of the planar body: the sum mode at rest, v = 0
   if (c_.dynamics == DynamicsModel::planar && !mode_[0].active()) return;
   if (yaw_zero_) {
-    LoopPoint pa, pb;
-    eval(ta, pa);
-    eval(tb, pb);
+    LoopPoint pa, pb;  // only tau and h are read
+    pa.tau = ta;
+    pb.tau = tb;
+    for (int m = 0; m < 2; ++m) {
+      pa.h[m] = mode_[m].active() ? mode_[m].h_at(ta) : V2{};
+      pb.h[m] = mode_[m].active() ? mode_[m].h_at(tb) : V2{};
+    }
     const double dist = speed_integral(pa, pb);
     x += std::cos(phi_a_) * dist;
     y += std::sin(phi_a_) * dist;
+    return;
+  }
+  if (constant_curvature_) {  // (no transient: h = 0 at every tau)
+    // v and phi' affine and proportional (no transient: the reference's arc, line or turn): the
+    // path has the constant curvature k = dphi/ds, and the chord follows from the heading change
+    // dphi and the distance ds over [ta, tb]: (dx, dy) = ds (cos phi_a sinc(dphi) - sin phi_a
+    // vers(dphi), sin phi_a sinc(dphi) + cos phi_a vers(dphi)), sinc(d) = sin(d)/d,
+    // vers(d) = (1 - cos d)/d = 2 sin^2(d/2)/d
+    LoopPoint pa, pb;
+    pa.tau = ta;
+    pb.tau = tb;
+    const double ds = speed_integral(pa, pb);
+    const double phi0 = heading_at(ta, pa), dphi = heading_at(tb, pb) - phi0;
+    double sinc = 1.0, vers = 0.0;
+    if (std::abs(dphi) > 1e-4) {
+      sinc = std::sin(dphi) / dphi;
+      const double sh = std::sin(0.5 * dphi);
+      vers = 2.0 * sh * sh / dphi;
+    } else {
+      // series to d^4: the truncation is below 1e-17 for |d| <= 1e-4
+      const double d2 = dphi * dphi;
+      sinc = 1.0 - d2 / 6.0 + d2 * d2 / 120.0;
+      vers = 0.5 * dphi * (1.0 - d2 / 12.0);
+    }
+    const double c = std::cos(phi0), sn = std::sin(phi0);
+    x += ds * (c * sinc - sn * vers);
+    y += ds * (sn * sinc + c * vers);
     return;
   }
   auto f = [this](double tau) {
@@ -589,18 +635,20 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
 }
 
 double LoopRun::peak_reference(double t_end) const {
-  if (follower_ != nullptr) return peak_wheel_speed(profile_, c_.r, c_.b);
   (void)t_end;
-  // peak_wheel_speed's points: 0, the corners before the profile's end + 1 s, and its end
+  // peak_wheel_speed's corner intervals: 0, the corners before the profile's end + 1 s, its end
   thread_local std::vector<double> ts;
   ts.assign(1, 0.0);
   const double t_end_motion = motion_end_time(profile_);
   append_motion_breakpoints(profile_, t_end_motion + 1.0, ts);
   ts.push_back(t_end_motion);
+  std::sort(ts.begin(), ts.end());
   double peak = 0.0;
-  for (double t : ts) {
-    const WheelMotion w = wheel_motion(profile_, t, c_.r, c_.b);
-    peak = std::max({peak, std::abs(w.w_right), std::abs(w.w_left)});
+  for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
+    for (int i : {0, 64}) {
+      const WheelMotion w = wheel_motion(profile_, ts[k] + (ts[k + 1] - ts[k]) * i / 64.0, c_.r, c_.b);
+      peak = std::max({peak, std::abs(w.w_right), std::abs(w.w_left)});
+    }
   }
   return peak;
 }
