@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -18,6 +21,24 @@
 #include "ddmr/inputs/speed_plan.hpp"
 #include "ddmr/sim/simulate.hpp"
 #include "test_support.hpp"
+
+// Every allocation of this test program is counted, so that a test can check that the summary-only
+// path allocates nothing once its reused buffers have grown (as tests/sim/test_exact.cpp).
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+// GCC 12 flags free() on memory from the replaced operator new (which is malloc): not a mismatch.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ddmr {
 namespace {
@@ -385,6 +406,20 @@ TEST(ExactControl, PoseDependentFollowersAndJerkLimitedPlansDecline) {
   const SimulationResult r = simulate(j);
   ASSERT_TRUE(r.ok());
   EXPECT_FALSE(r.solver.exact);
+}
+
+// The summary-only closed loop allocates nothing once its reused buffers have grown.
+TEST(ExactControl, SummaryOnlyRunsDoNotAllocate) {
+  for (std::size_t which : {std::size_t{0}, std::size_t{1}, std::size_t{2}}) {
+    const Scenario s = cases()[which].scenario;
+    const RunOptions summary{.output_clock = false};
+    ASSERT_TRUE(simulate_exact(s, nullptr, summary).has_value());
+    const long before = g_allocations.load();
+    double sum = 0.0;
+    for (int k = 0; k < 10; ++k) sum += simulate_exact(s, nullptr, summary)->energy.net_J;
+    EXPECT_EQ(g_allocations.load() - before, 0) << cases()[which].name;
+    EXPECT_GT(sum, 0.0);
+  }
 }
 
 // The ODE converges on the closed form: at rtol 1e-12 its drawn energy is closer than at 1e-10
