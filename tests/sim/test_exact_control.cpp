@@ -103,12 +103,15 @@ std::vector<Case> cases() {
     out.push_back({"sequence_rotate", s});
   }
   {
-    // per-wheel dynamics on an arc, with a chassis offset (linear per wheel)
+    // per-wheel dynamics on an arc, with a chassis offset (linear per wheel); the driver's
+    // resistance and K_e != K_t, so that the driver loss and the conversion mismatch are booked
     Scenario s = motion_scenario(
         make_trapezoid_motion(move(PathKind::arc, 1.2, 3.0, 0.3, -1.1)), 3.5);
     s.robot.dynamics = DynamicsModel::per_wheel;
     s.robot.chassis_com_offset = 0.05;
-    out.push_back({"per_wheel_arc", s});
+    s.robot.driver.resistance = 0.2;
+    s.robot.motor.back_emf_constant *= 1.05;
+    out.push_back({"per_wheel_arc_driver_mismatch", s});
   }
   {
     // a heavier payload (centred), straight, braking returns power to the bus; no regeneration:
