@@ -111,6 +111,7 @@ ddmr_layer(sim
           src/sim/compare.cpp src/sim/batch.cpp src/sim/run.cpp src/sim/exact_run.cpp
           src/sim/exact_scan.cpp
           src/sim/exact_control.cpp  # the exact path under speed control (docs/exact.md)
+          src/sim/exact_control_scan.cpp
           src/sim/keys.cpp
           src/sim/validate.cpp src/sim/endurance.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)

@@ -4,10 +4,10 @@
 //
 // With L = 0 and linear wheel dynamics (k = 0 or per wheel) and no power-train mode, each drive
 // mode m (sum and difference, or one per wheel) is the 2-state system x = (w_m, z_m) of
-// exact_loop_mode.hpp, with r and V_ff affine in t between the profile's corners. The interval
-// scan follows the powers, currents, speed and the controller's outputs at nodes on the modes'
-// time constants, locates their extremes and sign changes, and integrates in closed form; a
-// controller output reaching V_s declines the run (the ODE path then solves it with saturation).
+// exact_loop_mode.hpp, with r and V_ff affine in t between the profile's corners. This file is
+// the run loop (the intervals, the rows, the ledger, the tracking report), the declines and the
+// entry points; the scan of an interval is exact_control_scan.cpp. A controller output reaching
+// V_s declines the run (the ODE path then solves it with saturation).
 //
 // (scenario with [motion], sink, options) => (rows, energy ledger, final state, tracking report)
 #include "exact_control.hpp"
@@ -15,170 +15,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <complex>
-#include <limits>
-#include <numbers>
 #include <variant>
 #include <vector>
 
-#include <boost/math/quadrature/gauss_kronrod.hpp>
-
-#include "ddmr/sim/control.hpp"
 #include "ddmr/sim/energy_models.hpp"
-#include "exact_loop_mode.hpp"
+#include "exact_control_run.hpp"
 
 namespace ddmr::exact_detail {
-namespace {
-
-/// The scanned functions of time.
-enum LoopFn {
-  lf_power_right, lf_power_left, lf_power, lf_speed, lf_bus,  // cut at their sign changes
-  lf_current_right, lf_current_left, lf_u_right, lf_u_left,   // extremes only
-  lf_count
-};
-
-/// Everything at one time of an interval.
-struct LoopPoint {
-  double tau = 0.0;
-  std::array<V2, 2> h{};
-  std::array<Jet, lf_count> f{};
-  std::array<Jet, 2> w{}, i{};  ///< wheel speeds and currents (right, left)
-};
-
-/// int_a^b f for a complex-valued analytic f, by Gauss-Kronrod 7-15 bisected until the
-/// Kronrod-Gauss difference is below 1e-8 of the piece's L1 norm or 1e-15 (as the open-loop pose,
-/// exact_scan.cpp), at most 1024 panels.
-template <class F>
-std::complex<double> adaptive_gauss_kronrod(F&& f, double a, double b) {
-  using GK = boost::math::quadrature::gauss_kronrod<double, 15>;
-  int budget = 1024;
-  auto adaptive = [&f, &budget](auto&& self, double lo, double hi,
-                                int depth) -> std::complex<double> {
-    double err = 0.0, l1 = 0.0;
-    const std::complex<double> q = GK::integrate(f, lo, hi, 0, 0.0, &err, &l1);
-    if (depth == 0 || --budget <= 0 || !std::isfinite(err) || err <= std::max(1e-8 * l1, 1e-15)) {
-      return q;
-    }
-    const double mid = 0.5 * (lo + hi);
-    return self(self, lo, mid, depth - 1) + self(self, mid, hi, depth - 1);
-  };
-  return adaptive(adaptive, a, b, 24);
-}
-
-/// The controller of the run: the default gains (control.hpp) unless the scenario sets them, as
-/// simulate() builds it.
-SpeedControl scenario_control(const Scenario& s, const DriveModel& c) {
-  SpeedControl ctl = default_speed_control(c, s.supply.voltage);
-  if (s.control.kp) ctl.kp = *s.control.kp;
-  if (s.control.ki) ctl.ki = *s.control.ki;
-  return ctl;
-}
-
-class LoopRun {
- public:
-  LoopRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options)
-      : s_(s), c_(c), ctl_(scenario_control(s, c)), profile_(s.motion->profile),
-        follower_(std::get_if<FollowerMotion>(&profile_)), sink_(sink),
-        interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
-        stop_(options.stop), acc_(c_) {
-    if (c_.dynamics == DynamicsModel::per_wheel) {
-      T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
-      U_ = T_;
-    } else {
-      // w_R = (s + d)/2, w_L = (s - d)/2
-      T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
-      U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
-    }
-    ok_ = true;
-    for (int m = 0; m < 2; ++m) {
-      ok_ = ok_ && mode_[m].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp, ctl_.ki));
-      weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
-      speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
-      yaw_coef_[m] = c_.q * (T_[0][m] - T_[1][m]);
-    }
-  }
-
-  /// False if a closed-loop matrix is not stable (the run cannot start).
-  bool ok() const { return ok_; }
-
-  std::optional<SimulationResult> run();
-
- private:
-  bool begin_interval(double ta, double tb);
-  void eval(double tau, LoopPoint& p) const;
-  void step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
-                 LoopPoint& p) const;
-  void fill(LoopPoint& p) const;
-  void grid(double h, std::vector<double>& nodes) const;
-  void track(const LoopPoint& p);
-  void scan_pair(const LoopPoint& a, const LoopPoint& b);
-  void cut(int fn, const LoopPoint& at);
-  void scan(double h, std::vector<double>& nodes, LoopPoint& pend);
-  double power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const;
-  double speed_integral(const LoopPoint& a, const LoopPoint& b) const;
-  double omega_integral(int m, double tau, V2 h) const;
-  double heading_at(double tau, const LoopPoint& p) const;
-  void pose_advance(double ta, double tb, double& x, double& y) const;
-  void reference_advance(double h);
-  bool samples(double ta, double tb, bool last, const SampleClock& clock, SimulationResult& r);
-  void integrate_energies(double h, const LoopPoint& pend);
-  /// The profile's peak wheel speed as peak_wheel_speed (profile.hpp) samples it (65 points per
-  /// corner interval): the reference is affine on each, so its largest |w| is at the first and
-  /// the last of them, evaluated here by the same expressions.
-  double peak_reference(double t_end) const;
-  /// At the end of the run (point p at tau of the last interval): the voltages, currents and
-  /// powers on the reference at t_end itself, right-continuous as the ODE path's last row takes
-  /// them (a move that ends at t_end has no feedforward there).
-  std::array<double, 6> end_electrical(double t_end, const LoopPoint& p) const;
-  SimulationResult& failed(SimulationResult& r, double t, IntegrationStatus status) const {
-    acc_.fail(status, t, "", r);
-    return r;
-  }
-
-  const Scenario& s_;
-  DriveModel c_;
-  SpeedControl ctl_;
-  const MotionProfile& profile_;
-  const FollowerMotion* follower_;  // an `ideal` follower's plan, or null
-  SampleSink* sink_;
-  double interval_;
-  bool (*stop_)();
-  RunAccumulator acc_;
-  bool ok_ = false;
-  std::array<std::array<double, 2>, 2> T_{}, U_{};
-  std::array<LoopMode, 2> mode_{};
-  /// The Sylvester basis of the mode pair (m, n), solved on first use.
-  const std::array<std::array<M2, 2>, 2>& basis(int m, int n) const {
-    if (!has_X_[m][n]) {
-      X_[m][n] = LoopMode::sylvester_basis(mode_[m].A(), mode_[n].A());
-      has_X_[m][n] = true;
-    }
-    return X_[m][n];
-  }
-  mutable std::array<std::array<std::array<std::array<M2, 2>, 2>, 2>, 2> X_{};
-  mutable bool has_X_[2][2] = {{false, false}, {false, false}};
-  std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
-  // the current interval: each mode's outputs, the wheels' reference r_j = r0 + r1 tau
-  std::array<Lin, 2> w_{}, u_{}, i_{}, e_{};
-  std::array<double, 2> ref0_{}, ref1_{};
-  bool yaw_zero_ = true;
-  double rate_ = 0.0;  // the fastest rate of the interval's active modes, 1/s
-  bool constant_curvature_ = false;  // v and phi' proportional on the interval (no transient)
-  double w_scale_ = 0.0;  // the largest reference wheel speed so far, rad/s
-  // the wheel state (speeds, integrals) at the start of the interval, poses, next row
-  double wR_ = 0.0, wL_ = 0.0, zR_ = 0.0, zL_ = 0.0;
-  double x_a_ = 0.0, y_a_ = 0.0, phi_a_ = 0.0, energy_a_ = 0.0;
-  double xr_ = 0.0, yr_ = 0.0, phir_ = 0.0;
-  std::uint64_t next_ = 0;
-  // accumulated
-  double net_R_ = 0.0, net_L_ = 0.0, distance_ = 0.0, brake_interval_ = 0.0;
-  std::array<double, kDissipatedTermCount> dissipated_{};
-  double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
-  std::array<LoopPoint, lf_bus + 1> last_cut_{};
-  double u_max_ = 0.0;  // max |u_j| so far, V
-  double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
-  std::uint64_t err_n_ = 0;
-};
 
 // The reference and the feedforward of [ta, tb] as affine pieces, and each mode started from the
 // wheel state at ta. False if the profile is not affine there (then the run declines).
@@ -262,312 +105,6 @@ bool LoopRun::begin_interval(double ta, double tb) {
   return true;
 }
 
-void LoopRun::eval(double tau, LoopPoint& p) const {
-  p.tau = tau;
-  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
-  fill(p);
-}
-
-void LoopRun::step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
-                        LoopPoint& p) const {
-  p.tau = tau;
-  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? prop[m] * prev.h[m] : V2{};
-  fill(p);
-}
-
-void LoopRun::fill(LoopPoint& p) const {
-  std::array<Jet, 2> wm{}, um{}, im{};
-  for (int m = 0; m < 2; ++m) {
-    if (!mode_[m].active()) continue;
-    wm[m] = mode_[m].jet(w_[m], p.tau, p.h[m]);
-    um[m] = mode_[m].jet(u_[m], p.tau, p.h[m]);
-    im[m] = mode_[m].jet(i_[m], p.tau, p.h[m]);
-  }
-  std::array<Jet, 2> u{};
-  for (int j = 0; j < 2; ++j) {
-    p.w[j] = T_[j][0] * wm[0] + T_[j][1] * wm[1];
-    p.i[j] = T_[j][0] * im[0] + T_[j][1] * im[1];
-    u[j] = T_[j][0] * um[0] + T_[j][1] * um[1];
-  }
-  // P_j = V_j i_j with V_j = u_j (no saturation inside the closed form)
-  p.f[lf_power_right] = product(u[0], p.i[0]);
-  p.f[lf_power_left] = product(u[1], p.i[1]);
-  p.f[lf_power] = p.f[lf_power_right] + p.f[lf_power_left];
-  p.f[lf_bus] = p.f[lf_power];
-  p.f[lf_bus].f += c_.electronics;
-  p.f[lf_speed] = speed_coef_[0] * wm[0] + speed_coef_[1] * wm[1];
-  p.f[lf_current_right] = p.i[0];
-  p.f[lf_current_left] = p.i[1];
-  p.f[lf_u_right] = u[0];
-  p.f[lf_u_left] = u[1];
-}
-
-// Scan nodes on [0, h] as the open-loop scan (exact_scan.cpp, ExactRun::grid): geometric from half
-// the fastest time constant, spacing capped at twice the slowest one (an eighth of a period for
-// an oscillating mode) while the exponentials last (40 slowest time constants), geometric after.
-void LoopRun::grid(double h, std::vector<double>& nodes) const {
-  nodes.clear();
-  nodes.push_back(0.0);
-  double rate_max = 0.0, rate_min = std::numeric_limits<double>::infinity(), cap_osc = rate_min;
-  for (const LoopMode& m : mode_) {
-    if (!m.active()) continue;
-    rate_max = std::max(rate_max, m.rate_max());
-    rate_min = std::min(rate_min, m.rate_min());
-    if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * std::numbers::pi / m.nu());
-  }
-  bool transient = false;
-  for (const LoopMode& m : mode_) transient = transient || (m.active() && m.transient());
-  // without a transient every function is a polynomial of degree <= 2 on the interval: the ends
-  // bracket its one extremum, and its roots follow from it (scan_pair)
-  if (!transient || rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
-    nodes.push_back(h);
-    return;
-  }
-  const double cap = std::min(2.0 / rate_min, cap_osc);
-  const double horizon = 40.0 / rate_min;
-  double t = 0.0, step = 0.5 / rate_max;
-  while (true) {
-    t += step;
-    if (t >= h * (1.0 - 1e-12)) break;
-    nodes.push_back(t);
-    step = t < horizon ? std::min(2.0 * step, cap) : 2.0 * step;
-  }
-  nodes.push_back(h);
-}
-
-void LoopRun::track(const LoopPoint& p) {
-  acc_.track(p.f[lf_current_right].f, p.f[lf_current_left].f, p.f[lf_power].f, p.f[lf_speed].f);
-  u_max_ = std::max({u_max_, std::abs(p.f[lf_u_right].f), std::abs(p.f[lf_u_left].f)});
-}
-
-// int P_R, P_L or P over [a, b]: int V_j i_j = sum_{m,n} T_jm T_jn int u_m i_n (a cross-mode
-// product for the planar body's single motors; for the bus sum_j T_jm T_jn = 0 when m != n).
-double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const {
-  double s = 0.0;
-  for (int m = 0; m < 2; ++m) {
-    if (!mode_[m].active()) continue;
-    for (int n = 0; n < 2; ++n) {
-      if (!mode_[n].active()) continue;
-      double coef = 0.0;
-      for (int j = 0; j < 2; ++j) {
-        if (fn == lf_power || fn == j) coef += T_[j][m] * T_[j][n];
-      }
-      if (coef == 0.0) continue;
-      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]},
-                                b.tau, {b.h[m], b.h[n]});
-      s += coef;
-    }
-  }
-  return s;
-}
-
-double LoopRun::omega_integral(int m, double tau, V2 h) const {
-  if (!mode_[m].active()) return 0.0;
-  return mode_[m].integral(w_[m], 0.0, mode_[m].z0(), tau, h);
-}
-
-double LoopRun::speed_integral(const LoopPoint& a, const LoopPoint& b) const {
-  double s = 0.0;
-  for (int m = 0; m < 2; ++m) {
-    if (speed_coef_[m] == 0.0 || !mode_[m].active()) continue;
-    s += speed_coef_[m] * mode_[m].integral(w_[m], a.tau, a.h[m], b.tau, b.h[m]);
-  }
-  return s;
-}
-
-// Ends the current constant-sign piece of function fn at `at`.
-void LoopRun::cut(int fn, const LoopPoint& at) {
-  LoopPoint& from = last_cut_[fn];
-  if (fn == lf_speed) {
-    distance_ += std::abs(speed_integral(from, at));
-  } else if (fn == lf_bus) {
-    // int (P + P_e) over the piece; its negative part goes to the brake resistor
-    const double e = power_integral(lf_power, from, at) + c_.electronics * (at.tau - from.tau);
-    if (e < 0.0) brake_interval_ -= e;
-  } else {
-    const double e = power_integral(fn, from, at);
-    (e > 0.0 ? drawn_ : returned_)[fn] += std::abs(e);
-  }
-  from = at;
-}
-
-// Between two scan nodes: the extremes of every function (a sign change of its derivative,
-// located by bracketed Newton), and the roots of the functions cut at their sign changes (as the
-// open-loop scan, exact_scan.cpp: values below 1e-12 of the larger of a pair carry no sign). A
-// derivative carries no sign either below 1e-12 of rate |f| (rate: the fastest of the interval's
-// modes): where the loops track exactly, e^{A tau} z0 is of rounding size and so are the
-// derivatives of the constant pieces (cruise), which would otherwise send Newton after a
-// critical point at every node; an extremum missed that way moves a peak by less than 1e-12 |f|
-// times the ratio of the fastest to the slowest rate over a node spacing.
-void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
-  LoopPoint pc, pr;
-  auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
-  auto ev = [this](double t, LoopPoint& p) { eval(t, p); };
-  for (int fn = 0; fn < lf_count; ++fn) {
-    if (fn == lf_bus && c_.regeneration) continue;
-    const bool is_cut = fn <= lf_bus;
-    const double dscale =
-        std::max({std::abs(a.f[fn].d), std::abs(b.f[fn].d),
-                  rate_ * std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f))});
-    const int sda = sign(a.f[fn].d, dscale), sdb = sign(b.f[fn].d, dscale);
-    auto value = [fn](const LoopPoint& p) { return p.f[fn].f; };
-    auto slope = [fn](const LoopPoint& p) { return p.f[fn].d; };
-    auto curvature = [fn](const LoopPoint& p) { return p.f[fn].dd; };
-    if (sda * sdb < 0) {
-      // 1e-7 of the bracket: a peak off by ~1e-14 of f'' (b - a)^2 (exact_scan.cpp)
-      bracketed_newton(a, b, 1e-7, ev, slope, curvature, pc);
-      track(pc);
-      if (is_cut) {
-        const double fscale = std::max({std::abs(a.f[fn].f), std::abs(pc.f[fn].f), std::abs(b.f[fn].f)});
-        const int sa = sign(a.f[fn].f, fscale), sc = sign(pc.f[fn].f, fscale),
-                  sb = sign(b.f[fn].f, fscale);
-        if (sa * sc < 0) {
-          bracketed_newton(a, pc, 1e-10, ev, value, slope, pr);
-          cut(fn, pr);
-        }
-        if (sc * sb < 0) {
-          bracketed_newton(pc, b, 1e-10, ev, value, slope, pr);
-          cut(fn, pr);
-        }
-      }
-    } else if (is_cut) {
-      const double fscale = std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f));
-      if (sign(a.f[fn].f, fscale) * sign(b.f[fn].f, fscale) < 0) {
-        bracketed_newton(a, b, 1e-10, ev, value, slope, pr);
-        cut(fn, pr);
-      }
-    }
-  }
-}
-
-void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
-  grid(h, nodes);
-  LoopPoint pa, pb;
-  LoopPoint* left = &pa;
-  LoopPoint* right = &pb;
-  eval(0.0, *left);
-  track(*left);
-  for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
-  brake_interval_ = 0.0;
-  // interior nodes at a repeated spacing are propagated by e^{A dt}; the end node is evaluated
-  // directly, as are all refined points
-  std::array<M2, 2> prop{};
-  double prop_dt = -1.0;
-  for (std::size_t n = 1; n < nodes.size(); ++n) {
-    const double dt = nodes[n] - nodes[n - 1];
-    if (n + 1 < nodes.size() && n > 1 && std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
-      if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
-        for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
-        prop_dt = dt;
-      }
-      step_from(*left, nodes[n], prop, *right);
-    } else {
-      eval(nodes[n], *right);
-    }
-    track(*right);
-    scan_pair(*left, *right);
-    std::swap(left, right);
-  }
-  pend = *left;
-  for (int fn = 0; fn <= lf_bus; ++fn) {
-    if (fn == lf_bus && c_.regeneration) continue;
-    cut(fn, pend);
-  }
-}
-
-double LoopRun::heading_at(double tau, const LoopPoint& p) const {
-  double phi = phi_a_;
-  for (int m = 0; m < 2; ++m) {
-    if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, p.h[m]);
-  }
-  return phi;
-}
-
-// x += int v cos(phi), y += int v sin(phi) over [ta, tb] of the current interval.
-void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
-  if (tb <= ta) return;
-  // a turn in place of the planar body: the sum mode at rest, v = 0
-  if (c_.dynamics == DynamicsModel::planar && !mode_[0].active()) return;
-  if (yaw_zero_) {
-    LoopPoint pa, pb;  // only tau and h are read
-    pa.tau = ta;
-    pb.tau = tb;
-    for (int m = 0; m < 2; ++m) {
-      pa.h[m] = mode_[m].active() ? mode_[m].h_at(ta) : V2{};
-      pb.h[m] = mode_[m].active() ? mode_[m].h_at(tb) : V2{};
-    }
-    const double dist = speed_integral(pa, pb);
-    x += std::cos(phi_a_) * dist;
-    y += std::sin(phi_a_) * dist;
-    return;
-  }
-  if (constant_curvature_) {  // (no transient: h = 0 at every tau)
-    // v and phi' affine and proportional (no transient: the reference's arc, line or turn): the
-    // path has the constant curvature k = dphi/ds, and the chord follows from the heading change
-    // dphi and the distance ds over [ta, tb]: (dx, dy) = ds (cos phi_a sinc(dphi) - sin phi_a
-    // vers(dphi), sin phi_a sinc(dphi) + cos phi_a vers(dphi)), sinc(d) = sin(d)/d,
-    // vers(d) = (1 - cos d)/d = 2 sin^2(d/2)/d
-    LoopPoint pa, pb;
-    pa.tau = ta;
-    pb.tau = tb;
-    const double ds = speed_integral(pa, pb);
-    const double phi0 = heading_at(ta, pa), dphi = heading_at(tb, pb) - phi0;
-    double sinc = 1.0, vers = 0.0;
-    if (std::abs(dphi) > 1e-4) {
-      sinc = std::sin(dphi) / dphi;
-      const double sh = std::sin(0.5 * dphi);
-      vers = 2.0 * sh * sh / dphi;
-    } else {
-      // series to d^4: the truncation is below 1e-17 for |d| <= 1e-4
-      const double d2 = dphi * dphi;
-      sinc = 1.0 - d2 / 6.0 + d2 * d2 / 120.0;
-      vers = 0.5 * dphi * (1.0 - d2 / 12.0);
-    }
-    const double c = std::cos(phi0), sn = std::sin(phi0);
-    x += ds * (c * sinc - sn * vers);
-    y += ds * (sn * sinc + c * vers);
-    return;
-  }
-  auto f = [this](double tau) {
-    double v = 0.0, phi = phi_a_;
-    for (int m = 0; m < 2; ++m) {
-      if (!mode_[m].active()) continue;
-      const V2 h = mode_[m].h_at(tau);
-      v += speed_coef_[m] * mode_[m].jet(w_[m], tau, h).f;
-      if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, h);
-    }
-    return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
-  };
-  const std::complex<double> z = adaptive_gauss_kronrod(f, ta, tb);
-  x += z.real();
-  y += z.imag();
-}
-
-// The reference pose over the interval [0, h]: v_ref = (r/2)(r_R + r_L), phi_ref' = q (r_R - r_L),
-// both affine in tau, so phi_ref is quadratic; the position in closed form on a straight piece,
-// else by the quadrature.
-void LoopRun::reference_advance(double h) {
-  const double s0 = 0.5 * c_.r * (ref0_[0] + ref0_[1]), s1 = 0.5 * c_.r * (ref1_[0] + ref1_[1]);
-  const double d0 = c_.q * (ref0_[0] - ref0_[1]), d1 = c_.q * (ref1_[0] - ref1_[1]);
-  const double phi0 = phir_;
-  if (d0 == 0.0 && d1 == 0.0) {
-    const double dist = s0 * h + 0.5 * s1 * h * h;
-    xr_ += std::cos(phi0) * dist;
-    yr_ += std::sin(phi0) * dist;
-  } else {
-    if (s0 != 0.0 || s1 != 0.0) {
-      auto f = [=](double tau) {
-        const double v = s0 + s1 * tau, phi = phi0 + d0 * tau + 0.5 * d1 * tau * tau;
-        return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
-      };
-      const std::complex<double> z = adaptive_gauss_kronrod(f, 0.0, h);
-      xr_ += z.real();
-      yr_ += z.imag();
-    }
-    phir_ = phi0 + d0 * h + 0.5 * d1 * h * h;
-  }
-}
-
 // The samples of the output clock on [ta, tb) (and tb itself at the end of the run): the tracking
 // errors the ODE path measures at its rows, and the rows when there is a sink; advances the pose
 // to tb. False if the run failed (r says why).
@@ -634,8 +171,7 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
   return true;
 }
 
-double LoopRun::peak_reference(double t_end) const {
-  (void)t_end;
+double LoopRun::peak_reference() const {
   // peak_wheel_speed's corner intervals: 0, the corners before the profile's end + 1 s, its end
   thread_local std::vector<double> ts;
   ts.assign(1, 0.0);
@@ -792,7 +328,7 @@ std::optional<SimulationResult> LoopRun::run() {
   }
   tr.final_position_error_m = std::hypot(x_a_ - xr_, y_a_ - yr_);
   tr.final_heading_error_rad = phi_a_ - phir_;
-  tr.peak_reference_wheel_speed_radps = peak_reference(t_end);
+  tr.peak_reference_wheel_speed_radps = peak_reference();
   tr.saturated_time_s = 0.0;
   tr.kp = ctl_.kp;
   tr.ki = ctl_.ki;
@@ -800,6 +336,8 @@ std::optional<SimulationResult> LoopRun::run() {
   r.tracking = tr;
   return r;
 }
+
+namespace {
 
 /// One reason for the closed loop to have no closed form here, and its test.
 struct ControlDecline {

@@ -1,0 +1,177 @@
+// Internal: the exact path's run under speed control (docs/exact.md, "Speed control"): the
+// closed loop's run state. The scan (exact_control_scan.cpp) evaluates the modes on each interval,
+// locates the extremes and sign changes and integrates the pose; the run loop (exact_control.cpp)
+// walks the intervals, takes the rows and sums the ledger.
+//
+// (scenario with [motion], sink, options) => (rows, energy ledger, final state, tracking report)
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+
+#include "ddmr/model/power_terms.hpp"
+#include "ddmr/sim/control.hpp"
+#include "ddmr/sim/run.hpp"
+#include "ddmr/sim/scenario.hpp"
+#include "exact_loop_mode.hpp"
+
+namespace ddmr::exact_detail {
+
+enum LoopFn {
+  lf_power_right, lf_power_left, lf_power, lf_speed, lf_bus,  // cut at their sign changes
+  lf_current_right, lf_current_left, lf_u_right, lf_u_left,   // extremes only
+  lf_count
+};
+
+/// Everything at one time of an interval.
+struct LoopPoint {
+  double tau = 0.0;
+  std::array<V2, 2> h{};
+  std::array<Jet, lf_count> f{};
+  std::array<Jet, 2> w{}, i{};  ///< wheel speeds and currents (right, left)
+};
+
+/// int_a^b f for a complex-valued analytic f, by Gauss-Kronrod 7-15 bisected until the
+/// Kronrod-Gauss difference is below 1e-8 of the piece's L1 norm or 1e-15 (as the open-loop pose,
+/// exact_scan.cpp), at most 1024 panels.
+template <class F>
+std::complex<double> adaptive_gauss_kronrod(F&& f, double a, double b) {
+  using GK = boost::math::quadrature::gauss_kronrod<double, 15>;
+  int budget = 1024;
+  auto adaptive = [&f, &budget](auto&& self, double lo, double hi,
+                                int depth) -> std::complex<double> {
+    double err = 0.0, l1 = 0.0;
+    const std::complex<double> q = GK::integrate(f, lo, hi, 0, 0.0, &err, &l1);
+    if (depth == 0 || --budget <= 0 || !std::isfinite(err) || err <= std::max(1e-8 * l1, 1e-15)) {
+      return q;
+    }
+    const double mid = 0.5 * (lo + hi);
+    return self(self, lo, mid, depth - 1) + self(self, mid, hi, depth - 1);
+  };
+  return adaptive(adaptive, a, b, 24);
+}
+
+/// The controller of the run: the default gains (control.hpp) unless the scenario sets them, as
+/// simulate() builds it.
+inline SpeedControl scenario_control(const Scenario& s, const DriveModel& c) {
+  SpeedControl ctl = default_speed_control(c, s.supply.voltage);
+  if (s.control.kp) ctl.kp = *s.control.kp;
+  if (s.control.ki) ctl.ki = *s.control.ki;
+  return ctl;
+}
+
+class LoopRun {
+ public:
+  LoopRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options)
+      : s_(s), c_(c), ctl_(scenario_control(s, c)), profile_(s.motion->profile),
+        follower_(std::get_if<FollowerMotion>(&profile_)), sink_(sink),
+        interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
+        stop_(options.stop), acc_(c_) {
+    if (c_.dynamics == DynamicsModel::per_wheel) {
+      T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
+      U_ = T_;
+    } else {
+      // w_R = (s + d)/2, w_L = (s - d)/2
+      T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
+      U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
+    }
+    ok_ = true;
+    for (int m = 0; m < 2; ++m) {
+      ok_ = ok_ && mode_[m].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp, ctl_.ki));
+      weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
+      speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
+      yaw_coef_[m] = c_.q * (T_[0][m] - T_[1][m]);
+    }
+  }
+
+  /// False if a closed-loop matrix is not stable (the run cannot start).
+  bool ok() const { return ok_; }
+
+  std::optional<SimulationResult> run();
+
+ private:
+  bool begin_interval(double ta, double tb);
+  void eval(double tau, LoopPoint& p) const;
+  void step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
+                 LoopPoint& p) const;
+  void fill(LoopPoint& p) const;
+  void grid(double h, std::vector<double>& nodes) const;
+  void track(const LoopPoint& p);
+  void scan_pair(const LoopPoint& a, const LoopPoint& b);
+  void cut(int fn, const LoopPoint& at);
+  void scan(double h, std::vector<double>& nodes, LoopPoint& pend);
+  double power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const;
+  double speed_integral(const LoopPoint& a, const LoopPoint& b) const;
+  double omega_integral(int m, double tau, V2 h) const;
+  double heading_at(double tau, const LoopPoint& p) const;
+  void pose_advance(double ta, double tb, double& x, double& y) const;
+  void reference_advance(double h);
+  bool samples(double ta, double tb, bool last, const SampleClock& clock, SimulationResult& r);
+  void integrate_energies(double h, const LoopPoint& pend);
+  /// The profile's peak wheel speed as peak_wheel_speed (profile.hpp) samples it (65 points per
+  /// corner interval): the reference is affine on each, so its largest |w| is at the first and
+  /// the last of them, evaluated here by the same expressions.
+  double peak_reference() const;
+  /// At the end of the run (point p at tau of the last interval): the voltages, currents and
+  /// powers on the reference at t_end itself, right-continuous as the ODE path's last row takes
+  /// them (a move that ends at t_end has no feedforward there).
+  std::array<double, 6> end_electrical(double t_end, const LoopPoint& p) const;
+  SimulationResult& failed(SimulationResult& r, double t, IntegrationStatus status) const {
+    acc_.fail(status, t, "", r);
+    return r;
+  }
+
+  const Scenario& s_;
+  DriveModel c_;
+  SpeedControl ctl_;
+  const MotionProfile& profile_;
+  const FollowerMotion* follower_;  // an `ideal` follower's plan, or null
+  SampleSink* sink_;
+  double interval_;
+  bool (*stop_)();
+  RunAccumulator acc_;
+  bool ok_ = false;
+  std::array<std::array<double, 2>, 2> T_{}, U_{};
+  std::array<LoopMode, 2> mode_{};
+  /// The Sylvester basis of the mode pair (m, n), solved on first use.
+  const std::array<std::array<M2, 2>, 2>& basis(int m, int n) const {
+    if (!has_X_[m][n]) {
+      X_[m][n] = LoopMode::sylvester_basis(mode_[m].A(), mode_[n].A());
+      has_X_[m][n] = true;
+    }
+    return X_[m][n];
+  }
+  mutable std::array<std::array<std::array<std::array<M2, 2>, 2>, 2>, 2> X_{};
+  mutable bool has_X_[2][2] = {{false, false}, {false, false}};
+  std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
+  // the current interval: each mode's outputs, the wheels' reference r_j = r0 + r1 tau
+  std::array<Lin, 2> w_{}, u_{}, i_{}, e_{};
+  std::array<double, 2> ref0_{}, ref1_{};
+  bool yaw_zero_ = true;
+  double rate_ = 0.0;  // the fastest rate of the interval's active modes, 1/s
+  bool constant_curvature_ = false;  // v and phi' proportional on the interval (no transient)
+  double w_scale_ = 0.0;  // the largest reference wheel speed so far, rad/s
+  // the wheel state (speeds, integrals) at the start of the interval, poses, next row
+  double wR_ = 0.0, wL_ = 0.0, zR_ = 0.0, zL_ = 0.0;
+  double x_a_ = 0.0, y_a_ = 0.0, phi_a_ = 0.0, energy_a_ = 0.0;
+  double xr_ = 0.0, yr_ = 0.0, phir_ = 0.0;
+  std::uint64_t next_ = 0;
+  // accumulated
+  double net_R_ = 0.0, net_L_ = 0.0, distance_ = 0.0, brake_interval_ = 0.0;
+  std::array<double, kDissipatedTermCount> dissipated_{};
+  double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
+  std::array<LoopPoint, lf_bus + 1> last_cut_{};
+  double u_max_ = 0.0;  // max |u_j| so far, V
+  double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
+  std::uint64_t err_n_ = 0;
+};
+
+}  // namespace ddmr::exact_detail

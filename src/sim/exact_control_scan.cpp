@@ -1,0 +1,318 @@
+// The exact path's scan under speed control (docs/exact.md, "Speed control"): the modes' outputs
+// at the scan nodes, extremes and sign changes by bracketed Newton, the closed-form power
+// integrals cut at the sign changes, and the pose (closed form, or Gauss-Kronrod quadrature).
+//
+// (closed-loop modes and affine inputs of an interval) => (peaks, drawn and returned energies, pose)
+#include <numbers>
+
+#include "exact_control_run.hpp"
+
+namespace ddmr::exact_detail {
+
+void LoopRun::eval(double tau, LoopPoint& p) const {
+  p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
+  fill(p);
+}
+
+void LoopRun::step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
+                        LoopPoint& p) const {
+  p.tau = tau;
+  for (int m = 0; m < 2; ++m) p.h[m] = mode_[m].active() ? prop[m] * prev.h[m] : V2{};
+  fill(p);
+}
+
+void LoopRun::fill(LoopPoint& p) const {
+  std::array<Jet, 2> wm{}, um{}, im{};
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    wm[m] = mode_[m].jet(w_[m], p.tau, p.h[m]);
+    um[m] = mode_[m].jet(u_[m], p.tau, p.h[m]);
+    im[m] = mode_[m].jet(i_[m], p.tau, p.h[m]);
+  }
+  std::array<Jet, 2> u{};
+  for (int j = 0; j < 2; ++j) {
+    p.w[j] = T_[j][0] * wm[0] + T_[j][1] * wm[1];
+    p.i[j] = T_[j][0] * im[0] + T_[j][1] * im[1];
+    u[j] = T_[j][0] * um[0] + T_[j][1] * um[1];
+  }
+  // P_j = V_j i_j with V_j = u_j (no saturation inside the closed form)
+  p.f[lf_power_right] = product(u[0], p.i[0]);
+  p.f[lf_power_left] = product(u[1], p.i[1]);
+  p.f[lf_power] = p.f[lf_power_right] + p.f[lf_power_left];
+  p.f[lf_bus] = p.f[lf_power];
+  p.f[lf_bus].f += c_.electronics;
+  p.f[lf_speed] = speed_coef_[0] * wm[0] + speed_coef_[1] * wm[1];
+  p.f[lf_current_right] = p.i[0];
+  p.f[lf_current_left] = p.i[1];
+  p.f[lf_u_right] = u[0];
+  p.f[lf_u_left] = u[1];
+}
+
+// Scan nodes on [0, h] as the open-loop scan (exact_scan.cpp, ExactRun::grid): geometric from half
+// the fastest time constant, spacing capped at twice the slowest one (an eighth of a period for
+// an oscillating mode) while the exponentials last (40 slowest time constants), geometric after.
+void LoopRun::grid(double h, std::vector<double>& nodes) const {
+  nodes.clear();
+  nodes.push_back(0.0);
+  double rate_max = 0.0, rate_min = std::numeric_limits<double>::infinity(), cap_osc = rate_min;
+  for (const LoopMode& m : mode_) {
+    if (!m.active()) continue;
+    rate_max = std::max(rate_max, m.rate_max());
+    rate_min = std::min(rate_min, m.rate_min());
+    if (m.is_complex()) cap_osc = std::min(cap_osc, 0.125 * 2.0 * std::numbers::pi / m.nu());
+  }
+  bool transient = false;
+  for (const LoopMode& m : mode_) transient = transient || (m.active() && m.transient());
+  // without a transient every function is a polynomial of degree <= 2 on the interval: the ends
+  // bracket its one extremum, and its roots follow from it (scan_pair)
+  if (!transient || rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
+    nodes.push_back(h);
+    return;
+  }
+  const double cap = std::min(2.0 / rate_min, cap_osc);
+  const double horizon = 40.0 / rate_min;
+  double t = 0.0, step = 0.5 / rate_max;
+  while (true) {
+    t += step;
+    if (t >= h * (1.0 - 1e-12)) break;
+    nodes.push_back(t);
+    step = t < horizon ? std::min(2.0 * step, cap) : 2.0 * step;
+  }
+  nodes.push_back(h);
+}
+
+void LoopRun::track(const LoopPoint& p) {
+  acc_.track(p.f[lf_current_right].f, p.f[lf_current_left].f, p.f[lf_power].f, p.f[lf_speed].f);
+  u_max_ = std::max({u_max_, std::abs(p.f[lf_u_right].f), std::abs(p.f[lf_u_left].f)});
+}
+
+// int P_R, P_L or P over [a, b]: int V_j i_j = sum_{m,n} T_jm T_jn int u_m i_n (a cross-mode
+// product for the planar body's single motors; for the bus sum_j T_jm T_jn = 0 when m != n).
+double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const {
+  double s = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    for (int n = 0; n < 2; ++n) {
+      if (!mode_[n].active()) continue;
+      double coef = 0.0;
+      for (int j = 0; j < 2; ++j) {
+        if (fn == lf_power || fn == j) coef += T_[j][m] * T_[j][n];
+      }
+      if (coef == 0.0) continue;
+      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]},
+                                b.tau, {b.h[m], b.h[n]});
+      s += coef;
+    }
+  }
+  return s;
+}
+
+double LoopRun::omega_integral(int m, double tau, V2 h) const {
+  if (!mode_[m].active()) return 0.0;
+  return mode_[m].integral(w_[m], 0.0, mode_[m].z0(), tau, h);
+}
+
+double LoopRun::speed_integral(const LoopPoint& a, const LoopPoint& b) const {
+  double s = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    if (speed_coef_[m] == 0.0 || !mode_[m].active()) continue;
+    s += speed_coef_[m] * mode_[m].integral(w_[m], a.tau, a.h[m], b.tau, b.h[m]);
+  }
+  return s;
+}
+
+// Ends the current constant-sign piece of function fn at `at`.
+void LoopRun::cut(int fn, const LoopPoint& at) {
+  LoopPoint& from = last_cut_[fn];
+  if (fn == lf_speed) {
+    distance_ += std::abs(speed_integral(from, at));
+  } else if (fn == lf_bus) {
+    // int (P + P_e) over the piece; its negative part goes to the brake resistor
+    const double e = power_integral(lf_power, from, at) + c_.electronics * (at.tau - from.tau);
+    if (e < 0.0) brake_interval_ -= e;
+  } else {
+    const double e = power_integral(fn, from, at);
+    (e > 0.0 ? drawn_ : returned_)[fn] += std::abs(e);
+  }
+  from = at;
+}
+
+// Between two scan nodes: the extremes of every function (a sign change of its derivative,
+// located by bracketed Newton), and the roots of the functions cut at their sign changes (as the
+// open-loop scan, exact_scan.cpp: values below 1e-12 of the larger of a pair carry no sign). A
+// derivative carries no sign either below 1e-12 of rate |f| (rate: the fastest of the interval's
+// modes): where the loops track exactly, e^{A tau} z0 is of rounding size and so are the
+// derivatives of the constant pieces (cruise), which would otherwise send Newton after a
+// critical point at every node; an extremum missed that way moves a peak by less than 1e-12 |f|
+// times the ratio of the fastest to the slowest rate over a node spacing.
+void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
+  LoopPoint pc, pr;
+  auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
+  auto ev = [this](double t, LoopPoint& p) { eval(t, p); };
+  for (int fn = 0; fn < lf_count; ++fn) {
+    if (fn == lf_bus && c_.regeneration) continue;
+    const bool is_cut = fn <= lf_bus;
+    const double dscale =
+        std::max({std::abs(a.f[fn].d), std::abs(b.f[fn].d),
+                  rate_ * std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f))});
+    const int sda = sign(a.f[fn].d, dscale), sdb = sign(b.f[fn].d, dscale);
+    auto value = [fn](const LoopPoint& p) { return p.f[fn].f; };
+    auto slope = [fn](const LoopPoint& p) { return p.f[fn].d; };
+    auto curvature = [fn](const LoopPoint& p) { return p.f[fn].dd; };
+    if (sda * sdb < 0) {
+      // 1e-7 of the bracket: a peak off by ~1e-14 of f'' (b - a)^2 (exact_scan.cpp)
+      bracketed_newton(a, b, 1e-7, ev, slope, curvature, pc);
+      track(pc);
+      if (is_cut) {
+        const double fscale = std::max({std::abs(a.f[fn].f), std::abs(pc.f[fn].f), std::abs(b.f[fn].f)});
+        const int sa = sign(a.f[fn].f, fscale), sc = sign(pc.f[fn].f, fscale),
+                  sb = sign(b.f[fn].f, fscale);
+        if (sa * sc < 0) {
+          bracketed_newton(a, pc, 1e-10, ev, value, slope, pr);
+          cut(fn, pr);
+        }
+        if (sc * sb < 0) {
+          bracketed_newton(pc, b, 1e-10, ev, value, slope, pr);
+          cut(fn, pr);
+        }
+      }
+    } else if (is_cut) {
+      const double fscale = std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f));
+      if (sign(a.f[fn].f, fscale) * sign(b.f[fn].f, fscale) < 0) {
+        bracketed_newton(a, b, 1e-10, ev, value, slope, pr);
+        cut(fn, pr);
+      }
+    }
+  }
+}
+
+void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
+  grid(h, nodes);
+  LoopPoint pa, pb;
+  LoopPoint* left = &pa;
+  LoopPoint* right = &pb;
+  eval(0.0, *left);
+  track(*left);
+  for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
+  brake_interval_ = 0.0;
+  // interior nodes at a repeated spacing are propagated by e^{A dt}; the end node is evaluated
+  // directly, as are all refined points
+  std::array<M2, 2> prop{};
+  double prop_dt = -1.0;
+  for (std::size_t n = 1; n < nodes.size(); ++n) {
+    const double dt = nodes[n] - nodes[n - 1];
+    if (n + 1 < nodes.size() && n > 1 && std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
+      if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
+        for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
+        prop_dt = dt;
+      }
+      step_from(*left, nodes[n], prop, *right);
+    } else {
+      eval(nodes[n], *right);
+    }
+    track(*right);
+    scan_pair(*left, *right);
+    std::swap(left, right);
+  }
+  pend = *left;
+  for (int fn = 0; fn <= lf_bus; ++fn) {
+    if (fn == lf_bus && c_.regeneration) continue;
+    cut(fn, pend);
+  }
+}
+
+double LoopRun::heading_at(double tau, const LoopPoint& p) const {
+  double phi = phi_a_;
+  for (int m = 0; m < 2; ++m) {
+    if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, p.h[m]);
+  }
+  return phi;
+}
+
+// x += int v cos(phi), y += int v sin(phi) over [ta, tb] of the current interval.
+void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
+  if (tb <= ta) return;
+  // a turn in place of the planar body: the sum mode at rest, v = 0
+  if (c_.dynamics == DynamicsModel::planar && !mode_[0].active()) return;
+  if (yaw_zero_) {
+    LoopPoint pa, pb;  // only tau and h are read
+    pa.tau = ta;
+    pb.tau = tb;
+    for (int m = 0; m < 2; ++m) {
+      pa.h[m] = mode_[m].active() ? mode_[m].h_at(ta) : V2{};
+      pb.h[m] = mode_[m].active() ? mode_[m].h_at(tb) : V2{};
+    }
+    const double dist = speed_integral(pa, pb);
+    x += std::cos(phi_a_) * dist;
+    y += std::sin(phi_a_) * dist;
+    return;
+  }
+  if (constant_curvature_) {  // (no transient: h = 0 at every tau)
+    // v and phi' affine and proportional (no transient: the reference's arc, line or turn): the
+    // path has the constant curvature k = dphi/ds, and the chord follows from the heading change
+    // dphi and the distance ds over [ta, tb]: (dx, dy) = ds (cos phi_a sinc(dphi) - sin phi_a
+    // vers(dphi), sin phi_a sinc(dphi) + cos phi_a vers(dphi)), sinc(d) = sin(d)/d,
+    // vers(d) = (1 - cos d)/d = 2 sin^2(d/2)/d
+    LoopPoint pa, pb;
+    pa.tau = ta;
+    pb.tau = tb;
+    const double ds = speed_integral(pa, pb);
+    const double phi0 = heading_at(ta, pa), dphi = heading_at(tb, pb) - phi0;
+    double sinc = 1.0, vers = 0.0;
+    if (std::abs(dphi) > 1e-4) {
+      sinc = std::sin(dphi) / dphi;
+      const double sh = std::sin(0.5 * dphi);
+      vers = 2.0 * sh * sh / dphi;
+    } else {
+      // series to d^4: the truncation is below 1e-17 for |d| <= 1e-4
+      const double d2 = dphi * dphi;
+      sinc = 1.0 - d2 / 6.0 + d2 * d2 / 120.0;
+      vers = 0.5 * dphi * (1.0 - d2 / 12.0);
+    }
+    const double c = std::cos(phi0), sn = std::sin(phi0);
+    x += ds * (c * sinc - sn * vers);
+    y += ds * (sn * sinc + c * vers);
+    return;
+  }
+  auto f = [this](double tau) {
+    double v = 0.0, phi = phi_a_;
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active()) continue;
+      const V2 h = mode_[m].h_at(tau);
+      v += speed_coef_[m] * mode_[m].jet(w_[m], tau, h).f;
+      if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, h);
+    }
+    return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
+  };
+  const std::complex<double> z = adaptive_gauss_kronrod(f, ta, tb);
+  x += z.real();
+  y += z.imag();
+}
+
+// The reference pose over the interval [0, h]: v_ref = (r/2)(r_R + r_L), phi_ref' = q (r_R - r_L),
+// both affine in tau, so phi_ref is quadratic; the position in closed form on a straight piece,
+// else by the quadrature.
+void LoopRun::reference_advance(double h) {
+  const double s0 = 0.5 * c_.r * (ref0_[0] + ref0_[1]), s1 = 0.5 * c_.r * (ref1_[0] + ref1_[1]);
+  const double d0 = c_.q * (ref0_[0] - ref0_[1]), d1 = c_.q * (ref1_[0] - ref1_[1]);
+  const double phi0 = phir_;
+  if (d0 == 0.0 && d1 == 0.0) {
+    const double dist = s0 * h + 0.5 * s1 * h * h;
+    xr_ += std::cos(phi0) * dist;
+    yr_ += std::sin(phi0) * dist;
+  } else {
+    if (s0 != 0.0 || s1 != 0.0) {
+      auto f = [=](double tau) {
+        const double v = s0 + s1 * tau, phi = phi0 + d0 * tau + 0.5 * d1 * tau * tau;
+        return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
+      };
+      const std::complex<double> z = adaptive_gauss_kronrod(f, 0.0, h);
+      xr_ += z.real();
+      yr_ += z.imag();
+    }
+    phir_ = phi0 + d0 * h + 0.5 * d1 * h * h;
+  }
+}
+
+}  // namespace ddmr::exact_detail
