@@ -100,9 +100,13 @@ TEST(CompareClosedForm, CruisePowerIsCopperPlusBackEmfOfTheFrictionCurrent) {
   // the run's reported worst tracking error (~3e-7 rad/s, integration error amplified by the loop).
   ASSERT_TRUE(r.full.tracking.has_value());
   const TrackingReport& tr = *r.full.tracking;
-  const double tol_i = (tr.kp + Ke) / p.motor.resistance * tr.max_wheel_speed_error_radps;
+  // (The closed form of the loop, which `auto` runs here, tracks exactly: its reported error is
+  // 0, and what is left is its rounding, ~1e-13 of i from i = (u - K_e' w) / R with K_e' w >> R i:
+  // a floor of 1e-12 of i and of P.)
+  const double tol_i =
+      (tr.kp + Ke) / p.motor.resistance * tr.max_wheel_speed_error_radps + 1e-12 * i;
   const double V = p.motor.resistance * i + Ke * w;
-  const double tol_P = 2.0 * tol_i * (V + p.motor.resistance * i);
+  const double tol_P = 2.0 * tol_i * (V + p.motor.resistance * i) + 1e-12 * P;
   ASSERT_LT(tol_i, 1e-4 * i);  // the bound itself is tight enough to mean something
   int checked = 0;
   for (const CompareRow& row : rows.rows) {
