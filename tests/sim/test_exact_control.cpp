@@ -304,7 +304,7 @@ SegmentSpec segment(SegmentKind kind, double length, double radius, double angle
 /// line meets the arc the curvature jumps, so the wheel-speed references jump (by b v / (rho r),
 /// 0.29 rad/s): the wheels cannot follow a jump, and the PI loops work through a real transient
 /// there (no saturation at this speed).
-Scenario ideal_follower_leg(DynamicsModel dynamics) {
+Scenario ideal_follower_leg(DynamicsModel dynamics, double radius = 1.5, double speed = 0.25) {
   Scenario s;
   s.robot = p3dx();
   s.robot.dynamics = dynamics;
@@ -312,10 +312,10 @@ Scenario ideal_follower_leg(DynamicsModel dynamics) {
   const WheelGeometry wheels{c.r, c.b};
   const Pose2 start{0.5, -1.0, 0.3};
   const Path path = path_from_segments(
-      start, {segment(SegmentKind::line, 1.0, kNaN, kNaN), segment(SegmentKind::arc, kNaN, 1.5, 1.2),
+      start, {segment(SegmentKind::line, 1.0, kNaN, kNaN), segment(SegmentKind::arc, kNaN, radius, 1.2),
               segment(SegmentKind::turn, kNaN, kNaN, -1.0), segment(SegmentKind::line, 0.6, kNaN, kNaN)});
   SpeedLimits lim;
-  lim.max_speed = 0.25;
+  lim.max_speed = speed;
   lim.max_accel = lim.max_decel = 0.5;
   auto plan = std::make_shared<const SpeedPlan>(plan_speed(path, lim, wheels));
   FollowerParams params;
@@ -409,6 +409,23 @@ TEST(ExactControl, PoseDependentFollowersAndJerkLimitedPlansDecline) {
   const SimulationResult r = simulate(j);
   ASSERT_TRUE(r.ok());
   EXPECT_FALSE(r.solver.exact);
+
+  // a sharper jump (0.4 m/s onto an arc of 0.8 m: 0.87 rad/s) drives the controller into the
+  // supply: declined, and simulate() gives the ODE's saturated run, rows and all
+  const Scenario sat = ideal_follower_leg(DynamicsModel::planar, 0.8, 0.4);
+  ASSERT_TRUE(exact_applicable(sat));
+  CollectSink rows;
+  EXPECT_FALSE(simulate_exact(sat, &rows, {}).has_value());
+  EXPECT_TRUE(rows.rows.empty());
+  const SimulationResult a = simulate(sat);
+  Scenario d = sat;
+  d.simulation.method = IntegratorMethod::dopri5;
+  const SimulationResult b = simulate(d);
+  ASSERT_TRUE(a.ok());
+  EXPECT_FALSE(a.solver.exact);
+  EXPECT_GT(a.tracking->saturated_time_s, 0.0);
+  EXPECT_EQ(a.energy.drawn_J, b.energy.drawn_J);
+  EXPECT_EQ(a.tracking->max_cross_track_m, b.tracking->max_cross_track_m);
 }
 
 // The summary-only closed loop allocates nothing once its reused buffers have grown.
