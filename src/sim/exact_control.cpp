@@ -100,7 +100,8 @@ bool LoopRun::begin_interval(double ta, double tb) {
       y0 += yaw_coef_[m] * w_[m].c0;
       y1 += yaw_coef_[m] * w_[m].c1;
     }
-    constant_curvature_ = std::abs(v0 * y1 - v1 * y0) <= 1e-14 * (std::abs(v0 * y1) + std::abs(v1 * y0));
+    constant_curvature_ =
+        std::abs(v0 * y1 - v1 * y0) <= 1e-14 * (std::abs(v0 * y1) + std::abs(v1 * y0));
   }
   return true;
 }
@@ -147,12 +148,14 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
       cross_sq_ += e * e;
     }
     if (sink_ != nullptr) {
-      std::array<double, 6> el{p.f[lf_u_right].f, p.f[lf_u_left].f, p.i[0].f,
-                               p.i[1].f, p.f[lf_power_right].f, p.f[lf_power_left].f};
+      // V_R, V_L, i_R, i_L, P_R, P_L
+      std::array<double, 6> el{};
+      el = {p.f[lf_u_right].f, p.f[lf_u_left].f, p.i[0].f, p.i[1].f, p.f[lf_power_right].f,
+            p.f[lf_power_left].f};
       if (last && ts >= tb) el = end_electrical(ts, p);
-      const Sample smp = make_sample(c_, ts, xs, ys, heading_at(tau, p), p.f[lf_speed].f,
-                                     p.w[0].f, p.w[1].f, el[0], el[1], el[2], el[3], el[4],
-                                     el[5], energy_a_ + power_integral(lf_power, p0, p));
+      const Sample smp = make_sample(c_, ts, xs, ys, heading_at(tau, p), p.f[lf_speed].f, p.w[0].f,
+                                     p.w[1].f, el[0], el[1], el[2], el[3], el[4], el[5],
+                                     energy_a_ + power_integral(lf_power, p0, p));
       if (!row_finite(smp)) {
         failed(r, ts, IntegrationStatus::non_finite_output);
         return false;
@@ -182,7 +185,8 @@ double LoopRun::peak_reference() const {
   double peak = 0.0;
   for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
     for (int i : {0, 64}) {
-      const WheelMotion w = wheel_motion(profile_, ts[k] + (ts[k + 1] - ts[k]) * i / 64.0, c_.r, c_.b);
+      const WheelMotion w =
+          wheel_motion(profile_, ts[k] + (ts[k + 1] - ts[k]) * i / 64.0, c_.r, c_.b);
       peak = std::max({peak, std::abs(w.w_right), std::abs(w.w_left)});
     }
   }
@@ -286,7 +290,8 @@ std::optional<SimulationResult> LoopRun::run() {
     zL_ = T_[1][0] * z[0] + T_[1][1] * z[1];
     bool finite = std::isfinite(wR_) && std::isfinite(wL_) && std::isfinite(zR_) &&
                   std::isfinite(zL_) && std::isfinite(x_a_) && std::isfinite(y_a_) &&
-                  std::isfinite(phi_a_) && std::isfinite(energy_a_) && std::isfinite(drawn_[lf_power]);
+                  std::isfinite(phi_a_) && std::isfinite(energy_a_) &&
+                  std::isfinite(drawn_[lf_power]);
     for (double e : dissipated_) finite = finite && std::isfinite(e);
     if (!finite) return failed(r, ta, IntegrationStatus::non_finite_output);
   }
@@ -323,8 +328,7 @@ std::optional<SimulationResult> LoopRun::run() {
     yr_ = goal.y;
     phir_ = goal.heading;
     tr.max_cross_track_m = cross_max_;
-    tr.rms_cross_track_m =
-        err_n_ > 0 ? std::sqrt(cross_sq_ / static_cast<double>(err_n_)) : 0.0;
+    tr.rms_cross_track_m = err_n_ > 0 ? std::sqrt(cross_sq_ / static_cast<double>(err_n_)) : 0.0;
   }
   tr.final_position_error_m = std::hypot(x_a_ - xr_, y_a_ - yr_);
   tr.final_heading_error_rad = phi_a_ - phir_;
@@ -358,9 +362,9 @@ bool loop_out_of_range(const Scenario& s, const DriveModel& c) {
 // The closed loop as an allowlist, in the order of the checks. What it reads of the scenario:
 // robot (through DriveModel), motion (trapezoid and sequence profiles, the `ideal` follower's
 // plan: affine wheel speeds between their corners; a plan with a finite jerk or an approach phase
-// is declined on its first such interval), control (k_p, k_i), supply (voltage, regen_efficiency), initial pose and
-// simulation (duration, output_interval, method, rtol, atol). The power train's modes are declined
-// one by one: each needs the saturating and switching closed loop, not built yet.
+// is declined on its first such interval), control (k_p, k_i), supply (voltage, regen_efficiency),
+// initial pose and simulation (duration, output_interval, method, rtol, atol). The power train's
+// modes are declined one by one: each needs the switching closed loop, not built yet.
 constexpr ControlDecline kControlDeclines[] = {
     {"a battery", [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }},
     {"a velocity table (motion.type = \"table\"): its spline reference is cubic between knots, "

@@ -2,7 +2,7 @@
 // at the scan nodes, extremes and sign changes by bracketed Newton, the closed-form power
 // integrals cut at the sign changes, and the pose (closed form, or Gauss-Kronrod quadrature).
 //
-// (closed-loop modes and affine inputs of an interval) => (peaks, drawn and returned energies, pose)
+// (closed-loop modes, affine inputs of an interval) => (peaks, drawn and returned energies, pose)
 #include <numbers>
 
 #include "exact_control_run.hpp"
@@ -100,8 +100,8 @@ double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) c
         if (fn == lf_power || fn == j) coef += T_[j][m] * T_[j][n];
       }
       if (coef == 0.0) continue;
-      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]},
-                                b.tau, {b.h[m], b.h[n]});
+      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], basis(m, n), a.tau,
+                                {a.h[m], a.h[n]}, b.tau, {b.h[m], b.h[n]});
       s += coef;
     }
   }
@@ -148,14 +148,15 @@ void LoopRun::cut(int fn, const LoopPoint& at) {
 // times the ratio of the fastest to the slowest rate over a node spacing.
 void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
   LoopPoint pc, pr;
-  auto sign = [](double v, double scale) { return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1); };
+  auto sign = [](double v, double scale) {
+    return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1);
+  };
   auto ev = [this](double t, LoopPoint& p) { eval(t, p); };
   for (int fn = 0; fn < lf_count; ++fn) {
     if (fn == lf_bus && c_.regeneration) continue;
     const bool is_cut = fn <= lf_bus;
-    const double dscale =
-        std::max({std::abs(a.f[fn].d), std::abs(b.f[fn].d),
-                  rate_ * std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f))});
+    const double dscale = std::max({std::abs(a.f[fn].d), std::abs(b.f[fn].d),
+                                    rate_ * std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f))});
     const int sda = sign(a.f[fn].d, dscale), sdb = sign(b.f[fn].d, dscale);
     auto value = [fn](const LoopPoint& p) { return p.f[fn].f; };
     auto slope = [fn](const LoopPoint& p) { return p.f[fn].d; };
@@ -165,7 +166,8 @@ void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
       bracketed_newton(a, b, 1e-7, ev, slope, curvature, pc);
       track(pc);
       if (is_cut) {
-        const double fscale = std::max({std::abs(a.f[fn].f), std::abs(pc.f[fn].f), std::abs(b.f[fn].f)});
+        const double fscale =
+            std::max({std::abs(a.f[fn].f), std::abs(pc.f[fn].f), std::abs(b.f[fn].f)});
         const int sa = sign(a.f[fn].f, fscale), sc = sign(pc.f[fn].f, fscale),
                   sb = sign(b.f[fn].f, fscale);
         if (sa * sc < 0) {
@@ -202,7 +204,8 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   double prop_dt = -1.0;
   for (std::size_t n = 1; n < nodes.size(); ++n) {
     const double dt = nodes[n] - nodes[n - 1];
-    if (n + 1 < nodes.size() && n > 1 && std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
+    if (n + 1 < nodes.size() && n > 1 &&
+        std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
       if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
         for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
         prop_dt = dt;

@@ -114,8 +114,8 @@ class LoopMode {
     x0_ = x0;
     b0_ = b0;
     b1_ = b1;
-    active_ = !(x0.a == 0.0 && x0.b == 0.0 && b0.a == 0.0 && b0.b == 0.0 && b1.a == 0.0 &&
-                b1.b == 0.0);
+    active_ =
+        !(x0.a == 0.0 && x0.b == 0.0 && b0.a == 0.0 && b0.b == 0.0 && b1.a == 0.0 && b1.b == 0.0);
     // affine particular solution p0 + p1 tau: A p1 + b1 = 0, A p0 + b0 = p1
     p1_ = -1.0 * (Ainv_ * b1);
     p0_ = Ainv_ * (p1_ - b0);

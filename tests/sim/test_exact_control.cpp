@@ -72,7 +72,8 @@ Scenario motion_scenario(const MotionProfile& p, double duration) {
 
 /// The 3-s trapezoid: 1 m straight, a third of the time accelerating.
 Scenario straight_trapezoid() {
-  return motion_scenario(make_trapezoid_motion(move(PathKind::straight, 1.0, 3.0, 0.3333333333)), 3.0);
+  return motion_scenario(make_trapezoid_motion(move(PathKind::straight, 1.0, 3.0, 0.3333333333)),
+                         3.0);
 }
 
 struct Case {
@@ -85,8 +86,8 @@ std::vector<Case> cases() {
   out.push_back({"straight_trapezoid", straight_trapezoid()});
   {
     // an arc of radius 0.8 m with a rest before it and after it, from a non-zero pose
-    Scenario s = motion_scenario(
-        make_trapezoid_motion(move(PathKind::arc, 1.5, 3.0, 0.25, 0.8, 0.5)), 4.0);
+    Scenario s =
+        motion_scenario(make_trapezoid_motion(move(PathKind::arc, 1.5, 3.0, 0.25, 0.8, 0.5)), 4.0);
     s.initial.x = 0.3;
     s.initial.y = -0.2;
     s.initial.heading = 0.4;
@@ -94,19 +95,19 @@ std::vector<Case> cases() {
   }
   {
     // a sequence: straight, rotate in place, straight back; the electronics load on the bus
-    Scenario s = motion_scenario(
-        make_sequence_motion({move(PathKind::straight, 0.8, 2.0, 0.3),
-                              move(PathKind::rotate, -1.6, 1.5, 0.4, 0.0, 0.2),
-                              move(PathKind::straight, 0.5, 1.5, 0.25, 0.0, 0.1)}),
-        5.5);
+    Scenario s =
+        motion_scenario(make_sequence_motion({move(PathKind::straight, 0.8, 2.0, 0.3),
+                                              move(PathKind::rotate, -1.6, 1.5, 0.4, 0.0, 0.2),
+                                              move(PathKind::straight, 0.5, 1.5, 0.25, 0.0, 0.1)}),
+                        5.5);
     s.robot.electronics_power = 4.0;
     out.push_back({"sequence_rotate", s});
   }
   {
     // per-wheel dynamics on an arc, with a chassis offset (linear per wheel); the driver's
     // resistance and K_e != K_t, so that the driver loss and the conversion mismatch are booked
-    Scenario s = motion_scenario(
-        make_trapezoid_motion(move(PathKind::arc, 1.2, 3.0, 0.3, -1.1)), 3.5);
+    Scenario s =
+        motion_scenario(make_trapezoid_motion(move(PathKind::arc, 1.2, 3.0, 0.3, -1.1)), 3.5);
     s.robot.dynamics = DynamicsModel::per_wheel;
     s.robot.chassis_com_offset = 0.05;
     s.robot.driver.resistance = 0.2;
@@ -123,8 +124,8 @@ std::vector<Case> cases() {
   }
   {
     // gains set by the user (lower k_p, higher k_i: complex closed-loop poles)
-    Scenario s = motion_scenario(
-        make_trapezoid_motion(move(PathKind::arc, 1.0, 2.5, 0.3, 0.6)), 3.0);
+    Scenario s =
+        motion_scenario(make_trapezoid_motion(move(PathKind::arc, 1.0, 2.5, 0.3, 0.6)), 3.0);
     s.control.kp = 0.5;
     s.control.ki = 60.0;
     s.supply.regen_efficiency = 0.4;
@@ -133,7 +134,6 @@ std::vector<Case> cases() {
   return out;
 }
 
-
 // Tolerances: the ODE's own error at rtol 1e-10, measured against dopri5 at rtol 1e-12 on these
 // cases: ~1.5e-10 of the energy drawn on the integrals of smooth functions (net, per motor,
 // copper, friction), up to 3e-9 on drawn and returned (the ODE integrates max(P, 0) across the
@@ -141,10 +141,10 @@ std::vector<Case> cases() {
 // the position, ~1e-11 rad/s and A on the final state, and its sampled peaks below the true
 // maxima by up to 5e-8 of the peak (a peak at a corner between its steps). Each bound below is
 // that measured error times ~10.
-constexpr double kSmooth = 2e-9;   // of drawn: net, right, left, copper, friction, source w/o sign
-constexpr double kSigned = 3e-8;   // of drawn: drawn, returned (bus and per motor), brake, source
-constexpr double kPose = 1e-10;    // m, rad
-constexpr double kState = 1e-9;    // rad/s, A at the end (the robot is at rest there)
+constexpr double kSmooth = 2e-9;  // of drawn: net, right, left, copper, friction, source w/o sign
+constexpr double kSigned = 3e-8;  // of drawn: drawn, returned (bus and per motor), brake, source
+constexpr double kPose = 1e-10;   // m, rad
+constexpr double kState = 1e-9;   // rad/s, A at the end (the robot is at rest there)
 // exact >= ODE up to this share of the peak: the ODE's currents carry its speed error times the
 // loop's gain, (k_p + K_e') e / R ~ 3e-9 rad/s x 10 V s/rad / 0.7 ohm ~ 4e-8 A (2e-8 of the peak)
 constexpr double kPeakBelow = 1e-7;
@@ -235,11 +235,12 @@ TEST(ExactControl, EveryFieldMatchesTheOde) {
     EXPECT_EQ(t.ki, u.ki);
     EXPECT_EQ(t.supply_voltage, u.supply_voltage);
     EXPECT_EQ(t.max_cross_track_m, 0.0);
-    std::printf("[exact-control] %-24s dopri5 rtol 1e-10: %llu steps + %llu rejected; exact: %llu "
-                "intervals; drawn %.12f J (ode %.12f)\n",
-                k.name.c_str(), static_cast<unsigned long long>(od.solver.stats.steps),
-                static_cast<unsigned long long>(od.solver.stats.rejected_steps),
-                static_cast<unsigned long long>(ex->solver.stats.steps), a.drawn_J, b.drawn_J);
+    std::printf(
+        "[exact-control] %-24s dopri5 rtol 1e-10: %llu steps + %llu rejected; exact: %llu "
+        "intervals; drawn %.12f J (ode %.12f)\n",
+        k.name.c_str(), static_cast<unsigned long long>(od.solver.stats.steps),
+        static_cast<unsigned long long>(od.solver.stats.rejected_steps),
+        static_cast<unsigned long long>(ex->solver.stats.steps), a.drawn_J, b.drawn_J);
   }
 }
 
@@ -285,7 +286,8 @@ TEST(ExactControl, RowsMatchTheOdeRows) {
     EXPECT_EQ(ex->energy.net_J, alone.energy.net_J);
     EXPECT_NEAR(ex->final.x_m, alone.final.x_m, 1e-13);
     EXPECT_NEAR(ex->final.y_m, alone.final.y_m, 1e-13);
-    EXPECT_EQ(ex->tracking->max_wheel_speed_error_radps, alone.tracking->max_wheel_speed_error_radps);
+    EXPECT_EQ(ex->tracking->max_wheel_speed_error_radps,
+              alone.tracking->max_wheel_speed_error_radps);
   }
 }
 
@@ -312,8 +314,9 @@ Scenario ideal_follower_leg(DynamicsModel dynamics, double radius = 1.5, double 
   const WheelGeometry wheels{c.r, c.b};
   const Pose2 start{0.5, -1.0, 0.3};
   const Path path = path_from_segments(
-      start, {segment(SegmentKind::line, 1.0, kNaN, kNaN), segment(SegmentKind::arc, kNaN, radius, 1.2),
-              segment(SegmentKind::turn, kNaN, kNaN, -1.0), segment(SegmentKind::line, 0.6, kNaN, kNaN)});
+      start,
+      {segment(SegmentKind::line, 1.0, kNaN, kNaN), segment(SegmentKind::arc, kNaN, radius, 1.2),
+       segment(SegmentKind::turn, kNaN, kNaN, -1.0), segment(SegmentKind::line, 0.6, kNaN, kNaN)});
   SpeedLimits lim;
   lim.max_speed = speed;
   lim.max_accel = lim.max_decel = 0.5;
@@ -379,12 +382,13 @@ TEST(ExactControl, IdealFollowerLegMatchesTheOde) {
       }
       EXPECT_LE(worst, 1e-7 * scale + 1e-12) << col.name;  // as RowsMatchTheOdeRows
     }
-    std::printf("[exact-control] ideal follower leg (%s): %llu intervals; dopri5 %llu steps + %llu "
-                "rejected\n",
-                dyn == DynamicsModel::planar ? "planar" : "per wheel",
-                static_cast<unsigned long long>(ex->solver.stats.steps),
-                static_cast<unsigned long long>(od.solver.stats.steps),
-                static_cast<unsigned long long>(od.solver.stats.rejected_steps));
+    std::printf(
+        "[exact-control] ideal follower leg (%s): %llu intervals; dopri5 %llu steps + %llu "
+        "rejected\n",
+        dyn == DynamicsModel::planar ? "planar" : "per wheel",
+        static_cast<unsigned long long>(ex->solver.stats.steps),
+        static_cast<unsigned long long>(od.solver.stats.steps),
+        static_cast<unsigned long long>(od.solver.stats.rejected_steps));
   }
 }
 
@@ -473,7 +477,8 @@ TEST(ExactControl, AutoUsesTheClosedForm) {
 // A move the supply cannot drive: the controller's output reaches V_s, the closed form declines
 // at that point, and simulate() gives exactly what the ODE path gives (saturated time > 0).
 TEST(ExactControl, SaturatedRunDeclinesAndSimulateGivesTheOde) {
-  Scenario s = motion_scenario(make_trapezoid_motion(move(PathKind::straight, 6.0, 3.0, 0.25)), 3.0);
+  Scenario s =
+      motion_scenario(make_trapezoid_motion(move(PathKind::straight, 6.0, 3.0, 0.25)), 3.0);
   ASSERT_TRUE(exact_applicable(s));  // nothing static declines it: saturation is seen in the run
   EXPECT_FALSE(simulate_exact(s).has_value());
   CollectSink rows;

@@ -27,7 +27,9 @@ struct Pair {
 using Rk = std::array<double, 7>;
 
 /// The test outputs: y_m = 0.3 + 2 tau + 1.5 w_m - 4 z_m (any affine output of the state).
-double out(const Rk& x, int m, double tau) { return 0.3 + 2.0 * tau + 1.5 * x[2 * m] - 4.0 * x[2 * m + 1]; }
+double out(const Rk& x, int m, double tau) {
+  return 0.3 + 2.0 * tau + 1.5 * x[2 * m] - 4.0 * x[2 * m + 1];
+}
 
 Rk rhs(const Pair& p, const Rk& x, double tau) {
   Rk d{};
@@ -58,7 +60,8 @@ Rk rk4(const Pair& p, Rk x, double T, int n) {
     const Rk k2 = rhs(p, add(x, k1, 0.5 * h), t + 0.5 * h);
     const Rk k3 = rhs(p, add(x, k2, 0.5 * h), t + 0.5 * h);
     const Rk k4 = rhs(p, add(x, k3, h), t + h);
-    for (std::size_t i = 0; i < x.size(); ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
   }
   return x;
 }
@@ -82,13 +85,16 @@ void check_against_rk4(Pair& p, const std::array<V2, 2>& x0, double T) {
     EXPECT_NEAR(xT.a, ref[2 * m], 1e-10 * scale) << "w, mode " << m;
     EXPECT_NEAR(xT.b, ref[2 * m + 1], 1e-10 * scale) << "z, mode " << m;
     // the output's value at T from the Lin and from the state
-    EXPECT_NEAR(p.m[m].jet(y[m], T, hb[m]).f, 0.3 + 2.0 * T + 1.5 * xT.a - 4.0 * xT.b, 1e-12 * (scale + 4.0));
+    EXPECT_NEAR(p.m[m].jet(y[m], T, hb[m]).f, 0.3 + 2.0 * T + 1.5 * xT.a - 4.0 * xT.b,
+                1e-12 * (scale + 4.0));
   }
   const double i0 = p.m[0].integral(y[0], 0.0, ha[0], T, hb[0]);
   const auto X00 = LoopMode::sylvester_basis(p.m[0].A(), p.m[0].A());
   const auto X01 = LoopMode::sylvester_basis(p.m[0].A(), p.m[1].A());
-  const double sq = LoopMode::product(p.m[0], y[0], p.m[0], y[0], X00, 0.0, {ha[0], ha[0]}, T, {hb[0], hb[0]});
-  const double cross = LoopMode::product(p.m[0], y[0], p.m[1], y[1], X01, 0.0, {ha[0], ha[1]}, T, {hb[0], hb[1]});
+  const double sq =
+      LoopMode::product(p.m[0], y[0], p.m[0], y[0], X00, 0.0, {ha[0], ha[0]}, T, {hb[0], hb[0]});
+  const double cross =
+      LoopMode::product(p.m[0], y[0], p.m[1], y[1], X01, 0.0, {ha[0], ha[1]}, T, {hb[0], hb[1]});
   // integrals: the same rounding bound, relative to the integral of |y| (order of the value)
   EXPECT_NEAR(i0, ref[4], 1e-10 * (std::abs(ref[4]) + 1.0));
   EXPECT_NEAR(sq, ref[5], 1e-10 * (std::abs(ref[5]) + 1.0));
@@ -101,7 +107,8 @@ Pair p3dx_pair(double kp_scale = 1.0, double ki_scale = 1.0) {
   const SpeedControl ctl = default_speed_control(c, 12.0);
   Pair p;
   for (int m = 0; m < 2; ++m) {
-    EXPECT_TRUE(p.m[m].init(closed_loop_matrix(c, c.mode_inertia[m], kp_scale * ctl.kp, ki_scale * ctl.ki)));
+    EXPECT_TRUE(p.m[m].init(
+        closed_loop_matrix(c, c.mode_inertia[m], kp_scale * ctl.kp, ki_scale * ctl.ki)));
   }
   // a ramp reference: (V_ff + k_p r) and r affine in tau
   p.b0[0] = {40.0, 2.0};
@@ -171,9 +178,9 @@ TEST(LoopMode, SylvesterSolutionHasNoResidual) {
 
 TEST(LoopMode, UnstableMatrixIsRefused) {
   LoopMode m;
-  EXPECT_FALSE(m.init(M2{1.0, 0.0, 0.0, -1.0}));   // det < 0
+  EXPECT_FALSE(m.init(M2{1.0, 0.0, 0.0, -1.0}));         // det < 0
   EXPECT_FALSE(m.init(M2{-1.0, 1.0, -1.0, 0.0 + 2.0}));  // trace > 0
-  EXPECT_FALSE(m.init(M2{-1.0, 0.0, -1.0, 0.0}));  // k_i = 0: singular
+  EXPECT_FALSE(m.init(M2{-1.0, 0.0, -1.0, 0.0}));        // k_i = 0: singular
 }
 
 }  // namespace
