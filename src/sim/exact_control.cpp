@@ -194,7 +194,9 @@ double LoopRun::peak_reference() const {
 }
 
 std::array<double, 6> LoopRun::end_electrical(double t_end, const LoopPoint& p) const {
-  const WheelMotion ref = wheel_motion(profile_, t_end, c_.r, c_.b);
+  // the run's last row shows the last segment's left limit at its end, as the ODE path (which
+  // reads each segment's reference up to its end's left neighbour) and the voltage runs do
+  const WheelMotion ref = wheel_motion(profile_, std::nextafter(t_end, 0.0), c_.r, c_.b);
   const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, c_, ref);
   std::array<double, 2> z{};
   for (int m = 0; m < 2; ++m) {
@@ -299,7 +301,7 @@ std::optional<SimulationResult> LoopRun::run() {
   r.solver.stats.segments = bounds.size() - 1;
   r.solver.samples = clock.count();
   const std::array<double, 6> el = end_electrical(t_end, pend);
-  // the ODE path's peaks include its last row, on the reference at t_end
+  // the ODE path's peaks include its last row, on the reference's left limit at t_end
   acc_.track(el[2], el[3], el[4] + el[5], pend.f[lf_speed].f);
   r.peak = acc_.peaks();
   const Sample last = make_sample(c_, t_end, x_a_, y_a_, phi_a_, pend.f[lf_speed].f, wR_, wL_,
