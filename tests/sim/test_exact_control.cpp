@@ -446,19 +446,29 @@ TEST(ExactControl, SummaryOnlyRunsDoNotAllocate) {
   }
 }
 
-// The ODE converges on the closed form: at rtol 1e-12 its drawn energy is closer than at 1e-10
-// (the tolerances above are its error, not the closed form's).
+// The ODE converges on the closed form: at rtol 1e-12 its energies are closer than at 1e-10, or
+// both are at the rounding floor of the sums (1e-12 of the energy drawn: about a hundred steps'
+// worth of ulps of a 10 J total; since the controlled ODE reads each segment's left limit, its
+// net energy is that close already at rtol 1e-10). The tolerances above are its error, not the
+// closed form's.
 TEST(ExactControl, OdeConvergesOnTheClosedForm) {
   const Scenario s = cases()[1].scenario;  // the arc: both modes, the quadrature of the pose
   const SimulationResult ex = *simulate_exact(s);
   const SimulationResult o10 = ode(s, 1e-10, 1e-12), o12 = ode(s, 1e-12, 1e-13);
   ASSERT_TRUE(o12.ok()) << o12.failure_cause;
-  EXPECT_LT(std::abs(o12.energy.drawn_J - ex.energy.drawn_J),
-            std::abs(o10.energy.drawn_J - ex.energy.drawn_J));
-  EXPECT_LT(std::abs(o12.energy.net_J - ex.energy.net_J),
-            std::abs(o10.energy.net_J - ex.energy.net_J));
-  EXPECT_LT(std::abs(o12.energy.returned_left_J - ex.energy.returned_left_J),
-            std::abs(o10.energy.returned_left_J - ex.energy.returned_left_J));
+  const double floor = 1e-12 * ex.energy.drawn_J;
+  const auto closer = [&](double a12, double a10, double exact) {
+    return std::abs(a12 - exact) < std::max(std::abs(a10 - exact), floor);
+  };
+  EXPECT_TRUE(closer(o12.energy.drawn_J, o10.energy.drawn_J, ex.energy.drawn_J));
+  EXPECT_TRUE(closer(o12.energy.net_J, o10.energy.net_J, ex.energy.net_J));
+  EXPECT_TRUE(closer(o12.energy.returned_left_J, o10.energy.returned_left_J,
+                     ex.energy.returned_left_J));
+  // and the rtol-1e-10 run is not already exact in all three (the test would show nothing)
+  EXPECT_GT(std::max({std::abs(o10.energy.drawn_J - ex.energy.drawn_J),
+                      std::abs(o10.energy.net_J - ex.energy.net_J),
+                      std::abs(o10.energy.returned_left_J - ex.energy.returned_left_J)}),
+            floor);
 }
 
 // simulate() picks the closed form for `auto`, and an explicit method keeps the stepper.
