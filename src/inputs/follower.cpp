@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace ddmr {
 namespace {
@@ -84,10 +85,13 @@ void to_wheels(double v, double w, const WheelGeometry& g, double& right, double
 }  // namespace
 
 PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp, const Pose2& p,
-                              double v_now, double t) {
+                              double v_now, double t, double t_command) {
   PurePursuitPoint out;
   const Path& path = plan.path();
   const PlanState st = plan.at(t);
+  // the plan's speeds where the command is due (a sampled follower's next sample)
+  if (std::isnan(t_command)) t_command = t;
+  const PlanState nx = t_command == t ? st : plan.at(t_command);
   // L = clamp(|v| t_l, L_min, L_max) when velocity-scaled, else lookahead_dist
   out.lookahead = pp.use_velocity_scaled_lookahead_dist
                       ? std::clamp(std::abs(v_now) * pp.lookahead_time, pp.min_lookahead_dist,
@@ -97,7 +101,7 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
   // ahead of the robot's projection, or the run's end when that is nearer than L
   double s_lo = 0.0, s_hi = 0.0;
   Pose2 run_end;
-  run_span(path, st.segment, s_lo, s_hi, run_end);
+  run_span(path, nx.segment, s_lo, s_hi, run_end);  // the run the command is due on
   const double w = std::max(pp.max_lookahead_dist, pp.lookahead_dist) + 1.0;
   const double a = std::clamp(st.s - w, s_lo, s_hi), b = std::clamp(st.s + w, s_lo, s_hi);
   const PathProjection proj = path.project(p, a, b);
@@ -124,10 +128,10 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
   // k = 2 y_c / (x_c^2 + y_c^2)
   const double d2 = xc * xc + yc * yc;
   out.curvature = d2 > 0.0 ? 2.0 * yc / d2 : 0.0;
-  if (!(t < plan.duration())) return out;  // after the plan: at rest
-  if (st.turning) {
+  if (!(t_command < plan.duration())) return out;  // after the plan: at rest
+  if (nx.turning) {
     // a planned turn in place: the planned yaw rate, with feedback on the planned heading
-    out.command.omega = st.yaw_rate + pp.turn_heading_gain * wrap_angle(st.pose.heading - p.heading);
+    out.command.omega = nx.yaw_rate + pp.turn_heading_gain * wrap_angle(st.pose.heading - p.heading);
     return out;
   }
   // rotate toward the carrot in place when it is too far off the heading (Nav2's
@@ -135,7 +139,7 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
   // the one that holds right after, else the right-hand side jumps there and the integrator's
   // steps from it fail, docs/mission.md)
   const double angle = std::atan2(yc, xc);
-  if (pp.use_rotate_to_heading && st.moving && d2 > 0.0 &&
+  if (pp.use_rotate_to_heading && nx.moving && d2 > 0.0 &&
       std::abs(angle) > pp.rotate_to_heading_min_angle) {
     out.rotating = true;
     out.command.omega = std::copysign(pp.rotate_to_heading_angular_vel, angle);
@@ -145,7 +149,7 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
   // robot that cut a corner waits for the plan instead of driving past the run's end), omega = k v
   const double lead = std::max(0.0, proj.s - st.s);
   out.command.v =
-      st.speed > 0.0 ? std::max(0.0, st.speed - lead / pp.progress_time_constant) : st.speed;
+      nx.speed > 0.0 ? std::max(0.0, nx.speed - lead / pp.progress_time_constant) : nx.speed;
   out.command.omega = out.curvature * out.command.v;
   return out;
 }
@@ -222,6 +226,80 @@ WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, doubl
   }
   to_wheels(c.v, c.omega, f.wheels, w.w_right, w.w_left);
   return w;
+}
+
+bool follower_is_sampled(const FollowerParams& f) {
+  return f.type != FollowerType::ideal && f.controller_frequency > 0.0;
+}
+
+void append_follower_samples(const FollowerParams& f, double t_end, std::vector<double>& out) {
+  if (!follower_is_sampled(f)) return;
+  // t_k = k / f, from the index (no drift of a running sum)
+  for (std::uint64_t k = 1;; ++k) {
+    const double t = static_cast<double>(k) / f.controller_frequency;
+    if (!(t < t_end)) break;
+    out.push_back(t);
+  }
+}
+
+bool follower_samples_at(const FollowerMotion& f, double t) {
+  if (!follower_is_sampled(f.params)) return false;
+  if (!(t < f.plan->duration())) return true;
+  const double hz = f.params.controller_frequency;
+  return std::abs(t - std::round(t * hz) / hz) <= 1e-9;
+}
+
+void SampledReference::at(double t, double& right, double& left, double& a_right,
+                          double& a_left) const {
+  const double h = t1 - t0;
+  if (!(h > 0.0)) {
+    right = r1[0];
+    left = r1[1];
+    a_right = a_left = 0.0;
+    return;
+  }
+  // r = r0 + (r1 - r0) (t - t0) / h on [t0, t1], r1 after
+  const double u = std::clamp((t - t0) / h, 0.0, 1.0);
+  right = r0[0] + (r1[0] - r0[0]) * u;
+  left = r0[1] + (r1[1] - r0[1]) * u;
+  a_right = t < t1 ? (r1[0] - r0[0]) / h : 0.0;
+  a_left = t < t1 ? (r1[1] - r0[1]) / h : 0.0;
+}
+
+WheelMotion SampledReference::motion(double t) const {
+  WheelMotion w;
+  at(t, w.w_right, w.w_left, w.a_right, w.a_left);
+  return w;
+}
+
+void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, double t,
+                     SampledReference& ref) {
+  // the ramp starts where the reference is now (0 at the run's first sample: legs start at rest)
+  double r = 0.0, l = 0.0, ar = 0.0, al = 0.0;
+  if (ref.started) ref.at(t, r, l, ar, al);
+  ref.r0 = {r, l};
+  ref.t0 = t;
+  const double T = f.plan->duration();
+  ref.t1 = std::min(t + 1.0 / f.params.controller_frequency, T);
+  if (!(t < T)) {
+    ref.t1 = t;  // after the plan: at rest
+    ref.r1 = {0.0, 0.0};
+    ref.started = true;
+    return;
+  }
+  // the law's errors at the sample, the plan's speeds where the command is due
+  UnicycleCommand c;
+  if (f.params.type == FollowerType::pure_pursuit) {
+    c = pure_pursuit(*f.plan, f.params.pure_pursuit, p, v_now, t, ref.t1).command;
+  } else {
+    PlanState desired = f.plan->at(t);
+    const PlanState nx = f.plan->at(ref.t1);
+    desired.speed = nx.speed;
+    desired.yaw_rate = nx.yaw_rate;
+    c = ramsete(desired, f.params.ramsete, p);
+  }
+  to_wheels(c.v, c.omega, f.wheels, ref.r1[0], ref.r1[1]);
+  ref.started = true;
 }
 
 PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, double t) {

@@ -54,6 +54,9 @@ const std::vector<std::string>& follower_keys() {
       "rotate_to_heading_min_angle",
       "approach_velocity_scaling_dist",
       "min_approach_linear_velocity",
+      "turn_heading_gain",
+      "progress_time_constant",
+      "controller_frequency",
       "b",
       "zeta"};
   return k;

@@ -164,6 +164,9 @@ void apply_follower(const EntryMap& m, const std::string& prefix, FollowerParams
     else if (k == "rotate_to_heading_min_angle") p.rotate_to_heading_min_angle = number_of(e, key, Dom::positive);
     else if (k == "approach_velocity_scaling_dist") p.approach_velocity_scaling_dist = number_of(e, key, Dom::nonnegative);
     else if (k == "min_approach_linear_velocity") p.min_approach_linear_velocity = number_of(e, key, Dom::positive);
+    else if (k == "turn_heading_gain") p.turn_heading_gain = number_of(e, key, Dom::nonnegative);
+    else if (k == "progress_time_constant") p.progress_time_constant = number_of(e, key, Dom::positive);
+    else if (k == "controller_frequency") f.controller_frequency = number_of(e, key, Dom::nonnegative);
     else if (k == "b") f.ramsete.b = number_of(e, key, Dom::positive);
     else if (k == "zeta") {
       f.ramsete.zeta = number_of(e, key, Dom::positive);

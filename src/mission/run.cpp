@@ -52,6 +52,13 @@ class LegRows final : public SampleSink {
     out_->on_row(row_);
   }
 
+  /// Takes the statistics of a run that measured them itself: RMS and max over `count` rows.
+  void take_statistics(double rms, double max, std::size_t count) {
+    sum_sq_ = rms * rms * static_cast<double>(count);
+    max_ = max;
+    count_ = count;
+  }
+
   /// Takes the statistics of another run of the same leg (its dwell).
   void merge(const LegRows& o) {
     sum_sq_ += o.sum_sq_;
@@ -178,7 +185,12 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
         s.simulation.output_interval = std::max(s.simulation.output_interval, kSummaryRowInterval);
       const FollowerMotion& f = std::get<FollowerMotion>(s.motion->profile);
       LegRows sink(f, rows, n, t0, e0, s0, 0.0, !first_row);
-      const SimulationResult r = simulate(s, &sink, opt);
+      // summary only: the run's own tracking report measures the cross-track error at the same
+      // rows (the follower's projection at each), so no row needs to leave the run
+      const SimulationResult r = simulate(s, rows == nullptr ? nullptr : &sink, opt);
+      if (rows == nullptr && r.ok() && r.tracking)
+        sink.take_statistics(r.tracking->rms_cross_track_m, r.tracking->max_cross_track_m,
+                             r.solver.samples);
       if (!r.ok()) {
         stop(r, n, round, "");
         return res;

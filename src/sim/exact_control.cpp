@@ -27,8 +27,13 @@ namespace ddmr::exact_detail {
 // wheel state at ta. False if the profile is not affine there (then the run declines).
 bool LoopRun::begin_interval(double ta, double tb) {
   const double h = tb - ta;
-  // the profile inside the interval (away from its corners): r_j = w_j(mid) + a_j (tau - h/2)
-  const WheelMotion mid = wheel_motion(profile_, ta + 0.5 * h, c_.r, c_.b);
+  // the profile inside the interval (away from its corners): r_j = w_j(mid) + a_j (tau - h/2); a
+  // sampled follower's ramp from its last sample, taken from the state at ta when one falls there
+  if (sampled_ && (!held_.started || follower_samples_at(*follower_, ta))) {
+    follower_sample(*follower_, Pose2{x_a_, y_a_, phi_a_}, 0.5 * c_.r * (wR_ + wL_), ta, held_);
+  }
+  const WheelMotion mid = sampled_ ? held_.motion(ta + 0.5 * h)
+                                   : wheel_motion(profile_, ta + 0.5 * h, c_.r, c_.b);
   if (mid.j_right != 0.0 || mid.j_left != 0.0) return false;
   ref1_ = {mid.a_right, mid.a_left};
   ref0_ = {mid.w_right - 0.5 * h * mid.a_right, mid.w_left - 0.5 * h * mid.a_left};
@@ -196,7 +201,9 @@ double LoopRun::peak_reference() const {
 std::array<double, 6> LoopRun::end_electrical(double t_end, const LoopPoint& p) const {
   // the run's last row shows the last segment's left limit at its end, as the ODE path (which
   // reads each segment's reference up to its end's left neighbour) and the voltage runs do
-  const WheelMotion ref = wheel_motion(profile_, std::nextafter(t_end, 0.0), c_.r, c_.b);
+  const WheelMotion ref =
+      sampled_ ? held_.motion(std::nextafter(t_end, 0.0))
+               : wheel_motion(profile_, std::nextafter(t_end, 0.0), c_.r, c_.b);
   const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, c_, ref);
   std::array<double, 2> z{};
   for (int m = 0; m < 2; ++m) {
@@ -278,7 +285,8 @@ std::optional<SimulationResult> LoopRun::run() {
     if (!(u_max_ < Vs)) return std::nullopt;
     if (!samples(ta, tb, k + 2 == bounds.size(), clock, r)) return r;
     integrate_energies(h, pend);
-    reference_advance(h);
+    // the reference pose gives a profile's final errors; a follower's are against its plan's end
+    if (follower_ == nullptr) reference_advance(h);
     phi_a_ = heading_at(h, pend);
     wR_ = pend.w[0].f;
     wL_ = pend.w[1].f;
@@ -374,11 +382,12 @@ constexpr ControlDecline kControlDeclines[] = {
      [](const Scenario& s, const DriveModel&) {
        return std::holds_alternative<TableMotion>(s.motion->profile);
      }},
-    {"a path follower other than follower.type = \"ideal\" (pure_pursuit, ramsete): its "
-     "reference depends on the pose",
+    {"a continuous-time path follower (pure_pursuit or ramsete with follower.controller_frequency "
+     "= 0): its reference depends on the pose at every instant",
      [](const Scenario& s, const DriveModel&) {
        const auto* f = std::get_if<FollowerMotion>(&s.motion->profile);
-       return f != nullptr && f->params.type != FollowerType::ideal;
+       return f != nullptr && f->params.type != FollowerType::ideal &&
+              !follower_is_sampled(f->params);
      }},
     {"speed control with motor inductance (motor.inductance > 0): the closed loop has three "
      "states per mode",

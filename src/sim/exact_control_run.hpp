@@ -15,6 +15,7 @@
 #include <optional>
 #include <vector>
 
+#include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 
 #include "ddmr/model/power_terms.hpp"
@@ -72,7 +73,8 @@ class LoopRun {
  public:
   LoopRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options)
       : s_(s), c_(c), ctl_(scenario_control(s, c)), profile_(s.motion->profile),
-        follower_(std::get_if<FollowerMotion>(&profile_)), sink_(sink),
+        follower_(std::get_if<FollowerMotion>(&profile_)),
+        sampled_(follower_ != nullptr && follower_is_sampled(follower_->params)), sink_(sink),
         interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
         stop_(options.stop), acc_(c_) {
     if (c_.dynamics == DynamicsModel::per_wheel) {
@@ -133,7 +135,9 @@ class LoopRun {
   DriveModel c_;
   SpeedControl ctl_;
   const MotionProfile& profile_;
-  const FollowerMotion* follower_;  // an `ideal` follower's plan, or null
+  const FollowerMotion* follower_;  // a follower's plan, or null
+  bool sampled_;  // a sampled follower: the reference is its held command
+  SampledReference held_;  // the ramp from the last sample
   SampleSink* sink_;
   double interval_;
   bool (*stop_)();

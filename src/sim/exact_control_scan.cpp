@@ -288,6 +288,24 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     }
     return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
   };
+  // a short interval (a sampled follower's: 50 ms at 20 Hz), on which the transients decay by at
+  // most e^-4 and the heading turns by at most 0.5 rad: 10-point Gauss-Legendre, whose error for
+  // e^{-lambda tau} with lambda (tb - ta) <= 4 is below 1e-17 of the integral (the remainder
+  // (lambda h)^20 (10!)^4 / (21 (20!)^3)); else the adaptive Gauss-Kronrod
+  LoopPoint pa, pb;
+  pa.tau = ta;
+  pb.tau = tb;
+  for (int m = 0; m < 2; ++m) {
+    pa.h[m] = mode_[m].active() ? mode_[m].h_at(ta) : V2{};
+    pb.h[m] = mode_[m].active() ? mode_[m].h_at(tb) : V2{};
+  }
+  if (rate_ * (tb - ta) <= 4.0 && std::abs(heading_at(tb, pb) - heading_at(ta, pa)) <= 0.5) {
+    using GL = boost::math::quadrature::gauss<double, 10>;
+    const std::complex<double> z = GL::integrate(f, ta, tb);
+    x += z.real();
+    y += z.imag();
+    return;
+  }
   const std::complex<double> z = adaptive_gauss_kronrod(f, ta, tb);
   x += z.real();
   y += z.imag();

@@ -186,6 +186,9 @@ void segment_bounds(const Scenario& scenario, std::vector<double>& bounds,
   bps.clear();
   if (scenario.motion) {
     append_motion_breakpoints(scenario.motion->profile, t_end, bps);
+    // a sampled follower's command changes at its samples (follower.hpp)
+    if (const auto* f = std::get_if<FollowerMotion>(&scenario.motion->profile))
+      append_follower_samples(f->params, std::min(t_end, f->plan->duration()), bps);
   } else {
     append_breakpoints(scenario.input_right, t_end, bps);
     append_breakpoints(scenario.input_left, t_end, bps);

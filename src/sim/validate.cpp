@@ -155,7 +155,8 @@ std::optional<ValidationIssue> check_follower(const Scenario& s) {
         non_negative("min_approach_linear_velocity", pp.min_approach_linear_velocity),
         non_negative("turn_heading_gain", pp.turn_heading_gain),
         positive("progress_time_constant", pp.progress_time_constant), positive("b", rs.b),
-        positive("zeta", rs.zeta)}) {
+        positive("zeta", rs.zeta),
+        non_negative("controller_frequency", f->params.controller_frequency)}) {
     if (issue) return issue;
   }
   if (pp.max_lookahead_dist < pp.min_lookahead_dist) {

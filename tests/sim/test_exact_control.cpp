@@ -392,12 +392,73 @@ TEST(ExactControl, IdealFollowerLegMatchesTheOde) {
   }
 }
 
-// A follower whose reference depends on the pose is declined; so is a plan with a jerk limit (its
+// A sampled pure pursuit or RAMSETE leg (follower.controller_frequency 20 Hz: a ramp between
+// samples, each sample from the pose there), started 3 cm off the path and 0.1 rad off its
+// heading, so that the law's feedback acts: every field against the ODE, which takes the same
+// samples at its segment bounds. The ODE's error at a sample feeds the next command, so the
+// agreement is the ODE's own error carried through a stable loop: the same tolerances hold.
+TEST(ExactControl, SampledFollowerLegsMatchTheOde) {
+  for (FollowerType type : {FollowerType::pure_pursuit, FollowerType::ramsete}) {
+    Scenario s = ideal_follower_leg(DynamicsModel::planar);
+    FollowerMotion& f = std::get<FollowerMotion>(s.motion->profile);
+    f.params.type = type;
+    ASSERT_EQ(f.params.controller_frequency, 20.0);  // Nav2's default
+    s.initial.y += 0.03;
+    s.initial.heading -= 0.1;
+    ASSERT_TRUE(exact_applicable(s)) << exact_not_applicable_reason(s);
+    CollectSink ex_rows, ode_rows;
+    const std::optional<SimulationResult> ex = simulate_exact(s, &ex_rows, {});
+    ASSERT_TRUE(ex.has_value());
+    ASSERT_TRUE(ex->ok()) << ex->failure_cause;
+    Scenario d = s;
+    d.simulation.method = IntegratorMethod::dopri5;
+    d.simulation.rtol = 1e-10;
+    d.simulation.atol = 1e-12;
+    const SimulationResult od = simulate(d, &ode_rows);
+    ASSERT_TRUE(od.ok()) << od.failure_cause;
+    const double E = od.energy.drawn_J;
+    EXPECT_NEAR(ex->energy.net_J, od.energy.net_J, kSmooth * E);
+    EXPECT_NEAR(ex->energy.copper_loss_J, od.energy.copper_loss_J, kSmooth * E);
+    EXPECT_NEAR(ex->energy.drawn_J, od.energy.drawn_J, kSigned * E);
+    EXPECT_NEAR(ex->energy.returned_J, od.energy.returned_J, kSigned * E);
+    EXPECT_LE(std::abs(ex->energy.balance_residual_J), 1e-12 * E);
+    EXPECT_NEAR(ex->final.x_m, od.final.x_m, kPose);
+    EXPECT_NEAR(ex->final.y_m, od.final.y_m, kPose);
+    EXPECT_NEAR(ex->final.heading_rad, od.final.heading_rad, kPose);
+    expect_peak("current", ex->peak.current_A, od.peak.current_A);
+    const TrackingReport &t = *ex->tracking, &u = *od.tracking;
+    // the feedback brought the robot onto the path: it started 3 cm off
+    EXPECT_GT(t.max_cross_track_m, 0.02);
+    EXPECT_LT(t.final_position_error_m, 0.01);
+    EXPECT_NEAR(t.max_cross_track_m, u.max_cross_track_m, kPose);
+    EXPECT_NEAR(t.rms_cross_track_m, u.rms_cross_track_m, kPose);
+    EXPECT_NEAR(t.max_wheel_speed_error_radps, u.max_wheel_speed_error_radps,
+                1e-8 * u.peak_reference_wheel_speed_radps);
+    ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
+    for (const SampleColumn& col : kSampleColumns) {
+      double scale = 0.0, worst = 0.0;
+      for (const Sample& r : ode_rows.rows) scale = std::max(scale, std::abs(r.*col.field));
+      for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
+        worst = std::max(worst, std::abs(ex_rows.rows[n].*col.field - ode_rows.rows[n].*col.field));
+      }
+      EXPECT_LE(worst, 1e-7 * scale + 1e-12) << col.name;  // as RowsMatchTheOdeRows
+    }
+    std::printf("[exact-control] sampled %s leg: %llu intervals; dopri5 %llu steps + %llu rejected\n",
+                type == FollowerType::ramsete ? "ramsete" : "pure pursuit",
+                static_cast<unsigned long long>(ex->solver.stats.steps),
+                static_cast<unsigned long long>(od.solver.stats.steps),
+                static_cast<unsigned long long>(od.solver.stats.rejected_steps));
+  }
+}
+
+// A continuous-time follower (controller_frequency = 0) is declined: its reference depends on the
+// pose at every instant; so is a plan with a jerk limit (its
 // speeds are quadratic in t), on its first such interval, and simulate() runs the ODE.
 TEST(ExactControl, PoseDependentFollowersAndJerkLimitedPlansDecline) {
   Scenario s = ideal_follower_leg(DynamicsModel::planar);
   std::get<FollowerMotion>(s.motion->profile).params.type = FollowerType::pure_pursuit;
-  EXPECT_NE(exact_not_applicable_reason(s).find("follower.type"), std::string_view::npos);
+  std::get<FollowerMotion>(s.motion->profile).params.controller_frequency = 0.0;
+  EXPECT_NE(exact_not_applicable_reason(s).find("controller_frequency = 0"), std::string_view::npos);
   EXPECT_FALSE(simulate_exact(s).has_value());
 
   Scenario j = ideal_follower_leg(DynamicsModel::planar);

@@ -10,13 +10,19 @@
 //                   k = 2 zeta sqrt(w_d^2 + b v_d^2)
 //                   v = v_d cos(e_phi) + k e_x,   w = w_d + k e_phi + b v_d sinc(e_phi) e_y
 //
-// The laws are stateless functions of (plan, pose, speed, t): they are evaluated inside the ODE
-// right-hand side, as a continuous-time controller. Pure pursuit's speed regulation (curvature,
+// The laws are stateless functions of (plan, pose, speed, t). pure_pursuit and ramsete run as
+// Nav2's controller server runs them: sampled at controller_frequency (20 Hz) and held between
+// samples (zero-order hold, the wheel-speed references constant, no feedforward acceleration);
+// controller_frequency = 0 evaluates them inside the ODE right-hand side, as a continuous-time
+// controller. `ideal` is always the plan's continuous wheel motion. Pure pursuit's speed regulation (curvature,
 // approach) is put into the plan as speed caps (speed_plan.hpp), so that the robot keeps to the
 // plan's timing and a leg ends where its plan ends.
 #pragma once
 
+#include <array>
+#include <limits>
 #include <memory>
+#include <vector>
 
 #include "ddmr/inputs/path.hpp"
 #include "ddmr/inputs/speed_plan.hpp"
@@ -59,6 +65,9 @@ struct RamseteParams {
 
 struct FollowerParams {
   FollowerType type = FollowerType::pure_pursuit;
+  /// Hz: the rate at which pure_pursuit and ramsete are evaluated, the command held between
+  /// samples (Nav2 controller_server's name and default); 0 = continuous. `ideal` ignores it.
+  double controller_frequency = 20.0;
   PurePursuitParams pure_pursuit;
   RamseteParams ramsete;
 };
@@ -82,8 +91,11 @@ struct PurePursuitPoint {
 };
 
 /// Regulated pure pursuit at pose p with measured forward speed v_now (m/s) at time t.
+/// t_command: where the command is due, if not at t (a sampled follower's next sample): the plan's
+/// speed, yaw rate, turn and end are read there, the errors (lead, heading, carrot) at t.
 PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp, const Pose2& p,
-                              double v_now, double t);
+                              double v_now, double t,
+                              double t_command = std::numeric_limits<double>::quiet_NaN());
 
 /// RAMSETE against the planned state.
 UnicycleCommand ramsete(const PlanState& desired, const RamseteParams& g, const Pose2& p);
@@ -107,6 +119,36 @@ WheelMotion planned_wheel_motion(const SpeedPlan& plan, const WheelGeometry& whe
 /// command as wheel speeds, with the plan's wheel accelerations (the controller's feedforward).
 /// For `ideal`, exactly the plan's wheel motion, whatever the pose.
 WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, double v_now, double t);
+
+/// True if the follower is sampled: pure_pursuit or ramsete with controller_frequency > 0.
+bool follower_is_sampled(const FollowerParams& f);
+
+/// The sample instants k / controller_frequency, 0 < t < t_end, of a sampled follower (appended).
+void append_follower_samples(const FollowerParams& f, double t_end, std::vector<double>& out);
+
+/// True if a sampled follower takes a sample at t: one of its instants k / controller_frequency
+/// (k >= 0, to 1e-9 s: the run's segment bounds merge corners closer than 1e-12 of the run's
+/// duration), or the plan's end and after (the command to rest).
+bool follower_samples_at(const FollowerMotion& f, double t);
+
+/// A sampled follower's wheel-speed reference between two samples: a ramp from r0 at t0 (where
+/// the reference was at the sample) to the command r1 at t1 (the next sample, or the plan's end),
+/// r1 after; its slope is the feedforward acceleration (rad/s, s).
+struct SampledReference {
+  double t0 = 0.0, t1 = 0.0;
+  std::array<double, 2> r0{}, r1{};  ///< right, left
+  bool started = false;              ///< a sample was taken
+  void at(double t, double& right, double& left, double& a_right, double& a_left) const;
+  WheelMotion motion(double t) const;
+};
+
+/// A sampled follower's sample at t from pose p and measured speed v_now (m/s): the law's errors
+/// at t, the plan's speeds at the next sample t1 = min(t + 1 / controller_frequency, plan end),
+/// and the reference ramps from its value at t to that command by t1 (a first-order hold: a robot
+/// on its plan gets the plan's own speeds at the samples, and is at rest at the plan's end); at
+/// or after the plan's end the command is rest.
+void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, double t,
+                     SampledReference& ref);
 
 /// The robot's errors against the path at pose p and time t: the projection in a window around the
 /// plan's arc length at t (so that a path crossing itself is not ambiguous).

@@ -149,7 +149,7 @@ struct MissionResult {
 };
 
 /// Rows of the cross-track statistics when no sink asks for the output clock, s.
-inline constexpr double kSummaryRowInterval = 0.01;
+inline constexpr double kSummaryRowInterval = 0.05;
 /// How far (m) the last leg's planned end may be from the first leg's planned start, with more
 /// than one round, before a warning says that the route does not close (every round drives the
 /// first round's plans; docs/mission.md).

@@ -22,7 +22,8 @@
 // discarded, the integration steps onto the root as onto a breakpoint, and begin_mode switches.
 //
 // Breakpoints are stepped onto, never across: every step is clamped to end on the next one, and
-// set_segment lets the system freeze the inputs that hold on the interval. Output times that fall
+// set_segment lets the system freeze the inputs that hold on the interval (and hold, where it has
+// one, take a sampled controller's sample from the state there). Output times that fall
 // on a breakpoint are sampled at the start of the next interval (right-continuous inputs), the last
 // one at the end of the run.
 //
@@ -101,6 +102,15 @@ inline constexpr std::size_t kMaxEvents = 32;
 
 /// The root of g on [a, b] with g(a) >= 0 > g(b), by the Illinois variant of regula falsi, as the
 /// last point found with g >= 0 (so that the state there is still inside the mode).
+/// Systems with a sampled controller: hold(x, t) at each segment's start (sim/control.hpp).
+/// (A trait, not a requires-expression: one integrator target is built as C++17.)
+template <class S, class State, class = void>
+struct HasHold : std::false_type {};
+template <class S, class State>
+struct HasHold<S, State,
+               std::void_t<decltype(std::declval<S&>().hold(std::declval<const State&>(), 0.0))>>
+    : std::true_type {};
+
 template <class G>
 double locate_root(G&& g, double a, double ga, double b, double gb, double tol) {
   int side = 0;
@@ -152,6 +162,8 @@ IntegrationOutcome run_segments(System& sys, State& x, const std::vector<double>
     const double ta = bounds[s], tb = bounds[s + 1];
     const bool last_segment = s + 2 == bounds.size();
     sys.set_segment(ta, tb);
+    // a sampled controller's sample (sim/control.hpp)
+    if constexpr (HasHold<System, State>::value) sys.hold(x, ta);
     ++stats.segments;
     constexpr bool kEvents = HasEvents<System>::value;
     [[maybe_unused]] std::size_t n_events = 0;

@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "ddmr/sim/energy_models.hpp"
 #include "ddmr/sim/drive_system.hpp"
@@ -81,11 +82,27 @@ class ControlledDriveSystem {
                               : std::numeric_limits<double>::infinity();
   }
 
+  /// At the start of each segment (state x at time t): a sampled follower (follower.hpp) whose
+  /// sample falls at t takes it from the state there; its reference ramps to the command by the
+  /// next sample. The run's segment bounds include every sample instant (segment_bounds, run.hpp).
+  template <class S>
+  void hold(const S& x, double t) {
+    const auto* f = std::get_if<FollowerMotion>(&profile_);
+    if (f == nullptr || !follower_is_sampled(f->params)) return;
+    if (!held_.started || follower_samples_at(*f, t)) {
+      const Pose2 pose{x[slot::x], x[slot::y], x[slot::heading]};
+      follower_sample(*f, pose, drive_.speed(x[slot::omega_right], x[slot::omega_left]), t,
+                      held_);
+    }
+  }
+
   /// The reference wheel motion at state x and time t: the profile's at t, or a follower's at the
-  /// pose (x, y, heading) and the measured speed r (w_R + w_L) / 2 of x.
+  /// pose (x, y, heading) and the measured speed r (w_R + w_L) / 2 of x (a sampled follower's:
+  /// its ramp from the last sample).
   template <class S>
   WheelMotion reference(const S& x, double t_in) const {
     const double t = std::min(t_in, t_last_);
+    if (held_.started) return held_.motion(t);
     if (const auto* f = std::get_if<FollowerMotion>(&profile_)) {
       const Pose2 pose{x[slot::x], x[slot::y], x[slot::heading]};
       return follower_wheel_motion(*f, pose, drive_.speed(x[slot::omega_right], x[slot::omega_left]),
@@ -258,6 +275,7 @@ class ControlledDriveSystem {
   MotionProfile profile_;
   SpeedControl ctl_;
   double t_last_ = std::numeric_limits<double>::infinity();  ///< the segment's last time read
+  SampledReference held_;  ///< a sampled follower's reference, from its first sample on
 };
 
 }  // namespace ddmr

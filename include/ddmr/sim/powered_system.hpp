@@ -68,6 +68,11 @@ class PoweredSystem {
   const BatteryModel& battery() const { return bm_; }
   bool has_inductance() const { return model().has_inductance(); }
   void set_segment(double ta, double tb) { inner_.set_segment(ta, tb); }
+  /// A sampled follower's hold at a segment's start (control.hpp), when the inner system has one.
+  template <class S, class I = Inner>
+  auto hold(const S& x, double t) -> decltype(std::declval<I&>().hold(x, t)) {
+    inner_.hold(x, t);
+  }
 
   /// The battery's initial state into x.
   template <class S>
