@@ -227,10 +227,9 @@ std::array<double, 6> LoopRun::end_electrical(double t_end, const LoopPoint& p) 
 
 // The net energies and each dissipated ledger term over the interval, in closed form.
 void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
-  LoopPoint p0;
-  eval(0.0, p0);
-  const double eR = power_integral(lf_power_right, p0, pend);
-  const double eL = power_integral(lf_power_left, p0, pend);
+  // the motors' net energies: the sums of their pieces between sign changes, cut by the scan
+  const double eR = interval_net_[lf_power_right];
+  const double eL = interval_net_[lf_power_left];
   net_R_ += eR;
   net_L_ += eL;
   energy_a_ += eR + eL;

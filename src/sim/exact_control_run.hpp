@@ -173,6 +173,7 @@ class LoopRun {
   std::array<double, kDissipatedTermCount> dissipated_{};
   double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
   std::array<LoopPoint, lf_bus + 1> last_cut_{};
+  std::array<double, lf_bus + 1> interval_net_{};  // the interval's integral of each cut function
   double u_max_ = 0.0;  // max |u_j| so far, V
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;

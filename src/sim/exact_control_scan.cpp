@@ -134,6 +134,7 @@ void LoopRun::cut(int fn, const LoopPoint& at) {
   } else {
     const double e = power_integral(fn, from, at);
     (e > 0.0 ? drawn_ : returned_)[fn] += std::abs(e);
+    interval_net_[fn] += e;
   }
   from = at;
 }
@@ -198,6 +199,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   track(*left);
   for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
   brake_interval_ = 0.0;
+  interval_net_ = {};
   // interior nodes at a repeated spacing are propagated by e^{A dt}; the end node is evaluated
   // directly, as are all refined points
   std::array<M2, 2> prop{};
@@ -288,10 +290,11 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     }
     return std::complex<double>(v * std::cos(phi), v * std::sin(phi));
   };
-  // a short interval (a sampled follower's: 50 ms at 20 Hz), on which the transients decay by at
-  // most e^-4 and the heading turns by at most 0.5 rad: 10-point Gauss-Legendre, whose error for
-  // e^{-lambda tau} with lambda (tb - ta) <= 4 is below 1e-17 of the integral (the remainder
-  // (lambda h)^20 (10!)^4 / (21 (20!)^3)); else the adaptive Gauss-Kronrod
+  // a short interval (a sampled follower's: 50 ms at 20 Hz, where the P3-DX's loops decay at
+  // ~96 1/s), on which the transients decay by at most e^-6 and the heading turns by at most
+  // 0.5 rad: 10-point Gauss-Legendre, whose error for e^{-lambda tau} with lambda h <= 6 is below
+  // 2e-14 of the integral (the remainder h (lambda h)^20 (10!)^4 / (21 (20!)^3) against the
+  // integral's h (1 - e^{-6}) / 6); else the adaptive Gauss-Kronrod
   LoopPoint pa, pb;
   pa.tau = ta;
   pb.tau = tb;
@@ -299,7 +302,7 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     pa.h[m] = mode_[m].active() ? mode_[m].h_at(ta) : V2{};
     pb.h[m] = mode_[m].active() ? mode_[m].h_at(tb) : V2{};
   }
-  if (rate_ * (tb - ta) <= 4.0 && std::abs(heading_at(tb, pb) - heading_at(ta, pa)) <= 0.5) {
+  if (rate_ * (tb - ta) <= 6.0 && std::abs(heading_at(tb, pb) - heading_at(ta, pa)) <= 0.5) {
     using GL = boost::math::quadrature::gauss<double, 10>;
     const std::complex<double> z = GL::integrate(f, ta, tb);
     x += z.real();
