@@ -237,13 +237,16 @@ void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
     const LoopMode& md = mode_[m];
     if (!md.active()) continue;
     const std::array<V2, 2> ha{md.z0(), md.z0()}, hb{pend.h[m], pend.h[m]};
+    V2 H0, H1;
+    md.h_integrals(0.0, ha[0], h, hb[0], H0, H1);
     // int i^2, int i w, int w^2 of the mode, weighted by its share of the two wheels (the cross
     // terms of the two modes cancel in the sums over the wheels); no Coulomb or rolling term here
     // (declined), so int |w_j| is not needed; gear factor 1 (declined otherwise)
     ModeQuadratics q;
-    q.ii = weight_[m] * LoopMode::product(md, i_[m], md, i_[m], basis(m, m), 0.0, ha, h, hb);
-    q.iw = weight_[m] * LoopMode::product(md, i_[m], md, w_[m], basis(m, m), 0.0, ha, h, hb);
-    q.ww = weight_[m] * LoopMode::product(md, w_[m], md, w_[m], basis(m, m), 0.0, ha, h, hb);
+    const auto& X = basis(m, m);
+    q.ii = weight_[m] * LoopMode::product(i_[m], i_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
+    q.iw = weight_[m] * LoopMode::product(i_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
+    q.ww = weight_[m] * LoopMode::product(w_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
     for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
       if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, q);
     }

@@ -69,6 +69,64 @@ inline SpeedControl scenario_control(const Scenario& s, const DriveModel& c) {
   return ctl;
 }
 
+/// e^{A tau} of both modes at fixed offsets tau_n of an interval of length h (the scan's grid, the
+/// pose's Gauss nodes): a sampled leg's intervals mostly have one length, so the exponentials are
+/// formed once per length instead of at every node of every interval. Keyed by h (to 1e-9 of it:
+/// k/f - (k-1)/f differ by rounding from one sample to the next; the nodes are then where the
+/// cached offsets put them, exactly evaluated there), a tag (which modes are active, which node
+/// set) and both modes' matrices A, so that one cache serves every run of the thread.
+struct NodeExps {
+  double h = -1.0;
+  int tag = -1;
+  std::array<M2, 2> A{};
+  std::vector<double> tau;
+  std::array<std::vector<M2>, 2> E;
+
+  bool holds(double h_in, int tag_in, const std::array<LoopMode, 2>& modes) const {
+    if (!(std::abs(h_in - h) <= 1e-9 * h) || tag_in != tag) return false;
+    for (int m = 0; m < 2; ++m) {
+      const M2& a = modes[m].A();
+      if (a.a11 != A[m].a11 || a.a12 != A[m].a12 || a.a21 != A[m].a21 || a.a22 != A[m].a22)
+        return false;
+    }
+    return true;
+  }
+  /// Forms e^{A tau_n} of each active mode (tag bit m) at the offsets in `taus`.
+  void set(double h_in, int tag_in, const std::array<LoopMode, 2>& modes,
+           const std::vector<double>& taus) {
+    h = h_in;
+    tag = tag_in;
+    tau = taus;
+    for (int m = 0; m < 2; ++m) {
+      A[m] = modes[m].A();
+      E[m].resize(taus.size());
+      for (std::size_t n = 0; n < taus.size(); ++n) {
+        E[m][n] = (tag_in >> m) & 1 ? modes[m].expm(taus[n]) : M2{};
+      }
+    }
+  }
+};
+
+/// A few NodeExps, replaced in turn: a plan's corner splits a sample interval in two of other
+/// lengths, which must not evict the common one.
+struct NodeExpsCache {
+  std::array<NodeExps, 4> slot;
+  std::size_t next = 0;
+  /// The entry for (h, tag, modes), formed from make_taus(h, taus) if none holds it.
+  template <class MakeTaus>
+  const NodeExps& get(double h, int tag, const std::array<LoopMode, 2>& modes,
+                      std::vector<double>& taus, MakeTaus&& make_taus) {
+    for (const NodeExps& e : slot) {
+      if (e.holds(h, tag, modes)) return e;
+    }
+    NodeExps& e = slot[next];
+    next = (next + 1) % slot.size();
+    make_taus(h, taus);
+    e.set(h, tag, modes, taus);
+    return e;
+  }
+};
+
 class LoopRun {
  public:
   LoopRun(const Scenario& s, const DriveModel& c, SampleSink* sink, const RunOptions& options)
@@ -173,6 +231,7 @@ class LoopRun {
   std::array<double, kDissipatedTermCount> dissipated_{};
   double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
   std::array<LoopPoint, lf_bus + 1> last_cut_{};
+  LoopPoint end_;  // the scan's point at the interval's end
   std::array<double, lf_bus + 1> interval_net_{};  // the interval's integral of each cut function
   double u_max_ = 0.0;  // max |u_j| so far, V
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;

@@ -91,6 +91,11 @@ void LoopRun::track(const LoopPoint& p) {
 // product for the planar body's single motors; for the bus sum_j T_jm T_jn = 0 when m != n).
 double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const {
   double s = 0.0;
+  // each mode's int h and int tau h over [a, b], shared by the products
+  std::array<V2, 2> H0{}, H1{};
+  for (int m = 0; m < 2; ++m) {
+    if (mode_[m].active()) mode_[m].h_integrals(a.tau, a.h[m], b.tau, b.h[m], H0[m], H1[m]);
+  }
   for (int m = 0; m < 2; ++m) {
     if (!mode_[m].active()) continue;
     for (int n = 0; n < 2; ++n) {
@@ -100,8 +105,8 @@ double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) c
         if (fn == lf_power || fn == j) coef += T_[j][m] * T_[j][n];
       }
       if (coef == 0.0) continue;
-      coef *= LoopMode::product(mode_[m], u_[m], mode_[n], i_[n], basis(m, n), a.tau,
-                                {a.h[m], a.h[n]}, b.tau, {b.h[m], b.h[n]});
+      coef *= LoopMode::product(u_[m], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]}, b.tau,
+                                {b.h[m], b.h[n]}, H0[m], H1[m], H0[n], H1[n]);
       s += coef;
     }
   }
@@ -191,36 +196,48 @@ void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
 }
 
 void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
-  grid(h, nodes);
+  // the grid and its exponentials, formed once per interval length (NodeExps): node n's
+  // transient is e^{A tau_n} z0
+  thread_local NodeExpsCache caches;
+  bool transient = false;
+  int tag = 0;
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    tag |= 1 << m;
+    transient = transient || mode_[m].transient();
+  }
+  if (transient) tag |= 4;
+  const NodeExps& cache =
+      caches.get(h, tag, mode_, nodes, [this](double hh, std::vector<double>& t) { grid(hh, t); });
+  const std::vector<double>& tn = cache.tau;
+  // the interior nodes from the cache, the end at h itself (exactly: the next interval starts there)
+  auto node = [&](std::size_t n, LoopPoint& p) {
+    if (n + 1 == tn.size()) {
+      eval(h, p);
+      return;
+    }
+    p.tau = tn[n];
+    for (int m = 0; m < 2; ++m) {
+      p.h[m] = mode_[m].active() && mode_[m].transient() ? cache.E[m][n] * mode_[m].z0() : V2{};
+    }
+    fill(p);
+  };
   LoopPoint pa, pb;
   LoopPoint* left = &pa;
   LoopPoint* right = &pb;
-  eval(0.0, *left);
+  node(0, *left);
   track(*left);
   for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
   brake_interval_ = 0.0;
   interval_net_ = {};
-  // interior nodes at a repeated spacing are propagated by e^{A dt}; the end node is evaluated
-  // directly, as are all refined points
-  std::array<M2, 2> prop{};
-  double prop_dt = -1.0;
-  for (std::size_t n = 1; n < nodes.size(); ++n) {
-    const double dt = nodes[n] - nodes[n - 1];
-    if (n + 1 < nodes.size() && n > 1 &&
-        std::abs(dt - (nodes[n - 1] - nodes[n - 2])) <= 1e-12 * dt) {
-      if (!(std::abs(dt - prop_dt) <= 1e-12 * dt)) {
-        for (int m = 0; m < 2; ++m) prop[m] = mode_[m].expm(dt);
-        prop_dt = dt;
-      }
-      step_from(*left, nodes[n], prop, *right);
-    } else {
-      eval(nodes[n], *right);
-    }
+  for (std::size_t n = 1; n < tn.size(); ++n) {
+    node(n, *right);
     track(*right);
     scan_pair(*left, *right);
     std::swap(left, right);
   }
   pend = *left;
+  end_ = pend;
   for (int fn = 0; fn <= lf_bus; ++fn) {
     if (fn == lf_bus && c_.regeneration) continue;
     cut(fn, pend);
@@ -295,18 +312,54 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
   // 0.5 rad: 10-point Gauss-Legendre, whose error for e^{-lambda tau} with lambda h <= 6 is below
   // 2e-14 of the integral (the remainder h (lambda h)^20 (10!)^4 / (21 (20!)^3) against the
   // integral's h (1 - e^{-6}) / 6); else the adaptive Gauss-Kronrod
+  // the transients at both ends: z0 at the interval's start, the scan's end point at its end
   LoopPoint pa, pb;
   pa.tau = ta;
   pb.tau = tb;
   for (int m = 0; m < 2; ++m) {
-    pa.h[m] = mode_[m].active() ? mode_[m].h_at(ta) : V2{};
-    pb.h[m] = mode_[m].active() ? mode_[m].h_at(tb) : V2{};
+    if (!mode_[m].active()) continue;
+    pa.h[m] = ta == 0.0 && mode_[m].transient() ? mode_[m].z0() : mode_[m].h_at(ta);
+    pb.h[m] = tb == end_.tau ? end_.h[m] : mode_[m].h_at(tb);
   }
   if (rate_ * (tb - ta) <= 6.0 && std::abs(heading_at(tb, pb) - heading_at(ta, pa)) <= 0.5) {
     using GL = boost::math::quadrature::gauss<double, 10>;
-    const std::complex<double> z = GL::integrate(f, ta, tb);
-    x += z.real();
-    y += z.imag();
+    if (ta != 0.0) {
+      const std::complex<double> z = GL::integrate(f, ta, tb);
+      x += z.real();
+      y += z.imag();
+      return;
+    }
+    // from the interval's start (every sampled leg's interval): the nodes' exponentials once per
+    // interval length (NodeExps); node pairs tau = (h/2)(1 -+ x_i), weight (h/2) w_i
+    thread_local NodeExpsCache caches;
+    thread_local std::vector<double> taus;
+    const int tag = (mode_[0].active() ? 1 : 0) | (mode_[1].active() ? 2 : 0) | 8;
+    const auto& ws = GL::weights();
+    const NodeExps& cache =
+        caches.get(tb, tag, mode_, taus, [](double hh, std::vector<double>& t) {
+          t.clear();
+          for (double xi : GL::abscissa()) {
+            t.push_back(0.5 * hh * (1.0 - xi));
+            t.push_back(0.5 * hh * (1.0 + xi));
+          }
+        });
+    double sx = 0.0, sy = 0.0;
+    for (std::size_t n = 0; n < cache.tau.size(); ++n) {
+      const double tau = cache.tau[n];
+      double v = 0.0, phi = phi_a_;
+      for (int m = 0; m < 2; ++m) {
+        if (!mode_[m].active()) continue;
+        const V2 h = mode_[m].transient() ? cache.E[m][n] * mode_[m].z0() : V2{};
+        const Lin& w = w_[m];
+        v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
+        if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, h);
+      }
+      const double wt = ws[n / 2];
+      sx += wt * v * std::cos(phi);
+      sy += wt * v * std::sin(phi);
+    }
+    x += 0.5 * tb * sx;
+    y += 0.5 * tb * sy;
     return;
   }
   const std::complex<double> z = adaptive_gauss_kronrod(f, ta, tb);

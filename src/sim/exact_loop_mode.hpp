@@ -200,6 +200,13 @@ class LoopMode {
     V2 H0a, H1a, H0b, H1b;
     m1.h_integrals(ta, ha[0], tb, hb[0], H0a, H1a);
     m2.h_integrals(ta, ha[1], tb, hb[1], H0b, H1b);
+    return product(y1, y2, X12, ta, ha, tb, hb, H0a, H1a, H0b, H1b);
+  }
+  /// The same with each mode's h_integrals over [ta, tb] given (H0a, H1a of mode 1; H0b, H1b of
+  /// mode 2): the products of one interval share them.
+  static double product(const Lin& y1, const Lin& y2, const std::array<std::array<M2, 2>, 2>& X12,
+                        double ta, std::array<V2, 2> ha, double tb, std::array<V2, 2> hb, V2 H0a,
+                        V2 H1a, V2 H0b, V2 H1b) {
     double s = poly_product_integral(y1.c0, y1.c1, y2.c0, y2.c1, ta, tb);
     s += dot(y2.c, y1.c0 * H0b + y1.c1 * H1b) + dot(y1.c, y2.c0 * H0a + y2.c1 * H1a);
     // int h1^T (c1 c2^T) h2 = [h1^T X h2] with A1^T X + X A2 = c1 c2^T
