@@ -92,6 +92,16 @@ double wrap_angle(double a) {
   return w;
 }
 
+void start_direction(const PathSegment& seg, double& c, double& s) {
+  if (!std::isnan(seg.cos_start)) {
+    c = seg.cos_start;
+    s = seg.sin_start;
+    return;
+  }
+  c = std::cos(seg.start.heading);
+  s = std::sin(seg.start.heading);
+}
+
 Pose2 pose_along(const PathSegment& seg, double u) {
   if (seg.kind == SegmentKind::turn)
     return {seg.start.x, seg.start.y, seg.start.heading + (u > 0.0 ? seg.angle : 0.0)};
@@ -99,6 +109,10 @@ Pose2 pose_along(const PathSegment& seg, double u) {
   //   sin(h0 + k u) - sin h0 = 2 cos(h0 + k u/2) sin(k u/2)
   //   cos(h0 + k u) - cos h0 = -2 sin(h0 + k u/2) sin(k u/2)
   // so x = x0 + u cos(h0 + k u/2) sinc(k u/2), y = y0 + u sin(h0 + k u/2) sinc(k u/2)
+  if (seg.kind == SegmentKind::line && !std::isnan(seg.cos_start)) {
+    // k = 0: x = x0 + u cos h0, y = y0 + u sin h0 (the same values as below with half = 0)
+    return {seg.start.x + u * seg.cos_start, seg.start.y + u * seg.sin_start, seg.start.heading};
+  }
   const double k = seg.kind == SegmentKind::arc ? seg.curvature : 0.0;
   const double half = 0.5 * k * u;
   const double mid = seg.start.heading + half;
@@ -126,6 +140,8 @@ Path::Path(std::vector<PathSegment> segments, std::vector<std::string> notes)
   for (PathSegment& seg : segments_) {
     seg.s_start = s;
     s += seg.length;
+    seg.cos_start = std::cos(seg.start.heading);
+    seg.sin_start = std::sin(seg.start.heading);
   }
 }
 
@@ -174,8 +190,9 @@ PathProjection Path::project(const Pose2& p, double s_lo, double s_hi) const {
     int nc = 0;
     if (seg.kind == SegmentKind::line) {
       // u* = (p - p0) . t, clamped to the window
-      const double u = (p.x - seg.start.x) * std::cos(seg.start.heading) +
-                       (p.y - seg.start.y) * std::sin(seg.start.heading);
+      double tx = 0.0, ty = 0.0;
+      start_direction(seg, tx, ty);
+      const double u = (p.x - seg.start.x) * tx + (p.y - seg.start.y) * ty;
       cand[nc++] = std::clamp(u, lo, hi);
     } else {
       // the point of the circle nearest to p lies on the ray from the centre through p
@@ -207,8 +224,16 @@ PathProjection Path::project(const Pose2& p, double s_lo, double s_hi) const {
       best.s = seg.s_start + u;
       best.segment = i;
       best.heading_error = wrap_angle(p.heading - q.heading);
-      // signed lateral offset: (p - q) . n, n = (-sin h, cos h) the left normal
-      const double nx = -std::sin(q.heading), ny = std::cos(q.heading);
+      // signed lateral offset: (p - q) . n, n = (-sin h, cos h) the left normal (a line's h: its
+      // start heading)
+      double ch = 0.0, sh = 0.0;
+      if (seg.kind == SegmentKind::line) {
+        start_direction(seg, ch, sh);
+      } else {
+        ch = std::cos(q.heading);
+        sh = std::sin(q.heading);
+      }
+      const double nx = -sh, ny = ch;
       best.cross_track = dx * nx + dy * ny;
       best.along_track = dx * ny - dy * nx;
     }
@@ -231,7 +256,8 @@ namespace {
 /// The smallest root u in [lo, hi] of |p0 + u t - q| = r on a line, or nullopt.
 std::optional<double> line_circle(const PathSegment& seg, double x, double y, double r, double lo,
                                   double hi) {
-  const double tx = std::cos(seg.start.heading), ty = std::sin(seg.start.heading);
+  double tx = 0.0, ty = 0.0;
+  start_direction(seg, tx, ty);
   const double wx = seg.start.x - x, wy = seg.start.y - y;
   // u^2 + 2 b u + c = 0, b = w . t, c = |w|^2 - r^2; discriminant b^2 - c = r^2 - h^2 with h the
   // distance of q from the line (w x t), factored to avoid cancellation

@@ -127,12 +127,16 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
     if (!(ts < tb || (last && ts <= tb))) break;
     const double tau = std::max(0.0, std::min(ts - ta, h));
     std::array<V2, 2> hs{};
-    for (int m = 0; m < 2; ++m) hs[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active()) continue;
+      // a row on the interval's start (a sampled follower's rows are its samples): z0
+      hs[m] = tau == 0.0 && mode_[m].transient() ? mode_[m].z0() : mode_[m].h_at(tau);
+    }
     for (int j = 0; j < 2; ++j) {
       // e_j = r_j - w_j = sum_m T_jm e_m (a mode at rest has e_m = 0)
       double e = 0.0;
       for (int m = 0; m < 2; ++m) {
-        if (mode_[m].active()) e += T_[j][m] * mode_[m].jet(e_[m], tau, hs[m]).f;
+        if (mode_[m].active()) e += T_[j][m] * (e_[m].c0 + e_[m].c1 * tau + dot(e_[m].c, hs[m]));
       }
       err_max_ = std::max(err_max_, std::abs(e));
       err_sq_ += e * e;
@@ -141,7 +145,7 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
     if (pose_at_rows) {
       p.tau = tau;
       p.h = hs;
-      fill(p);
+      if (sink_ != nullptr) fill(p);  // the row's values (the pose needs only tau and h)
       pose_advance(tau_prev, tau, xs, ys);
       tau_prev = tau;
     }

@@ -232,7 +232,8 @@ class LoopRun {
   double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
   std::array<LoopPoint, lf_bus + 1> last_cut_{};
   LoopPoint end_;  // the scan's point at the interval's end
-  std::array<double, lf_bus + 1> interval_net_{};  // the interval's integral of each cut function
+  std::array<double, lf_bus + 1> interval_net_{};
+  int cuts_ = 0;  // sign changes of P_R, P_L or P inside the interval  // the interval's integral of each cut function
   double u_max_ = 0.0;  // max |u_j| so far, V
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;

@@ -137,7 +137,11 @@ void LoopRun::cut(int fn, const LoopPoint& at) {
     const double e = power_integral(lf_power, from, at) + c_.electronics * (at.tau - from.tau);
     if (e < 0.0) brake_interval_ -= e;
   } else {
-    const double e = power_integral(fn, from, at);
+    // P = P_R + P_L: over a whole interval in which none of the three changed sign, the sum of
+    // the two motors' integrals just taken (the scan's last cuts go in the order R, L, P)
+    const bool whole = fn == lf_power && cuts_ == 0 && from.tau == 0.0;
+    const double e = whole ? interval_net_[lf_power_right] + interval_net_[lf_power_left]
+                           : power_integral(fn, from, at);
     (e > 0.0 ? drawn_ : returned_)[fn] += std::abs(e);
     interval_net_[fn] += e;
   }
@@ -178,10 +182,12 @@ void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
                   sb = sign(b.f[fn].f, fscale);
         if (sa * sc < 0) {
           bracketed_newton(a, pc, 1e-10, ev, value, slope, pr);
+          if (fn <= lf_power) ++cuts_;
           cut(fn, pr);
         }
         if (sc * sb < 0) {
           bracketed_newton(pc, b, 1e-10, ev, value, slope, pr);
+          if (fn <= lf_power) ++cuts_;
           cut(fn, pr);
         }
       }
@@ -189,6 +195,7 @@ void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
       const double fscale = std::max(std::abs(a.f[fn].f), std::abs(b.f[fn].f));
       if (sign(a.f[fn].f, fscale) * sign(b.f[fn].f, fscale) < 0) {
         bracketed_newton(a, b, 1e-10, ev, value, slope, pr);
+        if (fn <= lf_power) ++cuts_;
         cut(fn, pr);
       }
     }
@@ -230,6 +237,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
   brake_interval_ = 0.0;
   interval_net_ = {};
+  cuts_ = 0;
   for (std::size_t n = 1; n < tn.size(); ++n) {
     node(n, *right);
     track(*right);
@@ -343,23 +351,33 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
             t.push_back(0.5 * hh * (1.0 + xi));
           }
         });
+    // (cos, sin) of phi = phi_a + d: the rotation by phi_a once, cos d and sin d by their series
+    // (|d| <= 0.5 here: the terms past d^18 / 18! and d^19 / 19! are below 1e-22)
     double sx = 0.0, sy = 0.0;
     for (std::size_t n = 0; n < cache.tau.size(); ++n) {
       const double tau = cache.tau[n];
-      double v = 0.0, phi = phi_a_;
+      double v = 0.0, d = 0.0;
       for (int m = 0; m < 2; ++m) {
         if (!mode_[m].active()) continue;
         const V2 h = mode_[m].transient() ? cache.E[m][n] * mode_[m].z0() : V2{};
         const Lin& w = w_[m];
         v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
-        if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, h);
+        if (yaw_coef_[m] != 0.0) d += yaw_coef_[m] * omega_integral(m, tau, h);
       }
-      const double wt = ws[n / 2];
-      sx += wt * v * std::cos(phi);
-      sy += wt * v * std::sin(phi);
+      double cd = 1.0, sd = 1.0;
+      const double d2 = d * d;
+      for (int k = 9; k >= 1; --k) {
+        cd = 1.0 - cd * d2 / ((2.0 * k) * (2.0 * k - 1.0));
+        sd = 1.0 - sd * d2 / ((2.0 * k + 1.0) * (2.0 * k));
+      }
+      sd *= d;
+      const double wt = ws[n / 2] * v;
+      sx += wt * cd;
+      sy += wt * sd;
     }
-    x += 0.5 * tb * sx;
-    y += 0.5 * tb * sy;
+    const double c0 = std::cos(phi_a_), s0 = std::sin(phi_a_);
+    x += 0.5 * tb * (c0 * sx - s0 * sy);
+    y += 0.5 * tb * (s0 * sx + c0 * sy);
     return;
   }
   const std::complex<double> z = adaptive_gauss_kronrod(f, ta, tb);

@@ -40,6 +40,10 @@ struct PathSegment {
   double s_start = 0.0;    ///< arc length along the path at the segment's start, m
   /// Index of the user's segment or waypoint it came from (for messages); -1 if inserted.
   int source = -1;
+  /// cos and sin of start.heading, set by Path's constructor (pose_along on a line then needs
+  /// no trigonometry; NaN: not set, computed where needed).
+  double cos_start = std::numeric_limits<double>::quiet_NaN();
+  double sin_start = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A relative segment as a user gives it (NaN = not given).
@@ -96,6 +100,9 @@ class Path {
 
 /// An angle wrapped to (-pi, pi], rad.
 double wrap_angle(double a);
+
+/// (cos, sin) of the segment's start heading (cached by Path, else computed).
+void start_direction(const PathSegment& seg, double& c, double& s);
 
 /// The pose on one segment at u in [0, seg.length] from its start (closed form; for a turn, the
 /// pose before it at u <= 0 and after it at u > 0).
