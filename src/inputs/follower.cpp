@@ -234,9 +234,11 @@ bool follower_is_sampled(const FollowerParams& f) {
 
 void append_follower_samples(const FollowerParams& f, double t_end, std::vector<double>& out) {
   if (!follower_is_sampled(f)) return;
-  // t_k = k / f, from the index (no drift of a running sum)
+  // t_k = k T, T = 1 / f, from the index (no drift of a running sum), as the output clock forms
+  // its row times (SampleClock): rows every T then fall on the samples exactly
+  const double period = 1.0 / f.controller_frequency;
   for (std::uint64_t k = 1;; ++k) {
-    const double t = static_cast<double>(k) / f.controller_frequency;
+    const double t = static_cast<double>(k) * period;
     if (!(t < t_end)) break;
     out.push_back(t);
   }
@@ -245,8 +247,8 @@ void append_follower_samples(const FollowerParams& f, double t_end, std::vector<
 bool follower_samples_at(const FollowerMotion& f, double t) {
   if (!follower_is_sampled(f.params)) return false;
   if (!(t < f.plan->duration())) return true;
-  const double hz = f.params.controller_frequency;
-  return std::abs(t - std::round(t * hz) / hz) <= 1e-9;
+  const double period = 1.0 / f.params.controller_frequency;
+  return std::abs(t - std::round(t / period) * period) <= 1e-9;
 }
 
 void SampledReference::at(double t, double& right, double& left, double& a_right,
@@ -280,7 +282,10 @@ void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, doub
   ref.r0 = {r, l};
   ref.t0 = t;
   const double T = f.plan->duration();
-  ref.t1 = std::min(t + 1.0 / f.params.controller_frequency, T);
+  // the next sample instant exactly as the run's segment bounds have it, (k + 1) T
+  const double period = 1.0 / f.params.controller_frequency;
+  const double k = std::round(t / period);
+  ref.t1 = std::min((k + 1.0) * period, T);
   if (!(t < T)) {
     ref.t1 = t;  // after the plan: at rest
     ref.r1 = {0.0, 0.0};

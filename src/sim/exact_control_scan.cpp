@@ -246,7 +246,37 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   }
   pend = *left;
   end_ = pend;
-  for (int fn = 0; fn <= lf_bus; ++fn) {
+  int first = 0;
+  if (last_cut_[lf_power_right].tau == 0.0 && last_cut_[lf_power_left].tau == 0.0) {
+    // neither motor's power changed sign: both integrals over the whole interval from one set of
+    // mode products (u_m i_n, shared by P_R and P_L with their own weights T_jm T_jn)
+    double e[2] = {0.0, 0.0};
+    std::array<V2, 2> H0{}, H1{};
+    const LoopPoint& a = last_cut_[lf_power_right];
+    for (int m = 0; m < 2; ++m) {
+      if (mode_[m].active()) mode_[m].h_integrals(a.tau, a.h[m], pend.tau, pend.h[m], H0[m], H1[m]);
+    }
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active()) continue;
+      for (int n = 0; n < 2; ++n) {
+        if (!mode_[n].active()) continue;
+        const double wR = T_[0][m] * T_[0][n], wL = T_[1][m] * T_[1][n];
+        if (wR == 0.0 && wL == 0.0) continue;
+        const double q = LoopMode::product(u_[m], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]},
+                                           pend.tau, {pend.h[m], pend.h[n]}, H0[m], H1[m], H0[n],
+                                           H1[n]);
+        e[0] += wR * q;
+        e[1] += wL * q;
+      }
+    }
+    for (int j = 0; j < 2; ++j) {
+      (e[j] > 0.0 ? drawn_ : returned_)[j] += std::abs(e[j]);
+      interval_net_[j] += e[j];
+      last_cut_[j] = pend;
+    }
+    first = lf_power;
+  }
+  for (int fn = first; fn <= lf_bus; ++fn) {
     if (fn == lf_bus && c_.regeneration) continue;
     cut(fn, pend);
   }
@@ -364,11 +394,22 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
         v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
         if (yaw_coef_[m] != 0.0) d += yaw_coef_[m] * omega_integral(m, tau, h);
       }
+      // Horner in d^2 with the reciprocals 1 / ((2k)(2k - 1)) and 1 / ((2k + 1)(2k)), k = 9..1
+      static constexpr auto kCos = [] {
+        std::array<double, 10> c{};
+        for (int k = 1; k <= 9; ++k) c[k] = 1.0 / ((2.0 * k) * (2.0 * k - 1.0));
+        return c;
+      }();
+      static constexpr auto kSin = [] {
+        std::array<double, 10> c{};
+        for (int k = 1; k <= 9; ++k) c[k] = 1.0 / ((2.0 * k + 1.0) * (2.0 * k));
+        return c;
+      }();
       double cd = 1.0, sd = 1.0;
       const double d2 = d * d;
       for (int k = 9; k >= 1; --k) {
-        cd = 1.0 - cd * d2 / ((2.0 * k) * (2.0 * k - 1.0));
-        sd = 1.0 - sd * d2 / ((2.0 * k + 1.0) * (2.0 * k));
+        cd = 1.0 - cd * d2 * kCos[k];
+        sd = 1.0 - sd * d2 * kSin[k];
       }
       sd *= d;
       const double wt = ws[n / 2] * v;
