@@ -233,7 +233,9 @@ class LoopRun {
   std::array<LoopPoint, lf_bus + 1> last_cut_{};
   LoopPoint end_;  // the scan's point at the interval's end
   std::array<double, lf_bus + 1> interval_net_{};
-  int cuts_ = 0;  // sign changes of P_R, P_L or P inside the interval  // the interval's integral of each cut function
+  int cuts_ = 0;  // sign changes of P_R, P_L or P inside the interval
+  std::array<double, 4> ff_speed_{};  // dV_ff,j/dw_k, row-major (j: right, left)
+  bool ff_speed_set_ = false;  // the interval's integral of each cut function
   double u_max_ = 0.0;  // max |u_j| so far, V
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;

@@ -383,6 +383,15 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
         });
     // (cos, sin) of phi = phi_a + d: the rotation by phi_a once, cos d and sin d by their series
     // (|d| <= 0.5 here: the terms past d^18 / 18! and d^19 / 19! are below 1e-22)
+    // the heading change d(tau) = sum_m yaw_m int_0^tau w_m = sum_m yaw_m (c0 tau + c1 tau^2 / 2
+    // + g_m . (h - z0)), g_m = A^{-T} c (omega_integral's terms, the constant parts once)
+    std::array<V2, 2> g{};
+    std::array<double, 2> gz{};
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active()) continue;
+      g[m] = mode_[m].ainv_transpose(w_[m].c);
+      gz[m] = dot(g[m], mode_[m].z0());
+    }
     double sx = 0.0, sy = 0.0;
     for (std::size_t n = 0; n < cache.tau.size(); ++n) {
       const double tau = cache.tau[n];
@@ -392,7 +401,8 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
         const V2 h = mode_[m].transient() ? cache.E[m][n] * mode_[m].z0() : V2{};
         const Lin& w = w_[m];
         v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
-        if (yaw_coef_[m] != 0.0) d += yaw_coef_[m] * omega_integral(m, tau, h);
+        if (yaw_coef_[m] != 0.0)
+          d += yaw_coef_[m] * (w.c0 * tau + 0.5 * w.c1 * tau * tau + dot(g[m], h) - gz[m]);
       }
       // Horner in d^2 with the reciprocals 1 / ((2k)(2k - 1)) and 1 / ((2k + 1)(2k)), k = 9..1
       static constexpr auto kCos = [] {

@@ -186,6 +186,11 @@ class LoopMode {
     H1 = (tb * ib - ta * ia) - Ainv_ * H0;
   }
 
+  /// A^{-T} c: int_0^tau c . h = (A^{-T} c) . (h(tau) - z0).
+  V2 ainv_transpose(V2 c) const {
+    return {Ainv_.a11 * c.a + Ainv_.a21 * c.b, Ainv_.a12 * c.a + Ainv_.a22 * c.b};
+  }
+
   /// int_{ta}^{tb} y dtau.
   double integral(const Lin& y, double ta, V2 ha, double tb, V2 hb) const {
     const V2 H0 = Ainv_ * hb - Ainv_ * ha;
