@@ -108,22 +108,28 @@ struct NodeExps {
 };
 
 /// A few NodeExps, replaced in turn: a plan's corner splits a sample interval in two of other
-/// lengths, which must not evict the common one.
+/// lengths, which must not evict the common one. A length is cached on its second request in a
+/// row of misses (a corner's one-off lengths are evaluated directly, null).
 struct NodeExpsCache {
   std::array<NodeExps, 4> slot;
   std::size_t next = 0;
-  /// The entry for (h, tag, modes), formed from make_taus(h, taus) if none holds it.
+  double last_miss = -1.0;
+  /// The entry for (h, tag, modes), formed from make_taus(h, taus) if none holds it and h was
+  /// the last miss too; else null.
   template <class MakeTaus>
-  const NodeExps& get(double h, int tag, const std::array<LoopMode, 2>& modes,
+  const NodeExps* get(double h, int tag, const std::array<LoopMode, 2>& modes,
                       std::vector<double>& taus, MakeTaus&& make_taus) {
     for (const NodeExps& e : slot) {
-      if (e.holds(h, tag, modes)) return e;
+      if (e.holds(h, tag, modes)) return &e;
     }
+    const bool again = std::abs(h - last_miss) <= 1e-9 * h;
+    last_miss = h;
+    if (!again) return nullptr;
     NodeExps& e = slot[next];
     next = (next + 1) % slot.size();
     make_taus(h, taus);
     e.set(h, tag, modes, taus);
-    return e;
+    return &e;
   }
 };
 

@@ -214,18 +214,20 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
     transient = transient || mode_[m].transient();
   }
   if (transient) tag |= 4;
-  const NodeExps& cache =
+  const NodeExps* cache =
       caches.get(h, tag, mode_, nodes, [this](double hh, std::vector<double>& t) { grid(hh, t); });
-  const std::vector<double>& tn = cache.tau;
-  // the interior nodes from the cache, the end at h itself (exactly: the next interval starts there)
+  if (cache == nullptr) grid(h, nodes);
+  const std::vector<double>& tn = cache ? cache->tau : nodes;
+  // the interior nodes from the cache (or directly), the end at h itself (exactly: the next
+  // interval starts there)
   auto node = [&](std::size_t n, LoopPoint& p) {
-    if (n + 1 == tn.size()) {
-      eval(h, p);
+    if (n + 1 == tn.size() || cache == nullptr) {
+      eval(n + 1 == tn.size() ? h : tn[n], p);
       return;
     }
     p.tau = tn[n];
     for (int m = 0; m < 2; ++m) {
-      p.h[m] = mode_[m].active() && mode_[m].transient() ? cache.E[m][n] * mode_[m].z0() : V2{};
+      p.h[m] = mode_[m].active() && mode_[m].transient() ? cache->E[m][n] * mode_[m].z0() : V2{};
     }
     fill(p);
   };
@@ -361,7 +363,19 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
   }
   if (rate_ * (tb - ta) <= 6.0 && std::abs(heading_at(tb, pb) - heading_at(ta, pa)) <= 0.5) {
     using GL = boost::math::quadrature::gauss<double, 10>;
-    if (ta != 0.0) {
+    thread_local NodeExpsCache caches;
+    thread_local std::vector<double> taus;
+    const int tag = (mode_[0].active() ? 1 : 0) | (mode_[1].active() ? 2 : 0) | 8;
+    const NodeExps* cache =
+        ta != 0.0 ? nullptr
+                  : caches.get(tb, tag, mode_, taus, [](double hh, std::vector<double>& t) {
+                      t.clear();
+                      for (double xi : GL::abscissa()) {
+                        t.push_back(0.5 * hh * (1.0 - xi));
+                        t.push_back(0.5 * hh * (1.0 + xi));
+                      }
+                    });
+    if (cache == nullptr) {
       const std::complex<double> z = GL::integrate(f, ta, tb);
       x += z.real();
       y += z.imag();
@@ -369,18 +383,7 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     }
     // from the interval's start (every sampled leg's interval): the nodes' exponentials once per
     // interval length (NodeExps); node pairs tau = (h/2)(1 -+ x_i), weight (h/2) w_i
-    thread_local NodeExpsCache caches;
-    thread_local std::vector<double> taus;
-    const int tag = (mode_[0].active() ? 1 : 0) | (mode_[1].active() ? 2 : 0) | 8;
     const auto& ws = GL::weights();
-    const NodeExps& cache =
-        caches.get(tb, tag, mode_, taus, [](double hh, std::vector<double>& t) {
-          t.clear();
-          for (double xi : GL::abscissa()) {
-            t.push_back(0.5 * hh * (1.0 - xi));
-            t.push_back(0.5 * hh * (1.0 + xi));
-          }
-        });
     // (cos, sin) of phi = phi_a + d: the rotation by phi_a once, cos d and sin d by their series
     // (|d| <= 0.5 here: the terms past d^18 / 18! and d^19 / 19! are below 1e-22)
     // the heading change d(tau) = sum_m yaw_m int_0^tau w_m = sum_m yaw_m (c0 tau + c1 tau^2 / 2
@@ -393,12 +396,12 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
       gz[m] = dot(g[m], mode_[m].z0());
     }
     double sx = 0.0, sy = 0.0;
-    for (std::size_t n = 0; n < cache.tau.size(); ++n) {
-      const double tau = cache.tau[n];
+    for (std::size_t n = 0; n < cache->tau.size(); ++n) {
+      const double tau = cache->tau[n];
       double v = 0.0, d = 0.0;
       for (int m = 0; m < 2; ++m) {
         if (!mode_[m].active()) continue;
-        const V2 h = mode_[m].transient() ? cache.E[m][n] * mode_[m].z0() : V2{};
+        const V2 h = mode_[m].transient() ? cache->E[m][n] * mode_[m].z0() : V2{};
         const Lin& w = w_[m];
         v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
         if (yaw_coef_[m] != 0.0)
