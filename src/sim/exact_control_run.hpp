@@ -70,11 +70,12 @@ inline SpeedControl scenario_control(const Scenario& s, const DriveModel& c) {
 }
 
 /// e^{A tau} of both modes at fixed offsets tau_n of an interval of length h (the scan's grid, the
-/// pose's Gauss nodes): a sampled leg's intervals mostly have one length, so the exponentials are
-/// formed once per length instead of at every node of every interval. Keyed by h (to 1e-9 of it:
-/// k/f - (k-1)/f differ by rounding from one sample to the next; the nodes are then where the
-/// cached offsets put them, exactly evaluated there), a tag (which modes are active, which node
-/// set) and both modes' matrices A, so that one cache serves every run of the thread.
+/// pose's Gauss nodes): a sampled leg's intervals mostly have a few lengths (k T - (k - 1) T takes
+/// a handful of rounded values), so the exponentials are formed once per length instead of at
+/// every node of every interval. Keyed by h exactly, a tag (which modes are active, which node
+/// set) and both modes' matrices A, so that one cache serves every run of the thread; a value
+/// is the same function of h whether it comes from the cache or not (expm at the same offsets),
+/// so that a run does not depend on what ran before it on the thread.
 struct NodeExps {
   double h = -1.0;
   int tag = -1;
@@ -83,7 +84,7 @@ struct NodeExps {
   std::array<std::vector<M2>, 2> E;
 
   bool holds(double h_in, int tag_in, const std::array<LoopMode, 2>& modes) const {
-    if (!(std::abs(h_in - h) <= 1e-9 * h) || tag_in != tag) return false;
+    if (h_in != h || tag_in != tag) return false;
     for (int m = 0; m < 2; ++m) {
       const M2& a = modes[m].A();
       if (a.a11 != A[m].a11 || a.a12 != A[m].a12 || a.a21 != A[m].a21 || a.a22 != A[m].a22)
@@ -91,12 +92,17 @@ struct NodeExps {
     }
     return true;
   }
-  /// Forms e^{A tau_n} of each active mode (tag bit m) at the offsets in `taus`.
+  /// Forms e^{A tau_n} of each active mode (tag bit m) at the offsets in `taus` (the buffers are
+  /// reserved once, so that a warm cache does not allocate).
   void set(double h_in, int tag_in, const std::array<LoopMode, 2>& modes,
            const std::vector<double>& taus) {
     h = h_in;
     tag = tag_in;
-    tau = taus;
+    if (tau.capacity() < 64) {
+      tau.reserve(64);
+      for (auto& e : E) e.reserve(64);
+    }
+    tau.assign(taus.begin(), taus.end());
     for (int m = 0; m < 2; ++m) {
       A[m] = modes[m].A();
       E[m].resize(taus.size());
@@ -107,11 +113,11 @@ struct NodeExps {
   }
 };
 
-/// A few NodeExps, replaced in turn: a plan's corner splits a sample interval in two of other
-/// lengths, which must not evict the common one. A length is cached on its second request in a
-/// row of misses (a corner's one-off lengths are evaluated directly, null).
+/// A few NodeExps, replaced in turn. A length is cached on its second request in a row of misses
+/// (a plan's corner splits a sample interval into one-off lengths: those get null, and the caller
+/// forms the same exponentials itself).
 struct NodeExpsCache {
-  std::array<NodeExps, 4> slot;
+  std::array<NodeExps, 8> slot;
   std::size_t next = 0;
   double last_miss = -1.0;
   /// The entry for (h, tag, modes), formed from make_taus(h, taus) if none holds it and h was
@@ -122,7 +128,7 @@ struct NodeExpsCache {
     for (const NodeExps& e : slot) {
       if (e.holds(h, tag, modes)) return &e;
     }
-    const bool again = std::abs(h - last_miss) <= 1e-9 * h;
+    const bool again = h == last_miss;
     last_miss = h;
     if (!again) return nullptr;
     NodeExps& e = slot[next];

@@ -26,9 +26,11 @@ void LoopRun::fill(LoopPoint& p) const {
   std::array<Jet, 2> wm{}, um{}, im{};
   for (int m = 0; m < 2; ++m) {
     if (!mode_[m].active()) continue;
-    wm[m] = mode_[m].jet(w_[m], p.tau, p.h[m]);
-    um[m] = mode_[m].jet(u_[m], p.tau, p.h[m]);
-    im[m] = mode_[m].jet(i_[m], p.tau, p.h[m]);
+    // h' = A h, h'' = A^2 h, once for the mode's three outputs
+    const V2 ah = mode_[m].A() * p.h[m], aah = mode_[m].A() * ah;
+    wm[m] = LoopMode::jet(w_[m], p.tau, p.h[m], ah, aah);
+    um[m] = LoopMode::jet(u_[m], p.tau, p.h[m], ah, aah);
+    im[m] = LoopMode::jet(i_[m], p.tau, p.h[m], ah, aah);
   }
   std::array<Jet, 2> u{};
   for (int j = 0; j < 2; ++j) {
@@ -221,13 +223,18 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   // the interior nodes from the cache (or directly), the end at h itself (exactly: the next
   // interval starts there)
   auto node = [&](std::size_t n, LoopPoint& p) {
-    if (n + 1 == tn.size() || cache == nullptr) {
-      eval(n + 1 == tn.size() ? h : tn[n], p);
+    if (n + 1 == tn.size()) {
+      eval(h, p);
       return;
     }
     p.tau = tn[n];
     for (int m = 0; m < 2; ++m) {
-      p.h[m] = mode_[m].active() && mode_[m].transient() ? cache->E[m][n] * mode_[m].z0() : V2{};
+      if (!mode_[m].active() || !mode_[m].transient()) {
+        p.h[m] = V2{};
+        continue;
+      }
+      // e^{A tau_n} z0, from the cache or formed here the same way
+      p.h[m] = (cache ? cache->E[m][n] : mode_[m].expm(tn[n])) * mode_[m].z0();
     }
     fill(p);
   };
@@ -366,21 +373,22 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     thread_local NodeExpsCache caches;
     thread_local std::vector<double> taus;
     const int tag = (mode_[0].active() ? 1 : 0) | (mode_[1].active() ? 2 : 0) | 8;
-    const NodeExps* cache =
-        ta != 0.0 ? nullptr
-                  : caches.get(tb, tag, mode_, taus, [](double hh, std::vector<double>& t) {
-                      t.clear();
-                      for (double xi : GL::abscissa()) {
-                        t.push_back(0.5 * hh * (1.0 - xi));
-                        t.push_back(0.5 * hh * (1.0 + xi));
-                      }
-                    });
-    if (cache == nullptr) {
+    if (ta != 0.0) {
       const std::complex<double> z = GL::integrate(f, ta, tb);
       x += z.real();
       y += z.imag();
       return;
     }
+    auto make_taus = [](double hh, std::vector<double>& t) {
+      t.clear();
+      for (double xi : GL::abscissa()) {
+        t.push_back(0.5 * hh * (1.0 - xi));
+        t.push_back(0.5 * hh * (1.0 + xi));
+      }
+    };
+    const NodeExps* cache = caches.get(tb, tag, mode_, taus, make_taus);
+    if (cache == nullptr) make_taus(tb, taus);
+    const std::vector<double>& tn = cache ? cache->tau : taus;
     // from the interval's start (every sampled leg's interval): the nodes' exponentials once per
     // interval length (NodeExps); node pairs tau = (h/2)(1 -+ x_i), weight (h/2) w_i
     const auto& ws = GL::weights();
@@ -396,12 +404,14 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
       gz[m] = dot(g[m], mode_[m].z0());
     }
     double sx = 0.0, sy = 0.0;
-    for (std::size_t n = 0; n < cache->tau.size(); ++n) {
-      const double tau = cache->tau[n];
+    for (std::size_t n = 0; n < tn.size(); ++n) {
+      const double tau = tn[n];
       double v = 0.0, d = 0.0;
       for (int m = 0; m < 2; ++m) {
         if (!mode_[m].active()) continue;
-        const V2 h = mode_[m].transient() ? cache->E[m][n] * mode_[m].z0() : V2{};
+        const V2 h = mode_[m].transient()
+                         ? (cache ? cache->E[m][n] : mode_[m].expm(tau)) * mode_[m].z0()
+                         : V2{};
         const Lin& w = w_[m];
         v += speed_coef_[m] * (w.c0 + w.c1 * tau + dot(w.c, h));
         if (yaw_coef_[m] != 0.0)

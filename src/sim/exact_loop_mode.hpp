@@ -176,6 +176,10 @@ class LoopMode {
   /// y, y', y'' of an output at tau, given h = h(tau) (h' = A h).
   Jet jet(const Lin& y, double tau, V2 h) const {
     const V2 ah = A_ * h, aah = A_ * ah;
+    return jet(y, tau, h, ah, aah);
+  }
+  /// The same with A h and A^2 h given (the outputs of one mode at one time share them).
+  static Jet jet(const Lin& y, double tau, V2 h, V2 ah, V2 aah) {
     return {y.c0 + y.c1 * tau + dot(y.c, h), y.c1 + dot(y.c, ah), dot(y.c, aah)};
   }
 

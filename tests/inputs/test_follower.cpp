@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <vector>
 
@@ -349,6 +350,97 @@ TEST(Ideal, IsThePlansWheelMotionWhateverThePose) {
   EXPECT_NEAR(w.j_right, -0.2 * (1.0 + 0.165) / 0.095, 1e-12);
   EXPECT_NEAR(w.j_left, -0.2 * (1.0 - 0.165) / 0.095, 1e-12);
   EXPECT_EQ(follower_wheel_motion(f, Pose2{}, 0.0, 1.0).j_right, 0.0);
+}
+
+// A sampled follower's instants are k T (T = 1 / controller_frequency, as the output clock forms
+// its row times), strictly inside the plan; ideal and controller_frequency = 0 have none.
+TEST(Sampling, InstantsAreMultiplesOfThePeriodInsideThePlan) {
+  FollowerParams p;
+  std::vector<double> t;
+  append_follower_samples(p, 0.26, t);
+  ASSERT_EQ(t.size(), 5u);  // 0.05 .. 0.25
+  for (std::size_t k = 0; k < t.size(); ++k) EXPECT_EQ(t[k], static_cast<double>(k + 1) * 0.05);
+  t.clear();
+  append_follower_samples(p, 0.25, t);  // t_end itself is not an interior instant
+  EXPECT_EQ(t.size(), 4u);
+  FollowerParams continuous = p;
+  continuous.controller_frequency = 0.0;
+  t.clear();
+  append_follower_samples(continuous, 1.0, t);
+  EXPECT_TRUE(t.empty());
+  EXPECT_FALSE(follower_is_sampled(continuous));
+  p.type = FollowerType::ideal;
+  EXPECT_FALSE(follower_is_sampled(p));
+  t.clear();
+  append_follower_samples(p, 1.0, t);
+  EXPECT_TRUE(t.empty());
+}
+
+// The ramp: from where the reference was at the sample to the command at the next sample (or the
+// plan's end), its slope the feedforward acceleration, the command held after it; the first ramp
+// starts at rest; at the plan's end the command is rest.
+TEST(Sampling, TheReferenceRampsToEachCommandByTheNextSample) {
+  const Path path = path_from_segments(Pose2{}, {line(2.0)});
+  const auto plan = std::make_shared<const SpeedPlan>(cruise_plan(path, 0.4));  // 5 s at 0.4 m/s
+  FollowerParams params;  // pure pursuit, 20 Hz
+  const FollowerMotion f{plan, params, kWheels};
+  ASSERT_TRUE(follower_samples_at(f, 0.0));
+  ASSERT_TRUE(follower_samples_at(f, 0.15));
+  ASSERT_FALSE(follower_samples_at(f, 0.17));
+  ASSERT_TRUE(follower_samples_at(f, 5.0));  // the plan's end
+  SampledReference ref;
+  // on the plan: pure pursuit commands the plan's speed at the next sample, v / r on both wheels
+  follower_sample(f, on_plan(*plan, 1.0), 0.4, 1.0, ref);
+  const double w = 0.4 / kWheels.radius;
+  EXPECT_EQ(ref.t0, 1.0);
+  EXPECT_EQ(ref.t1, 21.0 * 0.05);
+  EXPECT_EQ(ref.r0[0], 0.0);  // the first sample: from rest
+  EXPECT_NEAR(ref.r1[0], w, 1e-12);
+  EXPECT_NEAR(ref.r1[1], w, 1e-12);
+  double r = 0, l = 0, ar = 0, al = 0;
+  ref.at(1.025, r, l, ar, al);  // halfway
+  EXPECT_NEAR(r, 0.5 * w, 1e-12);
+  EXPECT_NEAR(ar, w / (ref.t1 - ref.t0), 1e-9);
+  ref.at(1.2, r, l, ar, al);  // past the ramp: the command, no acceleration
+  EXPECT_NEAR(r, w, 1e-12);
+  EXPECT_EQ(ar, 0.0);
+  // the next sample, 1 cm left of the line: its ramp starts where the last one ended and steers
+  // right (the left wheel faster)
+  Pose2 off = on_plan(*plan, 1.05);
+  off.y += 0.01;
+  follower_sample(f, off, 0.4, 1.05, ref);
+  EXPECT_NEAR(ref.r0[0], w, 1e-12);
+  EXPECT_GT(ref.r1[1], ref.r1[0]);
+  // a ramp that would pass the plan's end ends there, and the plan's end commands rest
+  follower_sample(f, on_plan(*plan, 4.99), 0.4, 4.99, ref);
+  EXPECT_EQ(ref.t1, 5.0);
+  EXPECT_EQ(ref.r1[0], 0.0);  // pure pursuit at the plan's end: at rest
+  follower_sample(f, on_plan(*plan, 5.0), 0.0, 5.0, ref);
+  ref.at(6.0, r, l, ar, al);
+  EXPECT_EQ(r, 0.0);
+  EXPECT_EQ(l, 0.0);
+  EXPECT_EQ(ar, 0.0);
+}
+
+// pure_pursuit with t_command reads the plan's speed there and its errors at t: on a plan that
+// accelerates, the command is the later speed; the lead (progress term) is measured at t.
+TEST(Sampling, PurePursuitCommandsThePlansSpeedWhereTheCommandIsDue) {
+  const Path path = path_from_segments(Pose2{}, {line(4.0)});
+  PlanPhase a;
+  a.t0 = 0.0;
+  a.t1 = 4.0;
+  a.a0 = 0.25;  // v = 0.25 t
+  a.segment = 0;
+  const SpeedPlan plan(path, {a});
+  const PurePursuitParams pp;
+  const Pose2 p = plan.at(2.0).pose;
+  const PurePursuitPoint now = pure_pursuit(plan, pp, p, 0.5, 2.0);
+  const PurePursuitPoint due = pure_pursuit(plan, pp, p, 0.5, 2.0, 2.05);
+  EXPECT_NEAR(now.command.v, 0.5, 1e-12);
+  // the robot is at the plan's point of t = 2, behind the plan of t = 2.05: no lead, no slowing
+  EXPECT_NEAR(due.command.v, 0.25 * 2.05, 1e-12);
+  EXPECT_EQ(due.lookahead, now.lookahead);
+  EXPECT_EQ(due.carrot_s, now.carrot_s);
 }
 
 TEST(Followers, FeedThePlansAccelerationsForward) {

@@ -67,6 +67,10 @@ TEST(MissionLoad, LegKeysOverrideLimitsAndFollower) {
   EXPECT_EQ(m.legs[0].follower.type, ddmr::FollowerType::ideal);
   EXPECT_EQ(m.legs[1].follower.type, ddmr::FollowerType::ramsete);
   EXPECT_EQ(m.legs[1].follower.ramsete.zeta, 0.5);
+  // Nav2's controller rate by default; ddmr's own pure-pursuit constants at theirs
+  EXPECT_EQ(m.legs[1].follower.controller_frequency, 20.0);
+  EXPECT_EQ(m.legs[1].follower.pure_pursuit.turn_heading_gain, 3.0);
+  EXPECT_EQ(m.legs[1].follower.pure_pursuit.progress_time_constant, 0.5);
   EXPECT_EQ(*m.legs[0].payload_mass, 5.0);
   EXPECT_EQ(m.legs[0].dwell_s, 3.0);
   // leg 1 starts where leg 0 was planned to end
@@ -82,10 +86,15 @@ TEST(MissionLoad, SetsReachMissionAndRobotKeys) {
   const ddmr::MissionSpec m = load_mission_text(
       text, "m.toml",
       {"limits.max_speed=0.4", "leg[1].payload_mass=3", "follower.lookahead_dist=0.8",
+       "follower.controller_frequency=0", "follower.progress_time_constant=0.25",
+       "follower.turn_heading_gain=2",
        "repeat=2", "motor.resistance=0.8", "leg[0].follower.type=ideal"});
   EXPECT_EQ(m.legs[0].limits.max_speed, 0.4);
   EXPECT_EQ(*m.legs[1].payload_mass, 3.0);
   EXPECT_EQ(m.legs[1].follower.pure_pursuit.lookahead_dist, 0.8);
+  EXPECT_EQ(m.legs[1].follower.controller_frequency, 0.0);
+  EXPECT_EQ(m.legs[1].follower.pure_pursuit.progress_time_constant, 0.25);
+  EXPECT_EQ(m.legs[1].follower.pure_pursuit.turn_heading_gain, 2.0);
   EXPECT_EQ(m.legs[0].follower.type, ddmr::FollowerType::ideal);
   EXPECT_EQ(m.repeat, 2);
   EXPECT_EQ(m.robot.robot.motor.resistance, 0.8);
@@ -176,6 +185,8 @@ TEST(MissionLoad, EveryBadValueIsRefusedWithItsPosition) {
        "\"ideal\", got \"pure_persuit\" [hint: did you mean \"pure_pursuit\"?]"},
       {"zeta out of (0, 1)", std::string("[follower]\nzeta = 1.5\n") + kLeg, {},
        "m.toml:2:8: follower.zeta: must be in (0, 1); expected 0 < zeta < 1, got 1.5"},
+      {"negative controller frequency", std::string("[follower]\ncontroller_frequency = -20\n") + kLeg, {},
+       "m.toml:2:24: follower.controller_frequency: must be >= 0; expected >= 0, got -20"},
       {"leg follower key", std::string(kLeg) + "follower = { lookahead_dist = -1 }\n", {},
        "m.toml:3:31: leg[0].follower.lookahead_dist: must be > 0; expected > 0, got -1"},
       {"lookahead bounds crossed", std::string("[follower]\nmin_lookahead_dist = 2.0\n") + kLeg, {},
