@@ -92,16 +92,11 @@ struct NodeExps {
     }
     return true;
   }
-  /// Forms e^{A tau_n} of each active mode (tag bit m) at the offsets in `taus` (the buffers are
-  /// reserved once, so that a warm cache does not allocate).
+  /// Forms e^{A tau_n} of each active mode (tag bit m) at the offsets in `taus`.
   void set(double h_in, int tag_in, const std::array<LoopMode, 2>& modes,
            const std::vector<double>& taus) {
     h = h_in;
     tag = tag_in;
-    if (tau.capacity() < 64) {
-      tau.reserve(64);
-      for (auto& e : E) e.reserve(64);
-    }
     tau.assign(taus.begin(), taus.end());
     for (int m = 0; m < 2; ++m) {
       A[m] = modes[m].A();
@@ -120,6 +115,14 @@ struct NodeExpsCache {
   std::array<NodeExps, 8> slot;
   std::size_t next = 0;
   double last_miss = -1.0;
+  /// Every slot's buffers at once (the thread's first run), so that later runs do not allocate
+  /// when a slot is first filled (a grid has at most a few dozen nodes).
+  NodeExpsCache() {
+    for (NodeExps& e : slot) {
+      e.tau.reserve(64);
+      for (auto& v : e.E) v.reserve(64);
+    }
+  }
   /// The entry for (h, tag, modes), formed from make_taus(h, taus) if none holds it and h was
   /// the last miss too; else null.
   template <class MakeTaus>

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "ddmr/inputs/follower.hpp"
@@ -141,24 +142,31 @@ TEST(FollowerRun, CrossTrackOnAFigureEightIsUnderOneCentimetre) {
   // Two tangent circles of radius 2 m (left, then right: 8 m x 4 m, 25.1 m) at 0.5 m/s on the
   // P3-DX, from rest to rest: the curvature flips from +1/2 to -1/2 at the tangent point, where
   // pure pursuit (Nav2's defaults, lookahead 0.6 m) cuts across; RAMSETE tracks the plan's pose.
-  // Measured: pure pursuit 6.3 mm RMS (9.7 mm at R = 1.5 m, 17.7 mm at R = 1 m: its corner
-  // cutting grows as L^2 / R), RAMSETE 0.07 mm.
+  // Measured (sampled at 20 Hz, the default): pure pursuit 5.7 mm RMS, RAMSETE 0.25 mm; with the
+  // continuous laws 6.3 mm (9.7 mm at R = 1.5 m, 17.7 mm at R = 1 m: its corner cutting grows as
+  // L^2 / R) and 0.07 mm.
   const double R = 2.0;
+  for (const double hz : {20.0, 0.0})
   for (FollowerType type : {FollowerType::pure_pursuit, FollowerType::ramsete}) {
     Scenario s = p3dx_scenario();
     const Path path = path_from_segments(Pose2{}, {arc(R, 2.0 * kPi), arc(R, -2.0 * kPi)});
     const auto plan = plan_of(path, 0.5, s, type == FollowerType::pure_pursuit);
     s = follower_scenario(plan, type);
+    std::get<FollowerMotion>(s.motion->profile).params.controller_frequency = hz;
     CollectSink rows;
     const SimulationResult r = simulate(s, &rows);
     ASSERT_TRUE(r.ok()) << r.failure_cause;
     double rms = 0.0, max = 0.0;
     cross_track(s, rows.rows, plan->duration(), rms, max);
-    RecordProperty(type == FollowerType::ramsete ? "ramsete_rms_m" : "pure_pursuit_rms_m",
+    RecordProperty(std::string(type == FollowerType::ramsete ? "ramsete" : "pure_pursuit") +
+                       (hz > 0.0 ? "_sampled_rms_m" : "_continuous_rms_m"),
                    std::to_string(rms));
-    std::printf("figure-eight R %.2f: %s cross-track rms %.4g m, max %.4g m, final error %.3g m\n",
-                R, type == FollowerType::ramsete ? "ramsete" : "pure_pursuit", rms, max,
-                r.tracking->final_position_error_m);
+    std::printf(
+        "figure-eight R %.2f, %g Hz: %s cross-track rms %.4g m, max %.4g m, final error %.3g m\n",
+        R, hz, type == FollowerType::ramsete ? "ramsete" : "pure_pursuit", rms, max,
+        r.tracking->final_position_error_m);
+    // the sampled run is solved in closed form, the continuous one by the ODE
+    EXPECT_EQ(r.solver.exact, hz > 0.0);
     EXPECT_LT(rms, 0.01);
     // the run's own report measures the same rows (over the settling second too)
     ASSERT_TRUE(r.tracking.has_value());
