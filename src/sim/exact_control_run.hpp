@@ -113,7 +113,7 @@ struct NodeExps {
 /// forms the same exponentials itself).
 struct NodeExpsCache {
   std::array<NodeExps, 8> slot;
-  std::size_t next = 0;
+  std::size_t next = 0, hit = 0;
   double last_miss = -1.0;
   /// Every slot's buffers at once (the thread's first run), so that later runs do not allocate
   /// when a slot is first filled (a grid has at most a few dozen nodes).
@@ -128,12 +128,17 @@ struct NodeExpsCache {
   template <class MakeTaus>
   const NodeExps* get(double h, int tag, const std::array<LoopMode, 2>& modes,
                       std::vector<double>& taus, MakeTaus&& make_taus) {
-    for (const NodeExps& e : slot) {
-      if (e.holds(h, tag, modes)) return &e;
+    if (slot[hit].holds(h, tag, modes)) return &slot[hit];  // mostly the last one found
+    for (std::size_t k = 0; k < slot.size(); ++k) {
+      if (slot[k].holds(h, tag, modes)) {
+        hit = k;
+        return &slot[k];
+      }
     }
     const bool again = h == last_miss;
     last_miss = h;
     if (!again) return nullptr;
+    hit = next;
     NodeExps& e = slot[next];
     next = (next + 1) % slot.size();
     make_taus(h, taus);

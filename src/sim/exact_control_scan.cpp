@@ -220,21 +220,17 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
       caches.get(h, tag, mode_, nodes, [this](double hh, std::vector<double>& t) { grid(hh, t); });
   if (cache == nullptr) grid(h, nodes);
   const std::vector<double>& tn = cache ? cache->tau : nodes;
-  // the interior nodes from the cache (or directly), the end at h itself (exactly: the next
-  // interval starts there)
+  // the nodes from the cache (or formed the same way here); the grid ends at h itself (exactly:
+  // the next interval starts there)
   auto node = [&](std::size_t n, LoopPoint& p) {
-    if (n + 1 == tn.size()) {
-      eval(h, p);
-      return;
-    }
-    p.tau = tn[n];
+    p.tau = n + 1 == tn.size() ? h : tn[n];  // the last offset is h itself
     for (int m = 0; m < 2; ++m) {
       if (!mode_[m].active() || !mode_[m].transient()) {
         p.h[m] = V2{};
         continue;
       }
       // e^{A tau_n} z0, from the cache or formed here the same way
-      p.h[m] = (cache ? cache->E[m][n] : mode_[m].expm(tn[n])) * mode_[m].z0();
+      p.h[m] = (cache ? cache->E[m][n] : mode_[m].expm(p.tau)) * mode_[m].z0();
     }
     fill(p);
   };
