@@ -148,7 +148,9 @@ struct MissionResult {
   double cross_track_max_m() const;
 };
 
-/// Rows of the cross-track statistics when no sink asks for the output clock, s.
+/// Rows of the cross-track statistics when no sink asks for the output clock, s: the default
+/// controller period (follower.controller_frequency 20 Hz), so that a sampled leg's rows fall on
+/// its samples.
 inline constexpr double kSummaryRowInterval = 0.05;
 /// How far (m) the last leg's planned end may be from the first leg's planned start, with more
 /// than one round, before a warning says that the route does not close (every round drives the
