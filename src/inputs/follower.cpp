@@ -203,6 +203,32 @@ WheelMotion planned_wheel_motion(const SpeedPlan& plan, const WheelGeometry& whe
   return planned_motion(plan, plan.at(t), wheels, t);
 }
 
+namespace {
+
+/// The command of a pose-feedback law (pure_pursuit, ramsete) at pose p and time t, with the
+/// plan's speeds read at t_command; st: the plan's state at t if the caller has it (RAMSETE reads
+/// it; pure pursuit takes its own); sets `rotating` when pure pursuit turns in place toward its
+/// carrot.
+UnicycleCommand law_command(const FollowerMotion& f, const PlanState* st, const Pose2& p,
+                            double v_now, double t, double t_command, bool& rotating) {
+  rotating = false;
+  if (f.params.type == FollowerType::pure_pursuit) {
+    const PurePursuitPoint q = pure_pursuit(*f.plan, f.params.pure_pursuit, p, v_now, t, t_command);
+    rotating = q.rotating;
+    return q.command;
+  }
+  // RAMSETE: the errors against the plan's pose at t, its speeds where the command is due
+  PlanState desired = st ? *st : f.plan->at(t);
+  if (t_command != t) {
+    const PlanState nx = f.plan->at(t_command);
+    desired.speed = nx.speed;
+    desired.yaw_rate = nx.yaw_rate;
+  }
+  return ramsete(desired, f.params.ramsete, p);
+}
+
+}  // namespace
+
 WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, double v_now,
                                   double t) {
   const SpeedPlan& plan = *f.plan;
@@ -210,20 +236,9 @@ WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, doubl
   // the feedforward: the plan's wheel accelerations and jerks
   WheelMotion w = planned_motion(plan, st, f.wheels, t);
   if (f.params.type == FollowerType::ideal) return w;
-  UnicycleCommand c;
-  switch (f.params.type) {
-    case FollowerType::ideal:
-      break;
-    case FollowerType::pure_pursuit: {
-      const PurePursuitPoint q = pure_pursuit(plan, f.params.pure_pursuit, p, v_now, t);
-      c = q.command;
-      if (q.rotating) w.a_right = w.a_left = w.j_right = w.j_left = 0.0;  // a constant rate
-      break;
-    }
-    case FollowerType::ramsete:
-      c = ramsete(st, f.params.ramsete, p);
-      break;
-  }
+  bool rotating = false;
+  const UnicycleCommand c = law_command(f, &st, p, v_now, t, t, rotating);
+  if (rotating) w.a_right = w.a_left = w.j_right = w.j_left = 0.0;  // a constant rate
   to_wheels(c.v, c.omega, f.wheels, w.w_right, w.w_left);
   return w;
 }
@@ -293,18 +308,15 @@ void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, doub
     return;
   }
   // the law's errors at the sample, the plan's speeds where the command is due
-  UnicycleCommand c;
-  if (f.params.type == FollowerType::pure_pursuit) {
-    c = pure_pursuit(*f.plan, f.params.pure_pursuit, p, v_now, t, ref.t1).command;
-  } else {
-    PlanState desired = f.plan->at(t);
-    const PlanState nx = f.plan->at(ref.t1);
-    desired.speed = nx.speed;
-    desired.yaw_rate = nx.yaw_rate;
-    c = ramsete(desired, f.params.ramsete, p);
-  }
+  bool rotating = false;
+  const UnicycleCommand c = law_command(f, nullptr, p, v_now, t, ref.t1, rotating);
   to_wheels(c.v, c.omega, f.wheels, ref.r1[0], ref.r1[1]);
   ref.started = true;
+}
+
+void follower_sample_if_due(const FollowerMotion& f, const Pose2& p, double v_now, double t,
+                            SampledReference& ref) {
+  if (!ref.started || follower_samples_at(f, t)) follower_sample(f, p, v_now, t, ref);
 }
 
 PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, double t) {

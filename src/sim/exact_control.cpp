@@ -29,8 +29,9 @@ bool LoopRun::begin_interval(double ta, double tb) {
   const double h = tb - ta;
   // the profile inside the interval (away from its corners): r_j = w_j(mid) + a_j (tau - h/2); a
   // sampled follower's ramp from its last sample, taken from the state at ta when one falls there
-  if (sampled_ && (!held_.started || follower_samples_at(*follower_, ta))) {
-    follower_sample(*follower_, Pose2{x_a_, y_a_, phi_a_}, 0.5 * c_.r * (wR_ + wL_), ta, held_);
+  if (sampled_) {
+    follower_sample_if_due(*follower_, Pose2{x_a_, y_a_, phi_a_}, body_speed(c_, wR_, wL_), ta,
+                           held_);
   }
   const WheelMotion mid = sampled_ ? held_.motion(ta + 0.5 * h)
                                    : wheel_motion(profile_, ta + 0.5 * h, c_.r, c_.b);

@@ -170,6 +170,13 @@ class LoopRun {
       speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
       yaw_coef_[m] = c_.q * (T_[0][m] - T_[1][m]);
     }
+    // int P_j = sum_{m,n} T_jm T_jn int u_m i_n; P's weights are the sum over the wheels
+    for (int j = 0; j < 2; ++j) {
+      power_weights_[j] = {T_[j][0] * T_[j][0], T_[j][0] * T_[j][1], T_[j][1] * T_[j][0],
+                           T_[j][1] * T_[j][1]};
+    }
+    const M2 &wr = power_weights_[0], &wl = power_weights_[1];
+    power_weights_[lf_power] = {wr.a11 + wl.a11, wr.a12 + wl.a12, wr.a21 + wl.a21, wr.a22 + wl.a22};
   }
 
   /// False if a closed-loop matrix is not stable (the run cannot start).
@@ -188,6 +195,8 @@ class LoopRun {
   void scan_pair(const LoopPoint& a, const LoopPoint& b);
   void cut(int fn, const LoopPoint& at);
   void scan(double h, std::vector<double>& nodes, LoopPoint& pend);
+  std::array<double, 2> mode_products(const LoopPoint& a, const LoopPoint& b, const M2& W0,
+                                      const M2& W1) const;
   double power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const;
   double speed_integral(const LoopPoint& a, const LoopPoint& b) const;
   double omega_integral(int m, double tau, V2 h) const;
@@ -234,6 +243,7 @@ class LoopRun {
   mutable std::array<std::array<std::array<std::array<M2, 2>, 2>, 2>, 2> X_{};
   mutable bool has_X_[2][2] = {{false, false}, {false, false}};
   std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
+  std::array<M2, 3> power_weights_{};  // P_R, P_L, P: the weights of int u_m i_n
   // the current interval: each mode's outputs, the wheels' reference r_j = r0 + r1 tau
   std::array<Lin, 2> w_{}, u_{}, i_{}, e_{};
   std::array<double, 2> ref0_{}, ref1_{};

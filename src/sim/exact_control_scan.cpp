@@ -89,30 +89,39 @@ void LoopRun::track(const LoopPoint& p) {
   u_max_ = std::max({u_max_, std::abs(p.f[lf_u_right].f), std::abs(p.f[lf_u_left].f)});
 }
 
-// int P_R, P_L or P over [a, b]: int V_j i_j = sum_{m,n} T_jm T_jn int u_m i_n (a cross-mode
-// product for the planar body's single motors; for the bus sum_j T_jm T_jn = 0 when m != n).
-double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const {
-  double s = 0.0;
+// sum_{m,n} W_k,mn int u_m i_n over [a, b] for two weight sets k (int V_j i_j has the weights
+// T_jm T_jn, a cross-mode product for the planar body's single motors; P's are their sum, in
+// which the cross-mode weights cancel): each mode product formed once for both, and only where a
+// weight is not 0.
+std::array<double, 2> LoopRun::mode_products(const LoopPoint& a, const LoopPoint& b,
+                                             const M2& W0, const M2& W1) const {
+  std::array<double, 2> e{};
   // each mode's int h and int tau h over [a, b], shared by the products
   std::array<V2, 2> H0{}, H1{};
   for (int m = 0; m < 2; ++m) {
     if (mode_[m].active()) mode_[m].h_integrals(a.tau, a.h[m], b.tau, b.h[m], H0[m], H1[m]);
   }
+  auto at = [](const M2& W, int m, int n) {
+    return m == 0 ? (n == 0 ? W.a11 : W.a12) : (n == 0 ? W.a21 : W.a22);
+  };
   for (int m = 0; m < 2; ++m) {
     if (!mode_[m].active()) continue;
     for (int n = 0; n < 2; ++n) {
       if (!mode_[n].active()) continue;
-      double coef = 0.0;
-      for (int j = 0; j < 2; ++j) {
-        if (fn == lf_power || fn == j) coef += T_[j][m] * T_[j][n];
-      }
-      if (coef == 0.0) continue;
-      coef *= LoopMode::product(u_[m], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]}, b.tau,
-                                {b.h[m], b.h[n]}, H0[m], H1[m], H0[n], H1[n]);
-      s += coef;
+      const double w0 = at(W0, m, n), w1 = at(W1, m, n);
+      if (w0 == 0.0 && w1 == 0.0) continue;
+      const double q = LoopMode::product(u_[m], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]}, b.tau,
+                                         {b.h[m], b.h[n]}, H0[m], H1[m], H0[n], H1[n]);
+      e[0] += w0 * q;
+      e[1] += w1 * q;
     }
   }
-  return s;
+  return e;
+}
+
+// int P_R, P_L or P over [a, b].
+double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const {
+  return mode_products(a, b, power_weights_[fn], M2{})[0];
 }
 
 double LoopRun::omega_integral(int m, double tau, V2 h) const {
@@ -254,26 +263,10 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   int first = 0;
   if (last_cut_[lf_power_right].tau == 0.0 && last_cut_[lf_power_left].tau == 0.0) {
     // neither motor's power changed sign: both integrals over the whole interval from one set of
-    // mode products (u_m i_n, shared by P_R and P_L with their own weights T_jm T_jn)
-    double e[2] = {0.0, 0.0};
-    std::array<V2, 2> H0{}, H1{};
-    const LoopPoint& a = last_cut_[lf_power_right];
-    for (int m = 0; m < 2; ++m) {
-      if (mode_[m].active()) mode_[m].h_integrals(a.tau, a.h[m], pend.tau, pend.h[m], H0[m], H1[m]);
-    }
-    for (int m = 0; m < 2; ++m) {
-      if (!mode_[m].active()) continue;
-      for (int n = 0; n < 2; ++n) {
-        if (!mode_[n].active()) continue;
-        const double wR = T_[0][m] * T_[0][n], wL = T_[1][m] * T_[1][n];
-        if (wR == 0.0 && wL == 0.0) continue;
-        const double q = LoopMode::product(u_[m], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]},
-                                           pend.tau, {pend.h[m], pend.h[n]}, H0[m], H1[m], H0[n],
-                                           H1[n]);
-        e[0] += wR * q;
-        e[1] += wL * q;
-      }
-    }
+    // mode products
+    const std::array<double, 2> e =
+        mode_products(last_cut_[lf_power_right], pend, power_weights_[lf_power_right],
+                      power_weights_[lf_power_left]);
     for (int j = 0; j < 2; ++j) {
       (e[j] > 0.0 ? drawn_ : returned_)[j] += std::abs(e[j]);
       interval_net_[j] += e[j];

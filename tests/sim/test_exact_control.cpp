@@ -246,6 +246,22 @@ TEST(ExactControl, EveryFieldMatchesTheOde) {
 
 // With a sink: the rows of simulate() (same clock, times and columns; a row on a corner takes the
 // value after it, the last row the reference at the end), against the ODE's rows on a 10 ms clock.
+/// Every column of the closed form's rows against the ODE's, row by row. The ODE's error in a row
+/// at rtol 1e-10: its speed error (~3e-9 rad/s) times the loop gain in the voltages and currents
+/// (~3e-8 V, ~4e-8 A), ~1e-9 of the energy, ~1e-11 m: 1e-7 of each column's scale covers every
+/// column.
+void expect_rows_match(const CollectSink& ex_rows, const CollectSink& ode_rows) {
+  ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
+  for (const SampleColumn& col : kSampleColumns) {
+    double scale = 0.0, worst = 0.0;
+    for (const Sample& r : ode_rows.rows) scale = std::max(scale, std::abs(r.*col.field));
+    for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
+      worst = std::max(worst, std::abs(ex_rows.rows[n].*col.field - ode_rows.rows[n].*col.field));
+    }
+    EXPECT_LE(worst, 1e-7 * scale + 1e-12) << col.name;
+  }
+}
+
 TEST(ExactControl, RowsMatchTheOdeRows) {
   for (std::size_t which : {std::size_t{1}, std::size_t{2}, std::size_t{3}}) {
     Case k = cases()[which];
@@ -263,19 +279,7 @@ TEST(ExactControl, RowsMatchTheOdeRows) {
     ASSERT_TRUE(od.ok());
     ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
     ASSERT_EQ(ex->solver.samples, ex_rows.rows.size());
-    for (const SampleColumn& col : kSampleColumns) {
-      double scale = 0.0;
-      for (const Sample& r : ode_rows.rows) scale = std::max(scale, std::abs(r.*col.field));
-      // the ODE's error in a row at rtol 1e-10: its speed error (~3e-9 rad/s) times the loop gain
-      // in the voltages and currents (~3e-8 V, ~4e-8 A), ~1e-9 of the energy, ~1e-11 m: 1e-7 of
-      // each column's scale covers every column
-      const double tol = 1e-7 * scale + 1e-12;
-      double worst = 0.0;
-      for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
-        worst = std::max(worst, std::abs(ex_rows.rows[n].*col.field - ode_rows.rows[n].*col.field));
-      }
-      EXPECT_LE(worst, tol) << col.name;
-    }
+    expect_rows_match(ex_rows, ode_rows);
     for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
       ASSERT_EQ(ex_rows.rows[n].time_s, ode_rows.rows[n].time_s);
     }
@@ -330,65 +334,75 @@ Scenario ideal_follower_leg(DynamicsModel dynamics, double radius = 1.5, double 
   return s;
 }
 
+/// A follower leg in closed form and on dopri5 (rtol, atol 1e-2 rtol), with rows.
+struct LegRuns {
+  std::optional<SimulationResult> ex;
+  SimulationResult od;
+  CollectSink ex_rows, ode_rows;
+};
+
+void run_leg_both_ways(const Scenario& s, LegRuns& r, double rtol = 1e-10) {
+  ASSERT_TRUE(exact_applicable(s)) << exact_not_applicable_reason(s);
+  r.ex = simulate_exact(s, &r.ex_rows, {});
+  ASSERT_TRUE(r.ex.has_value());
+  ASSERT_TRUE(r.ex->ok()) << r.ex->failure_cause;
+  Scenario d = s;
+  d.simulation.method = IntegratorMethod::dopri5;
+  d.simulation.rtol = rtol;
+  d.simulation.atol = 1e-2 * rtol;
+  r.od = simulate(d, &r.ode_rows);
+  ASSERT_TRUE(r.od.ok()) << r.od.failure_cause;
+}
+
+/// Every field of a follower leg's result against the ODE's: the energies, the final pose and
+/// distance, the peaks, the tracking report (wheel-speed and cross-track errors, the final errors
+/// against the plan's end pose), and every row.
+void expect_leg_matches_ode(const LegRuns& r, const char* what) {
+  const SimulationResult &ex = *r.ex, &od = r.od;
+  const double E = od.energy.drawn_J;
+  EXPECT_NEAR(ex.energy.net_J, od.energy.net_J, kSmooth * E);
+  EXPECT_NEAR(ex.energy.right_J, od.energy.right_J, kSmooth * E);
+  EXPECT_NEAR(ex.energy.copper_loss_J, od.energy.copper_loss_J, kSmooth * E);
+  EXPECT_NEAR(ex.energy.drawn_J, od.energy.drawn_J, kSigned * E);
+  EXPECT_NEAR(ex.energy.returned_J, od.energy.returned_J, kSigned * E);
+  EXPECT_NEAR(ex.energy.returned_left_J, od.energy.returned_left_J, kSigned * E);
+  EXPECT_LE(std::abs(ex.energy.balance_residual_J), 1e-12 * E);
+  EXPECT_NEAR(ex.final.x_m, od.final.x_m, kPose);
+  EXPECT_NEAR(ex.final.y_m, od.final.y_m, kPose);
+  EXPECT_NEAR(ex.final.heading_rad, od.final.heading_rad, kPose);
+  EXPECT_NEAR(*ex.distance_m, *od.distance_m, kPose);
+  expect_peak("current", ex.peak.current_A, od.peak.current_A);
+  expect_peak("power", ex.peak.power_W, od.peak.power_W);
+  const TrackingReport &t = *ex.tracking, &u = *od.tracking;
+  EXPECT_NEAR(t.max_wheel_speed_error_radps, u.max_wheel_speed_error_radps,
+              1e-8 * u.peak_reference_wheel_speed_radps);
+  EXPECT_NEAR(t.max_cross_track_m, u.max_cross_track_m, kPose);
+  EXPECT_NEAR(t.rms_cross_track_m, u.rms_cross_track_m, kPose);
+  EXPECT_NEAR(t.final_position_error_m, u.final_position_error_m, kPose);
+  EXPECT_NEAR(t.final_heading_error_rad, u.final_heading_error_rad, kPose);
+  EXPECT_EQ(t.peak_reference_wheel_speed_radps, u.peak_reference_wheel_speed_radps);
+  expect_rows_match(r.ex_rows, r.ode_rows);
+  std::printf("[exact-control] %s: %llu intervals; dopri5 %llu steps + %llu rejected\n", what,
+              static_cast<unsigned long long>(ex.solver.stats.steps),
+              static_cast<unsigned long long>(od.solver.stats.steps),
+              static_cast<unsigned long long>(od.solver.stats.rejected_steps));
+}
+
 // A mission leg with the `ideal` follower: every field against the ODE, the cross-track error
 // (the ODE's observer measures it at its rows; the closed form at the same rows) and the final
 // errors against the plan's end pose; with rows.
 TEST(ExactControl, IdealFollowerLegMatchesTheOde) {
   for (DynamicsModel dyn : {DynamicsModel::planar, DynamicsModel::per_wheel}) {
-    const Scenario s = ideal_follower_leg(dyn);
-    ASSERT_TRUE(exact_applicable(s)) << exact_not_applicable_reason(s);
-    CollectSink ex_rows, ode_rows;
-    const std::optional<SimulationResult> ex = simulate_exact(s, &ex_rows, {});
-    ASSERT_TRUE(ex.has_value());
-    ASSERT_TRUE(ex->ok()) << ex->failure_cause;
-    Scenario d = s;
-    d.simulation.method = IntegratorMethod::dopri5;
-    d.simulation.rtol = 1e-10;
-    d.simulation.atol = 1e-12;
-    const SimulationResult od = simulate(d, &ode_rows);
-    ASSERT_TRUE(od.ok()) << od.failure_cause;
-    const double E = od.energy.drawn_J;
-    EXPECT_NEAR(ex->energy.net_J, od.energy.net_J, kSmooth * E);
-    EXPECT_NEAR(ex->energy.right_J, od.energy.right_J, kSmooth * E);
-    EXPECT_NEAR(ex->energy.copper_loss_J, od.energy.copper_loss_J, kSmooth * E);
-    EXPECT_NEAR(ex->energy.drawn_J, od.energy.drawn_J, kSigned * E);
-    EXPECT_NEAR(ex->energy.returned_left_J, od.energy.returned_left_J, kSigned * E);
-    EXPECT_LE(std::abs(ex->energy.balance_residual_J), 1e-12 * E);
-    EXPECT_NEAR(ex->final.x_m, od.final.x_m, kPose);
-    EXPECT_NEAR(ex->final.y_m, od.final.y_m, kPose);
-    EXPECT_NEAR(ex->final.heading_rad, od.final.heading_rad, kPose);
-    EXPECT_NEAR(*ex->distance_m, *od.distance_m, kPose);
-    expect_peak("current", ex->peak.current_A, od.peak.current_A);
-    expect_peak("power", ex->peak.power_W, od.peak.power_W);
-    const TrackingReport &t = *ex->tracking, &u = *od.tracking;
-    EXPECT_NEAR(t.max_wheel_speed_error_radps, u.max_wheel_speed_error_radps,
-                1e-8 * u.peak_reference_wheel_speed_radps);
+    LegRuns r;
+    run_leg_both_ways(ideal_follower_leg(dyn), r);
+    if (HasFatalFailure()) return;
+    expect_leg_matches_ode(r, dyn == DynamicsModel::planar ? "ideal follower leg (planar)"
+                                                           : "ideal follower leg (per wheel)");
     // the loops' real transient where the references jump (line to arc): the error is the jump
     // itself at that row, and the robot leaves the path by a few micrometres before the integral
     // action brings it back
-    EXPECT_GT(t.max_wheel_speed_error_radps, 0.1);
-    EXPECT_GT(t.max_cross_track_m, 1e-6);
-    EXPECT_NEAR(t.max_cross_track_m, u.max_cross_track_m, kPose);
-    EXPECT_NEAR(t.rms_cross_track_m, u.rms_cross_track_m, kPose);
-    EXPECT_NEAR(t.final_position_error_m, u.final_position_error_m, kPose);
-    EXPECT_NEAR(t.final_heading_error_rad, u.final_heading_error_rad, kPose);
-    EXPECT_EQ(t.peak_reference_wheel_speed_radps, u.peak_reference_wheel_speed_radps);
-    ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
-    for (const SampleColumn& col : kSampleColumns) {
-      double scale = 0.0, worst = 0.0;
-      for (const Sample& r : ode_rows.rows) scale = std::max(scale, std::abs(r.*col.field));
-      for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
-        worst = std::max(worst, std::abs(ex_rows.rows[n].*col.field - ode_rows.rows[n].*col.field));
-      }
-      EXPECT_LE(worst, 1e-7 * scale + 1e-12) << col.name;  // as RowsMatchTheOdeRows
-    }
-    std::printf(
-        "[exact-control] ideal follower leg (%s): %llu intervals; dopri5 %llu steps + %llu "
-        "rejected\n",
-        dyn == DynamicsModel::planar ? "planar" : "per wheel",
-        static_cast<unsigned long long>(ex->solver.stats.steps),
-        static_cast<unsigned long long>(od.solver.stats.steps),
-        static_cast<unsigned long long>(od.solver.stats.rejected_steps));
+    EXPECT_GT(r.ex->tracking->max_wheel_speed_error_radps, 0.1);
+    EXPECT_GT(r.ex->tracking->max_cross_track_m, 1e-6);
   }
 }
 
@@ -396,7 +410,9 @@ TEST(ExactControl, IdealFollowerLegMatchesTheOde) {
 // samples, each sample from the pose there), started 3 cm off the path and 0.1 rad off its
 // heading, so that the law's feedback acts: every field against the ODE, which takes the same
 // samples at its segment bounds. The ODE's error at a sample feeds the next command, so the
-// agreement is the ODE's own error carried through a stable loop: the same tolerances hold.
+// agreement is the ODE's own error carried through a stable loop: the same tolerances hold, with
+// the ODE at rtol 1e-13: starting 0.1 rad off, the robot's speed changes sign (|v| has a kink
+// there), and the ODE's distance at rtol 1e-10 is off by 1.6e-8 m; at 1e-13 it agrees to 1e-10 m.
 TEST(ExactControl, SampledFollowerLegsMatchTheOde) {
   for (FollowerType type : {FollowerType::pure_pursuit, FollowerType::ramsete}) {
     Scenario s = ideal_follower_leg(DynamicsModel::planar);
@@ -405,49 +421,14 @@ TEST(ExactControl, SampledFollowerLegsMatchTheOde) {
     ASSERT_EQ(f.params.controller_frequency, 20.0);  // Nav2's default
     s.initial.y += 0.03;
     s.initial.heading -= 0.1;
-    ASSERT_TRUE(exact_applicable(s)) << exact_not_applicable_reason(s);
-    CollectSink ex_rows, ode_rows;
-    const std::optional<SimulationResult> ex = simulate_exact(s, &ex_rows, {});
-    ASSERT_TRUE(ex.has_value());
-    ASSERT_TRUE(ex->ok()) << ex->failure_cause;
-    Scenario d = s;
-    d.simulation.method = IntegratorMethod::dopri5;
-    d.simulation.rtol = 1e-10;
-    d.simulation.atol = 1e-12;
-    const SimulationResult od = simulate(d, &ode_rows);
-    ASSERT_TRUE(od.ok()) << od.failure_cause;
-    const double E = od.energy.drawn_J;
-    EXPECT_NEAR(ex->energy.net_J, od.energy.net_J, kSmooth * E);
-    EXPECT_NEAR(ex->energy.copper_loss_J, od.energy.copper_loss_J, kSmooth * E);
-    EXPECT_NEAR(ex->energy.drawn_J, od.energy.drawn_J, kSigned * E);
-    EXPECT_NEAR(ex->energy.returned_J, od.energy.returned_J, kSigned * E);
-    EXPECT_LE(std::abs(ex->energy.balance_residual_J), 1e-12 * E);
-    EXPECT_NEAR(ex->final.x_m, od.final.x_m, kPose);
-    EXPECT_NEAR(ex->final.y_m, od.final.y_m, kPose);
-    EXPECT_NEAR(ex->final.heading_rad, od.final.heading_rad, kPose);
-    expect_peak("current", ex->peak.current_A, od.peak.current_A);
-    const TrackingReport &t = *ex->tracking, &u = *od.tracking;
+    LegRuns r;
+    run_leg_both_ways(s, r, 1e-13);
+    if (HasFatalFailure()) return;
+    expect_leg_matches_ode(r, type == FollowerType::ramsete ? "sampled ramsete leg"
+                                                            : "sampled pure pursuit leg");
     // the feedback brought the robot onto the path: it started 3 cm off
-    EXPECT_GT(t.max_cross_track_m, 0.02);
-    EXPECT_LT(t.final_position_error_m, 0.01);
-    EXPECT_NEAR(t.max_cross_track_m, u.max_cross_track_m, kPose);
-    EXPECT_NEAR(t.rms_cross_track_m, u.rms_cross_track_m, kPose);
-    EXPECT_NEAR(t.max_wheel_speed_error_radps, u.max_wheel_speed_error_radps,
-                1e-8 * u.peak_reference_wheel_speed_radps);
-    ASSERT_EQ(ex_rows.rows.size(), ode_rows.rows.size());
-    for (const SampleColumn& col : kSampleColumns) {
-      double scale = 0.0, worst = 0.0;
-      for (const Sample& r : ode_rows.rows) scale = std::max(scale, std::abs(r.*col.field));
-      for (std::size_t n = 0; n < ex_rows.rows.size(); ++n) {
-        worst = std::max(worst, std::abs(ex_rows.rows[n].*col.field - ode_rows.rows[n].*col.field));
-      }
-      EXPECT_LE(worst, 1e-7 * scale + 1e-12) << col.name;  // as RowsMatchTheOdeRows
-    }
-    std::printf("[exact-control] sampled %s leg: %llu intervals; dopri5 %llu steps + %llu rejected\n",
-                type == FollowerType::ramsete ? "ramsete" : "pure pursuit",
-                static_cast<unsigned long long>(ex->solver.stats.steps),
-                static_cast<unsigned long long>(od.solver.stats.steps),
-                static_cast<unsigned long long>(od.solver.stats.rejected_steps));
+    EXPECT_GT(r.ex->tracking->max_cross_track_m, 0.02);
+    EXPECT_LT(r.ex->tracking->final_position_error_m, 0.01);
   }
 }
 

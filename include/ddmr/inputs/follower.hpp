@@ -150,6 +150,11 @@ struct SampledReference {
 void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, double t,
                      SampledReference& ref);
 
+/// follower_sample at t if a sample falls there (follower_samples_at) or none was taken yet: what
+/// a run does at the start of each of its segments, whose bounds include every sample instant.
+void follower_sample_if_due(const FollowerMotion& f, const Pose2& p, double v_now, double t,
+                            SampledReference& ref);
+
 /// The robot's errors against the path at pose p and time t: the projection in a window around the
 /// plan's arc length at t (so that a path crossing itself is not ambiguous).
 PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, double t);

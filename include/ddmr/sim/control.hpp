@@ -89,11 +89,8 @@ class ControlledDriveSystem {
   void hold(const S& x, double t) {
     const auto* f = std::get_if<FollowerMotion>(&profile_);
     if (f == nullptr || !follower_is_sampled(f->params)) return;
-    if (!held_.started || follower_samples_at(*f, t)) {
-      const Pose2 pose{x[slot::x], x[slot::y], x[slot::heading]};
-      follower_sample(*f, pose, drive_.speed(x[slot::omega_right], x[slot::omega_left]), t,
-                      held_);
-    }
+    follower_sample_if_due(*f, Pose2{x[slot::x], x[slot::y], x[slot::heading]},
+                           drive_.speed(x[slot::omega_right], x[slot::omega_left]), t, held_);
   }
 
   /// The reference wheel motion at state x and time t: the profile's at t, or a follower's at the
