@@ -108,6 +108,33 @@ TEST(MissionRun, PurePursuitThatCutsACornerStopsAtTheGoalNotPastIt) {
   EXPECT_GT(min_x, 0.5 - 0.02);
 }
 
+TEST(MissionRun, SummaryOnlyCrossTrackStatisticsAreTheRowsOnTheSameClock) {
+  // Summary only, a leg's cross-track statistics come from its run's own tracking report, on a
+  // 50-ms clock (kSummaryRowInterval); with a sink and rows every 50 ms the mission measures them
+  // itself at its rows: the same rows and the same projection, so the same numbers (to the
+  // rounding of the two sums). The leg cuts two rounded corners, so the errors are not 0; both
+  // the closed form (P3-DX) and the ODE (p3dx_measured: friction) are run.
+  for (const char* preset : {"p3dx", "p3dx_measured"}) {
+    const MissionSpec m = load_mission_text(
+        std::string("preset = \"") + preset +
+            "\"\n[simulation]\noutput_interval = 0.05\n[initial]\nx = 5.0\ny = 6.0\n"
+            "[limits]\nmax_speed = 0.5\n[follower]\ntype = \"pure_pursuit\"\n"
+            "[[leg]]\nwaypoints = [[5.5, 6.0], [5.5, 4.5], [0.5, 4.5]]\n",
+        "m.toml");
+    ASSERT_EQ(ddmr::kSummaryRowInterval, 0.05);
+    const MissionResult a = ddmr::run_mission(m);
+    Rows rows;
+    const MissionResult b = ddmr::run_mission(m, &rows);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.failure << b.failure;
+    const ddmr::LegResult &la = a.legs[0], &lb = b.legs[0];
+    EXPECT_EQ(la.cross_track_rows, lb.cross_track_rows) << preset;
+    EXPECT_GT(la.cross_track_rows, 100u) << preset;
+    EXPECT_GT(la.cross_track_max_m, 0.01) << preset;
+    EXPECT_NEAR(la.cross_track_rms_m, lb.cross_track_rms_m, 1e-12) << preset;
+    EXPECT_NEAR(la.cross_track_max_m, lb.cross_track_max_m, 1e-12) << preset;
+  }
+}
+
 TEST(MissionRun, AHeavyLegThatComesToRestAtItsPlansEndRuns) {
   // With 10 or 12 kg this leg failed with a step size underflow at the plan's end: the wheels
   // came to rest (Coulomb friction's stick events) at the plan's end, where the reference jumped
