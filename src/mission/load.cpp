@@ -166,7 +166,14 @@ void apply_follower(const EntryMap& m, const std::string& prefix, FollowerParams
     else if (k == "min_approach_linear_velocity") p.min_approach_linear_velocity = number_of(e, key, Dom::positive);
     else if (k == "turn_heading_gain") p.turn_heading_gain = number_of(e, key, Dom::nonnegative);
     else if (k == "progress_time_constant") p.progress_time_constant = number_of(e, key, Dom::positive);
-    else if (k == "controller_frequency") f.controller_frequency = number_of(e, key, Dom::nonnegative);
+    else if (k == "controller_frequency") {
+      f.controller_frequency = number_of(e, key, Dom::nonnegative);
+      if (!(f.controller_frequency <= FollowerParams::kMaxControllerFrequency))
+        throw InputError(e.value_pos, key, "too high: every sample is a segment of the run",
+                         "<= " + num_text(FollowerParams::kMaxControllerFrequency) +
+                             " Hz (0: evaluated continuously)",
+                         num_text(f.controller_frequency) + " Hz");
+    }
     else if (k == "b") f.ramsete.b = number_of(e, key, Dom::positive);
     else if (k == "zeta") {
       f.ramsete.zeta = number_of(e, key, Dom::positive);

@@ -159,6 +159,12 @@ std::optional<ValidationIssue> check_follower(const Scenario& s) {
         non_negative("controller_frequency", f->params.controller_frequency)}) {
     if (issue) return issue;
   }
+  if (!(f->params.controller_frequency <= FollowerParams::kMaxControllerFrequency)) {
+    return ValidationIssue{ValidationRule::follower, "follower.controller_frequency",
+                           "too high: every sample is a segment of the run",
+                           "<= " + num_text(FollowerParams::kMaxControllerFrequency) + " Hz",
+                           num_text(f->params.controller_frequency), ""};
+  }
   if (pp.max_lookahead_dist < pp.min_lookahead_dist) {
     return ValidationIssue{ValidationRule::follower, "follower.max_lookahead_dist",
                            "below follower.min_lookahead_dist",

@@ -187,6 +187,9 @@ TEST(MissionLoad, EveryBadValueIsRefusedWithItsPosition) {
        "m.toml:2:8: follower.zeta: must be in (0, 1); expected 0 < zeta < 1, got 1.5"},
       {"negative controller frequency", std::string("[follower]\ncontroller_frequency = -20\n") + kLeg, {},
        "m.toml:2:24: follower.controller_frequency: must be >= 0; expected >= 0, got -20"},
+      {"controller frequency too high", std::string("[follower]\ncontroller_frequency = 1e12\n") + kLeg, {},
+       "m.toml:2:24: follower.controller_frequency: too high: every sample is a segment of the run; "
+       "expected <= 1000 Hz (0: evaluated continuously), got 1000000000000 Hz"},
       {"leg follower key", std::string(kLeg) + "follower = { lookahead_dist = -1 }\n", {},
        "m.toml:3:31: leg[0].follower.lookahead_dist: must be > 0; expected > 0, got -1"},
       {"lookahead bounds crossed", std::string("[follower]\nmin_lookahead_dist = 2.0\n") + kLeg, {},

@@ -287,6 +287,13 @@ TEST(FollowerRun, AFollowerWithoutAPlanIsRefused) {
   const SimulationResult z = simulate(s);
   EXPECT_EQ(z.status, IntegrationStatus::invalid_input);
   EXPECT_NE(z.failure_cause.find("follower.zeta"), std::string::npos) << z.failure_cause;
+  // a controller rate that would make a segment of every microsecond is refused, not run
+  std::get<FollowerMotion>(s.motion->profile).params.ramsete.zeta = 0.7;
+  std::get<FollowerMotion>(s.motion->profile).params.controller_frequency = 1e6;
+  const SimulationResult hz = simulate(s);
+  EXPECT_EQ(hz.status, IntegrationStatus::invalid_input);
+  EXPECT_NE(hz.failure_cause.find("follower.controller_frequency"), std::string::npos)
+      << hz.failure_cause;
 }
 
 }  // namespace

@@ -68,6 +68,9 @@ struct FollowerParams {
   /// Hz: the rate at which pure_pursuit and ramsete are evaluated, the command held between
   /// samples (Nav2 controller_server's name and default); 0 = continuous. `ideal` ignores it.
   double controller_frequency = 20.0;
+  /// The highest controller_frequency accepted, Hz: every sample is a segment of the run (Nav2's
+  /// controllers run at 10 to 100 Hz).
+  static constexpr double kMaxControllerFrequency = 1000.0;
   PurePursuitParams pure_pursuit;
   RamseteParams ramsete;
 };
