@@ -193,6 +193,7 @@ class LoopRun {
   void grid(double h, std::vector<double>& nodes) const;
   void track(const LoopPoint& p);
   void scan_pair(const LoopPoint& a, const LoopPoint& b);
+  bool quiet(double h) const;
   void cut(int fn, const LoopPoint& at);
   void scan(double h, std::vector<double>& nodes, LoopPoint& pend);
   std::array<double, 2> mode_products(const LoopPoint& a, const LoopPoint& b, const M2& W0,

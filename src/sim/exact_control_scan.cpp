@@ -213,6 +213,54 @@ void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
   }
 }
 
+// Bounds every output over [0, h] by its affine part plus |c| times a bound on the transient's norm
+// (LoopMode::transient_bound), and the powers by interval products: true if they prove that no
+// controller output reaches the supply voltage, no current, power or speed exceeds its peak so
+// far, and no function cut at its sign changes (P_R, P_L, P, the speed, the bus) changes sign.
+bool LoopRun::quiet(double h) const {
+  std::array<double, 2> B{};
+  for (int m = 0; m < 2; ++m) B[m] = mode_[m].active() ? mode_[m].transient_bound(h) : 0.0;
+  struct Range {
+    double lo, hi;
+  };
+  // sum_m k_m y_m (y_m = c0 + c1 tau + c . h_m) over [0, h]
+  auto range = [&](const std::array<Lin, 2>& y, const std::array<double, 2>& k) {
+    double a0 = 0.0, a1 = 0.0, e = 0.0;
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active() || k[m] == 0.0) continue;
+      a0 += k[m] * y[m].c0;
+      a1 += k[m] * (y[m].c0 + y[m].c1 * h);
+      e += std::abs(k[m]) * std::hypot(y[m].c.a, y[m].c.b) * B[m];
+    }
+    return Range{std::min(a0, a1) - e, std::max(a0, a1) + e};
+  };
+  auto times = [](Range x, Range y) {
+    const double p[4] = {x.lo * y.lo, x.lo * y.hi, x.hi * y.lo, x.hi * y.hi};
+    return Range{std::min({p[0], p[1], p[2], p[3]}), std::max({p[0], p[1], p[2], p[3]})};
+  };
+  auto signed_strictly = [](Range x) { return x.lo > 0.0 || x.hi < 0.0; };
+  const Peaks& pk = acc_.peaks();
+  const double pk_i[2] = {pk.current_right_A, pk.current_left_A};
+  std::array<Range, 2> P{};
+  for (int j = 0; j < 2; ++j) {
+    const std::array<double, 2> k{T_[j][0], T_[j][1]};
+    const Range u = range(u_, k), i = range(i_, k);
+    if (!(std::max(-u.lo, u.hi) < ctl_.supply_voltage)) return false;
+    if (!(std::max(-i.lo, i.hi) <= pk_i[j])) return false;
+    P[j] = times(u, i);
+    if (!signed_strictly(P[j])) return false;
+  }
+  const Range Pt{P[0].lo + P[1].lo, P[0].hi + P[1].hi};
+  if (!signed_strictly(Pt) || !(Pt.hi <= pk.power_W) || !(-Pt.lo <= pk.regen_power_W)) return false;
+  if (!c_.regeneration && !signed_strictly(Range{Pt.lo + c_.electronics, Pt.hi + c_.electronics}))
+    return false;
+  const Range v = range(w_, speed_coef_);
+  // the speed: of one sign, or identically 0 (a turn in place of the planar body)
+  const bool v_zero = v.lo == 0.0 && v.hi == 0.0;
+  if (!v_zero && !signed_strictly(v)) return false;
+  return std::max(-v.lo, v.hi) <= pk.speed_mps;
+}
+
 void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   // the grid and its exponentials, formed once per interval length (NodeExps): node n's
   // transient is e^{A tau_n} z0
@@ -252,6 +300,13 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   brake_interval_ = 0.0;
   interval_net_ = {};
   cuts_ = 0;
+  if (transient && quiet(h)) {
+    // no output can reach the supply, raise a peak or change sign inside: the ends are all the
+    // scan would use (its interior nodes would find nothing), so the same result from them
+    node(tn.size() - 1, *right);
+    track(*right);
+    std::swap(left, right);
+  } else
   for (std::size_t n = 1; n < tn.size(); ++n) {
     node(n, *right);
     track(*right);

@@ -135,6 +135,17 @@ class LoopMode {
   /// Whether e^{A tau} z0 is not identically 0 on the interval.
   bool transient() const { return transient_; }
 
+  /// A bound on |e^{A tau} z0| (Euclidean) over 0 <= tau <= h, from the forms of h_at:
+  ///   complex:  e^{mu t} (cos(nu t) z0 + sin(nu t)/nu (A - mu I) z0),  |sin(nu t)/nu| <= min(t, 1/nu)
+  ///   real:     e^{s t} (z0 + t phi1((f - s) t) (A - s I) z0),  0 <= t phi1 e^{s t} <= min(t, 1/(e|s|))
+  /// with e^{mu t}, e^{s t} <= 1 (stable): |z0| + min(h, c) |(A - shift I) z0|.
+  double transient_bound(double h) const {
+    if (!transient_) return 0.0;
+    const double nz = std::hypot(z0_.a, z0_.b), na = std::hypot(az0_.a, az0_.b);
+    const double c = complex_ ? 1.0 / nu_ : 1.0 / (std::exp(1.0) * std::abs(slow_));
+    return nz + std::min(h, c) * na;
+  }
+
   /// h(tau) = e^{A tau} z0.
   V2 h_at(double tau) const {
     if (!transient_) return {};
