@@ -84,14 +84,16 @@ void to_wheels(double v, double w, const WheelGeometry& g, double& right, double
 
 }  // namespace
 
-PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp, const Pose2& p,
-                              double v_now, double t, double t_command) {
+namespace {
+
+/// pure_pursuit with the plan's states at t (st) and where the command is due (nx, at t_command)
+/// given: a sampled follower reads each plan state once, at the sample that it ends and at the
+/// one it starts.
+PurePursuitPoint pure_pursuit_on(const SpeedPlan& plan, const PurePursuitParams& pp,
+                                 const Pose2& p, double v_now, const PlanState& st,
+                                 const PlanState& nx, double t_command) {
   PurePursuitPoint out;
   const Path& path = plan.path();
-  const PlanState st = plan.at(t);
-  // the plan's speeds where the command is due (a sampled follower's next sample)
-  if (std::isnan(t_command)) t_command = t;
-  const PlanState nx = t_command == t ? st : plan.at(t_command);
   // L = clamp(|v| t_l, L_min, L_max) when velocity-scaled, else lookahead_dist
   out.lookahead = pp.use_velocity_scaled_lookahead_dist
                       ? std::clamp(std::abs(v_now) * pp.lookahead_time, pp.min_lookahead_dist,
@@ -154,6 +156,17 @@ PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp
   return out;
 }
 
+}  // namespace
+
+PurePursuitPoint pure_pursuit(const SpeedPlan& plan, const PurePursuitParams& pp, const Pose2& p,
+                              double v_now, double t, double t_command) {
+  const PlanState st = plan.at(t);
+  // the plan's speeds where the command is due (a sampled follower's next sample)
+  if (std::isnan(t_command)) t_command = t;
+  return pure_pursuit_on(plan, pp, p, v_now, st, t_command == t ? st : plan.at(t_command),
+                         t_command);
+}
+
 UnicycleCommand ramsete(const PlanState& desired, const RamseteParams& g, const Pose2& p) {
   // the error in the robot's frame
   double ex = 0.0, ey = 0.0;
@@ -205,25 +218,22 @@ WheelMotion planned_wheel_motion(const SpeedPlan& plan, const WheelGeometry& whe
 
 namespace {
 
-/// The command of a pose-feedback law (pure_pursuit, ramsete) at pose p and time t, with the
-/// plan's speeds read at t_command; st: the plan's state at t if the caller has it (RAMSETE reads
-/// it; pure pursuit takes its own); sets `rotating` when pure pursuit turns in place toward its
-/// carrot.
-UnicycleCommand law_command(const FollowerMotion& f, const PlanState* st, const Pose2& p,
-                            double v_now, double t, double t_command, bool& rotating) {
+/// The command of a pose-feedback law (pure_pursuit, ramsete) at pose p, with the plan's state st
+/// at the time of the errors and nx where the command is due (t_command); sets `rotating` when
+/// pure pursuit turns in place toward its carrot.
+UnicycleCommand law_command(const FollowerMotion& f, const PlanState& st, const PlanState& nx,
+                            const Pose2& p, double v_now, double t_command, bool& rotating) {
   rotating = false;
   if (f.params.type == FollowerType::pure_pursuit) {
-    const PurePursuitPoint q = pure_pursuit(*f.plan, f.params.pure_pursuit, p, v_now, t, t_command);
+    const PurePursuitPoint q =
+        pure_pursuit_on(*f.plan, f.params.pure_pursuit, p, v_now, st, nx, t_command);
     rotating = q.rotating;
     return q.command;
   }
   // RAMSETE: the errors against the plan's pose at t, its speeds where the command is due
-  PlanState desired = st ? *st : f.plan->at(t);
-  if (t_command != t) {
-    const PlanState nx = f.plan->at(t_command);
-    desired.speed = nx.speed;
-    desired.yaw_rate = nx.yaw_rate;
-  }
+  PlanState desired = st;
+  desired.speed = nx.speed;
+  desired.yaw_rate = nx.yaw_rate;
   return ramsete(desired, f.params.ramsete, p);
 }
 
@@ -237,7 +247,7 @@ WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, doubl
   WheelMotion w = planned_motion(plan, st, f.wheels, t);
   if (f.params.type == FollowerType::ideal) return w;
   bool rotating = false;
-  const UnicycleCommand c = law_command(f, &st, p, v_now, t, t, rotating);
+  const UnicycleCommand c = law_command(f, st, st, p, v_now, t, rotating);
   if (rotating) w.a_right = w.a_left = w.j_right = w.j_left = 0.0;  // a constant rate
   to_wheels(c.v, c.omega, f.wheels, w.w_right, w.w_left);
   return w;
@@ -294,6 +304,7 @@ void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, doub
   // the ramp starts where the reference is now (0 at the run's first sample: legs start at rest)
   double r = 0.0, l = 0.0, ar = 0.0, al = 0.0;
   if (ref.started) ref.at(t, r, l, ar, al);
+  const double t0_before_last_t1 = ref.t1;
   ref.r0 = {r, l};
   ref.t0 = t;
   const double T = f.plan->duration();
@@ -305,11 +316,18 @@ void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, doub
     ref.t1 = t;  // after the plan: at rest
     ref.r1 = {0.0, 0.0};
     ref.started = true;
+    ref.has_plan = false;
     return;
   }
-  // the law's errors at the sample, the plan's speeds where the command is due
+  // the law's errors at the sample, the plan's speeds where the command is due: the plan's state
+  // at t is the one the last sample read where its command was due, when that was t
+  const bool known = ref.started && ref.has_plan && t0_before_last_t1 == t;
+  ref.plan_t0 = known ? ref.plan_t1 : f.plan->at(t);
+  ref.plan_t1 = ref.t1 == t ? ref.plan_t0 : f.plan->at(ref.t1);
+  ref.has_plan = true;
   bool rotating = false;
-  const UnicycleCommand c = law_command(f, nullptr, p, v_now, t, ref.t1, rotating);
+  const UnicycleCommand c =
+      law_command(f, ref.plan_t0, ref.plan_t1, p, v_now, ref.t1, rotating);
   to_wheels(c.v, c.omega, f.wheels, ref.r1[0], ref.r1[1]);
   ref.started = true;
 }
@@ -320,8 +338,12 @@ void follower_sample_if_due(const FollowerMotion& f, const Pose2& p, double v_no
 }
 
 PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, double t) {
+  return follower_projection(f, p, f.plan->at(t));
+}
+
+PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, const PlanState& st) {
   const Path& path = f.plan->path();
-  const double s = f.plan->at(t).s, w = projection_window(f.params);
+  const double s = st.s, w = projection_window(f.params);
   return path.project(p, std::max(0.0, s - w), std::min(path.length(), s + w));
 }
 

@@ -125,7 +125,8 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
                       SimulationResult& r) {
   const double h = tb - ta;
   double tau_prev = 0.0, xs = x_a_, ys = y_a_;
-  LoopPoint p, p0;
+  LoopPoint& p = row_;
+  LoopPoint& p0 = row0_;
   if (sink_ != nullptr) eval(0.0, p0);
   // the pose at each row: for the rows, and for a follower's cross-track error there
   const bool pose_at_rows = sink_ != nullptr || follower_ != nullptr;
@@ -158,8 +159,12 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
     }
     if (follower_ != nullptr) {
       // the distance to the path, as the ODE path's observer measures it at its rows
-      const double e =
-          follower_projection(*follower_, Pose2{xs, ys, heading_at(tau, p)}, ts).cross_track;
+      // (at a sample, the plan's state its law read)
+      const Pose2 pose{xs, ys, heading_at(tau, p)};
+      const double e = (sampled_ && held_.has_plan && ts == held_.t0
+                            ? follower_projection(*follower_, pose, held_.plan_t0)
+                            : follower_projection(*follower_, pose, ts))
+                           .cross_track;
       cross_max_ = std::max(cross_max_, std::abs(e));
       cross_sq_ += e * e;
     }
@@ -252,23 +257,16 @@ void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
     md.h_integrals(0.0, ha[0], h, hb[0], H0, H1);
     // int i^2, int i w, int w^2 of the mode, weighted by its share of the two wheels (the cross
     // terms of the two modes cancel in the sums over the wheels); no Coulomb or rolling term here
-    // (declined), so int |w_j| is not needed; gear factor 1 (declined otherwise)
-    ModeQuadratics q;
+    // (declined), so int |w_j| is not needed; gear factor 1 (declined otherwise). Summed over the
+    // run: each term is linear in them (power_terms.hpp), and is evaluated once at the end.
     const auto& X = basis(m, m);
-    q.ii = weight_[m] * LoopMode::product(i_[m], i_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
-    q.iw = weight_[m] * LoopMode::product(i_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
-    q.ww = weight_[m] * LoopMode::product(w_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
-    for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
-      if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, q);
-    }
+    quadratics_.ii += weight_[m] * LoopMode::product(i_[m], i_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
+    quadratics_.iw += weight_[m] * LoopMode::product(i_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
+    quadratics_.ww += weight_[m] * LoopMode::product(w_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
   }
-  // the interval's duration and the bus's negative part, once (the bus-side terms)
-  ModeQuadratics qt;
-  qt.duration = h;
-  qt.bus_returned = brake_interval_;
-  for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
-    if (kDissipatedTerms[k].exact != nullptr) dissipated_[k] += kDissipatedTerms[k].exact(c_, qt);
-  }
+  // the interval's duration and the bus's negative part (the bus-side terms)
+  quadratics_.duration += h;
+  quadratics_.bus_returned += brake_interval_;
 }
 
 std::optional<SimulationResult> LoopRun::run() {
@@ -315,7 +313,8 @@ std::optional<SimulationResult> LoopRun::run() {
                   std::isfinite(zL_) && std::isfinite(x_a_) && std::isfinite(y_a_) &&
                   std::isfinite(phi_a_) && std::isfinite(energy_a_) &&
                   std::isfinite(drawn_[lf_power]);
-    for (double e : dissipated_) finite = finite && std::isfinite(e);
+    finite = finite && std::isfinite(quadratics_.ii) && std::isfinite(quadratics_.iw) &&
+             std::isfinite(quadratics_.ww) && std::isfinite(quadratics_.bus_returned);
     if (!finite) return failed(r, ta, IntegrationStatus::non_finite_output);
   }
   r.solver.stats.steps = bounds.size() - 1;
@@ -338,7 +337,11 @@ std::optional<SimulationResult> LoopRun::run() {
   src.returned_right_J = std::max(0.0, returned_[lf_power_right]);
   src.drawn_left_J = std::max(0.0, drawn_[lf_power_left]);
   src.returned_left_J = std::max(0.0, returned_[lf_power_left]);
-  acc_.summarise(last, src, dissipated_, s_.supply.regen_efficiency, r);
+  std::array<double, kDissipatedTermCount> dissipated{};
+  for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
+    if (kDissipatedTerms[k].exact != nullptr) dissipated[k] = kDissipatedTerms[k].exact(c_, quadratics_);
+  }
+  acc_.summarise(last, src, dissipated, s_.supply.regen_efficiency, r);
   r.distance_m = distance_;
   TrackingReport tr;
   tr.max_wheel_speed_error_radps = err_max_;

@@ -32,10 +32,15 @@ enum LoopFn {
   lf_count
 };
 
-/// Everything at one time of an interval.
-struct LoopPoint {
+/// A time of an interval and each mode's transient there, h_m = e^{A_m tau} z0_m: all that the
+/// integrals between two times read.
+struct TauH {
   double tau = 0.0;
   std::array<V2, 2> h{};
+};
+
+/// Everything at one time of an interval.
+struct LoopPoint : TauH {
   std::array<Jet, lf_count> f{};
   std::array<Jet, 2> w{}, i{};  ///< wheel speeds and currents (right, left)
 };
@@ -194,14 +199,14 @@ class LoopRun {
   void track(const LoopPoint& p);
   void scan_pair(const LoopPoint& a, const LoopPoint& b);
   bool quiet(double h) const;
-  void cut(int fn, const LoopPoint& at);
+  void cut(int fn, const TauH& at);
   void scan(double h, std::vector<double>& nodes, LoopPoint& pend);
-  std::array<double, 2> mode_products(const LoopPoint& a, const LoopPoint& b, const M2& W0,
+  std::array<double, 2> mode_products(const TauH& a, const TauH& b, const M2& W0,
                                       const M2& W1) const;
-  double power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const;
-  double speed_integral(const LoopPoint& a, const LoopPoint& b) const;
+  double power_integral(int fn, const TauH& a, const TauH& b) const;
+  double speed_integral(const TauH& a, const TauH& b) const;
   double omega_integral(int m, double tau, V2 h) const;
-  double heading_at(double tau, const LoopPoint& p) const;
+  double heading_at(double tau, const TauH& p) const;
   void pose_advance(double ta, double tb, double& x, double& y) const;
   void reference_advance(double h);
   bool samples(double ta, double tb, bool last, const SampleClock& clock, SimulationResult& r);
@@ -259,10 +264,12 @@ class LoopRun {
   std::uint64_t next_ = 0;
   // accumulated
   double net_R_ = 0.0, net_L_ = 0.0, distance_ = 0.0, brake_interval_ = 0.0;
-  std::array<double, kDissipatedTermCount> dissipated_{};
+  ModeQuadratics quadratics_;  // the run's sums: the ledger's dissipated terms at the end
   double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
-  std::array<LoopPoint, lf_bus + 1> last_cut_{};
-  LoopPoint end_;  // the scan's point at the interval's end
+  std::array<TauH, lf_bus + 1> last_cut_{};  // where each cut function's piece began
+  TauH end_;  // the scan's point at the interval's end
+  // scratch points (not reentrant): the scan's other end and its Newton points, the rows'
+  LoopPoint scan_other_, newton_c_, newton_r_, row_, row0_;
   std::array<double, lf_bus + 1> interval_net_{};
   int cuts_ = 0;  // sign changes of P_R, P_L or P inside the interval
   std::array<double, 4> ff_speed_{};  // dV_ff,j/dw_k, row-major (j: right, left)

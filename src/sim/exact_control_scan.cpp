@@ -93,7 +93,7 @@ void LoopRun::track(const LoopPoint& p) {
 // T_jm T_jn, a cross-mode product for the planar body's single motors; P's are their sum, in
 // which the cross-mode weights cancel): each mode product formed once for both, and only where a
 // weight is not 0.
-std::array<double, 2> LoopRun::mode_products(const LoopPoint& a, const LoopPoint& b,
+std::array<double, 2> LoopRun::mode_products(const TauH& a, const TauH& b,
                                              const M2& W0, const M2& W1) const {
   std::array<double, 2> e{};
   // each mode's int h and int tau h over [a, b], shared by the products
@@ -120,7 +120,7 @@ std::array<double, 2> LoopRun::mode_products(const LoopPoint& a, const LoopPoint
 }
 
 // int P_R, P_L or P over [a, b].
-double LoopRun::power_integral(int fn, const LoopPoint& a, const LoopPoint& b) const {
+double LoopRun::power_integral(int fn, const TauH& a, const TauH& b) const {
   return mode_products(a, b, power_weights_[fn], M2{})[0];
 }
 
@@ -129,7 +129,7 @@ double LoopRun::omega_integral(int m, double tau, V2 h) const {
   return mode_[m].integral(w_[m], 0.0, mode_[m].z0(), tau, h);
 }
 
-double LoopRun::speed_integral(const LoopPoint& a, const LoopPoint& b) const {
+double LoopRun::speed_integral(const TauH& a, const TauH& b) const {
   double s = 0.0;
   for (int m = 0; m < 2; ++m) {
     if (speed_coef_[m] == 0.0 || !mode_[m].active()) continue;
@@ -139,8 +139,8 @@ double LoopRun::speed_integral(const LoopPoint& a, const LoopPoint& b) const {
 }
 
 // Ends the current constant-sign piece of function fn at `at`.
-void LoopRun::cut(int fn, const LoopPoint& at) {
-  LoopPoint& from = last_cut_[fn];
+void LoopRun::cut(int fn, const TauH& at) {
+  TauH& from = last_cut_[fn];
   if (fn == lf_speed) {
     distance_ += std::abs(speed_integral(from, at));
   } else if (fn == lf_bus) {
@@ -168,7 +168,8 @@ void LoopRun::cut(int fn, const LoopPoint& at) {
 // critical point at every node; an extremum missed that way moves a peak by less than 1e-12 |f|
 // times the ratio of the fastest to the slowest rate over a node spacing.
 void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
-  LoopPoint pc, pr;
+  LoopPoint& pc = newton_c_;
+  LoopPoint& pr = newton_r_;
   auto sign = [](double v, double scale) {
     return std::abs(v) <= 1e-12 * scale ? 0 : (v > 0.0 ? 1 : -1);
   };
@@ -230,7 +231,8 @@ bool LoopRun::quiet(double h) const {
       if (!mode_[m].active() || k[m] == 0.0) continue;
       a0 += k[m] * y[m].c0;
       a1 += k[m] * (y[m].c0 + y[m].c1 * h);
-      e += std::abs(k[m]) * std::hypot(y[m].c.a, y[m].c.b) * B[m];
+      // |c| by sqrt, not hypot: an overflow gives inf, and then no proof (the full scan)
+      e += std::abs(k[m]) * std::sqrt(y[m].c.a * y[m].c.a + y[m].c.b * y[m].c.b) * B[m];
     }
     return Range{std::min(a0, a1) - e, std::max(a0, a1) + e};
   };
@@ -291,9 +293,9 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
     }
     fill(p);
   };
-  LoopPoint pa, pb;
-  LoopPoint* left = &pa;
-  LoopPoint* right = &pb;
+  // the scan's two ends in turn: pend and a scratch point (pend ends up holding the last)
+  LoopPoint* left = &pend;
+  LoopPoint* right = &scan_other_;
   node(0, *left);
   track(*left);
   for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
@@ -313,7 +315,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
     scan_pair(*left, *right);
     std::swap(left, right);
   }
-  pend = *left;
+  if (left != &pend) pend = *left;
   end_ = pend;
   int first = 0;
   if (last_cut_[lf_power_right].tau == 0.0 && last_cut_[lf_power_left].tau == 0.0) {
@@ -335,7 +337,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   }
 }
 
-double LoopRun::heading_at(double tau, const LoopPoint& p) const {
+double LoopRun::heading_at(double tau, const TauH& p) const {
   double phi = phi_a_;
   for (int m = 0; m < 2; ++m) {
     if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, p.h[m]);
@@ -349,7 +351,7 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
   // a turn in place of the planar body: the sum mode at rest, v = 0
   if (c_.dynamics == DynamicsModel::planar && !mode_[0].active()) return;
   if (yaw_zero_) {
-    LoopPoint pa, pb;  // only tau and h are read
+    TauH pa, pb;
     pa.tau = ta;
     pb.tau = tb;
     for (int m = 0; m < 2; ++m) {
@@ -367,7 +369,7 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     // dphi and the distance ds over [ta, tb]: (dx, dy) = ds (cos phi_a sinc(dphi) - sin phi_a
     // vers(dphi), sin phi_a sinc(dphi) + cos phi_a vers(dphi)), sinc(d) = sin(d)/d,
     // vers(d) = (1 - cos d)/d = 2 sin^2(d/2)/d
-    LoopPoint pa, pb;
+    TauH pa, pb;
     pa.tau = ta;
     pb.tau = tb;
     const double ds = speed_integral(pa, pb);
@@ -404,7 +406,7 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
   // 2e-14 of the integral (the remainder h (lambda h)^20 (10!)^4 / (21 (20!)^3) against the
   // integral's h (1 - e^{-6}) / 6); else the adaptive Gauss-Kronrod
   // the transients at both ends: z0 at the interval's start, the scan's end point at its end
-  LoopPoint pa, pb;
+  TauH pa, pb;
   pa.tau = ta;
   pb.tau = tb;
   for (int m = 0; m < 2; ++m) {
@@ -447,7 +449,10 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
       g[m] = mode_[m].ainv_transpose(w_[m].c);
       gz[m] = dot(g[m], mode_[m].z0());
     }
-    double sx = 0.0, sy = 0.0;
+    // the speed and the heading change at each node, then (cos d, sin d) by their series to the
+    // fewest terms that the largest |d| of the interval needs
+    std::array<double, 10> vn{}, dn{};  // the 10 Gauss nodes
+    double d_max = 0.0;
     for (std::size_t n = 0; n < tn.size(); ++n) {
       const double tau = tn[n];
       double v = 0.0, d = 0.0;
@@ -461,25 +466,46 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
         if (yaw_coef_[m] != 0.0)
           d += yaw_coef_[m] * (w.c0 * tau + 0.5 * w.c1 * tau * tau + dot(g[m], h) - gz[m]);
       }
-      // Horner in d^2 with the reciprocals 1 / ((2k)(2k - 1)) and 1 / ((2k + 1)(2k)), k = 9..1
-      static constexpr auto kCos = [] {
-        std::array<double, 10> c{};
-        for (int k = 1; k <= 9; ++k) c[k] = 1.0 / ((2.0 * k) * (2.0 * k - 1.0));
-        return c;
-      }();
-      static constexpr auto kSin = [] {
-        std::array<double, 10> c{};
-        for (int k = 1; k <= 9; ++k) c[k] = 1.0 / ((2.0 * k + 1.0) * (2.0 * k));
-        return c;
-      }();
+      vn[n] = v;
+      dn[n] = d;
+      d_max = std::max(d_max, std::abs(d));
+    }
+    // Horner in d^2 with the reciprocals 1 / ((2k)(2k - 1)) and 1 / ((2k + 1)(2k)), k = K..1:
+    // K terms leave out d^(2K+2) / (2K+2)! of cos d and less of sin d / d; K is the least with
+    // d_max^(2K+2) / (2K+2)! <= 1e-18 (K = 9 at the bound |d| <= 0.5: 4e-25)
+    static constexpr auto kCos = [] {
+      std::array<double, 10> c{};
+      for (int k = 1; k <= 9; ++k) c[k] = 1.0 / ((2.0 * k) * (2.0 * k - 1.0));
+      return c;
+    }();
+    static constexpr auto kSin = [] {
+      std::array<double, 10> c{};
+      for (int k = 1; k <= 9; ++k) c[k] = 1.0 / ((2.0 * k + 1.0) * (2.0 * k));
+      return c;
+    }();
+    // reach[K]: the largest d_max that K terms serve, (1e-18 (2K+2)!)^(1 / (2K+2))
+    static const auto kReach = [] {
+      std::array<double, 10> r{};
+      double fact = 2.0;  // (2k + 2)!
+      for (int k = 1; k <= 9; ++k) {
+        fact *= (2.0 * k + 1.0) * (2.0 * k + 2.0);
+        r[k] = std::pow(1e-18 * fact, 1.0 / (2.0 * k + 2.0));
+      }
+      return r;
+    }();
+    int K = 1;
+    while (K < 9 && d_max > kReach[K]) ++K;
+    double sx = 0.0, sy = 0.0;
+    for (std::size_t n = 0; n < tn.size(); ++n) {
+      const double d = dn[n];
       double cd = 1.0, sd = 1.0;
       const double d2 = d * d;
-      for (int k = 9; k >= 1; --k) {
+      for (int k = K; k >= 1; --k) {
         cd = 1.0 - cd * d2 * kCos[k];
         sd = 1.0 - sd * d2 * kSin[k];
       }
       sd *= d;
-      const double wt = ws[n / 2] * v;
+      const double wt = ws[n / 2] * vn[n];
       sx += wt * cd;
       sy += wt * sd;
     }

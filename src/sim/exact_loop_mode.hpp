@@ -141,7 +141,9 @@ class LoopMode {
   /// with e^{mu t}, e^{s t} <= 1 (stable): |z0| + min(h, c) |(A - shift I) z0|.
   double transient_bound(double h) const {
     if (!transient_) return 0.0;
-    const double nz = std::hypot(z0_.a, z0_.b), na = std::hypot(az0_.a, az0_.b);
+    // (sqrt, not hypot: an overflow gives inf, which proves nothing downstream)
+    const double nz = std::sqrt(z0_.a * z0_.a + z0_.b * z0_.b);
+    const double na = std::sqrt(az0_.a * az0_.a + az0_.b * az0_.b);
     const double c = complex_ ? 1.0 / nu_ : 1.0 / (std::exp(1.0) * std::abs(slow_));
     return nz + std::min(h, c) * na;
   }

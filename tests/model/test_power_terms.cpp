@@ -3,6 +3,7 @@
 #include <vector>
 #include "ddmr/model/power_terms.hpp"
 
+#include <cmath>
 #include <set>
 #include <string>
 
@@ -38,6 +39,47 @@ TEST(PowerTerms, KeysAreTheSummaryNamesAndUnique) {
   EXPECT_EQ(kDissipatedTermCount, 9u);
   EXPECT_EQ(dissipated_index("copper"), 0u);
   EXPECT_EQ(dissipated_index("kinetic"), kDissipatedTermCount);  // a stored term has no state
+}
+
+// The speed-controlled exact path sums the quadratics over a run and calls each term once
+// (sim/exact_control.cpp): that is the sum of the per-interval calls only if every exact term is
+// linear in them for one gear factor. Each term, every coefficient non-zero, both brake settings:
+// f(q1 + q2) = f(q1) + f(q2) and f(a q) = a f(q), to the rounding of a few products (1e-14).
+TEST(PowerTerms, ExactTermsAreLinearInTheQuadratics) {
+  for (bool regen : {true, false}) {
+    DriveModel c;
+    c.Rm = 0.71;
+    c.Rd = 0.13;
+    c.Kt = 0.0233 * 19.7;
+    c.Ke = 0.0241 * 19.7;
+    c.Bm = 3.1e-4;
+    c.tau_c = 0.021;
+    c.tau_rr = 0.017;
+    c.electronics = 5.3;
+    c.regeneration = regen;
+    ModeQuadratics q1, q2, sum, scaled;
+    q1 = {2.5, -1.25, 40.0, 7.0, 0.8, 0.05, 0.3};
+    q2 = {0.75, 3.5, 12.0, 2.0, 0.8, 0.02, 0.9};
+    sum = {q1.ii + q2.ii, q1.iw + q2.iw, q1.ww + q2.ww, q1.w_abs + q2.w_abs, 0.8,
+           q1.duration + q2.duration, q1.bus_returned + q2.bus_returned};
+    const double a = 3.0;
+    scaled = {a * q1.ii, a * q1.iw, a * q1.ww, a * q1.w_abs, 0.8, a * q1.duration,
+              a * q1.bus_returned};
+    int checked = 0;
+    for (const PowerTerm& t : kPowerTerms) {
+      if (t.exact == nullptr) continue;
+      const double f1 = t.exact(c, q1), f2 = t.exact(c, q2);
+      const double scale = std::abs(f1) + std::abs(f2) + 1e-300;
+      EXPECT_NEAR(t.exact(c, sum), f1 + f2, 1e-14 * scale) << t.id << " regen " << regen;
+      EXPECT_NEAR(t.exact(c, scaled), a * f1, 1e-14 * a * std::abs(f1) + 1e-300) << t.id;
+      // and no constant part: the run's sums of an empty run are 0
+      ModeQuadratics zero;
+      zero.gear_factor = 0.8;
+      EXPECT_EQ(t.exact(c, zero), 0.0) << t.id;
+      ++checked;
+    }
+    EXPECT_EQ(checked, static_cast<int>(kDissipatedTermCount));
+  }
 }
 
 TEST(PowerTerms, BalanceResidualIsNetMinusEveryTerm) {

@@ -141,6 +141,10 @@ struct SampledReference {
   double t0 = 0.0, t1 = 0.0;
   std::array<double, 2> r0{}, r1{};  ///< right, left
   bool started = false;              ///< a sample was taken
+  /// The plan's states at t0 and t1 that the last sample read (if has_plan: a sample before the
+  /// plan's end), so that the next sample and the run's rows at t0 do not read them again.
+  PlanState plan_t0, plan_t1;
+  bool has_plan = false;
   void at(double t, double& right, double& left, double& a_right, double& a_left) const;
   WheelMotion motion(double t) const;
 };
@@ -161,5 +165,7 @@ void follower_sample_if_due(const FollowerMotion& f, const Pose2& p, double v_no
 /// The robot's errors against the path at pose p and time t: the projection in a window around the
 /// plan's arc length at t (so that a path crossing itself is not ambiguous).
 PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, double t);
+/// The same with the plan's state at that time given (a sampled follower's plan_t0 at t0).
+PathProjection follower_projection(const FollowerMotion& f, const Pose2& p, const PlanState& st);
 
 }  // namespace ddmr

@@ -136,7 +136,10 @@ struct PowerTerm {
   /// dissipated: its Jacobian row for the stiff stepper
   PowerPartials (*partials)(const DriveModel&, const DriveInstant&, const CurrentPartials&);
   /// dissipated: its integral over an exact-solver interval from the mode quadratics, J; null:
-  /// the exact solver cannot integrate it, so an active term sends the run to the ODE path
+  /// the exact solver cannot integrate it, so an active term sends the run to the ODE path.
+  /// Linear in (ii, iw, ww, w_abs, duration, bus_returned) for a fixed gear_factor: a solver
+  /// whose modes all have one gear factor may sum the quadratics of a whole run and call it once
+  /// (tests/model: PowerTerms.ExactTermsAreLinearInTheQuadratics).
   double (*exact)(const DriveModel&, const ModeQuadratics&);
   /// stored: its value at a state, J
   double (*stored)(const DriveModel&, const StoredInstant&);
