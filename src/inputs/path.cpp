@@ -86,6 +86,8 @@ std::string len_text(double v) { return fmt::format("{:.6g}", v); }
 }  // namespace
 
 double wrap_angle(double a) {
+  // inside (-pi, pi] already: itself (what remainder() returns there, without its cost)
+  if (a > -kPi && a <= kPi) return a;
   // (-pi, pi]: remainder() gives [-pi, pi]; -pi maps to pi
   double w = std::remainder(a, kTwoPi);
   if (w <= -kPi) w += kTwoPi;

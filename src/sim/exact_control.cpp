@@ -86,10 +86,10 @@ bool LoopRun::begin_interval(double ta, double tb) {
       mode_[m].drop_transient();
     }
     // w, e = r - w, u = V_ff + k_p r - k_p w + k_i z, i = (u - K_e' w) / R
-    w_[m] = mode_[m].output(0.0, 0.0, V2{1.0, 0.0});
-    e_[m] = mode_[m].output(r0, r1, V2{-1.0, 0.0});
-    u_[m] = mode_[m].output(v0, v1, V2{-kp, ki});
-    i_[m] = mode_[m].output(v0 / R, v1 / R, V2{-(kp + c_.Ke) / R, ki / R});
+    w_[m] = mode_[m].output(0.0, 0.0, cw_);
+    e_[m] = mode_[m].output(r0, r1, ce_);
+    u_[m] = mode_[m].output(v0, v1, cu_);
+    i_[m] = mode_[m].output(v0 / R, v1 / R, ci_);
   }
   yaw_zero_ = true;
   rate_ = 0.0;
@@ -259,10 +259,13 @@ void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
     // terms of the two modes cancel in the sums over the wheels); no Coulomb or rolling term here
     // (declined), so int |w_j| is not needed; gear factor 1 (declined otherwise). Summed over the
     // run: each term is linear in them (power_terms.hpp), and is evaluated once at the end.
-    const auto& X = basis(m, m);
-    quadratics_.ii += weight_[m] * LoopMode::product(i_[m], i_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
-    quadratics_.iw += weight_[m] * LoopMode::product(i_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
-    quadratics_.ww += weight_[m] * LoopMode::product(w_[m], w_[m], X, 0.0, ha, h, hb, H0, H1, H0, H1);
+    const auto d = LoopMode::power_integrals(0.0, h);
+    const auto gi = LoopMode::transient_integrals(i_[m], H0, H1);
+    const auto gw = LoopMode::transient_integrals(w_[m], H0, H1);
+    const double wt = weight_[m];
+    quadratics_.ii += wt * LoopMode::product(i_[m], gi, i_[m], gi, d, sylvester(pk_ii, m, m), ha, hb);
+    quadratics_.iw += wt * LoopMode::product(i_[m], gi, w_[m], gw, d, sylvester(pk_iw, m, m), ha, hb);
+    quadratics_.ww += wt * LoopMode::product(w_[m], gw, w_[m], gw, d, sylvester(pk_ww, m, m), ha, hb);
   }
   // the interval's duration and the bus's negative part (the bus-side terms)
   quadratics_.duration += h;

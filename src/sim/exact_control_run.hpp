@@ -168,6 +168,8 @@ class LoopRun {
       T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
       U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
     }
+    cu_ = V2{-ctl_.kp, ctl_.ki};
+    ci_ = V2{-(ctl_.kp + c_.Ke) / c_.R, ctl_.ki / c_.R};
     ok_ = true;
     for (int m = 0; m < 2; ++m) {
       ok_ = ok_ && mode_[m].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp, ctl_.ki));
@@ -195,6 +197,8 @@ class LoopRun {
   void step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
                  LoopPoint& p) const;
   void fill(LoopPoint& p) const;
+  template <bool kJets>
+  void fill_at(LoopPoint& p) const;
   void grid(double h, std::vector<double>& nodes) const;
   void track(const LoopPoint& p);
   void scan_pair(const LoopPoint& a, const LoopPoint& b);
@@ -248,7 +252,27 @@ class LoopRun {
   }
   mutable std::array<std::array<std::array<std::array<M2, 2>, 2>, 2>, 2> X_{};
   mutable bool has_X_[2][2] = {{false, false}, {false, false}};
+  /// The Sylvester solution for a product of two outputs of modes m and n: the outputs' c are
+  /// constants of the run (cw_, cu_, ci_), so one per product kind and mode pair, on first use.
+  enum ProductKind { pk_ui, pk_ii, pk_iw, pk_ww, pk_count };
+  struct SylvesterSlot {
+    bool set = false;
+    M2 X;
+  };
+  const M2& sylvester(ProductKind kind, int m, int n) const {
+    SylvesterSlot& e = sylvester_[kind][m][n];
+    if (!e.set) {
+      const V2 c1 = kind == pk_ui ? cu_ : kind == pk_ww ? cw_ : ci_;
+      const V2 c2 = kind == pk_ii || kind == pk_ui ? ci_ : cw_;
+      e = {true, LoopMode::sylvester(c1, c2, basis(m, n))};
+    }
+    return e.X;
+  }
+  mutable std::array<std::array<std::array<SylvesterSlot, 2>, 2>, pk_count> sylvester_{};
   std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
+  // the c (state weights) of each mode's outputs, constants of the run: w = (1, 0) . x,
+  // e = r - w, u = V_ff + k_p r - k_p w + k_i z, i = (u - K_e' w) / R
+  V2 cw_{1.0, 0.0}, ce_{-1.0, 0.0}, cu_, ci_;
   std::array<M2, 3> power_weights_{};  // P_R, P_L, P: the weights of int u_m i_n
   // the current interval: each mode's outputs, the wheels' reference r_j = r0 + r1 tau
   std::array<Lin, 2> w_{}, u_{}, i_{}, e_{};

@@ -22,15 +22,27 @@ void LoopRun::step_from(const LoopPoint& prev, double tau, const std::array<M2, 
   fill(p);
 }
 
-void LoopRun::fill(LoopPoint& p) const {
+void LoopRun::fill(LoopPoint& p) const { fill_at<true>(p); }
+
+// kJets: the derivatives too (the scan's brackets and Newton); else the values only, the
+// derivatives left 0 (the ends of an interval that quiet() proved: tracked, never bracketed).
+template <bool kJets>
+void LoopRun::fill_at(LoopPoint& p) const {
   std::array<Jet, 2> wm{}, um{}, im{};
   for (int m = 0; m < 2; ++m) {
     if (!mode_[m].active()) continue;
-    // h' = A h, h'' = A^2 h, once for the mode's three outputs
-    const V2 ah = mode_[m].A() * p.h[m], aah = mode_[m].A() * ah;
-    wm[m] = LoopMode::jet(w_[m], p.tau, p.h[m], ah, aah);
-    um[m] = LoopMode::jet(u_[m], p.tau, p.h[m], ah, aah);
-    im[m] = LoopMode::jet(i_[m], p.tau, p.h[m], ah, aah);
+    if constexpr (kJets) {
+      // h' = A h, h'' = A^2 h, once for the mode's three outputs
+      const V2 ah = mode_[m].A() * p.h[m], aah = mode_[m].A() * ah;
+      wm[m] = LoopMode::jet(w_[m], p.tau, p.h[m], ah, aah);
+      um[m] = LoopMode::jet(u_[m], p.tau, p.h[m], ah, aah);
+      im[m] = LoopMode::jet(i_[m], p.tau, p.h[m], ah, aah);
+    } else {
+      auto value = [&](const Lin& y) { return y.c0 + y.c1 * p.tau + dot(y.c, p.h[m]); };
+      wm[m].f = value(w_[m]);
+      um[m].f = value(u_[m]);
+      im[m].f = value(i_[m]);
+    }
   }
   std::array<Jet, 2> u{};
   for (int j = 0; j < 2; ++j) {
@@ -39,8 +51,8 @@ void LoopRun::fill(LoopPoint& p) const {
     u[j] = T_[j][0] * um[0] + T_[j][1] * um[1];
   }
   // P_j = V_j i_j with V_j = u_j (no saturation inside the closed form)
-  p.f[lf_power_right] = product(u[0], p.i[0]);
-  p.f[lf_power_left] = product(u[1], p.i[1]);
+  p.f[lf_power_right] = kJets ? product(u[0], p.i[0]) : Jet{u[0].f * p.i[0].f, 0.0, 0.0};
+  p.f[lf_power_left] = kJets ? product(u[1], p.i[1]) : Jet{u[1].f * p.i[1].f, 0.0, 0.0};
   p.f[lf_power] = p.f[lf_power_right] + p.f[lf_power_left];
   p.f[lf_bus] = p.f[lf_power];
   p.f[lf_bus].f += c_.electronics;
@@ -96,22 +108,27 @@ void LoopRun::track(const LoopPoint& p) {
 std::array<double, 2> LoopRun::mode_products(const TauH& a, const TauH& b,
                                              const M2& W0, const M2& W1) const {
   std::array<double, 2> e{};
-  // each mode's int h and int tau h over [a, b], shared by the products
-  std::array<V2, 2> H0{}, H1{};
+  // each mode's int h and int tau h over [a, b], the powers of tau and each output's transient
+  // integrals, shared by the products
+  std::array<LoopMode::TransientIntegrals, 2> gu{}, gi{};
   for (int m = 0; m < 2; ++m) {
-    if (mode_[m].active()) mode_[m].h_integrals(a.tau, a.h[m], b.tau, b.h[m], H0[m], H1[m]);
+    if (!mode_[m].active()) continue;
+    V2 H0, H1;
+    mode_[m].h_integrals(a.tau, a.h[m], b.tau, b.h[m], H0, H1);
+    gu[m] = LoopMode::transient_integrals(u_[m], H0, H1);
+    gi[m] = LoopMode::transient_integrals(i_[m], H0, H1);
   }
-  auto at = [](const M2& W, int m, int n) {
-    return m == 0 ? (n == 0 ? W.a11 : W.a12) : (n == 0 ? W.a21 : W.a22);
-  };
+  const LoopMode::PowerIntegrals d = LoopMode::power_integrals(a.tau, b.tau);
+  const double w0s[2][2] = {{W0.a11, W0.a12}, {W0.a21, W0.a22}};
+  const double w1s[2][2] = {{W1.a11, W1.a12}, {W1.a21, W1.a22}};
   for (int m = 0; m < 2; ++m) {
     if (!mode_[m].active()) continue;
     for (int n = 0; n < 2; ++n) {
       if (!mode_[n].active()) continue;
-      const double w0 = at(W0, m, n), w1 = at(W1, m, n);
+      const double w0 = w0s[m][n], w1 = w1s[m][n];
       if (w0 == 0.0 && w1 == 0.0) continue;
-      const double q = LoopMode::product(u_[m], i_[n], basis(m, n), a.tau, {a.h[m], a.h[n]}, b.tau,
-                                         {b.h[m], b.h[n]}, H0[m], H1[m], H0[n], H1[n]);
+      const double q = LoopMode::product(u_[m], gu[m], i_[n], gi[n], d, sylvester(pk_ui, m, n),
+                                         {a.h[m], a.h[n]}, {b.h[m], b.h[n]});
       e[0] += w0 * q;
       e[1] += w1 * q;
     }
@@ -281,7 +298,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   const std::vector<double>& tn = cache ? cache->tau : nodes;
   // the nodes from the cache (or formed the same way here); the grid ends at h itself (exactly:
   // the next interval starts there)
-  auto node = [&](std::size_t n, LoopPoint& p) {
+  auto node = [&](std::size_t n, LoopPoint& p, bool jets) {
     p.tau = n + 1 == tn.size() ? h : tn[n];  // the last offset is h itself
     for (int m = 0; m < 2; ++m) {
       if (!mode_[m].active() || !mode_[m].transient()) {
@@ -291,29 +308,38 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
       // e^{A tau_n} z0, from the cache or formed here the same way
       p.h[m] = (cache ? cache->E[m][n] : mode_[m].expm(p.tau)) * mode_[m].z0();
     }
-    fill(p);
+    if (jets) {
+      fill_at<true>(p);
+    } else {
+      fill_at<false>(p);
+    }
   };
   // the scan's two ends in turn: pend and a scratch point (pend ends up holding the last)
   LoopPoint* left = &pend;
   LoopPoint* right = &scan_other_;
-  node(0, *left);
+  // an interval may be proved quiet (a polynomial one too: its bounds are then exact ranges of
+  // the affine outputs): its start's values first, its jets only if the proof fails
+  node(0, *left, false);
   track(*left);
   for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;
   brake_interval_ = 0.0;
   interval_net_ = {};
   cuts_ = 0;
-  if (transient && quiet(h)) {
+  if (quiet(h)) {
     // no output can reach the supply, raise a peak or change sign inside: the ends are all the
-    // scan would use (its interior nodes would find nothing), so the same result from them
-    node(tn.size() - 1, *right);
+    // scan would use (its interior nodes would find nothing), so the same result from them (the
+    // values: the run reads no derivative at an interval's end)
+    node(tn.size() - 1, *right, false);
     track(*right);
     std::swap(left, right);
-  } else
-  for (std::size_t n = 1; n < tn.size(); ++n) {
-    node(n, *right);
-    track(*right);
-    scan_pair(*left, *right);
-    std::swap(left, right);
+  } else {
+    fill_at<true>(*left);
+    for (std::size_t n = 1; n < tn.size(); ++n) {
+      node(n, *right, true);
+      track(*right);
+      scan_pair(*left, *right);
+      std::swap(left, right);
+    }
   }
   if (left != &pend) pend = *left;
   end_ = pend;

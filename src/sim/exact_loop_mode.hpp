@@ -229,10 +229,48 @@ class LoopMode {
   static double product(const Lin& y1, const Lin& y2, const std::array<std::array<M2, 2>, 2>& X12,
                         double ta, std::array<V2, 2> ha, double tb, std::array<V2, 2> hb, V2 H0a,
                         V2 H1a, V2 H0b, V2 H1b) {
-    double s = poly_product_integral(y1.c0, y1.c1, y2.c0, y2.c1, ta, tb);
-    s += dot(y2.c, y1.c0 * H0b + y1.c1 * H1b) + dot(y1.c, y2.c0 * H0a + y2.c1 * H1a);
-    // int h1^T (c1 c2^T) h2 = [h1^T X h2] with A1^T X + X A2 = c1 c2^T
-    const double c1[2] = {y1.c.a, y1.c.b}, c2[2] = {y2.c.a, y2.c.b};
+    return product(y1, y2, sylvester(y1.c, y2.c, X12), ta, ha, tb, hb, H0a, H1a, H0b, H1b);
+  }
+  /// The same with X (A1^T X + X A2 = c1 c2^T, `sylvester`) given: outputs whose c is a constant
+  /// of the run share it over the intervals.
+  static double product(const Lin& y1, const Lin& y2, const M2& X, double ta,
+                        std::array<V2, 2> ha, double tb, std::array<V2, 2> hb, V2 H0a, V2 H1a,
+                        V2 H0b, V2 H1b) {
+    return product(y1, transient_integrals(y1, H0a, H1a), y2, transient_integrals(y2, H0b, H1b),
+                   power_integrals(ta, tb), X, ha, hb);
+  }
+
+  /// int_{ta}^{tb} tau^k dtau for k = 0, 1, 2.
+  struct PowerIntegrals {
+    double t0 = 0.0, t1 = 0.0, t2 = 0.0;
+  };
+  static PowerIntegrals power_integrals(double ta, double tb) {
+    const double d = tb - ta;
+    return {d, 0.5 * d * (tb + ta), d * (tb * tb + tb * ta + ta * ta) / 3.0};
+  }
+  /// c . int h and c . int tau h of an output y = c0 + c1 tau + c . h over [ta, tb] (its mode's
+  /// h_integrals H0, H1): its transient's share of the products with polynomials.
+  struct TransientIntegrals {
+    double h0 = 0.0, h1 = 0.0;
+  };
+  static TransientIntegrals transient_integrals(const Lin& y, V2 H0, V2 H1) {
+    return {dot(y.c, H0), dot(y.c, H1)};
+  }
+  /// int y1 y2 from the pieces that the products of one interval share: the powers of tau, each
+  /// output's transient integrals (g1 of y1 in its mode, g2 of y2 in its), X for c1 c2^T.
+  static double product(const Lin& y1, const TransientIntegrals& g1, const Lin& y2,
+                        const TransientIntegrals& g2, const PowerIntegrals& d, const M2& X,
+                        std::array<V2, 2> ha, std::array<V2, 2> hb) {
+    // (c0 + c1 tau)(c0' + c1' tau), the cross terms with the transients, and
+    // int h1^T (c1 c2^T) h2 = [h1^T X h2]
+    return y1.c0 * y2.c0 * d.t0 + (y1.c0 * y2.c1 + y1.c1 * y2.c0) * d.t1 + y1.c1 * y2.c1 * d.t2 +
+           (y1.c0 * g2.h0 + y1.c1 * g2.h1) + (y2.c0 * g1.h0 + y2.c1 * g1.h1) +
+           (bilinear(hb[0], X, hb[1]) - bilinear(ha[0], X, ha[1]));
+  }
+
+  /// X with A1^T X + X A2 = c1 c2^T, from the basis X12 of the unit right-hand sides.
+  static M2 sylvester(V2 c1v, V2 c2v, const std::array<std::array<M2, 2>, 2>& X12) {
+    const double c1[2] = {c1v.a, c1v.b}, c2[2] = {c2v.a, c2v.b};
     M2 X{};
     for (int k = 0; k < 2; ++k) {
       for (int l = 0; l < 2; ++l) {
@@ -242,7 +280,7 @@ class LoopMode {
         X = {X.a11 + w * B.a11, X.a12 + w * B.a12, X.a21 + w * B.a21, X.a22 + w * B.a22};
       }
     }
-    return s + bilinear(hb[0], X, hb[1]) - bilinear(ha[0], X, ha[1]);
+    return X;
   }
 
   /// The basis X[k][l] of A1^T X + X A2 = e_k e_l^T.
