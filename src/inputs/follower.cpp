@@ -22,18 +22,22 @@ void to_robot_frame(const Pose2& p, double qx, double qy, double& xc, double& yc
 }
 
 /// The run (lines and arcs between turns) that holds segment k: its arc-length span
-/// [s_lo, s_hi] and its end pose (before a turn that follows it). A turn's span is its single s.
-void run_span(const Path& path, std::size_t k, double& s_lo, double& s_hi, Pose2& end) {
+/// [s_lo, s_hi], its end pose (before a turn that follows it) and its last segment (null for a
+/// turn, whose span is its single s).
+void run_span(const Path& path, std::size_t k, double& s_lo, double& s_hi, Pose2& end,
+              const PathSegment*& last) {
   const auto& seg = path.segments();
   if (seg.empty()) {
     s_lo = s_hi = 0.0;
     end = Pose2{};
+    last = nullptr;
     return;
   }
   k = std::min(k, seg.size() - 1);
   if (seg[k].kind == SegmentKind::turn) {
     s_lo = s_hi = seg[k].s_start;
     end = seg[k].start;
+    last = nullptr;
     return;
   }
   std::size_t lo = k, hi = k;
@@ -42,6 +46,7 @@ void run_span(const Path& path, std::size_t k, double& s_lo, double& s_hi, Pose2
   s_lo = seg[lo].s_start;
   s_hi = seg[hi].s_start + seg[hi].length;
   end = pose_along(seg[hi], seg[hi].length);
+  last = &seg[hi];
 }
 
 /// Half-width of the projection window around the plan's arc length, m: the farthest the robot
@@ -103,7 +108,8 @@ PurePursuitPoint pure_pursuit_on(const SpeedPlan& plan, const PurePursuitParams&
   // ahead of the robot's projection, or the run's end when that is nearer than L
   double s_lo = 0.0, s_hi = 0.0;
   Pose2 run_end;
-  run_span(path, nx.segment, s_lo, s_hi, run_end);  // the run the command is due on
+  const PathSegment* run_last = nullptr;
+  run_span(path, nx.segment, s_lo, s_hi, run_end, run_last);  // the run the command is due on
   const double w = std::max(pp.max_lookahead_dist, pp.lookahead_dist) + 1.0;
   const double a = std::clamp(st.s - w, s_lo, s_hi), b = std::clamp(st.s + w, s_lo, s_hi);
   const PathProjection proj = path.project(p, a, b);
@@ -117,7 +123,14 @@ PurePursuitPoint pure_pursuit_on(const SpeedPlan& plan, const PurePursuitParams&
     // curvature stays bounded and the robot arrives on the end's heading (Nav2's
     // interpolate_curvature_after_goal); the end itself when the robot is farther than L
     out.carrot = run_end;
-    const double ux = std::cos(out.carrot.heading), uy = std::sin(out.carrot.heading);
+    // (a line ends on its start heading: its cached direction)
+    double ux = 0.0, uy = 0.0;
+    if (run_last != nullptr && run_last->kind == SegmentKind::line) {
+      start_direction(*run_last, ux, uy);
+    } else {
+      ux = std::cos(out.carrot.heading);
+      uy = std::sin(out.carrot.heading);
+    }
     const double ex = out.carrot.x - p.x, ey = out.carrot.y - p.y;
     const double half_b = ux * ex + uy * ey, c = ex * ex + ey * ey - out.lookahead * out.lookahead;
     const double l = c < 0.0 ? -half_b + std::sqrt(half_b * half_b - c) : 0.0;

@@ -170,6 +170,9 @@ class LoopRun {
     }
     cu_ = V2{-ctl_.kp, ctl_.ki};
     ci_ = V2{-(ctl_.kp + c_.Ke) / c_.R, ctl_.ki / c_.R};
+    // (sqrt, not hypot: an overflow gives inf, and then quiet() proves nothing: the full scan)
+    norm_cu_ = std::sqrt(cu_.a * cu_.a + cu_.b * cu_.b);
+    norm_ci_ = std::sqrt(ci_.a * ci_.a + ci_.b * ci_.b);
     ok_ = true;
     for (int m = 0; m < 2; ++m) {
       ok_ = ok_ && mode_[m].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp, ctl_.ki));
@@ -273,6 +276,7 @@ class LoopRun {
   // the c (state weights) of each mode's outputs, constants of the run: w = (1, 0) . x,
   // e = r - w, u = V_ff + k_p r - k_p w + k_i z, i = (u - K_e' w) / R
   V2 cw_{1.0, 0.0}, ce_{-1.0, 0.0}, cu_, ci_;
+  double norm_cu_ = 0.0, norm_ci_ = 0.0;  // |c_u|, |c_i|
   std::array<M2, 3> power_weights_{};  // P_R, P_L, P: the weights of int u_m i_n
   // the current interval: each mode's outputs, the wheels' reference r_j = r0 + r1 tau
   std::array<Lin, 2> w_{}, u_{}, i_{}, e_{};

@@ -242,14 +242,14 @@ bool LoopRun::quiet(double h) const {
     double lo, hi;
   };
   // sum_m k_m y_m (y_m = c0 + c1 tau + c . h_m) over [0, h]
-  auto range = [&](const std::array<Lin, 2>& y, const std::array<double, 2>& k) {
+  // (|c|: the outputs' c are constants of the run, their norms formed once)
+  auto range = [&](const std::array<Lin, 2>& y, const std::array<double, 2>& k, double norm_c) {
     double a0 = 0.0, a1 = 0.0, e = 0.0;
     for (int m = 0; m < 2; ++m) {
       if (!mode_[m].active() || k[m] == 0.0) continue;
       a0 += k[m] * y[m].c0;
       a1 += k[m] * (y[m].c0 + y[m].c1 * h);
-      // |c| by sqrt, not hypot: an overflow gives inf, and then no proof (the full scan)
-      e += std::abs(k[m]) * std::sqrt(y[m].c.a * y[m].c.a + y[m].c.b * y[m].c.b) * B[m];
+      e += std::abs(k[m]) * norm_c * B[m];
     }
     return Range{std::min(a0, a1) - e, std::max(a0, a1) + e};
   };
@@ -263,7 +263,7 @@ bool LoopRun::quiet(double h) const {
   std::array<Range, 2> P{};
   for (int j = 0; j < 2; ++j) {
     const std::array<double, 2> k{T_[j][0], T_[j][1]};
-    const Range u = range(u_, k), i = range(i_, k);
+    const Range u = range(u_, k, norm_cu_), i = range(i_, k, norm_ci_);
     if (!(std::max(-u.lo, u.hi) < ctl_.supply_voltage)) return false;
     if (!(std::max(-i.lo, i.hi) <= pk_i[j])) return false;
     P[j] = times(u, i);
@@ -273,7 +273,7 @@ bool LoopRun::quiet(double h) const {
   if (!signed_strictly(Pt) || !(Pt.hi <= pk.power_W) || !(-Pt.lo <= pk.regen_power_W)) return false;
   if (!c_.regeneration && !signed_strictly(Range{Pt.lo + c_.electronics, Pt.hi + c_.electronics}))
     return false;
-  const Range v = range(w_, speed_coef_);
+  const Range v = range(w_, speed_coef_, 1.0);  // |c_w| = |(1, 0)|
   // the speed: of one sign, or identically 0 (a turn in place of the planar body)
   const bool v_zero = v.lo == 0.0 && v.hi == 0.0;
   if (!v_zero && !signed_strictly(v)) return false;
@@ -314,9 +314,10 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
       fill_at<false>(p);
     }
   };
-  // the scan's two ends in turn: pend and a scratch point (pend ends up holding the last)
-  LoopPoint* left = &pend;
-  LoopPoint* right = &scan_other_;
+  // the scan's two ends in turn: a scratch point and pend, so that after an odd number of steps
+  // (a quiet or a polynomial interval: one) the last is in pend already
+  LoopPoint* left = &scan_other_;
+  LoopPoint* right = &pend;
   // an interval may be proved quiet (a polynomial one too: its bounds are then exact ranges of
   // the affine outputs): its start's values first, its jets only if the proof fails
   node(0, *left, false);
