@@ -41,21 +41,29 @@ bool LoopRun::begin_interval(double ta, double tb) {
   for (int j = 0; j < 2; ++j) {
     w_scale_ = std::max({w_scale_, std::abs(ref0_[j]), std::abs(ref0_[j] + ref1_[j] * h)});
   }
-  // V_ff: the mixed model's voltage on the reference (control.hpp), affine in (r, r') with L = 0;
-  // its value at tau = 0, and its rate from the model's linearity: (dV_ff/dw) r'
-  const auto ff = [this](double wr, double wl, double ar, double al) {
-    const ModelElectrical e =
-        evaluate_energy_model(EnergyModel::mixed, c_, WheelMotion{wr, wl, ar, al, 0.0, 0.0});
-    return std::array<double, 2>{e.e.voltage_right, e.e.voltage_left};
-  };
-  const std::array<double, 2> ff0 = ff(ref0_[0], ref0_[1], ref1_[0], ref1_[1]);
+  // V_ff: the mixed model's voltage on the reference (control.hpp), affine in (r, r') with L = 0
+  // (the declines leave no Coulomb, rolling, slope or current-limit term): V_ff = V_0 + S r + Q r',
+  // its columns once per run from the model itself, V_ff(e_k, 0) - V_ff(0, 0) and
+  // V_ff(0, e_k) - V_ff(0, 0); its value at tau = 0 and its rate S r'
   if (!ff_speed_set_) {
-    // dV_ff/dw of the run, once: the columns V_ff(e_k, 0) - V_ff(0, 0)
+    const auto ff = [this](double wr, double wl, double ar, double al) {
+      const ModelElectrical e =
+          evaluate_energy_model(EnergyModel::mixed, c_, WheelMotion{wr, wl, ar, al, 0.0, 0.0});
+      return std::array<double, 2>{e.e.voltage_right, e.e.voltage_left};
+    };
     const std::array<double, 2> z = ff(0.0, 0.0, 0.0, 0.0), a = ff(1.0, 0.0, 0.0, 0.0),
-                                b = ff(0.0, 1.0, 0.0, 0.0);
+                                b = ff(0.0, 1.0, 0.0, 0.0), qa = ff(0.0, 0.0, 1.0, 0.0),
+                                qb = ff(0.0, 0.0, 0.0, 1.0);
+    ff_zero_ = z;
     ff_speed_ = {a[0] - z[0], b[0] - z[0], a[1] - z[1], b[1] - z[1]};
+    ff_accel_ = {qa[0] - z[0], qb[0] - z[0], qa[1] - z[1], qb[1] - z[1]};
     ff_speed_set_ = true;
   }
+  const std::array<double, 2> ff0 = {
+      ff_zero_[0] + (ff_speed_[0] * ref0_[0] + ff_speed_[1] * ref0_[1]) +
+          (ff_accel_[0] * ref1_[0] + ff_accel_[1] * ref1_[1]),
+      ff_zero_[1] + (ff_speed_[2] * ref0_[0] + ff_speed_[3] * ref0_[1]) +
+          (ff_accel_[2] * ref1_[0] + ff_accel_[3] * ref1_[1])};
   const std::array<double, 2> ff1 = {ff_speed_[0] * ref1_[0] + ff_speed_[1] * ref1_[1],
                                      ff_speed_[2] * ref1_[0] + ff_speed_[3] * ref1_[1]};
   const double kp = ctl_.kp, ki = ctl_.ki, R = c_.R;

@@ -298,10 +298,11 @@ class LoopRun {
   TauH end_;  // the scan's point at the interval's end
   // scratch points (not reentrant): the scan's other end and its Newton points, the rows'
   LoopPoint scan_other_, newton_c_, newton_r_, row_, row0_;
-  std::array<double, lf_bus + 1> interval_net_{};
+  std::array<double, lf_bus + 1> interval_net_{};  // the interval's integral of each cut function
   int cuts_ = 0;  // sign changes of P_R, P_L or P inside the interval
-  std::array<double, 4> ff_speed_{};  // dV_ff,j/dw_k, row-major (j: right, left)
-  bool ff_speed_set_ = false;  // the interval's integral of each cut function
+  std::array<double, 4> ff_speed_{}, ff_accel_{};  // dV_ff,j/dw_k, dV_ff,j/dw'_k, row-major
+  std::array<double, 2> ff_zero_{};  // V_ff at rest
+  bool ff_speed_set_ = false;  // ff_zero_, ff_speed_, ff_accel_ formed
   double u_max_ = 0.0;  // max |u_j| so far, V
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;

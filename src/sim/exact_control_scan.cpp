@@ -366,6 +366,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
 
 double LoopRun::heading_at(double tau, const TauH& p) const {
   double phi = phi_a_;
+  if (tau == 0.0) return phi;  // (the integrals from 0 to 0 are exactly 0)
   for (int m = 0; m < 2; ++m) {
     if (yaw_coef_[m] != 0.0) phi += yaw_coef_[m] * omega_integral(m, tau, p.h[m]);
   }
