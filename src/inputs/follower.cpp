@@ -266,10 +266,6 @@ WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, doubl
   return w;
 }
 
-bool follower_is_sampled(const FollowerParams& f) {
-  return f.type != FollowerType::ideal && f.controller_frequency > 0.0;
-}
-
 void append_follower_samples(const FollowerParams& f, double t_end, std::vector<double>& out) {
   if (!follower_is_sampled(f)) return;
   // t_k = k T, T = 1 / f, from the index (no drift of a running sum), as the output clock forms

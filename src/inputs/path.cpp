@@ -94,16 +94,6 @@ double wrap_angle(double a) {
   return w;
 }
 
-void start_direction(const PathSegment& seg, double& c, double& s) {
-  if (!std::isnan(seg.cos_start)) {
-    c = seg.cos_start;
-    s = seg.sin_start;
-    return;
-  }
-  c = std::cos(seg.start.heading);
-  s = std::sin(seg.start.heading);
-}
-
 Pose2 pose_along(const PathSegment& seg, double u) {
   if (seg.kind == SegmentKind::turn)
     return {seg.start.x, seg.start.y, seg.start.heading + (u > 0.0 ? seg.angle : 0.0)};
@@ -147,10 +137,6 @@ Path::Path(std::vector<PathSegment> segments, std::vector<std::string> notes)
   }
 }
 
-double Path::length() const {
-  if (segments_.empty()) return 0.0;
-  return segments_.back().s_start + segments_.back().length;
-}
 
 Pose2 Path::start() const { return segments_.empty() ? Pose2{} : segments_.front().start; }
 

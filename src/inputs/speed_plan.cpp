@@ -503,7 +503,6 @@ double phase_peak(const PlanPhase& ph) {
 SpeedPlan::SpeedPlan(Path path, std::vector<PlanPhase> phases)
     : path_(std::move(path)), phases_(std::move(phases)) {}
 
-double SpeedPlan::duration() const { return phases_duration(phases_); }
 
 PlanState SpeedPlan::at(double t) const {
   PlanState st;

@@ -124,7 +124,9 @@ WheelMotion planned_wheel_motion(const SpeedPlan& plan, const WheelGeometry& whe
 WheelMotion follower_wheel_motion(const FollowerMotion& f, const Pose2& p, double v_now, double t);
 
 /// True if the follower is sampled: pure_pursuit or ramsete with controller_frequency > 0.
-bool follower_is_sampled(const FollowerParams& f);
+inline bool follower_is_sampled(const FollowerParams& f) {
+  return f.type != FollowerType::ideal && f.controller_frequency > 0.0;
+}
 
 /// The sample instants k / controller_frequency, 0 < t < t_end, of a sampled follower (appended).
 void append_follower_samples(const FollowerParams& f, double t_end, std::vector<double>& out);

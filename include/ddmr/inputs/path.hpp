@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <optional>
@@ -74,7 +75,9 @@ class Path {
 
   const std::vector<PathSegment>& segments() const { return segments_; }
   /// Arc length of the driven segments, m.
-  double length() const;
+  double length() const {
+    return segments_.empty() ? 0.0 : segments_.back().s_start + segments_.back().length;
+  }
   Pose2 start() const;
   Pose2 end() const;
   /// Pose at arc length s (clamped to [0, length()]) and the signed curvature there (1/m); at a
@@ -102,7 +105,15 @@ class Path {
 double wrap_angle(double a);
 
 /// (cos, sin) of the segment's start heading (cached by Path, else computed).
-void start_direction(const PathSegment& seg, double& c, double& s);
+inline void start_direction(const PathSegment& seg, double& c, double& s) {
+  if (!std::isnan(seg.cos_start)) {
+    c = seg.cos_start;
+    s = seg.sin_start;
+    return;
+  }
+  c = std::cos(seg.start.heading);
+  s = std::sin(seg.start.heading);
+}
 
 /// The pose on one segment at u in [0, seg.length] from its start (closed form; for a turn, the
 /// pose before it at u <= 0 and after it at u > 0).

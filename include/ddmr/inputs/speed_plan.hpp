@@ -93,7 +93,7 @@ class SpeedPlan {
   const Path& path() const { return path_; }
   const std::vector<PlanPhase>& phases() const { return phases_; }
   /// Duration of the motion, s.
-  double duration() const;
+  double duration() const { return phases_.empty() ? 0.0 : phases_.back().t1; }
   /// The planned state at t (at rest at the start before 0 and at the end after duration()).
   PlanState at(double t) const;
   /// The phase boundaries in (0, duration()): where accelerations (or jerks) jump.
