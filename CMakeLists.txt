@@ -67,9 +67,12 @@ if(DDMR_SANITIZE)
   # and -O2 objects compile ~20% faster and link smaller than with full debug info
   target_compile_options(ddmr_warnings INTERFACE $<$<CXX_COMPILER_ID:Clang>:-gline-tables-only>)
 endif()
+# Coverage instrumentation for the code the fuzz targets run (the layers and the fuzz entries; the
+# fuzz targets link libFuzzer itself). Not the tests' own objects: they are not fuzzed, and the
+# instrumentation costs 15 % of their compile time (the ASan runtime provides the hooks).
+add_library(ddmr_fuzz_coverage INTERFACE)
 if(DDMR_BUILD_FUZZ)
-  # Coverage instrumentation for every ddmr target; the fuzz targets link libFuzzer itself.
-  target_compile_options(ddmr_warnings INTERFACE -fsanitize=fuzzer-no-link)
+  target_compile_options(ddmr_fuzz_coverage INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 configure_file(include/ddmr/base/version.hpp.in
@@ -88,7 +91,8 @@ function(ddmr_layer name)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(ddmr_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} ddmr_warnings)
+  target_link_libraries(ddmr_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} ddmr_warnings
+                        ddmr_fuzz_coverage)
   set_target_properties(ddmr_${name} PROPERTIES EXPORT_NAME ${name})
 endfunction()
 
@@ -119,7 +123,7 @@ ddmr_layer(sim
 add_library(ddmr_rosenbrock OBJECT src/sim/drive_rosenbrock4.cpp)
 set_target_properties(ddmr_rosenbrock PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
 target_include_directories(ddmr_rosenbrock PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ddmr_rosenbrock PRIVATE Boost::headers ddmr_warnings)
+target_link_libraries(ddmr_rosenbrock PRIVATE Boost::headers ddmr_warnings ddmr_fuzz_coverage)
 target_sources(ddmr_sim PRIVATE $<TARGET_OBJECTS:ddmr_rosenbrock>)
 # The core of earlier versions: everything a physics test needs, without I/O.
 add_library(ddmr::core ALIAS ddmr_sim)

@@ -19,7 +19,14 @@ FUZZ_TARGETS += path_csv  # missions: path files
 FUZZ_SECONDS ?= 300
 FUZZ_SMOKE_SECONDS ?= 20
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# Left out of the sanitizer run only: three numerical sweeps that took 295 s of its 526 s of test
+# CPU (18 times their release time); the same terms and solvers run under the sanitizers at
+# smaller sizes in the other PowerTrain and ExactPowerTrain tests, and these three run in the
+# release suite.
+SAN_SKIP := ^(PowerTrain\.BalanceClosesWhileTurning|PowerTrain\.BalanceClosesForEachTermAloneAndAllTogether|ExactPowerTrainSeeded\.RandomInputsAndPowerTrainsAgreeOrDecline)$$
+# lld links the sanitizer build's ~90 executables 2.5 times faster than ld.bfd
 SAN_CMAKE := -DCMAKE_BUILD_TYPE=$(SAN_BUILD_TYPE) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+             -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld \
              -DDDMR_SANITIZE=ON -DDDMR_TOML_HEADER_ONLY=ON -DDDMR_BUILD_BENCH=OFF \
              -DDDMR_BUILD_PYTHON=OFF -DDDMR_BUILD_FUZZ=ON -DDDMR_BUILD_TESTS=ON
 
@@ -46,7 +53,7 @@ test-release: build
 test-asan: deps
 	@cmake -S . -B $(ASAN_DIR) $(SAN_CMAKE) >/dev/null
 	@cmake --build $(ASAN_DIR) -j $(JOBS)
-	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
+	@cd $(ASAN_DIR) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) -E '$(SAN_SKIP)'
 
 fuzz-build: deps
 	@cmake -S . -B $(FUZZ_DIR) $(SAN_CMAKE) >/dev/null

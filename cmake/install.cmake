@@ -12,7 +12,7 @@ set(ddmr_installed_libs ddmr_base ddmr_numerics ddmr_model ddmr_inputs ddmr_sim 
     ddmr_io ddmr_report ddmr_sweep ddmr_paper ddmr_fit ddmr_all
     ddmr_mission
     # link-only interfaces of the static libraries (warning flags carry the sanitizer link flags)
-    ddmr_warnings ddmr_toml)
+    ddmr_warnings ddmr_toml ddmr_fuzz_coverage)
 install(TARGETS ddmr RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS ${ddmr_installed_libs} EXPORT ddmrTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

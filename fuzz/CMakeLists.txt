@@ -1,7 +1,7 @@
 # The fuzz entry points, shared by the libFuzzer targets and the regression replay test.
 add_library(ddmr_fuzz_entries STATIC fuzz_entries.cpp)
 target_include_directories(ddmr_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::sweep PRIVATE ddmr_warnings)
+target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::sweep PRIVATE ddmr_warnings ddmr_fuzz_coverage)
 target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::fit)  # ---- fit: data_csv
 target_link_libraries(ddmr_fuzz_entries PUBLIC ddmr::mission)  # ---- mission
 
@@ -13,7 +13,7 @@ if(DDMR_BUILD_FUZZ)
   function(ddmr_add_fuzz_target name entry)
     add_executable(fuzz_${name} fuzz_main.cpp)
     target_compile_definitions(fuzz_${name} PRIVATE DDMR_FUZZ_ENTRY=${entry})
-    target_link_libraries(fuzz_${name} PRIVATE ddmr_fuzz_entries ddmr_warnings)
+    target_link_libraries(fuzz_${name} PRIVATE ddmr_fuzz_entries ddmr_warnings ddmr_fuzz_coverage)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   endfunction()
   ddmr_add_fuzz_target(scenario scenario_file)

@@ -172,11 +172,11 @@ void path_csv(const std::uint8_t* data, std::size_t size) {
     double scale = 1.0;
     for (const auto& p : pts) scale = std::max({scale, std::abs(p[0]), std::abs(p[1])});
     const Pose2 e = path->end();
-    if (!(std::hypot(e.x - pts.back()[0], e.y - pts.back()[1]) <= 1e-9 * scale * pts.size()))
+    if (!(std::hypot(e.x - pts.back()[0], e.y - pts.back()[1]) <= 1e-9 * scale * static_cast<double>(pts.size())))
       Scratch::broken("a path that does not end on its last waypoint", text);
     const Pose2 mid = path->pose_at(0.5 * len);
     const PathProjection pr = path->project(mid, 0.0, len);
-    if (!std::isfinite(pr.s) || !(std::abs(pr.cross_track) <= 1e-9 * scale * pts.size()))
+    if (!std::isfinite(pr.s) || !(std::abs(pr.cross_track) <= 1e-9 * scale * static_cast<double>(pts.size())))
       Scratch::broken("a point of the path that does not project onto it", text);
   }
 }

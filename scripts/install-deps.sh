@@ -18,7 +18,7 @@ packages=(
   coinor-libipopt-dev
   # the sanitizer and fuzz builds: clang with libFuzzer and the sanitizer runtimes (only recommended
   # by clang-14, so named here)
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev lld
   # the Python module (python/, docs/python.md): pybind11, the headers of Debian's python3, and
   # numpy, pytest and matplotlib for its tests and examples
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib

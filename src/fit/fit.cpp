@@ -434,10 +434,10 @@ FitResult fit_scenario(const Scenario& base, const std::vector<MeasuredData>& da
     for (const MeasuredData& d : data) {
       if (d.kind == DataKind::timeseries) continue;
       const bool power = d.kind == DataKind::steady_power;
-      const auto& x = d.values[d.column(power ? "speed_mps" : "wheel_speed_radps")];
+      const auto& speeds = d.values[d.column(power ? "speed_mps" : "wheel_speed_radps")];
       std::size_t beyond = 0;
       std::string first;
-      for (double xk : x) {
+      for (double xk : speeds) {
         const SteadyStraight st = steady_straight(m, power ? xk : xk * m.r);
         const bool volts = std::abs(st.voltage_V) > res.fitted.supply.voltage;
         const bool amps = m.has_current_limit() && std::abs(st.current_A) > m.current_limit;
@@ -453,7 +453,7 @@ FitResult fit_scenario(const Scenario& base, const std::vector<MeasuredData>& da
         res.warnings.push_back(fmt::format(
             "{}: {} of {} steady points are beyond what the supply and driver can hold at the "
             "fitted values ({}): the model cannot reach them, so they were fitted as if it could",
-            d.file, beyond, x.size(), first));
+            d.file, beyond, speeds.size(), first));
     }
   }
   std::vector<std::vector<std::vector<double>>> before, after;

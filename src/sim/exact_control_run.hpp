@@ -170,9 +170,8 @@ class LoopRun {
     }
     cu_ = V2{-ctl_.kp, ctl_.ki};
     ci_ = V2{-(ctl_.kp + c_.Ke) / c_.R, ctl_.ki / c_.R};
-    // (sqrt, not hypot: an overflow gives inf, and then quiet() proves nothing: the full scan)
-    norm_cu_ = std::sqrt(cu_.a * cu_.a + cu_.b * cu_.b);
-    norm_ci_ = std::sqrt(ci_.a * ci_.a + ci_.b * ci_.b);
+    norm_cu_ = std::hypot(cu_.a, cu_.b);
+    norm_ci_ = std::hypot(ci_.a, ci_.b);
     ok_ = true;
     for (int m = 0; m < 2; ++m) {
       ok_ = ok_ && mode_[m].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp, ctl_.ki));
@@ -303,6 +302,7 @@ class LoopRun {
   std::array<double, 4> ff_speed_{}, ff_accel_{};  // dV_ff,j/dw_k, dV_ff,j/dw'_k, row-major
   std::array<double, 2> ff_zero_{};  // V_ff at rest
   bool ff_speed_set_ = false;  // ff_zero_, ff_speed_, ff_accel_ formed
+  bool affine_ok_ = true;  // the affine V_ff gave the model's own value on the first interval
   double u_max_ = 0.0;  // max |u_j| so far, V
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;

@@ -467,7 +467,7 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     // interval length (NodeExps); node pairs tau = (h/2)(1 -+ x_i), weight (h/2) w_i
     const auto& ws = GL::weights();
     // (cos, sin) of phi = phi_a + d: the rotation by phi_a once, cos d and sin d by their series
-    // (|d| <= 0.5 here: the terms past d^18 / 18! and d^19 / 19! are below 1e-22)
+    // (|d| <= 0.5 here; the number of terms below)
     // the heading change d(tau) = sum_m yaw_m int_0^tau w_m = sum_m yaw_m (c0 tau + c1 tau^2 / 2
     // + g_m . (h - z0)), g_m = A^{-T} c (omega_integral's terms, the constant parts once)
     std::array<V2, 2> g{};
@@ -500,7 +500,7 @@ void LoopRun::pose_advance(double ta, double tb, double& x, double& y) const {
     }
     // Horner in d^2 with the reciprocals 1 / ((2k)(2k - 1)) and 1 / ((2k + 1)(2k)), k = K..1:
     // K terms leave out d^(2K+2) / (2K+2)! of cos d and less of sin d / d; K is the least with
-    // d_max^(2K+2) / (2K+2)! <= 1e-18 (K = 9 at the bound |d| <= 0.5: 4e-25)
+    // d_max^(2K+2) / (2K+2)! <= 1e-18 (K = 7 at |d| = 0.5, the bound here; 9 would serve to 1.04)
     static constexpr auto kCos = [] {
       std::array<double, 10> c{};
       for (int k = 1; k <= 9; ++k) c[k] = 1.0 / ((2.0 * k) * (2.0 * k - 1.0));

@@ -141,11 +141,16 @@ class LoopMode {
   /// with e^{mu t}, e^{s t} <= 1 (stable): |z0| + min(h, c) |(A - shift I) z0|.
   double transient_bound(double h) const {
     if (!transient_) return 0.0;
-    // (sqrt, not hypot: an overflow gives inf, which proves nothing downstream)
-    const double nz = std::sqrt(z0_.a * z0_.a + z0_.b * z0_.b);
-    const double na = std::sqrt(az0_.a * az0_.a + az0_.b * az0_.b);
+    const double nz = norm(z0_), na = norm(az0_);
     const double c = complex_ ? 1.0 / nu_ : 1.0 / (std::exp(1.0) * std::abs(slow_));
     return nz + std::min(h, c) * na;
+  }
+
+  /// |v|: sqrt of the sum of squares where that neither overflows nor underflows (the envelope
+  /// needs a true upper bound), else hypot.
+  static double norm(V2 v) {
+    const double n = std::sqrt(v.a * v.a + v.b * v.b);
+    return n > 1e-150 && n < 1e150 ? n : std::hypot(v.a, v.b);
   }
 
   /// h(tau) = e^{A tau} z0.

@@ -60,7 +60,9 @@ TEST(Registries, HumanSummaryListsTheLabelledTerms) {
     } else if (t.id != "brake") {  // the turn never brakes
       EXPECT_EQ(paper.find(std::string(t.human) + " "), std::string::npos) << t.id;
     }
-    if (t.id != "brake") EXPECT_NE(all.find(std::string(t.human) + " "), std::string::npos) << t.id << "\n" << all;
+    if (t.id != "brake") {
+      EXPECT_NE(all.find(std::string(t.human) + " "), std::string::npos) << t.id << "\n" << all;
+    }
   }
   EXPECT_NE(paper.find("losses  copper "), std::string::npos);
   EXPECT_NE(all.find("bus "), std::string::npos) << all;

@@ -26,7 +26,9 @@ TEST(PowerTerms, KeysAreTheSummaryNamesAndUnique) {
     }
     EXPECT_EQ(t.unit, "J");
     EXPECT_EQ(t.kind == TermKind::dissipated, t.power != nullptr) << t.id;
-    if (t.kind != TermKind::dissipated) EXPECT_EQ(t.partials, nullptr) << t.id;
+    if (t.kind != TermKind::dissipated) {
+      EXPECT_EQ(t.partials, nullptr) << t.id;
+    }
     EXPECT_EQ(t.kind == TermKind::stored, t.stored != nullptr) << t.id;
   }
   for (const char* k : {"copper_loss_J", "friction_loss_J", "conversion_mismatch_J",

@@ -96,8 +96,10 @@ struct PowerPartials {
 /// A rad, rad^2/s), w_abs = int sum_j |w_j| (rad; |w_j| = sigma_j w_j in slip, 0 stuck), the
 /// mode's gear factor g (eta_f or 1 / eta_b, shared by the wheels it moves), the duration (s) and
 /// bus_returned = int max(-(P_R + P_L + P_e), 0) (J, from the scan of the bus's sign changes).
-/// The solver passes each mode with duration and bus_returned 0, and the interval once more with
-/// only those two set (the bus-side terms), so that every term is counted once.
+/// The open-loop solver passes each mode with duration and bus_returned 0, and the interval once
+/// more with only those two set (the bus-side terms), so that every term is counted once; the
+/// speed-controlled one passes the run's sums of all of them once (gear factor 1), which is the
+/// same because every term is linear in them (PowerTerm::exact).
 struct ModeQuadratics {
   double ii = 0.0, iw = 0.0, ww = 0.0;
   double w_abs = 0.0;
