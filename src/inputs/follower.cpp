@@ -313,7 +313,7 @@ void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, doub
   // the ramp starts where the reference is now (0 at the run's first sample: legs start at rest)
   double r = 0.0, l = 0.0, ar = 0.0, al = 0.0;
   if (ref.started) ref.at(t, r, l, ar, al);
-  const double t0_before_last_t1 = ref.t1;
+  const double last_t1 = ref.t1;  // where the last sample's command was due
   ref.r0 = {r, l};
   ref.t0 = t;
   const double T = f.plan->duration();
@@ -330,7 +330,7 @@ void follower_sample(const FollowerMotion& f, const Pose2& p, double v_now, doub
   }
   // the law's errors at the sample, the plan's speeds where the command is due: the plan's state
   // at t is the one the last sample read where its command was due, when that was t
-  const bool known = ref.started && ref.has_plan && t0_before_last_t1 == t;
+  const bool known = ref.has_plan && last_t1 == t;
   ref.plan_t0 = known ? ref.plan_t1 : f.plan->at(t);
   ref.plan_t1 = ref.t1 == t ? ref.plan_t0 : f.plan->at(ref.t1);
   ref.has_plan = true;

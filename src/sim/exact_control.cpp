@@ -23,6 +23,41 @@
 
 namespace ddmr::exact_detail {
 
+std::array<double, 2> LoopRun::feedforward(std::array<double, 2> r,
+                                           std::array<double, 2> a) const {
+  return {ff_zero_[0] + (ff_speed_[0] * r[0] + ff_speed_[1] * r[1]) +
+              (ff_accel_[0] * a[0] + ff_accel_[1] * a[1]),
+          ff_zero_[1] + (ff_speed_[2] * r[0] + ff_speed_[3] * r[1]) +
+              (ff_accel_[2] * a[0] + ff_accel_[3] * a[1])};
+}
+
+bool LoopRun::set_feedforward() {
+  const auto ff = [this](double wr, double wl, double ar, double al) {
+    const ModelElectrical e =
+        evaluate_energy_model(EnergyModel::mixed, c_, WheelMotion{wr, wl, ar, al, 0.0, 0.0});
+    return std::array<double, 2>{e.e.voltage_right, e.e.voltage_left};
+  };
+  const std::array<double, 2> z = ff(0.0, 0.0, 0.0, 0.0), a = ff(1.0, 0.0, 0.0, 0.0),
+                              b = ff(0.0, 1.0, 0.0, 0.0), qa = ff(0.0, 0.0, 1.0, 0.0),
+                              qb = ff(0.0, 0.0, 0.0, 1.0);
+  ff_zero_ = z;
+  ff_speed_ = {a[0] - z[0], b[0] - z[0], a[1] - z[1], b[1] - z[1]};
+  ff_accel_ = {qa[0] - z[0], qb[0] - z[0], qa[1] - z[1], qb[1] - z[1]};
+  ff_speed_set_ = true;
+  // the model itself on the first interval: the affine form must give it (a term the declines
+  // let through that is not affine would make the closed form wrong; then the ODE path runs)
+  const std::array<double, 2> direct = ff(ref0_[0], ref0_[1], ref1_[0], ref1_[1]);
+  const std::array<double, 2> form = feedforward(ref0_, ref1_);
+  for (int j = 0; j < 2; ++j) {
+    const double scale = std::abs(z[j]) + std::abs(ff_speed_[2 * j] * ref0_[0]) +
+                         std::abs(ff_speed_[2 * j + 1] * ref0_[1]) +
+                         std::abs(ff_accel_[2 * j] * ref1_[0]) +
+                         std::abs(ff_accel_[2 * j + 1] * ref1_[1]);
+    if (!(std::abs(direct[j] - form[j]) <= 1e-12 * scale + 1e-300)) return false;
+  }
+  return true;
+}
+
 // The reference and the feedforward of [ta, tb] as affine pieces, and each mode started from the
 // wheel state at ta. False if the profile is not affine there (then the run declines).
 bool LoopRun::begin_interval(double ta, double tb) {
@@ -46,41 +81,8 @@ bool LoopRun::begin_interval(double ta, double tb) {
   // or rolling torque (their signs): V_ff = V_0 + S r + Q r', its columns once per run from the
   // model itself, V_ff(e_k, 0) - V_ff(0, 0) and V_ff(0, e_k) - V_ff(0, 0); its value at tau = 0
   // and its rate S r'
-  const auto ff = [this](double wr, double wl, double ar, double al) {
-    const ModelElectrical e =
-        evaluate_energy_model(EnergyModel::mixed, c_, WheelMotion{wr, wl, ar, al, 0.0, 0.0});
-    return std::array<double, 2>{e.e.voltage_right, e.e.voltage_left};
-  };
-  const auto affine = [this](std::array<double, 2> r, std::array<double, 2> a) {
-    return std::array<double, 2>{
-        ff_zero_[0] + (ff_speed_[0] * r[0] + ff_speed_[1] * r[1]) +
-            (ff_accel_[0] * a[0] + ff_accel_[1] * a[1]),
-        ff_zero_[1] + (ff_speed_[2] * r[0] + ff_speed_[3] * r[1]) +
-            (ff_accel_[2] * a[0] + ff_accel_[3] * a[1])};
-  };
-  const std::array<double, 2> ff0 = [&] {
-    if (ff_speed_set_) return affine(ref0_, ref1_);
-    const std::array<double, 2> z = ff(0.0, 0.0, 0.0, 0.0), a = ff(1.0, 0.0, 0.0, 0.0),
-                                b = ff(0.0, 1.0, 0.0, 0.0), qa = ff(0.0, 0.0, 1.0, 0.0),
-                                qb = ff(0.0, 0.0, 0.0, 1.0);
-    ff_zero_ = z;
-    ff_speed_ = {a[0] - z[0], b[0] - z[0], a[1] - z[1], b[1] - z[1]};
-    ff_accel_ = {qa[0] - z[0], qb[0] - z[0], qa[1] - z[1], qb[1] - z[1]};
-    ff_speed_set_ = true;
-    // the model itself on the first interval: the affine form must give it (a term the declines
-    // let through that is not affine would make the closed form wrong; then the ODE path runs)
-    const std::array<double, 2> direct = ff(ref0_[0], ref0_[1], ref1_[0], ref1_[1]);
-    const std::array<double, 2> form = affine(ref0_, ref1_);
-    for (int j = 0; j < 2; ++j) {
-      const double scale = std::abs(z[j]) + std::abs(a[j] - z[j]) * std::abs(ref0_[0]) +
-                           std::abs(b[j] - z[j]) * std::abs(ref0_[1]) +
-                           std::abs(qa[j] - z[j]) * std::abs(ref1_[0]) +
-                           std::abs(qb[j] - z[j]) * std::abs(ref1_[1]);
-      if (!(std::abs(direct[j] - form[j]) <= 1e-12 * scale + 1e-300)) affine_ok_ = false;
-    }
-    return form;
-  }();
-  if (!affine_ok_) return false;
+  if (!ff_speed_set_ && !set_feedforward()) return false;
+  const std::array<double, 2> ff0 = feedforward(ref0_, ref1_);
   const std::array<double, 2> ff1 = {ff_speed_[0] * ref1_[0] + ff_speed_[1] * ref1_[1],
                                      ff_speed_[2] * ref1_[0] + ff_speed_[3] * ref1_[1]};
   const double kp = ctl_.kp, ki = ctl_.ki, R = c_.R;

@@ -195,6 +195,10 @@ class LoopRun {
 
  private:
   bool begin_interval(double ta, double tb);
+  /// V_ff = V_0 + S r + Q r' (mixed model, L = 0): its columns from the model, once per run,
+  /// checked against the model at the first interval's reference; false if they differ.
+  bool set_feedforward();
+  std::array<double, 2> feedforward(std::array<double, 2> r, std::array<double, 2> a) const;
   void eval(double tau, LoopPoint& p) const;
   void step_from(const LoopPoint& prev, double tau, const std::array<M2, 2>& prop,
                  LoopPoint& p) const;
@@ -302,7 +306,6 @@ class LoopRun {
   std::array<double, 4> ff_speed_{}, ff_accel_{};  // dV_ff,j/dw_k, dV_ff,j/dw'_k, row-major
   std::array<double, 2> ff_zero_{};  // V_ff at rest
   bool ff_speed_set_ = false;  // ff_zero_, ff_speed_, ff_accel_ formed
-  bool affine_ok_ = true;  // the affine V_ff gave the model's own value on the first interval
   double u_max_ = 0.0;  // max |u_j| so far, V
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;

@@ -227,22 +227,8 @@ class LoopMode {
     V2 H0a, H1a, H0b, H1b;
     m1.h_integrals(ta, ha[0], tb, hb[0], H0a, H1a);
     m2.h_integrals(ta, ha[1], tb, hb[1], H0b, H1b);
-    return product(y1, y2, X12, ta, ha, tb, hb, H0a, H1a, H0b, H1b);
-  }
-  /// The same with each mode's h_integrals over [ta, tb] given (H0a, H1a of mode 1; H0b, H1b of
-  /// mode 2): the products of one interval share them.
-  static double product(const Lin& y1, const Lin& y2, const std::array<std::array<M2, 2>, 2>& X12,
-                        double ta, std::array<V2, 2> ha, double tb, std::array<V2, 2> hb, V2 H0a,
-                        V2 H1a, V2 H0b, V2 H1b) {
-    return product(y1, y2, sylvester(y1.c, y2.c, X12), ta, ha, tb, hb, H0a, H1a, H0b, H1b);
-  }
-  /// The same with X (A1^T X + X A2 = c1 c2^T, `sylvester`) given: outputs whose c is a constant
-  /// of the run share it over the intervals.
-  static double product(const Lin& y1, const Lin& y2, const M2& X, double ta,
-                        std::array<V2, 2> ha, double tb, std::array<V2, 2> hb, V2 H0a, V2 H1a,
-                        V2 H0b, V2 H1b) {
     return product(y1, transient_integrals(y1, H0a, H1a), y2, transient_integrals(y2, H0b, H1b),
-                   power_integrals(ta, tb), X, ha, hb);
+                   power_integrals(ta, tb), sylvester(y1.c, y2.c, X12), ha, hb);
   }
 
   /// int_{ta}^{tb} tau^k dtau for k = 0, 1, 2.
