@@ -134,7 +134,7 @@ target_sources(ddmr_inputs PRIVATE src/inputs/follower.cpp)
 ddmr_layer(scenario
   SOURCES src/scenario/load.cpp src/scenario/collect.cpp src/scenario/resolve.cpp
           src/scenario/values.cpp src/scenario/signals.cpp src/scenario/motion.cpp
-          src/scenario/table_csv.cpp src/scenario/toml_guard.cpp src/scenario/write.cpp
+          src/scenario/table_csv.cpp src/scenario/toml_text.cpp src/scenario/write.cpp
           src/scenario/battery.cpp
           src/scenario/datasheet.cpp
           src/scenario/keys.cpp
@@ -162,7 +162,7 @@ ddmr_layer(mission SOURCES src/mission/collect.cpp src/mission/load.cpp src/miss
 # ---- end mission
 ddmr_layer(sweep SOURCES src/sweep/spec.cpp src/sweep/scheduler.cpp src/sweep/writer.cpp
           src/sweep/sweep_comm.cpp src/sweep/mission_runs.cpp
-  PUBLIC ddmr::io ddmr::mission PRIVATE tomlplusplus::tomlplusplus)
+  PUBLIC ddmr::io ddmr::mission PRIVATE ddmr_toml)
 if(DDMR_MPI)
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)

@@ -45,7 +45,9 @@ if(TARGET test_batch AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 
 # The fuzz entry points, replayed on the kept inputs (fuzz/fuzz_entries.hpp).
-target_link_libraries(test_fuzz_regressions PRIVATE ddmr_fuzz_entries)
+target_link_libraries(test_fuzz_regressions PRIVATE ddmr_fuzz_entries ddmr_toml)
+# The one TOML path (ddmr/scenario/toml_text.hpp) is tested on toml++'s own documents.
+target_link_libraries(test_toml_text PRIVATE ddmr_toml)
 
 # The tests decode every PNG (libpng) and parse every SVG as XML (libxml2).
 find_package(PNG REQUIRED)

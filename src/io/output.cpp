@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include <toml++/toml.h>
+#include "ddmr/scenario/toml_text.hpp"
 
 #include "ddmr/base/text.hpp"
 #include "ddmr/sim/keys.hpp"
@@ -71,7 +71,7 @@ void CsvTimeseriesWriter::commit() {
 
 nlohmann::json scenario_json(const Scenario& scenario) {
   // The TOML writer is the one definition of the resolved keys; convert its document.
-  const toml::table doc = toml::parse(scenario_to_toml(scenario));
+  const toml::table doc = parse_toml_text(scenario_to_toml(scenario), "(the resolved scenario)");
   std::ostringstream os;
   os << toml::json_formatter{doc};
   nlohmann::json j = nlohmann::json::parse(os.str());

@@ -14,6 +14,7 @@
 #include "collect.hpp"
 #include "ddmr/base/text.hpp"
 #include "ddmr/scenario/load.hpp"
+#include "ddmr/scenario/toml_text.hpp"
 #include "ddmr/sim/keys.hpp"
 
 namespace ddmr::mission_detail {
@@ -254,21 +255,11 @@ namespace {
 /// is replaced by a bare key of the same length, so the value stays where it was written.
 toml::table parse_value(const std::string& arg, std::size_t eq, const std::string& where) {
   std::string text = std::string(eq, 'k') + arg.substr(eq);
-  try {
-    check_toml_text(text, where);
-    return toml::parse(text, std::string_view(where));
-  } catch (const InputError&) {
-  } catch (const toml::parse_error&) {
-  }
+  if (std::optional<toml::table> doc = try_parse_toml_text(text, where)) return std::move(*doc);
   // Not a TOML value: a bare string (until=cutoff, follower.type=ideal).
   const std::string_view value = text::trim(std::string_view(arg).substr(eq + 1));
   text = std::string(eq, 'k') + "=" + text::toml_quote(value);
-  try {
-    return toml::parse(text, std::string_view(where));
-  } catch (const toml::parse_error& e) {
-    throw InputError(SourcePos{where, 1, static_cast<std::uint32_t>(eq + 2)}, "",
-                     "invalid value: " + printable(e.description()));
-  }
+  return parse_toml_text(text, where);
 }
 
 }  // namespace

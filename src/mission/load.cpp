@@ -23,6 +23,7 @@
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/steady_state.hpp"
 #include "ddmr/scenario/load.hpp"
+#include "ddmr/scenario/toml_text.hpp"
 #include "ddmr/scenario/overlay.hpp"
 #include "ddmr/scenario/path_csv.hpp"
 
@@ -460,12 +461,7 @@ std::shared_ptr<MissionData> parse(const fs::path& file, const std::string& text
   d->file = file;
   d->text = text;
   const std::string display = file.string();
-  check_toml_text(text, display);
-  try {
-    d->docs.push_back(toml::parse(text, std::string_view(display)));
-  } catch (const toml::parse_error& e) {
-    throw InputError(mission_detail::pos_of(e.source()), "", "invalid TOML: " + text::printable(e.description()));
-  }
+  d->docs.push_back(parse_toml_text(text, display));
   mission_detail::walk_file(d->docs.back(), d->collected);
   // the robot: a scenario file relative to the mission file, or the preset
   std::optional<fs::path> robot_file;

@@ -9,7 +9,8 @@
 #include <limits>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
+#include "ddmr/base/text.hpp"
+#include "ddmr/scenario/toml_text.hpp"
 
 #include "ddmr/io/atomic_file.hpp"
 #include "ddmr/scenario/load.hpp"
@@ -87,17 +88,18 @@ SourcePos locate_scenario_key(const std::optional<std::filesystem::path>& file,
     if (sets[i].rfind(key + "=", 0) == 0) return SourcePos{fmt::format("--set #{}", i + 1), 0, 0};
   }
   if (!file) return SourcePos{"command line"};
-  try {
-    const toml::table t = toml::parse_file(file->string());
-    const toml::node_view<const toml::node> n = t.at_path(key);
+  std::string why;
+  const std::optional<std::string> text = text::read_file(*file, why);
+  const std::optional<toml::table> t = text ? try_parse_toml_text(*text, file->string()) : std::nullopt;
+  if (t) {
+    const toml::node_view<const toml::node> n = t->at_path(key);
     if (n) {
       const toml::source_region& src = n.node()->source();
       return SourcePos{file->string(), static_cast<std::uint32_t>(src.begin.line),
                        static_cast<std::uint32_t>(src.begin.column)};
     }
-  } catch (const toml::parse_error&) {
-    // the scenario was read already; a file that changed since is located by name only
   }
+  // the scenario was read already; a file that changed since is located by name only
   return SourcePos{file->string()};
 }
 

@@ -48,10 +48,6 @@ Entry make_entry(const toml::key& k, const toml::node& n) {
   throw InputError(pos_of(n.source()), key, "must be a table", std::move(expected), describe(n));
 }
 
-[[noreturn]] void throw_parse_error(const toml::parse_error& e) {
-  throw InputError(pos_of(e.source()), "", "invalid TOML: " + printable(e.description()));
-}
-
 bool is_bare_key_char(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
 }
@@ -138,16 +134,6 @@ void Collected::walk_motion(const toml::node& n, bool from_set) {
     motion.set(std::string(k->str()), make_entry(*k, *v));
 }
 
-/// Parses TOML text, refusing first what toml++ cannot take safely (find_unsafe_toml_char).
-toml::table parse_toml(std::string_view text, const std::string& display) {
-  check_toml_text(text, display);
-  try {
-    return toml::parse(text, std::string_view(display));
-  } catch (const toml::parse_error& e) {
-    throw_parse_error(e);
-  }
-}
-
 /// Parses one --set argument "KEY=VALUE" into a one-entry document named "--set #N".
 toml::table parse_set(const std::string& arg, std::size_t n) {
   const std::string name = fmt::format("--set #{}", n);
@@ -177,13 +163,7 @@ toml::table parse_set(const std::string& arg, std::size_t n) {
                      guess.empty() ? "a dotted key such as motor.resistance" : std::string(), {},
                      guess.empty() ? std::string() : "did you mean " + guess + "?");
   }
-  std::optional<toml::table> parsed;
-  if (!find_unsafe_toml_char(arg)) {
-    try {
-      parsed = toml::parse(std::string_view(arg), std::string_view(name));
-    } catch (const toml::parse_error&) {
-    }
-  }
+  std::optional<toml::table> parsed = try_parse_toml_text(arg, name);
   toml::table doc;
   if (parsed) {
     doc = std::move(*parsed);
@@ -195,7 +175,7 @@ toml::table parse_set(const std::string& arg, std::size_t n) {
         arg.substr(0, eq + 1) +
         std::string(value.substr(0, lead == std::string_view::npos ? value.size() : lead)) +
         toml_quote(trim(value));
-    doc = parse_toml(text, name);
+    doc = parse_toml_text(text, name);
   }
   // Exactly one KEY = VALUE (a newline in the argument could have smuggled in more).
   const toml::table* t = &doc;
@@ -235,7 +215,7 @@ std::shared_ptr<TemplateData> collect(const std::optional<fs::path>& file,
     std::string why;
     const auto contents = text != nullptr ? std::optional<std::string>(*text) : read_file(*file, why);
     if (!contents) throw InputError(SourcePos{display}, "", "cannot open scenario file (" + why + ")");
-    docs.push_back(parse_toml(*contents, display));
+    docs.push_back(parse_toml_text(*contents, display));
     c.walk(docs.back(), false);
   }
   for (std::size_t i = 0; i < sets.size(); ++i) {

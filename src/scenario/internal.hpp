@@ -7,7 +7,6 @@
 // signals.cpp   the input signals: resolve_signal, and signals as key/value lists
 // motion.cpp    the [motion] table
 // table_csv.cpp the two-column CSV tables
-// toml_guard.cpp the characters toml++ must not see
 // battery.cpp   the [battery] section: read as a whole, checked with positions, written back
 // write.cpp     scenario_to_toml
 // datasheet.cpp motor.datasheet: read, checked, derived
@@ -31,6 +30,7 @@
 #include "ddmr/base/error.hpp"
 #include "ddmr/base/text.hpp"
 #include "ddmr/scenario/load.hpp"
+#include "ddmr/scenario/toml_text.hpp"
 #include "ddmr/sim/keys.hpp"
 
 namespace ddmr::scenario_detail {
@@ -111,8 +111,6 @@ struct Collected {
   const Entry* find(const std::string& key) const;
 };
 
-/// Parses TOML text, refusing first what toml++ cannot take safely (find_unsafe_toml_char).
-toml::table parse_toml(std::string_view text, const std::string& display);
 /// Parses one --set argument "KEY=VALUE" into a one-entry document named "--set #N".
 toml::table parse_set(const std::string& arg, std::size_t n);
 
@@ -195,17 +193,6 @@ struct CsvRow {
 std::vector<CsvRow> parse_csv_rows(std::string_view text, const std::string& display,
                                    const std::vector<std::string>& names,
                                    const std::string& expected_header, bool header_required);
-
-// ---- toml_guard.cpp
-
-/// A character toml++ must not see, and where it is.
-struct UnsafeChar {
-  std::uint32_t line = 0, column = 0;  ///< 1-based; the column counts characters
-  std::string text;                    ///< the character, or its first byte if not UTF-8
-  std::string where;                   ///< the context, for the message
-};
-/// The first character of `t` that toml++ 3.3 cannot scan safely, or nullopt.
-std::optional<UnsafeChar> find_unsafe_toml_char(std::string_view t);
 
 // ---- datasheet.cpp
 

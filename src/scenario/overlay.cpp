@@ -14,7 +14,6 @@ namespace ddmr {
 using scenario_detail::collect;
 using scenario_detail::Collected;
 using scenario_detail::parse_set;
-using scenario_detail::parse_toml;
 using scenario_detail::resolve_scenario;
 using scenario_detail::TemplateData;
 
@@ -37,7 +36,7 @@ LayeredScenarioTemplate::LayeredScenarioTemplate(
   auto d = std::make_shared<LayeredData>();
   d->base = collect(robot_file, preset_override, {});
   d->file = robot_file ? robot_file : std::optional<std::filesystem::path>(overlay_display);
-  toml::table doc = parse_toml(overlay_text, overlay_display);
+  toml::table doc = parse_toml_text(overlay_text, overlay_display);
   for (const std::string& k : skip_keys) doc.erase(k);
   d->base->docs.push_back(std::move(doc));
   d->base->collected.walk(d->base->docs.back(), false);

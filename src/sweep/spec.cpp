@@ -6,9 +6,9 @@
 #include <cstdlib>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include "ddmr/base/text.hpp"
+#include "ddmr/scenario/toml_text.hpp"
 #include "ddmr/sweep/sweep.hpp"
 #include "writer.hpp"
 
@@ -501,13 +501,7 @@ SweepSpec load_sweep(const fs::path& file, const std::optional<std::string>& pre
                      const std::vector<std::string>& sets) {
   const std::string display = file.string();
   const std::string sweep_text = read_input(file, "sweep file");
-  toml::table root;
-  check_toml_text(sweep_text, display);
-  try {
-    root = toml::parse(std::string_view(sweep_text), std::string_view(display));
-  } catch (const toml::parse_error& e) {
-    throw InputError(pos_of(display, e.source()), "", "invalid TOML: " + std::string(e.description()));
-  }
+  const toml::table root = parse_toml_text(sweep_text, display);
   SweepSpec spec;
   spec.source = display;
   spec.preset = preset;

@@ -69,6 +69,7 @@ std::vector<DocCase> cases() {
                    "width = 4.0, falling = 3.0, period = 5.0 }\n"}},
        "", "simulate bad.toml", 2},
       {"non-ASCII", {{kBadToml, "[motor]\n\xc3\xa9 = 1\n"}}, "", "simulate bad.toml", 2},
+      {"not UTF-8", {{kBadToml, "[motor]\nresistance = \xff\n"}}, "", "simulate bad.toml", 2},
       {"inductance below 1 ns", {{kBadToml, "[motor]\ninductance = 1e-12\n"}}, "",
        "simulate bad.toml", 2},
       {"explicit method on a stiff motor", {}, "",

@@ -11,8 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "ddmr/base/error.hpp"
+#include "ddmr/scenario/toml_text.hpp"
 #include "fuzz_entries.hpp"
 #include "test_support.hpp"
+#include "toml_family.hpp"
 
 namespace ddmr {
 namespace {
@@ -76,6 +79,38 @@ TEST(FuzzRegressions, SeedsAreAcceptedOrRefused) {
   for (const fuzz::NamedEntry& e : fuzz::entries()) {
     SCOPED_TRACE(e.name);
     EXPECT_GT(replay(e, kFuzzDir / "corpus" / e.name), 0u);
+  }
+}
+
+TEST(FuzzRegressions, TheTomlFamilyIsParsedOrRefusedOnTheOnePath) {
+  // The family of the toml++ 3.3 finding (tests/toml_family.hpp): every code point of its
+  // defective ranges in every template, 256,410 texts, through the one TOML path; under the
+  // sanitizer build (toml++ compiled in, DDMR_TOML_HEADER_ONLY) UBSan stops at any unreachable
+  // point reached. Then every 31st code point through each TOML entry of the fuzz targets.
+  std::size_t accepted = 0, refused = 0;
+  for (const std::string& text : testing::toml_family(testing::defective_code_points())) {
+    try {
+      (void)parse_toml_text(text, "family.toml");
+      ++accepted;
+    } catch (const InputError&) {
+      ++refused;
+    }
+  }
+  EXPECT_EQ(accepted + refused, 256410u);
+  EXPECT_GT(accepted, 0u);
+  EXPECT_GT(refused, 0u);
+  const std::vector<std::string> sample = testing::toml_family(testing::defective_code_points(31));
+  for (const fuzz::NamedEntry& e : fuzz::entries()) {
+    const std::string name = e.name;
+    if (name != "scenario" && name != "set" && name != "mission" && name != "sweep_file") continue;
+    SCOPED_TRACE(name);
+    for (const std::string& text : sample) {
+      try {
+        e.function(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+      } catch (const std::exception& ex) {
+        ADD_FAILURE() << "escaped: " << ex.what() << "\ntext: " << text;
+      }
+    }
   }
 }
 

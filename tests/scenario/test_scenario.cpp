@@ -1346,21 +1346,23 @@ std::vector<BadCase> bad_cases() {
        "[control]\nkd = 1\n",
        {},
        "bad.toml:2:1: control.kd: unknown key [hint: did you mean control.kp?]"},
-      // ---- refused before toml++ sees them (its whitespace test is undefined there), and limits
+      // ---- non-ASCII text: toml++ is given it moved out of its defective range
+      // (ddmr/scenario/toml_text.hpp); outside strings and comments it is refused where it is
       {"non-ascii bare key",
        "[motor]\nr\xc3\xa9sistance = 1\n",
        {},
-       "bad.toml:2:2: invalid TOML: unexpected character '\xc3\xa9' outside a string or comment; "
-       "expected non-ASCII text only inside strings and comments"},
+       "bad.toml:2:2: invalid TOML: Error while parsing key-value pair: expected '=', saw "
+       "'\xc3\xa9'; expected non-ASCII text only inside strings and comments"},
       {"non-ascii after a value",
        "[motor]\nresistance = 1 \xc2\xba\n",
        {},
-       "bad.toml:2:16: invalid TOML: unexpected character '\xc2\xba' outside a string or comment"},
-      {"non-ascii after a line-ending backslash",
-       "x = \"\"\"a\\\n   \xc3\xa9\"\"\"\n",
+       "bad.toml:2:16: invalid TOML: Error while parsing key-value pair: expected a comment or "
+       "whitespace, saw '\xc2\xba'; expected non-ASCII text only inside strings and comments"},
+      {"non-ascii after a line-ending backslash is the string's",
+       "input.right = {type=\"table\",file=\"\"\"a\\\n   \xc3\xa9.csv\"\"\"}\n",
        {},
-       "bad.toml:2:4: invalid TOML: unexpected character '\xc3\xa9' after a line-ending backslash in "
-       "a multi-line string"},
+       "bad.toml:1:34: input.right.file: cannot open table file (no such file); expected a "
+       "readable CSV file, got \"a\xc3\xa9.csv\""},
       {"non-ascii in a comment is fine, the key is not",
        "# r\xc3\xa9sistance in \xce\xa9\n[motor]\nresistence = 1\n",
        {},
@@ -1373,7 +1375,7 @@ std::vector<BadCase> bad_cases() {
       {"non-ascii in a quote that follows a number",
        "[motor]\nresistance = 0\"\xc3\xa9\"\n",
        {},
-       "bad.toml:2:16: invalid TOML: unexpected character '\xc3\xa9' outside a string or comment"},
+       "bad.toml:2:15: invalid TOML: Error while parsing decimal integer: expected digit, saw '\"'"},
       {"inductance below a nanosecond",
        "[motor]\ninductance = 1e-12\n",
        {},

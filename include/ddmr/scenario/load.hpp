@@ -76,11 +76,6 @@ class NumericOverride {
 /// them; throws InputError without a position.
 void check_scenario_limits(const Scenario& s);
 
-/// Refuses TOML text that the TOML library (toml++ 3.3) cannot read safely: non-ASCII characters
-/// outside strings and comments make it reach undefined behaviour (found by fuzzing). Throws
-/// InputError at the character's line and column. Every TOML input of ddmr goes through it.
-void check_toml_text(std::string_view text, const std::string& display);
-
 /// The full resolved scenario as TOML that load_scenario reads back to the same values.
 std::string scenario_to_toml(const Scenario& s);
 
