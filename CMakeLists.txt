@@ -117,6 +117,7 @@ ddmr_layer(sim
           src/sim/exact_control.cpp  # the exact path under speed control (docs/exact.md)
           src/sim/exact_control_scan.cpp
           src/sim/keys.cpp
+          src/sim/drive_terms.cpp  # the drive's terms, and what declines a closed form
           src/sim/validate.cpp src/sim/endurance.cpp
   PUBLIC ddmr::inputs Eigen3::Eigen Threads::Threads)
 # Boost 1.74 uBLAS (Odeint's rosenbrock4) does not compile as C++20; see src/sim/drive_integrators.hpp.

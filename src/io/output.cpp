@@ -144,6 +144,11 @@ nlohmann::json summary_json(const Scenario& scenario, const SimulationResult& r)
                  {"segments", st.segments},
                  {"events", st.events},
                  {"samples", r.solver.samples}};
+  // why the closed form did not solve it (sim/drive_terms.hpp): the keys, and the reason
+  nlohmann::json declined_by = nlohmann::json::array();
+  for (std::string_view k : r.solver.declined.keys()) declined_by.push_back(std::string(k));
+  j["solver"]["declined_by"] = std::move(declined_by);
+  j["solver"]["declined_reason"] = r.solver.declined.reason();
   j["derived"] = {{"total_mass_kg", c.m},
                   {"yaw_inertia_kgm2", c.I},
                   {"drive_inertia_kgm2", c.Jd},
@@ -276,6 +281,8 @@ std::string human_summary(const SimulationResult& r, double regen_efficiency, bo
     s += fmt::format("solver  {} rtol {:g}: {} steps ({} rejected), {} rhs evaluations{}, {} rows\n",
                      integrator_method_name(r.solver.method), r.solver.rtol, st.steps,
                      st.rejected_steps, st.rhs_evaluations, events, r.solver.samples);
+    if (r.solver.declined.declined())
+      s += fmt::format("        closed form declined: {}\n", r.solver.declined.reason());
   }
   return s;
 }

@@ -319,12 +319,24 @@ std::optional<SimulationResult> LoopRun::run() {
   for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
     const double ta = bounds[k], tb = bounds[k + 1];
     if (stop_ != nullptr && stop_()) return failed(r, ta, IntegrationStatus::interrupted);
-    if (!begin_interval(ta, tb)) return std::nullopt;
+    if (!begin_interval(ta, tb)) {
+      declined_ = condition_decline_at(
+          "the reference is not affine on the interval from t = {:g} s (a plan with a finite jerk "
+          "or an approach phase)",
+          {ta}, {"motion.type"});
+      return std::nullopt;
+    }
     const double h = tb - ta;
     scan(h, nodes, pend);
     // a controller output at the supply voltage: the clamp and the anti-windup act, and the
     // closed form no longer holds (the ODE path solves it)
-    if (!(u_max_ < Vs)) return std::nullopt;
+    if (!(u_max_ < Vs)) {
+      declined_ = condition_decline_at(
+          "a controller output reaches the supply voltage ({:g} V) between t = {:g} s and {:g} s: "
+          "the clamp and the anti-windup act, and the closed loop's one mode no longer holds",
+          {Vs, ta, tb}, {"supply.voltage"});
+      return std::nullopt;
+    }
     if (!samples(ta, tb, k + 2 == bounds.size(), clock, r)) return r;
     integrate_energies(h, pend);
     // the reference pose gives a profile's final errors; a follower's are against its plan's end
@@ -400,12 +412,6 @@ std::optional<SimulationResult> LoopRun::run() {
 
 namespace {
 
-/// One reason for the closed loop to have no closed form here, and its test.
-struct ControlDecline {
-  std::string_view reason;
-  bool (*applies)(const Scenario&, const DriveModel&);
-};
-
 /// Every closed-loop rate is a finite double and the loop is stable.
 bool loop_out_of_range(const Scenario& s, const DriveModel& c) {
   const SpeedControl ctl = scenario_control(s, c);
@@ -416,85 +422,86 @@ bool loop_out_of_range(const Scenario& s, const DriveModel& c) {
   return false;
 }
 
-// The closed loop as an allowlist, in the order of the checks. What it reads of the scenario:
-// robot (through DriveModel), motion (trapezoid and sequence profiles, the `ideal` follower's
-// plan: affine wheel speeds between their corners; a plan with a finite jerk or an approach phase
-// is declined on its first such interval), control (k_p, k_i), supply (voltage, regen_efficiency),
-// initial pose and simulation (duration, output_interval, method, rtol, atol). The power train's
-// modes are declined one by one: each needs the switching closed loop, not built yet.
-constexpr ControlDecline kControlDeclines[] = {
-    {"a battery", [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }},
+// The closed loop's own domain, beside the terms it does not take (kSpeedControlScope,
+// sim/drive_terms.hpp: every term that is not affine, and the inductance's state). What it reads
+// of the scenario: robot (through DriveModel), motion (trapezoid and sequence profiles, the
+// followers' plans: affine wheel speeds between their corners; a plan with a finite jerk or an
+// approach phase is declined on its first such interval), control (k_p, k_i), supply (voltage,
+// regen_efficiency), initial pose and simulation (duration, output_interval, method, rtol, atol).
+constexpr SolverCondition kControlConditions[] = {
     {"a velocity table (motion.type = \"table\"): its spline reference is cubic between knots, "
      "not affine",
+     {"motion.type"},
      [](const Scenario& s, const DriveModel&) {
        return std::holds_alternative<TableMotion>(s.motion->profile);
      }},
     {"a continuous-time path follower (pure_pursuit or ramsete with follower.controller_frequency "
      "= 0): its reference depends on the pose at every instant",
+     {"follower.controller_frequency"},
      [](const Scenario& s, const DriveModel&) {
        const auto* f = std::get_if<FollowerMotion>(&s.motion->profile);
        return f != nullptr && f->params.type != FollowerType::ideal &&
               !follower_is_sampled(f->params);
      }},
-    {"speed control with motor inductance (motor.inductance > 0): the closed loop has three "
-     "states per mode",
-     [](const Scenario&, const DriveModel& c) { return c.L != 0.0; }},
-    {"planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear",
-     [](const Scenario&, const DriveModel& c) {
-       return c.dynamics == DynamicsModel::planar && c.k != 0.0;
-     }},
-    {"a Stribeck friction curve (motor.stribeck_speed) is not piecewise linear",
-     [](const Scenario&, const DriveModel& c) { return c.stribeck > 0.0; }},
-    {"Coulomb or breakaway friction (motor.coulomb_friction, motor.static_friction) under speed "
-     "control",
-     [](const Scenario&, const DriveModel& c) { return c.tau_c > 0.0 || c.tau_s > 0.0; }},
-    {"rolling resistance (wheel.rolling_resistance) under speed control",
-     [](const Scenario&, const DriveModel& c) { return c.tau_rr > 0.0; }},
-    {"a slope (terrain.slope) under speed control",
-     [](const Scenario&, const DriveModel& c) { return c.has_slope(); }},
-    {"the driver's current limit (driver.current_limit) under speed control",
-     [](const Scenario&, const DriveModel& c) { return c.has_current_limit(); }},
-    {"a gear efficiency below 1 (gear.efficiency, gear.backdrive_efficiency) under speed control",
-     [](const Scenario&, const DriveModel& c) { return c.has_gear_loss(); }},
     {"the speed controller has no integral gain (control.ki = 0): the closed loop is singular",
+     {"control.ki"},
      [](const Scenario& s, const DriveModel& c) { return !(scenario_control(s, c).ki > 0.0); }},
     {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
+     {},
      [](const Scenario&, const DriveModel& c) { return first_term_without_exact(c) != nullptr; }},
     {"a mode inertia is not positive",
+     {"chassis.mass", "wheel.inertia", "motor.rotor_inertia"},
      [](const Scenario&, const DriveModel& c) {
        const double J0 = c.mode_inertia[0], J1 = c.mode_inertia[1];
        return !(J0 > 0.0) || !(J1 > 0.0) || !std::isfinite(J0) || !std::isfinite(J1);
      }},
     {"motor constants outside the domain of the closed form (R > 0, K_t K_e > 0, B_m >= 0)",
+     {"motor.resistance", "motor.torque_constant", "motor.back_emf_constant",
+      "motor.viscous_friction"},
      [](const Scenario&, const DriveModel& c) {
        return !(c.R > 0.0) || !(c.Kt * c.Ke > 0.0) || !(c.Bm >= 0.0);
      }},
     {"the closed loop is unstable or its rates are out of floating-point range",
+     {"control.kp", "control.ki"},
      [](const Scenario& s, const DriveModel& c) { return loop_out_of_range(s, c); }},
 };
 
 }  // namespace
 
-std::string_view controlled_not_applicable_reason(const Scenario& s, const DriveModel& c) {
-  for (const ControlDecline& d : kControlDeclines) {
-    if (d.applies(s, c)) return d.reason;
-  }
-  return {};
+SolverDecline controlled_decline(const Scenario& s, const DriveModel& c) {
+  SolverDecline d = terms_declining(kSpeedControlScope, s, c);
+  if (!d.declined()) d = first_condition(kControlConditions, s, c);
+  return d;
 }
 
 std::optional<SimulationResult> simulate_controlled_exact(const Scenario& s, const DriveModel& c,
                                                           SampleSink* sink,
-                                                          const RunOptions& options) {
-  if (!controlled_not_applicable_reason(s, c).empty()) return std::nullopt;
+                                                          const RunOptions& options,
+                                                          SolverDecline* why) {
+  if (SolverDecline d = controlled_decline(s, c); d.declined()) {
+    if (why != nullptr) *why = std::move(d);
+    return std::nullopt;
+  }
+  auto decline = [&](const LoopRun& run) -> std::optional<SimulationResult> {
+    if (why != nullptr) {
+      *why = run.ok() ? run.declined()
+                      : condition_decline_at("a closed-loop matrix is not stable", {},
+                                             {"control.kp", "control.ki"});
+    }
+    return std::nullopt;
+  };
   if (sink != nullptr) {
     // saturation is only seen during the run: find out on a summary-only run first, so that no
     // row reaches the sink of a run the ODE path then redoes
     LoopRun dry(s, c, nullptr, RunOptions{.output_clock = false, .stop = options.stop});
-    if (!dry.ok() || !dry.run()) return std::nullopt;
+    if (!dry.ok()) return decline(dry);
+    if (!dry.run()) return decline(dry);
   }
   LoopRun run(s, c, sink, options);
-  if (!run.ok()) return std::nullopt;
-  return run.run();
+  if (!run.ok()) return decline(run);
+  std::optional<SimulationResult> r = run.run();
+  if (!r) return decline(run);
+  return r;
 }
 
 }  // namespace ddmr::exact_detail

@@ -190,6 +190,8 @@ class LoopRun {
 
   /// False if a closed-loop matrix is not stable (the run cannot start).
   bool ok() const { return ok_; }
+  /// Why run() returned nullopt.
+  const SolverDecline& declined() const { return declined_; }
 
   std::optional<SimulationResult> run();
 
@@ -246,6 +248,7 @@ class LoopRun {
   bool (*stop_)();
   RunAccumulator acc_;
   bool ok_ = false;
+  SolverDecline declined_;  ///< set where run() declines
   std::array<std::array<double, 2>, 2> T_{}, U_{};
   std::array<LoopMode, 2> mode_{};
   /// The Sylvester basis of the mode pair (m, n), solved on first use.

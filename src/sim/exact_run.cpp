@@ -256,6 +256,21 @@ bool ExactRun::mode_supported(const DriveMode& m) const {
   return a.stuck || gear_factor(c_, a.motor_drives) == gear_factor(c_, b.motor_drives);
 }
 
+SolverDecline ExactRun::mode_decline(const DriveMode& m, double t) const {
+  const WheelMode &a = m.wheel[0], &b = m.wheel[1];
+  if (a.stuck != b.stuck)
+    return run_decline("one wheel stuck beside a turning one at t = {:g} s (the planar body "
+                       "couples them)",
+                       {t}, s_, c_, {"coulomb", "rolling"});
+  if ((a.clip != 0) != (b.clip != 0))
+    return run_decline("one motor's current held at the limit beside a free one at t = {:g} s "
+                       "(the planar body couples them)",
+                       {t}, s_, c_, {"current_limit"});
+  return run_decline("the two gears in different directions of power flow at t = {:g} s (the "
+                     "planar body couples them)",
+                     {t}, s_, c_, {"gear_loss"});
+}
+
 // The event functions of dm_ (drive_modes.hpp, drive_event_values), as linear forms of the wheel
 // speed and current: stop sigma w; gear +-sigma T_m = +-sigma (K_t' i - B_m' w - sigma tau_c');
 // breakaway forward tau_s' + tau_rr / eta_f - K_t' i (the sign of -a^+), backward
@@ -354,7 +369,9 @@ std::optional<SimulationResult> ExactRun::run() {
       iR_ = in.i[0];
       iL_ = in.i[1];
     }
-    return mode_supported(dm_);
+    if (mode_supported(dm_)) return true;
+    declined_ = mode_decline(dm_, t);
+    return false;
   };
   for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
     const double tb = bounds[k + 1];
@@ -370,7 +387,11 @@ std::optional<SimulationResult> ExactRun::run() {
     while (true) {
       begin_interval(ta, tb);
       // gravity turns with the heading: only a run without yaw keeps it constant
-      if (c_.has_slope() && !yaw_zero_) return std::nullopt;
+      if (c_.has_slope() && !yaw_zero_) {
+        declined_ = run_decline("a slope while the robot turns: gravity turns with the heading",
+                                {}, s_, c_, {"slope"});
+        return std::nullopt;
+      }
       set_events();
       double h = tb - ta;
       bool event = false;
@@ -404,7 +425,11 @@ std::optional<SimulationResult> ExactRun::run() {
       // on the event: the next mode, chosen on the state there
       ++events_;
       events_here = h > 1e-12 ? 0 : events_here + 1;
-      if (events_here > 64) return std::nullopt;  // a chattering mode choice: the ODE path
+      if (events_here > 64) {  // a chattering mode choice: the ODE path
+        declined_ = run_decline("more than 64 mode changes at t = {:g} s (chattering)", {te}, s_,
+                                c_, {"coulomb", "gear_loss", "rolling", "current_limit"});
+        return std::nullopt;
+      }
       if (!choose(te, fired.data())) return std::nullopt;
       ta = te;
     }
@@ -432,62 +457,55 @@ bool rates_out_of_range(const DriveModel& c) {
   return false;
 }
 
-/// One reason for the exact path to decline, and its test.
-struct Decline {
-  std::string_view reason;
-  bool (*applies)(const Scenario&, const DriveModel&);
-};
-
-// The exact path as an allowlist: it runs only when none of these applies. What it reads of the
+// The open-loop closed form's own domain, beside the terms it does not take (kOpenLoopScope,
+// sim/drive_terms.hpp: a Stribeck curve, the Coriolis term, a battery). What it reads of the
 // scenario: robot (all of RobotParams, through DriveModel), input_right / input_left
 // (piecewise-affine signals), initial pose, simulation (duration, output_interval, method, rtol,
-// atol) and supply.regen_efficiency. Anything else a scenario can hold must be neutral, or be a
-// line here: a non-zero Coriolis coefficient, a Stribeck
-// curve, the current limit without viscous friction, an active ledger term without a closed form
-// (walked from kPowerTerms, so a new term cannot bypass it), and constants outside the closed
-// form's domain. The power train's modes that only a run can reach and the closed form does not
-// cover are declined by ExactRun::run as they happen (mode_supported, a slope with yaw, >64
-// events at one time).
-constexpr Decline kDeclines[] = {
-    {"a battery", [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }},
-    {"planar dynamics with a centre-of-mass offset (Coriolis coefficient k != 0) are nonlinear",
-     [](const Scenario&, const DriveModel& c) {
-       return c.dynamics == DynamicsModel::planar && c.k != 0.0;
-     }},
-    {"a Stribeck friction curve (motor.stribeck_speed) is not piecewise linear",
-     [](const Scenario&, const DriveModel& c) { return c.stribeck > 0.0; }},
-    {"the driver's current limit (driver.current_limit) without viscous friction (B_m' = 0): the "
-     "held mode's closed form needs B_m' > 0",
+// atol) and supply.regen_efficiency. The power train's modes that only a run can reach and the
+// closed form does not cover are declined by ExactRun::run as they happen (mode_supported, a
+// slope with yaw, >64 events at one time).
+constexpr SolverCondition kConditions[] = {
+    {"the driver's current limit without viscous friction (B_m' = 0): the held mode's closed form "
+     "needs B_m' > 0",
+     {"driver.current_limit", "motor.viscous_friction"},
      [](const Scenario&, const DriveModel& c) { return c.has_current_limit() && !(c.Bm > 0.0); }},
     {"an active energy term of the ledger has no closed form (model/power_terms.hpp)",
+     {},
      [](const Scenario&, const DriveModel& c) { return first_term_without_exact(c) != nullptr; }},
     {"a mode inertia is not positive",
+     {"chassis.mass", "wheel.inertia", "motor.rotor_inertia"},
      [](const Scenario&, const DriveModel& c) {
        const double J0 = c.mode_inertia[0], J1 = c.mode_inertia[1];
        return !(J0 > 0.0) || !(J1 > 0.0) || !std::isfinite(J0) || !std::isfinite(J1);
      }},
     {"motor constants outside the domain of the closed form (R > 0, K_t K_e > 0, L >= 0, B_m >= 0)",
+     {"motor.resistance", "motor.torque_constant", "motor.back_emf_constant",
+      "motor.viscous_friction"},
      [](const Scenario&, const DriveModel& c) {
        return !(c.R > 0.0) || !(c.Kt * c.Ke > 0.0) || !(c.L >= 0.0) || !(c.Bm >= 0.0);
      }},
     {"a time constant of the drive is out of floating-point range",
+     {"motor.inductance", "motor.resistance"},
      [](const Scenario&, const DriveModel& c) { return rates_out_of_range(c); }},
 };
 
 }  // namespace
 }  // namespace exact_detail
 
-std::string_view exact_not_applicable_reason(const Scenario& s) {
+SolverDecline exact_decline(const Scenario& s, const DriveModel& c) {
+  // a [motion] profile: the speed-controlled closed loop (exact_control.cpp)
+  if (s.motion) return exact_detail::controlled_decline(s, c);
+  SolverDecline d = terms_declining(kOpenLoopScope, s, c);
+  if (!d.declined()) d = first_condition(exact_detail::kConditions, s, c);
+  return d;
+}
+
+std::string exact_not_applicable_reason(const Scenario& s) {
   return exact_not_applicable_reason(s, make_drive_model(s.robot));
 }
 
-std::string_view exact_not_applicable_reason(const Scenario& s, const DriveModel& c) {
-  // a [motion] profile: the speed-controlled closed loop (exact_control.cpp) has its own list
-  if (s.motion) return exact_detail::controlled_not_applicable_reason(s, c);
-  for (const exact_detail::Decline& d : exact_detail::kDeclines) {
-    if (d.applies(s, c)) return d.reason;
-  }
-  return {};
+std::string exact_not_applicable_reason(const Scenario& s, const DriveModel& c) {
+  return exact_decline(s, c).reason();
 }
 
 bool exact_applicable(const Scenario& s) { return exact_not_applicable_reason(s).empty(); }
@@ -499,19 +517,28 @@ std::optional<SimulationResult> simulate_exact(const Scenario& s, SampleSink* si
 }
 
 std::optional<SimulationResult> simulate_exact(const Scenario& s, const DriveModel& c,
-                                               SampleSink* sink, const RunOptions& options) {
-  if (s.motion) return exact_detail::simulate_controlled_exact(s, c, sink, options);
-  if (!exact_not_applicable_reason(s, c).empty()) return std::nullopt;
+                                               SampleSink* sink, const RunOptions& options,
+                                               SolverDecline* why) {
+  if (s.motion) return exact_detail::simulate_controlled_exact(s, c, sink, options, why);
+  if (SolverDecline d = exact_decline(s, c); d.declined()) {
+    if (why != nullptr) *why = std::move(d);
+    return std::nullopt;
+  }
   if (sink != nullptr && (c.is_hybrid() || c.has_slope())) {
     // the power train may enter a mode the closed form does not cover (a stuck wheel beside a
     // slipping one on the planar body, different gear factors, a slope with a turning motion,
     // chattering): find out on a
     // summary-only run first, so that no row reaches the sink of a run the ODE path then redoes
     exact_detail::ExactRun dry(s, c, nullptr, RunOptions{.output_clock = false, .stop = options.stop});
-    if (!dry.run()) return std::nullopt;
+    if (!dry.run()) {
+      if (why != nullptr) *why = dry.declined();
+      return std::nullopt;
+    }
   }
   exact_detail::ExactRun run(s, c, sink, options);
-  return run.run();
+  std::optional<SimulationResult> r = run.run();
+  if (!r && why != nullptr) *why = run.declined();
+  return r;
 }
 
 }  // namespace ddmr

@@ -14,6 +14,7 @@
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/power_terms.hpp"
 #include "ddmr/sim/drive_modes.hpp"
+#include "ddmr/sim/drive_terms.hpp"
 #include "ddmr/sim/run.hpp"
 #include "exact_mode.hpp"
 
@@ -53,8 +54,12 @@ class ExactRun {
   /// (docs/exact.md: a stuck wheel beside a slipping one, or different gear factors, on the
   /// planar body; a chattering mode choice).
   std::optional<SimulationResult> run();
+  /// Why run() returned nullopt (the terms that declined it, by their keys).
+  const SolverDecline& declined() const { return declined_; }
 
  private:
+  /// The decline for a mode that mode_supported refuses, met at time t.
+  SolverDecline mode_decline(const DriveMode& m, double t) const;
   // the run loop (exact_run.cpp)
   void begin_interval(double ta, double tb);
   bool mode_supported(const DriveMode& m) const;
@@ -111,6 +116,7 @@ class ExactRun {
   // the current interval
   AffinePiece pr_, pl_;
   bool yaw_zero_ = true;
+  SolverDecline declined_;  ///< set where run() declines
   bool mirrored_ = false;  // left side identical to the right on the interval
   const std::vector<double>* nodes_ = nullptr;  // scan nodes of the current interval
   double phi_a_ = 0.0, x_a_ = 0.0, y_a_ = 0.0, energy_a_ = 0.0;

@@ -305,8 +305,9 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
   const DriveModel c = make_drive_model(scenario.robot);
   // L = 0, linear wheel dynamics, no power-train mode and no saturation: the closed loop's exact
   // solution (docs/exact.md, "Speed control"); an explicit method keeps the stepper
+  SolverDecline declined;
   if (scenario.simulation.method == IntegratorMethod::automatic) {
-    if (std::optional<SimulationResult> r = simulate_exact(scenario, c, sink, options)) {
+    if (std::optional<SimulationResult> r = simulate_exact(scenario, c, sink, options, &declined)) {
       return *std::move(r);
     }
   }
@@ -329,6 +330,7 @@ SimulationResult simulate_controlled(const Scenario& scenario, SampleSink* sink,
       scenario, options, set, sys, x, obs,
       [](auto&&... a) { return internal::integrate_controlled_rosenbrock4(a...); });
   if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl, r.final.time_s);
+  r.solver.declined = std::move(declined);
   return r;
 }
 
@@ -339,6 +341,9 @@ SimulationResult simulate_powered(const Scenario& scenario, SampleSink* sink,
   const BatteryModel bm = make_battery_model(*scenario.battery);
   const bool stop = scenario.simulation.stop_at_cutoff;
   const IntegratorSettings set = integrator_settings(scenario);
+  // the closed forms do not take a battery (sim/drive_terms.hpp): named as their decline
+  SolverDecline declined;
+  if (scenario.simulation.method == IntegratorMethod::automatic) declined = exact_decline(scenario, c);
   if (!scenario.motion) {
     using System = PoweredSystem<DriveSystem, kStateSize>;
     System sys(DriveSystem(c, scenario.input_right, scenario.input_left), bm, stop);
@@ -349,9 +354,11 @@ SimulationResult simulate_powered(const Scenario& scenario, SampleSink* sink,
     x[slot::y] = scenario.initial.y;
     x[slot::heading] = scenario.initial.heading;
     sys.set_initial_state(x);
-    return integrate_scenario(scenario, options, set, sys, x, obs, [](auto&&... a) {
+    SimulationResult r = integrate_scenario(scenario, options, set, sys, x, obs, [](auto&&... a) {
       return internal::integrate_powered_rosenbrock4(a...);
     });
+    r.solver.declined = std::move(declined);
+    return r;
   }
   SpeedControl ctl = default_speed_control(c, scenario.supply.voltage);
   if (scenario.control.kp) ctl.kp = *scenario.control.kp;
@@ -370,6 +377,7 @@ SimulationResult simulate_powered(const Scenario& scenario, SampleSink* sink,
     return internal::integrate_powered_controlled_rosenbrock4(a...);
   });
   if (r.ok()) r.tracking = tracking_report(obs, x, profile, c, ctl, r.final.time_s);
+  r.solver.declined = std::move(declined);
   return r;
 }
 
@@ -383,8 +391,9 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunO
   // Linear wheel dynamics (k = 0 or per wheel) and only terms with a closed form: the exact
   // solution, 10 to 200 times faster than the steppers (docs/exact.md). An explicit method keeps
   // the stepper.
+  SolverDecline declined;
   if (scenario.simulation.method == IntegratorMethod::automatic) {
-    if (std::optional<SimulationResult> r = simulate_exact(scenario, c, sink, options)) {
+    if (std::optional<SimulationResult> r = simulate_exact(scenario, c, sink, options, &declined)) {
       return *std::move(r);
     }
   }
@@ -398,8 +407,11 @@ SimulationResult simulate(const Scenario& scenario, SampleSink* sink, const RunO
   x[slot::heading] = scenario.initial.heading;
   sys.set_initial_state(x);
 
-  return integrate_scenario(scenario, options, integrator_settings(scenario), sys, x, obs,
-                            [](auto&&... a) { return internal::integrate_drive_rosenbrock4(a...); });
+  SimulationResult r =
+      integrate_scenario(scenario, options, integrator_settings(scenario), sys, x, obs,
+                         [](auto&&... a) { return internal::integrate_drive_rosenbrock4(a...); });
+  r.solver.declined = std::move(declined);
+  return r;
 }
 
 }  // namespace ddmr

@@ -584,13 +584,15 @@ TEST(ExactControl, DeclinesWithTheirReasons) {
   for (const Decline& d : declines) {
     Scenario s = base;
     d.change(s);
-    const std::string_view why = exact_not_applicable_reason(s);
-    EXPECT_NE(why.find(d.key), std::string_view::npos) << d.key << ": " << why;
+    const std::string why = exact_not_applicable_reason(s);
+    EXPECT_NE(why.find(d.key), std::string::npos) << d.key << ": " << why;
     EXPECT_FALSE(exact_applicable(s));
     EXPECT_FALSE(simulate_exact(s).has_value()) << d.key;
-    // simulate() still runs it (the ODE path)
+    // simulate() still runs it (the ODE path), and says why: the same reason and its keys
     const SimulationResult r = simulate(s);
     EXPECT_FALSE(r.solver.exact) << d.key;
+    EXPECT_EQ(r.solver.declined.reason(), why) << d.key;
+    EXPECT_FALSE(r.solver.declined.keys().empty()) << d.key;
   }
 }
 

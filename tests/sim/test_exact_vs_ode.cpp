@@ -206,7 +206,12 @@ TEST(ExactVsOde, ABatteryDeclines) {
   Scenario s = paper();
   give_battery(s);
   EXPECT_FALSE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
-  EXPECT_EQ(exact_not_applicable_reason(s), "a battery");
+  EXPECT_EQ(exact_not_applicable_reason(s), "a battery (battery): no affine form inside a mode");
+  // the run names it (summary.json solver.declined_by)
+  const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r.solver.exact);
+  EXPECT_EQ(r.solver.declined.keys(), std::vector<std::string_view>{"battery"});
 }
 
 TEST(ExactVsOde, TheBaseRunAgrees) {

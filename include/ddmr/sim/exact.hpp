@@ -20,21 +20,26 @@
 #pragma once
 
 #include <optional>
-#include <string_view>
+#include <string>
 
+#include "ddmr/sim/drive_terms.hpp"
 #include "ddmr/sim/scenario.hpp"
 #include "ddmr/sim/run.hpp"
 
 namespace ddmr {
 
-/// Why the exact path cannot solve the scenario, or an empty view if it can: it declines a
-/// [motion] profile, a non-zero Coriolis coefficient, a Stribeck friction curve, the current limit
-/// without viscous friction, any active ledger term without a closed form (model/power_terms.hpp)
-/// and constants outside the closed form's domain. (Some power-train modes are only seen during a
-/// run: simulate_exact then declines as it happens, docs/exact.md.)
-std::string_view exact_not_applicable_reason(const Scenario& scenario);
+/// Why the closed form cannot solve the scenario, before any run: the active terms it does not
+/// take (sim/drive_terms.hpp: for voltage inputs a Stribeck curve, the Coriolis term, a battery;
+/// under speed control every term that is not affine, and the inductance), or the first condition
+/// of its own domain that the scenario breaks (a velocity table, a continuous follower, the
+/// current limit without viscous friction, constants outside the closed form's domain, ...).
+/// Empty if nothing declines it. (Some power-train modes are only seen during a run:
+/// simulate_exact then declines as it happens, docs/exact.md.)
+SolverDecline exact_decline(const Scenario& scenario, const DriveModel& model);
+/// exact_decline's reason, or "" if the closed form takes the scenario.
+std::string exact_not_applicable_reason(const Scenario& scenario);
 /// The same with the scenario's drive model already built (make_drive_model(scenario.robot)).
-std::string_view exact_not_applicable_reason(const Scenario& scenario, const DriveModel& model);
+std::string exact_not_applicable_reason(const Scenario& scenario, const DriveModel& model);
 
 /// True if no static reason declines the scenario: voltage inputs (no [motion]) and wheel dynamics
 /// linear between the power train's events (per_wheel, or planar with Coriolis coefficient k
@@ -52,8 +57,10 @@ bool exact_applicable(const Scenario& scenario);
 /// With options.output_clock false, samples are taken at t = 0 and at the end only (as simulate).
 std::optional<SimulationResult> simulate_exact(const Scenario& scenario, SampleSink* sink = nullptr,
                                                const RunOptions& options = {});
-/// The same with the scenario's drive model already built (simulate builds it once per run).
+/// The same with the scenario's drive model already built (simulate builds it once per run). With
+/// `why`, a decline (nullopt) says which terms or conditions declined the run.
 std::optional<SimulationResult> simulate_exact(const Scenario& scenario, const DriveModel& model,
-                                               SampleSink* sink, const RunOptions& options);
+                                               SampleSink* sink, const RunOptions& options,
+                                               SolverDecline* why = nullptr);
 
 }  // namespace ddmr

@@ -20,6 +20,7 @@
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/model/power_terms.hpp"
 #include "ddmr/numerics/integrator_types.hpp"
+#include "ddmr/sim/drive_terms.hpp"
 #include "ddmr/sim/scenario.hpp"
 
 namespace ddmr {
@@ -135,6 +136,10 @@ struct SolverReport {
   double rtol = 0.0, atol = 0.0;
   IntegratorStats stats;
   std::uint64_t samples = 0;  ///< output rows
+  /// With method auto, why the closed form did not solve the run (the terms or conditions that
+  /// declined it, by their scenario keys: summary.json solver.declined_by); empty when it did, or
+  /// when a method was chosen.
+  SolverDecline declined;
 };
 
 /// How well the speed-controlled full model followed a velocity profile.
