@@ -14,9 +14,10 @@ class ModelAccumulator {
  public:
   ModelAccumulator(EnergyModel model, const DriveModel& c) : model_(model), c_(c) {}
 
-  /// Adds the node (t, w); returns the model's electrical state there.
-  const ModelElectrical& add(double t, const WheelMotion& w) {
-    last_ = evaluate_energy_model(model_, c_, w);
+  /// Adds the node (t, w) at heading phi (rad); returns the model's electrical state there.
+  const ModelElectrical& add(double t, const WheelMotion& w, double phi) {
+    // the power train's inverse too (docs/models.md): the same forward laws solved for V
+    last_ = evaluate_energy_model(model_, c_, w, InverseTerms::power_train, phi);
     const Electrical& e = last_.e;
     // int (R i^2 + K_e' w i) dt and int max(P, 0) dt
     const double q = c_.R * (e.current_right * e.current_right + e.current_left * e.current_left) +
@@ -73,6 +74,7 @@ class CompareRunner : public SampleSink {
         mixed_(EnergyModel::mixed, c_),
         motor_(EnergyModel::motor, c_),
         out_(out) {
+    heading_ = s.initial.heading;
     if (s.motion) {
       // corners up to and including the end of the run (one that falls on the end still closes
       // the last interval with its left limit)
@@ -121,9 +123,19 @@ class CompareRunner : public SampleSink {
 
  private:
   void add_nodes(double t, const WheelMotion& w) {
-    mixed_.add(t, w);
-    motor_.add(t, w);
+    const double phi = advance_heading(t, w);
+    mixed_.add(t, w, phi);
+    motor_.add(t, w, phi);
     last_time_ = t;
+  }
+
+  /// The heading at node t: the reference's, by the trapezoid rule on the yaw rate between nodes
+  /// (exact where the wheel speeds are piecewise linear with their corners as nodes: trapezoids).
+  double advance_heading(double t, const WheelMotion& w) {
+    const double yaw = body_yaw_rate(c_, w.w_right, w.w_left);
+    if (last_time_ >= 0.0) heading_ += 0.5 * (t - last_time_) * (yaw + yaw_prev_);
+    yaw_prev_ = yaw;
+    return heading_;
   }
 
   void row(const Sample& s, const WheelMotion& w) {
@@ -134,8 +146,10 @@ class CompareRunner : public SampleSink {
     r.wheel_speed_full_right_radps = s.wheel_speed_right_radps;
     r.wheel_speed_full_left_radps = s.wheel_speed_left_radps;
     r.full = Electrical{s.voltage_right_V, s.voltage_left_V, s.current_right_A, s.current_left_A};
-    r.mixed = mixed_.add(s.time_s, w).e;
-    r.motor = motor_.add(s.time_s, w).e;
+    // voltage-driven: the full model's own heading; profile-driven: the reference's
+    const double phi = scenario_.motion ? advance_heading(s.time_s, w) : s.heading_rad;
+    r.mixed = mixed_.add(s.time_s, w, phi).e;
+    r.motor = motor_.add(s.time_s, w, phi).e;
     r.energy_full_J = s.energy_J;
     r.energy_mixed_J = mixed_.energy();
     r.energy_motor_J = motor_.energy();
@@ -166,6 +180,7 @@ class CompareRunner : public SampleSink {
   CompareSink* out_;
   std::vector<double> corners_;
   std::size_t next_corner_ = 0;
+  double heading_ = 0.0, yaw_prev_ = 0.0;  ///< the reference heading at the last node, rad
   double last_time_ = -1.0, last_row_time_ = 0.0, last_full_power_ = 0.0, full_quadrature_ = 0.0;
   double max_power_diff_ = 0.0, max_full_power_ = 0.0, peak_accel_ = 0.0;
   bool acc_end_ = false;

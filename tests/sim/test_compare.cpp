@@ -166,6 +166,46 @@ TEST(CompareProfileDriven, PaperMoveMixedEqualsFullUnderSpeedControl) {
   EXPECT_LT(r.motor_model.acceleration_J, r.mixed_model.acceleration_J);
 }
 
+/// The P3-DX with the power train of examples/p3dx_power_train.toml (without its battery).
+RobotParams p3dx_power_train() {
+  RobotParams p = p3dx();
+  p.motor.viscous_friction = 0.0035;
+  p.motor.coulomb_friction = 0.29;
+  p.motor.static_friction = 0.35;
+  p.gear_efficiency = 0.9;
+  p.gear_backdrive_efficiency = 0.85;
+  p.rolling_resistance = 0.015;
+  p.load_share = 0.85;
+  p.driver.resistance = 0.1;
+  p.electronics_power = 5.0;
+  return p;
+}
+
+TEST(CompareProfileDriven, WithThePowerTrainMixedEqualsFullToTheTrackingError) {
+  // Issue: the mixed model was the paper's without the power train (-88 % on a geared robot).
+  // Now the inverse of the same laws: it sees the reference, the full model the motion that
+  // follows it, so they may differ by the relative tracking error; slopes turn with the heading.
+  for (const double slope : {0.0, 0.06}) {
+    SCOPED_TRACE(slope);
+    RobotParams robot = p3dx_power_train();
+    robot.terrain.slope = slope;
+    robot.terrain.slope_heading = 0.4;
+    const Scenario s = trapezoid_move(robot, 2.0, 4.0, 0.25);
+    const CompareResult r = compare_models(s);
+    ASSERT_TRUE(r.ok()) << r.full.failure_cause;
+    ASSERT_TRUE(r.full.tracking.has_value());
+    ASSERT_FALSE(r.profile_beyond_supply());
+    const TrackingReport& t = *r.full.tracking;
+    const double rel = t.max_wheel_speed_error_radps / t.peak_reference_wheel_speed_radps;
+    ASSERT_LT(rel, 0.01);
+    EXPECT_NEAR(r.mixed_model.net_J, r.full_model.net_J, 2.0 * rel * r.full_model.net_J);
+    EXPECT_NEAR(r.mixed_model.drawn_J, r.full_model.drawn_J, 2.0 * rel * r.full_model.drawn_J);
+    // the friction and the gear are in the motor model too; only the body's inertia is not
+    EXPECT_LT(r.motor_model.net_J, r.mixed_model.net_J);
+    EXPECT_GT(r.motor_model.net_J, 0.5 * r.mixed_model.net_J);
+  }
+}
+
 TEST(CompareRegeneration, SourceEnergyCreditsItsShareOfTheReturnedEnergy) {
   Scenario s = make_scenario(paper_trapezoid(), paper_trapezoid());
   s.supply.regen_efficiency = 0.3;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "ddmr/sim/simulate.hpp"
 #include "test_support.hpp"
@@ -90,6 +91,116 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"per_wheel_L_d0", DynamicsModel::per_wheel, 0.66e-3, 0.0},
                       Variant{"per_wheel_L_d", DynamicsModel::per_wheel, 0.66e-3, 0.05}),
     [](const auto& param_info) { return param_info.param.name; });
+
+/// The power-train inverse fed a forward run's exact wheel motion, compared where both wheels slip
+/// (a wheel held by static friction has a holding torque its motion does not show).
+class PowerTrainVersusForward : public SampleSink {
+ public:
+  explicit PowerTrainVersusForward(const DriveModel& c) : c_(c) {}
+  bool wants_motion() const override { return true; }
+  void on_sample(const Sample&) override { ADD_FAILURE() << "asked for the motion"; }
+  void on_sample_with_motion(const Sample& s, const WheelMotion& w) override {
+    max_power = std::max(max_power, std::abs(s.power_W));
+    if (w.w_right == 0.0 || w.w_left == 0.0) {
+      ++stuck_rows;
+      return;
+    }
+    const ModelElectrical m =
+        evaluate_energy_model(EnergyModel::mixed, c_, w, InverseTerms::power_train, s.heading_rad);
+    const double p = m.e.power_right() + m.e.power_left();
+    max_power_diff = std::max(max_power_diff, std::abs(p - s.power_W));
+    max_current_diff = std::max({max_current_diff, std::abs(m.e.current_right - s.current_right_A),
+                                 std::abs(m.e.current_left - s.current_left_A)});
+    // the paper's inverse leaves the power train out: it is off wherever a term is on
+    const ModelElectrical paper = evaluate_energy_model(EnergyModel::mixed, c_, w);
+    max_paper_diff = std::max(
+        max_paper_diff, std::abs(paper.e.power_right() + paper.e.power_left() - s.power_W));
+    ++rows;
+  }
+  DriveModel c_;
+  double max_power_diff = 0, max_power = 0, max_current_diff = 0, max_paper_diff = 0;
+  int rows = 0, stuck_rows = 0;
+};
+
+struct PowerTrainVariant {
+  std::string name;
+  void (*set)(RobotParams&);
+  bool in_paper_inverse = false;  ///< the paper's motor law has it already (R_d is in R)
+};
+
+class MixedModelWithPowerTrain
+    : public ::testing::TestWithParam<std::tuple<PowerTrainVariant, DynamicsModel, double>> {};
+
+TEST_P(MixedModelWithPowerTrain, ReproducesTheForwardPowerWhereTheWheelsSlip) {
+  const auto& [v, dynamics, inductance] = GetParam();
+  TrapezoidSignal left;  // unequal trapezoids turn the robot (the slope's gravity turns with it)
+  left.amplitude = 9.0;
+  left.rising = 2.0;
+  left.width = 3.0;
+  left.falling = 4.0;
+  left.period = 10.0;
+  left.nperiod = 1;
+  Scenario s = make_scenario(paper_trapezoid(), left, 10.0);
+  s.robot.dynamics = dynamics;
+  s.robot.motor.inductance = inductance;
+  v.set(s.robot);
+  s.simulation.output_interval = 0.01;
+  s.simulation.rtol = 1e-10;
+  PowerTrainVersusForward probe(make_drive_model(s.robot));
+  const SimulationResult r = simulate(s, &probe);
+  ASSERT_TRUE(r.ok()) << r.failure_cause;
+  ASSERT_GT(probe.rows, 700) << "too few rows with both wheels slipping";
+  ASSERT_GT(probe.max_power, 10.0);
+  // Both sides are the same laws at the same state, the inverse solved for the current: the
+  // difference is rounding (the forward run's state is exact to rtol, but the probe reads the
+  // state itself, not an estimate of it), bounded as for the paper's model.
+  EXPECT_LT(probe.max_power_diff / probe.max_power, 1e-6);
+  EXPECT_LT(probe.max_current_diff, 1e-6 * 20.0);
+  // and the term matters: the paper's inverse misses it by far more (or has it, as R_d)
+  if (v.in_paper_inverse) {
+    EXPECT_LT(probe.max_paper_diff / probe.max_power, 1e-6);
+  } else {
+    EXPECT_GT(probe.max_paper_diff / probe.max_power, 1e-3);
+  }
+}
+
+const PowerTrainVariant kPowerTrainVariants[] = {
+    {"coulomb", [](RobotParams& p) { p.motor.coulomb_friction = 0.2; }},
+    {"stribeck",
+     [](RobotParams& p) {
+       p.motor.coulomb_friction = 0.2;
+       p.motor.static_friction = 0.3;
+       p.motor.stribeck_speed = 2.0;
+     }},
+    {"gear", [](RobotParams& p) {
+       p.gear_efficiency = 0.8;
+       p.gear_backdrive_efficiency = 0.6;
+     }},
+    {"rolling", [](RobotParams& p) { p.rolling_resistance = 0.03; }},
+    {"slope", [](RobotParams& p) { p.terrain.slope = 0.08; p.terrain.slope_heading = 0.3; }},
+    {"driver", [](RobotParams& p) { p.driver.resistance = 0.2; }, true},
+    {"all", [](RobotParams& p) {
+       p.motor.coulomb_friction = 0.2;
+       p.motor.static_friction = 0.25;
+       p.gear_efficiency = 0.85;
+       p.gear_backdrive_efficiency = 0.7;
+       p.rolling_resistance = 0.02;
+       p.terrain.slope = 0.05;
+       p.driver.resistance = 0.1;
+       p.chassis_com_offset = 0.04;
+     }},
+};
+
+INSTANTIATE_TEST_SUITE_P(
+    Terms, MixedModelWithPowerTrain,
+    ::testing::Combine(::testing::ValuesIn(kPowerTrainVariants),
+                       ::testing::Values(DynamicsModel::planar, DynamicsModel::per_wheel),
+                       ::testing::Values(0.0, 0.66e-3)),
+    [](const auto& info) {
+      return std::get<0>(info.param).name +
+             (std::get<1>(info.param) == DynamicsModel::planar ? "_planar" : "_per_wheel") +
+             (std::get<2>(info.param) > 0.0 ? "_L" : "_L0");
+    });
 
 TEST(MotorModel, IsTheMixedModelOfARobotWithoutMassOrWheelInertia) {
   RobotParams p = p3dx();

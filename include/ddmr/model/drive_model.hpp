@@ -287,6 +287,13 @@ inline double gear_output(const DriveModel& c, double Tm, bool motor_drives) {
   return motor_drives ? c.eta_f * Tm : Tm / c.eta_b;
 }
 
+/// Inverse gear law: the torque the motor must deliver, T_m (N*m, referred), for the output T_g at
+/// the wheel speed w: T_g / eta_f when the motor drives the wheel (T_g w >= 0), eta_b T_g when the
+/// wheel drives the motor. The direction is that of the forward law (T_g has the sign of T_m).
+inline double gear_input_for(const DriveModel& c, double Tg, double w) {
+  return Tg * w >= 0.0 ? Tg / c.eta_f : Tg * c.eta_b;
+}
+
 /// The gear's output factor (d T_g / d T_m) in a direction.
 inline double gear_factor(const DriveModel& c, bool motor_drives) {
   return motor_drives ? c.eta_f : 1.0 / c.eta_b;
@@ -314,6 +321,25 @@ inline void gravity_torques(const DriveModel& c, double phi, double& QR, double&
   const double along = c.m * 0.5 * c.r * cs, turn = c.md * c.q * sn;
   QR = -c.g_sin * (along - turn);
   QL = -c.g_sin * (along + turn);
+}
+
+/// The rates of the gravity torques, N*m/s, at heading phi turning at phi_dot (rad/s): the
+/// derivatives of gravity_torques along the motion.
+inline void gravity_torque_rates(const DriveModel& c, double phi, double phi_dot, double& dQR,
+                                 double& dQL) {
+  if (c.g_sin == 0.0 || phi_dot == 0.0) {
+    dQR = dQL = 0.0;
+    return;
+  }
+  // d/dt cos(phi - psi) = -sin(phi - psi) phi', d/dt sin(phi - psi) = cos(phi - psi) phi'
+  const double cs = std::cos(phi - c.slope_heading), sn = std::sin(phi - c.slope_heading);
+  if (c.dynamics == DynamicsModel::per_wheel) {
+    dQR = dQL = c.ms * c.g_sin * c.r * sn * phi_dot;
+    return;
+  }
+  const double along = -c.m * 0.5 * c.r * sn * phi_dot, turn = c.md * c.q * cs * phi_dot;
+  dQR = -c.g_sin * (along - turn);
+  dQL = -c.g_sin * (along + turn);
 }
 
 /// Potential energy in the gravity of the slope, J, at pose (x, y, phi), up to a constant:

@@ -1,5 +1,5 @@
 // Three energy models on the same motion: the full model (forward simulation), the mixed model and
-// the motor model (energy_models.hpp); the paper's Fig. 11 and 12.
+// the motor model (energy_models.hpp, with the power train's inverse); the paper's Fig. 11 and 12.
 //
 // Protocols, chosen by the scenario:
 //   voltage-driven ([input], the paper's): the full model is simulated from the voltages; the mixed

@@ -1,13 +1,20 @@
-// Energy models driven by wheel motion, without integrating any ODE (docs/models.md section 6).
+// Energy models driven by wheel motion, without integrating any ODE (docs/models.md, "Energy
+// models driven by wheel motion"): the forward laws of model/drive_model.hpp solved for the input.
 //
 //   motor model:  i_j = (J_m' w_j' + B_m' w_j) / K_t'                      (the motor alone)
 //   mixed model:  i_j = (J_m' w_j' + B_m' w_j + tau_dyn,j) / K_t'           (Jaramillo Morales &
 //                 tau_dyn = (M + I_w 1) w' + C(w) w   (planar)               Gomez Mendoza 2018)
 //                 tau_dyn = (I_w + m_s r^2) w_j'      (per wheel)
 //   both:         V_j = R i_j + K_e' w_j + L di_j/dt,   P_j = V_j i_j
+//   power train (InverseTerms::power_train), the forward chain of docs/models.md inverted:
+//                 T_g,j = tau_dyn,j + J_m' w_j' + sigma_j tau_rr - Q_g,j(phi)   (motor model: no tau_dyn)
+//                 T_m,j = T_g,j / eta_f (T_g w >= 0),  eta_b T_g,j (else)
+//                 i_j   = (T_m,j + B_m' w_j + sigma_j tau_c'(|w_j|)) / K_t'
 //
 // Fed the wheel motion of a forward simulation with the same parameters, the mixed model gives back
-// that simulation's currents, voltages and power: it is the same physics solved for the input.
+// that simulation's currents, voltages and power wherever the wheels slip (a wheel held by static
+// friction has a holding torque the motion does not show): it is the same physics solved for the
+// input.
 #pragma once
 
 #include "ddmr/sim/drive_system.hpp"
@@ -28,9 +35,16 @@ struct ModelElectrical {
   double didt_right = 0.0, didt_left = 0.0;
 };
 
-/// Evaluates the motor or mixed model at one instant of wheel motion.
-ModelElectrical evaluate_energy_model(EnergyModel model, const DriveModel& c,
-                                      const WheelMotion& w);
+/// Which terms the inverse takes: the paper's (the motor and the body, as the speed controller's
+/// feedforward does, control.hpp), or with them the power train (friction, Stribeck, gear
+/// efficiency, rolling resistance, slope), as `ddmr compare` does.
+enum class InverseTerms { paper, power_train };
+
+/// Evaluates the motor or mixed model at one instant of wheel motion; `heading` (rad) orients the
+/// slope's gravity (power_train only).
+ModelElectrical evaluate_energy_model(EnergyModel model, const DriveModel& c, const WheelMotion& w,
+                                      InverseTerms terms = InverseTerms::paper,
+                                      double heading = 0.0);
 
 /// The load torque of the robot on each wheel, N*m, and its rate, N*m/s (mixed model's tau_dyn).
 void dynamic_load(const DriveModel& c, const WheelMotion& w, double& tau_right,
