@@ -164,13 +164,6 @@ int run_simulate(const ScenarioArgs& a, const RunArgs& o) {
 
 int run_compare(const ScenarioArgs& a, const RunArgs& o) {
   const ddmr::Scenario s = load(a);
-  if (s.battery) {
-    // the mixed and motor models give the voltage an ideal supply would apply
-    throw ddmr::InputError(ddmr::SourcePos{a.file.empty() ? std::string("--set") : a.file}, "battery",
-                           "ddmr compare's mixed and motor models assume an ideal supply",
-                           "a scenario without [battery]", "a [battery] section",
-                           "run ddmr simulate for the robot on its battery");
-  }
   check_run_size(s, o, ddmr::kCompareColumns.size());
   const ddmr::OutputKind before = ddmr::output_kind(o.out);
   ddmr::claim_output_dir(o.out, ddmr::OutputKind::compare, o.force);

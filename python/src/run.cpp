@@ -118,12 +118,6 @@ Result run_simulate(const Scenario& s, bool timeseries) {
 }
 
 Comparison run_compare(const Scenario& s, bool timeseries) {
-  if (s.battery) {  // as `ddmr compare` refuses it
-    throw InputError(SourcePos{s.source.empty() ? std::string("--set") : s.source}, "battery",
-                     "ddmr compare's mixed and motor models assume an ideal supply",
-                     "a scenario without [battery]", "a [battery] section",
-                     "run ddmr simulate for the robot on its battery");
-  }
   Comparison out;
   out.scenario = s;
   // the mixed and motor models are costed over the rows, so the rows are computed either way

@@ -410,10 +410,19 @@ class CsvCompareWriter : public CompareSink {
 };
 
 nlohmann::json model_json(const ModelEnergy& m) {
-  return {{"net_J", m.net_J},           {"drawn_J", m.drawn_J},
-          {"returned_J", m.returned_J}, {"source_J", m.source_J},
-          {"peak_power_W", m.peak_power_W}, {"peak_current_A", m.peak_current_A},
-          {"acceleration_J", m.acceleration_J}};
+  nlohmann::json j = {{"net_J", m.net_J},           {"drawn_J", m.drawn_J},
+                      {"returned_J", m.returned_J}, {"source_J", m.source_J},
+                      {"peak_power_W", m.peak_power_W}, {"peak_current_A", m.peak_current_A},
+                      {"acceleration_J", m.acceleration_J}};
+  if (m.pack) {
+    const PackEnergy& p = *m.pack;
+    j["pack"] = {{"chemical_J", p.chemical_J},
+                 {"loss_J", p.loss_J},
+                 {"soc_final", p.soc_final},
+                 {"min_voltage_V", p.min_voltage_V},
+                 {"cutoff_time_s", p.cutoff_time_s ? nlohmann::json(*p.cutoff_time_s) : nlohmann::json()}};
+  }
+  return j;
 }
 
 nlohmann::json difference_json(const ModelEnergy& a, const ModelEnergy& b) {
@@ -467,6 +476,18 @@ std::string compare_human_summary(const CompareResult& r, double regen_efficienc
   s += fmt::format("source J: drawn - {:g} x returned (supply.regen_efficiency); net J assumes all of "
                    "the returned energy is recovered\n",
                    regen_efficiency);
+  if (r.full_model.pack) {
+    // each model's bus power (motors, electronics, brake) through the same pack
+    s += "pack    chemical J  loss J      final SoC   lowest V\n";
+    for (const auto& [name, m] : {std::pair{"full", &r.full_model}, std::pair{"mixed", &r.mixed_model},
+                                  std::pair{"motor", &r.motor_model}}) {
+      if (!m->pack) continue;
+      const PackEnergy& p = *m->pack;
+      s += fmt::format("{:<7} {:<11.6g} {:<11.4g} {:<11.6g} {:.5g}{}\n", name, p.chemical_J, p.loss_J,
+                       p.soc_final, p.min_voltage_V,
+                       p.cutoff_time_s ? fmt::format("  (cutoff at {:.4g} s)", *p.cutoff_time_s) : "");
+    }
+  }
   if (unreachable) {
     s += "* the supply cannot drive this profile (the full model's motors sat at the supply "
          "voltage): the mixed and motor energies are those of a motion the robot does not make\n";

@@ -2,8 +2,12 @@
 #include "ddmr/sim/validate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
 #include <vector>
+
+#include "ddmr/model/battery.hpp"
 
 namespace ddmr {
 namespace {
@@ -12,7 +16,10 @@ namespace {
 /// max(P, 0), plus the magnetic term L (i^2 - i0^2) / 2.
 class ModelAccumulator {
  public:
-  ModelAccumulator(EnergyModel model, const DriveModel& c) : model_(model), c_(c) {}
+  ModelAccumulator(EnergyModel model, const DriveModel& c, const std::optional<BatteryModel>& pack)
+      : model_(model), c_(c), pack_(pack) {
+    if (pack_) cell_ = initial_battery_state(*pack_);
+  }
 
   /// Adds the node (t, w) at heading phi (rad); returns the model's electrical state there.
   const ModelElectrical& add(double t, const WheelMotion& w, double phi) {
@@ -32,6 +39,7 @@ class ModelAccumulator {
       resistive_ += 0.5 * dt * (q + q_prev_);
       drawn_ += 0.5 * dt * (std::max(p, 0.0) + std::max(p_prev_, 0.0));
     }
+    if (pack_) add_pack_node(t, p);
     t_prev_ = t;
     q_prev_ = q;
     p_prev_ = p;
@@ -53,12 +61,79 @@ class ModelAccumulator {
     m.peak_power_W = peak_power_;
     m.peak_current_A = peak_current_;
     m.acceleration_J = acceleration_J;
+    if (pack_) {
+      PackEnergy e;
+      e.chemical_J = chemical_energy_between(*pack_, pack_->initial_soc, cell_.soc);
+      e.loss_J = pack_loss_;
+      e.soc_final = cell_.soc;
+      e.min_voltage_V = min_voltage_;
+      e.cutoff_time_s = cutoff_time_;
+      m.pack = e;
+    }
     return m;
   }
 
  private:
+  /// The bus power of motor power p: with the electronics, and without regeneration its
+  /// negative part burnt in the brake resistor (docs/models.md, "Driver").
+  double bus_power(double p) const {
+    const double bus = p + c_.electronics;
+    return c_.regeneration ? bus : std::max(bus, 0.0);
+  }
+
+  /// The pack from the last node to t: its ODE (s' = -I_chem / Q, v_k' = (I - v_k / R_k) / C_k
+  /// with V_t I = P) by the classical Runge-Kutta method, the bus power linear between the nodes
+  /// as the energy quadrature takes it. The nodes are at most an output interval apart (1 ms by
+  /// default), far below the pack's time constants (RC pairs of seconds, the OCV over hours).
+  void add_pack_node(double t, double p) {
+    const BatteryModel& m = *pack_;
+    const double P1 = bus_power(p);
+    if (started_pack_) {
+      const double P0 = bus_power(p_prev_), h = t - t_prev_;
+      using State = std::array<double, 1 + kMaxRcPairs>;
+      auto rates = [&](const State& x, double tau) {
+        BatteryState b;
+        b.soc = x[0];
+        for (std::size_t k = 0; k < m.pairs; ++k) b.v[k] = x[1 + k];
+        const double P = P0 + (P1 - P0) * tau / h;
+        const BatteryRates r = battery_rates(m, b, battery_operating_point(m, b, P).current_A);
+        State dx{};
+        dx[0] = r.soc_rate;
+        for (std::size_t k = 0; k < m.pairs; ++k) dx[1 + k] = r.v_rate[k];
+        return dx;
+      };
+      State x{};
+      x[0] = cell_.soc;
+      for (std::size_t k = 0; k < m.pairs; ++k) x[1 + k] = cell_.v[k];
+      auto axpy = [](const State& a, double f, const State& d) {
+        State o = a;
+        for (std::size_t k = 0; k < o.size(); ++k) o[k] += f * d[k];
+        return o;
+      };
+      const State k1 = rates(x, 0.0), k2 = rates(axpy(x, 0.5 * h, k1), 0.5 * h),
+                  k3 = rates(axpy(x, 0.5 * h, k2), 0.5 * h), k4 = rates(axpy(x, h, k3), h);
+      for (std::size_t k = 0; k < x.size(); ++k)
+        x[k] += h / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
+      cell_.soc = x[0];
+      for (std::size_t k = 0; k < m.pairs; ++k) cell_.v[k] = x[1 + k];
+    }
+    const BatteryOperatingPoint op = battery_operating_point(m, cell_, P1);
+    const BatteryRates r = battery_rates(m, cell_, op.current_A);
+    const double loss = r.r0_loss_W + r.rc_loss_W + r.coulombic_loss_W;
+    if (started_pack_) pack_loss_ += 0.5 * (t - t_prev_) * (loss + loss_prev_);
+    loss_prev_ = loss;
+    min_voltage_ = started_pack_ ? std::min(min_voltage_, op.terminal_V) : op.terminal_V;
+    if (!cutoff_time_ && below_cutoff(m, op.terminal_V, cell_.soc)) cutoff_time_ = t;
+    started_pack_ = true;
+  }
+
   EnergyModel model_;
   DriveModel c_;
+  std::optional<BatteryModel> pack_;
+  BatteryState cell_;
+  bool started_pack_ = false;
+  double pack_loss_ = 0.0, loss_prev_ = 0.0, min_voltage_ = 0.0;
+  std::optional<double> cutoff_time_;
   ModelElectrical last_;
   bool started_ = false;
   double t_prev_ = 0.0, q_prev_ = 0.0, p_prev_ = 0.0, i2_ = 0.0, i2_initial_ = 0.0;
@@ -71,8 +146,10 @@ class CompareRunner : public SampleSink {
   CompareRunner(const Scenario& s, CompareSink* out)
       : scenario_(s),
         c_(make_drive_model(s.robot)),
-        mixed_(EnergyModel::mixed, c_),
-        motor_(EnergyModel::motor, c_),
+        pack_(s.battery ? std::optional<BatteryModel>(make_battery_model(*s.battery))
+                        : std::nullopt),
+        mixed_(EnergyModel::mixed, c_, pack_),
+        motor_(EnergyModel::motor, c_, pack_),
         out_(out) {
     heading_ = s.initial.heading;
     if (s.motion) {
@@ -114,7 +191,12 @@ class CompareRunner : public SampleSink {
     r.motor_model = motor_.result(eta, acc_end_ ? acc_motor_ : motor_.energy());
     const EnergySummary& e = full.energy;
     r.full_model = ModelEnergy{e.net_J, e.drawn_J, e.returned_J, e.source_J, full.peak.power_W,
-                               full.peak.current_A, acc_end_ ? acc_full_ : e.net_J};
+                               full.peak.current_A, acc_end_ ? acc_full_ : e.net_J, std::nullopt};
+    if (full.battery) {
+      const BatteryReport& b = *full.battery;
+      r.full_model.pack = PackEnergy{b.chemical_energy_J, b.loss_J, b.soc_final, b.min_voltage_V,
+                                     b.cutoff_time_s};
+    }
     r.max_mixed_power_error_relative = max_full_power_ > 0.0 ? max_power_diff_ / max_full_power_ : 0.0;
     r.full_quadrature_error_J = full_quadrature_ - e.net_J;
     r.full = std::move(full);
@@ -176,6 +258,7 @@ class CompareRunner : public SampleSink {
 
   const Scenario& scenario_;
   DriveModel c_;
+  std::optional<BatteryModel> pack_;
   ModelAccumulator mixed_, motor_;
   CompareSink* out_;
   std::vector<double> corners_;
@@ -192,16 +275,6 @@ class CompareRunner : public SampleSink {
 
 CompareResult compare_models(const Scenario& scenario, CompareSink* sink,
                              const RunOptions& options) {
-  if (scenario.battery) {
-    // the mixed and motor models give the voltage an ideal supply would apply; on a battery the
-    // driver applies at most V_t, which they cannot know
-    CompareResult refused;
-    refused.full = invalid_input_result(ValidationIssue{
-        ValidationRule::battery, "battery", "ddmr compare's mixed and motor models assume an ideal supply",
-        "a scenario without [battery]", "a [battery] section",
-        "run ddmr simulate for the robot on its battery"});
-    return refused;
-  }
   CompareRunner runner(scenario, sink);
   SimulationResult full = simulate(scenario, &runner, options);
   return runner.finish(std::move(full));

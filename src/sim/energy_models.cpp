@@ -67,29 +67,4 @@ ModelElectrical evaluate_energy_model(EnergyModel model, const DriveModel& c, co
   return m;
 }
 
-WheelMotion wheel_motion_of(const DriveSystem& sys, const StateArray& x, double t) {
-  StateArray f{}, dfdt{};
-  sys(x, f, t);
-  std::array<std::array<double, kStateSize>, kStateSize> J{};
-  struct Ref {
-    std::array<std::array<double, kStateSize>, kStateSize>& a;
-    double& operator()(std::size_t i, std::size_t j) { return a[i][j]; }
-  } ref{J};
-  sys.jacobian(x, ref, t, dfdt);
-  // w'' = d/dt f_w(x, t) = (df_w/dx) f + df_w/dt
-  auto jerk = [&](std::size_t row) {
-    double s = dfdt[row];
-    for (std::size_t k = 0; k < kStateSize; ++k) s += J[row][k] * f[k];
-    return s;
-  };
-  WheelMotion w;
-  w.w_right = x[slot::omega_right];
-  w.w_left = x[slot::omega_left];
-  w.a_right = f[slot::omega_right];
-  w.a_left = f[slot::omega_left];
-  w.j_right = jerk(slot::omega_right);
-  w.j_left = jerk(slot::omega_left);
-  return w;
-}
-
 }  // namespace ddmr

@@ -71,7 +71,8 @@ class RunObserver final : public internal::StateObserver<N> {
       }
     }
     if (sink_ == nullptr) return;
-    if constexpr (std::is_same_v<System, DriveSystem>) {
+    if constexpr (std::is_same_v<System, DriveSystem> ||
+                  std::is_same_v<System, PoweredSystem<DriveSystem, kStateSize>>) {
       if (sink_->wants_motion()) {
         sink_->on_sample_with_motion(s, wheel_motion_of(sys_, x, t));
         return;

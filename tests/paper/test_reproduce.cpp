@@ -86,18 +86,26 @@ TEST(Reproduce, EveryExampleRunsWithBalancedEnergy) {
         EXPECT_FALSE(r.tracking->saturated()) << entry.path();
       }
     }
-    // and the three models agree where they must: mixed = full for the same motion (the rows'
-    // quadrature of a smooth power at 1 ms: 1e-5 relative covers it), on the paper's physics
-    // (the mixed and motor models leave out the power train; compare refuses a battery)
+    // and the three models agree where they must: mixed = full for the same motion, but for the
+    // rows' quadrature (the mixed model's energy is the trapezoid rule over the rows, whose error
+    // on the full model's own power is full_quadrature_error_J), to 1e-5 of the energy drawn;
+    // with stiction, the stuck phases' current that no motion shows (1e-3: 1.3e-4 measured on
+    // p3dx_power_train)
     const CompareResult c = compare_models(s);
-    if (s.battery) {
-      EXPECT_EQ(c.full.status, IntegrationStatus::invalid_input) << entry.path();
-      continue;
-    }
-    if (make_drive_model(s.robot).is_hybrid() || s.robot.electronics_power > 0.0) continue;
     ASSERT_TRUE(c.ok()) << entry.path();
-    EXPECT_NEAR(c.mixed_model.net_J, c.full_model.net_J, 1e-5 * c.full_model.drawn_J) << entry.path();
+    const double tol = make_drive_model(s.robot).has_stiction() ? 1e-3 : 1e-5;
+    EXPECT_NEAR(c.mixed_model.net_J - c.full_model.net_J,
+                c.protocol == CompareProtocol::voltage_driven ? c.full_quadrature_error_J : 0.0,
+                tol * c.full_model.drawn_J)
+        << entry.path();
     EXPECT_LT(c.motor_model.acceleration_J, c.mixed_model.acceleration_J) << entry.path();
+    if (s.battery) {
+      // the same pack behind each model's bus power: its chemical energy follows the bus energy
+      ASSERT_TRUE(c.full_model.pack && c.mixed_model.pack) << entry.path();
+      EXPECT_NEAR(c.mixed_model.pack->chemical_J, c.full_model.pack->chemical_J,
+                  tol * c.full_model.pack->chemical_J)
+          << entry.path();
+    }
   }
   EXPECT_GE(n, 3u);
 }

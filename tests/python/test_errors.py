@@ -78,11 +78,15 @@ def test_an_unknown_preset():
     assert info.value.problem == "unknown preset"
 
 
-def test_compare_refuses_a_battery(exe, tmp_path, monkeypatch):
+def test_compare_takes_a_battery(exe, tmp_path, monkeypatch):
+    # each model's bus power through the same pack: the mixed model's chemical energy is the full
+    # model's to the rows' quadrature (voltage-driven, the same motion)
     rel = "examples/battery_p3dx.toml"
     monkeypatch.chdir(ROOT)
-    with pytest.raises(ddmr.InputError) as info:
-        ddmr.compare(ddmr.load_scenario(rel))
+    c = ddmr.compare(ddmr.load_scenario(rel))
+    full, mixed = c.summary["models"]["full"]["pack"], c.summary["models"]["mixed"]["pack"]
+    assert full["chemical_J"] > 10.0
+    assert abs(mixed["chemical_J"] - full["chemical_J"]) < 1e-4 * full["chemical_J"]
     cli = run_cli(exe, "compare", rel, "--out", tmp_path / "out", check=False)
-    assert cli.returncode == 2
-    assert cli.stderr.strip() == str(info.value)
+    assert cli.returncode == 0
+    assert "pack    chemical J" in cli.stdout

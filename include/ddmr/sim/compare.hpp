@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -20,6 +21,15 @@
 #include "ddmr/sim/simulate.hpp"
 
 namespace ddmr {
+
+/// A model's bus power through the scenario's battery ([battery]): what the pack gives.
+struct PackEnergy {
+  double chemical_J = 0.0;     ///< chemical energy released, Q int OCV ds, J
+  double loss_J = 0.0;         ///< R0, RC and coulombic losses, J
+  double soc_final = 0.0;      ///< state of charge at the end
+  double min_voltage_V = 0.0;  ///< the lowest terminal voltage at the nodes, V
+  std::optional<double> cutoff_time_s;  ///< first node at or below the cutoff voltage (or s = 0)
+};
 
 /// One model's energy over the run, J, and its peaks.
 struct ModelEnergy {
@@ -30,6 +40,8 @@ struct ModelEnergy {
   double peak_power_W = 0.0;    ///< max of the bus power
   double peak_current_A = 0.0;  ///< max |i| of either motor
   double acceleration_J = 0.0;  ///< net energy up to the end of the acceleration phase
+  /// with a [battery]: the model's bus power (motors, electronics, brake) through the same pack
+  std::optional<PackEnergy> pack;
 };
 
 /// One output row of a comparison.

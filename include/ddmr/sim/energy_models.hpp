@@ -17,6 +17,9 @@
 // input.
 #pragma once
 
+#include <array>
+#include <cstddef>
+
 #include "ddmr/sim/drive_system.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/inputs/profile.hpp"
@@ -51,7 +54,33 @@ void dynamic_load(const DriveModel& c, const WheelMotion& w, double& tau_right,
                   double& tau_left, double& rate_right, double& rate_left);
 
 /// Wheel motion of a forward simulation at state x: speeds from x, accelerations from f(x, t) and
-/// jerks from J f + df/dt (the system's own Jacobian), so a model fed it sees the exact motion.
-WheelMotion wheel_motion_of(const DriveSystem& sys, const StateArray& x, double t);
+/// jerks from J f + df/dt (the system's own Jacobian: analytic for DriveSystem, so a model fed it
+/// sees the exact motion; central differences for a system on a battery, PoweredSystem, where the
+/// jerk is then accurate to the differences' error, and enters only L di/dt).
+template <class System, std::size_t N>
+WheelMotion wheel_motion_of(const System& sys, const std::array<double, N>& x, double t) {
+  std::array<double, N> f{}, dfdt{};
+  sys(x, f, t);
+  std::array<std::array<double, N>, N> J{};
+  struct Ref {
+    std::array<std::array<double, N>, N>& a;
+    double& operator()(std::size_t i, std::size_t j) { return a[i][j]; }
+  } ref{J};
+  sys.jacobian(x, ref, t, dfdt);
+  // w'' = d/dt f_w(x, t) = (df_w/dx) f + df_w/dt
+  auto jerk = [&](std::size_t row) {
+    double s = dfdt[row];
+    for (std::size_t k = 0; k < N; ++k) s += J[row][k] * f[k];
+    return s;
+  };
+  WheelMotion w;
+  w.w_right = x[slot::omega_right];
+  w.w_left = x[slot::omega_left];
+  w.a_right = f[slot::omega_right];
+  w.a_left = f[slot::omega_left];
+  w.j_right = jerk(slot::omega_right);
+  w.j_left = jerk(slot::omega_left);
+  return w;
+}
 
 }  // namespace ddmr
