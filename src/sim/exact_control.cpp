@@ -385,6 +385,7 @@ std::optional<SimulationResult> LoopRun::run() {
     if (kDissipatedTerms[k].exact != nullptr) dissipated[k] = kDissipatedTerms[k].exact(c_, quadratics_);
   }
   acc_.summarise(last, src, dissipated, s_.supply.regen_efficiency, r);
+  if (!acc_.check_balance(balance_bound(s_.simulation), r)) return r;
   r.distance_m = distance_;
   TrackingReport tr;
   tr.max_wheel_speed_error_radps = err_max_;

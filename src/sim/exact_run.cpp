@@ -335,6 +335,7 @@ void ExactRun::finish(const SampleClock& clock, std::size_t intervals, double t_
   src.drawn_left_J = std::max(0.0, drawn_[fn_power_left]);
   src.returned_left_J = std::max(0.0, returned_[fn_power_left]);
   acc_.summarise(last, src, dissipated_, s_.supply.regen_efficiency, r);
+  (void)acc_.check_balance(balance_bound(s_.simulation), r);
 }
 
 std::optional<SimulationResult> ExactRun::run() {

@@ -111,6 +111,29 @@ void RunAccumulator::summarise(const Sample& last, const SourceIntegrals& src,
   e.balance_residual_J = balance_residual(e);
 }
 
+bool RunAccumulator::check_balance(const BalanceBound& bound, SimulationResult& r) const {
+  const EnergySummary& e = r.energy;
+  const double limit = bound.relative * e.drawn_J + bound.absolute_J;
+  if (std::abs(e.balance_residual_J) <= limit) return true;
+  // the term with the largest change over the run: where to look first
+  const PowerTerm* largest = nullptr;
+  double largest_J = -1.0;
+  for (const PowerTerm& t : kPowerTerms) {
+    const double change =
+        e.*t.field - (t.initial_field != nullptr ? e.*t.initial_field : 0.0);
+    if (std::abs(change) > largest_J) {
+      largest_J = std::abs(change);
+      largest = &t;
+    }
+  }
+  fail(IntegrationStatus::energy_balance_violated, r.final.time_s,
+       fmt::format(": residual {:.3g} J exceeds the bound {:.3g} J at the end of the closed form's "
+                   "run (its largest ledger term: {}, {:.6g} J)",
+                   e.balance_residual_J, limit, largest->id, largest_J),
+       r);
+  return false;
+}
+
 void RunAccumulator::fail(IntegrationStatus status, double t, const std::string& detail,
                           SimulationResult& r) const {
   r.status = status;

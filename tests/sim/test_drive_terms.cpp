@@ -138,5 +138,25 @@ TEST(DriveTerms, AnExplicitMethodHasNoDecline) {
             "affine everywhere, and the closed form under speed control takes affine terms only");
 }
 
+TEST(ClosedFormBalance, EachClosedFormChecksItsLedgerAtTheEnd) {
+  // A bound below the rounding of the ledger's sums (1e-300 of the energy drawn, atol 1e-300):
+  // the closed forms' residual (about 1e-14 J) is over it, and the run fails as the ODE path's
+  // would, naming the ledger's largest term; with the default bound the same runs pass.
+  for (Scenario s : {open_loop(), speed_controlled()}) {
+    SCOPED_TRACE(s.motion ? "speed control" : "open loop");
+    const SimulationResult ok = simulate(s, nullptr, RunOptions{.output_clock = false});
+    ASSERT_TRUE(ok.ok());
+    ASSERT_TRUE(ok.solver.exact);
+    ASSERT_NE(ok.energy.balance_residual_J, 0.0) << "a residual of exactly 0 would not test this";
+    s.simulation.balance_relative = 1e-300;
+    s.simulation.atol = 1e-300;
+    const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
+    EXPECT_EQ(r.status, IntegrationStatus::energy_balance_violated);
+    EXPECT_NE(r.failure_cause.find("at the end of the closed form's run (its largest ledger term: "),
+              std::string::npos)
+        << r.failure_cause;
+  }
+}
+
 }  // namespace
 }  // namespace ddmr

@@ -298,6 +298,11 @@ class RunAccumulator {
                  const std::array<double, kDissipatedTermCount>& dissipated,
                  double regen_efficiency, SimulationResult& r) const;
 
+  /// The closed forms' balance check at the end of a run (the ODE path checks at every step):
+  /// over `bound`, r fails with energy_balance_violated, its cause naming the ledger's largest
+  /// term. False if it failed.
+  bool check_balance(const BalanceBound& bound, SimulationResult& r) const;
+
   /// Marks r as failed with that status at time t: cause (with `detail` appended if given) and
   /// hint, as every path words them.
   void fail(IntegrationStatus status, double t, const std::string& detail,
