@@ -1,6 +1,7 @@
 // The scenarios of the benchmarks and of the accuracy table, built in code on the P3-DX preset.
 #pragma once
 
+#include "ddmr/model/battery.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/sim/scenario.hpp"
 #include "ddmr/inputs/signal.hpp"
@@ -73,6 +74,54 @@ inline Scenario coriolis_scenario(double inductance_H) {
   s.robot.chassis_com_offset = 0.05;
   s.input_right = ConstantSignal{12.0};
   s.input_left = ConstantSignal{0.0};
+  return s;
+}
+
+/// The "geared warehouse robot" of issue 24's targets (docs/performance.md): a 24 V, 40 kg
+/// differential drive with a 24:1 gearhead. Values are of the class, not of one product:
+///   motor       R 0.6 ohm, K_t = K_e 0.0302 N*m/A, J_m 1.2e-5 kg*m^2, B_m 2e-6 N*m*s/rad,
+///               Coulomb 0.004 N*m and breakaway 0.005 N*m (motor side)
+///   gear        n = 24, efficiency 0.82 forward, 0.7 backdriven
+///   body        wheels r = 0.075 m of 1 kg, track 0.42 m, chassis 38 kg, rolling C_rr 0.012
+///   driver      R_d 0.05 ohm, current limit 12 A per motor; electronics 5 W; supply 24 V
+///   battery     (with_battery) Li-ion 7s2p, 3.0 Ah cells, OCV 3.0-4.15 V, R0 0.03 ohm and one RC
+///               pair (0.015 ohm, 2000 F) per cell, cutoff 3.0 V per cell
+inline Scenario warehouse_robot(double inductance_H, bool with_battery) {
+  Scenario s;
+  RobotParams& p = s.robot;
+  p.motor.resistance = 0.6;
+  p.motor.inductance = inductance_H;
+  p.motor.torque_constant = 0.0302;
+  p.motor.back_emf_constant = 0.0302;
+  p.motor.rotor_inertia = 1.2e-5;
+  p.motor.viscous_friction = 2e-6;
+  p.motor.coulomb_friction = 0.004;
+  p.motor.static_friction = 0.005;
+  p.gear_ratio = 24.0;
+  p.gear_efficiency = 0.82;
+  p.gear_backdrive_efficiency = 0.7;
+  p.wheel_radius = 0.075;
+  p.wheel_mass = 1.0;
+  p.wheel_separation = 0.42;
+  p.chassis_mass = 38.0;
+  p.rolling_resistance = 0.012;
+  p.driver.resistance = 0.05;
+  p.driver.current_limit = 12.0;
+  p.electronics_power = 5.0;
+  s.supply.voltage = 24.0;
+  if (with_battery) {
+    BatteryParams b;
+    b.capacity_Ah = 3.0;
+    b.initial_soc = 0.9;
+    b.ocv_full = 4.15;
+    b.ocv_empty = 3.0;
+    b.resistance = 0.03;
+    b.rc = {RcPair{0.015, 2000.0}};
+    b.cutoff_voltage = 3.0;
+    b.cells_series = 7;
+    b.cells_parallel = 2;
+    s.battery = b;
+  }
   return s;
 }
 
