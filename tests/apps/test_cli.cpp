@@ -131,6 +131,38 @@ TEST(Cli, SimulateDefaultRunWritesTheOutputs) {
   EXPECT_NE(testing::read_file(dir / "scenario.toml").find("# duration = 10.0"), std::string::npos);
 }
 
+TEST(Cli, TheSolverLineAndSummaryNameWhatDeclinedTheClosedForm) {
+  testing::ScratchDir dir;
+  const std::string move =
+      " --set motion.type=trapezoid --set motion.distance=2 --set motion.duration=4"
+      " --set motion.accel_fraction=0.25 --quiet --out '" + dir.path().string() + "' --force";
+  // exact: no decline
+  CliRun r = ddmr("simulate" + move);
+  ASSERT_EQ(r.code, 0) << r.out;
+  nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_EQ(j["solver"]["path"], "exact");
+  EXPECT_TRUE(j["solver"]["declined_by"].empty());
+  EXPECT_EQ(j["solver"]["declined_reason"], "");
+  // Coulomb friction under speed control: the ODE, and the keys that sent it there
+  r = ddmr("simulate" + move + " --set motor.coulomb_friction=0.01");
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_EQ(j["solver"]["path"], "integrator");
+  EXPECT_EQ(j["solver"]["declined_by"],
+            nlohmann::json::array({"motor.coulomb_friction", "motor.static_friction"}));
+  EXPECT_TRUE(contains(j["solver"]["declined_reason"].get<std::string>(),
+                       "Coulomb and breakaway friction"));
+  // the terminal's solver line says it too (without --quiet)
+  r = ddmr("simulate" + move.substr(0, move.find(" --quiet")) + " --out '" + dir.path().string() +
+           "' --force --set motor.coulomb_friction=0.01");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "        closed form declined: Coulomb and breakaway friction "
+                              "(motor.coulomb_friction, motor.static_friction): not affine "
+                              "everywhere, and the closed form under speed control takes affine "
+                              "terms only\n"))
+      << r.out;
+}
+
 TEST(Cli, SetOverridesTheFile) {
   testing::ScratchDir dir;
   const CliRun r = ddmr("simulate examples/paper_trapezoid.toml --set motor.inductance=1e-5 "
