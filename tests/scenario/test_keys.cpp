@@ -330,9 +330,10 @@ TEST(KeyRegistry, DerivedKeysSayHowTheyAreDerived) {
   EXPECT_NE(toml.find("\n# inertia = 0.0066785"), std::string::npos) << toml;
 }
 
-/// The README's paragraph that starts with `start`, up to the next blank line.
+/// The paragraph of docs/guide.md (the tour behind the README) that starts with `start`, up to
+/// the next blank line.
 std::string readme_paragraph(const std::string& start) {
-  const std::string readme = source_file("README.md");
+  const std::string readme = source_file("docs/guide.md");
   const auto b = readme.find(start);
   if (b == std::string::npos) return {};
   const auto e = readme.find("\n\n", b);
@@ -342,7 +343,7 @@ std::string readme_paragraph(const std::string& start) {
 TEST(KeyRegistry, ReadmeKeyListMatchesTheRegistry) {
   // "The keys are `motor.resistance`, ...": every registry key and every motion key, nothing else
   const std::string para = readme_paragraph("The keys are ");
-  ASSERT_FALSE(para.empty()) << "README.md has no paragraph \"The keys are ...\"";
+  ASSERT_FALSE(para.empty()) << "docs/guide.md has no paragraph \"The keys are ...\"";
   std::set<std::string> documented;
   for (const auto& w : backticked(para)) {
     if (w.find('.') != std::string::npos && w.front() != '"') documented.insert(w);
@@ -352,9 +353,9 @@ TEST(KeyRegistry, ReadmeKeyListMatchesTheRegistry) {
   for (const TypedKeys& t : motion_types())
     for (const TypedKey& k : t.keys) registry.insert("motion." + std::string(k.name));
   for (const auto& key : registry)
-    EXPECT_TRUE(documented.count(key)) << "README.md's key list lacks `" << key << "`";
+    EXPECT_TRUE(documented.count(key)) << "docs/guide.md's key list lacks `" << key << "`";
   for (const auto& key : documented)
-    EXPECT_TRUE(registry.count(key)) << "README.md lists `" << key << "`, not a key";
+    EXPECT_TRUE(registry.count(key)) << "docs/guide.md lists `" << key << "`, not a key";
 }
 
 TEST(KeyRegistry, SuggestKeyFindsTypos) {
