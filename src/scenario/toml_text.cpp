@@ -192,6 +192,22 @@ void shift_back_in(toml::node& n, const std::string& display) {
   }
 }
 
+/// A toml++ message in the text's own characters: moved code points back, and the escapes toml++
+/// writes for some of them (\U0010xxxx, a moved \uxxxx) too.
+std::string message_back(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    if (s.substr(i, 6) == "\\U0010" && i + 10 <= s.size()) {
+      out += "\\u";
+      out.append(s.substr(i + 6, 4));
+      i += 10;
+    } else {
+      out += s[i++];
+    }
+  }
+  return shift_back(out);
+}
+
 /// The code point of `text` at a 1-based line and column (as shift_to_plane16 counts them), or 0.
 char32_t code_point_at(std::string_view text, std::uint32_t line, std::uint32_t column) {
   std::uint32_t l = 1, c = 1;
@@ -243,7 +259,7 @@ std::optional<toml::table> parse_shifted(std::string_view text, const std::strin
       const auto column = static_cast<std::uint32_t>(e.source().begin.column);
       const bool at_non_ascii = code_point_at(text, line, column) >= 0x80;
       error->emplace(SourcePos{display, line, column}, "",
-                     "invalid TOML: " + printable(shift_back(e.description())),
+                     "invalid TOML: " + printable(message_back(e.description())),
                      at_non_ascii ? "non-ASCII text only inside strings and comments" : "");
     }
     return std::nullopt;

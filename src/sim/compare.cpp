@@ -88,6 +88,7 @@ class ModelAccumulator {
   void add_pack_node(double t, double p) {
     const BatteryModel& m = *pack_;
     const double P1 = bus_power(p);
+    if (started_pack_ && !(t > t_prev_)) return;  // a node at the same time adds nothing
     if (started_pack_) {
       const double P0 = bus_power(p_prev_), h = t - t_prev_;
       using State = std::array<double, 1 + kMaxRcPairs>;
@@ -159,6 +160,8 @@ class CompareRunner : public SampleSink {
       append_motion_breakpoints(s.motion->profile, 2.0 * t_end + 1.0, corners_);
       std::erase_if(corners_, [t_end](double t) { return t > t_end; });
       std::sort(corners_.begin(), corners_.end());
+      // a corner twice (a triangular trapezoid, a sequence without rest) is one node
+      corners_.erase(std::unique(corners_.begin(), corners_.end()), corners_.end());
     }
   }
 

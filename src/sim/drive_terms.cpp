@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cstdlib>
+#include <vector>
 #include <type_traits>
 
 namespace ddmr {
@@ -28,10 +29,34 @@ void SolverDecline::add_key(std::string_view k) {
 
 std::string SolverDecline::reason() const {
   if (!declined()) return {};
-  std::string keys_text;
-  for (std::size_t n = 0; n < key_count; ++n) {
-    if (n > 0) keys_text += ", ";
-    keys_text += key_list[n];
+  auto joined = [](auto first, auto last) {
+    std::string out;
+    for (auto it = first; it != last; ++it) out += (out.empty() ? "" : ", ") + std::string(*it);
+    return out;
+  };
+  if (term_count > 0) {
+    // one group per why, in the order each why first appears; each group names its terms' keys
+    std::string out;
+    std::array<bool, kDriveTerms.size()> done{};
+    for (std::size_t n = 0; n < term_count; ++n) {
+      if (done[n]) continue;
+      std::vector<std::string_view> words, keys;
+      for (std::size_t m = n; m < term_count; ++m) {
+        if (term_why[m] != term_why[n]) continue;
+        done[m] = true;
+        words.push_back(term_words[m]);
+        for (const DriveTerm& t : kDriveTerms) {
+          if (t.what != term_words[m]) continue;
+          for (std::string_view k : t.keys) {
+            if (!k.empty()) keys.push_back(k);
+          }
+        }
+      }
+      if (!out.empty()) out += "; ";
+      out += joined(words.begin(), words.end()) + " (" + joined(keys.begin(), keys.end()) +
+             "): " + std::string(term_why[n]);
+    }
+    return out;
   }
   std::string body;
   switch (value_count) {
@@ -40,15 +65,8 @@ std::string SolverDecline::reason() const {
     case 2: body = fmt::format(fmt::runtime(text), values[0], values[1]); break;
     default: body = fmt::format(fmt::runtime(text), values[0], values[1], values[2]); break;
   }
-  if (term_count > 0) {
-    std::string words;
-    for (std::size_t n = 0; n < term_count; ++n) {
-      if (n > 0) words += ", ";
-      words += term_words[n];
-    }
-    return words + " (" + keys_text + "): " + body;
-  }
-  return key_count > 0 ? body + " (" + keys_text + ")" : body;
+  const auto keys_end = key_list.begin() + static_cast<std::ptrdiff_t>(key_count);
+  return key_count > 0 ? body + " (" + joined(key_list.begin(), keys_end) + ")" : body;
 }
 
 namespace {
@@ -70,8 +88,10 @@ SolverDecline terms_declining(const ClosedFormScope& scope, const Scenario& s, c
   for (const DriveTerm& t : kDriveTerms) {
     if (scope.takes(t) || !t.active(s, c)) continue;
     add_term_keys(d, t);
-    if (d.term_count < d.term_words.size()) d.term_words[d.term_count++] = t.what;
-    if (d.text.empty()) d.text = t.form <= scope.widest ? scope.no_state : scope.too_wide;
+    const std::string_view why = t.form <= scope.widest ? scope.no_state : scope.too_wide;
+    d.term_words[d.term_count] = t.what;
+    d.term_why[d.term_count++] = why;
+    if (d.text.empty()) d.text = why;
   }
   return d;
 }

@@ -25,11 +25,13 @@ double slip_direction(double w, double a) {
 /// output T_g (N*m, with its rate) at wheel speed w and acceleration a, slipping in sigma.
 void power_train_current(const DriveModel& c, double Tg, double Tg_rate, double w, double a,
                          double sigma, double& i, double& didt) {
-  // T_m = T_g / eta_f or eta_b T_g (the forward law's direction), i = (T_m + B_m' w + F) / K_t'
-  const double Tm = gear_input_for(c, Tg, w);
-  const double factor = Tg * w >= 0.0 ? 1.0 / c.eta_f : c.eta_b;
+  // T_m = T_g / eta_f or eta_b T_g, in the forward law's direction: the motor drives while
+  // T_g sigma >= 0 (at rest, sigma is the direction the wheel starts in); i = (T_m + B_m' w + F)
+  // / K_t', with the breakaway friction tau_s' at rest (the forward law's breakaway torque)
+  const double factor = gear_input_factor(c, Tg, sigma);
+  const double Tm = factor * Tg;
   const double speed = std::abs(w);
-  const double F = sigma * coulomb_magnitude(c, speed);
+  const double F = sigma * (speed == 0.0 ? c.tau_s : coulomb_magnitude(c, speed));
   i = (Tm + c.Bm * w + F) / c.Kt;
   // d/dt: dT_m = factor dT_g, dF = tau_c''(|w|) w' (d|w|/dt = sigma w')
   didt = (factor * Tg_rate + c.Bm * a + coulomb_magnitude_slope(c, speed) * a) / c.Kt;

@@ -320,10 +320,14 @@ std::optional<SimulationResult> LoopRun::run() {
     const double ta = bounds[k], tb = bounds[k + 1];
     if (stop_ != nullptr && stop_()) return failed(r, ta, IntegrationStatus::interrupted);
     if (!begin_interval(ta, tb)) {
-      declined_ = condition_decline_at(
-          "the reference is not affine on the interval from t = {:g} s (a plan with a finite jerk "
-          "or an approach phase)",
-          {ta}, {"motion.type"});
+      // a follower's plan (a mission leg) has no key of its own to name; a profile, its type
+      declined_ = follower_ != nullptr
+                      ? condition_decline_at("the follower's plan is not affine on the interval "
+                                             "from t = {:g} s (a finite jerk or an approach phase)",
+                                             {ta}, {})
+                      : condition_decline_at("the reference is not affine on the interval from "
+                                             "t = {:g} s",
+                                             {ta}, {"motion.type"});
       return std::nullopt;
     }
     const double h = tb - ta;

@@ -119,6 +119,7 @@ bool RunAccumulator::check_balance(const BalanceBound& bound, SimulationResult& 
   const PowerTerm* largest = nullptr;
   double largest_J = -1.0;
   for (const PowerTerm& t : kPowerTerms) {
+    if (t.balance_sign == 0) continue;  // bus-side terms are outside the residual
     const double change =
         e.*t.field - (t.initial_field != nullptr ? e.*t.initial_field : 0.0);
     if (std::abs(change) > largest_J) {
@@ -131,6 +132,10 @@ bool RunAccumulator::check_balance(const BalanceBound& bound, SimulationResult& 
                    "run (its largest ledger term: {}, {:.6g} J)",
                    e.balance_residual_J, limit, largest->id, largest_J),
        r);
+  // a closed form has no tolerance to tighten: its sums are exact but for rounding
+  r.failure_hint =
+      "the closed form's sums lost precision (a run that long or that stiff is beyond its rounding "
+      "floor); set simulation.method = \"dopri5\" or \"rosenbrock4\" to run the ODE path";
   return false;
 }
 

@@ -206,6 +206,31 @@ TEST(CompareProfileDriven, WithThePowerTrainMixedEqualsFullToTheTrackingError) {
   }
 }
 
+TEST(CompareBattery, ATriangularTrapezoidCostsThePackAlikeInBothModels) {
+  // a triangular trapezoid (accel_fraction 0.5) lists its two inner corners at one time, 2 s
+  // (append_motion_breakpoints gives 2, 2, 4), also a row time here (rows every 0.25 s): the
+  // comparison keeps one node there (corners made unique, a node at the time of the last adds
+  // nothing to the pack), and the pack's state stays finite
+  Scenario s = trapezoid_move(p3dx(), 2.0, 4.0, 0.5);
+  s.simulation.output_interval = 0.25;
+  BatteryParams b;
+  b.capacity_Ah = 7.2;
+  b.ocv_full = 12.7;
+  b.ocv_empty = 11.8;
+  b.resistance = 0.02;
+  b.rc = {RcPair{0.015, 2000.0}};
+  s.battery = b;
+  const CompareResult r = compare_models(s);
+  ASSERT_TRUE(r.ok()) << r.full.failure_cause;
+  ASSERT_TRUE(r.mixed_model.pack && r.full_model.pack);
+  EXPECT_TRUE(std::isfinite(r.mixed_model.pack->chemical_J));
+  EXPECT_TRUE(std::isfinite(r.mixed_model.pack->soc_final));
+  // the same motion through the same pack; on rows 0.25 s apart the mixed model's trapezoid rule
+  // is coarse (its energy is a quadrature over the nodes): a few per cent
+  EXPECT_NEAR(r.mixed_model.pack->chemical_J, r.full_model.pack->chemical_J,
+              0.05 * r.full_model.pack->chemical_J);
+}
+
 TEST(CompareRegeneration, SourceEnergyCreditsItsShareOfTheReturnedEnergy) {
   Scenario s = make_scenario(paper_trapezoid(), paper_trapezoid());
   s.supply.regen_efficiency = 0.3;

@@ -138,6 +138,36 @@ TEST(DriveTerms, AnExplicitMethodHasNoDecline) {
             "affine everywhere, and the closed form under speed control takes affine terms only");
 }
 
+TEST(DriveTerms, ADeclineGroupsItsTermsByTheirReason) {
+  // the inductance (a state of its own) and Coulomb friction (not affine) decline speed control
+  // for different reasons: each group says its own, with its own keys
+  Scenario s = speed_controlled();
+  s.robot.motor.inductance = 1e-3;
+  s.robot.motor.coulomb_friction = 0.01;
+  EXPECT_EQ(exact_decline(s, make_drive_model(s.robot)).reason(),
+            "the armature inductance (motor.inductance): the closed form under speed control has "
+            "no state of its own for it; Coulomb and breakaway friction (motor.coulomb_friction, "
+            "motor.static_friction): not affine everywhere, and the closed form under speed "
+            "control takes affine terms only");
+  // every term at once fits the decline (no term's words or keys are dropped)
+  s.robot.payload_mass = 1.0;
+  s.robot.chassis_com_offset = 0.02;
+  s.robot.motor.stribeck_speed = 1.0;
+  s.robot.gear_efficiency = 0.9;
+  s.robot.rolling_resistance = 0.01;
+  s.robot.terrain.slope = 0.02;
+  s.robot.driver.current_limit = 10.0;
+  BatteryParams b;
+  b.capacity_Ah = 2.0;
+  b.ocv_full = 12.6;
+  b.ocv_empty = 11.0;
+  s.battery = b;
+  const SolverDecline d = exact_decline(s, make_drive_model(s.robot));
+  for (std::string_view w : {"a battery", "rolling resistance", "a slope", "a Stribeck friction curve"})
+    EXPECT_NE(d.reason().find(w), std::string::npos) << w << " in " << d.reason();
+  EXPECT_EQ(d.keys().back(), "battery");
+}
+
 TEST(ClosedFormBalance, EachClosedFormChecksItsLedgerAtTheEnd) {
   // A bound below the rounding of the ledger's sums (1e-300 of the energy drawn, atol 1e-300):
   // the closed forms' residual (about 1e-14 J) is over it, and the run fails as the ODE path's

@@ -287,11 +287,11 @@ inline double gear_output(const DriveModel& c, double Tm, bool motor_drives) {
   return motor_drives ? c.eta_f * Tm : Tm / c.eta_b;
 }
 
-/// Inverse gear law: the torque the motor must deliver, T_m (N*m, referred), for the output T_g at
-/// the wheel speed w: T_g / eta_f when the motor drives the wheel (T_g w >= 0), eta_b T_g when the
-/// wheel drives the motor. The direction is that of the forward law (T_g has the sign of T_m).
-inline double gear_input_for(const DriveModel& c, double Tg, double w) {
-  return Tg * w >= 0.0 ? Tg / c.eta_f : Tg * c.eta_b;
+/// Inverse gear law: T_m = factor T_g, the torque the motor must deliver (N*m, referred) for the
+/// output T_g on a wheel slipping in direction sigma: 1 / eta_f when the motor drives the wheel
+/// (T_g sigma >= 0), eta_b when the wheel drives the motor (T_g has the sign of T_m).
+inline double gear_input_factor(const DriveModel& c, double Tg, double sigma) {
+  return Tg * sigma >= 0.0 ? 1.0 / c.eta_f : c.eta_b;
 }
 
 /// The gear's output factor (d T_g / d T_m) in a direction.

@@ -15,7 +15,8 @@
 //                     everywhere: K_t' i, K_e' w, B_m' w, R i, the rotor inertia, P_e
 //   piecewise_affine  affine inside each mode; the modes switch at events located on the run
 //                     (Coulomb and breakaway friction, rolling resistance, gear efficiency, the
-//                     current limit, the brake resistor's bus side)
+//                     current limit). The brake resistor acts on the bus only, not in the drive's
+//                     equations: affine there.
 //   heading           enters through cos and sin of the heading (gravity on a slope): affine
 //                     only while the heading is constant
 //   nonlinear         no affine form in any mode (a Stribeck curve, the Coriolis term of a
@@ -131,11 +132,12 @@ struct SolverDecline {
   static constexpr std::size_t kMaxKeys = 12;
   std::array<std::string_view, kMaxKeys> key_list{};  ///< solver.declined_by, in order
   std::size_t key_count = 0;
-  /// the terms' words joined ("Coulomb and breakaway friction, rolling resistance"), from `what`
-  /// of up to 8 terms; or empty for a condition
-  std::array<std::string_view, 8> term_words{};
+  /// the declining terms' words (`what`) and each one's why, in declaration order; empty for a
+  /// condition
+  std::array<std::string_view, kDriveTerms.size()> term_words{};
+  std::array<std::string_view, kDriveTerms.size()> term_why{};
   std::size_t term_count = 0;
-  /// a term decline's why, or a condition's text: a format string of `values` ({:g} each)
+  /// a condition's text, a format string of `values` ({:g} each); for terms, the first term's why
   std::string_view text;
   std::array<double, 3> values{};
   std::size_t value_count = 0;
@@ -145,7 +147,8 @@ struct SolverDecline {
   std::vector<std::string_view> keys() const {
     return {key_list.begin(), key_list.begin() + static_cast<std::ptrdiff_t>(key_count)};
   }
-  /// One line: "WHAT (KEYS): WHY" for terms, "TEXT (KEYS)" for a condition; "" if not declined.
+  /// One line: "WHAT, WHAT (KEYS): WHY; WHAT (KEYS): WHY" for terms, grouped by their why (each
+  /// group with its own keys), "TEXT (KEYS)" for a condition; "" if not declined.
   std::string reason() const;
   void add_key(std::string_view k);
 };

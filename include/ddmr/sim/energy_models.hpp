@@ -8,7 +8,7 @@
 //   both:         V_j = R i_j + K_e' w_j + L di_j/dt,   P_j = V_j i_j
 //   power train (InverseTerms::power_train), the forward chain of docs/models.md inverted:
 //                 T_g,j = tau_dyn,j + J_m' w_j' + sigma_j tau_rr - Q_g,j(phi)   (motor model: no tau_dyn)
-//                 T_m,j = T_g,j / eta_f (T_g w >= 0),  eta_b T_g,j (else)
+//                 T_m,j = T_g,j / eta_f (T_g sigma_j >= 0),  eta_b T_g,j (else)
 //                 i_j   = (T_m,j + B_m' w_j + sigma_j tau_c'(|w_j|)) / K_t'
 //
 // Fed the wheel motion of a forward simulation with the same parameters, the mixed model gives back
