@@ -44,12 +44,9 @@ std::string SolverDecline::reason() const {
       for (std::size_t m = n; m < term_count; ++m) {
         if (term_why[m] != term_why[n]) continue;
         done[m] = true;
-        words.push_back(term_words[m]);
-        for (const DriveTerm& t : kDriveTerms) {
-          if (t.what != term_words[m]) continue;
-          for (std::string_view k : t.keys) {
-            if (!k.empty()) keys.push_back(k);
-          }
+        words.push_back(terms[m]->what);
+        for (std::string_view k : terms[m]->keys) {
+          if (!k.empty()) keys.push_back(k);
         }
       }
       if (!out.empty()) out += "; ";
@@ -89,7 +86,7 @@ SolverDecline terms_declining(const ClosedFormScope& scope, const Scenario& s, c
     if (scope.takes(t) || !t.active(s, c)) continue;
     add_term_keys(d, t);
     const std::string_view why = t.form <= scope.widest ? scope.no_state : scope.too_wide;
-    d.term_words[d.term_count] = t.what;
+    d.terms[d.term_count] = &t;
     d.term_why[d.term_count++] = why;
     if (d.text.empty()) d.text = why;
   }

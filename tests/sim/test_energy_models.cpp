@@ -44,6 +44,21 @@ class MixedVersusForward : public SampleSink {
   int rows = 0;
 };
 
+/// Unequal trapezoids, 12 V right and 9 V left (2/3/4 s), 10 s at 10 ms rows: the robot turns, so
+/// the Coriolis coupling of d != 0 and a slope's turning gravity are exercised.
+Scenario turning_trapezoid_scenario() {
+  TrapezoidSignal left;
+  left.amplitude = 9.0;
+  left.rising = 2.0;
+  left.width = 3.0;
+  left.falling = 4.0;
+  left.period = 10.0;
+  left.nperiod = 1;
+  Scenario s = make_scenario(paper_trapezoid(), left, 10.0);
+  s.simulation.output_interval = 0.01;
+  return s;
+}
+
 struct Variant {
   std::string name;
   DynamicsModel dynamics;
@@ -55,19 +70,10 @@ class MixedModelOnForwardRun : public ::testing::TestWithParam<Variant> {};
 
 TEST_P(MixedModelOnForwardRun, ReproducesTheForwardPower) {
   const Variant& v = GetParam();
-  // unequal trapezoids turn the robot, so the Coriolis coupling of d != 0 is exercised
-  TrapezoidSignal left;
-  left.amplitude = 9.0;
-  left.rising = 2.0;
-  left.width = 3.0;
-  left.falling = 4.0;
-  left.period = 10.0;
-  left.nperiod = 1;
-  Scenario s = make_scenario(paper_trapezoid(), left, 10.0);
+  Scenario s = turning_trapezoid_scenario();
   s.robot.dynamics = v.dynamics;
   s.robot.motor.inductance = v.inductance;
   s.robot.chassis_com_offset = v.com_offset;
-  s.simulation.output_interval = 0.01;
   MixedVersusForward probe(make_drive_model(s.robot));
   const SimulationResult r = simulate(s, &probe);
   ASSERT_TRUE(r.ok()) << r.failure_cause;
@@ -133,18 +139,10 @@ class MixedModelWithPowerTrain
 
 TEST_P(MixedModelWithPowerTrain, ReproducesTheForwardPowerWhereTheWheelsSlip) {
   const auto& [v, dynamics, inductance] = GetParam();
-  TrapezoidSignal left;  // unequal trapezoids turn the robot (the slope's gravity turns with it)
-  left.amplitude = 9.0;
-  left.rising = 2.0;
-  left.width = 3.0;
-  left.falling = 4.0;
-  left.period = 10.0;
-  left.nperiod = 1;
-  Scenario s = make_scenario(paper_trapezoid(), left, 10.0);
+  Scenario s = turning_trapezoid_scenario();
   s.robot.dynamics = dynamics;
   s.robot.motor.inductance = inductance;
   v.set(s.robot);
-  s.simulation.output_interval = 0.01;
   s.simulation.rtol = 1e-10;
   PowerTrainVersusForward probe(make_drive_model(s.robot));
   const SimulationResult r = simulate(s, &probe);
@@ -196,10 +194,11 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::ValuesIn(kPowerTrainVariants),
                        ::testing::Values(DynamicsModel::planar, DynamicsModel::per_wheel),
                        ::testing::Values(0.0, 0.66e-3)),
-    [](const auto& info) {
-      return std::get<0>(info.param).name +
-             (std::get<1>(info.param) == DynamicsModel::planar ? "_planar" : "_per_wheel") +
-             (std::get<2>(info.param) > 0.0 ? "_L" : "_L0");
+    [](const auto& param_info) {
+      const auto& p = param_info.param;
+      return std::get<0>(p).name +
+             (std::get<1>(p) == DynamicsModel::planar ? "_planar" : "_per_wheel") +
+             (std::get<2>(p) > 0.0 ? "_L" : "_L0");
     });
 
 TEST(MotorModel, IsTheMixedModelOfARobotWithoutMassOrWheelInertia) {

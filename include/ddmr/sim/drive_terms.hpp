@@ -132,9 +132,9 @@ struct SolverDecline {
   static constexpr std::size_t kMaxKeys = 12;
   std::array<std::string_view, kMaxKeys> key_list{};  ///< solver.declined_by, in order
   std::size_t key_count = 0;
-  /// the declining terms' words (`what`) and each one's why, in declaration order; empty for a
-  /// condition
-  std::array<std::string_view, kDriveTerms.size()> term_words{};
+  /// the declining terms (entries of kDriveTerms) and each one's why, in declaration order;
+  /// empty for a condition
+  std::array<const DriveTerm*, kDriveTerms.size()> terms{};
   std::array<std::string_view, kDriveTerms.size()> term_why{};
   std::size_t term_count = 0;
   /// a condition's text, a format string of `values` ({:g} each); for terms, the first term's why
