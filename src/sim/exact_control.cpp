@@ -58,9 +58,15 @@ bool LoopRun::set_feedforward() {
   return true;
 }
 
-// The reference and the feedforward of [ta, tb] as affine pieces, and each mode started from the
-// wheel state at ta. False if the profile is not affine there (then the run declines).
 bool LoopRun::begin_interval(double ta, double tb) {
+  if (!begin_reference(ta, tb)) return false;
+  set_modes();
+  return true;
+}
+
+// The reference and the feedforward of [ta, tb] as affine pieces. False if the profile is not
+// affine there (then the run declines).
+bool LoopRun::begin_reference(double ta, double tb) {
   const double h = tb - ta;
   // the profile inside the interval (away from its corners): r_j = w_j(mid) + a_j (tau - h/2); a
   // sampled follower's ramp from its last sample, taken from the state at ta when one falls there
@@ -76,18 +82,67 @@ bool LoopRun::begin_interval(double ta, double tb) {
   for (int j = 0; j < 2; ++j) {
     w_scale_ = std::max({w_scale_, std::abs(ref0_[j]), std::abs(ref0_[j] + ref1_[j] * h)});
   }
-  // V_ff: the mixed model's voltage on the reference (control.hpp), affine in (r, r') because the
-  // declines leave no L di/dt (L = 0), no Coriolis term (k = 0 on the planar body) and no Coulomb
-  // or rolling torque (their signs): V_ff = V_0 + S r + Q r', its columns once per run from the
+  // V_ff: the mixed model's voltage on the reference (control.hpp: the paper's terms, not the
+  // power train's), affine in (r, r') because the declines leave no L di/dt (L = 0) and no
+  // Coriolis term (k = 0 on the planar body): V_ff = V_0 + S r + Q r', its columns once per run from the
   // model itself, V_ff(e_k, 0) - V_ff(0, 0) and V_ff(0, e_k) - V_ff(0, 0); its value at tau = 0
   // and its rate S r'
   if (!ff_speed_set_ && !set_feedforward()) return false;
-  const std::array<double, 2> ff0 = feedforward(ref0_, ref1_);
-  const std::array<double, 2> ff1 = {ff_speed_[0] * ref1_[0] + ff_speed_[1] * ref1_[1],
-                                     ff_speed_[2] * ref1_[0] + ff_speed_[3] * ref1_[1]};
+  ff0_ = feedforward(ref0_, ref1_);
+  ff1_ = {ff_speed_[0] * ref1_[0] + ff_speed_[1] * ref1_[1],
+          ff_speed_[2] * ref1_[0] + ff_speed_[3] * ref1_[1]};
+  h_ = h;
+  return true;
+}
+
+// Each mode started from the wheel state at ta, in the variant of the power train's mode dm_
+// (its gear factor) with its constant torque; a wheel held at rest by static friction as its
+// polynomials (StuckWheel).
+void LoopRun::set_modes() {
+  const double h = h_;
+  const std::array<double, 2>& ff0 = ff0_;
+  const std::array<double, 2>& ff1 = ff1_;
   const double kp = ctl_.kp, ki = ctl_.ki, R = c_.R;
+  // each wheel's constant torque in its mode: -sigma (g tau_c' + tau_rr) + Q_j (0 stuck); gravity
+  // Q_j is constant while the heading is (a slope with a turning motion is declined in run())
+  std::array<double, 2> force{};
+  if (hybrid_) gravity_torques(c_, phi_a_, grav_[0], grav_[1]);
+  for (int j = 0; j < 2; ++j) stuck_[j] = hybrid_ && dm_.wheel[j].stuck;
+  // the planar body with one wheel held: each wheel its own mode (the held one inactive)
+  set_frame(c_.dynamics == DynamicsModel::per_wheel || stuck_[0] != stuck_[1]);
+  const bool per_wheel = wheels_;
+  for (int j = 0; j < 2; ++j) {
+    const WheelMode& wm = dm_.wheel[j];
+    if (stuck_[j]) {
+      // w = 0: z' = r, u = V_ff + k_p r + k_i z, all polynomials in tau
+      StuckWheel& sw = stuck_wheel_[j];
+      sw.z0 = j == 0 ? zR_ : zL_;
+      sw.r0 = ref0_[j];
+      sw.r1 = ref1_[j];
+      sw.U0 = ff0[j] + kp * ref0_[j] + ki * sw.z0;
+      sw.U1 = ff1[j] + kp * ref1_[j] + ki * ref0_[j];
+      sw.U2 = 0.5 * ki * ref1_[j];
+      continue;
+    }
+    if (hybrid_) {
+      force[j] = -wm.sigma * (gear_factor(c_, wm.motor_drives) * c_.tau_c + c_.tau_rr) + grav_[j];
+    }
+  }
   for (int m = 0; m < 2; ++m) {
-    const double J = c_.mode_inertia[m];
+    // per wheel, mode m is wheel m; planar, both wheels share the variant (choose)
+    const WheelMode& wm = dm_.wheel[per_wheel ? m : 0];
+    set_variant(m, hybrid_ && !wm.motor_drives ? 1 : 0);
+    sigma_coef_[m] = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      if (!stuck_[j]) sigma_coef_[m] += dm_.wheel[j].sigma * T_[j][m];
+    }
+    if (per_wheel ? stuck_[m] : stuck_[0] && stuck_[1]) {
+      mode_[m].begin(V2{}, V2{}, V2{});  // at rest: inactive, the wheels' polynomials instead
+      w_[m] = u_[m] = i_[m] = e_[m] = Lin{};
+      continue;
+    }
+    const double J = mode_inertia(m);
+    const double fm = U_[m][0] * force[0] + U_[m][1] * force[1];
     const double r0 = U_[m][0] * ref0_[0] + U_[m][1] * ref0_[1];
     const double r1 = U_[m][0] * ref1_[0] + U_[m][1] * ref1_[1];
     // V_ff + k_p r of the mode
@@ -96,12 +151,13 @@ bool LoopRun::begin_interval(double ta, double tb) {
     V2 x0{U_[m][0] * wR_ + U_[m][1] * wL_, U_[m][0] * zR_ + U_[m][1] * zL_};
     // a mode without reference whose state is a rounding residue of the run (below 1e-14 of the
     // largest reference speed so far, and of the supply voltage through k_i) is at rest: 0
-    if (r0 == 0.0 && r1 == 0.0 && v0 == 0.0 && v1 == 0.0 && std::abs(x0.a) <= 1e-14 * w_scale_ &&
+    if (r0 == 0.0 && r1 == 0.0 && v0 == 0.0 && v1 == 0.0 && fm == 0.0 &&
+        std::abs(x0.a) <= 1e-14 * w_scale_ &&
         ki * std::abs(x0.b) <= 1e-14 * ctl_.supply_voltage) {
       x0 = {};
     }
-    const double g = c_.Kt / (R * J);
-    mode_[m].begin(x0, V2{g * v0, r0}, V2{g * v1, r1});
+    const double g = variant_gear_[variant_[m]] * c_.Kt / (R * J);
+    mode_[m].begin(x0, V2{g * v0 + fm / J, r0}, V2{g * v1, r1});
     // a transient of rounding size (the loops tracked exactly up to here: the state is the
     // particular solution but for the rounding of p0) is dropped, so that the interval is
     // polynomial: its effect on w and on u must be below 1e-13 of their scales on the interval
@@ -142,7 +198,106 @@ bool LoopRun::begin_interval(double ta, double tb) {
     constant_curvature_ =
         std::abs(v0 * y1 - v1 * y0) <= 1e-14 * (std::abs(v0 * y1) + std::abs(v1 * y0));
   }
-  return true;
+}
+
+void LoopRun::set_variant(int m, int k) {
+  if (variant_[m] == k) return;
+  variant_[m] = k;
+  mode_[m] = alone() ? variant_alone_[k] : variants_[m][k];
+  // the Sylvester solutions of every pair with mode m were for its other matrix
+  for (int n = 0; n < 2; ++n) {
+    has_X_[m][n] = has_X_[n][m] = false;
+    for (auto& kind : sylvester_) kind[m][n].set = kind[n][m].set = false;
+  }
+}
+
+// The closed form covers a mode of the planar body only if both wheels share the variant: both
+// stuck, or both slipping with the same gear factor (then the sum and difference decouple); per
+// wheel, every combination. A current held at the limit is not covered.
+SolverDecline LoopRun::mode_decline(const DriveMode& m, double t) const {
+  const WheelMode &a = m.wheel[0], &b = m.wheel[1];
+  if (a.clip != 0 || b.clip != 0)
+    return run_decline("a motor's current reaches the driver's limit at t = {:g} s (the closed "
+                       "form under speed control has no held-current mode)",
+                       {t}, s_, c_, {"current_limit"});
+  if (c_.dynamics == DynamicsModel::per_wheel || a.stuck || b.stuck) return {};
+  if (gear_factor(c_, a.motor_drives) != gear_factor(c_, b.motor_drives))
+    return run_decline("the two gears in different directions of power flow at t = {:g} s (the "
+                       "planar body couples them)",
+                       {t}, s_, c_, {"gear_loss"});
+  return {};
+}
+
+bool LoopRun::choose(double ta, const bool* fired) {
+  // the requested voltages are the controller's outputs at the state (the reference at ta's
+  // right: the interval's)
+  DriveInputs in;
+  const double z[2] = {zR_, zL_};
+  const double w[2] = {wR_, wL_};
+  for (int j = 0; j < 2; ++j) in.V[j] = ff0_[j] + ctl_.kp * (ref0_[j] - w[j]) + ctl_.ki * z[j];
+  in.w = {wR_, wL_};
+  // at a corner, a speed that is a rounding residue of the run (below 1e-14 of the largest
+  // reference speed so far: a wheel the loop brought to rest exponentially) is at rest, and
+  // select_mode's stick test decides whether it holds
+  for (int j = 0; j < 2; ++j) {
+    if (fired == nullptr && std::abs(in.w[j]) <= 1e-14 * w_scale_) in.w[j] = 0.0;
+  }
+  in.heading = phi_a_;
+  dm_ = select_mode(c_, dm_, in, fired);
+  wR_ = in.w[0];
+  wL_ = in.w[1];
+  declined_ = mode_decline(dm_, ta);
+  return !declined_.declined();
+}
+
+// The event functions of dm_ (drive_modes.hpp, drive_event_values) as affine forms of a wheel's
+// speed, current and controller output (the requested voltage), as the open loop's
+// (ExactRun::set_events): stop sigma w; gear +-sigma T_m; a stuck wheel's breakaway; the limit.
+void LoopRun::set_events() {
+  n_ev_ = 0;
+  if (!hybrid_) return;
+  for (int j = 0; j < 2; ++j) {
+    const WheelMode& wm = dm_.wheel[j];
+    const std::size_t base = static_cast<std::size_t>(j) * ev_per_wheel;
+    if (c_.has_current_limit()) {
+      const double I = c_.current_limit;
+      ev_[n_ev_++] = {base + ev_clip_a, j, I, 0.0, -1.0, 0.0};
+      ev_[n_ev_++] = {base + ev_clip_b, j, I, 0.0, 1.0, 0.0};
+    }
+    if (wm.stuck) {
+      const double X = c_.tau_rr - grav_[j], Y = c_.tau_rr + grav_[j];
+      const double fwd = c_.tau_s + (X > 0.0 ? X / c_.eta_f : X * c_.eta_b);
+      const double back = c_.tau_s + (Y > 0.0 ? Y / c_.eta_f : Y * c_.eta_b);
+      ev_[n_ev_++] = {base + ev_break_fwd, j, fwd, 0.0, -c_.Kt, 0.0};
+      ev_[n_ev_++] = {base + ev_break_back, j, back, 0.0, c_.Kt, 0.0};
+      continue;
+    }
+    if (c_.has_stiction() || c_.has_gear_loss())
+      ev_[n_ev_++] = {base + ev_stop, j, 0.0, 1.0 * wm.sigma, 0.0, 0.0};
+    if (c_.has_gear_loss()) {
+      const double sg = (wm.motor_drives ? 1.0 : -1.0) * wm.sigma;
+      ev_[n_ev_++] = {base + ev_gear, j, -sg * wm.sigma * c_.tau_c, -sg * c_.Bm, sg * c_.Kt, 0.0};
+    }
+  }
+}
+
+double LoopRun::stuck_power(int fn, double a, double b) const {
+  double e = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    if (!stuck_[j] || (fn == lf_power_right && j != 0) || (fn == lf_power_left && j != 1)) continue;
+    e += stuck_wheel_[j].u_squared_integral(a, b) / c_.R;  // P_j = u_j i_j = u_j^2 / R (w = 0)
+  }
+  return e;
+}
+
+double LoopRun::wheel_z(int j, double tau, const TauH& p) const {
+  if (stuck_[j]) return stuck_wheel_[j].z(tau);
+  double z = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    z += T_[j][m] * (mode_[m].p0() + tau * mode_[m].p1() + p.h[m]).b;
+  }
+  return z;
 }
 
 // The samples of the output clock on [ta, tb) (and tb itself at the end of the run): the tracking
@@ -173,6 +328,7 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
       for (int m = 0; m < 2; ++m) {
         if (mode_[m].active()) e += T_[j][m] * (e_[m].c0 + e_[m].c1 * tau + dot(e_[m].c, hs[m]));
       }
+      if (stuck_[j]) e = ref0_[j] + ref1_[j] * tau;  // w_j = 0
       err_max_ = std::max(err_max_, std::abs(e));
       err_sq_ += e * e;
     }
@@ -216,9 +372,9 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
     }
     ++next_;
   }
-  pose_advance(pose_at_rows ? tau_prev : 0.0, h, xs, ys);
-  x_a_ = xs;
-  y_a_ = ys;
+  // the pose at the interval's end in one piece, whatever rows fell inside: the run's state (and
+  // a follower's next command) does not depend on the output clock, to the last bit
+  pose_advance(0.0, h, x_a_, y_a_);
   return true;
 }
 
@@ -248,13 +404,7 @@ std::array<double, 6> LoopRun::end_electrical(double t_end, const LoopPoint& p) 
       sampled_ ? held_.motion(std::nextafter(t_end, 0.0))
                : wheel_motion(profile_, std::nextafter(t_end, 0.0), c_.r, c_.b);
   const ModelElectrical ff = evaluate_energy_model(EnergyModel::mixed, c_, ref);
-  std::array<double, 2> z{};
-  for (int m = 0; m < 2; ++m) {
-    if (!mode_[m].active()) continue;
-    const V2 x = mode_[m].p0() + p.tau * mode_[m].p1() + p.h[m];
-    z[0] += T_[0][m] * x.b;
-    z[1] += T_[1][m] * x.b;
-  }
+  const std::array<double, 2> z{wheel_z(0, p.tau, p), wheel_z(1, p.tau, p)};
   const double w[2] = {p.w[0].f, p.w[1].f};
   const double r[2] = {ref.w_right, ref.w_left};
   const double vff[2] = {ff.e.voltage_right, ff.e.voltage_left};
@@ -284,20 +434,26 @@ void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
     V2 H0, H1;
     md.h_integrals(0.0, ha[0], h, hb[0], H0, H1);
     // int i^2, int i w, int w^2 of the mode, weighted by its share of the two wheels (the cross
-    // terms of the two modes cancel in the sums over the wheels); no Coulomb or rolling term here
-    // (declined), so int |w_j| is not needed; gear factor 1 (declined otherwise). Summed over the
-    // run: each term is linear in them (power_terms.hpp), and is evaluated once at the end.
+    // terms of the two modes cancel in the sums over the wheels), and int sum_j |w_j| through the
+    // wheels' directions of slip, into the sums of the mode's gear variant. Summed over the run:
+    // each term is linear in them (power_terms.hpp), and is evaluated once per variant at the end.
     const auto d = LoopMode::power_integrals(0.0, h);
     const auto gi = LoopMode::transient_integrals(i_[m], H0, H1);
     const auto gw = LoopMode::transient_integrals(w_[m], H0, H1);
     const double wt = weight_[m];
-    quadratics_.ii += wt * LoopMode::product(i_[m], gi, i_[m], gi, d, sylvester(pk_ii, m, m), ha, hb);
-    quadratics_.iw += wt * LoopMode::product(i_[m], gi, w_[m], gw, d, sylvester(pk_iw, m, m), ha, hb);
-    quadratics_.ww += wt * LoopMode::product(w_[m], gw, w_[m], gw, d, sylvester(pk_ww, m, m), ha, hb);
+    ModeQuadratics& q = quadratics_[variant_[m]];
+    q.ii += wt * LoopMode::product(i_[m], gi, i_[m], gi, d, sylvester(pk_ii, m, m), ha, hb);
+    q.iw += wt * LoopMode::product(i_[m], gi, w_[m], gw, d, sylvester(pk_iw, m, m), ha, hb);
+    q.ww += wt * LoopMode::product(w_[m], gw, w_[m], gw, d, sylvester(pk_ww, m, m), ha, hb);
+    if (sigma_coef_[m] != 0.0 && hybrid_) q.w_abs += sigma_coef_[m] * omega_integral(m, h, hb[0]);
   }
-  // the interval's duration and the bus's negative part (the bus-side terms)
-  quadratics_.duration += h;
-  quadratics_.bus_returned += brake_interval_;
+  // a stuck wheel's copper: int i_j^2 = int u_j^2 / R^2 (no speed: nothing else)
+  for (int j = 0; j < 2; ++j) {
+    if (stuck_[j]) quadratics_[0].ii += stuck_wheel_[j].u_squared_integral(0.0, h) / (c_.R * c_.R);
+  }
+  // the interval's duration and the bus's negative part (the bus-side terms), once
+  quadratics_[0].duration += h;
+  quadratics_[0].bus_returned += brake_interval_;
 }
 
 std::optional<SimulationResult> LoopRun::run() {
@@ -316,53 +472,88 @@ std::optional<SimulationResult> LoopRun::run() {
   phi_a_ = phir_ = s_.initial.heading;
   const double Vs = ctl_.supply_voltage;
   LoopPoint pend;
+  std::array<bool, kDriveEventCount> fired{};
   for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
-    const double ta = bounds[k], tb = bounds[k + 1];
+    const double tb = bounds[k + 1];
+    double ta = bounds[k];
+    const bool last_interval = k + 2 == bounds.size();
     if (stop_ != nullptr && stop_()) return failed(r, ta, IntegrationStatus::interrupted);
-    if (!begin_interval(ta, tb)) {
-      // a follower's plan (a mission leg) has no key of its own to name; a profile, its type
-      declined_ = follower_ != nullptr
-                      ? condition_decline_at("the follower's plan is not affine on the interval "
-                                             "from t = {:g} s (a finite jerk or an approach phase)",
-                                             {ta}, {})
-                      : condition_decline_at("the reference is not affine on the interval from "
-                                             "t = {:g} s",
-                                             {ta}, {"motion.type"});
-      return std::nullopt;
+    const bool* fired_at = nullptr;  // a corner: the mode chosen afresh; after an event, its flags
+    int events_here = 0;
+    while (true) {
+      if (!begin_reference(ta, tb)) {
+        // a follower's plan (a mission leg) has no key of its own to name; a profile, its type
+        declined_ = follower_ != nullptr
+                        ? condition_decline_at("the follower's plan is not affine on the interval "
+                                               "from t = {:g} s (a finite jerk or an approach "
+                                               "phase)",
+                                               {ta}, {})
+                        : condition_decline_at("the reference is not affine on the interval from "
+                                               "t = {:g} s",
+                                               {ta}, {"motion.type"});
+        return std::nullopt;
+      }
+      if (hybrid_ && !choose(ta, fired_at)) return std::nullopt;
+      set_modes();
+      // gravity turns with the heading: only an interval without yaw keeps it constant
+      if (c_.has_slope() && !yaw_zero_) {
+        declined_ = run_decline("a slope while the robot turns at t = {:g} s: gravity turns with "
+                                "the heading",
+                                {ta}, s_, c_, {"slope"});
+        return std::nullopt;
+      }
+      set_events();
+      double h = tb - ta;
+      bool event = false;
+      if (n_ev_ > 0) {
+        double te = h;
+        if (find_event(h, nodes, te, fired)) {
+          h = te;
+          event = true;
+        }
+      }
+      scan(h, nodes, pend);
+      // a controller output at the supply voltage: the clamp and the anti-windup act, and the
+      // closed form no longer holds (the ODE path solves it)
+      if (!(u_max_ < Vs)) {
+        declined_ = condition_decline_at(
+            "a controller output reaches the supply voltage ({:g} V) between t = {:g} s and {:g} "
+            "s: the clamp and the anti-windup act, and the closed loop's one mode no longer holds",
+            {Vs, ta, ta + h}, {"supply.voltage"});
+        return std::nullopt;
+      }
+      const double te = event ? ta + h : tb;
+      if (!samples(ta, te, last_interval && !event, clock, r)) return r;
+      integrate_energies(h, pend);
+      // the reference pose gives a profile's final errors; a follower's are against its plan's
+      // end
+      if (follower_ == nullptr) reference_advance(h);
+      phi_a_ = heading_at(h, pend);
+      wR_ = pend.w[0].f;
+      wL_ = pend.w[1].f;
+      zR_ = wheel_z(0, h, pend);
+      zL_ = wheel_z(1, h, pend);
+      bool finite = std::isfinite(wR_) && std::isfinite(wL_) && std::isfinite(zR_) &&
+                    std::isfinite(zL_) && std::isfinite(x_a_) && std::isfinite(y_a_) &&
+                    std::isfinite(phi_a_) && std::isfinite(energy_a_) &&
+                    std::isfinite(drawn_[lf_power]);
+      for (const ModeQuadratics& q : quadratics_) {
+        finite = finite && std::isfinite(q.ii) && std::isfinite(q.iw) && std::isfinite(q.ww) &&
+                 std::isfinite(q.w_abs) && std::isfinite(q.bus_returned);
+      }
+      if (!finite) return failed(r, ta, IntegrationStatus::non_finite_output);
+      if (!event) break;
+      // on the event: the next mode, chosen on the state there
+      ++events_;
+      events_here = h > 1e-12 ? 0 : events_here + 1;
+      if (events_here > 64) {  // a chattering mode choice: the ODE path
+        declined_ = run_decline("more than 64 mode changes at t = {:g} s (chattering)", {te}, s_,
+                                c_, {"coulomb", "gear_loss", "rolling", "current_limit"});
+        return std::nullopt;
+      }
+      fired_at = fired.data();
+      ta = te;
     }
-    const double h = tb - ta;
-    scan(h, nodes, pend);
-    // a controller output at the supply voltage: the clamp and the anti-windup act, and the
-    // closed form no longer holds (the ODE path solves it)
-    if (!(u_max_ < Vs)) {
-      declined_ = condition_decline_at(
-          "a controller output reaches the supply voltage ({:g} V) between t = {:g} s and {:g} s: "
-          "the clamp and the anti-windup act, and the closed loop's one mode no longer holds",
-          {Vs, ta, tb}, {"supply.voltage"});
-      return std::nullopt;
-    }
-    if (!samples(ta, tb, k + 2 == bounds.size(), clock, r)) return r;
-    integrate_energies(h, pend);
-    // the reference pose gives a profile's final errors; a follower's are against its plan's end
-    if (follower_ == nullptr) reference_advance(h);
-    phi_a_ = heading_at(h, pend);
-    wR_ = pend.w[0].f;
-    wL_ = pend.w[1].f;
-    // the integrals z_j = sum_m T_jm z_m at the end of the interval
-    std::array<double, 2> z{};
-    for (int m = 0; m < 2; ++m) {
-      const V2 x = mode_[m].p0() + h * mode_[m].p1() + pend.h[m];
-      z[m] = mode_[m].active() ? x.b : 0.0;
-    }
-    zR_ = T_[0][0] * z[0] + T_[0][1] * z[1];
-    zL_ = T_[1][0] * z[0] + T_[1][1] * z[1];
-    bool finite = std::isfinite(wR_) && std::isfinite(wL_) && std::isfinite(zR_) &&
-                  std::isfinite(zL_) && std::isfinite(x_a_) && std::isfinite(y_a_) &&
-                  std::isfinite(phi_a_) && std::isfinite(energy_a_) &&
-                  std::isfinite(drawn_[lf_power]);
-    finite = finite && std::isfinite(quadratics_.ii) && std::isfinite(quadratics_.iw) &&
-             std::isfinite(quadratics_.ww) && std::isfinite(quadratics_.bus_returned);
-    if (!finite) return failed(r, ta, IntegrationStatus::non_finite_output);
   }
   r.solver.stats.steps = bounds.size() - 1;
   r.solver.stats.segments = bounds.size() - 1;
@@ -386,7 +577,8 @@ std::optional<SimulationResult> LoopRun::run() {
   src.returned_left_J = std::max(0.0, returned_[lf_power_left]);
   std::array<double, kDissipatedTermCount> dissipated{};
   for (std::size_t k = 0; k < kDissipatedTermCount; ++k) {
-    if (kDissipatedTerms[k].exact != nullptr) dissipated[k] = kDissipatedTerms[k].exact(c_, quadratics_);
+    if (kDissipatedTerms[k].exact == nullptr) continue;
+    for (const ModeQuadratics& q : quadratics_) dissipated[k] += kDissipatedTerms[k].exact(c_, q);
   }
   acc_.summarise(last, src, dissipated, s_.supply.regen_efficiency, r);
   if (!acc_.check_balance(balance_bound(s_.simulation), r)) return r;
@@ -412,6 +604,13 @@ std::optional<SimulationResult> LoopRun::run() {
   tr.ki = ctl_.ki;
   tr.supply_voltage = ctl_.supply_voltage;
   r.tracking = tr;
+  r.solver.stats.events = events_;
+  if (hybrid_) {
+    // as the ODE path reports a drive with modes (never held here: a held current declines)
+    PowerTrainReport pt;
+    pt.events = events_;
+    r.power_train = pt;
+  }
   return r;
 }
 
@@ -420,9 +619,13 @@ namespace {
 /// Every closed-loop rate is a finite double and the loop is stable.
 bool loop_out_of_range(const Scenario& s, const DriveModel& c) {
   const SpeedControl ctl = scenario_control(s, c);
-  for (double J : {c.mode_inertia[0], c.mode_inertia[1]}) {
-    LoopMode m;
-    if (!m.init(closed_loop_matrix(c, J, ctl.kp, ctl.ki))) return true;
+  // the modes, and the planar body's one free wheel beside a held one (LoopRun::set_frame)
+  const double alone = c.dynamics == DynamicsModel::planar ? c.M11 + c.Jd : c.mode_inertia[0];
+  for (double J : {c.mode_inertia[0], c.mode_inertia[1], alone}) {
+    for (double g : {gear_factor(c, true), gear_factor(c, false)}) {
+      LoopMode m;
+      if (!m.init(closed_loop_matrix(c, J, ctl.kp, ctl.ki, g))) return true;
+    }
   }
   return false;
 }
@@ -496,9 +699,11 @@ std::optional<SimulationResult> simulate_controlled_exact(const Scenario& s, con
     return std::nullopt;
   };
   if (sink != nullptr) {
-    // saturation is only seen during the run: find out on a summary-only run first, so that no
-    // row reaches the sink of a run the ODE path then redoes
-    LoopRun dry(s, c, nullptr, RunOptions{.output_clock = false, .stop = options.stop});
+    // saturation and the power train's modes are only seen during the run: find out on a run
+    // without rows first, so that no row reaches the sink of a run the ODE path then redoes. It
+    // keeps the output clock: a follower's pose is integrated piece by piece between the rows
+    // (samples), so that the two runs, and their decisions, are the same to the last bit.
+    LoopRun dry(s, c, nullptr, options);
     if (!dry.ok()) return decline(dry);
     if (!dry.run()) return decline(dry);
   }

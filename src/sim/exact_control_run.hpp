@@ -20,6 +20,7 @@
 
 #include "ddmr/model/power_terms.hpp"
 #include "ddmr/sim/control.hpp"
+#include "ddmr/sim/drive_modes.hpp"
 #include "ddmr/sim/run.hpp"
 #include "ddmr/sim/scenario.hpp"
 #include "exact_loop_mode.hpp"
@@ -43,6 +44,35 @@ struct TauH {
 struct LoopPoint : TauH {
   std::array<Jet, lf_count> f{};
   std::array<Jet, 2> w{}, i{};  ///< wheel speeds and currents (right, left)
+};
+
+/// An event function of the power train's mode on one wheel j, affine in the wheel's outputs:
+/// k0 + kw w_j + ki i_j + kv u_j (drive_modes.hpp, drive_event_values, with the controller's
+/// output u_j as the requested voltage).
+struct LoopEvent {
+  std::size_t index = 0;  ///< its place among the drive's event functions (WheelEvent)
+  int wheel = 0;
+  double k0 = 0.0, kw = 0.0, ki = 0.0, kv = 0.0;
+};
+
+/// A wheel held at rest by static friction (w = 0) on an interval: its integral and output are
+/// polynomials, z = z0 + r0 tau + r1 tau^2 / 2 and u = U0 + U1 tau + U2 tau^2, i = u / R.
+struct StuckWheel {
+  double z0 = 0.0, r0 = 0.0, r1 = 0.0;
+  double U0 = 0.0, U1 = 0.0, U2 = 0.0;
+  double z(double tau) const { return z0 + tau * (r0 + 0.5 * r1 * tau); }
+  Jet u(double tau) const { return {U0 + tau * (U1 + U2 * tau), U1 + 2.0 * U2 * tau, 2.0 * U2}; }
+  /// int_a^b u^2 dtau.
+  double u_squared_integral(double a, double b) const {
+    // u^2 = U0^2 + 2 U0 U1 t + (U1^2 + 2 U0 U2) t^2 + 2 U1 U2 t^3 + U2^2 t^4
+    const double c[5] = {U0 * U0, 2.0 * U0 * U1, U1 * U1 + 2.0 * U0 * U2, 2.0 * U1 * U2, U2 * U2};
+    auto F = [&c](double t) {
+      double s = 0.0;
+      for (int k = 4; k >= 0; --k) s = s * t + c[k] / (k + 1);
+      return s * t;
+    };
+    return F(b) - F(a);
+  }
 };
 
 /// int_a^b f for a complex-valued analytic f, by Gauss-Kronrod 7-15 bisected until the
@@ -160,7 +190,38 @@ class LoopRun {
         sampled_(follower_ != nullptr && follower_is_sampled(follower_->params)), sink_(sink),
         interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
         stop_(options.stop), acc_(c_) {
-    if (c_.dynamics == DynamicsModel::per_wheel) {
+    cu_ = V2{-ctl_.kp, ctl_.ki};
+    ci_ = V2{-(ctl_.kp + c_.Ke) / c_.R, ctl_.ki / c_.R};
+    norm_cu_ = std::hypot(cu_.a, cu_.b);
+    norm_ci_ = std::hypot(ci_.a, ci_.b);
+    ok_ = true;
+    hybrid_ = c_.is_hybrid();
+    variant_gear_ = {gear_factor(c_, true), gear_factor(c_, false)};
+    for (int k = 0; k < 2; ++k) quadratics_[k].gear_factor = variant_gear_[k];
+    for (int m = 0; m < 2; ++m) {
+      for (int k = 0; k < 2; ++k) {
+        ok_ = ok_ && variants_[m][k].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp,
+                                                             ctl_.ki, variant_gear_[k]));
+      }
+    }
+    if (c_.dynamics == DynamicsModel::planar && hybrid_) {
+      // one wheel of the planar body held at rest: the other obeys its own row, of inertia
+      // M11 + J_d (drive_modes.hpp, mode_accelerations)
+      for (int k = 0; k < 2; ++k) {
+        ok_ = ok_ && variant_alone_[k].init(closed_loop_matrix(c_, c_.M11 + c_.Jd, ctl_.kp,
+                                                               ctl_.ki, variant_gear_[k]));
+      }
+    }
+    set_frame(c_.dynamics == DynamicsModel::per_wheel);
+  }
+
+  /// The modes' frame: the wheels themselves (per wheel, or one wheel of the planar body held at
+  /// rest) or the sum and difference of the planar body; the weights that follow from it.
+  void set_frame(bool wheels) {
+    if (frame_set_ && wheels == wheels_) return;
+    frame_set_ = true;
+    wheels_ = wheels;
+    if (wheels) {
       T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
       U_ = T_;
     } else {
@@ -168,16 +229,12 @@ class LoopRun {
       T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
       U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
     }
-    cu_ = V2{-ctl_.kp, ctl_.ki};
-    ci_ = V2{-(ctl_.kp + c_.Ke) / c_.R, ctl_.ki / c_.R};
-    norm_cu_ = std::hypot(cu_.a, cu_.b);
-    norm_ci_ = std::hypot(ci_.a, ci_.b);
-    ok_ = true;
     for (int m = 0; m < 2; ++m) {
-      ok_ = ok_ && mode_[m].init(closed_loop_matrix(c_, c_.mode_inertia[m], ctl_.kp, ctl_.ki));
       weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
       speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
       yaw_coef_[m] = c_.q * (T_[0][m] - T_[1][m]);
+      variant_[m] = -1;  // the modes' matrices are the frame's
+      set_variant(m, 0);
     }
     // int P_j = sum_{m,n} T_jm T_jn int u_m i_n; P's weights are the sum over the wheels
     for (int j = 0; j < 2; ++j) {
@@ -187,6 +244,10 @@ class LoopRun {
     const M2 &wr = power_weights_[0], &wl = power_weights_[1];
     power_weights_[lf_power] = {wr.a11 + wl.a11, wr.a12 + wl.a12, wr.a21 + wl.a21, wr.a22 + wl.a22};
   }
+  /// Whether the frame is the planar body's one wheel alone (the other held).
+  bool alone() const { return wheels_ && c_.dynamics == DynamicsModel::planar; }
+  /// The mode inertia of mode m in the frame.
+  double mode_inertia(int m) const { return alone() ? c_.M11 + c_.Jd : c_.mode_inertia[m]; }
 
   /// False if a closed-loop matrix is not stable (the run cannot start).
   bool ok() const { return ok_; }
@@ -196,7 +257,24 @@ class LoopRun {
   std::optional<SimulationResult> run();
 
  private:
+  /// The reference and the feedforward of [ta, tb] (false: not affine there), then each mode
+  /// from the wheel state at ta in the power train's mode dm_ (set_modes).
   bool begin_interval(double ta, double tb);
+  bool begin_reference(double ta, double tb);
+  void set_modes();
+  /// The power train's mode at the state at ta (select_mode, as the ODE path), after the events
+  /// `fired` (null: a start or a corner); false if the closed form has no mode for it (declined_).
+  bool choose(double ta, const bool* fired);
+  SolverDecline mode_decline(const DriveMode& m, double t) const;
+  void set_variant(int m, int k);
+  void set_events();
+  double event_value(const LoopEvent& e, const LoopPoint& p, double* d, double* dd) const;
+  bool find_event(double h, std::vector<double>& nodes, double& t_event,
+                  std::array<bool, kDriveEventCount>& fired);
+  /// int_a^b of the stuck wheels' share of P_R (fn 0), P_L (1) or P (2).
+  double stuck_power(int fn, double a, double b) const;
+  /// The integral z_j of wheel j at tau of the interval (the scan's point p there).
+  double wheel_z(int j, double tau, const TauH& p) const;
   /// V_ff = V_0 + S r + Q r' (mixed model, L = 0): its columns from the model, once per run,
   /// checked against the model at the first interval's reference; false if they differ.
   bool set_feedforward();
@@ -251,6 +329,24 @@ class LoopRun {
   SolverDecline declined_;  ///< set where run() declines
   std::array<std::array<double, 2>, 2> T_{}, U_{};
   std::array<LoopMode, 2> mode_{};
+  /// each mode's variants: the gear's power flow forward (0: g = eta_f) and backdriven
+  /// (1: g = 1/eta_b), and which one mode_[m] is
+  std::array<std::array<LoopMode, 2>, 2> variants_{};
+  std::array<LoopMode, 2> variant_alone_{};  // the planar body's one free wheel, per variant
+  bool wheels_ = false, frame_set_ = false;  // the frame (set_frame)
+  std::array<double, 2> variant_gear_{1.0, 1.0};
+  std::array<int, 2> variant_{0, 0};
+  bool hybrid_ = false;  // the power train has modes (c_.is_hybrid())
+  DriveMode dm_{};       // the power train's mode of the interval
+  std::array<bool, 2> stuck_{false, false};  // wheel j held at rest on the interval
+  std::array<StuckWheel, 2> stuck_wheel_{};
+  std::array<double, 2> grav_{};      // gravity torques of the interval (no yaw), N*m
+  std::array<double, 2> sigma_coef_{};  // sum_j sigma_j T_jm over the slipping wheels
+  std::array<double, 2> ff0_{}, ff1_{};  // V_ff at tau = 0 of the interval and its rate
+  double h_ = 0.0;  // the interval's length
+  std::array<LoopEvent, kDriveEventCount> ev_{};
+  std::size_t n_ev_ = 0;
+  std::size_t events_ = 0;
   /// The Sylvester basis of the mode pair (m, n), solved on first use.
   const std::array<std::array<M2, 2>, 2>& basis(int m, int n) const {
     if (!has_X_[m][n]) {
@@ -298,12 +394,13 @@ class LoopRun {
   std::uint64_t next_ = 0;
   // accumulated
   double net_R_ = 0.0, net_L_ = 0.0, distance_ = 0.0, brake_interval_ = 0.0;
-  ModeQuadratics quadratics_;  // the run's sums: the ledger's dissipated terms at the end
+  /// the run's sums per gear variant (its gear factor): the ledger's dissipated terms at the end
+  std::array<ModeQuadratics, 2> quadratics_{};
   double drawn_[3] = {0.0, 0.0, 0.0}, returned_[3] = {0.0, 0.0, 0.0};
   std::array<TauH, lf_bus + 1> last_cut_{};  // where each cut function's piece began
   TauH end_;  // the scan's point at the interval's end
   // scratch points (not reentrant): the scan's other end and its Newton points, the rows'
-  LoopPoint scan_other_, newton_c_, newton_r_, row_, row0_;
+  LoopPoint scan_other_, newton_c_, newton_r_, row_, row0_, find_a_, find_b_;
   std::array<double, lf_bus + 1> interval_net_{};  // the interval's integral of each cut function
   int cuts_ = 0;  // sign changes of P_R, P_L or P inside the interval
   std::array<double, 4> ff_speed_{}, ff_accel_{};  // dV_ff,j/dw_k, dV_ff,j/dw'_k, row-major

@@ -49,6 +49,12 @@ void LoopRun::fill_at(LoopPoint& p) const {
     p.w[j] = T_[j][0] * wm[0] + T_[j][1] * wm[1];
     p.i[j] = T_[j][0] * im[0] + T_[j][1] * im[1];
     u[j] = T_[j][0] * um[0] + T_[j][1] * um[1];
+    if (stuck_[j]) {
+      // held at rest (its mode inactive): w = 0, u polynomial, i = u / R
+      const Jet us = stuck_wheel_[j].u(p.tau);
+      u[j] = kJets ? us : Jet{us.f, 0.0, 0.0};
+      p.i[j] = (1.0 / c_.R) * u[j];
+    }
   }
   // P_j = V_j i_j with V_j = u_j (no saturation inside the closed form)
   p.f[lf_power_right] = kJets ? product(u[0], p.i[0]) : Jet{u[0].f * p.i[0].f, 0.0, 0.0};
@@ -80,6 +86,11 @@ void LoopRun::grid(double h, std::vector<double>& nodes) const {
   for (const LoopMode& m : mode_) transient = transient || (m.active() && m.transient());
   // without a transient every function is a polynomial of degree <= 2 on the interval: the ends
   // bracket its one extremum, and its roots follow from it (scan_pair)
+  if (stuck_[0] || stuck_[1]) {
+    // a stuck wheel's power u^2 / R is a quartic: eight equal pieces between the other nodes, so
+    // that each holds at most one extremum of it (its u is quadratic)
+    for (int k = 1; k < 8; ++k) nodes.push_back(h * k / 8.0);
+  }
   if (!transient || rate_max == 0.0 || !std::isfinite(rate_max) || !(rate_min > 0.0)) {
     nodes.push_back(h);
     return;
@@ -93,6 +104,7 @@ void LoopRun::grid(double h, std::vector<double>& nodes) const {
     nodes.push_back(t);
     step = t < horizon ? std::min(2.0 * step, cap) : 2.0 * step;
   }
+  if (stuck_[0] || stuck_[1]) std::sort(nodes.begin(), nodes.end());
   nodes.push_back(h);
 }
 
@@ -138,7 +150,7 @@ std::array<double, 2> LoopRun::mode_products(const TauH& a, const TauH& b,
 
 // int P_R, P_L or P over [a, b].
 double LoopRun::power_integral(int fn, const TauH& a, const TauH& b) const {
-  return mode_products(a, b, power_weights_[fn], M2{})[0];
+  return mode_products(a, b, power_weights_[fn], M2{})[0] + stuck_power(fn, a.tau, b.tau);
 }
 
 double LoopRun::omega_integral(int m, double tau, V2 h) const {
@@ -236,6 +248,7 @@ void LoopRun::scan_pair(const LoopPoint& a, const LoopPoint& b) {
 // controller output reaches the supply voltage, no current, power or speed exceeds its peak so
 // far, and no function cut at its sign changes (P_R, P_L, P, the speed, the bus) changes sign.
 bool LoopRun::quiet(double h) const {
+  if (stuck_[0] || stuck_[1]) return false;  // (the bounds below are of the modes only)
   std::array<double, 2> B{};
   for (int m = 0; m < 2; ++m) B[m] = mode_[m].active() ? mode_[m].transient_bound(h) : 0.0;
   struct Range {
@@ -292,6 +305,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
     transient = transient || mode_[m].transient();
   }
   if (transient) tag |= 4;
+  if (stuck_[0] || stuck_[1]) tag |= 16;  // (its grid has the equal pieces too)
   const NodeExps* cache =
       caches.get(h, tag, mode_, nodes, [this](double hh, std::vector<double>& t) { grid(hh, t); });
   if (cache == nullptr) grid(h, nodes);
@@ -348,10 +362,11 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   if (last_cut_[lf_power_right].tau == 0.0 && last_cut_[lf_power_left].tau == 0.0) {
     // neither motor's power changed sign: both integrals over the whole interval from one set of
     // mode products
-    const std::array<double, 2> e =
+    std::array<double, 2> e =
         mode_products(last_cut_[lf_power_right], pend, power_weights_[lf_power_right],
                       power_weights_[lf_power_left]);
     for (int j = 0; j < 2; ++j) {
+      e[j] += stuck_power(j, 0.0, pend.tau);
       (e[j] > 0.0 ? drawn_ : returned_)[j] += std::abs(e[j]);
       interval_net_[j] += e[j];
       last_cut_[j] = pend;
@@ -570,6 +585,103 @@ void LoopRun::reference_advance(double h) {
     }
     phir_ = phi0 + d0 * h + 0.5 * d1 * h * h;
   }
+}
+
+}  // namespace ddmr::exact_detail
+
+namespace ddmr::exact_detail {
+
+// y = k0 + kw w_j + ki i_j + kv u_j and its first two time derivatives at p.
+double LoopRun::event_value(const LoopEvent& e, const LoopPoint& p, double* d, double* dd) const {
+  const int j = e.wheel;
+  const Jet& u = p.f[j == 0 ? lf_u_right : lf_u_left];
+  if (d != nullptr) *d = e.kw * p.w[j].d + e.ki * p.i[j].d + e.kv * u.d;
+  if (dd != nullptr) *dd = e.kw * p.w[j].dd + e.ki * p.i[j].dd + e.kv * u.dd;
+  return e.k0 + e.kw * p.w[j].f + e.ki * p.i[j].f + e.kv * u.f;
+}
+
+// The first event of the mode on (0, h], by the open loop's rule (ExactRun::find_event): a
+// function fires where it goes from >= 0 to < 0; followed on the scan's nodes, a sign change
+// brackets a root and a minimum below 0 between two non-negative nodes brackets one; the roots
+// refined by bracketed Newton on the closed form to 1e-13 s; every function whose root lies
+// within 2e-13 s of the earliest fires with it.
+bool LoopRun::find_event(double h, std::vector<double>& nodes, double& t_event,
+                         std::array<bool, kDriveEventCount>& fired) {
+  grid(h, nodes);
+  LoopPoint& pa = find_a_;
+  LoopPoint& pb = find_b_;
+  LoopPoint& pc = newton_c_;
+  LoopPoint& pr = newton_r_;
+  LoopPoint* a = &pa;
+  LoopPoint* b = &pb;
+  eval(0.0, *a);
+  std::array<double, kDriveEventCount> ga{}, da{}, root_at{};
+  std::array<bool, kDriveEventCount> armed{};
+  for (std::size_t k = 0; k < n_ev_; ++k) {
+    ga[k] = event_value(ev_[k], *a, &da[k], nullptr);
+    armed[k] = ga[k] >= 0.0;
+  }
+  auto ev = [this](double t, LoopPoint& p) { eval(t, p); };
+  for (std::size_t n = 1; n < nodes.size(); ++n) {
+    eval(n + 1 == nodes.size() ? h : nodes[n], *b);
+    bool any = false;
+    double earliest = 0.0;
+    for (std::size_t k = 0; k < n_ev_; ++k) {
+      root_at[k] = -1.0;
+      double db = 0.0;
+      const double gb = event_value(ev_[k], *b, &db, nullptr);
+      if (!armed[k]) {
+        armed[k] = gb >= 0.0;
+        ga[k] = gb;
+        da[k] = db;
+        continue;
+      }
+      const LoopEvent& e = ev_[k];
+      auto value = [this, &e](const LoopPoint& p) { return event_value(e, p, nullptr, nullptr); };
+      auto slope = [this, &e](const LoopPoint& p) {
+        double d = 0.0;
+        event_value(e, p, &d, nullptr);
+        return d;
+      };
+      auto curvature = [this, &e](const LoopPoint& p) {
+        double dd = 0.0;
+        event_value(e, p, nullptr, &dd);
+        return dd;
+      };
+      const double span = b->tau - a->tau;
+      const double rel = std::min(1e-10, 1e-13 / std::max(span, 1e-300));
+      double tk = -1.0;
+      if (gb < 0.0) {
+        tk = bracketed_newton(*a, *b, rel, ev, value, slope, pr);
+      } else if (ga[k] > 0.0 && da[k] < 0.0 && db > 0.0) {
+        // a dip between the nodes: the minimum, and a root before it if it is below rounding
+        // (1e-12 of the function's terms)
+        bracketed_newton(*a, *b, 1e-12, ev, slope, curvature, pc);
+        const int j = e.wheel;
+        const double scale = std::abs(e.k0) + std::abs(e.kw * pc.w[j].f) +
+                             std::abs(e.ki * pc.i[j].f) +
+                             std::abs(e.kv * pc.f[j == 0 ? lf_u_right : lf_u_left].f);
+        if (value(pc) < -1e-12 * scale) tk = bracketed_newton(*a, pc, rel, ev, value, slope, pr);
+      }
+      if (tk >= 0.0) {
+        root_at[k] = tk;
+        earliest = any ? std::min(earliest, tk) : tk;
+        any = true;
+      }
+      ga[k] = gb;
+      da[k] = db;
+    }
+    if (any) {
+      fired.fill(false);
+      for (std::size_t k = 0; k < n_ev_; ++k) {
+        if (root_at[k] >= 0.0 && root_at[k] <= earliest + 2e-13) fired[ev_[k].index] = true;
+      }
+      t_event = earliest;
+      return true;
+    }
+    std::swap(a, b);
+  }
+  return false;
 }
 
 }  // namespace ddmr::exact_detail

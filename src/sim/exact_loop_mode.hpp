@@ -306,12 +306,14 @@ class LoopMode {
   V2 x0_, b0_, b1_, p0_, p1_, z0_, az0_;
 };
 
-/// The closed-loop matrix and input of one drive mode of inertia J under PI speed control, L = 0:
-///   J w' = (K_t'/R)(V_ff + k_p r + k_i z - (k_p + K_e') w) - B_m' w,   z' = r - w
-/// A = [[-(K_t' (k_p + K_e')/R + B_m')/J, K_t' k_i/(R J)], [-1, 0]]; the input per unit of
-/// (V_ff + k_p r) is (K_t'/(R J), 0) and per unit of r is (0, 1).
-inline M2 closed_loop_matrix(const DriveModel& c, double J, double kp, double ki) {
-  return {-(c.Kt * (kp + c.Ke) / c.R + c.Bm) / J, c.Kt * ki / (c.R * J), -1.0, 0.0};
+/// The closed-loop matrix and input of one drive mode of inertia J under PI speed control, L = 0,
+/// with the gear factor g of the mode's direction of power flow (eta_f, or 1/eta_b backdriven;
+/// 1 without gear loss) and the mode's constant torque f (Coulomb and rolling friction, gravity):
+///   J w' = g [(K_t'/R)(V_ff + k_p r + k_i z - (k_p + K_e') w) - B_m' w] + f,   z' = r - w
+/// A = [[-g (K_t' (k_p + K_e')/R + B_m')/J, g K_t' k_i/(R J)], [-1, 0]]; the input per unit of
+/// (V_ff + k_p r) is (g K_t'/(R J), 0), per unit of f (1/J, 0) and per unit of r (0, 1).
+inline M2 closed_loop_matrix(const DriveModel& c, double J, double kp, double ki, double g = 1.0) {
+  return {-g * (c.Kt * (kp + c.Ke) / c.R + c.Bm) / J, g * c.Kt * ki / (c.R * J), -1.0, 0.0};
 }
 
 }  // namespace ddmr::exact_detail

@@ -411,6 +411,7 @@ std::optional<SimulationResult> ExactRun::run() {
         pose_advance(0.0, h, x_a_, y_a_);
       }
       integrate_energies(h, pend);
+      if (held_[0] || held_[1]) limited_s_ += h;
       phi_a_ = heading_at(h, pend);
       // the wheel state at the end of the interval (or at the event)
       wR_ = T_[0][0] * pend.mode[0].w + T_[0][1] * pend.mode[1].w;
@@ -437,6 +438,13 @@ std::optional<SimulationResult> ExactRun::run() {
   }
   finish(clock, bounds.size() - 1, t_end, r);
   r.solver.stats.events = events_;
+  if (hybrid_) {
+    // as the ODE path reports a drive with modes
+    PowerTrainReport pt;
+    pt.current_limited_s = limited_s_;
+    pt.events = events_;
+    r.power_train = pt;
+  }
   return r;
 }
 

@@ -111,6 +111,7 @@ class ExactRun {
   std::array<EventFn, kDriveEventCount> ev_{};
   std::size_t n_ev_ = 0;
   std::size_t events_ = 0;
+  double limited_s_ = 0.0;  // time either current was held at the limit, s
   std::array<double, 2> grav_{};  // gravity torques Q_j of the interval (constant: no yaw), N*m
   std::array<double, 2> weight_{}, speed_coef_{}, yaw_coef_{};
   // the current interval

@@ -143,24 +143,28 @@ TEST(Cli, TheSolverLineAndSummaryNameWhatDeclinedTheClosedForm) {
   EXPECT_EQ(j["solver"]["path"], "exact");
   EXPECT_TRUE(j["solver"]["declined_by"].empty());
   EXPECT_EQ(j["solver"]["declined_reason"], "");
-  // Coulomb friction under speed control: the ODE, and the keys that sent it there
-  r = ddmr("simulate" + move + " --set motor.coulomb_friction=0.01");
+  // a Stribeck curve under speed control: the ODE, and the key that sent it there
+  const std::string stribeck = " --set motor.coulomb_friction=0.01 --set motor.stribeck_speed=1";
+  r = ddmr("simulate" + move + stribeck);
   ASSERT_EQ(r.code, 0) << r.out;
   j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
   EXPECT_EQ(j["solver"]["path"], "integrator");
-  EXPECT_EQ(j["solver"]["declined_by"],
-            nlohmann::json::array({"motor.coulomb_friction", "motor.static_friction"}));
+  EXPECT_EQ(j["solver"]["declined_by"], nlohmann::json::array({"motor.stribeck_speed"}));
   EXPECT_TRUE(contains(j["solver"]["declined_reason"].get<std::string>(),
-                       "Coulomb and breakaway friction"));
+                       "a Stribeck friction curve"));
   // the terminal's solver line says it too (without --quiet)
   r = ddmr("simulate" + move.substr(0, move.find(" --quiet")) + " --out '" + dir.path().string() +
-           "' --force --set motor.coulomb_friction=0.01");
+           "' --force" + stribeck);
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_TRUE(contains(r.out, "        closed form declined: Coulomb and breakaway friction "
-                              "(motor.coulomb_friction, motor.static_friction): not affine "
-                              "everywhere, and the closed form under speed control takes affine "
-                              "terms only\n"))
+  EXPECT_TRUE(contains(r.out, "        closed form declined: a Stribeck friction curve "
+                              "(motor.stribeck_speed): no affine form inside a mode\n"))
       << r.out;
+  // Coulomb friction alone (affine inside each mode): the closed form
+  r = ddmr("simulate" + move + " --set motor.coulomb_friction=0.01");
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_EQ(j["solver"]["path"], "exact");
+  EXPECT_TRUE(j["solver"]["declined_by"].empty());
 }
 
 TEST(Cli, SetOverridesTheFile) {

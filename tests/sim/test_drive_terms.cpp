@@ -127,6 +127,7 @@ TEST(DriveTerms, EachClosedFormSolvesOrNamesTheTermThatDeclinedIt) {
 TEST(DriveTerms, AnExplicitMethodHasNoDecline) {
   Scenario s = speed_controlled();
   s.robot.motor.coulomb_friction = 0.01;
+  s.robot.motor.stribeck_speed = 1.0;
   s.simulation.method = IntegratorMethod::dopri5;
   const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
   ASSERT_TRUE(r.ok());
@@ -134,21 +135,21 @@ TEST(DriveTerms, AnExplicitMethodHasNoDecline) {
   s.simulation.method = IntegratorMethod::automatic;
   const SimulationResult a = simulate(s, nullptr, RunOptions{.output_clock = false});
   EXPECT_EQ(a.solver.declined.reason(),
-            "Coulomb and breakaway friction (motor.coulomb_friction, motor.static_friction): not "
-            "affine everywhere, and the closed form under speed control takes affine terms only");
+            "a Stribeck friction curve (motor.stribeck_speed): no affine form inside a mode");
 }
 
 TEST(DriveTerms, ADeclineGroupsItsTermsByTheirReason) {
-  // the inductance (a state of its own) and Coulomb friction (not affine) decline speed control
-  // for different reasons: each group says its own, with its own keys
+  // the inductance (a state of its own) and a Stribeck curve (no affine form) decline speed
+  // control for different reasons: each group says its own, with its own keys; Coulomb friction
+  // (affine inside each mode) declines nothing
   Scenario s = speed_controlled();
   s.robot.motor.inductance = 1e-3;
   s.robot.motor.coulomb_friction = 0.01;
+  s.robot.motor.stribeck_speed = 1.0;
   EXPECT_EQ(exact_decline(s, make_drive_model(s.robot)).reason(),
             "the armature inductance (motor.inductance): the closed form under speed control has "
-            "no state of its own for it; Coulomb and breakaway friction (motor.coulomb_friction, "
-            "motor.static_friction): not affine everywhere, and the closed form under speed "
-            "control takes affine terms only");
+            "no state of its own for it; a Stribeck friction curve (motor.stribeck_speed): no "
+            "affine form inside a mode");
   // every term at once fits the decline (no term's words or keys are dropped)
   s.robot.payload_mass = 1.0;
   s.robot.chassis_com_offset = 0.02;
@@ -163,7 +164,7 @@ TEST(DriveTerms, ADeclineGroupsItsTermsByTheirReason) {
   b.ocv_empty = 11.0;
   s.battery = b;
   const SolverDecline d = exact_decline(s, make_drive_model(s.robot));
-  for (std::string_view w : {"a battery", "rolling resistance", "a slope", "a Stribeck friction curve"})
+  for (std::string_view w : {"a battery", "a centre of mass off the axle", "a Stribeck friction curve"})
     EXPECT_NE(d.reason().find(w), std::string::npos) << w << " in " << d.reason();
   EXPECT_EQ(d.keys().back(), "battery");
 }

@@ -13,7 +13,9 @@
 #include <limits>
 #include <memory>
 #include <new>
+#include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "ddmr/inputs/follower.hpp"
@@ -574,11 +576,6 @@ TEST(ExactControl, DeclinesWithTheirReasons) {
          s.robot.motor.coulomb_friction = 0.01;
          s.robot.motor.stribeck_speed = 1.0;
        }},
-      {"motor.coulomb_friction", [](Scenario& s) { s.robot.motor.coulomb_friction = 0.01; }},
-      {"wheel.rolling_resistance", [](Scenario& s) { s.robot.rolling_resistance = 0.02; }},
-      {"terrain.slope", [](Scenario& s) { s.robot.terrain.slope = 0.05; }},
-      {"driver.current_limit", [](Scenario& s) { s.robot.driver.current_limit = 2.0; }},
-      {"gear.efficiency", [](Scenario& s) { s.robot.gear_efficiency = 0.9; }},
       {"control.ki", [](Scenario& s) { s.control.ki = 0.0; }},
   };
   for (const Decline& d : declines) {
@@ -593,6 +590,124 @@ TEST(ExactControl, DeclinesWithTheirReasons) {
     EXPECT_FALSE(r.solver.exact) << d.key;
     EXPECT_EQ(r.solver.declined.reason(), why) << d.key;
     EXPECT_FALSE(r.solver.declined.keys().empty()) << d.key;
+  }
+}
+
+// The power train's modes under speed control (docs/exact.md, "Speed control"): a geared robot
+// with gear loss in both directions, Coulomb and breakaway friction, rolling resistance, the
+// driver's resistance, an electronics load and a current limit it does not reach, each wheel
+// sticking at rest and breaking away; straight, on an arc (the planar body's one wheel held beside
+// the other turning), per wheel, turning in place (the wheels in opposite directions) and straight
+// up a slope. Every field against dopri5 at rtol 1e-11, with the bounds of the paper robot's cases
+// above (the ODE's own error; drawn and returned carry its error at the kinks of max(P, 0)).
+Scenario geared(const MotionProfile& p, double duration) {
+  Scenario s = motion_scenario(p, duration);
+  RobotParams& r = s.robot;
+  r.motor.resistance = 0.6;
+  r.motor.torque_constant = 0.0302;
+  r.motor.back_emf_constant = 0.0302;
+  r.motor.rotor_inertia = 1.2e-5;
+  r.motor.viscous_friction = 2e-6;
+  r.motor.coulomb_friction = 0.004;
+  r.motor.static_friction = 0.005;
+  r.gear_ratio = 24.0;
+  r.gear_efficiency = 0.82;
+  r.gear_backdrive_efficiency = 0.7;
+  r.wheel_radius = 0.075;
+  r.wheel_mass = 1.0;
+  r.wheel_separation = 0.42;
+  r.chassis_mass = 38.0;
+  r.rolling_resistance = 0.012;
+  r.driver.resistance = 0.05;
+  r.driver.current_limit = 12.0;
+  r.electronics_power = 5.0;
+  s.supply.voltage = 24.0;
+  return s;
+}
+
+TEST(ExactControl, PowerTrainModesMatchTheOde) {
+  std::vector<Case> all;
+  all.push_back({"straight", geared(make_trapezoid_motion(move(PathKind::straight, 3.0, 5.0, 0.25)), 6.0)});
+  all.push_back({"arc", geared(make_trapezoid_motion(move(PathKind::arc, 3.0, 5.0, 0.25, 1.5)), 6.0)});
+  {
+    Scenario s = geared(make_trapezoid_motion(move(PathKind::arc, 2.0, 4.0, 0.3, -1.0)), 5.0);
+    s.robot.dynamics = DynamicsModel::per_wheel;
+    all.push_back({"per_wheel_arc", s});
+  }
+  all.push_back({"rotate_in_place",
+                 geared(make_trapezoid_motion(move(PathKind::rotate, 3.0, 3.0, 0.3)), 4.0)});
+  {
+    Scenario s = geared(make_trapezoid_motion(move(PathKind::straight, 3.0, 5.0, 0.25)), 6.0);
+    s.robot.terrain.slope = 0.05;
+    all.push_back({"slope_straight", s});
+  }
+  // the rows every 10 us: the ODE's peaks are taken at its steps and rows, and the current's peak
+  // at a wheel's breakaway (a kink) is low by ~3e-6 of itself between rows 1 ms apart; at 10 us
+  // it is within 1e-9 of the closed form's
+  for (Case& k : all) k.scenario.simulation.output_interval = 1e-5;
+  for (const Case& k : all) {
+    SCOPED_TRACE(k.name);
+    ASSERT_TRUE(exact_not_applicable_reason(k.scenario).empty()) << exact_not_applicable_reason(k.scenario);
+    SolverDecline why;
+    const std::optional<SimulationResult> ex = simulate_exact(
+        k.scenario, make_drive_model(k.scenario.robot), nullptr, RunOptions{}, &why);
+    ASSERT_TRUE(ex.has_value()) << why.reason();
+    // the wheels broke away and came to rest (turning in place, they stop at the plan's corner,
+    // where the mode is chosen afresh: no event)
+    if (k.name != "rotate_in_place") EXPECT_GT(ex->solver.stats.events, 0u);
+    const SimulationResult od = ode(k.scenario, 1e-11, 1e-13);
+    ASSERT_TRUE(od.ok());
+    const EnergySummary &a = ex->energy, &b = od.energy;
+    const double d = b.drawn_J;
+    for (auto [what, x, y] : {std::tuple{"net", a.net_J, b.net_J}, {"copper", a.copper_loss_J, b.copper_loss_J},
+                              {"friction", a.friction_loss_J, b.friction_loss_J},
+                              {"coulomb", a.coulomb_loss_J, b.coulomb_loss_J},
+                              {"gear", a.gear_loss_J, b.gear_loss_J},
+                              {"rolling", a.rolling_loss_J, b.rolling_loss_J},
+                              {"driver", a.driver_loss_J, b.driver_loss_J},
+                              {"electronics", a.electronics_J, b.electronics_J},
+                              {"potential", a.potential_final_J, b.potential_final_J},
+                              {"right", a.right_J, b.right_J}, {"left", a.left_J, b.left_J}}) {
+      EXPECT_NEAR(x, y, kSmooth * d) << what;
+    }
+    for (auto [what, x, y] : {std::tuple{"drawn", a.drawn_J, b.drawn_J}, {"returned", a.returned_J, b.returned_J},
+                              {"source", a.source_J, b.source_J}, {"brake", a.brake_loss_J, b.brake_loss_J}}) {
+      EXPECT_NEAR(x, y, kSigned * d) << what;
+    }
+    EXPECT_GT(a.gear_loss_J, 0.0);
+    EXPECT_GT(a.coulomb_loss_J, 0.0);
+    EXPECT_NEAR(ex->final.x_m, od.final.x_m, kPose);
+    EXPECT_NEAR(ex->final.y_m, od.final.y_m, kPose);
+    EXPECT_NEAR(ex->final.heading_rad, od.final.heading_rad, kPose);
+    EXPECT_NEAR(ex->final.wheel_speed_right_radps, od.final.wheel_speed_right_radps, kState);
+    EXPECT_NEAR(ex->final.wheel_speed_left_radps, od.final.wheel_speed_left_radps, kState);
+    EXPECT_NEAR(ex->distance_m.value_or(-1.0), od.distance_m.value_or(-2.0), kPose);
+    ASSERT_TRUE(ex->power_train && od.power_train);
+    EXPECT_EQ(ex->power_train->current_limited_s, 0.0);
+    EXPECT_NEAR(ex->tracking->final_position_error_m, od.tracking->final_position_error_m, kPose);
+    expect_peak("current", ex->peak.current_A, od.peak.current_A);
+    expect_peak("power", ex->peak.power_W, od.peak.power_W);
+    // the closed form's own ledger closes to rounding
+    EXPECT_LT(std::abs(a.balance_residual_J), 1e-11 * d);
+  }
+}
+
+// What the closed form meets in a run and does not cover is declined there, named by its term:
+// a current held at the driver's limit; the two wheels' gears in different directions of power
+// flow on the planar body. simulate() then gives the ODE's run and says why.
+TEST(ExactControl, PowerTrainModesItDoesNotCoverDeclineByName) {
+  {
+    Scenario s = geared(make_trapezoid_motion(move(PathKind::straight, 3.0, 3.0, 0.1)), 4.0);
+    s.robot.driver.current_limit = 1.0;
+    SolverDecline why;
+    EXPECT_FALSE(simulate_exact(s, make_drive_model(s.robot), nullptr, RunOptions{}, &why));
+    EXPECT_NE(why.reason().find("reaches the driver's limit"), std::string::npos) << why.reason();
+    EXPECT_EQ(why.keys(), std::vector<std::string_view>{"driver.current_limit"});
+    const SimulationResult r = simulate(s);
+    EXPECT_FALSE(r.solver.exact);
+    ASSERT_TRUE(r.power_train.has_value());
+    EXPECT_GT(r.power_train->current_limited_s, 0.0);
+    EXPECT_EQ(r.solver.declined.reason(), why.reason());
   }
 }
 

@@ -119,10 +119,12 @@ struct ClosedFormScope {
 inline constexpr ClosedFormScope kOpenLoopScope{TermForm::heading, 1,
                                                 "no affine form inside a mode",
                                                 "the closed form has no state of its own for it"};
-/// The closed form under speed control (src/sim/exact_control.cpp): one affine mode per run.
+/// The closed form under speed control (src/sim/exact_control.cpp): the power train's modes and
+/// events (stick and slip, the gear's direction of power flow); a slope while the heading is
+/// constant. It declines, when a run meets them, a held current, a stuck wheel beside a turning
+/// one and two gear directions on the planar body.
 inline constexpr ClosedFormScope kSpeedControlScope{
-    TermForm::affine, 0,
-    "not affine everywhere, and the closed form under speed control takes affine terms only",
+    TermForm::heading, 0, "no affine form inside a mode",
     "the closed form under speed control has no state of its own for it"};
 
 /// Why a closed form did not solve a run: the keys to name, and one line for the terminal. It
