@@ -269,6 +269,9 @@ class LoopRun {
   void set_variant(int m, int k);
   void set_events();
   double event_value(const LoopEvent& e, const LoopPoint& p, double* d, double* dd) const;
+  /// True if bounds on the interval (affine parts and the transients' bounds, a stuck wheel's
+  /// quadratic exactly) keep every event function above 0: then none fires.
+  bool events_excluded(double h) const;
   bool find_event(double h, std::vector<double>& nodes, double& t_event,
                   std::array<bool, kDriveEventCount>& fired);
   /// int_a^b of the stuck wheels' share of P_R (fn 0), P_L (1) or P (2).
@@ -291,6 +294,9 @@ class LoopRun {
   bool quiet(double h) const;
   void cut(int fn, const TauH& at);
   void scan(double h, std::vector<double>& nodes, LoopPoint& pend);
+  const NodeExps* grid_exps(double h, std::vector<double>& nodes) const;
+  void node_at(const NodeExps* cache, const std::vector<double>& tn, std::size_t n, double h,
+               LoopPoint& p) const;
   std::array<double, 2> mode_products(const TauH& a, const TauH& b, const M2& W0,
                                       const M2& W1) const;
   double power_integral(int fn, const TauH& a, const TauH& b) const;

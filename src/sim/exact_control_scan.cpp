@@ -293,9 +293,10 @@ bool LoopRun::quiet(double h) const {
   return std::max(-v.lo, v.hi) <= pk.speed_mps;
 }
 
-void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
-  // the grid and its exponentials, formed once per interval length (NodeExps): node n's
-  // transient is e^{A tau_n} z0
+// The scan's grid on [0, h] and its exponentials, formed once per interval length (NodeExps,
+// shared by the event search and the scan of one interval): node n's transient is
+// e^{A tau_n} z0. Null: not cached (the grid is in `nodes`, the caller forms the exponentials).
+const NodeExps* LoopRun::grid_exps(double h, std::vector<double>& nodes) const {
   thread_local NodeExpsCache caches;
   bool transient = false;
   int tag = 0;
@@ -309,19 +310,28 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   const NodeExps* cache =
       caches.get(h, tag, mode_, nodes, [this](double hh, std::vector<double>& t) { grid(hh, t); });
   if (cache == nullptr) grid(h, nodes);
+  return cache;
+}
+
+void LoopRun::node_at(const NodeExps* cache, const std::vector<double>& tn, std::size_t n,
+                      double h, LoopPoint& p) const {
+  p.tau = n + 1 == tn.size() ? h : tn[n];  // the last offset is h itself
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active() || !mode_[m].transient()) {
+      p.h[m] = V2{};
+      continue;
+    }
+    p.h[m] = (cache ? cache->E[m][n] : mode_[m].expm(p.tau)) * mode_[m].z0();
+  }
+}
+
+void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
+  const NodeExps* cache = grid_exps(h, nodes);
   const std::vector<double>& tn = cache ? cache->tau : nodes;
   // the nodes from the cache (or formed the same way here); the grid ends at h itself (exactly:
   // the next interval starts there)
   auto node = [&](std::size_t n, LoopPoint& p, bool jets) {
-    p.tau = n + 1 == tn.size() ? h : tn[n];  // the last offset is h itself
-    for (int m = 0; m < 2; ++m) {
-      if (!mode_[m].active() || !mode_[m].transient()) {
-        p.h[m] = V2{};
-        continue;
-      }
-      // e^{A tau_n} z0, from the cache or formed here the same way
-      p.h[m] = (cache ? cache->E[m][n] : mode_[m].expm(p.tau)) * mode_[m].z0();
-    }
+    node_at(cache, tn, n, h, p);  // e^{A tau_n} z0, from the cache or formed the same way
     if (jets) {
       fill_at<true>(p);
     } else {
@@ -605,9 +615,52 @@ double LoopRun::event_value(const LoopEvent& e, const LoopPoint& p, double* d, d
 // brackets a root and a minimum below 0 between two non-negative nodes brackets one; the roots
 // refined by bracketed Newton on the closed form to 1e-13 s; every function whose root lies
 // within 2e-13 s of the earliest fires with it.
+bool LoopRun::events_excluded(double h) const {
+  std::array<double, 2> B{};
+  for (int m = 0; m < 2; ++m) B[m] = mode_[m].active() ? mode_[m].transient_bound(h) : 0.0;
+  for (std::size_t k = 0; k < n_ev_; ++k) {
+    const LoopEvent& e = ev_[k];
+    const int j = e.wheel;
+    double lo = 0.0;
+    if (stuck_[j]) {
+      // w = 0: g = k0 + (ki / R + kv) u with u quadratic, its least value on [0, h] exactly
+      const StuckWheel& sw = stuck_wheel_[j];
+      const double a = e.ki / c_.R + e.kv;
+      auto g = [&](double t) { return e.k0 + a * sw.u(t).f; };
+      lo = std::min(g(0.0), g(h));
+      if (sw.U2 != 0.0) {
+        const double tv = -sw.U1 / (2.0 * sw.U2);
+        if (tv > 0.0 && tv < h) lo = std::min(lo, g(tv));
+      }
+    } else {
+      // sum_m T_jm (kw w_m + ki i_m + kv u_m): its affine part at both ends, less |c| times the
+      // bound on each mode's transient
+      double a0 = e.k0, a1 = e.k0, spread = 0.0;
+      for (int m = 0; m < 2; ++m) {
+        if (!mode_[m].active() || T_[j][m] == 0.0) continue;
+        const double t = T_[j][m];
+        const double c0 = e.kw * w_[m].c0 + e.ki * i_[m].c0 + e.kv * u_[m].c0;
+        const double c1 = e.kw * w_[m].c1 + e.ki * i_[m].c1 + e.kv * u_[m].c1;
+        const V2 cv = e.kw * cw_ + e.ki * ci_ + e.kv * cu_;
+        a0 += t * c0;
+        a1 += t * (c0 + c1 * h);
+        spread += std::abs(t) * LoopMode::norm(cv) * B[m];
+      }
+      lo = std::min(a0, a1) - spread;
+    }
+    // a margin of rounding: a function that starts at its root (the event just taken) is not
+    // excluded, and the walk below decides it
+    if (!(lo > 1e-9 * (std::abs(e.k0) + std::abs(lo)))) return false;
+  }
+  return true;
+}
+
 bool LoopRun::find_event(double h, std::vector<double>& nodes, double& t_event,
                          std::array<bool, kDriveEventCount>& fired) {
-  grid(h, nodes);
+  // every function bounded away from 0 on the interval: no event, without the walk
+  if (events_excluded(h)) return false;
+  const NodeExps* cache = grid_exps(h, nodes);
+  const std::vector<double>& tn = cache ? cache->tau : nodes;
   LoopPoint& pa = find_a_;
   LoopPoint& pb = find_b_;
   LoopPoint& pc = newton_c_;
@@ -622,8 +675,9 @@ bool LoopRun::find_event(double h, std::vector<double>& nodes, double& t_event,
     armed[k] = ga[k] >= 0.0;
   }
   auto ev = [this](double t, LoopPoint& p) { eval(t, p); };
-  for (std::size_t n = 1; n < nodes.size(); ++n) {
-    eval(n + 1 == nodes.size() ? h : nodes[n], *b);
+  for (std::size_t n = 1; n < tn.size(); ++n) {
+    node_at(cache, tn, n, h, *b);
+    fill(*b);
     bool any = false;
     double earliest = 0.0;
     for (std::size_t k = 0; k < n_ev_; ++k) {
