@@ -85,7 +85,7 @@ SolverDecline terms_declining(const ClosedFormScope& scope, const Scenario& s, c
   for (const DriveTerm& t : kDriveTerms) {
     if (scope.takes(t) || !t.active(s, c)) continue;
     add_term_keys(d, t);
-    const std::string_view why = t.form <= scope.widest ? scope.no_state : scope.too_wide;
+    const std::string_view why = scope.why(t);
     d.terms[d.term_count] = &t;
     d.term_why[d.term_count++] = why;
     if (d.text.empty()) d.text = why;

@@ -200,6 +200,27 @@ void LoopRun::set_modes() {
   }
 }
 
+SolverDecline LoopRun::pack_decline() const {
+  const double t = pack_stop_t_;
+  switch (pack_stop_) {
+    case PackBeside::Stop::clamp:
+      return run_decline("the pack's terminal voltage limits a motor's voltage at t = {:g} s (the "
+                         "coupled clamp mode is not in the closed form yet)",
+                         {t}, s_, c_, {"battery"});
+    case PackBeside::Stop::cutoff:
+      return run_decline("the pack reaches its cutoff voltage at t = {:g} s (the cut supply is not "
+                         "in the closed form yet)",
+                         {t}, s_, c_, {"battery"});
+    case PackBeside::Stop::empty:
+      return run_decline("the pack is empty at t = {:g} s (the cut supply is not in the closed "
+                         "form yet)",
+                         {t}, s_, c_, {"battery"});
+    default:
+      return run_decline("the bus asks more than the pack's maximum power at t = {:g} s", {t}, s_,
+                         c_, {"battery"});
+  }
+}
+
 void LoopRun::set_variant(int m, int k) {
   if (variant_[m] == k) return;
   variant_[m] = k;
@@ -357,9 +378,16 @@ bool LoopRun::samples(double ta, double tb, bool last, const SampleClock& clock,
       el = {p.f[lf_u_right].f, p.f[lf_u_left].f, p.i[0].f, p.i[1].f, p.f[lf_power_right].f,
             p.f[lf_power_left].f};
       if (last && ts >= tb) el = end_electrical(ts, p);
-      const Sample smp = make_sample(c_, ts, xs, ys, heading_at(tau, p), p.f[lf_speed].f, p.w[0].f,
-                                     p.w[1].f, el[0], el[1], el[2], el[3], el[4], el[5],
-                                     energy_a_ + power_integral(lf_power, p0, p));
+      Sample smp = make_sample(c_, ts, xs, ys, heading_at(tau, p), p.f[lf_speed].f, p.w[0].f,
+                               p.w[1].f, el[0], el[1], el[2], el[3], el[4], el[5],
+                               energy_a_ + power_integral(lf_power, p0, p));
+      if (pack_) {
+        // the pack at the row (a stop is declined after the interval; the dry run met it first)
+        (void)pack_to(ta, tau);
+        smp.battery_voltage_V = pack_->terminal_V();
+        smp.battery_current_A = pack_->current_A();
+        smp.soc = pack_->soc();
+      }
       if (!row_finite(smp)) {
         failed(r, ts, IntegrationStatus::non_finite_output);
         return false;
@@ -514,8 +542,9 @@ std::optional<SimulationResult> LoopRun::run() {
       }
       scan(h, nodes, pend);
       // a controller output at the supply voltage: the clamp and the anti-windup act, and the
-      // closed form no longer holds (the ODE path solves it)
-      if (!(u_max_ < Vs)) {
+      // closed form no longer holds (the ODE path solves it); on a pack, its terminal voltage is
+      // the limit (pack_to)
+      if (!pack_ && !(u_max_ < Vs)) {
         declined_ = condition_decline_at(
             "a controller output reaches the supply voltage ({:g} V) between t = {:g} s and {:g} "
             "s: the clamp and the anti-windup act, and the closed loop's one mode no longer holds",
@@ -523,7 +552,15 @@ std::optional<SimulationResult> LoopRun::run() {
         return std::nullopt;
       }
       const double te = event ? ta + h : tb;
+      if (pack_) {
+        pack_->begin_interval();
+        pack_->reset_interval_min();
+      }
       if (!samples(ta, te, last_interval && !event, clock, r)) return r;
+      if (!pack_to(ta, h)) {
+        declined_ = pack_decline();
+        return std::nullopt;
+      }
       integrate_energies(h, pend);
       // the reference pose gives a profile's final errors; a follower's are against its plan's
       // end
@@ -537,6 +574,7 @@ std::optional<SimulationResult> LoopRun::run() {
                     std::isfinite(zL_) && std::isfinite(x_a_) && std::isfinite(y_a_) &&
                     std::isfinite(phi_a_) && std::isfinite(energy_a_) &&
                     std::isfinite(drawn_[lf_power]);
+      if (pack_) finite = finite && pack_->finite();
       for (const ModeQuadratics& q : quadratics_) {
         finite = finite && std::isfinite(q.ii) && std::isfinite(q.iw) && std::isfinite(q.ww) &&
                  std::isfinite(q.w_abs) && std::isfinite(q.bus_returned);
@@ -581,6 +619,15 @@ std::optional<SimulationResult> LoopRun::run() {
     for (const ModeQuadratics& q : quadratics_) dissipated[k] += kDissipatedTerms[k].exact(c_, q);
   }
   acc_.summarise(last, src, dissipated, s_.supply.regen_efficiency, r);
+  if (pack_) {
+    // as the ODE path's summary of a run on a battery (simulate.cpp)
+    BatteryReport b = pack_->report(make_battery_model(*s_.battery).initial_soc);
+    EnergySummary& e = r.energy;
+    e.brake_loss_J += b.charge_limited_J;  // what the pack could not take: the brake resistor
+    e.bus_J = e.net_J + e.electronics_J + e.brake_loss_J;
+    b.bus_residual_J = b.terminal_energy_J - e.bus_J;  // the loop V_t I = P
+    r.battery = b;
+  }
   if (!acc_.check_balance(balance_bound(s_.simulation), r)) return r;
   r.distance_m = distance_;
   TrackingReport tr;

@@ -24,6 +24,7 @@
 #include "ddmr/sim/run.hpp"
 #include "ddmr/sim/scenario.hpp"
 #include "exact_loop_mode.hpp"
+#include "pack_beside.hpp"
 
 namespace ddmr::exact_detail {
 
@@ -213,6 +214,7 @@ class LoopRun {
       }
     }
     set_frame(c_.dynamics == DynamicsModel::per_wheel);
+    if (s.battery) pack_.emplace(make_battery_model(*s.battery));
   }
 
   /// The modes' frame: the wheels themselves (per wheel, or one wheel of the planar body held at
@@ -413,6 +415,30 @@ class LoopRun {
   std::array<double, 2> ff_zero_{};  // V_ff at rest
   bool ff_speed_set_ = false;  // ff_zero_, ff_speed_, ff_accel_ formed
   double u_max_ = 0.0;  // max |u_j| so far, V
+  double u_interval_max_ = 0.0;  // max |u_j| on the current interval, V
+  // the pack beside the drive (a [battery]), and where it stopped the closed form
+  std::optional<PackBeside> pack_;
+  PackBeside::Stop pack_stop_ = PackBeside::Stop::none;
+  double pack_stop_t_ = 0.0;
+  LoopPoint pack_point_;  // scratch: the bus power's point
+  /// The bus power at tau of the interval, W (with the electronics; without regeneration its
+  /// positive part), as the ODE path's PoweredSystem takes it.
+  double bus_power(double tau) {
+    pack_point_.tau = tau;
+    for (int m = 0; m < 2; ++m) pack_point_.h[m] = mode_[m].active() ? mode_[m].h_at(tau) : V2{};
+    fill_at<false>(pack_point_);  // the values only
+    const double P = pack_point_.f[lf_bus].f;
+    return c_.regeneration ? P : std::max(P, 0.0);
+  }
+  /// Advances the pack to tau of the interval starting at ta; false if it stopped the closed form.
+  bool pack_to(double ta, double tau) {
+    if (!pack_ || pack_stop_ != PackBeside::Stop::none) return pack_stop_ == PackBeside::Stop::none;
+    double at = 0.0;
+    pack_stop_ = pack_->advance(tau, [this](double t) { return bus_power(t); }, u_interval_max_, at);
+    pack_stop_t_ = ta + at;
+    return pack_stop_ == PackBeside::Stop::none;
+  }
+  SolverDecline pack_decline() const;
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;
 };

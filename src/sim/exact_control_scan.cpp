@@ -110,7 +110,9 @@ void LoopRun::grid(double h, std::vector<double>& nodes) const {
 
 void LoopRun::track(const LoopPoint& p) {
   acc_.track(p.f[lf_current_right].f, p.f[lf_current_left].f, p.f[lf_power].f, p.f[lf_speed].f);
-  u_max_ = std::max({u_max_, std::abs(p.f[lf_u_right].f), std::abs(p.f[lf_u_left].f)});
+  const double u = std::max(std::abs(p.f[lf_u_right].f), std::abs(p.f[lf_u_left].f));
+  u_max_ = std::max(u_max_, u);
+  u_interval_max_ = std::max(u_interval_max_, u);
 }
 
 // sum_{m,n} W_k,mn int u_m i_n over [a, b] for two weight sets k (int V_j i_j has the weights
@@ -344,6 +346,7 @@ void LoopRun::scan(double h, std::vector<double>& nodes, LoopPoint& pend) {
   LoopPoint* right = &pend;
   // an interval may be proved quiet (a polynomial one too: its bounds are then exact ranges of
   // the affine outputs): its start's values first, its jets only if the proof fails
+  u_interval_max_ = 0.0;
   node(0, *left, false);
   track(*left);
   for (int fn = 0; fn <= lf_bus; ++fn) last_cut_[fn] = *left;

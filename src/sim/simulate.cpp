@@ -342,9 +342,14 @@ SimulationResult simulate_powered(const Scenario& scenario, SampleSink* sink,
   const BatteryModel bm = make_battery_model(*scenario.battery);
   const bool stop = scenario.simulation.stop_at_cutoff;
   const IntegratorSettings set = integrator_settings(scenario);
-  // the closed forms do not take a battery (sim/drive_terms.hpp): named as their decline
+  // the closed form under speed control takes the pack beside it (sim/drive_terms.hpp,
+  // kSpeedControlScope); the open loop's declines it: named as its decline
   SolverDecline declined;
-  if (scenario.simulation.method == IntegratorMethod::automatic) declined = exact_decline(scenario, c);
+  if (scenario.simulation.method == IntegratorMethod::automatic) {
+    if (std::optional<SimulationResult> r = simulate_exact(scenario, c, sink, options, &declined)) {
+      return *std::move(r);
+    }
+  }
   if (!scenario.motion) {
     using System = PoweredSystem<DriveSystem, kStateSize>;
     System sys(DriveSystem(c, scenario.input_right, scenario.input_left), bm, stop);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ddmr/inputs/follower.hpp"
+#include "ddmr/model/battery.hpp"
 #include "ddmr/inputs/path.hpp"
 #include "ddmr/inputs/speed_plan.hpp"
 #include "ddmr/sim/simulate.hpp"
@@ -641,10 +642,6 @@ TEST(ExactControl, PowerTrainModesMatchTheOde) {
     s.robot.terrain.slope = 0.05;
     all.push_back({"slope_straight", s});
   }
-  // the rows every 10 us: the ODE's peaks are taken at its steps and rows, and the current's peak
-  // at a wheel's breakaway (a kink) is low by ~3e-6 of itself between rows 1 ms apart; at 10 us
-  // it is within 1e-9 of the closed form's
-  for (Case& k : all) k.scenario.simulation.output_interval = 1e-5;
   for (const Case& k : all) {
     SCOPED_TRACE(k.name);
     ASSERT_TRUE(exact_not_applicable_reason(k.scenario).empty()) << exact_not_applicable_reason(k.scenario);
@@ -685,8 +682,20 @@ TEST(ExactControl, PowerTrainModesMatchTheOde) {
     ASSERT_TRUE(ex->power_train && od.power_train);
     EXPECT_EQ(ex->power_train->current_limited_s, 0.0);
     EXPECT_NEAR(ex->tracking->final_position_error_m, od.tracking->final_position_error_m, kPose);
-    expect_peak("current", ex->peak.current_A, od.peak.current_A);
-    expect_peak("power", ex->peak.power_W, od.peak.power_W);
+    // the ODE's peaks are taken at its steps and rows: the current's peak at a wheel's breakaway
+    // (a kink) is low by up to 3e-6 of itself between rows 1 ms apart (below: at 10 us, within
+    // 1e-9 of the closed form's)
+    for (auto [what, x, y] : {std::tuple{"current", ex->peak.current_A, od.peak.current_A},
+                              {"power", ex->peak.power_W, od.peak.power_W}}) {
+      EXPECT_GE(x, y - kPeakBelow * y) << what;
+      EXPECT_LE(x, y + 1e-5 * y) << what;
+    }
+    if (k.name == "slope_straight") {
+      Scenario fine = k.scenario;
+      fine.simulation.output_interval = 1e-5;
+      const SimulationResult of = ode(fine, 1e-11, 1e-13);
+      EXPECT_NEAR(ex->peak.current_A, of.peak.current_A, 1e-8 * of.peak.current_A);
+    }
     // the closed form's own ledger closes to rounding
     EXPECT_LT(std::abs(a.balance_residual_J), 1e-11 * d);
   }
@@ -697,17 +706,122 @@ TEST(ExactControl, PowerTrainModesMatchTheOde) {
 // flow on the planar body. simulate() then gives the ODE's run and says why.
 TEST(ExactControl, PowerTrainModesItDoesNotCoverDeclineByName) {
   {
-    Scenario s = geared(make_trapezoid_motion(move(PathKind::straight, 3.0, 3.0, 0.1)), 4.0);
-    s.robot.driver.current_limit = 1.0;
+    Scenario s = geared(make_trapezoid_motion(move(PathKind::straight, 3.0, 3.0, 0.2)), 3.0);
+    s.robot.driver.current_limit = 3.0;
     SolverDecline why;
     EXPECT_FALSE(simulate_exact(s, make_drive_model(s.robot), nullptr, RunOptions{}, &why));
     EXPECT_NE(why.reason().find("reaches the driver's limit"), std::string::npos) << why.reason();
     EXPECT_EQ(why.keys(), std::vector<std::string_view>{"driver.current_limit"});
-    const SimulationResult r = simulate(s);
+    const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
     EXPECT_FALSE(r.solver.exact);
     ASSERT_TRUE(r.power_train.has_value());
     EXPECT_GT(r.power_train->current_limited_s, 0.0);
     EXPECT_EQ(r.solver.declined.reason(), why.reason());
+  }
+}
+
+// A [battery] under speed control (docs/exact.md, "The battery beside the closed form"): the drive
+// does not depend on the pack while no motor's voltage reaches its terminal voltage, so the closed
+// form solves the drive and the pack is integrated beside it over the exact bus power. The geared
+// robot on a Li-ion 7s2p pack with one RC pair, straight and on an arc: the drive's fields as on
+// the ideal supply, and the pack's report against dopri5 at rtol 1e-11 on the coupled system to
+// 1e-9 of itself (the pack's stepper runs at rtol 1e-10; measured 8e-11). Where the pack would
+// limit the drive, the closed form declines by name: a pack too small for the move (the clamp),
+// and a pack that reaches its cutoff during the run.
+BatteryParams liion_7s2p() {
+  BatteryParams b;
+  b.capacity_Ah = 3.0;
+  b.initial_soc = 0.9;
+  b.ocv_full = 4.15;
+  b.ocv_empty = 3.0;
+  b.resistance = 0.03;
+  b.rc = {RcPair{0.015, 2000.0}};
+  b.cutoff_voltage = 3.0;
+  b.cells_series = 7;
+  b.cells_parallel = 2;
+  return b;
+}
+
+TEST(ExactControl, PackBesideTheClosedFormMatchesTheOde) {
+  for (PathKind path : {PathKind::straight, PathKind::arc}) {
+    SCOPED_TRACE(path == PathKind::arc ? "arc" : "straight");
+    Scenario s = geared(make_trapezoid_motion(move(path, 3.0, 5.0, 0.25, 1.5)), 6.0);
+    s.battery = liion_7s2p();
+    s.robot.driver.regeneration = path == PathKind::arc;  // the brake resistor on the straight
+    ASSERT_TRUE(exact_not_applicable_reason(s).empty()) << exact_not_applicable_reason(s);
+    SolverDecline why;
+    const std::optional<SimulationResult> ex =
+        simulate_exact(s, make_drive_model(s.robot), nullptr, RunOptions{}, &why);
+    ASSERT_TRUE(ex.has_value()) << why.reason();
+    const SimulationResult od = ode(s, 1e-11, 1e-13);
+    ASSERT_TRUE(od.ok());
+    ASSERT_TRUE(ex->battery && od.battery);
+    const BatteryReport &a = *ex->battery, &b = *od.battery;
+    const double scale = b.chemical_energy_J;
+    for (auto [what, x, y] : {std::tuple{"chemical", a.chemical_energy_J, b.chemical_energy_J},
+                              {"terminal", a.terminal_energy_J, b.terminal_energy_J},
+                              {"r0", a.r0_loss_J, b.r0_loss_J}, {"rc", a.rc_loss_J, b.rc_loss_J},
+                              {"rc stored", a.rc_stored_J, b.rc_stored_J},
+                              {"charge limited", a.charge_limited_J, b.charge_limited_J}}) {
+      EXPECT_NEAR(x, y, 1e-9 * scale) << what;
+    }
+    EXPECT_NEAR(a.soc_final, b.soc_final, 1e-12);
+    EXPECT_NEAR(a.charge_Ah, b.charge_Ah, 1e-9 * b.charge_Ah);
+    EXPECT_NEAR(a.min_voltage_V, b.min_voltage_V, 1e-7 * b.min_voltage_V);  // both at their points
+    EXPECT_LT(std::abs(a.balance_residual_J), 1e-9 * scale);
+    // the pack's terminal energy is the bus's, by the closed form's own integrals
+    EXPECT_LT(std::abs(a.bus_residual_J), 1e-9 * scale);
+    EXPECT_FALSE(a.cutoff_time_s.has_value());
+    EXPECT_NEAR(ex->energy.net_J, od.energy.net_J, kSmooth * od.energy.drawn_J);
+    EXPECT_NEAR(ex->energy.bus_J, od.energy.bus_J, kSigned * od.energy.drawn_J);
+    // the rows carry the pack's voltage, current and state of charge
+    CollectSink rows;
+    const SimulationResult withrows = simulate(s, &rows);
+    ASSERT_TRUE(withrows.solver.exact);
+    ASSERT_FALSE(rows.rows.empty());
+    const Sample& last = rows.rows.back();
+    EXPECT_NEAR(last.soc, a.soc_final, 1e-12);
+    EXPECT_GT(last.battery_voltage_V, a.min_voltage_V);
+    double vmin = 1e300;
+    for (const Sample& r : rows.rows) vmin = std::min(vmin, r.battery_voltage_V);
+    // the rows (1 ms apart) see the lowest voltage at most as low as the pack's steps and rows
+    // do, and miss it by the voltage's change over a row (~4e-6 of it at the breakaway's kink)
+    EXPECT_GE(vmin, a.min_voltage_V - 1e-12);
+    EXPECT_NEAR(vmin, a.min_voltage_V, 1e-5 * vmin);
+  }
+}
+
+TEST(ExactControl, APackThatLimitsTheDriveDeclinesByName) {
+  {
+    // 2 cells in series: about 8 V, below what the move asks of the motors: the clamp
+    Scenario s = geared(make_trapezoid_motion(move(PathKind::straight, 3.0, 3.0, 0.25)), 3.0);
+    s.battery = liion_7s2p();
+    s.battery->cells_series = 2;
+    s.battery->cutoff_voltage = 2.0;
+    SolverDecline why;
+    EXPECT_FALSE(simulate_exact(s, make_drive_model(s.robot), nullptr, RunOptions{}, &why));
+    EXPECT_NE(why.reason().find("the pack's terminal voltage limits a motor's voltage"),
+              std::string::npos)
+        << why.reason();
+    EXPECT_EQ(why.keys(), std::vector<std::string_view>{"battery"});
+    const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
+    EXPECT_FALSE(r.solver.exact);
+    EXPECT_EQ(r.solver.declined.reason(), why.reason());
+  }
+  {
+    // a pack at its cutoff almost at once: declined where the closed form meets it
+    Scenario s = geared(make_trapezoid_motion(move(PathKind::straight, 3.0, 5.0, 0.25)), 6.0);
+    s.battery = liion_7s2p();
+    s.battery->initial_soc = 0.0005;
+    s.battery->capacity_Ah = 0.5;
+    SolverDecline why;
+    EXPECT_FALSE(simulate_exact(s, make_drive_model(s.robot), nullptr, RunOptions{}, &why));
+    EXPECT_TRUE(why.reason().find("cutoff") != std::string::npos ||
+                why.reason().find("empty") != std::string::npos)
+        << why.reason();
+    const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
+    ASSERT_TRUE(r.battery.has_value());
+    EXPECT_TRUE(r.battery->cutoff_time_s.has_value());
   }
 }
 

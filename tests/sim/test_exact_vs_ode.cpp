@@ -206,7 +206,10 @@ TEST(ExactVsOde, ABatteryDeclines) {
   Scenario s = paper();
   give_battery(s);
   EXPECT_FALSE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
-  EXPECT_EQ(exact_not_applicable_reason(s), "a battery (battery): no affine form inside a mode");
+  // the open loop's closed form does not integrate a pack beside it (the speed-controlled one
+  // does: tests/sim/test_exact_control.cpp, PackBesideTheClosedFormMatchesTheOde)
+  EXPECT_EQ(exact_not_applicable_reason(s),
+            "a battery (battery): the closed form does not integrate the pack beside the drive");
   // the run names it (summary.json solver.declined_by)
   const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
   ASSERT_TRUE(r.ok());

@@ -48,6 +48,9 @@ struct DriveTerm {
   int states;
   /// whether a run of this scenario has the term
   bool (*active)(const Scenario&, const DriveModel&);
+  /// the pack: it drives the bus only, while the driver does not clamp at its terminal voltage
+  /// (a closed form that takes it integrates it beside the drive, ClosedFormScope::pack)
+  bool pack = false;
 };
 
 namespace drive_terms {
@@ -98,7 +101,7 @@ inline constexpr std::array kDriveTerms = {
     DriveTerm{"electronics", {"electronics.power", ""}, "the electronics load", TermForm::affine, 0,
               [](const Scenario&, const DriveModel& c) { return c.electronics > 0.0; }},
     DriveTerm{"battery", {"battery", ""}, "a battery", TermForm::nonlinear, 0,
-              [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }},
+              [](const Scenario& s, const DriveModel&) { return s.battery.has_value(); }, true},
 };
 
 /// The term with that id (the id must exist: a wrong one fails loudly).
@@ -110,7 +113,17 @@ struct ClosedFormScope {
   int states;       ///< the most states of a term's own per wheel it solves
   std::string_view too_wide;   ///< why it declines a term of a wider form
   std::string_view no_state;   ///< why it declines a term with states of its own
-  bool takes(const DriveTerm& t) const { return t.form <= widest && t.states <= states; }
+  bool pack = false;           ///< it integrates a pack beside the drive (DriveTerm::pack)
+  std::string_view no_pack = "the closed form does not integrate the pack beside the drive";
+  bool takes(const DriveTerm& t) const {
+    if (t.pack) return pack && t.states <= states;
+    return t.form <= widest && t.states <= states;
+  }
+  /// Why it declines t (t not taken).
+  std::string_view why(const DriveTerm& t) const {
+    if (t.pack) return no_pack;
+    return t.form <= widest ? no_state : too_wide;
+  }
 };
 
 /// The open-loop closed form (voltage inputs, src/sim/exact_run.cpp): the power train's modes and
@@ -121,11 +134,12 @@ inline constexpr ClosedFormScope kOpenLoopScope{TermForm::heading, 1,
                                                 "the closed form has no state of its own for it"};
 /// The closed form under speed control (src/sim/exact_control.cpp): the power train's modes and
 /// events (stick and slip, the gear's direction of power flow); a slope while the heading is
-/// constant. It declines, when a run meets them, a held current, a stuck wheel beside a turning
-/// one and two gear directions on the planar body.
+/// constant; a pack beside it (src/sim/pack_beside.hpp). It declines, when a run meets them, a
+/// held current, two gear directions on the planar body, and the pack's clamp, cutoff or
+/// emptying.
 inline constexpr ClosedFormScope kSpeedControlScope{
     TermForm::heading, 0, "no affine form inside a mode",
-    "the closed form under speed control has no state of its own for it"};
+    "the closed form under speed control has no state of its own for it", true};
 
 /// Why a closed form did not solve a run: the keys to name, and one line for the terminal. It
 /// holds only views of static text and numbers (no allocation: batches of declined runs stay
