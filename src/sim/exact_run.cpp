@@ -29,7 +29,32 @@ ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
       interval_(options.output_clock ? s.simulation.output_interval : s.simulation.duration),
       stop_(options.stop), c_(c), acc_(c_) {
   q_ = c_.q;
-  if (c_.dynamics == DynamicsModel::per_wheel) {
+  hybrid_ = c_.is_hybrid();
+  brake_ = !c_.regeneration;
+  auto init_variants = [this](std::array<Mode, 5>& v, double J) {
+    v[0].init(c_, J, gear_factor(c_, true));
+    v[1].init(c_, J, gear_factor(c_, false));
+    v[2].init(c_, J, 1.0, true);
+    if (c_.has_current_limit() && c_.Bm > 0.0) {
+      v[3].init(c_, J, gear_factor(c_, true), false, true);
+      v[4].init(c_, J, gear_factor(c_, false), false, true);
+    }
+  };
+  for (int m = 0; m < 2; ++m) init_variants(variants_[m], c_.mode_inertia[m]);
+  // the planar body with one wheel held at rest: the other obeys its own row, of inertia
+  // M11 + J_d (drive_modes.hpp, mode_accelerations), in the wheels' own frame
+  if (c_.dynamics == DynamicsModel::planar && hybrid_) {
+    for (auto& v : variants_alone_) init_variants(v, c_.M11 + c_.Jd);
+  }
+  set_frame(c_.dynamics == DynamicsModel::per_wheel);
+  for (int m = 0; m < 2; ++m) mode_[m] = variants_[m][0];
+}
+
+void ExactRun::set_frame(bool wheels) {
+  if (frame_set_ && wheels == wheels_) return;
+  frame_set_ = true;
+  wheels_ = wheels;
+  if (wheels) {
     T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
     U_ = T_;
   } else {
@@ -37,17 +62,7 @@ ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
     T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
     U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
   }
-  hybrid_ = c_.is_hybrid();
-  brake_ = !c_.regeneration;
   for (int m = 0; m < 2; ++m) {
-    variants_[m][0].init(c_, c_.mode_inertia[m], gear_factor(c_, true));
-    variants_[m][1].init(c_, c_.mode_inertia[m], gear_factor(c_, false));
-    variants_[m][2].init(c_, c_.mode_inertia[m], 1.0, true);
-    if (c_.has_current_limit() && c_.Bm > 0.0) {
-      variants_[m][3].init(c_, c_.mode_inertia[m], gear_factor(c_, true), false, true);
-      variants_[m][4].init(c_, c_.mode_inertia[m], gear_factor(c_, false), false, true);
-    }
-    mode_[m] = variants_[m][0];
     weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
     speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
     yaw_coef_[m] = q_ * (T_[0][m] - T_[1][m]);
@@ -81,11 +96,16 @@ void ExactRun::begin_interval(double ta, double tb) {
     held_[j] = dm_.wheel[j].clip != 0;
     i_held_[j] = held_[j] ? dm_.wheel[j].clip * c_.current_limit : 0.0;
   }
+  // the planar body with one wheel held: each wheel its own mode
+  set_frame(c_.dynamics == DynamicsModel::per_wheel || dm_.wheel[0].stuck != dm_.wheel[1].stuck);
+  const bool alone = wheels_ && c_.dynamics == DynamicsModel::planar;
   for (int m = 0; m < 2; ++m) {
-    // per wheel, mode m is wheel m; planar, both wheels share the variant (mode_supported)
-    const WheelMode& wm = dm_.wheel[c_.dynamics == DynamicsModel::per_wheel ? m : 0];
+    // per wheel (or in the wheels' frame), mode m is wheel m; planar, both wheels share the
+    // variant (mode_supported)
+    const WheelMode& wm = dm_.wheel[wheels_ ? m : 0];
     const bool held = wm.clip != 0;
-    mode_[m] = variants_[m][wm.stuck ? 2 : (held ? 3 : 0) + (wm.motor_drives ? 0 : 1)];
+    const int k = wm.stuck ? 2 : (held ? 3 : 0) + (wm.motor_drives ? 0 : 1);
+    mode_[m] = alone ? variants_alone_[m][k] : variants_[m][k];
     const double w = U_[m][0] * wR_ + U_[m][1] * wL_;
     double i = inductive ? U_[m][0] * iR_ + U_[m][1] * iL_ : 0.0;
     double v0 = U_[m][0] * pr_.value + U_[m][1] * pl_.value;
@@ -112,11 +132,11 @@ void ExactRun::begin_interval(double ta, double tb) {
   for (int m = 0; m < 2; ++m) {
     if (yaw_coef_[m] != 0.0 && mode_[m].active()) yaw_zero_ = false;
   }
-  if (!yaw_zero_ && c_.dynamics == DynamicsModel::per_wheel && mode_[0].same_interval(mode_[1])) {
+  if (!yaw_zero_ && wheels_ && !alone && mode_[0].same_interval(mode_[1])) {
     yaw_zero_ = true;
   }
   mirrored_ = pr_.value == pl_.value && pr_.slope == pl_.slope &&
-              (c_.dynamics == DynamicsModel::per_wheel ? mode_[0].same_interval(mode_[1])
+              (wheels_ ? !alone && mode_[0].same_interval(mode_[1])
                                                        : !mode_[1].active());
 }
 
@@ -250,7 +270,10 @@ void ExactRun::integrate_energies(double h, const Point& pend) {
 bool ExactRun::mode_supported(const DriveMode& m) const {
   if (c_.dynamics == DynamicsModel::per_wheel) return true;
   const WheelMode &a = m.wheel[0], &b = m.wheel[1];
-  if (a.stuck != b.stuck) return false;
+  // one wheel held at rest: the other alone in the wheels' frame, unless its current is held
+  // too (held beside free couples nothing then, but the held variant of the free wheel alone is
+  // not formed)
+  if (a.stuck != b.stuck) return (a.stuck ? b : a).clip == 0;
   // both currents held at the limit or both free (one held beside one free couples the modes)
   if ((a.clip != 0) != (b.clip != 0)) return false;
   return a.stuck || gear_factor(c_, a.motor_drives) == gear_factor(c_, b.motor_drives);
@@ -259,9 +282,9 @@ bool ExactRun::mode_supported(const DriveMode& m) const {
 SolverDecline ExactRun::mode_decline(const DriveMode& m, double t) const {
   const WheelMode &a = m.wheel[0], &b = m.wheel[1];
   if (a.stuck != b.stuck)
-    return run_decline("one wheel stuck beside a turning one at t = {:g} s (the planar body "
-                       "couples them)",
-                       {t}, s_, c_, {"coulomb", "rolling"});
+    return run_decline("one wheel stuck beside a turning one whose current is held at the limit "
+                       "at t = {:g} s",
+                       {t}, s_, c_, {"current_limit"});
   if ((a.clip != 0) != (b.clip != 0))
     return run_decline("one motor's current held at the limit beside a free one at t = {:g} s "
                        "(the planar body couples them)",

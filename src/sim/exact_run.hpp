@@ -105,6 +105,12 @@ class ExactRun {
   bool hybrid_ = false;
   DriveMode dm_{};
   std::array<std::array<Mode, 5>, 2> variants_{};  // 3, 4: held at the current limit (eta_f, 1/eta_b)
+  // the planar body's one free wheel beside a held one (both entries alike: one per wheel)
+  std::array<std::array<Mode, 5>, 2> variants_alone_{};
+  bool wheels_ = false, frame_set_ = false;  // the modes' frame (set_frame)
+  /// The modes' frame: the wheels themselves (per wheel, or the planar body with one wheel held)
+  /// or the planar body's sum and difference; the weights that follow from it.
+  void set_frame(bool wheels);
   std::array<bool, 2> held_{};     // wheel j's current held at the limit in dm_
   std::array<double, 2> i_held_{};  // its current there, clip_j I_max, A
   std::array<double, 2> sigma_coef_{};

@@ -82,6 +82,14 @@ std::vector<Case> cases() {
       out.push_back({"static_stick" + sfx, s});
     }
     {
+      // one motor driven, the other at 0 V: the idle wheel stays held by static friction while
+      // the driven one slips, alone in the planar body's row of inertia M11 + J_d
+      Scenario s = power_train(L);
+      s.robot.motor.static_friction = 0.03;
+      s.input_left = ConstantSignal{0.0};
+      out.push_back({"one_wheel_held" + sfx, s});
+    }
+    {
       // gear loss only (no stiction): the wheel passes through 0 (a reversal)
       Scenario s = make_scenario(StepSignal{-18.0, 6.0, 2.0}, StepSignal{-18.0, 6.0, 2.0}, 5.0);
       s.robot.motor.inductance = L;
@@ -317,15 +325,21 @@ TEST(ExactPowerTrainDeclines, EachCaseItDoesNotCoverHasItsReason) {
   }
 }
 
-TEST(ExactPowerTrainDeclines, AStuckWheelBesideASlippingOneOnThePlanarBody) {
-  // one motor driven, the other at 0 V: the idle wheel stays stuck while the driven one slips,
-  // which couples the modes; the run is declined as it happens, with or without a sink, and the
-  // ODE path gives the result
+TEST(ExactPowerTrainDeclines, TwoGearDirectionsOnThePlanarBody) {
+  // the right motor drives on, the left one's voltage drops at 2 s: its wheel backdrives its gear
+  // while the right one's motor drives, and the planar body couples the two gear factors; the
+  // run is declined as it happens, with or without a sink, and the ODE path gives the result
   Scenario s = power_train(0.0);
-  s.robot.motor.static_friction = 0.03;
-  s.input_left = ConstantSignal{0.0};
+  s.input_right = ConstantSignal{12.0};
+  s.input_left = StepSignal{-12.0, 12.0, 2.0};
+  s.simulation.duration = 4.0;
   EXPECT_TRUE(exact_applicable(s));  // no static reason ...
-  EXPECT_FALSE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
+  SolverDecline why;
+  EXPECT_FALSE(simulate_exact(s, make_drive_model(s.robot), nullptr,
+                              RunOptions{.output_clock = false}, &why).has_value());
+  EXPECT_NE(why.reason().find("the two gears in different directions of power flow"),
+            std::string::npos)
+      << why.reason();
   CollectSink sink;
   EXPECT_FALSE(simulate_exact(s, &sink).has_value());  // ... and no row reached the sink
   EXPECT_TRUE(sink.rows.empty());
