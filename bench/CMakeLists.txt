@@ -54,5 +54,5 @@ target_link_libraries(ddmr_bench_path PRIVATE ddmr::inputs benchmark::benchmark
 # ---- end missions: paths
 # ---- the geared warehouse robot of issue 24 (docs/performance.md), CPU time per run
 add_executable(ddmr_bench_warehouse bench_warehouse.cpp)
-target_link_libraries(ddmr_bench_warehouse PRIVATE ddmr::sim benchmark::benchmark
+target_link_libraries(ddmr_bench_warehouse PRIVATE ddmr::sim ddmr::mission benchmark::benchmark
                       benchmark::benchmark_main ddmr_warnings)

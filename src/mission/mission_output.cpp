@@ -153,6 +153,10 @@ nlohmann::json leg_json(const LegResult& l) {
   j["soc_end"] = number_or_null(l.soc_end);
   j["cutoff"] = l.cutoff;
   j["end_pose"] = {{"x_m", l.end_pose.x}, {"y_m", l.end_pose.y}, {"heading_rad", l.end_pose.heading}};
+  // the motion run's path, as simulate's solver.path, solver.declined_by, solver.declined_reason
+  j["solver"] = {{"path", l.exact ? "exact" : "integrator"},
+                 {"declined_by", l.declined_by},
+                 {"declined_reason", l.declined_reason}};
   return j;
 }
 

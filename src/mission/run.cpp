@@ -214,6 +214,9 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
       }
       if (r.power_train) L.current_limited_s = r.power_train->current_limited_s;
       L.end_pose = Pose2{r.final.x_m, r.final.y_m, r.final.heading_rad};
+      L.exact = r.solver.exact;
+      for (std::string_view k : r.solver.declined.keys()) L.declined_by.emplace_back(k);
+      L.declined_reason = r.solver.declined.reason();
       if (r.battery) {
         L.soc_end = r.battery->soc_final;
         soc = r.battery->soc_final;

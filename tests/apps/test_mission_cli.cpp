@@ -182,6 +182,15 @@ TEST(MissionCli, TheDeliveryExampleRuns) {
   EXPECT_EQ(j["legs"].size(), 6u);
   EXPECT_LT(j["totals"]["soc_end"].get<double>(), 0.9);
   EXPECT_GT(j["totals"]["distance_m"].get<double>(), 20.0);
+  // each leg says how its motion was solved, and what declined the closed form: a path and its
+  // declining keys agree (integrator with keys and a reason, exact with none)
+  for (const json& l : j["legs"]) {
+    const std::string path = l["solver"]["path"].get<std::string>();
+    ASSERT_TRUE(path == "exact" || path == "integrator") << l.dump();
+    EXPECT_EQ(path == "integrator", !l["solver"]["declined_by"].empty()) << l.dump();
+    EXPECT_EQ(path == "integrator", !l["solver"]["declined_reason"].get<std::string>().empty())
+        << l.dump();
+  }
 }
 
 // ---- the mission report (docs/mission.md, "Outputs"; docs/figures.md)

@@ -126,6 +126,11 @@ struct LegResult {
   bool cutoff = false;             ///< the battery reached its cutoff in this leg
   Pose2 end_pose;                  ///< where the robot ended
   double end_position_error_m = 0.0;  ///< |end position - planned end|, m
+  /// the leg's motion run: solved in closed form, or by the integrator with the keys and the
+  /// reason that declined the closed form (summary.json legs[].solver, as simulate's solver.*)
+  bool exact = false;
+  std::vector<std::string> declined_by;
+  std::string declined_reason;
 };
 
 /// A mission's outcome.
