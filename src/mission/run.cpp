@@ -232,7 +232,7 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
           d.simulation.output_interval = std::max(d.simulation.output_interval, kSummaryRowInterval);
         LegRows dsink(f, rows, n, t0 + L.duration_s, e0 + r.energy.net_J, s0, L.duration_s, true);
         const SimulationResult w = simulate(d, &dsink, opt);
-        if (!w.ok()) {
+          if (!w.ok()) {
           stop(w, n, round, " dwell");
           return res;
         }

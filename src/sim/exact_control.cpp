@@ -108,8 +108,15 @@ void LoopRun::set_modes() {
   std::array<double, 2> force{};
   if (hybrid_) gravity_torques(c_, phi_a_, grav_[0], grav_[1]);
   for (int j = 0; j < 2; ++j) stuck_[j] = hybrid_ && dm_.wheel[j].stuck;
-  // the planar body with one wheel held: each wheel its own mode (the held one inactive)
-  set_frame(c_.dynamics == DynamicsModel::per_wheel || stuck_[0] != stuck_[1]);
+  // the planar body with one wheel held: each wheel its own mode (the held one inactive); with
+  // both slipping and the gears in different directions: the eigen frame
+  const int combo = two_gear_directions(dm_) ? (dm_.wheel[0].motor_drives ? 0 : 1) : -1;
+  if (combo >= 0) {
+    set_frame_to(Frame::eigen, combo);
+  } else {
+    set_frame(c_.dynamics == DynamicsModel::per_wheel || stuck_[0] != stuck_[1]);
+  }
+  const bool eigen = frame_ == Frame::eigen;
   const bool per_wheel = wheels_;
   for (int j = 0; j < 2; ++j) {
     const WheelMode& wm = dm_.wheel[j];
@@ -125,13 +132,15 @@ void LoopRun::set_modes() {
       continue;
     }
     if (hybrid_) {
-      force[j] = -wm.sigma * (gear_factor(c_, wm.motor_drives) * c_.tau_c + c_.tau_rr) + grav_[j];
+      const double g = gear_factor(c_, wm.motor_drives);
+      force[j] = -wm.sigma * (g * c_.tau_c + c_.tau_rr) + grav_[j];
+      if (eigen) force[j] /= g;  // the eigen frame's modes take U (f / g) (EigenFrame)
     }
   }
   for (int m = 0; m < 2; ++m) {
     // per wheel, mode m is wheel m; planar, both wheels share the variant (choose)
     const WheelMode& wm = dm_.wheel[per_wheel ? m : 0];
-    set_variant(m, hybrid_ && !wm.motor_drives ? 1 : 0);
+    if (!eigen) set_variant(m, hybrid_ && !wm.motor_drives ? 1 : 0);
     sigma_coef_[m] = 0.0;
     for (int j = 0; j < 2; ++j) {
       if (!stuck_[j]) sigma_coef_[m] += dm_.wheel[j].sigma * T_[j][m];
@@ -156,7 +165,7 @@ void LoopRun::set_modes() {
         ki * std::abs(x0.b) <= 1e-14 * ctl_.supply_voltage) {
       x0 = {};
     }
-    const double g = variant_gear_[variant_[m]] * c_.Kt / (R * J);
+    const double g = (eigen ? 1.0 : variant_gear_[variant_[m]]) * c_.Kt / (R * J);
     mode_[m].begin(x0, V2{g * v0 + fm / J, r0}, V2{g * v1, r1});
     // a transient of rounding size (the loops tracked exactly up to here: the state is the
     // particular solution but for the rounding of p0) is dropped, so that the interval is
@@ -241,12 +250,54 @@ SolverDecline LoopRun::mode_decline(const DriveMode& m, double t) const {
     return run_decline("a motor's current reaches the driver's limit at t = {:g} s (the closed "
                        "form under speed control has no held-current mode)",
                        {t}, s_, c_, {"current_limit"});
-  if (c_.dynamics == DynamicsModel::per_wheel || a.stuck || b.stuck) return {};
-  if (gear_factor(c_, a.motor_drives) != gear_factor(c_, b.motor_drives))
+  // two gear directions on the planar body: the eigen frame (its modes are stable by
+  // construction; one that is not, or not finite, declines)
+  if (two_gear_directions(m) && !const_cast<LoopRun*>(this)->eigen_frame(a.motor_drives ? 0 : 1).ok)
     return run_decline("the two gears in different directions of power flow at t = {:g} s (the "
-                       "planar body couples them)",
+                       "planar body couples them, and its eigen frame is not stable)",
                        {t}, s_, c_, {"gear_loss"});
   return {};
+}
+
+bool LoopRun::two_gear_directions(const DriveMode& m) const {
+  const WheelMode &a = m.wheel[0], &b = m.wheel[1];
+  return hybrid_ && c_.dynamics == DynamicsModel::planar && !a.stuck && !b.stuck &&
+         gear_factor(c_, a.motor_drives) != gear_factor(c_, b.motor_drives);
+}
+
+// The eigen frame (docs/exact.md, "Two gear directions on the planar body"): with a_j = g_j alpha,
+// alpha = K_t' (k_p + K_e') / R + B_m', the loops are M w' = -diag(a) w + kappa diag(a) z + ...,
+// kappa = K_t' k_i / (R alpha) the same on both wheels, so N = M^-1 diag(a) (real positive
+// eigenvalues: similar to the symmetric diag(a)^1/2 M^-1 diag(a)^1/2) decouples them: in
+// w = T w^, z = T z^ (T: N's eigenvectors) each mode is the 2 x 2 loop of J_k = alpha / lambda_k.
+const LoopRun::EigenFrame& LoopRun::eigen_frame(int combo) {
+  EigenFrame& e = eigen_[combo];
+  if (e.set) return e;
+  e.set = true;
+  const double alpha = c_.Kt * (ctl_.kp + c_.Ke) / c_.R + c_.Bm;
+  const double gR = gear_factor(c_, combo == 0), gL = gear_factor(c_, combo != 0);
+  const double d = c_.M11 + c_.Jd, o = c_.M12, det = d * d - o * o;
+  const double i11 = d / det, i12 = -o / det;
+  const double n11 = i11 * gR * alpha, n12 = i12 * gL * alpha, n21 = i12 * gR * alpha,
+               n22 = i11 * gL * alpha;
+  const double hd = 0.5 * (n11 - n22);
+  const double l1 = 0.5 * (n11 + n22) + std::sqrt(hd * hd + n12 * n21);
+  const double l2 = (n11 * n22 - n12 * n21) / l1;  // the product over l1: no cancellation
+  // an eigenvector of lambda: (n12, lambda - n11) or (lambda - n22, n21), the longer
+  auto vec = [&](double l) {
+    const std::array<double, 2> a{n12, l - n11}, b{l - n22, n21};
+    return std::hypot(a[0], a[1]) >= std::hypot(b[0], b[1]) ? a : b;
+  };
+  const std::array<double, 2> v1 = vec(l1), v2 = vec(l2);
+  e.T = {{{v1[0], v2[0]}, {v1[1], v2[1]}}};
+  const double dt = v1[0] * v2[1] - v2[0] * v1[1];
+  e.U = {{{v2[1] / dt, -v2[0] / dt}, {-v1[1] / dt, v1[0] / dt}}};
+  e.J = {alpha / l1, alpha / l2};
+  e.ok = std::isfinite(dt) && dt != 0.0 && l2 > 0.0 && std::isfinite(l1);
+  for (int k = 0; k < 2 && e.ok; ++k) {
+    e.ok = e.mode[k].init(closed_loop_matrix(c_, e.J[k], ctl_.kp, ctl_.ki, 1.0));
+  }
+  return e;
 }
 
 bool LoopRun::choose(double ta, const bool* fired) {
@@ -289,8 +340,9 @@ void LoopRun::set_events() {
       const double X = c_.tau_rr - grav_[j], Y = c_.tau_rr + grav_[j];
       const double fwd = c_.tau_s + (X > 0.0 ? X / c_.eta_f : X * c_.eta_b);
       const double back = c_.tau_s + (Y > 0.0 ? Y / c_.eta_f : Y * c_.eta_b);
-      ev_[n_ev_++] = {base + ev_break_fwd, j, fwd, 0.0, -c_.Kt, 0.0};
-      ev_[n_ev_++] = {base + ev_break_back, j, back, 0.0, c_.Kt, 0.0};
+      const int coupled = alone() ? 1 : 0;  // the other wheel slips beside it
+      ev_[n_ev_++] = {base + ev_break_fwd, j, fwd, 0.0, -c_.Kt, 0.0, coupled};
+      ev_[n_ev_++] = {base + ev_break_back, j, back, 0.0, c_.Kt, 0.0, -coupled};
       continue;
     }
     if (c_.has_stiction() || c_.has_gear_loss())
@@ -455,6 +507,63 @@ void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
   net_R_ += eR;
   net_L_ += eL;
   energy_a_ += eR + eL;
+  if (frame_ == Frame::eigen) {
+    eigen_quadratics(h, pend);
+  } else {
+    mode_quadratics(h, pend);
+  }
+  // a stuck wheel's copper: int i_j^2 = int u_j^2 / R^2 (no speed: nothing else)
+  for (int j = 0; j < 2; ++j) {
+    if (stuck_[j]) quadratics_[0].ii += stuck_wheel_[j].u_squared_integral(0.0, h) / (c_.R * c_.R);
+  }
+  // the interval's duration and the bus's negative part (the bus-side terms), once
+  quadratics_[0].duration += h;
+  quadratics_[0].bus_returned += brake_interval_;
+}
+
+// The eigen frame's modes are not orthogonal, and each wheel has its own gear factor: each
+// wheel's int i_j^2, int i_j w_j, int w_j^2 from the products of the modes' outputs,
+// sum_{m,n} T_jm T_jn int y_m y'_n, and int |w_j| = sigma_j sum_m T_jm int w_m, into the sums
+// of the wheel's gear variant.
+void LoopRun::eigen_quadratics(double h, const LoopPoint& pend) {
+  std::array<LoopMode::TransientIntegrals, 2> gi{}, gw{};
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    V2 H0, H1;
+    mode_[m].h_integrals(0.0, mode_[m].z0(), h, pend.h[m], H0, H1);
+    gi[m] = LoopMode::transient_integrals(i_[m], H0, H1);
+    gw[m] = LoopMode::transient_integrals(w_[m], H0, H1);
+  }
+  const auto d = LoopMode::power_integrals(0.0, h);
+  std::array<std::array<double, 2>, 2> ii{}, iw{}, ww{};
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active()) continue;
+    for (int n = 0; n < 2; ++n) {
+      if (!mode_[n].active()) continue;
+      const std::array<V2, 2> ha{mode_[m].z0(), mode_[n].z0()}, hb{pend.h[m], pend.h[n]};
+      ii[m][n] = LoopMode::product(i_[m], gi[m], i_[n], gi[n], d, sylvester(pk_ii, m, n), ha, hb);
+      iw[m][n] = LoopMode::product(i_[m], gi[m], w_[n], gw[n], d, sylvester(pk_iw, m, n), ha, hb);
+      ww[m][n] = LoopMode::product(w_[m], gw[m], w_[n], gw[n], d, sylvester(pk_ww, m, n), ha, hb);
+    }
+  }
+  for (int j = 0; j < 2; ++j) {
+    ModeQuadratics& q = quadratics_[dm_.wheel[j].motor_drives ? 0 : 1];
+    double wint = 0.0;
+    for (int m = 0; m < 2; ++m) {
+      if (!mode_[m].active()) continue;
+      wint += T_[j][m] * omega_integral(m, h, pend.h[m]);
+      for (int n = 0; n < 2; ++n) {
+        const double t = T_[j][m] * T_[j][n];
+        q.ii += t * ii[m][n];
+        q.iw += t * iw[m][n];
+        q.ww += t * ww[m][n];
+      }
+    }
+    q.w_abs += dm_.wheel[j].sigma * wint;
+  }
+}
+
+void LoopRun::mode_quadratics(double h, const LoopPoint& pend) {
   for (int m = 0; m < 2; ++m) {
     const LoopMode& md = mode_[m];
     if (!md.active()) continue;
@@ -475,13 +584,6 @@ void LoopRun::integrate_energies(double h, const LoopPoint& pend) {
     q.ww += wt * LoopMode::product(w_[m], gw, w_[m], gw, d, sylvester(pk_ww, m, m), ha, hb);
     if (sigma_coef_[m] != 0.0 && hybrid_) q.w_abs += sigma_coef_[m] * omega_integral(m, h, hb[0]);
   }
-  // a stuck wheel's copper: int i_j^2 = int u_j^2 / R^2 (no speed: nothing else)
-  for (int j = 0; j < 2; ++j) {
-    if (stuck_[j]) quadratics_[0].ii += stuck_wheel_[j].u_squared_integral(0.0, h) / (c_.R * c_.R);
-  }
-  // the interval's duration and the bus's negative part (the bus-side terms), once
-  quadratics_[0].duration += h;
-  quadratics_[0].bus_returned += brake_interval_;
 }
 
 std::optional<SimulationResult> LoopRun::run() {

@@ -54,6 +54,10 @@ struct LoopEvent {
   std::size_t index = 0;  ///< its place among the drive's event functions (WheelEvent)
   int wheel = 0;
   double k0 = 0.0, kw = 0.0, ki = 0.0, kv = 0.0;
+  /// A held wheel's breakaway beside a slipping one on the planar body (+1 forward, -1 back):
+  /// its acceleration there couples to the other wheel's torque through M12, so the function is
+  /// drive_modes.hpp's breakaway_acceleration itself (k0 then only scales rounding)
+  int coupled = 0;
 };
 
 /// A wheel held at rest by static friction (w = 0) on an interval: its integral and output are
@@ -218,25 +222,43 @@ class LoopRun {
   }
 
   /// The modes' frame: the wheels themselves (per wheel, or one wheel of the planar body held at
-  /// rest) or the sum and difference of the planar body; the weights that follow from it.
-  void set_frame(bool wheels) {
-    if (frame_set_ && wheels == wheels_) return;
-    frame_set_ = true;
-    wheels_ = wheels;
-    if (wheels) {
+  /// rest), the sum and difference of the planar body, or, on the planar body with the two gears
+  /// in different directions (gear factors g_R != g_L), the eigenvectors of
+  /// N = (M + J_d 1)^-1 diag(g_j alpha) (set_modes); the weights that follow from it.
+  enum class Frame { none, sum_difference, wheels, eigen };
+  void set_frame(bool wheels) { set_frame_to(wheels ? Frame::wheels : Frame::sum_difference, -1); }
+  void set_frame_to(Frame f, int combo) {
+    if (f == frame_ && combo == combo_) return;
+    frame_ = f;
+    combo_ = combo;
+    wheels_ = f == Frame::wheels;
+    if (f == Frame::wheels) {
       T_ = {{{1.0, 0.0}, {0.0, 1.0}}};
       U_ = T_;
-    } else {
+    } else if (f == Frame::sum_difference) {
       // w_R = (s + d)/2, w_L = (s - d)/2
       T_ = {{{0.5, 0.5}, {0.5, -0.5}}};
       U_ = {{{1.0, 1.0}, {1.0, -1.0}}};
+    } else {
+      const EigenFrame& e = eigen_frame(combo);
+      T_ = e.T;
+      U_ = e.U;
     }
     for (int m = 0; m < 2; ++m) {
       weight_[m] = T_[0][m] * T_[0][m] + T_[1][m] * T_[1][m];
       speed_coef_[m] = 0.5 * c_.r * (T_[0][m] + T_[1][m]);
       yaw_coef_[m] = c_.q * (T_[0][m] - T_[1][m]);
       variant_[m] = -1;  // the modes' matrices are the frame's
-      set_variant(m, 0);
+      for (int n = 0; n < 2; ++n) {
+        has_X_[m][n] = false;
+        for (auto& kind : sylvester_) kind[m][n].set = false;
+      }
+      if (f == Frame::eigen) {
+        mode_[m] = eigen_frame(combo).mode[m];
+        variant_[m] = 2 + combo;
+      } else {
+        set_variant(m, 0);
+      }
     }
     // int P_j = sum_{m,n} T_jm T_jn int u_m i_n; P's weights are the sum over the wheels
     for (int j = 0; j < 2; ++j) {
@@ -249,7 +271,10 @@ class LoopRun {
   /// Whether the frame is the planar body's one wheel alone (the other held).
   bool alone() const { return wheels_ && c_.dynamics == DynamicsModel::planar; }
   /// The mode inertia of mode m in the frame.
-  double mode_inertia(int m) const { return alone() ? c_.M11 + c_.Jd : c_.mode_inertia[m]; }
+  double mode_inertia(int m) const {
+    if (frame_ == Frame::eigen) return eigen_[combo_].J[m];
+    return alone() ? c_.M11 + c_.Jd : c_.mode_inertia[m];
+  }
 
   /// False if a closed-loop matrix is not stable (the run cannot start).
   bool ok() const { return ok_; }
@@ -268,6 +293,10 @@ class LoopRun {
   /// `fired` (null: a start or a corner); false if the closed form has no mode for it (declined_).
   bool choose(double ta, const bool* fired);
   SolverDecline mode_decline(const DriveMode& m, double t) const;
+  /// Both wheels of the planar body slipping with different gear factors.
+  bool two_gear_directions(const DriveMode& m) const;
+  void eigen_quadratics(double h, const LoopPoint& pend);
+  void mode_quadratics(double h, const LoopPoint& pend);
   void set_variant(int m, int k);
   void set_events();
   double event_value(const LoopEvent& e, const LoopPoint& p, double* d, double* dd) const;
@@ -341,7 +370,21 @@ class LoopRun {
   /// (1: g = 1/eta_b), and which one mode_[m] is
   std::array<std::array<LoopMode, 2>, 2> variants_{};
   std::array<LoopMode, 2> variant_alone_{};  // the planar body's one free wheel, per variant
-  bool wheels_ = false, frame_set_ = false;  // the frame (set_frame)
+  bool wheels_ = false;  // the frame is the wheels'
+  Frame frame_ = Frame::none;
+  int combo_ = -1;  // the eigen frame's gear combination: 0 (R forward, L back), 1 (the other)
+  /// The eigen frame of a gear combination: w = T w^, its modes x^_k = (w^_k, z^_k) with
+  /// J w^_k' = (K_t'/R)(V_ff + k_p r + k_i z - (k_p + K_e') w)^_k - B_m' w^_k + (U f/g)_k,
+  /// J = alpha / lambda_k (docs/exact.md, "Two gear directions on the planar body").
+  struct EigenFrame {
+    bool set = false;
+    bool ok = false;
+    std::array<std::array<double, 2>, 2> T{}, U{};
+    std::array<double, 2> J{};
+    std::array<LoopMode, 2> mode{};
+  };
+  std::array<EigenFrame, 2> eigen_{};
+  const EigenFrame& eigen_frame(int combo);
   std::array<double, 2> variant_gear_{1.0, 1.0};
   std::array<int, 2> variant_{0, 0};
   bool hybrid_ = false;  // the power train has modes (c_.is_hybrid())

@@ -607,6 +607,33 @@ namespace ddmr::exact_detail {
 // y = k0 + kw w_j + ki i_j + kv u_j and its first two time derivatives at p.
 double LoopRun::event_value(const LoopEvent& e, const LoopPoint& p, double* d, double* dd) const {
   const int j = e.wheel;
+  if (e.coupled != 0) {
+    // -a^+ or a^- of the held wheel (drive_modes.hpp, as drive_event_values), the controller's
+    // outputs the requested voltages; affine in (u, w) inside its gear branch, so its rates are
+    // its change along (u', w') and (u'', w'') over a step small enough to stay in the branch
+    auto g = [&](double uR, double uL, double wR, double wL) {
+      DriveInputs in;
+      in.V = {uR, uL};
+      in.w = {wR, wL};
+      in.heading = phi_a_;
+      const DriveEval ev = evaluate_drive(c_, dm_, in);
+      const double a = breakaway_acceleration(c_, dm_, static_cast<std::size_t>(j), e.coupled, in, ev);
+      return e.coupled > 0 ? -a : a;
+    };
+    const Jet &uR = p.f[lf_u_right], &uL = p.f[lf_u_left];
+    const double v = g(uR.f, uL.f, p.w[0].f, p.w[1].f);
+    const double size = 1.0 + std::max({std::abs(uR.f), std::abs(uL.f), std::abs(p.w[0].f),
+                                        std::abs(p.w[1].f)});
+    auto along = [&](double a, double b, double c, double e2) {
+      const double n = std::max({std::abs(a), std::abs(b), std::abs(c), std::abs(e2)});
+      if (!(n > 0.0)) return 0.0;
+      const double eps = 1e-7 * size / n;
+      return (g(uR.f + eps * a, uL.f + eps * b, p.w[0].f + eps * c, p.w[1].f + eps * e2) - v) / eps;
+    };
+    if (d != nullptr) *d = along(uR.d, uL.d, p.w[0].d, p.w[1].d);
+    if (dd != nullptr) *dd = along(uR.dd, uL.dd, p.w[0].dd, p.w[1].dd);
+    return v;
+  }
   const Jet& u = p.f[j == 0 ? lf_u_right : lf_u_left];
   if (d != nullptr) *d = e.kw * p.w[j].d + e.ki * p.i[j].d + e.kv * u.d;
   if (dd != nullptr) *dd = e.kw * p.w[j].dd + e.ki * p.i[j].dd + e.kv * u.dd;
@@ -623,6 +650,7 @@ bool LoopRun::events_excluded(double h) const {
   for (int m = 0; m < 2; ++m) B[m] = mode_[m].active() ? mode_[m].transient_bound(h) : 0.0;
   for (std::size_t k = 0; k < n_ev_; ++k) {
     const LoopEvent& e = ev_[k];
+    if (e.coupled != 0) return false;  // (no affine bound: the walk decides)
     const int j = e.wheel;
     double lo = 0.0;
     if (stuck_[j]) {

@@ -325,8 +325,10 @@ void ExactRun::set_events() {
       const double X = c_.tau_rr - grav_[j], Y = c_.tau_rr + grav_[j];
       const double fwd = c_.tau_s + (X > 0.0 ? X / c_.eta_f : X * c_.eta_b);
       const double back = c_.tau_s + (Y > 0.0 ? Y / c_.eta_f : Y * c_.eta_b);
-      ev_[n_ev_++] = {base + ev_break_fwd, j, fwd, 0.0, -c_.Kt};
-      ev_[n_ev_++] = {base + ev_break_back, j, back, 0.0, c_.Kt};
+      // the other wheel slipping beside it on the planar body: the coupled acceleration
+      const int coupled = wheels_ && c_.dynamics == DynamicsModel::planar ? 1 : 0;
+      ev_[n_ev_++] = {base + ev_break_fwd, j, fwd, 0.0, -c_.Kt, 0.0, coupled};
+      ev_[n_ev_++] = {base + ev_break_back, j, back, 0.0, c_.Kt, 0.0, -coupled};
       continue;
     }
     if (c_.has_stiction() || c_.has_gear_loss()) ev_[n_ev_++] = {base + ev_stop, j, 0.0, 1.0 * wm.sigma, 0.0};

@@ -43,6 +43,10 @@ struct EventFn {
   int wheel = 0;
   double k0 = 0.0, kw = 0.0, ki = 0.0;
   double kv = 0.0;  ///< times the requested voltage V_j (the current limit's events)
+  /// A held wheel's breakaway beside a slipping one on the planar body (+1 forward, -1 back):
+  /// drive_modes.hpp's breakaway_acceleration itself, coupled to the other wheel's torque
+  /// through M12 (k0 then only scales rounding)
+  int coupled = 0;
 };
 
 /// The whole solver state of one run.

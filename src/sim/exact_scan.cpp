@@ -230,6 +230,48 @@ double ExactRun::event_value(const EventFn& e, const Point& p, double* d, double
   const int j = e.wheel;
   const ModeValue &a = p.mode[0], &b = p.mode[1];
   const double tj0 = T_[j][0], tj1 = T_[j][1];
+  if (e.coupled != 0) {
+    // -a^+ or a^- of the held wheel (drive_modes.hpp, as drive_event_values) at the requested
+    // voltages, speeds and currents; affine in them inside its gear branch, so its rates are its
+    // change along their first and second derivatives over a step small enough to stay in it
+    // (a held current's voltage is not needed: a held wheel beside a held current declines)
+    auto g = [&](const std::array<double, 6>& x) {
+      DriveInputs in;
+      in.V = {x[0], x[1]};
+      in.w = {x[2], x[3]};
+      in.i = {x[4], x[5]};
+      in.heading = phi_a_;
+      const DriveEval ev = evaluate_drive(c_, dm_, in);
+      const double acc = breakaway_acceleration(c_, dm_, static_cast<std::size_t>(j), e.coupled, in, ev);
+      return e.coupled > 0 ? -acc : acc;
+    };
+    auto wheel = [&](double ma, double mb, int k) { return T_[k][0] * ma + T_[k][1] * mb; };
+    const std::array<double, 6> x{pr_.value + pr_.slope * p.tau, pl_.value + pl_.slope * p.tau,
+                                  wheel(a.w, b.w, 0), wheel(a.w, b.w, 1),
+                                  p.f[fn_current_right], p.f[fn_current_left]};
+    const double v = g(x);
+    auto along = [&](const std::array<double, 6>& dx) {
+      double n = 0.0, size = 1.0;
+      for (int k = 0; k < 6; ++k) {
+        n = std::max(n, std::abs(dx[k]));
+        size = std::max(size, 1.0 + std::abs(x[k]));
+      }
+      if (!(n > 0.0)) return 0.0;
+      const double eps = 1e-7 * size / n;
+      std::array<double, 6> y = x;
+      for (int k = 0; k < 6; ++k) y[k] += eps * dx[k];
+      return (g(y) - v) / eps;
+    };
+    if (d != nullptr) {
+      *d = along({pr_.slope, pl_.slope, wheel(a.dw, b.dw, 0), wheel(a.dw, b.dw, 1),
+                  p.d[fn_current_right], p.d[fn_current_left]});
+    }
+    if (dd != nullptr) {
+      *dd = along({0.0, 0.0, wheel(a.ddw, b.ddw, 0), wheel(a.ddw, b.ddw, 1),
+                   p.dd[fn_current_right], p.dd[fn_current_left]});
+    }
+    return v;
+  }
   const int fi = j == 0 ? fn_current_right : fn_current_left;
   const AffinePiece& v = j == 0 ? pr_ : pl_;  // the requested voltage
   if (d != nullptr) *d = e.kw * (tj0 * a.dw + tj1 * b.dw) + e.ki * p.d[fi] + e.kv * v.slope;

@@ -312,3 +312,72 @@ TEST(MissionRun, BatchGivesTheSameResultsForAnyThreadCount) {
 }
 
 }  // namespace
+
+namespace {
+
+// The geared warehouse robot of issue 24 (bench/bench_cases.hpp's values) on a two-leg
+// pure-pursuit mission with dwells and a 20 kg pickup, turning at rounded corners: its legs run in
+// closed form (speed control with the power train's modes; the two gears in different directions
+// of power flow in the turns, the eigen frame; the pack beside it), and agree with the same
+// mission on dopri5 at rtol 1e-11. The follower's commands feed the state back at 20 Hz, so the
+// agreement is the ODE's own error carried through a stable loop: 1e-8 of the energy drawn
+// (measured ~1e-10), the end pose to 1e-8 m.
+std::string warehouse_mission(bool battery) {
+  std::string t =
+      "[motor]\nresistance = 0.6\ntorque_constant = 0.0302\nback_emf_constant = 0.0302\n"
+      "rotor_inertia = 1.2e-5\nviscous_friction = 2e-6\ncoulomb_friction = 0.004\n"
+      "static_friction = 0.005\n[gear]\nratio = 24.0\nefficiency = 0.82\n"
+      "backdrive_efficiency = 0.7\n[wheel]\nradius = 0.075\nmass = 1.0\n"
+      "rolling_resistance = 0.012\n[geometry]\nwheel_separation = 0.42\n[chassis]\nmass = 38.0\n"
+      "[driver]\nresistance = 0.05\ncurrent_limit = 12.0\n[electronics]\npower = 5.0\n"
+      "[supply]\nvoltage = 24.0\n"
+      "[limits]\nmax_speed = 0.8\nmax_accel = 0.5\nmax_decel = 0.5\ncorner_radius = 0.5\n"
+      "[follower]\ntype = \"pure_pursuit\"\n"
+      "[[leg]]\nwaypoints = [[6.0, 0.0], [6.0, 3.0]]\ndwell = 10.0\n"
+      "[[leg]]\npayload_mass = 20.0\nwaypoints = [[0.0, 3.0], [0.0, 0.0]]\ndwell = 5.0\n";
+  if (battery) {
+    t += "[battery]\ncapacity = 3.0\ninitial_soc = 0.9\nocv = [{ soc = 0.0, voltage = 3.0 }, "
+         "{ soc = 1.0, voltage = 4.15 }]\nresistance = 0.03\n"
+         "rc = [{ resistance = 0.015, capacitance = 2000.0 }]\ncutoff_voltage = 3.0\n"
+         "cells_series = 7\ncells_parallel = 2\n";
+  }
+  return t;
+}
+
+TEST(MissionRun, TheGearedRobotsLegsRunInClosedFormAndAgreeWithTheOde) {
+  for (bool battery : {false, true}) {
+    SCOPED_TRACE(battery ? "on its pack" : "ideal supply");
+    const MissionResult ex = ddmr::run_mission(load_mission_text(warehouse_mission(battery), "w.toml"));
+    ASSERT_TRUE(ex.ok()) << ex.failure;
+    const MissionResult od = ddmr::run_mission(load_mission_text(
+        warehouse_mission(battery), "w.toml",
+        {"simulation.method=dopri5", "simulation.rtol=1e-11", "simulation.atol=1e-13"}));
+    ASSERT_TRUE(od.ok()) << od.failure;
+    ASSERT_EQ(ex.legs.size(), 2u);
+    ASSERT_EQ(od.legs.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const ddmr::LegResult &a = ex.legs[i], &b = od.legs[i];
+      EXPECT_TRUE(a.exact) << i << ": " << a.declined_reason;
+      EXPECT_FALSE(b.exact);
+      EXPECT_TRUE(b.declined_by.empty());  // an explicit method declines nothing
+      const double d = b.energy.drawn_J;
+      EXPECT_NEAR(a.energy.net_J, b.energy.net_J, 1e-8 * d) << i;
+      EXPECT_NEAR(a.energy.drawn_J, b.energy.drawn_J, 1e-8 * d) << i;
+      EXPECT_NEAR(a.energy.gear_loss_J, b.energy.gear_loss_J, 1e-8 * d) << i;
+      EXPECT_NEAR(a.energy.coulomb_loss_J, b.energy.coulomb_loss_J, 1e-8 * d) << i;
+      EXPECT_NEAR(a.energy.bus_J, b.energy.bus_J, 1e-8 * d) << i;
+      EXPECT_NEAR(a.end_pose.x, b.end_pose.x, 1e-8) << i;
+      EXPECT_NEAR(a.end_pose.y, b.end_pose.y, 1e-8) << i;
+      EXPECT_NEAR(a.distance_m, b.distance_m, 1e-8) << i;
+      if (battery) {
+        ASSERT_TRUE(a.soc_end && b.soc_end);
+        EXPECT_NEAR(*a.soc_end, *b.soc_end, 1e-11) << i;
+        // the chemical energy includes the dwell, standing on its pack: the open loop's closed
+        // form does not take the pack, so the dwell is the ODE's at the scenario's rtol 1e-8
+        EXPECT_NEAR(a.chemical_J, b.chemical_J, 2e-8 * b.chemical_J) << i;
+      }
+    }
+  }
+}
+
+}  // namespace

@@ -88,6 +88,17 @@ std::vector<Case> cases() {
       s.robot.motor.static_friction = 0.03;
       s.input_left = ConstantSignal{0.0};
       out.push_back({"one_wheel_held" + sfx, s});
+      // the idle motor's voltage ramps up: its wheel breaks away while the other slips, the
+      // breakaway coupled to the other wheel's torque through M12
+      // (the driven one held at 12 V, so that both gears stay forward: two directions on the
+      // planar body decline the open loop's closed form)
+      RampSignal ramp;
+      ramp.height = 12.0;
+      ramp.duration = 8.0;
+      s.input_right = ConstantSignal{12.0};
+      s.input_left = ramp;
+      s.simulation.duration = 8.0;
+      out.push_back({"coupled_breakaway" + sfx, s});
     }
     {
       // gear loss only (no stiction): the wheel passes through 0 (a reversal)
