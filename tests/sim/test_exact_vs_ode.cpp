@@ -14,6 +14,7 @@
 #include <string>
 
 #include "ddmr/inputs/profile.hpp"
+#include "ddmr/inputs/speed_plan.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/sim/exact.hpp"
 #include "ddmr/sim/keys.hpp"
@@ -349,6 +350,76 @@ TEST(ExactVsOde, SpeedControlFromRestWithGearLossRuns) {
                 static_cast<unsigned long long>(r.solver.stats.events),
                 std::abs(r.energy.balance_residual_J) / r.energy.drawn_J);
   }
+}
+
+}  // namespace
+}  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+/// The paper robot under speed control on an arc (both wheels forward, unequal): the closed form
+/// under speed control (docs/exact.md, "Speed control").
+Scenario controlled_arc() {
+  Scenario s = paper();
+  TrapezoidRequest q;
+  q.path = PathKind::arc;
+  q.target = 1.5;
+  q.radius = 1.0;
+  q.duration = 4.0;
+  q.accel_fraction = 0.3;
+  q.max_speed = q.max_accel = std::numeric_limits<double>::quiet_NaN();
+  s.motion = MotionSpec{make_trapezoid_motion(q), q, {}};
+  s.simulation.duration = 5.0;
+  return s;
+}
+
+// Every registry number key moved on the speed-controlled arc: the closed form declines, naming
+// the keys, or agrees with dopri5 / rosenbrock4 at rtol 1e-12 to 1e-8 of the energy drawn (and
+// the pack's chemical energy, with a battery). The keys it declines are exactly the terms it does
+// not take (a centre of mass off the axle, a Stribeck curve, the inductance) and a slope, which
+// turns with the heading on the arc (declined at run time); the power train's modes, the current
+// limit (not reached here), the pack beside it and every other key agree.
+TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgreesUnderSpeedControl) {
+  std::set<std::string> declined;
+  for (const ScenarioKey& k : scenario_key_registry()) {
+    if (k.kind != KeyKind::number && k.kind != KeyKind::optional_number) continue;
+    const auto it = moves().find(std::string(k.key));
+    ASSERT_NE(it, moves().end()) << k.key;
+    Scenario s = controlled_arc();
+    it->second.context(s);
+    k.set(s, it->second.value(k.get(s)));
+    if (k.key == std::string_view("simulation.duration")) s.simulation.duration = 5.0 * 1.3;
+    SolverDecline why;
+    const auto ex = simulate_exact(s, make_drive_model(s.robot), nullptr,
+                                   RunOptions{.output_clock = false}, &why);
+    if (!ex) {
+      declined.insert(std::string(k.key));
+      EXPECT_FALSE(why.keys().empty()) << k.key << ": a decline names its keys";
+      continue;
+    }
+    const SimulationResult r = ode(s);
+    ASSERT_TRUE(r.ok()) << k.key << ": " << r.failure_cause;
+    const double tol = 1e-8 * r.energy.drawn_J;
+    EXPECT_NEAR(ex->energy.drawn_J, r.energy.drawn_J, tol) << k.key;
+    EXPECT_NEAR(ex->energy.returned_J, r.energy.returned_J, tol) << k.key;
+    EXPECT_NEAR(ex->energy.net_J, r.energy.net_J, tol) << k.key;
+    EXPECT_NEAR(ex->energy.source_J, r.energy.source_J, tol) << k.key;
+    EXPECT_NEAR(ex->energy.bus_J, r.energy.bus_J, tol) << k.key;
+    EXPECT_NEAR(ex->final.x_m, r.final.x_m, 1e-8) << k.key;
+    EXPECT_NEAR(ex->final.y_m, r.final.y_m, 1e-8) << k.key;
+    ASSERT_EQ(ex->battery.has_value(), r.battery.has_value()) << k.key;
+    if (r.battery) {
+      EXPECT_NEAR(ex->battery->chemical_energy_J, r.battery->chemical_energy_J,
+                  1e-8 * r.battery->chemical_energy_J)
+          << k.key;
+      EXPECT_NEAR(ex->battery->soc_final, r.battery->soc_final, 1e-11) << k.key;
+    }
+  }
+  const std::set<std::string> expected = {"chassis.com_offset", "payload.offset",
+                                          "motor.stribeck_speed", "motor.inductance",
+                                          "terrain.slope", "terrain.slope_heading"};
+  EXPECT_EQ(declined, expected);
 }
 
 }  // namespace
