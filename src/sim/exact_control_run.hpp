@@ -303,6 +303,9 @@ class LoopRun {
   /// True if bounds on the interval (affine parts and the transients' bounds, a stuck wheel's
   /// quadratic exactly) keep every event function above 0: then none fires.
   bool events_excluded(double h) const;
+  /// True if bounds on the piece between two nodes keep event e above 0 there (its dip then
+  /// needs no search).
+  bool dip_excluded(const LoopEvent& e, const LoopPoint& a, const LoopPoint& b) const;
   bool find_event(double h, std::vector<double>& nodes, double& t_event,
                   std::array<bool, kDriveEventCount>& fired);
   /// int_a^b of the stuck wheels' share of P_R (fn 0), P_L (1) or P (2).

@@ -686,6 +686,27 @@ bool LoopRun::events_excluded(double h) const {
   return true;
 }
 
+bool LoopRun::dip_excluded(const LoopEvent& e, const LoopPoint& a, const LoopPoint& b) const {
+  if (e.coupled != 0 || stuck_[e.wheel]) return false;
+  // the function's affine part at both nodes, less |c| times a bound on each mode's transient
+  // from the first node over the piece: above 0, the dip cannot reach a root
+  const int j = e.wheel;
+  const double span = b.tau - a.tau;
+  double a0 = e.k0, a1 = e.k0, spread = 0.0;
+  for (int m = 0; m < 2; ++m) {
+    if (!mode_[m].active() || T_[j][m] == 0.0) continue;
+    const double t = T_[j][m];
+    const double c0 = e.kw * w_[m].c0 + e.ki * i_[m].c0 + e.kv * u_[m].c0;
+    const double c1 = e.kw * w_[m].c1 + e.ki * i_[m].c1 + e.kv * u_[m].c1;
+    const V2 cv = e.kw * cw_ + e.ki * ci_ + e.kv * cu_;
+    a0 += t * (c0 + c1 * a.tau);
+    a1 += t * (c0 + c1 * b.tau);
+    spread += std::abs(t) * LoopMode::norm(cv) * mode_[m].transient_bound_from(a.h[m], span);
+  }
+  const double lo = std::min(a0, a1) - spread;
+  return lo > 1e-9 * (std::abs(e.k0) + std::abs(lo));
+}
+
 bool LoopRun::find_event(double h, std::vector<double>& nodes, double& t_event,
                          std::array<bool, kDriveEventCount>& fired) {
   // every function bounded away from 0 on the interval: no event, without the walk
@@ -738,7 +759,7 @@ bool LoopRun::find_event(double h, std::vector<double>& nodes, double& t_event,
       double tk = -1.0;
       if (gb < 0.0) {
         tk = bracketed_newton(*a, *b, rel, ev, value, slope, pr);
-      } else if (ga[k] > 0.0 && da[k] < 0.0 && db > 0.0) {
+      } else if (ga[k] > 0.0 && da[k] < 0.0 && db > 0.0 && !dip_excluded(e, *a, *b)) {
         // a dip between the nodes: the minimum, and a root before it if it is below rounding
         // (1e-12 of the function's terms)
         bracketed_newton(*a, *b, 1e-12, ev, slope, curvature, pc);

@@ -146,6 +146,16 @@ class LoopMode {
     return nz + std::min(h, c) * na;
   }
 
+  /// A bound on |e^{A s} h| over 0 <= s <= span for the transient h at a node (as
+  /// transient_bound, from that node).
+  double transient_bound_from(V2 h, double span) const {
+    if (!transient_) return 0.0;
+    const double shift = complex_ ? mu_ : slow_;
+    const V2 ah = M2{A_.a11 - shift, A_.a12, A_.a21, A_.a22 - shift} * h;
+    const double c = complex_ ? 1.0 / nu_ : 1.0 / (std::exp(1.0) * std::abs(slow_));
+    return norm(h) + std::min(span, c) * norm(ah);
+  }
+
   /// |v|: sqrt of the sum of squares where that neither overflows nor underflows (the envelope
   /// needs a true upper bound), else hypot.
   static double norm(V2 v) {
