@@ -244,7 +244,7 @@ void LoopRun::set_variant(int m, int k) {
 // The closed form covers a mode of the planar body only if both wheels share the variant: both
 // stuck, or both slipping with the same gear factor (then the sum and difference decouple); per
 // wheel, every combination. A current held at the limit is not covered.
-SolverDecline LoopRun::mode_decline(const DriveMode& m, double t) const {
+SolverDecline LoopRun::mode_decline(const DriveMode& m, double t) {
   const WheelMode &a = m.wheel[0], &b = m.wheel[1];
   if (a.clip != 0 || b.clip != 0)
     return run_decline("a motor's current reaches the driver's limit at t = {:g} s (the closed "
@@ -252,7 +252,7 @@ SolverDecline LoopRun::mode_decline(const DriveMode& m, double t) const {
                        {t}, s_, c_, {"current_limit"});
   // two gear directions on the planar body: the eigen frame (its modes are stable by
   // construction; one that is not, or not finite, declines)
-  if (two_gear_directions(m) && !const_cast<LoopRun*>(this)->eigen_frame(a.motor_drives ? 0 : 1).ok)
+  if (two_gear_directions(m) && !eigen_frame(a.motor_drives ? 0 : 1).ok)
     return run_decline("the two gears in different directions of power flow at t = {:g} s (the "
                        "planar body couples them, and its eigen frame is not stable)",
                        {t}, s_, c_, {"gear_loss"});

@@ -292,7 +292,8 @@ class LoopRun {
   /// The power train's mode at the state at ta (select_mode, as the ODE path), after the events
   /// `fired` (null: a start or a corner); false if the closed form has no mode for it (declined_).
   bool choose(double ta, const bool* fired);
-  SolverDecline mode_decline(const DriveMode& m, double t) const;
+  /// Why the closed form has no mode for m (empty if it has one); forms the eigen frame it needs.
+  SolverDecline mode_decline(const DriveMode& m, double t);
   /// Both wheels of the planar body slipping with different gear factors.
   bool two_gear_directions(const DriveMode& m) const;
   void eigen_quadratics(double h, const LoopPoint& pend);
