@@ -48,6 +48,28 @@ ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
   }
   set_frame(c_.dynamics == DynamicsModel::per_wheel);
   for (int m = 0; m < 2; ++m) mode_[m] = variants_[m][0];
+  if (s.battery) pack_.emplace(make_battery_model(*s.battery));
+}
+
+SolverDecline ExactRun::pack_decline() const {
+  const double t = pack_stop_t_;
+  switch (pack_stop_) {
+    case PackBeside::Stop::clamp:
+      return run_decline("the pack's terminal voltage limits a motor's voltage at t = {:g} s (the "
+                         "coupled clamp mode is not in the closed form yet)",
+                         {t}, s_, c_, {"battery"});
+    case PackBeside::Stop::cutoff:
+      return run_decline("the pack reaches its cutoff voltage at t = {:g} s (the cut supply is not "
+                         "in the closed form yet)",
+                         {t}, s_, c_, {"battery"});
+    case PackBeside::Stop::empty:
+      return run_decline("the pack is empty at t = {:g} s (the cut supply is not in the closed "
+                         "form yet)",
+                         {t}, s_, c_, {"battery"});
+    default:
+      return run_decline("the bus asks more than the pack's maximum power at t = {:g} s", {t}, s_,
+                         c_, {"battery"});
+  }
 }
 
 void ExactRun::set_frame(bool wheels) {
@@ -201,12 +223,19 @@ bool ExactRun::emit_samples(double ta, double tb, bool last, const SampleClock& 
       jr += T_[0][m] * p.mode[m].ddw;
       jl += T_[1][m] * p.mode[m].ddw;
     }
-    const Sample smp = make_sample(
+    Sample smp = make_sample(
         c_, ts, xs, ys, heading_at(tau, p), p.f[fn_speed], wr, wl,
         held_[0] ? c_.R * i_held_[0] + c_.Ke * wr : pr_.at(ta + tau),
         held_[1] ? c_.R * i_held_[1] + c_.Ke * wl : pl_.at(ta + tau), p.f[fn_current_right],
         p.f[fn_current_left], p.f[fn_power_right],
         p.f[fn_power_left], energy_a_ + power_integral(fn_power, p0, p));
+    if (pack_) {
+      // the pack at the row (a stop is declined after the interval; the dry run met it first)
+      (void)pack_to(ta, tau);
+      smp.battery_voltage_V = pack_->terminal_V();
+      smp.battery_current_A = pack_->current_A();
+      smp.soc = pack_->soc();
+    }
     if (!row_finite(smp)) {
       failed(r, ts);
       return false;
@@ -360,6 +389,15 @@ void ExactRun::finish(const SampleClock& clock, std::size_t intervals, double t_
   src.drawn_left_J = std::max(0.0, drawn_[fn_power_left]);
   src.returned_left_J = std::max(0.0, returned_[fn_power_left]);
   acc_.summarise(last, src, dissipated_, s_.supply.regen_efficiency, r);
+  if (pack_) {
+    // as the ODE path's summary of a run on a battery (simulate.cpp)
+    BatteryReport b = pack_->report(make_battery_model(*s_.battery).initial_soc);
+    EnergySummary& e = r.energy;
+    e.brake_loss_J += b.charge_limited_J;  // what the pack could not take: the brake resistor
+    e.bus_J = e.net_J + e.electronics_J + e.brake_loss_J;
+    b.bus_residual_J = b.terminal_energy_J - e.bus_J;  // the loop V_t I = P
+    r.battery = b;
+  }
   (void)acc_.check_balance(balance_bound(s_.simulation), r);
 }
 
@@ -430,10 +468,27 @@ std::optional<SimulationResult> ExactRun::run() {
       }
       scan(h, nodes, pend);
       const double te = event ? ta + h : tb;
+      if (pack_) {
+        if (held_[0] || held_[1]) {
+          // the driver's voltage then follows the wheel (R I + K_e' w): not bounded here
+          declined_ = run_decline("a current held at the limit on a pack at t = {:g} s", {ta}, s_,
+                                  c_, {"current_limit", "battery"});
+          return std::nullopt;
+        }
+        // the requested voltages are affine on the interval: their largest |V| at its ends
+        v_interval_max_ = std::max({std::abs(pr_.value), std::abs(pr_.value + pr_.slope * h),
+                                    std::abs(pl_.value), std::abs(pl_.value + pl_.slope * h)});
+        pack_->begin_interval();
+        pack_->reset_interval_min();
+      }
       if (sink_ != nullptr) {
         if (!emit_samples(ta, te, last_interval && !event, clock, r)) return r;
       } else {
         pose_advance(0.0, h, x_a_, y_a_);
+      }
+      if (!pack_to(ta, h)) {
+        declined_ = pack_decline();
+        return std::nullopt;
       }
       integrate_energies(h, pend);
       if (held_[0] || held_[1]) limited_s_ += h;
@@ -447,6 +502,7 @@ std::optional<SimulationResult> ExactRun::run() {
                                 drawn_[fn_power], returned_[fn_power], acc_.peaks().current_A,
                                 acc_.peaks().power_W});
       for (double e : dissipated_) finite = finite && std::isfinite(e);
+      if (pack_) finite = finite && pack_->finite();
       if (!finite) return failed(r, ta);
       if (!event) break;
       // on the event: the next mode, chosen on the state there
@@ -558,7 +614,7 @@ std::optional<SimulationResult> simulate_exact(const Scenario& s, const DriveMod
     if (why != nullptr) *why = std::move(d);
     return std::nullopt;
   }
-  if (sink != nullptr && (c.is_hybrid() || c.has_slope())) {
+  if (sink != nullptr && (c.is_hybrid() || c.has_slope() || s.battery)) {
     // the power train may enter a mode the closed form does not cover (a stuck wheel beside a
     // slipping one on the planar body, different gear factors, a slope with a turning motion,
     // chattering): find out on a

@@ -167,15 +167,13 @@ TEST(DriveTerms, ADeclineGroupsItsTermsByTheirReason) {
   for (std::string_view w : {"a centre of mass off the axle", "a Stribeck friction curve"})
     EXPECT_NE(d.reason().find(w), std::string::npos) << w << " in " << d.reason();
   EXPECT_EQ(d.keys().back(), "payload.offset");
-  // the pack is integrated beside the speed-controlled closed form; the open loop names it
+  // the pack is integrated beside both closed forms: neither declines it
   EXPECT_EQ(d.reason().find("a battery"), std::string::npos) << d.reason();
   Scenario open = s;
   open.motion.reset();
   const SolverDecline o = exact_decline(open, make_drive_model(open.robot));
-  EXPECT_NE(o.reason().find("a battery (battery): the closed form does not integrate the pack"),
-            std::string::npos)
-      << o.reason();
-  EXPECT_EQ(o.keys().back(), "battery");
+  EXPECT_EQ(o.reason().find("a battery"), std::string::npos) << o.reason();
+  EXPECT_EQ(o.keys().back(), "payload.offset");
 }
 
 TEST(ClosedFormBalance, EachClosedFormChecksItsLedgerAtTheEnd) {

@@ -651,7 +651,9 @@ TEST(ExactControl, PowerTrainModesMatchTheOde) {
     ASSERT_TRUE(ex.has_value()) << why.reason();
     // the wheels broke away and came to rest (turning in place, they stop at the plan's corner,
     // where the mode is chosen afresh: no event)
-    if (k.name != "rotate_in_place") EXPECT_GT(ex->solver.stats.events, 0u);
+    if (k.name != "rotate_in_place") {
+      EXPECT_GT(ex->solver.stats.events, 0u);
+    }
     const SimulationResult od = ode(k.scenario, 1e-11, 1e-13);
     ASSERT_TRUE(od.ok());
     const EnergySummary &a = ex->energy, &b = od.energy;

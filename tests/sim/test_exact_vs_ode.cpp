@@ -107,7 +107,7 @@ const std::map<std::string, Move>& moves() {
       {"initial.heading", {plus(0.3)}},
       {"supply.voltage", {times(1.3)}},
       {"supply.regen_efficiency", {to(0.7)}},
-      // with a battery the exact path declines (it has no closed form for the coupled battery)
+      // with a battery: the pack beside the closed form (compared with the ODE's coupled pack)
       {"battery.capacity", {times(1.3), give_battery}},
       {"battery.initial_soc", {to(0.8), give_battery}},
       {"battery.ocv_full", {plus(0.1), give_battery}},
@@ -165,6 +165,8 @@ SimulationResult ode(Scenario s) {
 bool expect_exact_declines_or_agrees(const Scenario& s, const std::string& what) {
   EXPECT_FALSE(validate_scenario(s).has_value()) << what << ": the moved run must stay valid";
   const auto exact = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+  if (!exact && std::getenv("DDMR_EXACT_VERBOSE") != nullptr)
+    std::printf("%s: declined: %s\n", what.c_str(), simulate(s).solver.declined.reason().c_str());
   if (!exact) return false;  // the exact path declines: simulate takes the ODE path
   EXPECT_TRUE(exact->ok()) << what << ": " << exact->failure_cause;
   const SimulationResult r = ode(s);
@@ -183,6 +185,14 @@ bool expect_exact_declines_or_agrees(const Scenario& s, const std::string& what)
   EXPECT_NEAR(exact->energy.returned_J, r.energy.returned_J, tol) << what;
   EXPECT_NEAR(exact->energy.net_J, r.energy.net_J, tol) << what;
   EXPECT_NEAR(exact->energy.source_J, r.energy.source_J, tol) << what;
+  EXPECT_EQ(exact->battery.has_value(), r.battery.has_value()) << what;
+  if (exact->battery && r.battery) {
+    // the pack beside the closed form against the ODE's coupled pack
+    EXPECT_NEAR(exact->battery->chemical_energy_J, r.battery->chemical_energy_J,
+                1e-8 * r.battery->chemical_energy_J)
+        << what;
+    EXPECT_NEAR(exact->battery->soc_final, r.battery->soc_final, 1e-11) << what;
+  }
   return true;
 }
 
@@ -203,19 +213,26 @@ TEST(ExactVsOde, TheMoveOfEveryKeyChangesTheScenario) {
   }
 }
 
-TEST(ExactVsOde, ABatteryDeclines) {
+TEST(ExactVsOde, ABatteryRunsBesideTheOpenLoop) {
+  // the pack integrated beside the open loop's closed form (docs/exact.md, "The battery beside
+  // the closed form"): no decline, and the pack's report as the tight ODE's on the coupled system
   Scenario s = paper();
   give_battery(s);
-  EXPECT_FALSE(simulate_exact(s, nullptr, RunOptions{.output_clock = false}).has_value());
-  // the open loop's closed form does not integrate a pack beside it (the speed-controlled one
-  // does: tests/sim/test_exact_control.cpp, PackBesideTheClosedFormMatchesTheOde)
-  EXPECT_EQ(exact_not_applicable_reason(s),
-            "a battery (battery): the closed form does not integrate the pack beside the drive");
-  // the run names it (summary.json solver.declined_by)
-  const SimulationResult r = simulate(s, nullptr, RunOptions{.output_clock = false});
-  ASSERT_TRUE(r.ok());
-  EXPECT_FALSE(r.solver.exact);
-  EXPECT_EQ(r.solver.declined.keys(), std::vector<std::string_view>{"battery"});
+  EXPECT_EQ(exact_not_applicable_reason(s), "");
+  const auto ex = simulate_exact(s, nullptr, RunOptions{.output_clock = false});
+  ASSERT_TRUE(ex.has_value());
+  ASSERT_TRUE(ex->battery.has_value());
+  const SimulationResult r = ode(s);
+  ASSERT_TRUE(r.ok() && r.battery.has_value());
+  const double scale = r.battery->chemical_energy_J;
+  EXPECT_NEAR(ex->battery->chemical_energy_J, r.battery->chemical_energy_J, 1e-9 * scale);
+  EXPECT_NEAR(ex->battery->terminal_energy_J, r.battery->terminal_energy_J, 1e-9 * scale);
+  EXPECT_NEAR(ex->battery->r0_loss_J, r.battery->r0_loss_J, 1e-9 * scale);
+  EXPECT_NEAR(ex->battery->soc_final, r.battery->soc_final, 1e-12);
+  EXPECT_NEAR(ex->battery->min_voltage_V, r.battery->min_voltage_V, 1e-7 * r.battery->min_voltage_V);
+  EXPECT_LT(std::abs(ex->battery->bus_residual_J), 1e-9 * scale);
+  const SimulationResult via = simulate(s, nullptr, RunOptions{.output_clock = false});
+  EXPECT_TRUE(via.solver.exact);
 }
 
 TEST(ExactVsOde, TheBaseRunAgrees) {
@@ -237,13 +254,14 @@ TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgrees) {
     ++covered;
   }
   EXPECT_EQ(covered, moves().size()) << "a case here names no registry key";
-  // a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md), a
-  // Stribeck curve is not piecewise linear, and a battery is not on the exact path: those go to
-  // the ODE path; every other key, the power train's piecewise-linear modes, the current limit
-  // and a slope on this straight run included, is solved in closed form and compared above
-  std::set<std::string> expected = {"chassis.com_offset", "payload.offset", "motor.stribeck_speed"};
-  for (const auto& [key, move] : moves())
-    if (key.rfind("battery.", 0) == 0) expected.insert(key);
+  // a centre of mass off the axle makes the planar model nonlinear (k != 0, docs/exact.md) and a
+  // Stribeck curve is not piecewise linear: those go to the ODE path; every other key, the power
+  // train's piecewise-linear modes, the current limit, a slope on this straight run and the
+  // battery's keys (the pack beside the closed form) included, is solved in closed form and
+  // compared above, but battery.initial_soc: at 0.8 the 3-cell pack's 11.9 V is below the paper's
+  // 12 V inputs, the driver clamps, and the closed form declines it by name (battery)
+  const std::set<std::string> expected = {"chassis.com_offset", "payload.offset",
+                                          "motor.stribeck_speed", "battery.initial_soc"};
   EXPECT_EQ(declined, expected);
 }
 

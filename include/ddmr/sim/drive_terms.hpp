@@ -128,10 +128,12 @@ struct ClosedFormScope {
 
 /// The open-loop closed form (voltage inputs, src/sim/exact_run.cpp): the power train's modes and
 /// events, the inductance; a slope while the heading is constant (it declines a turn on a slope
-/// when it meets one).
+/// when it meets one); a pack beside it (src/sim/pack_beside.hpp: it declines the clamp, the
+/// cutoff, an empty pack and a held current on a pack when it meets them).
 inline constexpr ClosedFormScope kOpenLoopScope{TermForm::heading, 1,
                                                 "no affine form inside a mode",
-                                                "the closed form has no state of its own for it"};
+                                                "the closed form has no state of its own for it",
+                                                true};
 /// The closed form under speed control (src/sim/exact_control.cpp): the power train's modes and
 /// events (stick and slip, the gear's direction of power flow); a slope while the heading is
 /// constant; a pack beside it (src/sim/pack_beside.hpp). It declines, when a run meets them, a
