@@ -116,6 +116,7 @@ ddmr_layer(sim
           src/sim/exact_scan.cpp
           src/sim/exact_control.cpp  # the exact path under speed control (docs/exact.md)
           src/sim/exact_control_scan.cpp
+          src/sim/exact_control_modes.cpp  # its power-train modes, frames and events
           src/sim/keys.cpp
           src/sim/drive_terms.cpp  # the drive's terms, and what declines a closed form
           src/sim/validate.cpp src/sim/endurance.cpp

@@ -307,6 +307,10 @@ class LoopRun {
   /// True if bounds on the piece between two nodes keep event e above 0 there (its dip then
   /// needs no search).
   bool dip_excluded(const LoopEvent& e, const LoopPoint& a, const LoopPoint& b) const;
+  /// A lower bound of a slipping wheel's event function over [ta, tb] of the interval, with B_m
+  /// a bound on mode m's transient there.
+  double slipping_lower_bound(const LoopEvent& e, double ta, double tb,
+                              const std::array<double, 2>& B) const;
   bool find_event(double h, std::vector<double>& nodes, double& t_event,
                   std::array<bool, kDriveEventCount>& fired);
   /// int_a^b of the stuck wheels' share of P_R (fn 0), P_L (1) or P (2).
@@ -463,10 +467,8 @@ class LoopRun {
   bool ff_speed_set_ = false;  // ff_zero_, ff_speed_, ff_accel_ formed
   double u_max_ = 0.0;  // max |u_j| so far, V
   double u_interval_max_ = 0.0;  // max |u_j| on the current interval, V
-  // the pack beside the drive (a [battery]), and where it stopped the closed form
+  // the pack beside the drive (a [battery])
   std::optional<PackBeside> pack_;
-  PackBeside::Stop pack_stop_ = PackBeside::Stop::none;
-  double pack_stop_t_ = 0.0;
   LoopPoint pack_point_;  // scratch: the bus power's point
   /// The bus power at tau of the interval, W (with the electronics; without regeneration its
   /// positive part), as the ODE path's PoweredSystem takes it.
@@ -478,14 +480,11 @@ class LoopRun {
     return c_.regeneration ? P : std::max(P, 0.0);
   }
   /// Advances the pack to tau of the interval starting at ta; false if it stopped the closed form.
+  /// Advances the pack to tau of the interval starting at ta; false if it stopped the closed
+  /// form (pack_->decline says why).
   bool pack_to(double ta, double tau) {
-    if (!pack_ || pack_stop_ != PackBeside::Stop::none) return pack_stop_ == PackBeside::Stop::none;
-    double at = 0.0;
-    pack_stop_ = pack_->advance(tau, [this](double t) { return bus_power(t); }, u_interval_max_, at);
-    pack_stop_t_ = ta + at;
-    return pack_stop_ == PackBeside::Stop::none;
+    return !pack_ || pack_->to(ta, tau, [this](double t) { return bus_power(t); }, u_interval_max_);
   }
-  SolverDecline pack_decline() const;
   double err_max_ = 0.0, err_sq_ = 0.0, cross_max_ = 0.0, cross_sq_ = 0.0;
   std::uint64_t err_n_ = 0;
 };

@@ -664,20 +664,7 @@ bool LoopRun::events_excluded(double h) const {
         if (tv > 0.0 && tv < h) lo = std::min(lo, g(tv));
       }
     } else {
-      // sum_m T_jm (kw w_m + ki i_m + kv u_m): its affine part at both ends, less |c| times the
-      // bound on each mode's transient
-      double a0 = e.k0, a1 = e.k0, spread = 0.0;
-      for (int m = 0; m < 2; ++m) {
-        if (!mode_[m].active() || T_[j][m] == 0.0) continue;
-        const double t = T_[j][m];
-        const double c0 = e.kw * w_[m].c0 + e.ki * i_[m].c0 + e.kv * u_[m].c0;
-        const double c1 = e.kw * w_[m].c1 + e.ki * i_[m].c1 + e.kv * u_[m].c1;
-        const V2 cv = e.kw * cw_ + e.ki * ci_ + e.kv * cu_;
-        a0 += t * c0;
-        a1 += t * (c0 + c1 * h);
-        spread += std::abs(t) * LoopMode::norm(cv) * B[m];
-      }
-      lo = std::min(a0, a1) - spread;
+      lo = slipping_lower_bound(e, 0.0, h, B);
     }
     // a margin of rounding: a function that starts at its root (the event just taken) is not
     // excluded, and the walk below decides it
@@ -686,24 +673,34 @@ bool LoopRun::events_excluded(double h) const {
   return true;
 }
 
-bool LoopRun::dip_excluded(const LoopEvent& e, const LoopPoint& a, const LoopPoint& b) const {
-  if (e.coupled != 0 || stuck_[e.wheel]) return false;
-  // the function's affine part at both nodes, less |c| times a bound on each mode's transient
-  // from the first node over the piece: above 0, the dip cannot reach a root
+double LoopRun::slipping_lower_bound(const LoopEvent& e, double ta, double tb,
+                                     const std::array<double, 2>& B) const {
+  // sum_m T_jm (kw w_m + ki i_m + kv u_m): its affine part at both ends, less |c| times the
+  // bound B_m on each mode's transient over [ta, tb]
   const int j = e.wheel;
-  const double span = b.tau - a.tau;
+  const V2 cv = e.kw * cw_ + e.ki * ci_ + e.kv * cu_;
   double a0 = e.k0, a1 = e.k0, spread = 0.0;
   for (int m = 0; m < 2; ++m) {
     if (!mode_[m].active() || T_[j][m] == 0.0) continue;
     const double t = T_[j][m];
     const double c0 = e.kw * w_[m].c0 + e.ki * i_[m].c0 + e.kv * u_[m].c0;
     const double c1 = e.kw * w_[m].c1 + e.ki * i_[m].c1 + e.kv * u_[m].c1;
-    const V2 cv = e.kw * cw_ + e.ki * ci_ + e.kv * cu_;
-    a0 += t * (c0 + c1 * a.tau);
-    a1 += t * (c0 + c1 * b.tau);
-    spread += std::abs(t) * LoopMode::norm(cv) * mode_[m].transient_bound_from(a.h[m], span);
+    a0 += t * (c0 + c1 * ta);
+    a1 += t * (c0 + c1 * tb);
+    spread += std::abs(t) * LoopMode::norm(cv) * B[m];
   }
-  const double lo = std::min(a0, a1) - spread;
+  return std::min(a0, a1) - spread;
+}
+
+bool LoopRun::dip_excluded(const LoopEvent& e, const LoopPoint& a, const LoopPoint& b) const {
+  if (e.coupled != 0 || stuck_[e.wheel]) return false;
+  // each mode's transient bounded from the first node over the piece: above 0, the dip cannot
+  // reach a root
+  std::array<double, 2> B{};
+  for (int m = 0; m < 2; ++m) {
+    B[m] = mode_[m].active() ? mode_[m].transient_bound_from(a.h[m], b.tau - a.tau) : 0.0;
+  }
+  const double lo = slipping_lower_bound(e, a.tau, b.tau, B);
   return lo > 1e-9 * (std::abs(e.k0) + std::abs(lo));
 }
 

@@ -51,27 +51,6 @@ ExactRun::ExactRun(const Scenario& s, const DriveModel& c, SampleSink* sink,
   if (s.battery) pack_.emplace(make_battery_model(*s.battery));
 }
 
-SolverDecline ExactRun::pack_decline() const {
-  const double t = pack_stop_t_;
-  switch (pack_stop_) {
-    case PackBeside::Stop::clamp:
-      return run_decline("the pack's terminal voltage limits a motor's voltage at t = {:g} s (the "
-                         "coupled clamp mode is not in the closed form yet)",
-                         {t}, s_, c_, {"battery"});
-    case PackBeside::Stop::cutoff:
-      return run_decline("the pack reaches its cutoff voltage at t = {:g} s (the cut supply is not "
-                         "in the closed form yet)",
-                         {t}, s_, c_, {"battery"});
-    case PackBeside::Stop::empty:
-      return run_decline("the pack is empty at t = {:g} s (the cut supply is not in the closed "
-                         "form yet)",
-                         {t}, s_, c_, {"battery"});
-    default:
-      return run_decline("the bus asks more than the pack's maximum power at t = {:g} s", {t}, s_,
-                         c_, {"battery"});
-  }
-}
-
 void ExactRun::set_frame(bool wheels) {
   if (frame_set_ && wheels == wheels_) return;
   frame_set_ = true;
@@ -487,7 +466,7 @@ std::optional<SimulationResult> ExactRun::run() {
         pose_advance(0.0, h, x_a_, y_a_);
       }
       if (!pack_to(ta, h)) {
-        declined_ = pack_decline();
+        declined_ = pack_->decline(s_, c_);
         return std::nullopt;
       }
       integrate_energies(h, pend);

@@ -136,10 +136,8 @@ class ExactRun {
   Point last_bus_cut_{};             // the same for P + P_e
   bool brake_ = false;               // no regeneration: the brake resistor burns -(P + P_e) > 0
   double brake_interval_ = 0.0;      // int max(-(P + P_e), 0) over the current interval, J
-  // the pack beside the drive (a [battery], pack_beside.hpp), and where it stopped the closed form
+  // the pack beside the drive (a [battery], pack_beside.hpp)
   std::optional<PackBeside> pack_;
-  PackBeside::Stop pack_stop_ = PackBeside::Stop::none;
-  double pack_stop_t_ = 0.0;
   double v_interval_max_ = 0.0;  // the largest requested |V| on the interval (affine: its ends)
   Point pack_point_;
   double bus_power(double tau) {
@@ -147,14 +145,11 @@ class ExactRun {
     const double P = pack_point_.f[fn_bus];
     return brake_ ? std::max(P, 0.0) : P;
   }
+  /// Advances the pack to tau of the interval starting at ta; false if it stopped the closed
+  /// form (pack_->decline says why).
   bool pack_to(double ta, double tau) {
-    if (!pack_ || pack_stop_ != PackBeside::Stop::none) return pack_stop_ == PackBeside::Stop::none;
-    double at = 0.0;
-    pack_stop_ = pack_->advance(tau, [this](double t) { return bus_power(t); }, v_interval_max_, at);
-    pack_stop_t_ = ta + at;
-    return pack_stop_ == PackBeside::Stop::none;
+    return !pack_ || pack_->to(ta, tau, [this](double t) { return bus_power(t); }, v_interval_max_);
   }
-  SolverDecline pack_decline() const;
   std::array<Point, 2> scratch_{};   // refined points (kept here: a Point is ~300 bytes to clear)
   // wheel state at the start of the interval, next row to emit
   double wR_ = 0.0, wL_ = 0.0, iR_ = 0.0, iL_ = 0.0;

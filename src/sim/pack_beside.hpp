@@ -24,7 +24,9 @@
 #include <boost/numeric/odeint.hpp>
 
 #include "ddmr/model/battery.hpp"
+#include "ddmr/sim/drive_terms.hpp"
 #include "ddmr/sim/run.hpp"
+#include "ddmr/sim/scenario.hpp"
 
 namespace ddmr::exact_detail {
 
@@ -76,6 +78,42 @@ class PackBeside {
     }
     tau_ = to;
     return Stop::none;
+  }
+
+  /// `advance` from the interval starting at run time ta, once the pack has not stopped the closed
+  /// form before: false if it stops it (now or earlier; `decline` then says why and when).
+  template <class BusPower>
+  bool to(double ta, double tau, BusPower&& P, double limit) {
+    if (stop_ != Stop::none) return false;
+    double at = 0.0;
+    stop_ = advance(tau, P, limit, at);
+    stop_t_ = ta + at;
+    return stop_ == Stop::none;
+  }
+
+  /// Why the pack stopped the closed form, named by the battery's keys (empty if it did not).
+  SolverDecline decline(const Scenario& s, const DriveModel& c) const {
+    const double t = stop_t_;
+    switch (stop_) {
+      case Stop::none:
+        return {};
+      case Stop::clamp:
+        return run_decline("the pack's terminal voltage limits a motor's voltage at t = {:g} s "
+                           "(the coupled clamp mode is not in the closed form yet)",
+                           {t}, s, c, {"battery"});
+      case Stop::cutoff:
+        return run_decline("the pack reaches its cutoff voltage at t = {:g} s (the cut supply is "
+                           "not in the closed form yet)",
+                           {t}, s, c, {"battery"});
+      case Stop::empty:
+        return run_decline("the pack is empty at t = {:g} s (the cut supply is not in the closed "
+                           "form yet)",
+                           {t}, s, c, {"battery"});
+      case Stop::beyond_power:
+        break;
+    }
+    return run_decline("the bus asks more than the pack's maximum power at t = {:g} s", {t}, s, c,
+                       {"battery"});
   }
 
   /// The terminal voltage and current at the last point (after `advance`), for the rows.
@@ -162,6 +200,8 @@ class PackBeside {
 
   BatteryModel m_;
   State x_{};
+  Stop stop_ = Stop::none;  // where `to` stopped the closed form, and when (run time, s)
+  double stop_t_ = 0.0;
   double tau_ = 0.0;
   double dt_ = 0.0;  // the stepper's proposed step, carried across intervals
   BatteryOperatingPoint last_{};
