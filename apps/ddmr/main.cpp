@@ -351,7 +351,9 @@ int run_optimize_cmd(const ScenarioArgs& a, const OptimizeArgs& o) {
   };
   ddmr::OptimizeRun r;
   try {
-    r = ddmr::optimize_scenario(s, where, duration);
+    r = ddmr::optimize_scenario(s, where, duration, [&](const std::string& key) {
+      return ddmr::locate_scenario_key(file, a.sets, key);
+    });
   } catch (const ddmr::OptimizeInterrupted&) {
     return interrupted();
   }

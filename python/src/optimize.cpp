@@ -48,7 +48,9 @@ Optimization run_optimize(const Scenario& s) {
   {
     py::gil_scoped_release unlocked;
     try {
-      out.run = optimize_scenario(out.scenario, where, duration);
+      out.run = optimize_scenario(out.scenario, where, duration, [&](const std::string& key) {
+        return locate_scenario_key(file, {}, key);
+      });
     } catch (const OptimizeInterrupted&) {
       stopped = true;
     }

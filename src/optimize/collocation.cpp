@@ -44,9 +44,42 @@ struct Local {
   double f = 0, fv = 0, fa = 0, fvv = 0, fva = 0, faa = 0;
 };
 
-/// The constraint functions of one point, in row order (at most 6).
+/// phi(P) composed with a function P of (v, a): d1 = phi'(P), d2 = phi''(P).
+Local compose(const Local& P, double f, double d1, double d2) {
+  Local r;
+  r.f = f;
+  r.fv = d1 * P.fv;
+  r.fa = d1 * P.fa;
+  r.fvv = d2 * P.fv * P.fv + d1 * P.fvv;
+  r.fva = d2 * P.fv * P.fa + d1 * P.fva;
+  r.faa = d2 * P.fa * P.fa + d1 * P.faa;
+  return r;
+}
+
+Local minus(const Local& a, const Local& b) {
+  return {a.f - b.f, a.fv - b.fv, a.fa - b.fa, a.fvv - b.fvv, a.fva - b.fva, a.faa - b.faa};
+}
+
+Local plus(const Local& a, const Local& b) {
+  return {a.f + b.f, a.fv + b.fv, a.fa + b.fa, a.fvv + b.fvv, a.fva + b.fva, a.faa + b.faa};
+}
+
+/// The pack current I(x) at bus power x for resistance R, with I' and I'' (NaN beyond the
+/// maximum power): R I^2 - E I + x = 0, I' = 1 / (E - 2 R I), I'' = 2 R I'^3.
+struct PackCurrent {
+  double I = 0, d1 = 0, d2 = 0;
+};
+PackCurrent pack_current(const PackModel& pk, double x, double R) {
+  PackCurrent c;
+  c.I = pk.current(x, R);
+  c.d1 = 1.0 / (pk.E - 2.0 * R * c.I);
+  c.d2 = 2.0 * R * c.d1 * c.d1 * c.d1;
+  return c;
+}
+
+/// The constraint functions of one point, in row order (at most 9).
 struct Rows {
-  Local f[6];
+  Local f[10];
   int n = 0;
   void push(const Local& l) { f[n++] = l; }
   const Local* begin() const { return f; }
@@ -61,7 +94,16 @@ class MinEnergyNlp : public Ipopt::TNLP {
     N_ = o.intervals;
     h_ = T / N_;
     ndof_ = 2 * (N_ + 1);
-    const bool slacks = o.eta < 1.0;
+    // the slack p >= P + shift, p >= 0 carries max(., 0): the drawn objective, and with a pack
+    // the charge's coulombic efficiency or a driver without regeneration
+    if (o.pack && o.chemical) {
+      slack_shift_ = o.pack->regeneration ? o.pack->electronics_W : 0.0;
+      slack_curved_ = true;
+    }
+    const bool slacks = o.pack && o.chemical
+                            ? (!o.pack->regeneration || o.pack->eta_c < 1.0)
+                            : o.eta < 1.0;
+    voltage_rows_ = o.pack || o.voltage_limit > 0.0;
     int nslack = 0;
     for (int k = 0; k <= N_; ++k) {
       Point p;
@@ -75,7 +117,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
     // per element: the 4 Gauss points (energy and limits), then 3 points for the limits only,
     // between the Gauss points, where they leave the widest gaps (at most 0.13 h remain)
     constexpr double kLimitOnly[3] = {0.2, 0.5, 0.8};
-    const bool limits = o.voltage_limit > 0.0 || o.current_limit > 0.0 || o.max_speed > 0.0 ||
+    const bool limits = voltage_rows_ || o.current_limit > 0.0 || o.max_speed > 0.0 ||
                         o.max_accel > 0.0;
     for (int e = 0; e < N_; ++e) {
       for (int q = 0; q < (limits ? 7 : 4); ++q) {
@@ -104,7 +146,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
     rows_ = 1;
     for (Point& p : points_) {
       const int first = rows_;
-      if (o.voltage_limit > 0.0) rows_ += 2;
+      if (voltage_rows_) rows_ += o.pack ? 4 : 2;
       if (o.current_limit > 0.0) rows_ += 2;
       if (p.n == 4 && o.max_speed > 0.0) rows_ += 1;
       if (p.n == 4 && o.max_accel > 0.0) rows_ += 1;
@@ -119,6 +161,10 @@ class MinEnergyNlp : public Ipopt::TNLP {
       for (int i = 0; i < p.n; ++i)
         for (int j = 0; j < p.n; ++j)
           if (p.dof[j] <= p.dof[i]) p.hidx[i][j] = hess_.at({p.dof[i], p.dof[j]});
+    // a curved objective in the slack: its diagonal entry
+    if (slack_curved_)
+      for (const Point& p : points_)
+        if (p.slack >= 0) hess_index(p.slack, p.slack);
   }
 
   int iterations = 0;
@@ -170,7 +216,9 @@ class MinEnergyNlp : public Ipopt::TNLP {
         gu[r] = hi;
         ++r;
       };
-      if (o_.voltage_limit > 0.0) {
+      if (voltage_rows_ && o_.pack) {
+        for (int q = 0; q < 4; ++q) set(0.0, big);  // V_t -/+ V_j >= 0, both wheels
+      } else if (voltage_rows_) {
         set(-o_.voltage_limit, o_.voltage_limit);
         set(-o_.voltage_limit, o_.voltage_limit);
       }
@@ -195,7 +243,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
       if (p.slack < 0) continue;
       double vv, aa;
       at(p, x, vv, aa);
-      x[p.slack] = std::max(power(vv, aa).f, 0.0) + 1e-3;
+      x[p.slack] = std::max(power(vv, aa).f + slack_shift_, 0.0) + 1e-3;
     }
     return true;
   }
@@ -206,9 +254,10 @@ class MinEnergyNlp : public Ipopt::TNLP {
       if (p.w == 0.0) continue;
       double vv, aa;
       at(p, x, vv, aa);
-      f += p.w * (o_.eta * power(vv, aa).f + (p.slack >= 0 ? (1.0 - o_.eta) * x[p.slack] : 0.0));
+      const Objective q = integrand(power(vv, aa), p.slack >= 0 ? x[p.slack] : 0.0);
+      f += p.w * q.f;
     }
-    return true;
+    return std::isfinite(f);
   }
 
   bool eval_grad_f(Index n, const Number* x, bool, Number* g) override {
@@ -217,11 +266,13 @@ class MinEnergyNlp : public Ipopt::TNLP {
       if (p.w == 0.0) continue;
       double vv, aa;
       at(p, x, vv, aa);
-      const Local P = power(vv, aa);
+      const Objective q = integrand(power(vv, aa), p.slack >= 0 ? x[p.slack] : 0.0);
       for (int d = 0; d < p.n; ++d)
-        g[p.dof[d]] += p.w * o_.eta * (P.fv * p.cv[d] + P.fa * p.ca[d]);
-      if (p.slack >= 0) g[p.slack] += p.w * (1.0 - o_.eta);
+        g[p.dof[d]] += p.w * (q.P.fv * p.cv[d] + q.P.fa * p.ca[d]);
+      if (p.slack >= 0) g[p.slack] += p.w * q.fp;
     }
+    for (Index i = 0; i < n; ++i)
+      if (!std::isfinite(g[i])) return false;
     return true;
   }
 
@@ -239,6 +290,8 @@ class MinEnergyNlp : public Ipopt::TNLP {
       for (const Local& c : rows_at(p, vv, aa)) g[r++] = c.f;
       if (p.slack >= 0) g[r - 1] += x[p.slack];
     }
+    for (int r = 0; r < rows_; ++r)
+      if (!std::isfinite(g[r])) return false;
     return true;
   }
 
@@ -299,7 +352,11 @@ class MinEnergyNlp : public Ipopt::TNLP {
       double vv, aa;
       at(p, x, vv, aa);
       Local H;  // the second derivatives of obj_factor f + sum lambda g at this point
-      if (p.w != 0.0) add_hess(H, power(vv, aa), obj_factor * p.w * o_.eta);
+      if (p.w != 0.0) {
+        const Objective q = integrand(power(vv, aa), p.slack >= 0 ? x[p.slack] : 0.0);
+        add_hess(H, q.P, obj_factor * p.w);
+        if (p.slack >= 0 && slack_curved_) val[hess_.at({p.slack, p.slack})] += obj_factor * p.w * q.fpp;
+      }
       int r = row_of_[k];
       for (const Local& c : rows_at(p, vv, aa)) add_hess(H, c, lambda[r++]);
       if (H.fvv == 0.0 && H.fva == 0.0 && H.faa == 0.0) continue;
@@ -354,14 +411,28 @@ class MinEnergyNlp : public Ipopt::TNLP {
     H.faa += w * c.faa;
   }
 
-  /// Current of wheel j as a function of (v, a), with its derivatives.
+  /// Current of wheel j as a function of (v, a), with its derivatives:
+  /// i = G_eps(y) + mu v + c, y = alpha a + kappa v^2 + l, G_eps the smoothed gear
+  /// (docs/models.md, "The power train in the optimizer").
   Local current(int j, double vv, double aa) const {
+    const double y = m_.alpha[j] * aa + m_.kappa[j] * vv * vv + m_.load[j];
+    const double yv = 2.0 * m_.kappa[j] * vv, ya = m_.alpha[j], yvv = 2.0 * m_.kappa[j];
+    double G = y, G1 = 1.0, G2 = 0.0;
+    if (m_.has_gear_loss()) {
+      // G = c+ y + sigma c- (sqrt(y^2 + eps^2) - eps)
+      const double cp = 0.5 * (1.0 / m_.eta_f + m_.eta_b), cm = 0.5 * (1.0 / m_.eta_f - m_.eta_b);
+      const double eps = o_.gear_smoothing, rt = std::sqrt(y * y + eps * eps);
+      G = cp * y + m_.sigma[j] * cm * (rt - eps);
+      G1 = cp + m_.sigma[j] * cm * y / rt;
+      G2 = m_.sigma[j] * cm * eps * eps / (rt * rt * rt);
+    }
     Local i;
-    // i = alpha a + kappa v^2 + mu v + f
-    i.f = m_.alpha[j] * aa + m_.kappa[j] * vv * vv + m_.mu[j] * vv + m_.fric[j];
-    i.fv = 2.0 * m_.kappa[j] * vv + m_.mu[j];
-    i.fa = m_.alpha[j];
-    i.fvv = 2.0 * m_.kappa[j];
+    i.f = G + m_.mu[j] * vv + m_.coulomb[j];
+    i.fv = G1 * yv + m_.mu[j];
+    i.fa = G1 * ya;
+    i.fvv = G2 * yv * yv + G1 * yvv;
+    i.fva = G2 * yv * ya;
+    i.faa = G2 * ya * ya;
     return i;
   }
 
@@ -372,7 +443,60 @@ class MinEnergyNlp : public Ipopt::TNLP {
     V.fv = m_.R * i.fv + m_.Ke * m_.g[j];
     V.fa = m_.R * i.fa;
     V.fvv = m_.R * i.fvv;
+    V.fva = m_.R * i.fva;
+    V.faa = m_.R * i.faa;
     return V;
+  }
+
+  /// The objective's integrand at a point, phi(P, p), as a function of (v, a) (P: its
+  /// derivatives in v, a) and of the slack p (fp, fpp).
+  struct Objective {
+    double f = 0.0;
+    Local P;
+    double fp = 0.0, fpp = 0.0;
+  };
+  Objective integrand(const Local& P, double slack) const {
+    Objective q;
+    if (!(o_.pack && o_.chemical)) {
+      // eta P + (1 - eta) p
+      q.f = o_.eta * P.f + (1.0 - o_.eta) * slack;
+      q.P = compose(P, q.f, o_.eta, 0.0);
+      q.fp = 1.0 - o_.eta;
+      return q;
+    }
+    // the chemical power h(x) = E I(x; R_E) (docs/models.md, "A battery in the optimizer")
+    const PackModel& pk = *o_.pack;
+    auto h = [&](double x) {
+      const PackCurrent c = pack_current(pk, x, pk.R_energy);
+      return PackCurrent{pk.E * c.I, pk.E * c.d1, pk.E * c.d2};
+    };
+    if (!pk.regeneration) {
+      // h(p + P_e), p >= P, p >= 0
+      const PackCurrent s = h(slack + pk.electronics_W);
+      q.f = s.I;
+      q.fp = s.d1;
+      q.fpp = s.d2;
+      return q;
+    }
+    // eta_c h(P + P_e) + (1 - eta_c) h(p), p >= P + P_e, p >= 0
+    const PackCurrent b = h(P.f + pk.electronics_W);
+    const double w = pk.eta_c < 1.0 ? pk.eta_c : 1.0;
+    q.P = compose(P, w * b.I, w * b.d1, w * b.d2);
+    q.f = q.P.f;
+    if (pk.eta_c < 1.0) {
+      const PackCurrent s = h(slack);
+      q.f += (1.0 - w) * s.I;
+      q.fp = (1.0 - w) * s.d1;
+      q.fpp = (1.0 - w) * s.d2;
+    }
+    return q;
+  }
+
+  /// The pack's terminal voltage as a function of (v, a), at motor power P.
+  Local terminal_voltage(const Local& P) const {
+    const PackModel& pk = *o_.pack;
+    const PackCurrent c = pack_current(pk, P.f + pk.electronics_W, pk.R_voltage);
+    return compose(P, pk.E - pk.R_voltage * c.I, -pk.R_voltage * c.d1, -pk.R_voltage * c.d2);
   }
 
   /// Motor power P = sum V_j i_j with its derivatives.
@@ -384,8 +508,8 @@ class MinEnergyNlp : public Ipopt::TNLP {
       P.fv += V.fv * i.f + V.f * i.fv;
       P.fa += V.fa * i.f + V.f * i.fa;
       P.fvv += V.fvv * i.f + 2.0 * V.fv * i.fv + V.f * i.fvv;
-      P.fva += V.fv * i.fa + V.fa * i.fv;
-      P.faa += 2.0 * V.fa * i.fa;
+      P.fva += V.fva * i.f + V.fv * i.fa + V.fa * i.fv + V.f * i.fva;
+      P.faa += V.faa * i.f + 2.0 * V.fa * i.fa + V.f * i.faa;
     }
     return P;
   }
@@ -394,7 +518,13 @@ class MinEnergyNlp : public Ipopt::TNLP {
   Rows rows_at(const Point& p, double vv, double aa) const {
     Rows out;
     const Local iR = current(0, vv, aa), iL = current(1, vv, aa);
-    if (o_.voltage_limit > 0.0) {
+    if (voltage_rows_ && o_.pack) {
+      const Local Vt = terminal_voltage(power(vv, aa));
+      for (const Local& V : {voltage(0, iR, vv), voltage(1, iL, vv)}) {
+        out.push(minus(Vt, V));
+        out.push(plus(Vt, V));
+      }
+    } else if (voltage_rows_) {
       out.push(voltage(0, iR, vv));
       out.push(voltage(1, iL, vv));
     }
@@ -415,9 +545,9 @@ class MinEnergyNlp : public Ipopt::TNLP {
       out.push(s);
     }
     if (p.slack >= 0) {
-      // p - P >= 0
+      // p - P - shift >= 0
       Local P = power(vv, aa);
-      P.f = -P.f;
+      P.f = -P.f - slack_shift_;
       P.fv = -P.fv;
       P.fa = -P.fa;
       P.fvv = -P.fvv;
@@ -432,6 +562,9 @@ class MinEnergyNlp : public Ipopt::TNLP {
   CollocationOptions o_;
   std::vector<double> v0_, a0_;
   int N_ = 0, ndof_ = 0, nvar_ = 0, rows_ = 0;
+  double slack_shift_ = 0.0;    ///< the slack's row is p - P - shift >= 0
+  bool slack_curved_ = false;   ///< the objective is nonlinear in the slack (a pack)
+  bool voltage_rows_ = false;   ///< the voltage limit (or the pack's terminal voltage) is set
   double h_ = 0.0;
   std::vector<Point> points_;
   std::vector<int> row_of_;
@@ -447,7 +580,7 @@ CollocationResult solve_collocation(const PathModel& m, double T, const Collocat
   app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetNumericValue("tol", o.tolerance);
-  app->Options()->SetIntegerValue("max_iter", 3000);
+  app->Options()->SetIntegerValue("max_iter", o.max_iterations);
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   CollocationResult r;
   if (app->Initialize() != Ipopt::Solve_Succeeded) {

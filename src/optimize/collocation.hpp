@@ -1,6 +1,7 @@
 // Internal to the optimize layer: the collocation NLP (collocation.cpp) and its interpolant.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,9 +12,16 @@ namespace ddmr::optimize_detail {
 /// What the NLP is asked: the objective's credit eta, the limits (0: none) and the mesh.
 struct CollocationOptions {
   double eta = 1.0;
+  /// A pack (docs/models.md, "A battery in the optimizer"): its terminal voltage bounds |V_j|
+  /// (voltage_limit is then ignored); with `chemical` the objective is its chemical energy.
+  std::optional<PackModel> pack;
+  bool chemical = false;
+  /// The gear's smoothing width eps (A), > 0 when the gear has losses.
+  double gear_smoothing = 0.0;
   double voltage_limit = 0.0, current_limit = 0.0, max_speed = 0.0, max_accel = 0.0;
   int intervals = 100;
   double tolerance = 1e-10;
+  int max_iterations = 3000;
 };
 
 /// The solution: nodal path rate v_k and acceleration a_k at t_k = k T / N.

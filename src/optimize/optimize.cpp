@@ -32,6 +32,14 @@ double MinEnergyResult::accel(double tq) const {
 
 namespace {
 
+/// The gear's first smoothing width, relative to the move's largest wheel-side current.
+constexpr double kGearSmoothingFirst = 0.1;
+/// Ipopt's tolerance on the widths before the last.
+constexpr double kGearSmoothingTolerance = 1e-6;
+/// The factor from one smoothing width to the next.
+/// (0.25 and 1/3 fail on the warehouse robot's move: the kink's Newton steps overshoot).
+constexpr double kGearSmoothingStep = 0.5;
+
 /// True if the closed-form profile keeps every limit (its exact extremes).
 bool within_limits(const PathModel& m, const MinEnergyOptions& o, const ClosedFormMove& f,
                    const MoveEnergy& e) {
@@ -62,7 +70,10 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
   r.node_v.clear();
   r.node_a.clear();
   const ClosedFormMove f = closed_form_move(m, T);
-  bool closed = !o.force_numerical && closed_form_obstacle(c, m).empty();
+  const std::optional<PackModel> pack = pack_for(o, T);
+  const PackModel* pk = pack ? &*pack : nullptr;
+  bool closed = !o.force_numerical && !pack && !m.has_gear_loss() &&
+                closed_form_obstacle(c, m).empty();
   MoveEnergy fe;
   if (closed) {
     fe = closed_form_energy(m, f);
@@ -76,11 +87,13 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
     r.intervals = 0;
     r.ok = true;
     r.energy = fe;
-    r.objective_J = objective_value(r.energy, o.eta);
+    r.objective_J = move_objective(r.energy, o);
     return;
   }
   CollocationOptions co;
   co.eta = o.eta;
+  co.pack = pack;
+  co.chemical = o.chemical;
   co.voltage_limit = o.voltage_limit;
   co.current_limit = o.current_limit;
   co.max_speed = o.max_speed;
@@ -96,10 +109,39 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
     v0[k] = scale * f.rate(t);
     a0[k] = scale * f.accel(t);
   }
-  const CollocationResult s = solve_collocation(m, T, co, v0, a0);
+  CollocationResult s;
+  r.gear_smoothing_A = 0.0;
+  if (m.has_gear_loss()) {
+    // the gear's kink smoothed over eps (docs/models.md, "The power train in the optimizer"):
+    // continuation from 0.1 of the linear optimum's largest wheel-side current, halving down to
+    // 1e-4 of it, each solve from the last; the optimum coasts with no torque through the gear
+    // (y = 0) for a while, where a much sharper kink stalls Newton's method. A solve that fails
+    // past the first leaves the last converged one.
+    double ys = 0.0;
+    for (int k = 0; k <= co.intervals; ++k)
+      for (int j = 0; j < 2; ++j)
+        ys = std::max(ys, std::abs(m.alpha[j] * a0[k] + m.kappa[j] * v0[k] * v0[k] + m.load[j]));
+    ys = std::max(ys, 1e-12);
+    for (double e = kGearSmoothingFirst; e >= o.gear_smoothing_last * 0.999; e *= kGearSmoothingStep) {
+      co.gear_smoothing = e * ys;
+      // a warm start converges in 6 to 20 iterations; one that does not is not waited for
+      co.max_iterations = s.ok ? 200 : 3000;
+      // the widths on the way need not be solved to the last digit: only the last one is kept
+      const bool last = e * kGearSmoothingStep < o.gear_smoothing_last * 0.999;
+      co.tolerance = last ? o.tolerance : std::max(o.tolerance, kGearSmoothingTolerance);
+      CollocationResult next = solve_collocation(m, T, co, s.ok ? s.v : v0, s.ok ? s.a : a0);
+      r.iterations += next.iterations;
+      if (!next.ok && s.ok) break;
+      s = std::move(next);
+      r.gear_smoothing_A = co.gear_smoothing;
+      if (!s.ok) break;
+    }
+  } else {
+    s = solve_collocation(m, T, co, v0, a0);
+    r.iterations += s.iterations;
+  }
   r.method = "collocation";
   r.intervals = co.intervals;
-  r.iterations += s.iterations;
   r.ok = s.ok;
   r.infeasible = s.infeasible;
   r.message = s.message;
@@ -113,9 +155,13 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
         double a = 0.0;
         hermite_rate(s.v, s.a, T, t, &a);
         return a;
-      });
-  r.objective_J = objective_value(r.energy, o.eta);
+      },
+      pk);
+  r.objective_J = move_objective(r.energy, o);
 }
+
+/// True if the objective already counts the electronics (the pack's chemical energy).
+bool electronics_counted(const MinEnergyOptions& o) { return o.battery && o.chemical; }
 
 /// Samples the solution on a uniform grid of at least 1000 intervals and at most 1 ms apart.
 void sample(MinEnergyResult& r) {
@@ -138,6 +184,10 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
   MinEnergyResult r;
   const PathModel m = make_path_model(c, move);
   r.path = m;
+  if (const auto [key, why] = optimizer_obstacle(c, move); !key.empty()) {
+    r.message = key + ": " + why;
+    return r;
+  }
   if (!o.free_duration && !o.shortest) {
     // an optimum found shows the move feasible by itself; only a failure needs the bound
     solve_fixed(c, m, move.duration, o, r);
@@ -179,7 +229,8 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
     MinEnergyResult x;
     solve_fixed(c, m, T, o, x);
     r.iterations += x.iterations;
-    return x.ok ? x.objective_J + o.electronics_W * T : std::numeric_limits<double>::infinity();
+    const double pe = electronics_counted(o) ? 0.0 : o.electronics_W * T;
+    return x.ok ? x.objective_J + pe : std::numeric_limits<double>::infinity();
   };
   // without a limit any duration is feasible: the search starts three decades below the given
   const double Tmin = r.shortest_duration_s > 0.0 ? r.shortest_duration_s * (1.0 + 1e-6)
@@ -218,7 +269,7 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
   solve_fixed(c, m, std::exp(0.5 * (a + b)), o, r);
   r.iterations += its;
   r.shortest_duration_s = shortest;
-  r.objective_J += o.electronics_W * r.duration_s;
+  if (!electronics_counted(o)) r.objective_J += o.electronics_W * r.duration_s;
   if (r.ok && o.sample_profile) sample(r);
   return r;
 }

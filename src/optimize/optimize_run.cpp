@@ -56,6 +56,12 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
   p.drawn_J = r.energy.drawn_J;
   p.returned_J = r.energy.returned_J;
   p.objective_J = p.drawn_J - eta * p.returned_J;
+  if (s.battery && s.optimize.objective == OptimizeObjective::source && r.battery) {
+    // the pack's chemical energy, electronics included (docs/models.md, "A battery in the optimizer")
+    p.objective_J = r.battery->chemical_energy_J;
+    p.chemical_J = r.battery->chemical_energy_J;
+    pe_W = 0.0;
+  }
   p.peak_current_A = r.peak.current_A;
   if (r.tracking) p.saturated_s = r.tracking->saturated_time_s;
   if (r.power_train) p.current_limited_s = r.power_train->current_limited_s;
@@ -110,6 +116,14 @@ MinEnergyOptions min_energy_options(const Scenario& s) {
   o.electronics_W = s.robot.electronics_power;
   o.voltage_limit = s.supply.voltage;
   o.current_limit = s.robot.driver.current_limit;
+  if (s.battery) {
+    // the pack supplies the bus: its terminal voltage bounds the driver, and `source` is its
+    // chemical energy (docs/models.md, "A battery in the optimizer")
+    o.battery = make_battery_model(*s.battery);
+    o.chemical = s.optimize.objective == OptimizeObjective::source;
+    o.regeneration = s.robot.driver.regeneration;
+    if (o.chemical) o.eta = 1.0;
+  }
   if (s.motion && s.motion->trapezoid) {
     const TrapezoidRequest& q = *s.motion->trapezoid;
     if (std::isfinite(q.max_speed)) o.max_speed = q.max_speed;
@@ -118,15 +132,12 @@ MinEnergyOptions min_energy_options(const Scenario& s) {
   return o;
 }
 
-Move scenario_move(const Scenario& s, const SourcePos& where) {
+Move scenario_move(const Scenario& s, const SourcePos& where, const KeyLocator& locate) {
   auto refuse = [&](const std::string& key, const std::string& problem,
                     const std::string& expected, const std::string& got,
                     const std::string& hint = {}) {
-    throw InputError(where, key, problem, expected, got, hint);
+    throw InputError(locate ? locate(key) : where, key, problem, expected, got, hint);
   };
-  if (s.battery)
-    refuse("battery", "the battery optimum is not implemented", "an ideal supply (no [battery])",
-           "a [battery]", "optimize on the ideal supply with objective = \"source\"");
   if (!s.motion || !s.motion->trapezoid || !std::holds_alternative<TrapezoidMotion>(s.motion->profile))
     refuse("motion.type", "ddmr optimize needs one trapezoid move", "motion.type = \"trapezoid\"",
            s.motion ? "another motion type" : "voltage inputs",
@@ -137,37 +148,35 @@ Move scenario_move(const Scenario& s, const SourcePos& where) {
            "max_speed and max_accel only",
            "without a duration the trapezoid is already the fastest move within those limits");
   const RobotParams& p = s.robot;
-  if (p.motor.inductance > 0.0)
-    refuse("motor.inductance", "ddmr optimize takes L = 0", "0", fmt::format("{}", p.motor.inductance),
-           "the L = 0 optimum is the infimum for L > 0 too (docs/models.md, Minimum-energy motion)");
-  if (p.gear_efficiency < 1.0)
-    refuse("gear.efficiency", "gear losses are not modelled by the optimizer", "1",
-           fmt::format("{}", p.gear_efficiency));
-  if (p.gear_backdrive_efficiency.value_or(1.0) < 1.0)
-    refuse("gear.backdrive_efficiency", "gear losses are not modelled by the optimizer", "1",
-           fmt::format("{}", *p.gear_backdrive_efficiency));
-  if (p.terrain.slope != 0.0)
-    refuse("terrain.slope", "a slope is not modelled by the optimizer", "0",
-           fmt::format("{}", p.terrain.slope));
-  if (p.motor.stribeck_speed > 0.0)
-    refuse("motor.stribeck_speed", "Stribeck friction is not modelled by the optimizer", "0",
-           fmt::format("{}", p.motor.stribeck_speed));
-  if (s.motion->trapezoid->start_time != 0.0)
-    refuse("motion.start_time", "ddmr optimize takes the move from t = 0", "0",
-           fmt::format("{}", s.motion->trapezoid->start_time),
-           "a rest before the move costs electronics.power x its length whatever the profile");
   const TrapezoidMotion& tm = std::get<TrapezoidMotion>(s.motion->profile);
   Move m;
   m.path = tm.path;
   m.target = tm.target;
   m.radius = tm.radius;
   m.duration = tm.t_total;
+  m.heading = s.initial.heading;
+  // what the flat model cannot take, derived from the drive's terms (optimizer_obstacle)
+  const auto [key, why] = optimizer_obstacle(make_drive_model(p), m);
+  if (key == "motor.inductance")
+    refuse(key, why, "0", fmt::format("{}", p.motor.inductance),
+           "the L = 0 optimum is the infimum for L > 0 too (docs/models.md, Minimum-energy motion)");
+  if (key == "motor.stribeck_speed")
+    refuse(key, why, "0", fmt::format("{}", p.motor.stribeck_speed),
+           "Coulomb and static friction without the Stribeck curve are taken");
+  if (key == "terrain.slope")
+    refuse(key, why, "0 on a rotation or an arc", fmt::format("{}", p.terrain.slope),
+           "optimize the straight moves on the slope; a turn on level ground");
+  if (!key.empty()) refuse(key, why, "a term the optimizer takes", "this one");
+  if (s.motion->trapezoid->start_time != 0.0)
+    refuse("motion.start_time", "ddmr optimize takes the move from t = 0", "0",
+           fmt::format("{}", s.motion->trapezoid->start_time),
+           "a rest before the move costs electronics.power x its length whatever the profile");
   return m;
 }
 
 OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
-                              const SourcePos& duration_pos) {
-  const Move move = scenario_move(s, scenario_pos);
+                              const SourcePos& duration_pos, const KeyLocator& locate) {
+  const Move move = scenario_move(s, scenario_pos, locate);
   const MinEnergyOptions o = min_energy_options(s);
   if (o.free_duration && !(o.electronics_W > 0.0))
     throw InputError(scenario_pos, "optimize.duration",
@@ -192,6 +201,7 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
                      "an optimum", "none");
   r.optimal = {opt.energy.net_J, opt.energy.drawn_J, opt.energy.returned_J, opt.objective_J,
                opt.energy.peak_current_A, opt.energy.peak_voltage_V, opt.duration_s};
+  r.optimal.chemical_J = opt.energy.chemical_J;
   r.electronics_J = o.electronics_W * opt.duration_s;
   // the profile in wheel speeds: w_j = g_j v
   for (std::size_t k = 0; k < opt.t.size(); ++k) {
@@ -208,20 +218,22 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
   std::vector<Sample> rows;
   r.trapezoid = simulate_summary(with_trapezoid(s, q), o.eta, pe, r.trapezoid_rows, "scenario's trapezoid");
   const double T = opt.duration_s;
-  // a trapezoid of fraction f keeps the limits: voltage, current, and its peak speed and
-  // acceleration (checked on the grid and on the refined fraction alike)
+  const std::optional<PackModel> pack = pack_for(o, T);
+  const PackModel* pk = pack ? &*pack : nullptr;
+  // a trapezoid of fraction f keeps the limits: voltage (the pack's terminal voltage with a
+  // battery), current, and its peak speed and acceleration (on the grid and the refined fraction)
   auto feasible = [&](double f, const MoveEnergy& e) {
     const double ta = f * T, vp = opt.path.S / (T - ta);
-    return e.peak_voltage_V <= o.voltage_limit &&
+    return (pk ? e.min_headroom_V >= 0.0 : e.peak_voltage_V <= o.voltage_limit) &&
            (o.current_limit <= 0.0 || e.peak_current_A <= o.current_limit) &&
            (o.max_speed <= 0.0 || vp <= o.max_speed) && (o.max_accel <= 0.0 || vp / ta <= o.max_accel);
   };
   double best_f = 0.0, best = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= 100; ++k) {
     const double f = 0.005 * k;
-    const MoveEnergy e = trapezoid_energy(opt.path, T, f);
+    const MoveEnergy e = trapezoid_energy(opt.path, T, f, pk);
     if (!feasible(f, e)) continue;
-    const double val = objective_value(e, o.eta);  // same T: P_e T is the same for all
+    const double val = move_objective(e, o);  // same T: P_e T is the same for all
     if (val < best) {
       best = val;
       best_f = f;
@@ -230,7 +242,7 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
   if (best_f > 0.0) {
     // golden section around the best grid point
     double a = std::max(1e-4, best_f - 0.005), b = std::min(0.5, best_f + 0.005);
-    auto val = [&](double f) { return objective_value(trapezoid_energy(opt.path, T, f), o.eta); };
+    auto val = [&](double f) { return move_objective(trapezoid_energy(opt.path, T, f, pk), o); };
     const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
     double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1 = val(x1), f2 = val(x2);
     for (int it = 0; it < 40; ++it) {
@@ -241,8 +253,8 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
       }
     }
     const double fc = 0.5 * (a + b);
-    const MoveEnergy ec = trapezoid_energy(opt.path, T, fc);
-    if (feasible(fc, ec) && objective_value(ec, o.eta) < best) best_f = fc;
+    const MoveEnergy ec = trapezoid_energy(opt.path, T, fc, pk);
+    if (feasible(fc, ec) && move_objective(ec, o) < best) best_f = fc;
     r.best_accel_fraction = best_f;
     TrapezoidRequest qb;
     qb.path = q0.path;
@@ -276,9 +288,11 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
         "the full model re-simulating the optimal profile gives {:.6g} J, the optimizer {:.6g} J "
         "({:+.3g} %, more than 0.1 %)",
         r.resimulated.objective_J, r.optimal.objective_J, 100.0 * r.resimulated_relative_difference));
-  auto limits_text = [](const ProfileSummary& p) {
+  auto limits_text = [&s](const ProfileSummary& p) {
     std::string t;
-    if (p.saturated_s > 0.0) t += fmt::format("saturated at supply.voltage for {:.3g} s", p.saturated_s);
+    if (p.saturated_s > 0.0)
+      t += fmt::format("saturated at {} for {:.3g} s",
+                       s.battery ? "the pack's terminal voltage" : "supply.voltage", p.saturated_s);
     if (p.current_limited_s > 0.0)
       t += fmt::format("{}held at driver.current_limit for {:.3g} s", t.empty() ? "" : ", ",
                        p.current_limited_s);
@@ -315,7 +329,8 @@ nlohmann::json profile_json(const ProfileSummary& p) {
           {"peak_voltage_V", p.peak_voltage_V},
           {"duration_s", p.duration_s},
           {"saturated_s", p.saturated_s},
-          {"current_limited_s", p.current_limited_s}};
+          {"current_limited_s", p.current_limited_s},
+          {"chemical_J", p.chemical_J}};
 }
 
 const char* objective_name(OptimizeObjective o) {

@@ -55,19 +55,95 @@ PathModel make_path_model(const DriveModel& c, const Move& move) {
     m.kappa[0] = kq * m.g[1] / c.Kt;
     m.kappa[1] = -kq * m.g[0] / c.Kt;
   }
+  // the power train (docs/models.md, "The power train in the optimizer"): gravity at the
+  // move's heading (constant on a straight move; optimizer_obstacle refuses the others)
+  double Q[2] = {0.0, 0.0};
+  gravity_torques(c, move.heading, Q[0], Q[1]);
+  m.eta_f = c.eta_f;
+  m.eta_b = c.eta_b;
   for (int j = 0; j < 2; ++j) {
+    m.sigma[j] = sign_of(m.g[j]);
     m.mu[j] = c.Bm * m.g[j] / c.Kt;
-    m.fric[j] = sign_of(m.g[j]) * (c.tau_c + c.tau_rr) / c.Kt;
+    m.coulomb[j] = m.sigma[j] * c.tau_c / c.Kt;
+    m.load[j] = (m.sigma[j] * c.tau_rr - Q[j]) / c.Kt;
   }
   return m;
 }
 
+std::pair<std::string, std::string> optimizer_obstacle(const DriveModel& c, const Move& move) {
+  if (c.has_inductance())
+    return {"motor.inductance", "ddmr optimize takes L = 0"};
+  if (c.stribeck > 0.0)
+    return {"motor.stribeck_speed", "Stribeck friction has no flat form in the optimizer"};
+  if (c.has_slope() && move.path != PathKind::straight)
+    return {"terrain.slope",
+            "a slope on a rotation or an arc: gravity would depend on the heading, an integral "
+            "of the path rate, at every point"};
+  return {};
+}
+
+double gear_input(const PathModel& m, int j, double y) {
+  return m.sigma[j] * y >= 0.0 ? y / m.eta_f : m.eta_b * y;
+}
+
+double gear_output_for(const PathModel& m, int j, double z) {
+  return m.sigma[j] * z >= 0.0 ? m.eta_f * z : z / m.eta_b;
+}
+
+double PackModel::current(double bus_W, double R) const {
+  const double disc = E * E - 4.0 * R * bus_W;
+  if (!(disc >= 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  return 2.0 * bus_W / (E + std::sqrt(disc));
+}
+
+double PackModel::bus_power(double motor_W) const {
+  return (regeneration ? motor_W : std::max(motor_W, 0.0)) + electronics_W;
+}
+
+double PackModel::chemical_power(double motor_W) const {
+  const double I = current(bus_power(motor_W), R_energy);
+  return E * (I >= 0.0 ? I : eta_c * I);
+}
+
+double PackModel::terminal_voltage(double motor_W) const {
+  return E - R_voltage * current(bus_power(motor_W), R_voltage);
+}
+
+PackModel make_pack_model(const BatteryModel& b, double T, double electronics_W, bool regeneration) {
+  PackModel p;
+  p.E = ocv(b, b.initial_soc);
+  p.R_energy = p.R_voltage = b.R0;
+  for (std::size_t k = 0; k < b.pairs; ++k) {
+    // an RC pair's loss at a constant current over T: R_k (1 - (1 - e^-x) / x), x = T / tau_k
+    const double x = T / b.tau[k];
+    const double phi = x < 1e-6 ? 0.5 * x : 1.0 - (-std::expm1(-x)) / x;
+    p.R_energy += b.R[k] * phi;
+    p.R_voltage += b.R[k];
+  }
+  p.electronics_W = electronics_W;
+  p.eta_c = b.eta_c;
+  p.regeneration = regeneration;
+  return p;
+}
+
+std::optional<PackModel> pack_for(const MinEnergyOptions& o, double T) {
+  if (!o.battery) return std::nullopt;
+  return make_pack_model(*o.battery, T, o.electronics_W, o.regeneration);
+}
+
+double move_objective(const MoveEnergy& e, const MinEnergyOptions& o) {
+  if (o.battery && o.chemical) return e.chemical_J;
+  return objective_value(e, o.eta);
+}
+
 PathInstant path_instant(const PathModel& m, double v, double a) {
   PathInstant p;
+  const bool moving = v != 0.0 || a != 0.0;
   for (int j = 0; j < 2; ++j) {
-    // i_j = alpha_j a + kappa_j v^2 + mu_j v + f_j (friction only while moving);  V_j = R i_j + K_e' g_j v
-    const double f = v != 0.0 || a != 0.0 ? m.fric[j] : 0.0;
-    p.i[j] = m.alpha[j] * a + m.kappa[j] * v * v + m.mu[j] * v + f;
+    // y_j = alpha_j a + kappa_j v^2 + l_j, i_j = G_j(y_j) + mu_j v + c_j (friction and load only
+    // while moving);  V_j = R i_j + K_e' g_j v
+    const double y = m.alpha[j] * a + m.kappa[j] * v * v + (moving ? m.load[j] : 0.0);
+    p.i[j] = gear_input(m, j, y) + m.mu[j] * v + (moving ? m.coulomb[j] : 0.0);
     p.V[j] = m.R * p.i[j] + m.Ke * m.g[j] * v;
     p.P += p.V[j] * p.i[j];
   }
@@ -194,6 +270,7 @@ MoveEnergy closed_form_energy(const PathModel& m, const ClosedFormMove& f) {
 
 std::string closed_form_obstacle(const DriveModel& c, const PathModel& m) {
   if (c.has_inductance()) return "motor.inductance > 0";
+  (void)m;
   if (c.tau_c > 0.0 || c.tau_s > 0.0) return "Coulomb friction";
   if (c.tau_rr > 0.0) return "rolling resistance";
   if (c.has_gear_loss()) return "gear losses";
@@ -204,18 +281,25 @@ std::string closed_form_obstacle(const DriveModel& c, const PathModel& m) {
 
 MoveEnergy profile_energy(const PathModel& m, double T, const std::vector<double>& breaks,
                           int pieces, const std::function<double(double)>& rate,
-                          const std::function<double(double)>& accel) {
+                          const std::function<double(double)>& accel, const PackModel* pack) {
   std::vector<double> b = {0.0};
   for (double x : breaks)
     if (x > 0.0 && x < T) b.push_back(x);
   b.push_back(T);
   std::sort(b.begin(), b.end());
   MoveEnergy e;
+  e.min_headroom_V = std::numeric_limits<double>::infinity();
   auto track = [&](double v, double a) {
     const PathInstant p = path_instant(m, v, a);
     for (int j = 0; j < 2; ++j) {
       e.peak_current_A = std::max(e.peak_current_A, std::abs(p.i[j]));
       e.peak_voltage_V = std::max(e.peak_voltage_V, std::abs(p.V[j]));
+    }
+    if (pack) {
+      const double Vt = pack->terminal_voltage(p.P);  // NaN beyond the pack's power: -inf headroom
+      const double room = Vt - std::max(std::abs(p.V[0]), std::abs(p.V[1]));
+      e.min_headroom_V = std::isnan(room) ? -std::numeric_limits<double>::infinity()
+                                          : std::min(e.min_headroom_V, room);
     }
     return p.P;
   };
@@ -232,15 +316,17 @@ MoveEnergy profile_energy(const PathModel& m, double T, const std::vector<double
         const double w = 0.5 * h * kGaussW[q];
         e.net_J += w * P;
         e.drawn_J += w * std::max(P, 0.0);
+        if (pack) e.chemical_J += w * pack->chemical_power(P);
       }
       track(rate(t0 + h), accel(t0 + h - 1e-12 * h));
     }
   }
   e.returned_J = e.drawn_J - e.net_J;
+  if (!pack) e.min_headroom_V = 0.0;
   return e;
 }
 
-MoveEnergy trapezoid_energy(const PathModel& m, double T, double f) {
+MoveEnergy trapezoid_energy(const PathModel& m, double T, double f, const PackModel* pack) {
   // rise over fT at constant acceleration, cruise at S / (T - fT), fall over fT
   const double ta = f * T, vp = m.S / (T - ta), acc = vp / ta;
   auto rate = [=](double t) {
@@ -255,40 +341,81 @@ MoveEnergy trapezoid_energy(const PathModel& m, double T, double f) {
     if (t > T - ta) return -acc;
     return 0.0;
   };
-  return profile_energy(m, T, {ta, T - ta}, 400, rate, accel);
+  return profile_energy(m, T, {ta, T - ta}, 400, rate, accel, pack);
 }
 
 namespace {
 
-/// The acceleration bounds the limits allow at path rate v: [lo, hi], lo > hi when none.
+/// The acceleration bounds the limits allow at path rate v: [lo, hi], lo > hi when none. Each
+/// wheel's current interval (current and voltage limits) is inverted through the gear and the
+/// flat law; with a pack, the terminal-voltage bound (not monotone in closed form) is then
+/// located by bisection inside those bounds.
 void accel_bounds(const PathModel& m, const MinEnergyOptions& o, double v, double& lo,
-                  double& hi) {
-  lo = -std::numeric_limits<double>::infinity();
-  hi = std::numeric_limits<double>::infinity();
+                  double& hi, const PackModel* pack = nullptr) {
+  const double inf = std::numeric_limits<double>::infinity();
+  lo = -inf;
+  hi = inf;
   if (o.max_accel > 0.0) {
     lo = -o.max_accel;
     hi = o.max_accel;
   }
-  auto bound = [&](double alpha, double rest, double lim) {
-    // -lim <= alpha a + rest <= lim
-    if (alpha == 0.0) {
-      if (std::abs(rest) > lim) {
-        lo = 1.0;
-        hi = -1.0;
-      }
+  const double vlim = pack ? pack->E : o.voltage_limit;
+  for (int j = 0; j < 2; ++j) {
+    // i_j = G(alpha a + kappa v^2 + l) + mu v + c, within [ilo, ihi]
+    double ilo = -inf, ihi = inf;
+    if (o.current_limit > 0.0) {
+      ilo = -o.current_limit;
+      ihi = o.current_limit;
+    }
+    if (vlim > 0.0) {
+      ilo = std::max(ilo, (-vlim - m.Ke * m.g[j] * v) / m.R);
+      ihi = std::min(ihi, (vlim - m.Ke * m.g[j] * v) / m.R);
+    }
+    if (ilo > ihi) {
+      lo = 1.0;
+      hi = -1.0;
       return;
     }
-    double a1 = (-lim - rest) / alpha, a2 = (lim - rest) / alpha;
+    const double rest = m.mu[j] * v + m.coulomb[j];
+    const double ylo = std::isinf(ilo) ? ilo : gear_output_for(m, j, ilo - rest);
+    const double yhi = std::isinf(ihi) ? ihi : gear_output_for(m, j, ihi - rest);
+    const double yrest = m.kappa[j] * v * v + m.load[j];
+    if (m.alpha[j] == 0.0) {
+      if (yrest < ylo || yrest > yhi) {
+        lo = 1.0;
+        hi = -1.0;
+        return;
+      }
+      continue;
+    }
+    double a1 = (ylo - yrest) / m.alpha[j], a2 = (yhi - yrest) / m.alpha[j];
     if (a1 > a2) std::swap(a1, a2);
     lo = std::max(lo, a1);
     hi = std::min(hi, a2);
-  };
-  for (int j = 0; j < 2; ++j) {
-    const double irest = m.kappa[j] * v * v + m.mu[j] * v + m.fric[j];
-    if (o.current_limit > 0.0) bound(m.alpha[j], irest, o.current_limit);
-    if (o.voltage_limit > 0.0)
-      bound(m.R * m.alpha[j], m.R * irest + m.Ke * m.g[j] * v, o.voltage_limit);
   }
+  if (!pack || lo > hi) return;
+  auto fits = [&](double a) {
+    const PathInstant p = path_instant(m, v, a);
+    const double Vt = pack->terminal_voltage(p.P);
+    return Vt >= std::max(std::abs(p.V[0]), std::abs(p.V[1]));
+  };
+  // from the rate's own balance point (a = 0 if it fits) out to each bound
+  if (!fits(0.0)) {
+    lo = 1.0;
+    hi = -1.0;
+    return;
+  }
+  auto shrink = [&](double bound) {
+    if (fits(bound)) return bound;
+    double in = 0.0, out = bound;
+    for (int it = 0; it < 56; ++it) {  // 2^-56: below the rounding of the bound
+      const double mid = 0.5 * (in + out);
+      (fits(mid) ? in : out) = mid;
+    }
+    return in;
+  };
+  hi = std::isinf(hi) ? hi : shrink(hi);
+  lo = std::isinf(lo) ? lo : shrink(lo);
 }
 
 /// One branch of the time-optimal motion: from rest at full acceleration (forward) or, in
@@ -298,11 +425,11 @@ struct Branch {
 };
 
 Branch time_optimal_branch(const PathModel& m, const MinEnergyOptions& o, bool forward,
-                           double dt) {
+                           double dt, const PackModel* pack) {
   Branch b;
   auto rate = [&](double v) {
     double lo, hi;
-    accel_bounds(m, o, v, lo, hi);
+    accel_bounds(m, o, v, lo, hi, pack);
     if (lo > hi) return 0.0;
     const double a = forward ? hi : -lo;
     return std::max(a, 0.0);
@@ -348,14 +475,17 @@ void at_distance(const Branch& b, double s, double& t, double& v) {
 
 double shortest_duration(const PathModel& m, const MinEnergyOptions& o) {
   const double inf = std::numeric_limits<double>::infinity();
+  // the terminal-voltage bound uses R_V only, which does not depend on the duration
+  const std::optional<PackModel> pack = pack_for(o, 1.0);
+  const PackModel* pk = pack ? &*pack : nullptr;
   double lo, hi;
-  accel_bounds(m, o, 0.0, lo, hi);
+  accel_bounds(m, o, 0.0, lo, hi, pk);
   if (!(hi > 0.0) || !(lo < 0.0)) return inf;
   if (std::isinf(hi) && std::isinf(lo)) return 0.0;  // no limit: any duration will do
   // a time step that resolves the fastest acceleration over the shortest plausible duration
   const double dt = std::max(1e-6, std::sqrt(m.S / std::min(hi, 1e6)) / 20000.0);
-  const Branch f = time_optimal_branch(m, o, true, dt);
-  const Branch b = time_optimal_branch(m, o, false, dt);
+  const Branch f = time_optimal_branch(m, o, true, dt, pk);
+  const Branch b = time_optimal_branch(m, o, false, dt, pk);
   if (f.s.back() < m.S || b.s.back() < m.S) return inf;
   // meet where the forward rate equals the backward one: v_f(s) - v_b(S - s) increases with s
   double a = 0.0, z = m.S;

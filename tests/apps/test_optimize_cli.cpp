@@ -88,11 +88,12 @@ TEST(OptimizeCli, AnInfeasibleDurationIsLocatedWithTheShortestOne) {
 TEST(OptimizeCli, RefusesWhatItDoesNotModel) {
   testing::ScratchDir dir;
   const fs::path out = dir.path() / "o";
-  const testing::CliRun bat = testing::run_ddmr("optimize examples/battery_p3dx.toml --out '" +
-                                                out.string() + "'");
-  EXPECT_EQ(bat.code, 2);
-  EXPECT_NE(bat.out.find("battery: the battery optimum is not implemented"), std::string::npos)
-      << bat.out;
+  // a refusal is located at the key: the --set that gave it
+  const testing::CliRun str = testing::run_ddmr(
+      "optimize examples/optimize_warehouse.toml --set motor.stribeck_speed=5 --out '" +
+      out.string() + "'");
+  EXPECT_EQ(str.code, 2);
+  EXPECT_EQ(str.out.rfind("--set #1: motor.stribeck_speed: Stribeck friction", 0), 0u) << str.out;
   const testing::CliRun volt = testing::run_ddmr("optimize --out '" + out.string() + "'");
   EXPECT_EQ(volt.code, 2);  // the preset's default run has voltage inputs, no move
   EXPECT_NE(volt.out.find("motion.type: ddmr optimize needs one trapezoid move"), std::string::npos)

@@ -73,9 +73,16 @@ TEST(OptimizeRun, TheScenariosTrapezoidIsTheFullModelsRunOfIt) {
 TEST(OptimizeRun, RefusesWhatItDoesNotModel) {
   Scenario s = straight_scenario();
   s.robot.terrain.slope = 0.1;
+  EXPECT_NO_THROW(scenario_move(s, SourcePos{}));  // a straight move on a slope: taken
+  s.motion->trapezoid->path = PathKind::rotate;      // a turn on it: the heading would vary
+  s.motion->profile = make_trapezoid_motion(*s.motion->trapezoid);
   EXPECT_THROW(scenario_move(s, SourcePos{}), InputError);
   s = straight_scenario();
   s.robot.gear_efficiency = 0.9;
+  EXPECT_NO_THROW(scenario_move(s, SourcePos{}));
+  s.robot.motor.stribeck_speed = 5.0;
+  s.robot.motor.coulomb_friction = 0.01;
+  s.robot.motor.static_friction = 0.02;
   EXPECT_THROW(scenario_move(s, SourcePos{}), InputError);
   s = straight_scenario();
   s.motion.reset();
@@ -178,14 +185,23 @@ TEST(OptimizeRunLimits, NetWithoutRegenerationWarns) {
   EXPECT_FALSE(has_warning(d, "driver.regeneration"));
 }
 
-TEST(OptimizeRunLimits, RefusalsNameTheirKey) {
+TEST(OptimizeRunLimits, RefusalsNameTheirKeyWhereItWasGiven) {
   Scenario s = straight_scenario();
-  s.robot.gear_backdrive_efficiency = 0.9;
+  s.robot.motor.coulomb_friction = 0.01;
+  s.robot.motor.static_friction = 0.02;
+  s.robot.motor.stribeck_speed = 5.0;
+  // the locator gives each key its own position: the refusal carries the key's, not the file's
+  const KeyLocator at = [](const std::string& key) {
+    return key == "motor.stribeck_speed" ? SourcePos{"s.toml", 7, 3} : SourcePos{"s.toml", 1, 1};
+  };
   try {
-    scenario_move(s, SourcePos{"s.toml"});
-    ADD_FAILURE() << "a backdrive efficiency < 1 was taken";
+    scenario_move(s, SourcePos{"s.toml"}, at);
+    ADD_FAILURE() << "a Stribeck curve was taken";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "gear.backdrive_efficiency") << e.what();
+    EXPECT_EQ(e.key(), "motor.stribeck_speed") << e.what();
+    EXPECT_EQ(e.where().line, 7u);
+    EXPECT_EQ(e.where().column, 3u);
+    EXPECT_FALSE(e.hint().empty());
   }
   Scenario t = straight_scenario();
   t.motion->trapezoid->start_time = 1.0;

@@ -24,9 +24,11 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ddmr/inputs/profile.hpp"
+#include "ddmr/model/battery.hpp"
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/sim/scenario.hpp"
 
@@ -38,7 +40,12 @@ struct Move {
   double target = 0.0;    ///< distance (m) or angle (rad); the sign gives the direction
   double radius = 0.0;    ///< arc radius, m (arc only; > 0 turns left)
   double duration = 0.0;  ///< s; (0, inf)
+  double heading = 0.0;   ///< heading at the start, rad (orients a slope)
 };
+
+/// Why the optimizer cannot take this drive on this move, as (key, reason), or an empty key if
+/// it can (docs/models.md, "Refused").
+std::pair<std::string, std::string> optimizer_obstacle(const DriveModel& c, const Move& move);
 
 /// The move's path reduced to one degree of freedom: w_j = g_j v and the flat model's
 /// coefficients (SI; v in m/s or rad/s). Built by make_path_model.
@@ -48,10 +55,44 @@ struct PathModel {
   double alpha[2] = {0.0, 0.0}; ///< current per unit path acceleration, A s^2 / m
   double kappa[2] = {0.0, 0.0}; ///< Coriolis current per v^2, A s^2 / m^2
   double mu[2] = {0.0, 0.0};    ///< viscous current per unit path rate, A s / m
-  double fric[2] = {0.0, 0.0};  ///< slip friction (Coulomb + rolling) current while moving, A
+  double load[2] = {0.0, 0.0};  ///< wheel-side load while moving (rolling, gravity), as current, A
+  double coulomb[2] = {0.0, 0.0};  ///< motor-side Coulomb friction current while moving, A
+  double sigma[2] = {0.0, 0.0};    ///< direction of each wheel along the path, sign g_j
+  double eta_f = 1.0, eta_b = 1.0; ///< gear efficiencies: the motor drives, the wheel drives
   double R = 0.0;               ///< motor circuit resistance R_m + R_d, ohm
   double Ke = 0.0;              ///< referred back-EMF constant, V s / rad
+  bool has_gear_loss() const { return eta_f < 1.0 || eta_b < 1.0; }
 };
+
+/// The gear's input for an output y (in current units) of wheel j: y / eta_f where the motor
+/// drives (sigma y >= 0), eta_b y where the wheel drives (docs/models.md, "The power train in
+/// the optimizer").
+double gear_input(const PathModel& m, int j, double y);
+
+/// Its inverse: the output y whose input is z.
+double gear_output_for(const PathModel& m, int j, double z);
+
+/// The pack as the optimizer takes it over one move (docs/models.md, "A battery in the
+/// optimizer"): quasi-static at its open-circuit voltage.
+struct PackModel {
+  double E = 0.0;            ///< OCV at the initial state of charge, V
+  double R_energy = 0.0;     ///< R0 + sum R_k phi(T / tau_k), ohm
+  double R_voltage = 0.0;    ///< R0 + sum R_k, ohm (the terminal voltage bound)
+  double electronics_W = 0.0;
+  double eta_c = 1.0;        ///< coulombic efficiency on charge
+  bool regeneration = true;  ///< braking power returns to the bus
+  /// The pack current at bus power P, A; NaN beyond the maximum power E^2 / (4 R).
+  double current(double bus_W, double R) const;
+  /// The chemical power at motor power P (the bus adds the electronics), W.
+  double chemical_power(double motor_W) const;
+  /// The lowest terminal voltage the driver may use at motor power P, V.
+  double terminal_voltage(double motor_W) const;
+  /// The bus power at motor power P, W.
+  double bus_power(double motor_W) const;
+};
+
+/// The pack model of a battery for a move of duration T (s).
+PackModel make_pack_model(const BatteryModel& b, double T, double electronics_W, bool regeneration);
 
 /// The path model of the move on that drive (the sign of the target folded into g).
 PathModel make_path_model(const DriveModel& c, const Move& move);
@@ -74,6 +115,8 @@ struct MoveEnergy {
   double returned_J = 0.0;  ///< int max(-P, 0) dt
   double peak_current_A = 0.0;
   double peak_voltage_V = 0.0;
+  double chemical_J = 0.0;  ///< the pack's chemical energy (with a pack model), J
+  double min_headroom_V = 0.0;  ///< with a pack: min over the profile of V_t - max |V_j|, V
 };
 
 /// The objective minimised: drawn - eta returned, J, with eta = 1 (net), 0 (drawn) or the
@@ -117,8 +160,17 @@ struct MinEnergyOptions {
   double current_limit = 0.0;   ///< |i_j| <= this, A; 0: none
   double max_speed = 0.0;       ///< |v| <= this, m/s or rad/s; 0: none
   double max_accel = 0.0;       ///< |v'| <= this, m/s^2 or rad/s^2; 0: none
+  /// A battery: the pack model is built per duration (make_pack_model); its terminal voltage is
+  /// then the voltage limit (voltage_limit is ignored). `chemical`: the objective is the pack's
+  /// chemical energy (`source`), else eta's bus energy of the motors.
+  std::optional<BatteryModel> battery;
+  bool chemical = false;
+  bool regeneration = true;     ///< driver.regeneration (with a battery)
   int intervals = 0;            ///< collocation elements; 0: chosen from the duration
   bool force_numerical = false; ///< solve numerically even where the closed form applies
+  /// The gear kink's last smoothing width, relative to the move's largest wheel-side current
+  /// (the continuation halves it from 0.1 down to this; docs/models.md)
+  double gear_smoothing_last = 2.5e-5;
   double tolerance = 1e-10;     ///< Ipopt's tol
   /// Compute the shortest feasible duration even when an optimum shows the move feasible (a
   /// phase-plane integration of ~10 ms); false leaves shortest_duration_s at 0 then.
@@ -126,6 +178,9 @@ struct MinEnergyOptions {
   /// Sample the profile on the uniform grid (t, v, a); false leaves them empty.
   bool sample_profile = true;
 };
+
+/// The pack model of the options for a duration T, or nullopt on an ideal supply.
+std::optional<PackModel> pack_for(const MinEnergyOptions& o, double T);
 
 /// The optimum of one move.
 struct MinEnergyResult {
@@ -139,6 +194,7 @@ struct MinEnergyResult {
   MoveEnergy energy;              ///< of the optimal profile (flat model)
   int intervals = 0;              ///< collocation elements used (0 for the closed form)
   int iterations = 0;             ///< Ipopt iterations (all solves)
+  double gear_smoothing_A = 0.0;  ///< the gear kink's last smoothing width eps, A (0: none)
   /// The profile on a uniform grid: time (s), path rate and acceleration.
   std::vector<double> t, v, a;
   PathModel path;
@@ -158,13 +214,19 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
 /// profile on the linear model; drawn: converges as the intervals shrink).
 MoveEnergy profile_energy(const PathModel& m, double T, const std::vector<double>& breaks,
                           int pieces, const std::function<double(double)>& rate,
-                          const std::function<double(double)>& accel);
+                          const std::function<double(double)>& accel,
+                          const PackModel* pack = nullptr);
+
+/// The objective of a profile's energies: the chemical energy with a pack model and `chemical`,
+/// else drawn - eta returned.
+double move_objective(const MoveEnergy& e, const MinEnergyOptions& o);
 
 /// The shortest duration in which the move can be made within the limits (phase plane, time
 /// optimal), s; +inf if the limits never let the robot move.
 double shortest_duration(const PathModel& m, const MinEnergyOptions& o);
 
 /// The trapezoid of the same move with acceleration fraction f (0 < f <= 0.5): its energies.
-MoveEnergy trapezoid_energy(const PathModel& m, double T, double f);
+MoveEnergy trapezoid_energy(const PathModel& m, double T, double f,
+                            const PackModel* pack = nullptr);
 
 }  // namespace ddmr

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -26,6 +27,8 @@ struct ProfileSummary {
   double net_J = 0.0, drawn_J = 0.0, returned_J = 0.0;
   double objective_J = 0.0;  ///< the optimised objective's value for this profile
   double peak_current_A = 0.0, peak_voltage_V = 0.0, duration_s = 0.0;
+  /// With a [battery] and objective "source": the pack's chemical energy, J (else 0)
+  double chemical_J = 0.0;
   /// Full-model runs: the time either motor sat at the supply voltage, and the time a driver held
   /// its current at driver.current_limit, s (0 for the optimizer's own profile)
   double saturated_s = 0.0, current_limited_s = 0.0;
@@ -64,18 +67,22 @@ struct OptimizeRun {
 SourcePos locate_scenario_key(const std::optional<std::filesystem::path>& file,
                               const std::vector<std::string>& sets, const std::string& key);
 
+/// Where a scenario key was given (file:line:col, or "--set #N"), for located refusals.
+using KeyLocator = std::function<SourcePos(const std::string& key)>;
+
 /// The limits and objective of the scenario as the optimizer takes them.
 MinEnergyOptions min_energy_options(const Scenario& s);
 
-/// The move of the scenario's trapezoid [motion]. Throws InputError (at `where`) for a scenario
-/// the optimizer does not take (no trapezoid, a battery, inductance, gear losses, a slope, ...).
-Move scenario_move(const Scenario& s, const SourcePos& where);
+/// The move of the scenario's trapezoid [motion]. Throws InputError for a scenario the optimizer
+/// does not take (no trapezoid, inductance, Stribeck friction, a slope on a turn, a start_time),
+/// at the key's position by `locate` (at `where` without one).
+Move scenario_move(const Scenario& s, const SourcePos& where, const KeyLocator& locate = {});
 
 /// Runs the optimizer, the trapezoids and the re-simulation. Throws InputError at
 /// `duration_pos` for an infeasible move (with the shortest feasible duration), and
 /// OptimizeInterrupted when a signal stops a full-model run.
 OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
-                              const SourcePos& duration_pos);
+                              const SourcePos& duration_pos, const KeyLocator& locate = {});
 
 /// summary.json of a run.
 nlohmann::json optimize_summary_json(const Scenario& s, const OptimizeRun& r);
