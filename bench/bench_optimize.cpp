@@ -3,8 +3,12 @@
 // numerical path (Hermite collocation with Ipopt) on a 10-s move, net and drawn objectives.
 #include <benchmark/benchmark.h>
 
+#include <limits>
+
+#include "bench_cases.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/optimize/min_energy.hpp"
+#include "ddmr/optimize/optimize_run.hpp"
 
 namespace {
 
@@ -47,7 +51,35 @@ void bm_optimize(benchmark::State& state, bool numerical, double eta, double T) 
   state.counters["iterations"] = r.iterations;
 }
 
+/// The geared warehouse robot of issue 24 (bench_cases.hpp): 3 m in 5 s, the optimizer alone
+/// (the smoothing's continuation over the gear kink); on its pack with objective source, or on
+/// an ideal 24 V supply with objective net. `ddmr optimize` adds the full model's runs.
+void bm_warehouse(benchmark::State& state, bool battery) {
+  ddmr::Scenario s = ddmr::bench::warehouse_robot(0.0, battery);
+  ddmr::TrapezoidRequest q;
+  q.path = ddmr::PathKind::straight;
+  q.target = 3.0;
+  q.duration = 5.0;
+  q.accel_fraction = 0.25;
+  q.max_speed = q.max_accel = std::numeric_limits<double>::quiet_NaN();
+  s.motion = ddmr::MotionSpec{ddmr::make_trapezoid_motion(q), q, {}};
+  s.optimize.objective = battery ? ddmr::OptimizeObjective::source : ddmr::OptimizeObjective::net;
+  const ddmr::DriveModel c = ddmr::make_drive_model(s.robot);
+  const ddmr::Move mv = ddmr::scenario_move(s, ddmr::SourcePos{});
+  ddmr::MinEnergyOptions o = ddmr::min_energy_options(s);
+  ddmr::MinEnergyResult r;
+  for (auto _ : state) {
+    r = ddmr::optimize_move(c, mv, o);
+    benchmark::DoNotOptimize(r.objective_J);
+  }
+  if (!r.ok) state.SkipWithError("no optimum");
+  state.counters["iterations"] = r.iterations;
+}
+
 }  // namespace
+
+BENCHMARK_CAPTURE(bm_warehouse, battery_source, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_warehouse, ideal_net, false)->Unit(benchmark::kMillisecond);
 
 // range: 0 straight, 1 rotation, 2 arc
 BENCHMARK(bm_closed_form)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);

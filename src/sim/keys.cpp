@@ -387,7 +387,9 @@ std::vector<ScenarioKey> make_registry() {
   // ---- optimize (`ddmr optimize`, docs/scenario.md "Optimize")
   {
     ScenarioKey o{"optimize.objective", "", "–", "`net`, `drawn`, `source`", D::any, "`net`",
-                  false, "net: regeneration credited; drawn: braking lost; source: supply.regen_efficiency",
+                  false,
+                  "net: regeneration credited; drawn: braking lost; source: supply.regen_efficiency, "
+                  "or the battery's chemical energy",
                   KeyKind::choice};
     o.choices = {"net", "drawn", "source"};
     o.get_choice = [](const Scenario& s) -> std::size_t {

@@ -41,11 +41,11 @@ std::vector<DocCase> cases() {
        {{"fast.toml", "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\nduration = 1.0\n"
                       "accel_fraction = 0.25\n"}},
        "", "optimize fast.toml", 2},
-      {"optimize: a battery",
-       {{"bat.toml", "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\nduration = 4.0\n"
-                     "accel_fraction = 0.25\n[battery]\ncapacity = 2.0\nocv_full = 12.6\n"
-                     "ocv_empty = 11.0\n"}},
-       "", "optimize bat.toml", 2},
+      {"optimize: a term it does not take",
+       {{"str.toml", "[motion]\ntype = \"trapezoid\"\ndistance = 2.0\nduration = 4.0\n"
+                     "accel_fraction = 0.25\n[motor]\ncoulomb_friction = 0.1\n"
+                     "stribeck_speed = 5.0\n"}},
+       "", "optimize str.toml", 2},
       // ---- end ddmr optimize
       {"mission: a bad limit",  // ---- mission
        {{"m.toml", "[limits]\nmax_speed = -1\n[[leg]]\nwaypoints = [[1.0, 0.0]]\n"}}, "",

@@ -44,6 +44,26 @@ TEST(OptimizeCli, TheExampleWritesProfileSummaryAndScenario) {
   EXPECT_EQ(line, "time_s,wheel_speed_right_radps,wheel_speed_left_radps");
 }
 
+TEST(OptimizeCli, TheWarehouseRobotOnItsPack) {
+  // docs/models.md's command: the geared robot with its battery, objective source: the chemical
+  // energy is the objective of every profile, the optimum beats both trapezoids on the same pack,
+  // and the full model's pack re-simulates it within the contract's 0.1 %
+  testing::ScratchDir dir;
+  const fs::path out = dir.path() / "w";
+  const testing::CliRun r = testing::run_ddmr("optimize examples/optimize_warehouse.toml --out '" +
+                                              out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json j = json::parse(testing::read_file(out / "summary.json"));
+  EXPECT_EQ(j["objective"], "source");
+  EXPECT_EQ(j["method"], "collocation");
+  for (const char* part : {"optimal", "trapezoid", "best_trapezoid", "resimulated"})
+    EXPECT_EQ(j[part]["objective_J"].get<double>(), j[part]["chemical_J"].get<double>()) << part;
+  EXPECT_LT(j["optimal"]["objective_J"].get<double>(), j["best_trapezoid"]["objective_J"].get<double>());
+  EXPECT_GT(j["saving_percent"]["trapezoid"].get<double>(), 0.0);
+  EXPECT_TRUE(j["resimulated"]["agrees"].get<bool>());
+  EXPECT_TRUE(j["warnings"].empty()) << j["warnings"].dump();
+}
+
 TEST(OptimizeCli, TheProfileRunsAsAWheelTableAnywhere) {
   // profile.csv as [motion] type = "wheel_table": ddmr simulate gives the re-simulated energy
   testing::ScratchDir dir;
