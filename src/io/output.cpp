@@ -454,6 +454,7 @@ nlohmann::json compare_summary_json(const Scenario& scenario, const CompareResul
   j["acceleration_end_s"] = r.acceleration_end_s;
   j["max_mixed_power_error_relative"] = r.max_mixed_power_error_relative;
   j["full_quadrature_error_J"] = r.full_quadrature_error_J;
+  j["full_at_rest_J"] = r.full_at_rest_J;
   j["rows"] = r.rows;
   j["full_run"] = summary_json(scenario, r.full);
   return j;

@@ -104,6 +104,13 @@ class MinEnergyNlp : public Ipopt::TNLP {
                             ? (!o.pack->regeneration || o.pack->eta_c < 1.0)
                             : o.eta < 1.0;
     voltage_rows_ = o.pack || o.voltage_limit > 0.0;
+    // the left wheel a mirror of the right (a straight move, a rotation): i_L = s i_R and
+    // V_L = s V_R, so its limit rows would repeat the right's, a rank-deficient Jacobian
+    const double sg = m.g[1] == m.g[0] ? 1.0 : (m.g[1] == -m.g[0] ? -1.0 : 0.0);
+    const bool mirror = sg != 0.0 && m.alpha[1] == sg * m.alpha[0] &&
+                        m.kappa[1] == sg * m.kappa[0] && m.mu[1] == sg * m.mu[0] &&
+                        m.load[1] == sg * m.load[0] && m.coulomb[1] == sg * m.coulomb[0];
+    wheels_ = mirror ? 1 : 2;
     int nslack = 0;
     for (int k = 0; k <= N_; ++k) {
       Point p;
@@ -146,8 +153,8 @@ class MinEnergyNlp : public Ipopt::TNLP {
     rows_ = 1;
     for (Point& p : points_) {
       const int first = rows_;
-      if (voltage_rows_) rows_ += o.pack ? 4 : 2;
-      if (o.current_limit > 0.0) rows_ += 2;
+      if (voltage_rows_) rows_ += (o.pack ? 2 : 1) * wheels_;
+      if (o.current_limit > 0.0) rows_ += wheels_;
       if (p.n == 4 && o.max_speed > 0.0) rows_ += 1;
       if (p.n == 4 && o.max_accel > 0.0) rows_ += 1;
       if (p.slack >= 0) rows_ += 1;
@@ -217,14 +224,12 @@ class MinEnergyNlp : public Ipopt::TNLP {
         ++r;
       };
       if (voltage_rows_ && o_.pack) {
-        for (int q = 0; q < 4; ++q) set(0.0, big);  // V_t -/+ V_j >= 0, both wheels
+        for (int q = 0; q < 2 * wheels_; ++q) set(0.0, big);  // V_t -/+ V_j >= 0, each wheel
       } else if (voltage_rows_) {
-        set(-o_.voltage_limit, o_.voltage_limit);
-        set(-o_.voltage_limit, o_.voltage_limit);
+        for (int q = 0; q < wheels_; ++q) set(-o_.voltage_limit, o_.voltage_limit);
       }
       if (o_.current_limit > 0.0) {
-        set(-o_.current_limit, o_.current_limit);
-        set(-o_.current_limit, o_.current_limit);
+        for (int q = 0; q < wheels_; ++q) set(-o_.current_limit, o_.current_limit);
       }
       if (p.n == 4 && o_.max_speed > 0.0) set(-o_.max_speed, o_.max_speed);
       if (p.n == 4 && o_.max_accel > 0.0) set(-o_.max_accel, o_.max_accel);
@@ -520,17 +525,19 @@ class MinEnergyNlp : public Ipopt::TNLP {
     const Local iR = current(0, vv, aa), iL = current(1, vv, aa);
     if (voltage_rows_ && o_.pack) {
       const Local Vt = terminal_voltage(power(vv, aa));
-      for (const Local& V : {voltage(0, iR, vv), voltage(1, iL, vv)}) {
+      const Local Vs[2] = {voltage(0, iR, vv), voltage(1, iL, vv)};
+      for (int j = 0; j < wheels_; ++j) {
+        const Local& V = Vs[j];
         out.push(minus(Vt, V));
         out.push(plus(Vt, V));
       }
     } else if (voltage_rows_) {
       out.push(voltage(0, iR, vv));
-      out.push(voltage(1, iL, vv));
+      if (wheels_ == 2) out.push(voltage(1, iL, vv));
     }
     if (o_.current_limit > 0.0) {
       out.push(iR);
-      out.push(iL);
+      if (wheels_ == 2) out.push(iL);
     }
     if (p.n == 4 && o_.max_speed > 0.0) {
       Local s;
@@ -565,6 +572,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
   double slack_shift_ = 0.0;    ///< the slack's row is p - P - shift >= 0
   bool slack_curved_ = false;   ///< the objective is nonlinear in the slack (a pack)
   bool voltage_rows_ = false;   ///< the voltage limit (or the pack's terminal voltage) is set
+  int wheels_ = 2;              ///< wheels with limit rows: 1 when the left mirrors the right
   double h_ = 0.0;
   std::vector<Point> points_;
   std::vector<int> row_of_;

@@ -74,16 +74,6 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
   return p;
 }
 
-/// The scenario with its trapezoid replaced by this request.
-Scenario with_trapezoid(const Scenario& s, const TrapezoidRequest& q) {
-  Scenario x = s;
-  x.motion->trapezoid = q;
-  x.motion->profile = make_trapezoid_motion(q);
-  x.simulation.duration = q.start_time + motion_end_time(x.motion->profile);
-  x.simulation.duration_given = true;
-  return x;
-}
-
 double saving(double base, double opt) { return base != 0.0 ? 100.0 * (base - opt) / base : 0.0; }
 
 }  // namespace
@@ -132,51 +122,122 @@ MinEnergyOptions min_energy_options(const Scenario& s) {
   return o;
 }
 
-Move scenario_move(const Scenario& s, const SourcePos& where, const KeyLocator& locate) {
-  auto refuse = [&](const std::string& key, const std::string& problem,
-                    const std::string& expected, const std::string& got,
-                    const std::string& hint = {}) {
-    throw InputError(locate ? locate(key) : where, key, problem, expected, got, hint);
+namespace {
+
+/// The move of one trapezoid request, its heading at the start given; refusals at `key`.
+PlannedMove plan_move(const Scenario& s, const TrapezoidRequest& q, const std::string& key,
+                      double heading, const SourcePos& where, const KeyLocator& locate) {
+  auto refuse = [&](const std::string& k, const std::string& problem, const std::string& expected,
+                    const std::string& got, const std::string& hint = {}) {
+    throw InputError(locate ? locate(k) : where, k, problem, expected, got, hint);
   };
-  if (!s.motion || !s.motion->trapezoid || !std::holds_alternative<TrapezoidMotion>(s.motion->profile))
-    refuse("motion.type", "ddmr optimize needs one trapezoid move", "motion.type = \"trapezoid\"",
-           s.motion ? "another motion type" : "voltage inputs",
-           "give the move as [motion] type = \"trapezoid\" with distance, angle or radius, and duration");
-  if (!std::isfinite(s.motion->trapezoid->duration))
-    refuse("motion.duration", "ddmr optimize needs the move's duration",
+  if (!std::isfinite(q.duration))
+    refuse(key + ".duration", "ddmr optimize needs the move's duration",
            "duration and accel_fraction (max_speed and max_accel are then limits)",
            "max_speed and max_accel only",
            "without a duration the trapezoid is already the fastest move within those limits");
-  const RobotParams& p = s.robot;
-  const TrapezoidMotion& tm = std::get<TrapezoidMotion>(s.motion->profile);
-  Move m;
-  m.path = tm.path;
-  m.target = tm.target;
-  m.radius = tm.radius;
-  m.duration = tm.t_total;
-  m.heading = s.initial.heading;
+  const TrapezoidMotion tm = make_trapezoid_motion(q);
+  PlannedMove pm;
+  pm.key = key;
+  pm.request = q;
+  pm.rest_s = q.start_time;
+  pm.move.path = tm.path;
+  pm.move.target = tm.target;
+  pm.move.radius = tm.radius;
+  pm.move.duration = tm.t_total;
+  pm.move.heading = heading;
   // what the flat model cannot take, derived from the drive's terms (optimizer_obstacle)
-  const auto [key, why] = optimizer_obstacle(make_drive_model(p), m);
-  if (key == "motor.inductance")
-    refuse(key, why, "0", fmt::format("{}", p.motor.inductance),
+  const RobotParams& p = s.robot;
+  const auto [k, why] = optimizer_obstacle(make_drive_model(p), pm.move);
+  if (k == "motor.inductance")
+    refuse(k, why, "0", fmt::format("{}", p.motor.inductance),
            "the L = 0 optimum is the infimum for L > 0 too (docs/models.md, Minimum-energy motion)");
-  if (key == "motor.stribeck_speed")
-    refuse(key, why, "0", fmt::format("{}", p.motor.stribeck_speed),
+  if (k == "motor.stribeck_speed")
+    refuse(k, why, "0", fmt::format("{}", p.motor.stribeck_speed),
            "Coulomb and static friction without the Stribeck curve are taken");
-  if (key == "terrain.slope")
-    refuse(key, why, "0 on a rotation or an arc", fmt::format("{}", p.terrain.slope),
+  if (k == "terrain.slope")
+    refuse(k, why, "0 on a rotation or an arc", fmt::format("{}", p.terrain.slope),
            "optimize the straight moves on the slope; a turn on level ground");
-  if (!key.empty()) refuse(key, why, "a term the optimizer takes", "this one");
-  if (s.motion->trapezoid->start_time != 0.0)
-    refuse("motion.start_time", "ddmr optimize takes the move from t = 0", "0",
-           fmt::format("{}", s.motion->trapezoid->start_time),
-           "a rest before the move costs electronics.power x its length whatever the profile");
+  if (!k.empty()) refuse(k, why, "a term the optimizer takes", "this one");
+  return pm;
+}
+
+/// The heading after a move: a rotation turns by its angle, an arc by distance / radius.
+double heading_after(const Move& m) {
+  switch (m.path) {
+    case PathKind::straight: return m.heading;
+    case PathKind::rotate: return m.heading + m.target;
+    case PathKind::arc: return m.heading + m.target / m.radius;
+  }
+  return m.heading;
+}
+
+/// The options of one move: the scenario's, with the move's own speed and acceleration limits.
+MinEnergyOptions move_options(const Scenario& s, const TrapezoidRequest& q) {
+  MinEnergyOptions o = min_energy_options(s);
+  o.max_speed = std::isfinite(q.max_speed) ? q.max_speed : 0.0;
+  o.max_accel = std::isfinite(q.max_accel) ? q.max_accel : 0.0;
+  return o;
+}
+
+/// A [motion] of these requests: one trapezoid, or a sequence.
+MotionSpec motion_of(const std::vector<TrapezoidRequest>& q) {
+  MotionSpec m;
+  if (q.size() == 1) {
+    m.trapezoid = q.front();
+    m.profile = make_trapezoid_motion(q.front());
+  } else {
+    m.moves = q;
+    m.profile = make_sequence_motion(q);
+  }
   return m;
+}
+
+/// The scenario with its motion replaced by these requests, run to their end.
+Scenario with_moves(const Scenario& s, const std::vector<TrapezoidRequest>& q) {
+  Scenario x = s;
+  x.motion = motion_of(q);
+  x.simulation.duration = motion_end_time(x.motion->profile);
+  x.simulation.duration_given = true;
+  return x;
+}
+
+}  // namespace
+
+std::vector<PlannedMove> scenario_moves(const Scenario& s, const SourcePos& where,
+                                        const KeyLocator& locate) {
+  const bool trapezoid = s.motion && s.motion->trapezoid &&
+                         std::holds_alternative<TrapezoidMotion>(s.motion->profile);
+  const bool sequence = s.motion && std::holds_alternative<SequenceMotion>(s.motion->profile) &&
+                        !s.motion->moves.empty();
+  if (!trapezoid && !sequence)
+    throw InputError(locate ? locate("motion.type") : where, "motion.type",
+                     "ddmr optimize needs trapezoid moves",
+                     "motion.type = \"trapezoid\" or \"sequence\"",
+                     s.motion ? "another motion type" : "voltage inputs",
+                     "give the move as [motion] type = \"trapezoid\" with distance, angle or "
+                     "radius, and duration (or a sequence of such moves)");
+  std::vector<PlannedMove> out;
+  double heading = s.initial.heading;
+  if (trapezoid) {
+    out.push_back(plan_move(s, *s.motion->trapezoid, "motion", heading, where, locate));
+    return out;
+  }
+  for (std::size_t k = 0; k < s.motion->moves.size(); ++k) {
+    out.push_back(plan_move(s, s.motion->moves[k], fmt::format("motion.moves[{}]", k), heading,
+                            where, locate));
+    heading = heading_after(out.back().move);
+  }
+  return out;
+}
+
+Move scenario_move(const Scenario& s, const SourcePos& where, const KeyLocator& locate) {
+  return scenario_moves(s, where, locate).front().move;
 }
 
 OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
                               const SourcePos& duration_pos, const KeyLocator& locate) {
-  const Move move = scenario_move(s, scenario_pos, locate);
+  const std::vector<PlannedMove> plan = scenario_moves(s, scenario_pos, locate);
   const MinEnergyOptions o = min_energy_options(s);
   if (o.free_duration && !(o.electronics_W > 0.0))
     throw InputError(scenario_pos, "optimize.duration",
@@ -185,87 +246,142 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
                      "electronics.power > 0", fmt::format("{}", o.electronics_W),
                      "set electronics.power, or optimize.duration = \"fixed\"");
   const DriveModel c = make_drive_model(s.robot);
+  const bool one = plan.size() == 1;
   OptimizeRun r;
   r.eta = o.eta;
-  r.optimum = optimize_move(c, move, o);
-  const MinEnergyResult& opt = r.optimum;
-  if (opt.infeasible) {
-    throw InputError(duration_pos, "motion.duration", "the move is infeasible within the limits",
-                     fmt::format(">= {:.6g} s (the shortest feasible duration)", opt.shortest_duration_s),
-                     fmt::format("{:.6g} s", move.duration),
-                     "a longer duration, or higher supply.voltage, driver.current_limit, "
-                     "motion.max_speed or motion.max_accel");
-  }
-  if (!opt.ok)
-    throw InputError(scenario_pos, o.free_duration ? "optimize.duration" : "", opt.message,
-                     "an optimum", "none");
-  r.optimal = {opt.energy.net_J, opt.energy.drawn_J, opt.energy.returned_J, opt.objective_J,
-               opt.energy.peak_current_A, opt.energy.peak_voltage_V, opt.duration_s};
-  r.optimal.chemical_J = opt.energy.chemical_J;
-  r.electronics_J = o.electronics_W * opt.duration_s;
-  // the profile in wheel speeds: w_j = g_j v
-  for (std::size_t k = 0; k < opt.t.size(); ++k) {
-    r.time_s.push_back(opt.t[k]);
-    r.wheel_right_radps.push_back(opt.path.g[0] * opt.v[k]);
-    r.wheel_left_radps.push_back(opt.path.g[1] * opt.v[k]);
-  }
-  // the scenario's own trapezoid and the best acceleration fraction (over the optimum's
-  // duration), on the full model; with a free duration the objective counts P_e T
-  const double pe = o.free_duration ? o.electronics_W : 0.0;
-  const TrapezoidRequest q0 = *s.motion->trapezoid;
-  TrapezoidRequest q = q0;
-  q.start_time = 0.0;
-  std::vector<Sample> rows;
-  r.trapezoid = simulate_summary(with_trapezoid(s, q), o.eta, pe, r.trapezoid_rows, "scenario's trapezoid");
-  const double T = opt.duration_s;
-  const std::optional<PackModel> pack = pack_for(o, T);
-  const PackModel* pk = pack ? &*pack : nullptr;
-  // a trapezoid of fraction f keeps the limits: voltage (the pack's terminal voltage with a
-  // battery), current, and its peak speed and acceleration (on the grid and the refined fraction)
-  auto feasible = [&](double f, const MoveEnergy& e) {
-    const double ta = f * T, vp = opt.path.S / (T - ta);
-    return (pk ? e.min_headroom_V >= 0.0 : e.peak_voltage_V <= o.voltage_limit) &&
-           (o.current_limit <= 0.0 || e.peak_current_A <= o.current_limit) &&
-           (o.max_speed <= 0.0 || vp <= o.max_speed) && (o.max_accel <= 0.0 || vp / ta <= o.max_accel);
-  };
-  double best_f = 0.0, best = std::numeric_limits<double>::infinity();
-  for (int k = 1; k <= 100; ++k) {
-    const double f = 0.005 * k;
-    const MoveEnergy e = trapezoid_energy(opt.path, T, f, pk);
-    if (!feasible(f, e)) continue;
-    const double val = move_objective(e, o);  // same T: P_e T is the same for all
-    if (val < best) {
-      best = val;
-      best_f = f;
+  // each move from rest to rest, independently (docs/models.md, "Sequences")
+  for (const PlannedMove& pm : plan) {
+    const MinEnergyOptions om = move_options(s, pm.request);
+    MinEnergyResult opt = optimize_move(c, pm.move, om);
+    if (opt.infeasible) {
+      const std::string key = pm.key + ".duration";
+      throw InputError(one ? duration_pos : (locate ? locate(key) : scenario_pos), key,
+                       "the move is infeasible within the limits",
+                       fmt::format(">= {:.6g} s (the shortest feasible duration)", opt.shortest_duration_s),
+                       fmt::format("{:.6g} s", pm.move.duration),
+                       "a longer duration, or higher supply.voltage, driver.current_limit, "
+                       "motion.max_speed or motion.max_accel");
     }
+    if (!opt.ok)
+      throw InputError(scenario_pos, o.free_duration ? "optimize.duration" : "",
+                       one ? opt.message : pm.key + ": " + opt.message, "an optimum", "none");
+    r.moves.push_back(std::move(opt));
+    r.rests_s.push_back(pm.rest_s);
   }
-  if (best_f > 0.0) {
-    // golden section around the best grid point
-    double a = std::max(1e-4, best_f - 0.005), b = std::min(0.5, best_f + 0.005);
-    auto val = [&](double f) { return move_objective(trapezoid_energy(opt.path, T, f, pk), o); };
-    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-    double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1 = val(x1), f2 = val(x2);
-    for (int it = 0; it < 40; ++it) {
-      if (f1 < f2) {
-        b = x2; x2 = x1; f2 = f1; x1 = b - gr * (b - a); f1 = val(x1);
-      } else {
-        a = x1; x1 = x2; f1 = f2; x2 = a + gr * (b - a); f2 = val(x2);
+  r.optimum = r.moves.front();
+  // the optimal energies: the moves' sums; the rests cost their electronics (with a free
+  // duration, or inside the pack's chemical energy), whatever the profile
+  double total_T = 0.0;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const MinEnergyResult& m = r.moves[k];
+    const double rest = r.rests_s[k];
+    r.optimal.net_J += m.energy.net_J;
+    r.optimal.drawn_J += m.energy.drawn_J;
+    r.optimal.returned_J += m.energy.returned_J;
+    r.optimal.objective_J += m.objective_J;
+    r.optimal.chemical_J += m.energy.chemical_J;
+    r.optimal.peak_current_A = std::max(r.optimal.peak_current_A, m.energy.peak_current_A);
+    r.optimal.peak_voltage_V = std::max(r.optimal.peak_voltage_V, m.energy.peak_voltage_V);
+    if (rest > 0.0) {
+      if (o.battery && o.chemical) {
+        const double rest_chem = rest * pack_for(o, rest)->chemical_power(0.0);
+        r.optimal.objective_J += rest_chem;
+        r.optimal.chemical_J += rest_chem;
+      } else if (o.free_duration) {
+        r.optimal.objective_J += o.electronics_W * rest;
       }
     }
-    const double fc = 0.5 * (a + b);
-    const MoveEnergy ec = trapezoid_energy(opt.path, T, fc, pk);
-    if (feasible(fc, ec) && move_objective(ec, o) < best) best_f = fc;
-    r.best_accel_fraction = best_f;
+    total_T += rest + m.duration_s;
+  }
+  r.optimal.duration_s = total_T;
+  r.electronics_J = o.electronics_W * total_T;
+  // the profile in wheel speeds (w_j = g_j v), the rests at zero between the moves
+  double t0 = 0.0;
+  auto row = [&](double t, double wr, double wl) {
+    if (!r.time_s.empty() && t <= r.time_s.back()) return;  // a move's first row is the rest's last
+    r.time_s.push_back(t);
+    r.wheel_right_radps.push_back(wr);
+    r.wheel_left_radps.push_back(wl);
+  };
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const MinEnergyResult& m = r.moves[k];
+    row(t0, 0.0, 0.0);
+    t0 += r.rests_s[k];
+    for (std::size_t i = 0; i < m.t.size(); ++i)
+      row(t0 + m.t[i], m.path.g[0] * m.v[i], m.path.g[1] * m.v[i]);
+    t0 += m.duration_s;
+  }
+  // the scenario's own moves and the best acceleration fraction of each (over the optimum's
+  // duration), on the full model; with a free duration the objective counts P_e T
+  const double pe = o.free_duration ? o.electronics_W : 0.0;
+  std::vector<TrapezoidRequest> given, best;
+  for (const PlannedMove& pm : plan) given.push_back(pm.request);
+  r.trapezoid = simulate_summary(with_moves(s, given), o.eta, pe, r.trapezoid_rows, "scenario's trapezoid");
+  std::vector<Sample> rows;
+  bool all_best = true;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const MinEnergyResult& opt = r.moves[k];
+    const MinEnergyOptions om = move_options(s, plan[k].request);
+    const double T = opt.duration_s;
+    const std::optional<PackModel> pack = pack_for(om, T);
+    const PackModel* pk = pack ? &*pack : nullptr;
+    // a trapezoid of fraction f keeps the limits: voltage (the pack's terminal voltage with a
+    // battery), current, and its peak speed and acceleration (on the grid and the refined fraction)
+    auto feasible = [&](double f, const MoveEnergy& e) {
+      const double ta = f * T, vp = opt.path.S / (T - ta);
+      return (pk ? e.min_headroom_V >= 0.0 : e.peak_voltage_V <= om.voltage_limit) &&
+             (om.current_limit <= 0.0 || e.peak_current_A <= om.current_limit) &&
+             (om.max_speed <= 0.0 || vp <= om.max_speed) &&
+             (om.max_accel <= 0.0 || vp / ta <= om.max_accel);
+    };
+    double best_f = 0.0, best_val = std::numeric_limits<double>::infinity();
+    for (int i = 1; i <= 100; ++i) {
+      const double f = 0.005 * i;
+      const MoveEnergy e = trapezoid_energy(opt.path, T, f, pk);
+      if (!feasible(f, e)) continue;
+      const double val = move_objective(e, om);  // same T: P_e T is the same for all
+      if (val < best_val) {
+        best_val = val;
+        best_f = f;
+      }
+    }
+    if (best_f > 0.0) {
+      // golden section around the best grid point
+      double a = std::max(1e-4, best_f - 0.005), b = std::min(0.5, best_f + 0.005);
+      auto val = [&](double f) { return move_objective(trapezoid_energy(opt.path, T, f, pk), om); };
+      const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+      double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1 = val(x1), f2 = val(x2);
+      for (int it = 0; it < 40; ++it) {
+        if (f1 < f2) {
+          b = x2; x2 = x1; f2 = f1; x1 = b - gr * (b - a); f1 = val(x1);
+        } else {
+          a = x1; x1 = x2; f1 = f2; x2 = a + gr * (b - a); f2 = val(x2);
+        }
+      }
+      const double fc = 0.5 * (a + b);
+      const MoveEnergy ec = trapezoid_energy(opt.path, T, fc, pk);
+      if (feasible(fc, ec) && move_objective(ec, om) < best_val) best_f = fc;
+    } else {
+      all_best = false;
+    }
+    r.best_accel_fractions.push_back(best_f);
     TrapezoidRequest qb;
-    qb.path = q0.path;
-    qb.target = q0.target;
-    qb.radius = q0.radius;
+    qb.path = plan[k].request.path;
+    qb.target = plan[k].request.target;
+    qb.radius = plan[k].request.radius;
     qb.duration = T;
     qb.accel_fraction = best_f;
+    qb.start_time = plan[k].rest_s;
     qb.max_speed = qb.max_accel = std::numeric_limits<double>::quiet_NaN();
-    r.best_trapezoid = simulate_summary(with_trapezoid(s, qb), o.eta, pe, rows, "best trapezoid");
+    best.push_back(qb);
+  }
+  if (all_best) {
+    r.best_accel_fraction = r.best_accel_fractions.front();
+    r.best_trapezoid = simulate_summary(with_moves(s, best), o.eta, pe, rows, "best trapezoid");
   } else {
-    r.warnings.push_back("no trapezoid of this move keeps the limits: best_trapezoid is left out");
+    r.best_accel_fraction = 0.0;
+    r.warnings.push_back(one ? "no trapezoid of this move keeps the limits: best_trapezoid is left out"
+                             : "a move has no trapezoid that keeps the limits: best_trapezoid is left out");
   }
   // the optimum as a wheel table, followed by the full model under speed control
   Scenario w = s;
@@ -274,20 +390,41 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
   tm.first = make_cubic_spline(r.time_s, r.wheel_right_radps);
   tm.second = make_cubic_spline(r.time_s, r.wheel_left_radps);
   w.motion->trapezoid.reset();
+  w.motion->moves.clear();
   w.motion->points.clear();
   for (std::size_t k = 0; k < r.time_s.size(); ++k)
     w.motion->points.push_back({r.time_s[k], r.wheel_right_radps[k], r.wheel_left_radps[k]});
   w.motion->profile = tm;
-  w.simulation.duration = T;
+  w.simulation.duration = total_T;
   w.simulation.duration_given = true;
   r.resimulated = simulate_summary(w, o.eta, pe, r.optimal_rows, "optimal profile");
   r.resimulated_relative_difference =
       (r.resimulated.objective_J - r.optimal.objective_J) / std::abs(r.optimal.objective_J);
-  if (!(std::abs(r.resimulated_relative_difference) <= kResimTolerance))
+  if (!(std::abs(r.resimulated_relative_difference) <= kResimTolerance)) {
+    // the motors' energy in the rests, where the optimizer's profile is at rest: the speed
+    // controller's integral can hold a current against static friction (the wheels in stick)
+    double rest_J = 0.0, t0 = 0.0;
+    for (std::size_t k = 0; k < r.moves.size(); ++k) {
+      const double a = t0, b = t0 + r.rests_s[k];
+      for (std::size_t i = 1; i < r.optimal_rows.size(); ++i) {
+        const Sample& p = r.optimal_rows[i - 1];
+        const Sample& q = r.optimal_rows[i];
+        if (p.time_s >= a && q.time_s <= b && b > a)
+          rest_J += 0.5 * (p.power_W + q.power_W) * (q.time_s - p.time_s);
+      }
+      t0 = b + r.moves[k].duration_s;
+    }
+    std::string why;
+    if (rest_J > 0.0)
+      why = fmt::format("; {:.4g} J of it is the motors' during the rests, where the speed "
+                        "controller holds a current against static friction (the wheels in stick)",
+                        rest_J);
     r.warnings.push_back(fmt::format(
         "the full model re-simulating the optimal profile gives {:.6g} J, the optimizer {:.6g} J "
-        "({:+.3g} %, more than 0.1 %)",
-        r.resimulated.objective_J, r.optimal.objective_J, 100.0 * r.resimulated_relative_difference));
+        "({:+.3g} %, more than 0.1 %){}",
+        r.resimulated.objective_J, r.optimal.objective_J, 100.0 * r.resimulated_relative_difference,
+        why));
+  }
   auto limits_text = [&s](const ProfileSummary& p) {
     std::string t;
     if (p.saturated_s > 0.0)
@@ -313,7 +450,7 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
         "driver.regeneration = false: the braking energy that the net objective credits goes to "
         "the brake resistor; objective \"drawn\" minimises what the supply pays");
   r.saving_trapezoid_percent = saving(r.trapezoid.objective_J, r.optimal.objective_J);
-  if (best_f > 0.0)
+  if (all_best)
     r.saving_best_trapezoid_percent = saving(r.best_trapezoid.objective_J, r.optimal.objective_J);
   return r;
 }
@@ -333,6 +470,12 @@ nlohmann::json profile_json(const ProfileSummary& p) {
           {"chemical_J", p.chemical_J}};
 }
 
+std::string method_of(const OptimizeRun& r) {
+  for (const MinEnergyResult& m : r.moves)
+    if (m.method != "closed_form") return m.method;
+  return r.moves.empty() ? r.optimum.method : "closed_form";
+}
+
 const char* objective_name(OptimizeObjective o) {
   switch (o) {
     case OptimizeObjective::net: return "net";
@@ -349,10 +492,19 @@ nlohmann::json optimize_summary_json(const Scenario& s, const OptimizeRun& r) {
   j["objective"] = objective_name(s.optimize.objective);
   j["duration"] = s.optimize.free_duration ? "free" : "fixed";
   j["regen_credit"] = r.eta;
-  j["method"] = r.optimum.method;
-  j["intervals"] = r.optimum.intervals;
-  j["iterations"] = r.optimum.iterations;
-  j["shortest_duration_s"] = r.optimum.shortest_duration_s;
+  // a sequence: collocation if any move needed it, the meshes and iterations summed, the
+  // shortest duration of the whole with its rests
+  j["method"] = method_of(r);
+  int intervals = 0, iterations = 0;
+  double shortest = 0.0;
+  for (std::size_t k = 0; k < r.moves.size(); ++k) {
+    intervals += r.moves[k].intervals;
+    iterations += r.moves[k].iterations;
+    shortest += r.moves[k].shortest_duration_s + r.rests_s[k];
+  }
+  j["intervals"] = intervals;
+  j["iterations"] = iterations;
+  j["shortest_duration_s"] = shortest;
   // a saving against a run that broke the limits would compare with a move that was not made
   const nlohmann::json saving_trapezoid =
       r.trapezoid.within_limits() ? nlohmann::json(r.saving_trapezoid_percent) : nlohmann::json(nullptr);
@@ -374,6 +526,29 @@ nlohmann::json optimize_summary_json(const Scenario& s, const OptimizeRun& r) {
   rs["relative_difference"] = r.resimulated_relative_difference;
   rs["agrees"] = std::abs(r.resimulated_relative_difference) <= kResimTolerance;
   j["resimulated"] = rs;
+  // each move's own optimum (one entry for a trapezoid; a sequence's moves in order)
+  nlohmann::json moves = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.moves.size(); ++k) {
+    const MinEnergyResult& m = r.moves[k];
+    nlohmann::json e = {{"method", m.method},
+                        {"rest_s", r.rests_s[k]},
+                        {"duration_s", m.duration_s},
+                        {"shortest_duration_s", m.shortest_duration_s},
+                        {"intervals", m.intervals},
+                        {"iterations", m.iterations},
+                        {"net_J", m.energy.net_J},
+                        {"drawn_J", m.energy.drawn_J},
+                        {"returned_J", m.energy.returned_J},
+                        {"objective_J", m.objective_J},
+                        {"chemical_J", m.energy.chemical_J},
+                        {"peak_current_A", m.energy.peak_current_A},
+                        {"peak_voltage_V", m.energy.peak_voltage_V},
+                        {"best_accel_fraction", k < r.best_accel_fractions.size()
+                                                    ? nlohmann::json(r.best_accel_fractions[k])
+                                                    : nlohmann::json(nullptr)}};
+    moves.push_back(e);
+  }
+  j["moves"] = moves;
   j["warnings"] = r.warnings;
   return j;
 }
@@ -401,8 +576,18 @@ void write_optimize_outputs(const Scenario& s, const OptimizeRun& r,
 
 std::string optimize_human_summary(const OptimizeRun& r) {
   std::string out;
-  out += fmt::format("minimum-energy move ({}), duration {:.6g} s (shortest feasible {:.6g} s)\n",
-                     r.optimum.method, r.optimal.duration_s, r.optimum.shortest_duration_s);
+  if (r.moves.size() > 1) {
+    out += fmt::format("minimum-energy moves ({} moves, {}), duration {:.6g} s with the rests\n",
+                       r.moves.size(), method_of(r), r.optimal.duration_s);
+    for (std::size_t k = 0; k < r.moves.size(); ++k)
+      out += fmt::format("  move {}: rest {:.6g} s, {:.6g} s (shortest feasible {:.6g} s), {}, "
+                         "objective {:.4f} J\n",
+                         k, r.rests_s[k], r.moves[k].duration_s, r.moves[k].shortest_duration_s,
+                         r.moves[k].method, r.moves[k].objective_J);
+  } else {
+    out += fmt::format("minimum-energy move ({}), duration {:.6g} s (shortest feasible {:.6g} s)\n",
+                       r.optimum.method, r.optimal.duration_s, r.optimum.shortest_duration_s);
+  }
   auto line = [&](const char* name, const ProfileSummary& p) {
     out += fmt::format("  {:<16} objective {:10.4f} J   net {:10.4f} J   drawn {:10.4f} J   "
                        "peak {:6.3f} A {:6.3f} V\n",
@@ -416,7 +601,11 @@ std::string optimize_human_summary(const OptimizeRun& r) {
     out += fmt::format("  saving {:.3f} % against the trapezoid", r.saving_trapezoid_percent);
   else
     out += "  no saving against the trapezoid (it broke the limits)";
-  if (r.best_accel_fraction > 0.0)
+  if (r.best_accel_fraction > 0.0 && r.moves.size() > 1)
+    out += fmt::format(", {:.3f} % against the best trapezoids (each move's accel_fraction in "
+                       "summary.json, moves[].best_accel_fraction)",
+                       r.saving_best_trapezoid_percent);
+  else if (r.best_accel_fraction > 0.0)
     out += fmt::format(", {:.3f} % against the best trapezoid (accel_fraction {:.4f})",
                        r.saving_best_trapezoid_percent, r.best_accel_fraction);
   out += fmt::format("\n  re-simulated by the full model: {:+.2e} relative\n",

@@ -350,8 +350,9 @@ namespace {
 /// wheel's current interval (current and voltage limits) is inverted through the gear and the
 /// flat law; with a pack, the terminal-voltage bound (not monotone in closed form) is then
 /// located by bisection inside those bounds.
+/// `sides`: 1 the upper bound only, -1 the lower only, 0 both (the pack's bisection is paid per side).
 void accel_bounds(const PathModel& m, const MinEnergyOptions& o, double v, double& lo,
-                  double& hi, const PackModel* pack = nullptr) {
+                  double& hi, const PackModel* pack = nullptr, int sides = 0) {
   const double inf = std::numeric_limits<double>::infinity();
   lo = -inf;
   hi = inf;
@@ -408,14 +409,14 @@ void accel_bounds(const PathModel& m, const MinEnergyOptions& o, double v, doubl
   auto shrink = [&](double bound) {
     if (fits(bound)) return bound;
     double in = 0.0, out = bound;
-    for (int it = 0; it < 56; ++it) {  // 2^-56: below the rounding of the bound
+    for (int it = 0; it < 44; ++it) {  // 2^-44 of the bound: far below the RK4 step's error
       const double mid = 0.5 * (in + out);
       (fits(mid) ? in : out) = mid;
     }
     return in;
   };
-  hi = std::isinf(hi) ? hi : shrink(hi);
-  lo = std::isinf(lo) ? lo : shrink(lo);
+  if (sides >= 0 && !std::isinf(hi)) hi = shrink(hi);
+  if (sides <= 0 && !std::isinf(lo)) lo = shrink(lo);
 }
 
 /// One branch of the time-optimal motion: from rest at full acceleration (forward) or, in
@@ -429,7 +430,7 @@ Branch time_optimal_branch(const PathModel& m, const MinEnergyOptions& o, bool f
   Branch b;
   auto rate = [&](double v) {
     double lo, hi;
-    accel_bounds(m, o, v, lo, hi, pack);
+    accel_bounds(m, o, v, lo, hi, pack, forward ? 1 : -1);
     if (lo > hi) return 0.0;
     const double a = forward ? hi : -lo;
     return std::max(a, 0.0);

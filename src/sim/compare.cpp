@@ -202,6 +202,7 @@ class CompareRunner : public SampleSink {
     }
     r.max_mixed_power_error_relative = max_full_power_ > 0.0 ? max_power_diff_ / max_full_power_ : 0.0;
     r.full_quadrature_error_J = full_quadrature_ - e.net_J;
+    r.full_at_rest_J = at_rest_;
     r.full = std::move(full);
     return r;
   }
@@ -240,6 +241,14 @@ class CompareRunner : public SampleSink {
     r.energy_motor_J = motor_.energy();
     // the full model's power integrated by the same rule, to measure the quadrature's error
     if (rows_ > 0) full_quadrature_ += 0.5 * (s.time_s - last_row_time_) * (s.power_W + last_full_power_);
+    // the reference at rest (profile-driven) at both ends of the interval: the mixed and motor
+    // models see no motion there; what the full model spends is its controller settling and
+    // holding a current against static friction
+    const bool rest = scenario_.motion && w.w_right == 0.0 && w.w_left == 0.0 && w.a_right == 0.0 &&
+                      w.a_left == 0.0;
+    if (rows_ > 0 && rest && last_at_rest_)
+      at_rest_ += 0.5 * (s.time_s - last_row_time_) * (s.power_W + last_full_power_);
+    last_at_rest_ = rest;
     last_full_power_ = s.power_W;
     last_time_ = last_row_time_ = s.time_s;
     ++rows_;
@@ -269,6 +278,8 @@ class CompareRunner : public SampleSink {
   double heading_ = 0.0, yaw_prev_ = 0.0;  ///< the reference heading at the last node, rad
   double last_time_ = -1.0, last_row_time_ = 0.0, last_full_power_ = 0.0, full_quadrature_ = 0.0;
   double max_power_diff_ = 0.0, max_full_power_ = 0.0, peak_accel_ = 0.0;
+  double at_rest_ = 0.0;       ///< the full model's energy while it and the reference are at rest
+  bool last_at_rest_ = false;
   bool acc_end_ = false;
   double acc_end_time_ = 0.0, acc_full_ = 0.0, acc_mixed_ = 0.0, acc_motor_ = 0.0;
   std::uint64_t rows_ = 0;

@@ -64,6 +64,35 @@ TEST(OptimizeCli, TheWarehouseRobotOnItsPack) {
   EXPECT_TRUE(j["warnings"].empty()) << j["warnings"].dump();
 }
 
+TEST(OptimizeCli, TheSequenceExampleMoveByMove) {
+  // docs/guide.md's command: three moves with their rests, each in summary.json's moves
+  testing::ScratchDir dir;
+  const fs::path out = dir.path() / "q";
+  const testing::CliRun r = testing::run_ddmr("optimize examples/optimize_sequence.toml --quiet --out '" +
+                                              out.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json j = json::parse(testing::read_file(out / "summary.json"));
+  ASSERT_EQ(j["moves"].size(), 3u);
+  double sum = 0.0;
+  for (const json& m : j["moves"]) sum += m["objective_J"].get<double>();
+  // the total adds the rests' electronics (the pack's chemical energy of P_e over 1.5 s)
+  EXPECT_GT(j["optimal"]["objective_J"].get<double>(), sum);
+  EXPECT_EQ(j["moves"][1]["rest_s"].get<double>(), 1.0);
+  EXPECT_NE(r.out.find("during the rests"), std::string::npos) << r.out;  // the warning, on stderr
+}
+
+TEST(OptimizeCli, ASequenceMoveWithoutADurationIsLocated) {
+  // examples/motion_sequence.toml's last move gives max_speed and max_accel only
+  testing::ScratchDir dir;
+  const testing::CliRun r = testing::run_ddmr("optimize examples/motion_sequence.toml --out '" +
+                                              (dir.path() / "s").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out.rfind("examples/motion_sequence.toml:", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find(": motion.moves[3].duration: ddmr optimize needs the move's duration"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(OptimizeCli, TheProfileRunsAsAWheelTableAnywhere) {
   // profile.csv as [motion] type = "wheel_table": ddmr simulate gives the re-simulated energy
   testing::ScratchDir dir;
@@ -116,7 +145,7 @@ TEST(OptimizeCli, RefusesWhatItDoesNotModel) {
   EXPECT_EQ(str.out.rfind("--set #1: motor.stribeck_speed: Stribeck friction", 0), 0u) << str.out;
   const testing::CliRun volt = testing::run_ddmr("optimize --out '" + out.string() + "'");
   EXPECT_EQ(volt.code, 2);  // the preset's default run has voltage inputs, no move
-  EXPECT_NE(volt.out.find("motion.type: ddmr optimize needs one trapezoid move"), std::string::npos)
+  EXPECT_NE(volt.out.find("motion.type: ddmr optimize needs trapezoid moves"), std::string::npos)
       << volt.out;
   const testing::CliRun ind = testing::run_ddmr(
       "optimize examples/optimize_p3dx.toml --set motor.inductance=0.001 --out '" + out.string() +

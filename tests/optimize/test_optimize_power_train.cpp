@@ -8,11 +8,13 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "ddmr/model/drive_model.hpp"
 #include "ddmr/optimize/min_energy.hpp"
 #include "ddmr/optimize/optimize_run.hpp"
 #include "ddmr/scenario/load.hpp"
+#include "ddmr/sim/run.hpp"
 
 namespace ddmr {
 namespace {
@@ -145,6 +147,40 @@ TEST(OptimizerPowerTrain, OnItsPackTheObjectiveIsTheChemicalEnergy) {
   const double bus = r.resimulated.net_J + 5.0 * r.resimulated.duration_s;
   EXPECT_GT(r.resimulated.chemical_J, bus);
   EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
+}  // namespace
+}  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+TEST(OptimizerPowerTrain, ASequenceOnThePackMoveByMove) {
+  // examples/optimize_sequence.toml: 3 m, a 1 s rest, a quarter turn, a 0.5 s rest, 2 m. The
+  // full model's re-simulation exceeds the optimizer by what its speed controller spends in the
+  // rests, holding a current against static friction (the optimizer's rests cost the electronics
+  // only): without that share the two agree within the contract's 0.1 %, and the warning says so
+  const Scenario s = load_scenario(std::filesystem::path(DDMR_SOURCE_DIR) / "examples/optimize_sequence.toml",
+                                   std::nullopt, {});
+  const OptimizeRun r = optimize_scenario(s, SourcePos{}, SourcePos{});
+  ASSERT_EQ(r.moves.size(), 3u);
+  EXPECT_EQ(r.rests_s, (std::vector<double>{0.0, 1.0, 0.5}));
+  double rest_J = 0.0;
+  for (std::size_t i = 1; i < r.optimal_rows.size(); ++i) {
+    const Sample& p = r.optimal_rows[i - 1];
+    const Sample& q = r.optimal_rows[i];
+    const bool in_rest = (p.time_s >= 5.0 && q.time_s <= 6.0) || (p.time_s >= 8.0 && q.time_s <= 8.5);
+    if (in_rest) rest_J += 0.5 * (p.power_W + q.power_W) * (q.time_s - p.time_s);
+  }
+  EXPECT_GT(rest_J, 0.0);
+  // the pack's chemical energy of that motor energy: at least the energy itself
+  const double gap = r.resimulated.objective_J - r.optimal.objective_J;
+  EXPECT_GT(gap, rest_J);
+  EXPECT_LT(std::abs(gap - rest_J) / r.optimal.objective_J, 1e-3);
+  bool said = false;
+  for (const std::string& w : r.warnings) said = said || w.find("during the rests") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_LT(r.optimal.objective_J, r.best_trapezoid.objective_J);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "ddmr/sim/simulate.hpp"
 #include "test_support.hpp"
@@ -204,13 +205,93 @@ TEST(OptimizeRunLimits, RefusalsNameTheirKeyWhereItWasGiven) {
     EXPECT_FALSE(e.hint().empty());
   }
   Scenario t = straight_scenario();
-  t.motion->trapezoid->start_time = 1.0;
+  t.robot.terrain.slope = 0.05;
+  t.motion->trapezoid.reset();
+  TrapezoidRequest a = *straight_scenario().motion->trapezoid, b = a;
+  b.path = PathKind::rotate;
+  b.target = 1.0;
+  t.motion->moves = {a, b};
+  t.motion->profile = make_sequence_motion(t.motion->moves);
   try {
-    scenario_move(t, SourcePos{"s.toml"});
-    ADD_FAILURE() << "a start_time was ignored";
+    scenario_moves(t, SourcePos{"s.toml"});
+    ADD_FAILURE() << "a turn on a slope was taken";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "motion.start_time") << e.what();
+    EXPECT_EQ(e.key(), "terrain.slope") << e.what();
   }
+}
+
+}  // namespace
+}  // namespace ddmr
+
+namespace ddmr {
+namespace {
+
+/// 2 m in 4 s, a 0.5 s rest, a quarter turn in 2 s, then a 1 m arc of radius 1 m in 2.5 s.
+Scenario sequence_scenario() {
+  Scenario s = straight_scenario();
+  TrapezoidRequest a = *s.motion->trapezoid, b = a, c = a;
+  b.path = PathKind::rotate;
+  b.target = 1.5707963267948966;
+  b.duration = 2.0;
+  b.start_time = 0.5;
+  c.path = PathKind::arc;
+  c.target = 1.0;
+  c.radius = 1.0;
+  c.duration = 2.5;
+  s.motion->trapezoid.reset();
+  s.motion->moves = {a, b, c};
+  s.motion->profile = make_sequence_motion(s.motion->moves);
+  return s;
+}
+
+TEST(OptimizeSequence, EachMoveIsItsOwnOptimumAndTheFullModelAgrees) {
+  // the moves go from rest to rest, so the sequence's optimum is the moves' optima side by side:
+  // each equals optimize_move on that move alone, the energies add up, the rest is at zero speed,
+  // and the full model re-simulating the whole profile agrees within the contract's 0.1 %
+  const Scenario s = sequence_scenario();
+  const OptimizeRun r = optimize_scenario(s, SourcePos{"s.toml"}, SourcePos{"s.toml", 5, 12});
+  ASSERT_EQ(r.moves.size(), 3u);
+  const DriveModel c = make_drive_model(s.robot);
+  const std::vector<PlannedMove> plan = scenario_moves(s, SourcePos{});
+  double sum = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    MinEnergyOptions o = min_energy_options(s);
+    const MinEnergyResult alone = optimize_move(c, plan[k].move, o);
+    EXPECT_EQ(r.moves[k].objective_J, alone.objective_J) << k;
+    sum += alone.objective_J;
+  }
+  EXPECT_NEAR(r.optimal.objective_J, sum, 1e-12 * sum);
+  EXPECT_NEAR(r.optimal.duration_s, 4.0 + 0.5 + 2.0 + 2.5, 1e-12);
+  EXPECT_EQ(plan[2].move.heading, plan[1].move.target);  // the arc starts after the quarter turn
+  // the rest: zero wheel speeds from 4 s to 4.5 s
+  for (std::size_t k = 0; k < r.time_s.size(); ++k)
+    if (r.time_s[k] >= 4.0 && r.time_s[k] <= 4.5) {
+      EXPECT_EQ(r.wheel_right_radps[k], 0.0) << r.time_s[k];
+      EXPECT_EQ(r.wheel_left_radps[k], 0.0) << r.time_s[k];
+    }
+  EXPECT_LT(std::abs(r.resimulated_relative_difference), 1e-3);
+  EXPECT_LT(r.optimal.objective_J, r.trapezoid.objective_J);
+  EXPECT_LT(r.optimal.objective_J, r.best_trapezoid.objective_J);
+  EXPECT_EQ(r.best_accel_fractions.size(), 3u);
+  const nlohmann::json j = optimize_summary_json(s, r);
+  ASSERT_EQ(j["moves"].size(), 3u);
+  EXPECT_EQ(j["moves"][1]["rest_s"].get<double>(), 0.5);
+}
+
+TEST(OptimizeSequence, AStartTimeIsARestBeforeTheMove) {
+  // a trapezoid's start_time: the same optimum, later; the rest's electronics counted only
+  // with a free duration (objective net, fixed: the motors' energy alone)
+  Scenario s = straight_scenario();
+  const OptimizeRun plain = optimize_scenario(s, SourcePos{}, SourcePos{});
+  s.motion->trapezoid->start_time = 1.0;
+  s.motion->profile = make_trapezoid_motion(*s.motion->trapezoid);
+  const OptimizeRun later = optimize_scenario(s, SourcePos{}, SourcePos{});
+  EXPECT_EQ(later.optimal.objective_J, plain.optimal.objective_J);
+  EXPECT_NEAR(later.optimal.duration_s, plain.optimal.duration_s + 1.0, 1e-12);
+  EXPECT_EQ(later.time_s.front(), 0.0);
+  EXPECT_EQ(later.wheel_right_radps[1], 0.0);  // still at rest at 1 s
+  EXPECT_LT(std::abs(later.resimulated_relative_difference), 1e-3);
+  EXPECT_NEAR(later.trapezoid.objective_J, plain.trapezoid.objective_J, 1e-6 * plain.trapezoid.objective_J);
 }
 
 }  // namespace

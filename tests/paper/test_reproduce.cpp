@@ -90,19 +90,27 @@ TEST(Reproduce, EveryExampleRunsWithBalancedEnergy) {
     // rows' quadrature (the mixed model's energy is the trapezoid rule over the rows, whose error
     // on the full model's own power is full_quadrature_error_J), to 1e-5 of the energy drawn;
     // with stiction, the stuck phases' current that no motion shows (1e-3: 1.3e-4 measured on
-    // p3dx_power_train)
+    // p3dx_power_train), and the full model's energy where the reference is at rest: its
+    // controller settling after a stop and holding a current against static friction
+    // (full_at_rest_J: 0.36 J in optimize_sequence's two rests, 4.2e-3 of its drawn energy; the
+    // rest of the gap is 1.2e-4)
     const CompareResult c = compare_models(s);
     ASSERT_TRUE(c.ok()) << entry.path();
     const double tol = make_drive_model(s.robot).has_stiction() ? 1e-3 : 1e-5;
-    EXPECT_NEAR(c.mixed_model.net_J - c.full_model.net_J,
+    EXPECT_NEAR(c.mixed_model.net_J - c.full_model.net_J + c.full_at_rest_J,
                 c.protocol == CompareProtocol::voltage_driven ? c.full_quadrature_error_J : 0.0,
                 tol * c.full_model.drawn_J)
         << entry.path();
+    if (!make_drive_model(s.robot).has_stiction()) {
+      // nothing holds a current at rest: the exact feedforward leaves the controller idle
+      // (motion_sequence's rests, measured 0)
+      EXPECT_EQ(c.full_at_rest_J, 0.0) << entry.path();
+    }
     EXPECT_LT(c.motor_model.acceleration_J, c.mixed_model.acceleration_J) << entry.path();
     if (s.battery) {
       // the same pack behind each model's bus power: its chemical energy follows the bus energy
       ASSERT_TRUE(c.full_model.pack && c.mixed_model.pack) << entry.path();
-      EXPECT_NEAR(c.mixed_model.pack->chemical_J, c.full_model.pack->chemical_J,
+      EXPECT_NEAR(c.mixed_model.pack->chemical_J + c.full_at_rest_J, c.full_model.pack->chemical_J,
                   tol * c.full_model.pack->chemical_J)
           << entry.path();
     }

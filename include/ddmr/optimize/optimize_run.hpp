@@ -45,7 +45,10 @@ class OptimizeInterrupted : public std::runtime_error {
 
 /// Everything `ddmr optimize` computes.
 struct OptimizeRun {
-  MinEnergyResult optimum;
+  MinEnergyResult optimum;        ///< the first (for a trapezoid: the only) move's optimum
+  std::vector<MinEnergyResult> moves;  ///< each move's optimum, in order (a sequence: move by move)
+  std::vector<double> rests_s;    ///< the rest before each move, s
+  std::vector<double> best_accel_fractions;  ///< each move's best trapezoid fraction (0: none)
   ProfileSummary optimal;         ///< the optimizer's own energies (flat model)
   ProfileSummary trapezoid;       ///< the scenario's trapezoid, simulated by the full model
   ProfileSummary best_trapezoid;  ///< the best accel_fraction, simulated by the full model
@@ -73,9 +76,22 @@ using KeyLocator = std::function<SourcePos(const std::string& key)>;
 /// The limits and objective of the scenario as the optimizer takes them.
 MinEnergyOptions min_energy_options(const Scenario& s);
 
-/// The move of the scenario's trapezoid [motion]. Throws InputError for a scenario the optimizer
-/// does not take (no trapezoid, inductance, Stribeck friction, a slope on a turn, a start_time),
-/// at the key's position by `locate` (at `where` without one).
+/// One move of the scenario as the optimizer takes it.
+struct PlannedMove {
+  Move move;                  ///< the path, the target, the duration, the heading at its start
+  double rest_s = 0.0;        ///< the rest before it (its start_time), s
+  TrapezoidRequest request;   ///< as the scenario gave it
+  std::string key;            ///< "motion" or "motion.moves[k]", for located errors
+};
+
+/// The moves of the scenario's [motion] (one trapezoid, or a sequence move by move, each heading
+/// following the turns before it). Throws InputError for a scenario the optimizer does not take
+/// (no trapezoid, no duration, inductance, Stribeck friction, a slope on a turn), at the key's
+/// position by `locate` (at `where` without one).
+std::vector<PlannedMove> scenario_moves(const Scenario& s, const SourcePos& where,
+                                        const KeyLocator& locate = {});
+
+/// The first move of scenario_moves.
 Move scenario_move(const Scenario& s, const SourcePos& where, const KeyLocator& locate = {});
 
 /// Runs the optimizer, the trapezoids and the re-simulation. Throws InputError at

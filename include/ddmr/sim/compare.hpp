@@ -75,6 +75,10 @@ struct CompareResult {
   double max_mixed_power_error_relative = 0.0;  ///< max |P_mixed - P_full| / max |P_full|
   double full_quadrature_error_J = 0.0;  ///< the full model's energy by the rows' quadrature minus
                                          ///< its integrated value: the quadrature's error
+  /// Profile-driven: the full model's motor energy over rows where the reference is at rest, J:
+  /// its speed controller settling after a stop and holding a current against static friction
+  /// (the wheels in stick), which the mixed and motor models (no motion, no current) cannot see
+  double full_at_rest_J = 0.0;
   std::uint64_t rows = 0;
   bool ok() const { return full.ok(); }
   /// True when the supply cannot drive the profile (the speed-controlled full model's motors sat
