@@ -185,3 +185,91 @@ TEST(OptimizerPowerTrain, ASequenceOnThePackMoveByMove) {
 
 }  // namespace
 }  // namespace ddmr
+
+#include <cstdio>
+#include <set>
+
+#include "ddmr/sim/compare.hpp"
+#include "ddmr/sim/keys.hpp"
+#include "ddmr/sim/simulate.hpp"
+#include "key_moves.hpp"
+
+namespace ddmr {
+namespace {
+
+/// A 2 m arc of radius 1.5 m in 4 s on the P3-DX (a straight 2 m for the slope's keys: a slope on
+/// a turn is refused), a quarter of the time accelerating.
+Scenario every_key_base(bool straight) {
+  Scenario s = default_scenario(*find_preset("p3dx"));
+  TrapezoidRequest q;
+  q.path = straight ? PathKind::straight : PathKind::arc;
+  q.target = 2.0;
+  q.radius = straight ? 0.0 : 1.5;
+  q.duration = 4.0;
+  q.accel_fraction = 0.25;
+  q.max_speed = q.max_accel = std::numeric_limits<double>::quiet_NaN();
+  MotionSpec m;
+  m.trapezoid = q;
+  m.profile = make_trapezoid_motion(q);
+  s.motion = m;
+  s.simulation.duration = 4.0;
+  return s;
+}
+
+TEST(OptimizerEveryKey, DeclinesByNameOrItsTrapezoidIsTheMixedAndTheFullModels) {
+  // every registry number key, moved from the preset (tests/key_moves.hpp): the optimizer either
+  // refuses the scenario naming the key, or its flat model's energy of the trapezoid is
+  //  - compare's mixed model's (the inverse of the same laws, energy_models.hpp) on the same
+  //    profile, to the mixed model's trapezoid rule over the 1 ms rows (h^2: 7.5e-8 of the energy
+  //    drawn measured, 1.3e-7 at 1.3 ms), and with static friction above the Coulomb value to its
+  //    first row's breakaway current (2.8e-6 measured);
+  //  - the full model's run under speed control: to the ODE's or closed form's rounding (1.1e-9
+  //    measured) where the controller tracks exactly (its feedforward, the paper's mixed model,
+  //    knows the term), else within its tracking error: the power train's terms are not in the
+  //    feedforward, the PI part corrects them (speed errors 1.6e-3 to 9.5e-3 rad/s, energies up
+  //    to 3.2e-4 apart, gear.efficiency);
+  //  - with a battery, the chemical energy of the mixed model's bus power through the full pack,
+  //    to the optimizer's quasi-static pack (1.75e-4 measured).
+  std::set<std::string> declined;
+  for (const ScenarioKey& k : scenario_key_registry()) {
+    if (k.kind != KeyKind::number && k.kind != KeyKind::optional_number) continue;
+    const std::string key(k.key);
+    const auto it = testing::key_moves().find(key);
+    ASSERT_NE(it, testing::key_moves().end()) << key;
+    Scenario s = every_key_base(key.rfind("terrain.", 0) == 0);
+    it->second.context(s);
+    k.set(s, it->second.value(k.get(s)));
+    if (key == "simulation.duration") s.simulation.duration = 4.0 * 1.3;
+    std::vector<PlannedMove> plan;
+    try {
+      plan = scenario_moves(s, SourcePos{});
+    } catch (const InputError& e) {
+      EXPECT_FALSE(e.key().empty()) << key;
+      declined.insert(e.key());
+      continue;
+    }
+    const MinEnergyOptions o = min_energy_options(s);
+    const PathModel m = make_path_model(make_drive_model(s.robot), plan.front().move);
+    const std::optional<PackModel> pack = pack_for(o, 4.0);
+    const MoveEnergy e = trapezoid_energy(m, 4.0, 0.25, pack ? &*pack : nullptr);
+    const SimulationResult r = simulate(s, nullptr, RunOptions{});
+    ASSERT_TRUE(r.ok()) << key << ": " << r.failure_cause;
+    const CompareResult c = compare_models(s);
+    ASSERT_TRUE(c.ok()) << key;
+    const double drawn = r.energy.drawn_J;
+    const double mixed_tol = key == "motor.static_friction" ? 5e-6 : 2e-7;
+    EXPECT_NEAR(e.net_J, c.mixed_model.net_J, mixed_tol * drawn) << key;
+    const bool tracks = r.tracking->max_wheel_speed_error_radps < 1e-6;
+    EXPECT_NEAR(e.net_J, r.energy.net_J, (tracks ? 3e-9 : 1e-3) * drawn)
+        << key << " (tracking error " << r.tracking->max_wheel_speed_error_radps << " rad/s)";
+    if (pack) {
+      ASSERT_TRUE(c.mixed_model.pack.has_value()) << key;
+      EXPECT_NEAR(e.chemical_J, c.mixed_model.pack->chemical_J, 3e-4 * c.mixed_model.pack->chemical_J)
+          << key;
+    }
+  }
+  EXPECT_EQ(declined, (std::set<std::string>{"motor.inductance", "motor.stribeck_speed"}));
+}
+
+}  // namespace
+}  // namespace ddmr
