@@ -28,6 +28,10 @@ constexpr double kGaussW[4] = {0.34785484513745385737, 0.65214515486254614263,
 using Ipopt::Index;
 using Ipopt::Number;
 
+// A warm start's barrier parameter and bound pushes (the point is already near the solution).
+constexpr double kWarmMu = 1e-6;
+constexpr double kWarmPush = 1e-9;
+
 /// A point where the profile is evaluated: its dofs and the weights that give v and v' there.
 struct Point {
   int n = 0;             ///< dofs used: 2 (a node) or 4 (inside an element)
@@ -178,6 +182,8 @@ class MinEnergyNlp : public Ipopt::TNLP {
   bool solved = false;
   double objective = 0.0;
   std::vector<double> v, a;
+  std::vector<double> x_, z_L_, z_U_, lambda_;
+  const CollocationResult* warm_ = nullptr;  ///< the primal-dual start, if any
 
   bool get_nlp_info(Index& n, Index& mrows, Index& nnz_jac, Index& nnz_h,
                     IndexStyleEnum& style) override {
@@ -238,8 +244,19 @@ class MinEnergyNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index, bool, Number* x, bool, Number*, Number*, Index, bool,
-                          Number*) override {
+  bool get_starting_point(Index n, bool, Number* x, bool init_z, Number* z_L, Number* z_U,
+                          Index m, bool init_lambda, Number* lambda) override {
+    if (warm_ != nullptr) {
+      std::copy(warm_->x.begin(), warm_->x.end(), x);
+      if (init_z) {
+        std::copy(warm_->z_L.begin(), warm_->z_L.end(), z_L);
+        std::copy(warm_->z_U.begin(), warm_->z_U.end(), z_U);
+      }
+      if (init_lambda) std::copy(warm_->lambda.begin(), warm_->lambda.end(), lambda);
+      (void)n;
+      (void)m;
+      return true;
+    }
     for (int k = 0; k <= N_; ++k) {
       x[2 * k] = v0_[k];
       x[2 * k + 1] = a0_[k];
@@ -379,10 +396,15 @@ class MinEnergyNlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn status, Index, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number obj,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_L,
+                         const Number* z_U, Index m, const Number*, const Number* lambda,
+                         Number obj, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     solved = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+    x_.assign(x, x + n);
+    z_L_.assign(z_L, z_L + n);
+    z_U_.assign(z_U, z_U + n);
+    lambda_.assign(lambda, lambda + m);
     objective = obj;
     v.resize(N_ + 1);
     a.resize(N_ + 1);
@@ -582,7 +604,8 @@ class MinEnergyNlp : public Ipopt::TNLP {
 }  // namespace
 
 CollocationResult solve_collocation(const PathModel& m, double T, const CollocationOptions& o,
-                                    const std::vector<double>& v0, const std::vector<double>& a0) {
+                                    const std::vector<double>& v0, const std::vector<double>& a0,
+                                    const CollocationResult* warm) {
   Ipopt::SmartPtr<MinEnergyNlp> nlp = new MinEnergyNlp(m, T, o, v0, a0);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", 0);
@@ -590,6 +613,15 @@ CollocationResult solve_collocation(const PathModel& m, double T, const Collocat
   app->Options()->SetNumericValue("tol", o.tolerance);
   app->Options()->SetIntegerValue("max_iter", o.max_iterations);
   app->Options()->SetStringValue("mu_strategy", "adaptive");
+  if (warm != nullptr && !warm->x.empty()) {
+    nlp->warm_ = warm;
+    app->Options()->SetStringValue("warm_start_init_point", "yes");
+    app->Options()->SetNumericValue("warm_start_bound_push", kWarmPush);
+    app->Options()->SetNumericValue("warm_start_mult_bound_push", kWarmPush);
+    app->Options()->SetNumericValue("mu_init", kWarmMu);
+    // from a point this close the adaptive barrier's probing costs more than it finds
+    app->Options()->SetStringValue("mu_strategy", "monotone");
+  }
   CollocationResult r;
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     r.message = "Ipopt failed to initialise";
@@ -601,6 +633,10 @@ CollocationResult solve_collocation(const PathModel& m, double T, const Collocat
   r.objective = nlp->objective;
   r.v = nlp->v;
   r.a = nlp->a;
+  r.x = std::move(nlp->x_);
+  r.z_L = std::move(nlp->z_L_);
+  r.z_U = std::move(nlp->z_U_);
+  r.lambda = std::move(nlp->lambda_);
   if (const auto stats = app->Statistics(); Ipopt::IsValid(stats))
     r.iterations = stats->IterationCount();
   if (!r.ok) r.message = "Ipopt did not converge (status " + std::to_string(static_cast<int>(st)) + ")";

@@ -32,11 +32,16 @@ struct CollocationResult {
   int iterations = 0;
   std::string message;
   std::vector<double> v, a;
+  /// The whole primal-dual point (variables with the slacks, bound and constraint multipliers):
+  /// a warm start for the next solve of the same mesh.
+  std::vector<double> x, z_L, z_U, lambda;
 };
 
 /// Solves the move in duration T from the start (v0, a0) given at the N + 1 nodes.
+/// With `warm` (a solution of the same mesh and limits), Ipopt starts from its primal-dual point.
 CollocationResult solve_collocation(const PathModel& m, double T, const CollocationOptions& o,
-                                    const std::vector<double>& v0, const std::vector<double>& a0);
+                                    const std::vector<double>& v0, const std::vector<double>& a0,
+                                    const CollocationResult* warm = nullptr);
 
 /// The Hermite cubic through the nodes at time t (0 outside (0, T)); its derivative in *accel.
 double hermite_rate(const std::vector<double>& v, const std::vector<double>& a, double T,

@@ -129,7 +129,8 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
       // the widths on the way need not be solved to the last digit: only the last one is kept
       const bool last = e * kGearSmoothingStep < o.gear_smoothing_last * 0.999;
       co.tolerance = last ? o.tolerance : std::max(o.tolerance, kGearSmoothingTolerance);
-      CollocationResult next = solve_collocation(m, T, co, s.ok ? s.v : v0, s.ok ? s.a : a0);
+      CollocationResult next =
+          solve_collocation(m, T, co, s.ok ? s.v : v0, s.ok ? s.a : a0, s.ok ? &s : nullptr);
       r.iterations += next.iterations;
       if (!next.ok && s.ok) break;
       s = std::move(next);

@@ -395,23 +395,39 @@ void accel_bounds(const PathModel& m, const MinEnergyOptions& o, double v, doubl
     hi = std::min(hi, a2);
   }
   if (!pack || lo > hi) return;
-  auto fits = [&](double a) {
+  // the headroom V_t - max |V_j| at acceleration a: continuous, >= 0 where a fits
+  auto headroom = [&](double a) {
     const PathInstant p = path_instant(m, v, a);
     const double Vt = pack->terminal_voltage(p.P);
-    return Vt >= std::max(std::abs(p.V[0]), std::abs(p.V[1]));
+    return std::isnan(Vt) ? -pack->E : Vt - std::max(std::abs(p.V[0]), std::abs(p.V[1]));
   };
   // from the rate's own balance point (a = 0 if it fits) out to each bound
-  if (!fits(0.0)) {
+  const double h0 = headroom(0.0);
+  if (h0 < 0.0) {
     lo = 1.0;
     hi = -1.0;
     return;
   }
   auto shrink = [&](double bound) {
-    if (fits(bound)) return bound;
-    double in = 0.0, out = bound;
-    for (int it = 0; it < 44; ++it) {  // 2^-44 of the bound: far below the RK4 step's error
-      const double mid = 0.5 * (in + out);
-      (fits(mid) ? in : out) = mid;
+    double hb = headroom(bound);
+    if (hb >= 0.0) return bound;
+    // Illinois (regula falsi) on [0, bound] to 1e-10 of the bound, keeping the fitting end
+    double in = 0.0, out = bound, hin = h0;
+    int side = 0;
+    for (int it = 0; it < 100 && std::abs(out - in) > 1e-10 * std::abs(bound); ++it) {
+      const double x = (in * hb - out * hin) / (hb - hin);
+      const double hx = headroom(x);
+      if (hx >= 0.0) {
+        in = x;
+        hin = hx;
+        if (side == 1) hb *= 0.5;
+        side = 1;
+      } else {
+        out = x;
+        hb = hx;
+        if (side == -1) hin *= 0.5;
+        side = -1;
+      }
     }
     return in;
   };
