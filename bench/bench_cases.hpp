@@ -1,6 +1,9 @@
 // The scenarios of the benchmarks and of the accuracy table, built in code on the P3-DX preset.
 #pragma once
 
+#include <limits>
+
+#include "ddmr/inputs/profile.hpp"
 #include "ddmr/model/battery.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/sim/scenario.hpp"
@@ -122,6 +125,21 @@ inline Scenario warehouse_robot(double inductance_H, bool with_battery) {
     b.cells_parallel = 2;
     s.battery = b;
   }
+  return s;
+}
+
+/// The warehouse robot's bench move: 3 m straight in 5 s, a quarter of the time accelerating,
+/// under speed control (bench_warehouse's speed-controlled runs, bench_optimize's optimum).
+inline Scenario warehouse_move(double inductance_H, bool with_battery) {
+  Scenario s = warehouse_robot(inductance_H, with_battery);
+  TrapezoidRequest q;
+  q.path = PathKind::straight;
+  q.target = 3.0;
+  q.duration = 5.0;
+  q.accel_fraction = 0.25;
+  q.max_speed = q.max_accel = std::numeric_limits<double>::quiet_NaN();
+  s.motion = MotionSpec{make_trapezoid_motion(q), q, {}};
+  s.simulation.duration = 5.0;
   return s;
 }
 

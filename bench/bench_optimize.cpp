@@ -3,8 +3,6 @@
 // numerical path (Hermite collocation with Ipopt) on a 10-s move, net and drawn objectives.
 #include <benchmark/benchmark.h>
 
-#include <limits>
-
 #include "bench_cases.hpp"
 #include "ddmr/model/params.hpp"
 #include "ddmr/optimize/min_energy.hpp"
@@ -55,14 +53,7 @@ void bm_optimize(benchmark::State& state, bool numerical, double eta, double T) 
 /// (the smoothing's continuation over the gear kink); on its pack with objective source, or on
 /// an ideal 24 V supply with objective net. `ddmr optimize` adds the full model's runs.
 void bm_warehouse(benchmark::State& state, bool battery) {
-  ddmr::Scenario s = ddmr::bench::warehouse_robot(0.0, battery);
-  ddmr::TrapezoidRequest q;
-  q.path = ddmr::PathKind::straight;
-  q.target = 3.0;
-  q.duration = 5.0;
-  q.accel_fraction = 0.25;
-  q.max_speed = q.max_accel = std::numeric_limits<double>::quiet_NaN();
-  s.motion = ddmr::MotionSpec{ddmr::make_trapezoid_motion(q), q, {}};
+  ddmr::Scenario s = ddmr::bench::warehouse_move(0.0, battery);
   s.optimize.objective = battery ? ddmr::OptimizeObjective::source : ddmr::OptimizeObjective::net;
   const ddmr::DriveModel c = ddmr::make_drive_model(s.robot);
   const ddmr::Move mv = ddmr::scenario_move(s, ddmr::SourcePos{});

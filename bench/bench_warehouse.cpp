@@ -19,16 +19,7 @@
 namespace {
 
 ddmr::Scenario speed_controlled(double inductance_H, bool battery) {
-  ddmr::Scenario s = ddmr::bench::warehouse_robot(inductance_H, battery);
-  ddmr::TrapezoidRequest q;
-  q.path = ddmr::PathKind::straight;
-  q.target = 3.0;
-  q.duration = 5.0;
-  q.accel_fraction = 0.25;
-  q.max_speed = q.max_accel = std::numeric_limits<double>::quiet_NaN();
-  s.motion = ddmr::MotionSpec{ddmr::make_trapezoid_motion(q), q, {}};
-  s.simulation.duration = 5.0;
-  return s;
+  return ddmr::bench::warehouse_move(inductance_H, battery);
 }
 
 ddmr::Scenario voltage_driven(bool battery) {
