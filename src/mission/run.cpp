@@ -115,8 +115,18 @@ void add_energy(EnergySummary& into, const EnergySummary& x, bool first) {
       into.*t.field += x.*t.field;
       continue;
     }
-    into.*t.field = x.*t.field;
-    if (first && t.initial_field != nullptr) into.*t.initial_field = x.*t.initial_field;
+    if (t.initial_field == nullptr) {  // magnetic: each run starts with no current
+      into.*t.field = x.*t.field;
+      continue;
+    }
+    // a stored term with a start value: the runs' changes add up (the potential energy is
+    // measured from each run's own start; the kinetic energy's changes telescope)
+    if (first) {
+      into.*t.initial_field = x.*t.initial_field;
+      into.*t.field = x.*t.field;
+    } else {
+      into.*t.field += x.*t.field - x.*t.initial_field;
+    }
   }
   for (const SourceField& f : kSourceFields) into.*f.field += x.*f.field;
   into.balance_residual_J += x.balance_residual_J;
@@ -238,6 +248,8 @@ MissionResult run_mission(const MissionSpec& mission, MissionSink* rows, const R
         }
         add_energy(L.energy, w.energy, false);
         L.duration_s += w.final.time_s;
+        // on a slope the motors at 0 V do not hold the robot: it ends where the dwell left it
+        L.end_pose = Pose2{w.final.x_m, w.final.y_m, w.final.heading_rad};
         L.distance_m += w.distance_m.value_or(0.0);
         L.peak_current_A = std::max(L.peak_current_A, w.peak.current_A);
         if (w.battery) {

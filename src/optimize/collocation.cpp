@@ -101,7 +101,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
     // the slack p >= P + shift, p >= 0 carries max(., 0): the drawn objective, and with a pack
     // the charge's coulombic efficiency or a driver without regeneration
     if (o.pack && o.chemical) {
-      slack_shift_ = o.pack->regeneration ? o.pack->electronics_W : 0.0;
+      slack_shift_ = o.pack->electronics_W;  // p >= P + P_e: the bus power's positive part
       slack_curved_ = true;
     }
     const bool slacks = o.pack && o.chemical
@@ -157,7 +157,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
     rows_ = 1;
     for (Point& p : points_) {
       const int first = rows_;
-      if (voltage_rows_) rows_ += (o.pack ? 2 : 1) * wheels_;
+      if (voltage_rows_) rows_ += o.pack ? 2 * wheels_ + 1 : wheels_;
       if (o.current_limit > 0.0) rows_ += wheels_;
       if (p.n == 4 && o.max_speed > 0.0) rows_ += 1;
       if (p.n == 4 && o.max_accel > 0.0) rows_ += 1;
@@ -231,6 +231,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
       };
       if (voltage_rows_ && o_.pack) {
         for (int q = 0; q < 2 * wheels_; ++q) set(0.0, big);  // V_t -/+ V_j >= 0, each wheel
+        set(o_.pack->cutoff_V, big);                           // V_t >= the pack's cutoff
       } else if (voltage_rows_) {
         for (int q = 0; q < wheels_; ++q) set(-o_.voltage_limit, o_.voltage_limit);
       }
@@ -498,8 +499,8 @@ class MinEnergyNlp : public Ipopt::TNLP {
       return PackCurrent{pk.E * c.I, pk.E * c.d1, pk.E * c.d2};
     };
     if (!pk.regeneration) {
-      // h(p + P_e), p >= P, p >= 0
-      const PackCurrent s = h(slack + pk.electronics_W);
+      // h(p), p >= P + P_e, p >= 0: the braking power feeds the electronics, the rest is burnt
+      const PackCurrent s = h(slack);
       q.f = s.I;
       q.fp = s.d1;
       q.fpp = s.d2;
@@ -553,6 +554,7 @@ class MinEnergyNlp : public Ipopt::TNLP {
         out.push(minus(Vt, V));
         out.push(plus(Vt, V));
       }
+      out.push(Vt);
     } else if (voltage_rows_) {
       out.push(voltage(0, iR, vv));
       if (wheels_ == 2) out.push(voltage(1, iL, vv));

@@ -34,6 +34,10 @@ namespace {
 
 /// The gear's first smoothing width, relative to the move's largest wheel-side current.
 constexpr double kGearSmoothingFirst = 0.1;
+/// The free duration's search: the gear smoothing it stops at, and its bracket in log T (1e-3
+/// relative in T: the total is flat there, its error second order, about 1e-7 relative).
+constexpr double kSearchSmoothing = 5e-2, kSearchBracket = 1e-3;
+
 /// Ipopt's tolerance on the widths before the last.
 constexpr double kGearSmoothingTolerance = 1e-6;
 /// The factor from one smoothing width to the next.
@@ -61,8 +65,11 @@ int auto_intervals(const PathModel& m, double T) {
 }
 
 /// One solve at a fixed duration T; fills r (profile interpolant, objective, energies).
+/// `near`: a solution of the same move at another duration on the same mesh (the free duration's
+/// search): the gear's continuation then starts from its nodes, rescaled in time, at the width it
+/// ended at.
 void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEnergyOptions& o,
-                 MinEnergyResult& r) {
+                 MinEnergyResult& r, const MinEnergyResult* near = nullptr) {
   (void)c;
   r.duration_s = T;
   r.path = m;
@@ -111,6 +118,7 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
   }
   CollocationResult s;
   r.gear_smoothing_A = 0.0;
+  r.gear_smoothing_level = 0.0;
   if (m.has_gear_loss()) {
     // the gear's kink smoothed over eps (docs/models.md, "The power train in the optimizer"):
     // continuation from 0.1 of the linear optimum's largest wheel-side current, halving down to
@@ -122,7 +130,18 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
       for (int j = 0; j < 2; ++j)
         ys = std::max(ys, std::abs(m.alpha[j] * a0[k] + m.kappa[j] * v0[k] * v0[k] + m.load[j]));
     ys = std::max(ys, 1e-12);
-    for (double e = kGearSmoothingFirst; e >= o.gear_smoothing_last * 0.999; e *= kGearSmoothingStep) {
+    double first = kGearSmoothingFirst;
+    if (near != nullptr && near->ok && near->gear_smoothing_level > 0.0 &&
+        near->node_v.size() == v0.size()) {
+      // the same distance in time T: v scales as T_near / T, v' as its square
+      const double q = near->duration_s / T;
+      for (std::size_t k = 0; k < v0.size(); ++k) {
+        v0[k] = q * near->node_v[k];
+        a0[k] = q * q * near->node_a[k];
+      }
+      first = std::max(near->gear_smoothing_level, o.gear_smoothing_last);
+    }
+    for (double e = first; e >= o.gear_smoothing_last * 0.999; e *= kGearSmoothingStep) {
       co.gear_smoothing = e * ys;
       // a warm start converges in 6 to 20 iterations; one that does not is not waited for
       co.max_iterations = s.ok ? 200 : 3000;
@@ -135,6 +154,7 @@ void solve_fixed(const DriveModel& c, const PathModel& m, double T, const MinEne
       if (!next.ok && s.ok) break;
       s = std::move(next);
       r.gear_smoothing_A = co.gear_smoothing;
+      r.gear_smoothing_level = e;
       if (!s.ok) break;
     }
   } else {
@@ -226,9 +246,16 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
     return r;
   }
   // golden-section search of E(T) + P_e T in log T, bracketed by expanding from the given duration
+  // the search runs the gear's continuation only down to kSearchSmoothing: the total's minimum
+  // in T moves by far less than the search's bracket (the smoothing's error is first order in
+  // eps and nearly the same at every T); the chosen duration gets the full continuation
+  MinEnergyOptions search = o;
+  search.gear_smoothing_last = std::max(o.gear_smoothing_last, kSearchSmoothing);
+  MinEnergyResult last_search;  // the search's last solution: the next one starts from it
   auto total = [&](double T) {
     MinEnergyResult x;
-    solve_fixed(c, m, T, o, x);
+    solve_fixed(c, m, T, search, x, last_search.ok ? &last_search : nullptr);
+    if (x.ok) last_search = x;
     r.iterations += x.iterations;
     const double pe = electronics_counted(o) ? 0.0 : o.electronics_W * T;
     return x.ok ? x.objective_J + pe : std::numeric_limits<double>::infinity();
@@ -250,7 +277,7 @@ MinEnergyResult optimize_move(const DriveModel& c, const Move& move, const MinEn
   double a = lo, b = hi;
   double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
   double f1 = total(std::exp(x1)), f2 = total(std::exp(x2));
-  for (int it = 0; it < 200 && b - a > 1e-7; ++it) {
+  for (int it = 0; it < 200 && b - a > kSearchBracket; ++it) {
     if (f1 < f2) {
       b = x2;
       x2 = x1;

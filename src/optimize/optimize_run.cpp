@@ -65,6 +65,7 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
   p.peak_current_A = r.peak.current_A;
   if (r.tracking) p.saturated_s = r.tracking->saturated_time_s;
   if (r.power_train) p.current_limited_s = r.power_train->current_limited_s;
+  if (r.battery && r.battery->cutoff_time_s) p.cutoff_s = *r.battery->cutoff_time_s;
   for (const Sample& x : sink.rows)
     p.peak_voltage_V =
         std::max({p.peak_voltage_V, std::abs(x.voltage_right_V), std::abs(x.voltage_left_V)});
@@ -74,7 +75,11 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
   return p;
 }
 
-double saving(double base, double opt) { return base != 0.0 ? 100.0 * (base - opt) / base : 0.0; }
+/// 100 (base - opt) / |base|: positive when the optimum costs less, whatever the sign of the
+/// energies (downhill a net objective is negative).
+double saving(double base, double opt) {
+  return base != 0.0 ? 100.0 * (base - opt) / std::abs(base) : 0.0;
+}
 
 }  // namespace
 
@@ -129,7 +134,10 @@ PlannedMove plan_move(const Scenario& s, const TrapezoidRequest& q, const std::s
                       double heading, const SourcePos& where, const KeyLocator& locate) {
   auto refuse = [&](const std::string& k, const std::string& problem, const std::string& expected,
                     const std::string& got, const std::string& hint = {}) {
-    throw InputError(locate ? locate(k) : where, k, problem, expected, got, hint);
+    // a key the file does not give (a move's missing duration): the move's own table
+    SourcePos at = locate ? locate(k) : where;
+    if (locate && at.line == 0 && k.rfind(key + ".", 0) == 0) at = locate(key);
+    throw InputError(at, k, problem, expected, got, hint);
   };
   if (!std::isfinite(q.duration))
     refuse(key + ".duration", "ddmr optimize needs the move's duration",
@@ -240,7 +248,7 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
   const std::vector<PlannedMove> plan = scenario_moves(s, scenario_pos, locate);
   const MinEnergyOptions o = min_energy_options(s);
   if (o.free_duration && !(o.electronics_W > 0.0))
-    throw InputError(scenario_pos, "optimize.duration",
+    throw InputError(locate ? locate("optimize.duration") : scenario_pos, "optimize.duration",
                      "a free duration needs a cost of time: without electronics the energy falls "
                      "as the duration grows",
                      "electronics.power > 0", fmt::format("{}", o.electronics_W),
@@ -259,8 +267,11 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
                        "the move is infeasible within the limits",
                        fmt::format(">= {:.6g} s (the shortest feasible duration)", opt.shortest_duration_s),
                        fmt::format("{:.6g} s", pm.move.duration),
-                       "a longer duration, or higher supply.voltage, driver.current_limit, "
-                       "motion.max_speed or motion.max_accel");
+                       s.battery ? "a longer duration, or a fuller pack (battery.initial_soc, "
+                                   "its terminal voltage and cutoff bound the motors), higher "
+                                   "driver.current_limit, motion.max_speed or motion.max_accel"
+                                 : "a longer duration, or higher supply.voltage, "
+                                   "driver.current_limit, motion.max_speed or motion.max_accel");
     }
     if (!opt.ok)
       throw InputError(scenario_pos, o.free_duration ? "optimize.duration" : "",
@@ -433,6 +444,9 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
     if (p.current_limited_s > 0.0)
       t += fmt::format("{}held at driver.current_limit for {:.3g} s", t.empty() ? "" : ", ",
                        p.current_limited_s);
+    if (p.cutoff_s >= 0.0)
+      t += fmt::format("{}the pack reached its cutoff (or emptied) at {:.4g} s", t.empty() ? "" : ", ",
+                       p.cutoff_s);
     return t;
   };
   if (!r.trapezoid.within_limits())
@@ -440,7 +454,13 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
         "the scenario's trapezoid breaks the limits ({}): the full model did not make that move, "
         "so no saving is reported against it",
         limits_text(r.trapezoid)));
-  if (!r.resimulated.within_limits())
+  if (r.resimulated.cutoff_s >= 0.0)
+    r.warnings.push_back(fmt::format(
+        "the pack reached its cutoff (or emptied) at {:.4g} s of the full model's run of the "
+        "optimal profile: from battery.initial_soc = {:.4g} it cannot supply this move (the "
+        "optimizer's quasi-static pack has no cutoff), so none of these energies is the move's",
+        r.resimulated.cutoff_s, s.battery ? s.battery->initial_soc : 0.0));
+  else if (!r.resimulated.within_limits())
     r.warnings.push_back(fmt::format(
         "the full model re-simulating the optimal profile was {}: the speed controller's "
         "transients need more than the optimizer's limits allow",
@@ -467,6 +487,7 @@ nlohmann::json profile_json(const ProfileSummary& p) {
           {"duration_s", p.duration_s},
           {"saturated_s", p.saturated_s},
           {"current_limited_s", p.current_limited_s},
+          {"cutoff_s", p.cutoff_s >= 0.0 ? nlohmann::json(p.cutoff_s) : nlohmann::json(nullptr)},
           {"chemical_J", p.chemical_J}};
 }
 

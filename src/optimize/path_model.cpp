@@ -97,7 +97,10 @@ double PackModel::current(double bus_W, double R) const {
 }
 
 double PackModel::bus_power(double motor_W) const {
-  return (regeneration ? motor_W : std::max(motor_W, 0.0)) + electronics_W;
+  // without regeneration the braking power feeds the electronics first; the rest goes to the
+  // brake resistor (the full model's bus, docs/models.md "Driver")
+  const double bus = motor_W + electronics_W;
+  return regeneration ? bus : std::max(bus, 0.0);
 }
 
 double PackModel::chemical_power(double motor_W) const {
@@ -121,6 +124,7 @@ PackModel make_pack_model(const BatteryModel& b, double T, double electronics_W,
     p.R_voltage += b.R[k];
   }
   p.electronics_W = electronics_W;
+  p.cutoff_V = b.cutoff_V;
   p.eta_c = b.eta_c;
   p.regeneration = regeneration;
   return p;
@@ -297,7 +301,8 @@ MoveEnergy profile_energy(const PathModel& m, double T, const std::vector<double
     }
     if (pack) {
       const double Vt = pack->terminal_voltage(p.P);  // NaN beyond the pack's power: -inf headroom
-      const double room = Vt - std::max(std::abs(p.V[0]), std::abs(p.V[1]));
+      const double room =
+          std::min(Vt - std::max(std::abs(p.V[0]), std::abs(p.V[1])), Vt - pack->cutoff_V);
       e.min_headroom_V = std::isnan(room) ? -std::numeric_limits<double>::infinity()
                                           : std::min(e.min_headroom_V, room);
     }
@@ -399,7 +404,9 @@ void accel_bounds(const PathModel& m, const MinEnergyOptions& o, double v, doubl
   auto headroom = [&](double a) {
     const PathInstant p = path_instant(m, v, a);
     const double Vt = pack->terminal_voltage(p.P);
-    return std::isnan(Vt) ? -pack->E : Vt - std::max(std::abs(p.V[0]), std::abs(p.V[1]));
+    return std::isnan(Vt) ? -pack->E
+                          : std::min(Vt - std::max(std::abs(p.V[0]), std::abs(p.V[1])),
+                                     Vt - pack->cutoff_V);
   };
   // from the rate's own balance point (a = 0 if it fits) out to each bound
   const double h0 = headroom(0.0);

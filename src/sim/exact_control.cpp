@@ -438,6 +438,7 @@ std::optional<SimulationResult> LoopRun::run() {
   x_a_ = xr_ = s_.initial.x;
   y_a_ = yr_ = s_.initial.y;
   phi_a_ = phir_ = s_.initial.heading;
+  acc_.start_at(s_.initial.x, s_.initial.y, s_.initial.heading);
   const double Vs = ctl_.supply_voltage;
   LoopPoint pend;
   std::array<bool, kDriveEventCount> fired{};

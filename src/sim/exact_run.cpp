@@ -397,6 +397,7 @@ std::optional<SimulationResult> ExactRun::run() {
   y_a_ = s_.initial.y;
   phi_a_ = s_.initial.heading;
   Point pend;
+  acc_.start_at(s_.initial.x, s_.initial.y, s_.initial.heading);
   std::array<bool, kDriveEventCount> fired{};
   // the power train's mode at a state: select_mode's rule (drive_modes.hpp), as the ODE path
   auto choose = [this](double t, const bool* f) {

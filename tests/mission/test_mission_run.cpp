@@ -381,3 +381,32 @@ TEST(MissionRun, TheGearedRobotsLegsRunInClosedFormAndAgreeWithTheOde) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(MissionRun, AMissionUpASlopeGainsItsWholeLiftEvenEndingWithADwell) {
+  // each run (leg, dwell) measures its potential energy from its own start: the mission's is the
+  // sum of their gains, m g sin(theta) times the distance climbed (heading 0, ascent along x),
+  // not the last run's. The frictionless P3-DX at 0 V rolls back a little in each dwell (the
+  // motors brake it, they do not hold it): the next leg starts where the dwell left it, and the
+  // climb is measured to the mission's last pose
+  const MissionSpec m = load_mission_text(
+      "preset = \"p3dx\"\n[terrain]\nslope = 0.05\n[limits]\nmax_speed = 0.5\n"
+      "[follower]\ntype = \"ideal\"\n"
+      "[[leg]]\nsegments = [{type = \"line\", length = 2.0}]\ndwell = 1.0\n"
+      "[[leg]]\nsegments = [{type = \"line\", length = 1.5}]\ndwell = 2.0\n",
+      "m.toml");
+  const MissionResult r = ddmr::run_mission(m);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  const ddmr::DriveModel c = ddmr::make_drive_model(m.robot.robot);
+  const double climbed = r.legs.back().end_pose.x - m.robot.initial.x;
+  EXPECT_NEAR(climbed, 3.5, 0.05);
+  EXPECT_LT(climbed, 3.5);  // the roll-back in the dwells
+  const double lift = c.m * c.g_sin * climbed;
+  EXPECT_NEAR(r.energy().potential_final_J, lift, 1e-9 * lift);
+  // and each leg's own gain: its distance (the dwell after it adds nothing)
+  EXPECT_NEAR(r.legs[0].energy.potential_final_J,
+              c.m * c.g_sin * (r.legs[0].end_pose.x - m.robot.initial.x), 1e-9 * lift);
+}
+
+}  // namespace

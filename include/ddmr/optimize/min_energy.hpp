@@ -79,6 +79,7 @@ struct PackModel {
   double R_energy = 0.0;     ///< R0 + sum R_k phi(T / tau_k), ohm
   double R_voltage = 0.0;    ///< R0 + sum R_k, ohm (the terminal voltage bound)
   double electronics_W = 0.0;
+  double cutoff_V = 0.0;     ///< the pack's cutoff voltage: the terminal voltage's lower limit, V
   double eta_c = 1.0;        ///< coulombic efficiency on charge
   bool regeneration = true;  ///< braking power returns to the bus
   /// The pack current at bus power P, A; NaN beyond the maximum power E^2 / (4 R).
@@ -87,7 +88,7 @@ struct PackModel {
   double chemical_power(double motor_W) const;
   /// The lowest terminal voltage the driver may use at motor power P, V.
   double terminal_voltage(double motor_W) const;
-  /// The bus power at motor power P, W.
+  /// The bus power at motor power P, W: P + P_e (without regeneration, its positive part).
   double bus_power(double motor_W) const;
 };
 
@@ -116,7 +117,8 @@ struct MoveEnergy {
   double peak_current_A = 0.0;
   double peak_voltage_V = 0.0;
   double chemical_J = 0.0;  ///< the pack's chemical energy (with a pack model), J
-  double min_headroom_V = 0.0;  ///< with a pack: min over the profile of V_t - max |V_j|, V
+  /// with a pack: min over the profile of V_t - max |V_j| and of V_t - the cutoff, V
+  double min_headroom_V = 0.0;
 };
 
 /// The objective minimised: drawn - eta returned, J, with eta = 1 (net), 0 (drawn) or the
@@ -195,6 +197,7 @@ struct MinEnergyResult {
   int intervals = 0;              ///< collocation elements used (0 for the closed form)
   int iterations = 0;             ///< Ipopt iterations (all solves)
   double gear_smoothing_A = 0.0;  ///< the gear kink's last smoothing width eps, A (0: none)
+  double gear_smoothing_level = 0.0;  ///< the same relative to the move's largest current
   /// The profile on a uniform grid: time (s), path rate and acceleration.
   std::vector<double> t, v, a;
   PathModel path;

@@ -32,9 +32,13 @@ struct ProfileSummary {
   /// Full-model runs: the time either motor sat at the supply voltage, and the time a driver held
   /// its current at driver.current_limit, s (0 for the optimizer's own profile)
   double saturated_s = 0.0, current_limited_s = 0.0;
-  /// True if the run kept the limits (neither saturated nor current-limited): only then is its
-  /// energy that of the move it was asked for
-  bool within_limits() const { return saturated_s == 0.0 && current_limited_s == 0.0; }
+  /// Full-model runs on a [battery]: when the pack reached its cutoff or emptied, s (-1: never)
+  double cutoff_s = -1.0;
+  /// True if the run kept the limits (neither saturated nor current-limited, the pack never cut
+  /// off): only then is its energy that of the move it was asked for
+  bool within_limits() const {
+    return saturated_s == 0.0 && current_limited_s == 0.0 && cutoff_s < 0.0;
+  }
 };
 
 /// A SIGINT or SIGTERM stopped one of the command's full-model runs (the CLI exits 128 + signal).

@@ -279,6 +279,16 @@ class RunAccumulator {
     track(s.current_right_A, s.current_left_A, s.power_W, s.speed_mps);
     return true;
   }
+  /// The start pose the stored terms' changes are measured from (the potential energy's
+  /// reference), for the closed forms, which pass values to track() rather than rows through
+  /// guard_and_track(): the robot at rest, with no current, at this pose.
+  void start_at(double x_m, double y_m, double heading_rad) {
+    start_ = Sample{};
+    start_.x_m = x_m;
+    start_.y_m = y_m;
+    start_.heading_rad = heading_rad;
+    started_ = true;
+  }
   /// Takes values into the peaks: currents (A), bus power (W), speed (m/s).
   void track(double iR, double iL, double P, double v) {
     peaks_.current_right_A = std::max(peaks_.current_right_A, std::abs(iR));
