@@ -348,5 +348,27 @@ TEST(ExactVsOde, EveryNumberKeyDeclinesOrAgreesUnderSpeedControl) {
   EXPECT_EQ(declined, expected);
 }
 
+TEST(ExactVsOde, OnASlopeAwayFromTheOriginThePotentialIsMeasuredFromTheStart) {
+  // the closed form's stored terms are measured from the initial pose (the potential's
+  // reference): off the origin on a slope the run closes its balance, and its potential energy
+  // and final pose are the ODE's (a closed form that measured from the origin failed its balance)
+  Scenario s = paper();
+  s.robot.terrain.slope = 0.05;
+  s.robot.terrain.slope_heading = 0.4;
+  s.initial = InitialPose{2.0, 1.0, 0.3};
+  SolverDecline why;
+  const auto ex = simulate_exact(s, make_drive_model(s.robot), nullptr,
+                                 RunOptions{.output_clock = false}, &why);
+  ASSERT_TRUE(ex.has_value()) << why.reason();
+  ASSERT_TRUE(ex->ok()) << ex->failure_cause;
+  const SimulationResult r = ode(s);
+  ASSERT_TRUE(r.ok()) << r.failure_cause;
+  EXPECT_NEAR(ex->energy.potential_final_J, r.energy.potential_final_J,
+              1e-8 * std::abs(r.energy.potential_final_J));
+  EXPECT_GT(std::abs(r.energy.potential_final_J), 1.0);  // the run climbs (or descends) the plane
+  EXPECT_NEAR(ex->final.x_m, r.final.x_m, 1e-8);
+  EXPECT_NEAR(ex->energy.net_J, r.energy.net_J, 1e-8 * r.energy.drawn_J);
+}
+
 }  // namespace
 }  // namespace ddmr
