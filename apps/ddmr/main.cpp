@@ -676,8 +676,8 @@ int main(int argc, char** argv) {
                          "  2  bad input: as for simulate; a move that is infeasible in its\n"
                          "     duration within the limits (the message gives the shortest feasible\n"
                          "     duration); a scenario the optimizer does not take (no trapezoid\n"
-                         "     [motion] with a duration, a [battery], inductance, gear losses, a\n"
-                         "     slope)\n"));
+                         "     or sequence [motion] with durations, inductance, Stribeck\n"
+                         "     friction, a slope on a turn), located at the key\n"));
   // ---- end ddmr optimize
   // ---- fit and motor (docs/fit.md)
   FitArgs fit_args;

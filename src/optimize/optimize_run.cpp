@@ -56,10 +56,10 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
   p.drawn_J = r.energy.drawn_J;
   p.returned_J = r.energy.returned_J;
   p.objective_J = p.drawn_J - eta * p.returned_J;
+  if (r.battery) p.chemical_J = r.battery->chemical_energy_J;
   if (s.battery && s.optimize.objective == OptimizeObjective::source && r.battery) {
     // the pack's chemical energy, electronics included (docs/models.md, "A battery in the optimizer")
     p.objective_J = r.battery->chemical_energy_J;
-    p.chemical_J = r.battery->chemical_energy_J;
     pe_W = 0.0;
   }
   p.peak_current_A = r.peak.current_A;
@@ -488,7 +488,7 @@ nlohmann::json profile_json(const ProfileSummary& p) {
           {"saturated_s", p.saturated_s},
           {"current_limited_s", p.current_limited_s},
           {"cutoff_s", p.cutoff_s >= 0.0 ? nlohmann::json(p.cutoff_s) : nlohmann::json(nullptr)},
-          {"chemical_J", p.chemical_J}};
+          {"chemical_J", p.chemical_J != 0.0 ? nlohmann::json(p.chemical_J) : nlohmann::json(nullptr)}};
 }
 
 std::string method_of(const OptimizeRun& r) {
@@ -561,7 +561,8 @@ nlohmann::json optimize_summary_json(const Scenario& s, const OptimizeRun& r) {
                         {"drawn_J", m.energy.drawn_J},
                         {"returned_J", m.energy.returned_J},
                         {"objective_J", m.objective_J},
-                        {"chemical_J", m.energy.chemical_J},
+                        {"chemical_J", m.energy.chemical_J != 0.0 ? nlohmann::json(m.energy.chemical_J)
+                                                                  : nlohmann::json(nullptr)},
                         {"peak_current_A", m.energy.peak_current_A},
                         {"peak_voltage_V", m.energy.peak_voltage_V},
                         {"best_accel_fraction", k < r.best_accel_fractions.size()
