@@ -532,8 +532,10 @@ Path path_from_waypoints(const Pose2& start, const std::vector<std::array<double
         notes.begin(),
         fmt::format("waypoint {}: {} deg off the start heading: a turn in place at the start",
                     id[1], deg_text(first)));
+    heading += first;
   }
-  heading += first;
+  // (below kSameAngle the first line keeps the start heading exactly, so that the path starts at
+  // the pose it was given: a leg starts where the one before ended, to the bit)
   for (std::size_t i = 0; i < n; ++i) {
     if (i > 0 && how[i] != Corner::straight) {
       PathSegment c;

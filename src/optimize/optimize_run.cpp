@@ -63,7 +63,10 @@ ProfileSummary simulate_summary(const Scenario& s, double eta, double pe_W,
     pe_W = 0.0;
   }
   p.peak_current_A = r.peak.current_A;
-  if (r.tracking) p.saturated_s = r.tracking->saturated_time_s;
+  if (r.tracking) {
+    p.saturated_s = r.tracking->saturated_time_s;
+    p.max_tracking_error_radps = r.tracking->max_wheel_speed_error_radps;
+  }
   if (r.power_train) p.current_limited_s = r.power_train->current_limited_s;
   if (r.battery && r.battery->cutoff_time_s) p.cutoff_s = *r.battery->cutoff_time_s;
   for (const Sample& x : sink.rows)
@@ -430,6 +433,12 @@ OptimizeRun optimize_scenario(const Scenario& s, const SourcePos& scenario_pos,
       why = fmt::format("; {:.4g} J of it is the motors' during the rests, where the speed "
                         "controller holds a current against static friction (the wheels in stick)",
                         rest_J);
+    // the controller's feedforward is the paper's mixed model: the power train's terms are left
+    // to its PI part, which tracks the profile only approximately
+    if (r.resimulated.max_tracking_error_radps > 1e-4)
+      why += fmt::format("; the full model's speed controller followed the profile to {:.3g} rad/s "
+                         "(its feedforward leaves the power train to the PI part)",
+                         r.resimulated.max_tracking_error_radps);
     r.warnings.push_back(fmt::format(
         "the full model re-simulating the optimal profile gives {:.6g} J, the optimizer {:.6g} J "
         "({:+.3g} %, more than 0.1 %){}",
@@ -488,6 +497,7 @@ nlohmann::json profile_json(const ProfileSummary& p) {
           {"saturated_s", p.saturated_s},
           {"current_limited_s", p.current_limited_s},
           {"cutoff_s", p.cutoff_s >= 0.0 ? nlohmann::json(p.cutoff_s) : nlohmann::json(nullptr)},
+          {"max_tracking_error_radps", p.max_tracking_error_radps},
           {"chemical_J", p.chemical_J != 0.0 ? nlohmann::json(p.chemical_J) : nlohmann::json(nullptr)}};
 }
 
@@ -512,7 +522,10 @@ nlohmann::json optimize_summary_json(const Scenario& s, const OptimizeRun& r) {
   nlohmann::json j;
   j["objective"] = objective_name(s.optimize.objective);
   j["duration"] = s.optimize.free_duration ? "free" : "fixed";
-  j["regen_credit"] = r.eta;
+  // with a pack and objective source the pack's own laws price what returns: no credit applies
+  j["regen_credit"] = s.battery && s.optimize.objective == OptimizeObjective::source
+                          ? nlohmann::json(nullptr)
+                          : nlohmann::json(r.eta);
   // a sequence: collocation if any move needed it, the meshes and iterations summed, the
   // shortest duration of the whole with its rests
   j["method"] = method_of(r);

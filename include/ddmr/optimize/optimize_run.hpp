@@ -32,6 +32,8 @@ struct ProfileSummary {
   /// Full-model runs: the time either motor sat at the supply voltage, and the time a driver held
   /// its current at driver.current_limit, s (0 for the optimizer's own profile)
   double saturated_s = 0.0, current_limited_s = 0.0;
+  /// Full-model runs: the speed controller's largest wheel-speed error, rad/s
+  double max_tracking_error_radps = 0.0;
   /// Full-model runs on a [battery]: when the pack reached its cutoff or emptied, s (-1: never)
   double cutoff_s = -1.0;
   /// True if the run kept the limits (neither saturated nor current-limited, the pack never cut
