@@ -211,12 +211,16 @@ std::string saturation_warning(const SimulationResult& r) {
   }
   if (!r.tracking || !r.tracking->saturated()) return limit;
   const TrackingReport& t = *r.tracking;
+  // on a battery the limit is the pack's terminal voltage, not supply.voltage
+  const std::string at = r.battery ? fmt::format("the pack's terminal voltage (lowest {:.4g} V)",
+                                                 r.battery->min_voltage_V)
+                                   : fmt::format("the supply voltage ({:g} V)", t.supply_voltage);
   return limit +
-         fmt::format("warning: the motors sat at the supply voltage ({:g} V) for {:.4g} s: the "
-                     "profile asks more than the supply gives, so the robot does not follow it "
-                     "(max wheel-speed error {:.3g} rad/s, final position error {:.3g} m)\n",
-                     t.supply_voltage, t.saturated_time_s, t.max_wheel_speed_error_radps,
-                     t.final_position_error_m);
+         fmt::format("warning: the motors sat at {} for {:.4g} s: the profile asks more than the "
+                     "{} gives, so the robot does not follow it (max wheel-speed error {:.3g} "
+                     "rad/s, final position error {:.3g} m)\n",
+                     at, t.saturated_time_s, r.battery ? "pack" : "supply",
+                     t.max_wheel_speed_error_radps, t.final_position_error_m);
 }
 
 std::string human_summary(const SimulationResult& r, double regen_efficiency, bool regeneration) {

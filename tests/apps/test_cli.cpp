@@ -294,6 +294,21 @@ TEST(Cli, UnreachableProfileIsReportedAsSaturated) {
   EXPECT_TRUE(j["tracking"]["saturated"].get<bool>());
 }
 
+TEST(Cli, OnABatteryTheSaturationWarningQuotesThePack) {
+  // the limit on a pack is its terminal voltage (about 26 V here), not supply.voltage (12 V, the
+  // default the example leaves): the warning says which, with the pack's lowest voltage
+  testing::ScratchDir dir;
+  const CliRun r = ddmr("simulate examples/optimize_warehouse.toml --set motion.duration=1.2 --quiet"
+                        " --out '" + dir.path().string() + "'");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "warning: the motors sat at the pack's terminal voltage (lowest "))
+      << r.out;
+  EXPECT_FALSE(contains(r.out, "supply voltage")) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(testing::read_file(dir / "summary.json"));
+  EXPECT_TRUE(j["tracking"]["saturated"].get<bool>());
+  EXPECT_GT(j["battery"]["min_voltage_V"].get<double>(), 20.0);
+}
+
 TEST(Cli, ImpossibleProfileExitsTwo) {
   testing::ScratchDir dir;
   const CliRun r = ddmr(
